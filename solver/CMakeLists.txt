@@ -1,0 +1,11 @@
+# The pure solver library: domain types, forward kinematics, the analytic
+# solver. No gRPC, protobuf or prometheus here, and none may be added.
+add_library(ik_solver types.cc forward_kinematics.cc two_bone_solver.cc)
+add_library(ik::solver ALIAS ik_solver)
+target_include_directories(ik_solver PUBLIC ${PROJECT_SOURCE_DIR})
+
+if(IK_BUILD_TESTS)
+  ik_test(two_bone_solver_test SOURCES two_bone_solver_test.cc LIBS ik::solver)
+  ik_test(forward_kinematics_test SOURCES forward_kinematics_test.cc
+          LIBS ik::solver)
+endif()

@@ -1,0 +1,96 @@
+// Analytic (closed-form) inverse kinematics of the planar two-bone limb.
+//
+// Given a limb and a target, finds the shoulder and elbow angles that put the
+// end effector on the target, or the closest pose when no pose can. Pure
+// functions: no I/O, no globals, no allocation, thread-safe.
+//
+// Example:
+//   ik::Limb2 limb{.root = {0, 0}, .upper_length = 104, .lower_length = 185};
+//   ik::Solution2 s = ik::SolveTwoBone(limb, {150, 160}, {});
+//   if (ik::IsReached(s.outcome)) Use(s.pose.shoulder_angle_rad, ...);
+#ifndef IK_SOLVER_TWO_BONE_SOLVER_H_
+#define IK_SOLVER_TWO_BONE_SOLVER_H_
+
+#include <cstddef>
+#include <span>
+
+#include "solver/types.h"
+
+namespace ik {
+
+// Tolerance used when SolveOptions::tolerance is 0, relative to the total
+// length upper + lower.
+inline constexpr double kDefaultRelativeTolerance = 1e-9;
+
+// Largest magnitude accepted for any length, coordinate or tolerance. Bounding
+// inputs this far below the double range (1.8e308) means no sum or difference
+// the solver forms can overflow, so finite inputs always give finite answers.
+inline constexpr double kMaxMagnitude = 1e300;
+
+struct SolveOptions {
+  // Which of the two mirror-image poses to return; also the sign of the
+  // elbow angle (+pi or -pi) of folded poses, so a target moving through the
+  // too-close zone never flips the limb.
+  Bend bend = Bend::kPositive;
+  // Absolute distance in limb units, >= 0. 0 selects
+  // kDefaultRelativeTolerance * (upper_length + lower_length).
+  double tolerance = 0.0;
+  // Where the upper bone points when the target is at the root. Any length;
+  // the zero vector means +x.
+  Vec2 reference_direction{1.0, 0.0};
+};
+
+struct Solution2 {
+  Outcome outcome = Outcome::kReached;
+  // The pose for the requested bend, or the closest reachable pose.
+  Pose2 pose;
+  // |pose.end - target| in limb units; rounding error only when reached.
+  double miss_distance = 0.0;
+  // Only for kReached: the mirror-image pose with the opposite bend.
+  bool has_other_pose = false;
+  Pose2 other_pose;
+};
+
+// The tolerance SolveTwoBone applies for `requested_tolerance` (0 = default).
+double EffectiveTolerance(const Limb2& limb, double requested_tolerance);
+
+// Solves the limb for `target` (same frame and unit as limb.root).
+//
+// Preconditions (the service validates them; violating them is a programming
+// error): lengths finite and in (0, kMaxMagnitude]; coordinates, tolerance and
+// reference direction finite with magnitude <= kMaxMagnitude; tolerance >= 0.
+//
+// Returns, by outcome (see Outcome for when each applies):
+//   kReached:         the law-of-cosines pose for options.bend; the end is
+//                     within ~1e-15 * (|root| + upper + lower) of the target.
+//   kReachedSingular: stretched toward the target (elbow 0) or folded
+//                     (elbow +-pi), whichever boundary d is nearer.
+//   kTooFar:          stretched toward the target; miss = d - s.
+//   kTooClose:        folded, end on the ray root->target at distance f;
+//                     miss = f - d.
+//   kTargetAtRoot:    folded, upper bone along the reference direction.
+// Never returns NaN or infinity. Computation is scaled by a power of two of
+// the bone lengths, so accuracy is the same for limbs from 1e-300 to 1e300.
+Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
+                       const SolveOptions& options);
+
+// Packed answers of SolveTwoBoneBatch; every span has the batch's size.
+struct BatchOutput {
+  std::span<Outcome> outcome;
+  std::span<double> shoulder_angle_rad;
+  std::span<double> elbow_angle_rad;
+  std::span<double> miss_distance;
+  std::span<double> end_x;
+  std::span<double> end_y;
+};
+
+// Solves one limb for many targets: entry i of each output is SolveTwoBone's
+// answer for (target_x[i], target_y[i]). Same preconditions as SolveTwoBone,
+// for every target; in addition every span has target_x.size() elements.
+void SolveTwoBoneBatch(const Limb2& limb, std::span<const double> target_x,
+                       std::span<const double> target_y,
+                       const SolveOptions& options, const BatchOutput& output);
+
+}  // namespace ik
+
+#endif  // IK_SOLVER_TWO_BONE_SOLVER_H_

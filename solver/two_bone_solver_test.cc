@@ -1,0 +1,396 @@
+#include "solver/two_bone_solver.h"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <string>
+
+#include "gtest/gtest.h"
+#include "solver/forward_kinematics.h"
+
+namespace ik {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDegPerRad = 180.0 / kPi;
+// Accuracy the contract promises for a reached pose, relative to the limb's
+// total length (roots within kMaxRootSpan total lengths of the origin).
+constexpr double kReachAccuracy = 1e-9;
+constexpr double kAngleTolerance = 1e-12;
+
+double Distance(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+void ExpectAllFinite(const Solution2& s) {
+  for (double v : {s.pose.shoulder_angle_rad, s.pose.elbow_angle_rad,
+                   s.pose.elbow.x, s.pose.elbow.y, s.pose.end.x, s.pose.end.y,
+                   s.miss_distance}) {
+    ASSERT_TRUE(std::isfinite(v)) << v;
+  }
+}
+
+void ExpectAnglesInRange(const Pose2& pose) {
+  EXPECT_GT(pose.shoulder_angle_rad, -kPi);
+  EXPECT_LE(pose.shoulder_angle_rad, kPi);
+  EXPECT_GE(pose.elbow_angle_rad, -kPi);
+  EXPECT_LE(pose.elbow_angle_rad, kPi);
+}
+
+// The pose's positions are the forward kinematics of its angles.
+void ExpectConsistent(const Limb2& limb, const Pose2& pose) {
+  const Pose2 fk =
+      ForwardKinematics(limb, pose.shoulder_angle_rad, pose.elbow_angle_rad);
+  EXPECT_EQ(fk.elbow.x, pose.elbow.x);
+  EXPECT_EQ(fk.elbow.y, pose.elbow.y);
+  EXPECT_EQ(fk.end.x, pose.end.x);
+  EXPECT_EQ(fk.end.y, pose.end.y);
+}
+
+// Golden values of the classic tutorial triangle (sides 104, 185, 225): 0.9502
+// rad between the upper bone and the target line and 1.7164 rad interior at
+// the elbow. The tutorial's degrees (54.4424, 98.3425) are those rounded
+// radians converted; the exact values, from acos of the law of cosines (an
+// independent formula: the solver uses atan2 of a factored form), are
+// 54.441177266 and 98.343900715 deg.
+TEST(TwoBoneSolverTest, ClassicTriangle) {
+  const Limb2 limb{{0, 0}, 104, 185};
+  const Solution2 s = SolveTwoBone(limb, {225, 0}, {});
+  ASSERT_EQ(s.outcome, Outcome::kReached);
+  const double root_rad = -s.pose.shoulder_angle_rad;
+  const double interior_rad = kPi - s.pose.elbow_angle_rad;
+  constexpr double kTutorialRounding = 5e-5;  // rad: 4 decimals
+  EXPECT_NEAR(root_rad, 0.9502, kTutorialRounding);
+  EXPECT_NEAR(interior_rad, 1.7164, kTutorialRounding);
+  constexpr double kTutorialDegreesRounding = 2e-3;  // deg
+  EXPECT_NEAR(root_rad * kDegPerRad, 54.4424, kTutorialDegreesRounding);
+  EXPECT_NEAR(interior_rad * kDegPerRad, 98.3425, kTutorialDegreesRounding);
+  EXPECT_NEAR(root_rad, std::acos((104.0 * 104 + 225.0 * 225 - 185.0 * 185) /
+                                  (2.0 * 104 * 225)),
+              kAngleTolerance);
+  EXPECT_NEAR(interior_rad, std::acos((104.0 * 104 + 185.0 * 185 - 225.0 * 225) /
+                                      (2.0 * 104 * 185)),
+              kAngleTolerance);
+  EXPECT_LT(s.miss_distance, 1e-12);
+  ASSERT_TRUE(s.has_other_pose);
+  EXPECT_NEAR(s.other_pose.shoulder_angle_rad, root_rad, kAngleTolerance);
+  EXPECT_NEAR(s.other_pose.elbow_angle_rad, -s.pose.elbow_angle_rad,
+              kAngleTolerance);
+}
+
+TEST(TwoBoneSolverTest, ClassicTriangleRotatedKeepsAngleToTargetLine) {
+  const Limb2 limb{{10, -20}, 104, 185};
+  const double line_rad = std::atan2(160.0, 150.0);
+  const Vec2 target{10 + 225 * std::cos(line_rad), -20 + 225 * std::sin(line_rad)};
+  const Solution2 s = SolveTwoBone(limb, target, {.bend = Bend::kNegative});
+  ASSERT_EQ(s.outcome, Outcome::kReached);
+  EXPECT_NEAR(s.pose.shoulder_angle_rad - line_rad, 0.9502, 5e-5);
+  EXPECT_LT(s.pose.elbow_angle_rad, 0.0);
+  EXPECT_LT(s.miss_distance, 1e-12);
+}
+
+// One row of the outcome table, with the expected pose.
+struct EdgeCase {
+  std::string name;
+  Limb2 limb;
+  Vec2 target;
+  Bend bend;
+  Outcome outcome;
+  double shoulder_rad;
+  double elbow_rad;
+  double miss_distance;
+};
+
+class TwoBoneEdgeCaseTest : public testing::TestWithParam<EdgeCase> {};
+
+TEST_P(TwoBoneEdgeCaseTest, OutcomePoseAndMiss) {
+  const EdgeCase& c = GetParam();
+  const Solution2 s = SolveTwoBone(c.limb, c.target, {.bend = c.bend});
+  ExpectAllFinite(s);
+  EXPECT_EQ(OutcomeName(s.outcome), OutcomeName(c.outcome));
+  EXPECT_NEAR(s.pose.shoulder_angle_rad, c.shoulder_rad, kAngleTolerance);
+  EXPECT_NEAR(s.pose.elbow_angle_rad, c.elbow_rad, kAngleTolerance);
+  EXPECT_NEAR(s.miss_distance, c.miss_distance, 1e-12);
+  EXPECT_NEAR(s.miss_distance, Distance(s.pose.end, c.target), 0.0);
+  EXPECT_EQ(s.has_other_pose, c.outcome == Outcome::kReached);
+  ExpectAnglesInRange(s.pose);
+  ExpectConsistent(c.limb, s.pose);
+}
+
+const Limb2 kLongUpper{{0, 0}, 3, 1};   // s = 4, f = 2
+const Limb2 kLongLower{{0, 0}, 1, 3};   // s = 4, f = 2
+const Limb2 kEqual{{0, 0}, 2, 2};       // s = 4, f = 0
+
+INSTANTIATE_TEST_SUITE_P(
+    OutcomeTable, TwoBoneEdgeCaseTest,
+    testing::Values(
+        EdgeCase{"AtRootPositive", kLongUpper, {0, 0}, Bend::kPositive,
+                 Outcome::kTargetAtRoot, 0.0, kPi, 2.0},
+        EdgeCase{"AtRootNegative", kLongUpper, {0, 0}, Bend::kNegative,
+                 Outcome::kTargetAtRoot, 0.0, -kPi, 2.0},
+        EdgeCase{"AtRootEqualBones", kEqual, {0, 0}, Bend::kPositive,
+                 Outcome::kTargetAtRoot, 0.0, kPi, 0.0},
+        EdgeCase{"TooFarPositive", kLongUpper, {0, 6}, Bend::kPositive,
+                 Outcome::kTooFar, kPi / 2, 0.0, 2.0},
+        EdgeCase{"TooFarNegative", kLongUpper, {-6, 0}, Bend::kNegative,
+                 Outcome::kTooFar, kPi, 0.0, 2.0},
+        EdgeCase{"TooCloseLongUpper", kLongUpper, {1, 0}, Bend::kPositive,
+                 Outcome::kTooClose, 0.0, kPi, 1.0},
+        EdgeCase{"TooCloseLongUpperNegative", kLongUpper, {0, 1},
+                 Bend::kNegative, Outcome::kTooClose, kPi / 2, -kPi, 1.0},
+        EdgeCase{"TooCloseLongLower", kLongLower, {1, 0}, Bend::kPositive,
+                 Outcome::kTooClose, kPi, kPi, 1.0},
+        EdgeCase{"TooCloseLongLowerNegative", kLongLower, {0, -1},
+                 Bend::kNegative, Outcome::kTooClose, kPi / 2, -kPi, 1.0},
+        EdgeCase{"ExactlyStretched", kLongUpper, {0, 4}, Bend::kPositive,
+                 Outcome::kReachedSingular, kPi / 2, 0.0, 0.0},
+        EdgeCase{"ExactlyStretchedNegative", kLongUpper, {0, -4},
+                 Bend::kNegative, Outcome::kReachedSingular, -kPi / 2, 0.0,
+                 0.0},
+        EdgeCase{"ExactlyFolded", kLongUpper, {2, 0}, Bend::kPositive,
+                 Outcome::kReachedSingular, 0.0, kPi, 0.0},
+        EdgeCase{"ExactlyFoldedNegative", kLongLower, {2, 0}, Bend::kNegative,
+                 Outcome::kReachedSingular, kPi, -kPi, 0.0},
+        EdgeCase{"RightAngleElbowPositive", {{0, 0}, 1, 1}, {1, 1},
+                 Bend::kPositive, Outcome::kReached, 0.0, kPi / 2, 0.0},
+        EdgeCase{"RightAngleElbowNegative", {{0, 0}, 1, 1}, {1, 1},
+                 Bend::kNegative, Outcome::kReached, kPi / 2, -kPi / 2, 0.0},
+        EdgeCase{"StretchedAlongMinusXIsPi", kLongUpper, {-4, 0},
+                 Bend::kPositive, Outcome::kReachedSingular, kPi, 0.0, 0.0},
+        EdgeCase{"NegativeZeroTarget", kLongUpper, {-0.0, -0.0},
+                 Bend::kPositive, Outcome::kTargetAtRoot, 0.0, kPi, 2.0}),
+    [](const testing::TestParamInfo<EdgeCase>& info) {
+      return info.param.name;
+    });
+
+TEST(TwoBoneSolverTest, TargetAtRootFollowsReferenceDirection) {
+  const Limb2 limb{{5, 5}, 3, 1};
+  const Solution2 s =
+      SolveTwoBone(limb, {5, 5}, {.reference_direction = {0, -2}});
+  ASSERT_EQ(s.outcome, Outcome::kTargetAtRoot);
+  EXPECT_NEAR(s.pose.shoulder_angle_rad, -kPi / 2, kAngleTolerance);
+  EXPECT_NEAR(s.pose.end.x, 5.0, 1e-12);
+  EXPECT_NEAR(s.pose.end.y, 3.0, 1e-12);
+}
+
+TEST(TwoBoneSolverTest, ZeroReferenceDirectionMeansPlusX) {
+  const Solution2 s = SolveTwoBone({{0, 0}, 3, 1}, {0, 0},
+                                   {.reference_direction = {0, 0}});
+  EXPECT_EQ(s.pose.shoulder_angle_rad, 0.0);
+}
+
+TEST(TwoBoneSolverTest, ToleranceBoundariesAreInclusive) {
+  const Limb2 limb{{0, 0}, 3, 1};
+  const double tol = 0x1p-10;  // exact in binary, so the sums below are too
+  const SolveOptions options{.tolerance = tol};
+  EXPECT_EQ(SolveTwoBone(limb, {4 + tol, 0}, options).outcome,
+            Outcome::kReachedSingular);
+  EXPECT_EQ(SolveTwoBone(limb, {4 + 2 * tol, 0}, options).outcome,
+            Outcome::kTooFar);
+  EXPECT_EQ(SolveTwoBone(limb, {2 - tol, 0}, options).outcome,
+            Outcome::kReachedSingular);
+  EXPECT_EQ(SolveTwoBone(limb, {2 - 2 * tol, 0}, options).outcome,
+            Outcome::kTooClose);
+  EXPECT_EQ(SolveTwoBone(limb, {tol, 0}, options).outcome,
+            Outcome::kTargetAtRoot);
+  EXPECT_EQ(SolveTwoBone(limb, {4 - 2 * tol, 0}, options).outcome,
+            Outcome::kReached);
+}
+
+TEST(TwoBoneSolverTest, DefaultToleranceIsRelativeToTotalLength) {
+  const Limb2 limb{{0, 0}, 3e6, 1e6};
+  EXPECT_EQ(EffectiveTolerance(limb, 0.0), 4e6 * kDefaultRelativeTolerance);
+  EXPECT_EQ(EffectiveTolerance(limb, 0.5), 0.5);
+  const double s = 4e6;
+  EXPECT_EQ(SolveTwoBone(limb, {s + 0.5 * s * 1e-9, 0}, {}).outcome,
+            Outcome::kReachedSingular);
+  EXPECT_EQ(SolveTwoBone(limb, {s + 2 * s * 1e-9, 0}, {}).outcome,
+            Outcome::kTooFar);
+}
+
+// A target sliding through the too-close zone keeps its bend sign: the
+// tutorial's limb flips there.
+TEST(TwoBoneSolverTest, FoldedPosesKeepTheRequestedBend) {
+  const Limb2 limb{{0, 0}, 3, 1};
+  for (Bend bend : {Bend::kPositive, Bend::kNegative}) {
+    const double expected = bend == Bend::kPositive ? kPi : -kPi;
+    for (double x = -1.9; x <= 1.9; x += 0.1) {
+      const Solution2 s = SolveTwoBone(limb, {x, 0.25}, {.bend = bend});
+      ASSERT_EQ(s.outcome, Outcome::kTooClose) << x;
+      EXPECT_EQ(s.pose.elbow_angle_rad, expected) << x;
+    }
+  }
+}
+
+TEST(TwoBoneSolverTest, TooFarIsClosestPoseStretchedTowardTarget) {
+  const Limb2 limb{{1, 1}, 2, 1.5};
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> angle(-kPi, kPi);
+  std::uniform_real_distribution<double> distance(3.6, 1000);
+  for (int i = 0; i < 1000; ++i) {
+    const double a = angle(rng), d = distance(rng);
+    const Vec2 target{1 + d * std::cos(a), 1 + d * std::sin(a)};
+    const Solution2 s = SolveTwoBone(limb, target, {});
+    ASSERT_EQ(s.outcome, Outcome::kTooFar);
+    EXPECT_NEAR(s.miss_distance, d - 3.5, 1e-12 * d);
+    EXPECT_EQ(s.pose.elbow_angle_rad, 0.0);
+    // The end lies on the root->target segment.
+    EXPECT_NEAR(Distance(limb.root, s.pose.end) + s.miss_distance, d,
+                1e-12 * d);
+  }
+}
+
+TEST(TwoBoneSolverTest, TooCloseIsClosestPoseOnTheRay) {
+  for (const Limb2& limb : {kLongUpper, kLongLower}) {
+    for (double a = -3.0; a <= 3.0; a += 0.37) {
+      const double d = 1.2;
+      const Vec2 target{d * std::cos(a), d * std::sin(a)};
+      const Solution2 s = SolveTwoBone(limb, target, {});
+      ASSERT_EQ(s.outcome, Outcome::kTooClose);
+      EXPECT_NEAR(s.miss_distance, 2.0 - d, 1e-12);
+      // End on the ray root->target at distance f = 2.
+      EXPECT_NEAR(s.pose.end.x, 2.0 * std::cos(a), 1e-12);
+      EXPECT_NEAR(s.pose.end.y, 2.0 * std::sin(a), 1e-12);
+    }
+  }
+}
+
+// No pose can do better than the closest one: sample poses densely and check
+// none gets nearer to the target than the reported miss.
+TEST(TwoBoneSolverTest, ClosestPoseBeatsEverySampledPose) {
+  const Limb2 limb{{0, 0}, 2, 0.7};
+  for (const Vec2 target : {Vec2{4, 1}, Vec2{0.3, -0.4}, Vec2{0, 0}}) {
+    const Solution2 s = SolveTwoBone(limb, target, {});
+    ASSERT_FALSE(IsReached(s.outcome));
+    for (double a = -kPi; a < kPi; a += 0.01) {
+      for (double b = -kPi; b < kPi; b += 0.01) {
+        const Pose2 p = ForwardKinematics(limb, a, b);
+        ASSERT_GE(Distance(p.end, target), s.miss_distance - 1e-12);
+      }
+    }
+  }
+}
+
+// Root distance from the origin, in total limb lengths, of the random test.
+constexpr double kMaxRootSpan = 1e3;
+
+TEST(TwoBoneSolverTest, RandomReachableTargetsAtAllScalesLandWithinTolerance) {
+  std::mt19937_64 rng(20261213);
+  std::uniform_real_distribution<double> log_scale(-6.0, 6.0);
+  std::uniform_real_distribution<double> ratio(0.05, 1.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::uniform_real_distribution<double> angle(-kPi, kPi);
+  for (int i = 0; i < 100000; ++i) {
+    const double scale = std::pow(10.0, log_scale(rng));
+    const double upper = scale, lower = scale * ratio(rng);
+    const double s = upper + lower, f = upper - lower;
+    const double root_span = kMaxRootSpan * s * (unit(rng) - 0.5);
+    const bool swap = unit(rng) < 0.5;
+    const Limb2 limb{{root_span, -root_span * unit(rng)},
+                     swap ? lower : upper, swap ? upper : lower};
+    const double tol = EffectiveTolerance(limb, 0.0);
+    const double d = f + 2 * tol + (s - f - 4 * tol) * unit(rng);
+    const double a = angle(rng);
+    const Vec2 target{limb.root.x + d * std::cos(a),
+                      limb.root.y + d * std::sin(a)};
+    const Bend bend = i % 2 ? Bend::kPositive : Bend::kNegative;
+    const Solution2 sol = SolveTwoBone(limb, target, {.bend = bend});
+    ASSERT_TRUE(IsReached(sol.outcome)) << i;
+    ASSERT_LE(sol.miss_distance, kReachAccuracy * s) << i;
+    if (sol.outcome == Outcome::kReached) {
+      ASSERT_LE(Distance(sol.other_pose.end, target), kReachAccuracy * s) << i;
+      ASSERT_EQ(sol.pose.elbow_angle_rad > 0, bend == Bend::kPositive) << i;
+    }
+    ExpectAnglesInRange(sol.pose);
+  }
+}
+
+TEST(TwoBoneSolverTest, NearSingularTargetsStayAccurate) {
+  const Limb2 limb{{0, 0}, 1.0, 1.0};
+  for (double gap : {3e-9, 1e-8, 1e-7, 1e-5}) {
+    for (double d : {2.0 - gap, gap}) {
+      const Solution2 s = SolveTwoBone(limb, {d, 0}, {});
+      ASSERT_EQ(s.outcome, Outcome::kReached) << d;
+      EXPECT_LE(s.miss_distance, 1e-15) << d;
+    }
+  }
+}
+
+TEST(TwoBoneSolverTest, InvariantUnderMovingTheRoot) {
+  const Vec2 offset{123.25, -77.5};
+  for (const Vec2 target : {Vec2{2.5, 1}, Vec2{9, 9}, Vec2{0.5, 0}, Vec2{0, 0}}) {
+    const Solution2 a = SolveTwoBone({{0, 0}, 3, 1}, target, {});
+    const Solution2 b = SolveTwoBone(
+        {offset, 3, 1}, {target.x + offset.x, target.y + offset.y}, {});
+    EXPECT_EQ(a.outcome, b.outcome);
+    EXPECT_NEAR(a.pose.shoulder_angle_rad, b.pose.shoulder_angle_rad, 1e-13);
+    EXPECT_NEAR(a.pose.elbow_angle_rad, b.pose.elbow_angle_rad, 1e-13);
+    EXPECT_NEAR(a.miss_distance, b.miss_distance, 1e-12);
+  }
+}
+
+TEST(TwoBoneSolverTest, ExtremeFiniteInputsNeverGiveNaN) {
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> exponent(-300, 300);
+  std::uniform_int_distribution<int> coin(0, 1);
+  const auto random_value = [&] {
+    const double v = std::pow(10.0, exponent(rng));
+    return coin(rng) ? v : -v;
+  };
+  const auto random_length = [&] { return std::pow(10.0, exponent(rng)); };
+  for (int i = 0; i < 100000; ++i) {
+    const Limb2 limb{{random_value(), random_value()}, random_length(),
+                     random_length()};
+    const SolveOptions options{
+        .bend = coin(rng) ? Bend::kPositive : Bend::kNegative,
+        .tolerance = coin(rng) ? 0.0 : random_length(),
+        .reference_direction = {random_value(), random_value()}};
+    const Solution2 s =
+        SolveTwoBone(limb, {random_value(), random_value()}, options);
+    ExpectAllFinite(s);
+    ExpectAnglesInRange(s.pose);
+  }
+}
+
+TEST(TwoBoneSolverTest, LargestAcceptedMagnitudesStayFinite) {
+  const double m = kMaxMagnitude;
+  const Limb2 limb{{-m, m}, m, m};
+  for (const Vec2 target : {Vec2{m, -m}, Vec2{-m, m}, Vec2{0, 0}}) {
+    for (double tol : {0.0, m}) {
+      ExpectAllFinite(SolveTwoBone(limb, target, {.tolerance = tol}));
+    }
+  }
+  const Limb2 tiny{{m, -m}, 1e-300, 1e-300};
+  ExpectAllFinite(SolveTwoBone(tiny, {-m, m}, {}));
+  ExpectAllFinite(SolveTwoBone(tiny, {-m, m}, {.tolerance = m}));
+  const double denormal = std::numeric_limits<double>::denorm_min();
+  ExpectAllFinite(SolveTwoBone({{denormal, 0}, 1, 1}, {denormal, denormal}, {}));
+}
+
+TEST(TwoBoneSolverTest, BatchEqualsSingleSolves) {
+  const Limb2 limb{{1, -2}, 104, 185};
+  std::vector<double> xs, ys;
+  for (double x = -400; x <= 400; x += 37) {
+    for (double y = -400; y <= 400; y += 41) {
+      xs.push_back(x);
+      ys.push_back(y);
+    }
+  }
+  const std::size_t n = xs.size();
+  std::vector<Outcome> outcome(n);
+  std::vector<double> shoulder(n), elbow(n), miss(n), end_x(n), end_y(n);
+  const SolveOptions options{.bend = Bend::kNegative};
+  SolveTwoBoneBatch(limb, xs, ys, options,
+                    {outcome, shoulder, elbow, miss, end_x, end_y});
+  for (std::size_t i = 0; i < n; ++i) {
+    const Solution2 s = SolveTwoBone(limb, {xs[i], ys[i]}, options);
+    ASSERT_EQ(outcome[i], s.outcome);
+    ASSERT_EQ(shoulder[i], s.pose.shoulder_angle_rad);
+    ASSERT_EQ(elbow[i], s.pose.elbow_angle_rad);
+    ASSERT_EQ(miss[i], s.miss_distance);
+    ASSERT_EQ(end_x[i], s.pose.end.x);
+    ASSERT_EQ(end_y[i], s.pose.end.y);
+  }
+}
+
+}  // namespace
+}  // namespace ik

@@ -1,0 +1,65 @@
+// Domain types of the planar two-bone limb, shared by the solver and its users.
+//
+// Frame: x right, y up. Lengths and positions share the caller's unit; angles
+// are radians, counter-clockwise positive. These types carry no validation:
+// the functions that take them state their preconditions.
+#ifndef IK_SOLVER_TYPES_H_
+#define IK_SOLVER_TYPES_H_
+
+#include <string_view>
+
+namespace ik {
+
+struct Vec2 {
+  double x = 0.0;
+  double y = 0.0;
+};
+
+// The upper bone runs root -> elbow, the lower bone elbow -> end effector.
+struct Limb2 {
+  Vec2 root;
+  double upper_length = 1.0;
+  double lower_length = 1.0;
+};
+
+// The sign of Pose2::elbow_angle_rad: kPositive turns the lower bone
+// counter-clockwise relative to the upper bone.
+enum class Bend { kPositive, kNegative };
+
+// With d = |target - root|, s = upper + lower, f = |upper - lower| and tol the
+// tolerance, the first matching row wins:
+//   kTargetAtRoot    d <= tol               folded along the reference direction
+//   kTooFar          d > s + tol            stretched toward the target
+//   kTooClose        d < f - tol            folded, end on the root->target ray
+//   kReachedSingular |d-s|<=tol, |d-f|<=tol the single (stretched/folded) pose
+//   kReached         otherwise              law of cosines, requested bend
+enum class Outcome {
+  kReached,
+  kReachedSingular,
+  kTooFar,
+  kTooClose,
+  kTargetAtRoot,
+};
+
+// Lower-case name of an outcome ("reached", "too_far", ...), for labels and
+// logs.
+std::string_view OutcomeName(Outcome outcome);
+
+// True for the outcomes in which the end effector is on the target.
+constexpr bool IsReached(Outcome outcome) {
+  return outcome == Outcome::kReached || outcome == Outcome::kReachedSingular;
+}
+
+struct Pose2 {
+  // The upper bone's absolute angle from +x, in (-pi, pi].
+  double shoulder_angle_rad = 0.0;
+  // The lower bone's angle relative to the upper bone, in [-pi, pi];
+  // 0 = straight, +-pi = folded back.
+  double elbow_angle_rad = 0.0;
+  Vec2 elbow;
+  Vec2 end;
+};
+
+}  // namespace ik
+
+#endif  // IK_SOLVER_TYPES_H_
