@@ -1,0 +1,73 @@
+// Test support: run real programs (the ikd server, the ik client) as child
+// processes, with bounded waits, so integration tests exercise the binaries a
+// user runs.
+#ifndef IK_TESTS_PROCESS_UTIL_H_
+#define IK_TESTS_PROCESS_UTIL_H_
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+namespace ik::testing {
+
+// Absolute path of a built binary, e.g. BinaryPath("server/ikd"). Uses the
+// IK_BINARY_DIR environment variable that CTest sets (see ik_test()).
+std::string BinaryPath(const std::string& relative);
+
+struct ProcessResult {
+  int exit_code = -1;  // -1 when killed by a signal or timed out
+  bool timed_out = false;
+  std::string stdout_text;
+  std::string stderr_text;
+};
+
+// Runs argv[0] with arguments argv[1..], feeding `stdin_text`, and waits at
+// most `timeout` (then kills it with SIGKILL and sets timed_out).
+ProcessResult RunProcess(const std::vector<std::string>& argv,
+                         const std::string& stdin_text = "",
+                         std::chrono::seconds timeout = std::chrono::seconds(60));
+
+// A live `ikd` on ephemeral loopback ports, started in the constructor and
+// stopped (SIGTERM, then SIGKILL after 10 s) in the destructor.
+class IkdProcess {
+ public:
+  // `extra_args` are appended to --listen 127.0.0.1:0 --metrics-listen
+  // 127.0.0.1:0. Waits up to 20 s for the startup line.
+  explicit IkdProcess(const std::vector<std::string>& extra_args = {});
+  ~IkdProcess();
+  IkdProcess(const IkdProcess&) = delete;
+  IkdProcess& operator=(const IkdProcess&) = delete;
+
+  bool ok() const { return !grpc_address_.empty(); }
+  // "127.0.0.1:PORT"
+  const std::string& grpc_address() const { return grpc_address_; }
+  // "127.0.0.1:PORT", empty when metrics are disabled.
+  const std::string& metrics_address() const { return metrics_address_; }
+  pid_t pid() const { return pid_; }
+
+  // Sends `signal` and waits up to `timeout` for the exit; returns the exit
+  // code (-1 for a signal death or time-out). Collects the remaining stderr.
+  int Stop(int signal, std::chrono::seconds timeout = std::chrono::seconds(10));
+  // Everything ikd wrote to stderr so far (complete after Stop()).
+  const std::string& stderr_text() const { return stderr_text_; }
+
+ private:
+  void DrainStderr(bool until_eof);
+
+  pid_t pid_ = -1;
+  int stderr_fd_ = -1;
+  std::string grpc_address_;
+  std::string metrics_address_;
+  std::string stderr_text_;
+};
+
+// GET http://address/path over a plain TCP socket; returns the body, or an
+// empty string on any failure (with `status` set to 0).
+std::string HttpGet(const std::string& address, const std::string& path,
+                    int* status = nullptr);
+
+}  // namespace ik::testing
+
+#endif  // IK_TESTS_PROCESS_UTIL_H_
