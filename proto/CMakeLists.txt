@@ -1,24 +1,33 @@
-# Generates the C++ messages and gRPC stubs of proto/ik/v1/ik.proto once, as
-# the ik_proto library every layer above the solver links.
-set(IK_PROTO_SRC ${CMAKE_CURRENT_SOURCE_DIR}/ik/v1/ik.proto)
-set(IK_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
-set(IK_PROTO_GENERATED
-    ${IK_PROTO_OUT}/ik/v1/ik.pb.cc ${IK_PROTO_OUT}/ik/v1/ik.pb.h
-    ${IK_PROTO_OUT}/ik/v1/ik.grpc.pb.cc ${IK_PROTO_OUT}/ik/v1/ik.grpc.pb.h)
+# Generates C++ messages and gRPC stubs once per .proto file.
+#
+# ik_proto_library(TARGET ROOT FILES...) compiles FILES (relative to ROOT) into
+# a library whose generated headers are included as "ik/v1/ik.pb.h" etc.
+function(ik_proto_library target root)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/${target}_gen)
+  set(generated)
+  set(sources)
+  foreach(file ${ARGN})
+    string(REGEX REPLACE "\\.proto$" "" stem ${file})
+    list(APPEND generated ${out}/${stem}.pb.cc ${out}/${stem}.pb.h
+         ${out}/${stem}.grpc.pb.cc ${out}/${stem}.grpc.pb.h)
+    list(APPEND sources ${root}/${file})
+  endforeach()
+  add_custom_command(
+    OUTPUT ${generated}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
+    COMMAND protobuf::protoc --proto_path=${root} --cpp_out=${out}
+            --grpc_out=${out}
+            --plugin=protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>
+            ${ARGN}
+    WORKING_DIRECTORY ${root}
+    DEPENDS ${sources} protobuf::protoc gRPC::grpc_cpp_plugin
+    COMMENT "Generating C++ and gRPC code for ${target}")
+  add_library(${target} ${generated})
+  target_include_directories(${target} PUBLIC ${out})
+  target_link_libraries(${target} PUBLIC protobuf::libprotobuf gRPC::grpc++)
+endfunction()
 
-add_custom_command(
-  OUTPUT ${IK_PROTO_GENERATED}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${IK_PROTO_OUT}
-  COMMAND protobuf::protoc
-    --proto_path=${CMAKE_CURRENT_SOURCE_DIR}
-    --cpp_out=${IK_PROTO_OUT}
-    --grpc_out=${IK_PROTO_OUT}
-    --plugin=protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>
-    ${IK_PROTO_SRC}
-  DEPENDS ${IK_PROTO_SRC} protobuf::protoc gRPC::grpc_cpp_plugin
-  COMMENT "Generating C++ and gRPC code from ik/v1/ik.proto")
-
-add_library(ik_proto ${IK_PROTO_GENERATED})
+# The ikd API and the standard health protocol's client stubs.
+ik_proto_library(ik_proto ${CMAKE_CURRENT_SOURCE_DIR}
+                 ik/v1/ik.proto grpc/health/v1/health.proto)
 add_library(ik::proto ALIAS ik_proto)
-target_include_directories(ik_proto PUBLIC ${IK_PROTO_OUT})
-target_link_libraries(ik_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
