@@ -1,1 +1,18 @@
-# client
+# The `ik` command-line client: a library of commands (ik::client) and a main
+# that only parses flags.
+add_library(ik_client_lib
+  batch.cc
+  batch_io.cc
+  channel.cc
+  format.cc
+  health.cc
+  load.cc
+  options.cc
+  solve.cc)
+add_library(ik::client ALIAS ik_client_lib)
+target_link_libraries(ik_client_lib
+  PUBLIC ik::proto gRPC::grpc++ protobuf::libprotobuf Threads::Threads
+  PRIVATE nlohmann_json::nlohmann_json)
+
+add_executable(ik ik_main.cc)
+target_link_libraries(ik PRIVATE ik::client CLI11::CLI11)

@@ -33,13 +33,19 @@ enum class Bend { kPositive, kNegative };
 //   kTooClose        d < f - tol            folded, end on the root->target ray
 //   kReachedSingular |d-s|<=tol, |d-f|<=tol the single (stretched/folded) pose
 //   kReached         otherwise              law of cosines, requested bend
+//
+// The values equal those of ik.v1.Outcome, so the service converts with a
+// cast (checked by static_asserts there); 0 is deliberately unused.
 enum class Outcome {
-  kReached,
-  kReachedSingular,
-  kTooFar,
-  kTooClose,
-  kTargetAtRoot,
+  kReached = 1,
+  kReachedSingular = 2,
+  kTooFar = 3,
+  kTooClose = 4,
+  kTargetAtRoot = 5,
 };
+
+// Number of Outcome values plus one, for arrays indexed by outcome value.
+inline constexpr int kOutcomeSlots = 6;
 
 // Lower-case name of an outcome ("reached", "too_far", ...), for labels and
 // logs.

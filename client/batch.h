@@ -1,0 +1,40 @@
+// `ik batch`: many targets for one limb through IkService.SolveBatch.
+#ifndef IK_CLIENT_BATCH_H_
+#define IK_CLIENT_BATCH_H_
+
+#include <cstdint>
+#include <istream>
+#include <ostream>
+#include <string>
+
+#include "client/batch_io.h"
+#include "client/channel.h"
+#include "client/command_result.h"
+#include "client/options.h"
+
+namespace ik::client {
+
+inline constexpr std::int64_t kDefaultChunkSize = 10000;
+
+struct BatchOptions {
+  LimbOptions limb;
+  std::string in_path;   // "-" reads `stdin_stream`.
+  std::string out_path;  // "-" writes `stdout_stream`.
+  BatchFormat format = BatchFormat::kCsv;        // Input and output alike.
+  std::int64_t chunk_size = kDefaultChunkSize;  // Targets per call, >= 1.
+};
+
+// Reads and checks every target first, then sends them in order as
+// SolveBatch calls of at most chunk_size targets (each with its own deadline)
+// and writes one result per target, in input order. Returns Ok; Usage when
+// the input cannot be opened or is malformed (then nothing is sent and the
+// output is not opened) or the output cannot be opened; Failure when a call
+// fails ("SolveBatch failed: CODE: message"; the output then holds the
+// results of the chunks before it) or writing fails.
+CommandResult RunBatch(const ConnectionOptions& connection,
+                       const BatchOptions& options, std::istream& stdin_stream,
+                       std::ostream& stdout_stream);
+
+}  // namespace ik::client
+
+#endif  // IK_CLIENT_BATCH_H_

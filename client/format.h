@@ -1,0 +1,38 @@
+// Output formatting for `ik`: numbers, outcomes and Solve answers.
+#ifndef IK_CLIENT_FORMAT_H_
+#define IK_CLIENT_FORMAT_H_
+
+#include <string>
+
+#include "client/command_result.h"
+#include "ik/v1/ik.pb.h"
+
+namespace ik::client {
+
+// The shortest text that reads back as exactly `value` ("0.1", "225",
+// "-0.95019...", "1e-300"); "nan"/"inf"/"-inf" for non-finite values.
+std::string FormatNumber(double value);
+
+// The enum name of `outcome`, e.g. "REACHED"; the number for unknown values.
+std::string OutcomeName(int outcome);
+
+// The unit an angle is shown in.
+enum class AngleUnit { kRadians, kDegrees };
+
+// Converts every angle in `response` (shoulder_angle and elbow_angle of pose
+// and, when present, other_pose) from radians to degrees.
+void ConvertAnglesToDegrees(ik::v1::SolveResponse* response);
+
+// A readable multi-line answer (ends with '\n'): outcome, the pose's angles
+// labelled with `unit` (the angles must already be in that unit), elbow and
+// end positions, miss distance, and the other pose when present.
+std::string FormatSolveText(const ik::v1::SolveResponse& response,
+                            AngleUnit unit);
+
+// Protobuf's canonical JSON of `response`, printing primitive fields even when
+// zero, followed by '\n'. Error: the serializer's message.
+ParseResult<std::string> FormatSolveJson(const ik::v1::SolveResponse& response);
+
+}  // namespace ik::client
+
+#endif  // IK_CLIENT_FORMAT_H_

@@ -1,0 +1,40 @@
+#include "client/solve.h"
+
+#include "ik/v1/ik.grpc.pb.h"
+
+namespace ik::client {
+
+CommandResult RunSolve(const ConnectionOptions& connection,
+                       const SolveOptions& options, std::ostream& out) {
+  ik::v1::SolveRequest request;
+  FillLimb(options.limb, request.mutable_limb());
+  request.mutable_target()->set_x(options.target.x);
+  request.mutable_target()->set_y(options.target.y);
+  request.set_bend(options.limb.bend);
+  request.set_tolerance(options.limb.tolerance);
+  request.mutable_reference_direction()->set_x(options.reference_direction.x);
+  request.mutable_reference_direction()->set_y(options.reference_direction.y);
+
+  const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
+  grpc::ClientContext context;
+  SetDeadline(connection, &context);
+  ik::v1::SolveResponse response;
+  const grpc::Status status = stub->Solve(&context, request, &response);
+  if (!status.ok()) {
+    return CommandResult::Failure(RpcFailureMessage("Solve", status));
+  }
+
+  if (options.unit == AngleUnit::kDegrees) ConvertAnglesToDegrees(&response);
+  if (options.json) {
+    const ParseResult<std::string> json = FormatSolveJson(response);
+    if (!json.ok()) return CommandResult::Failure(json.error);
+    out << json.value;
+  } else {
+    out << FormatSolveText(response, options.unit);
+  }
+  out.flush();
+  if (!out) return CommandResult::Failure("writing the answer failed");
+  return CommandResult::Ok();
+}
+
+}  // namespace ik::client

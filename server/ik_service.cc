@@ -1,0 +1,137 @@
+// ik.v1.IkService on the callback API.
+#include "server/ik_service.h"
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "server/solve_handlers.h"
+
+namespace ik::server {
+namespace {
+
+using grpc::Status;
+using grpc::StatusCode;
+
+bool DeadlinePassed(const grpc::CallbackServerContext* context) {
+  return context->deadline() < std::chrono::system_clock::now();
+}
+
+const Status kDeadlineExceeded(StatusCode::DEADLINE_EXCEEDED,
+                               "deadline passed before the call was computed");
+
+// Answers one SolveStream request at a time, in order: read, solve, write,
+// read... so a slow reader applies back-pressure instead of queueing answers.
+class SolveStreamReactor final
+    : public grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse> {
+ public:
+  SolveStreamReactor(ServiceMetrics& metrics, ShadowVerifier* verifier)
+      : metrics_(metrics),
+        verifier_(verifier),
+        recorder_(metrics, Method::kSolveStream) {
+    StartRead(&request_);
+  }
+
+  void OnReadDone(bool ok) override {
+    if (!ok) {  // the client half-closed (or the call ended)
+      Finish(Status::OK);
+      return;
+    }
+    response_.Clear();
+    const Status status = HandleSolve(request_, &response_);
+    if (!status.ok()) {
+      Finish(Status(status.error_code(), "request[" + std::to_string(index_) +
+                                             "]: " + status.error_message()));
+      return;
+    }
+    metrics_.RecordSolves(static_cast<Outcome>(response_.outcome()));
+    StartWrite(&response_);
+  }
+
+  void OnWriteDone(bool ok) override {
+    if (!ok) {
+      Finish(Status(StatusCode::CANCELLED, "stream closed by the client"));
+      return;
+    }
+    ++index_;
+    StartRead(&request_);
+  }
+
+  void OnDone() override { delete this; }
+
+  void Finish(const Status& status) {
+    recorder_.Finish(status.error_code());
+    grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>::Finish(
+        status);
+  }
+
+ private:
+  ServiceMetrics& metrics_;
+  ShadowVerifier* verifier_;
+  CallRecorder recorder_;
+  v1::SolveRequest request_;
+  v1::SolveResponse response_;
+  std::size_t index_ = 0;
+};
+
+}  // namespace
+
+IkService::IkService(const Options& options, ServiceMetrics& metrics,
+                     WorkerPool& pool, ShadowVerifier* verifier)
+    : options_(options), metrics_(metrics), pool_(pool), verifier_(verifier) {}
+
+grpc::ServerUnaryReactor* IkService::Solve(grpc::CallbackServerContext* context,
+                                           const v1::SolveRequest* request,
+                                           v1::SolveResponse* response) {
+  CallRecorder recorder(metrics_, Method::kSolve);
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  Status status = DeadlinePassed(context) ? kDeadlineExceeded
+                                          : HandleSolve(*request, response);
+  if (status.ok()) {
+    metrics_.RecordSolves(static_cast<Outcome>(response->outcome()));
+  }
+  recorder.Finish(status.error_code());
+  reactor->Finish(status);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* IkService::SolveBatch(
+    grpc::CallbackServerContext* context, const v1::SolveBatchRequest* request,
+    v1::SolveBatchResponse* response) {
+  auto recorder = std::make_shared<CallRecorder>(metrics_, Method::kSolveBatch);
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  // Runs the batch and finishes the call; `context` stays valid until Finish.
+  auto run = [this, context, request, response, reactor, recorder] {
+    OutcomeCounts counts{};
+    const Status status =
+        DeadlinePassed(context)
+            ? kDeadlineExceeded
+            : HandleSolveBatch(
+                  *request, options_.max_batch,
+                  [context] { return context->IsCancelled(); }, response,
+                  &counts);
+    if (status.ok()) {
+      metrics_.RecordSolves(counts);
+      metrics_.RecordBatchSize(static_cast<std::size_t>(request->target_x_size()));
+    }
+    recorder->Finish(status.error_code());
+    reactor->Finish(status);
+  };
+  const auto targets = static_cast<std::size_t>(request->target_x_size());
+  if (targets <= kInlineBatchLimit || targets > options_.max_batch) {
+    run();
+  } else if (!pool_.TrySubmit(run)) {
+    const Status busy(StatusCode::RESOURCE_EXHAUSTED,
+                      "server busy: the batch queue is full, retry later");
+    recorder->Finish(busy.error_code());
+    reactor->Finish(busy);
+  }
+  return reactor;
+}
+
+grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>*
+IkService::SolveStream(grpc::CallbackServerContext* context) {
+  return new SolveStreamReactor(metrics_, verifier_);
+}
+
+}  // namespace ik::server

@@ -1,0 +1,52 @@
+// ik.v1.IkService on gRPC's callback API: validate -> convert -> solve ->
+// convert -> status, recording metrics for every call.
+#ifndef IK_SERVER_IK_SERVICE_H_
+#define IK_SERVER_IK_SERVICE_H_
+
+#include <cstddef>
+
+#include "grpcpp/grpcpp.h"
+#include "ik/v1/ik.grpc.pb.h"
+#include "server/service_metrics.h"
+#include "server/worker_pool.h"
+
+namespace ik::server {
+
+class ShadowVerifier;
+
+// Batches with more targets than this run on the worker pool, so that long
+// computations never hold gRPC's callback threads; smaller ones run inline.
+inline constexpr std::size_t kInlineBatchLimit = 4096;
+
+class IkService final : public v1::IkService::CallbackService {
+ public:
+  struct Options {
+    // Largest SolveBatch accepted; larger ones get RESOURCE_EXHAUSTED.
+    std::size_t max_batch = 1'000'000;
+  };
+
+  // Borrows `metrics`, `pool` and `verifier` (may be null), which must
+  // outlive the service (and the server it is registered with).
+  IkService(const Options& options, ServiceMetrics& metrics, WorkerPool& pool,
+            ShadowVerifier* verifier);
+
+  grpc::ServerUnaryReactor* Solve(grpc::CallbackServerContext* context,
+                                  const v1::SolveRequest* request,
+                                  v1::SolveResponse* response) override;
+  grpc::ServerUnaryReactor* SolveBatch(
+      grpc::CallbackServerContext* context,
+      const v1::SolveBatchRequest* request,
+      v1::SolveBatchResponse* response) override;
+  grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* SolveStream(
+      grpc::CallbackServerContext* context) override;
+
+ private:
+  const Options options_;
+  ServiceMetrics& metrics_;
+  WorkerPool& pool_;
+  ShadowVerifier* verifier_;
+};
+
+}  // namespace ik::server
+
+#endif  // IK_SERVER_IK_SERVICE_H_

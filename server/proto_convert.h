@@ -1,0 +1,31 @@
+// Conversion between ik.v1 protobuf messages and the solver's domain types.
+//
+// Conversions are total and do not validate: validate first
+// (request_validation.h), then convert.
+#ifndef IK_SERVER_PROTO_CONVERT_H_
+#define IK_SERVER_PROTO_CONVERT_H_
+
+#include "ik/v1/ik.pb.h"
+#include "solver/two_bone_solver.h"
+#include "solver/types.h"
+
+namespace ik::server {
+
+Vec2 ToDomain(const v1::Vec2& v);
+Limb2 ToDomain(const v1::Limb2& limb);
+// BEND_UNSPECIFIED means positive.
+Bend ToDomain(v1::Bend bend);
+// The reference direction defaults to +x (the solver treats (0,0) as +x).
+SolveOptions ToSolveOptions(const v1::SolveRequest& request);
+SolveOptions ToSolveOptions(const v1::SolveBatchRequest& request);
+
+void ToProto(Vec2 v, v1::Vec2* out);
+void ToProto(const Pose2& pose, v1::Pose2* out);
+v1::Outcome ToProto(Outcome outcome);
+// Fills `out` from a solution; other_pose is set only when the solution has
+// one.
+void ToProto(const Solution2& solution, v1::SolveResponse* out);
+
+}  // namespace ik::server
+
+#endif  // IK_SERVER_PROTO_CONVERT_H_

@@ -1,0 +1,35 @@
+// Validation of ik.v1 requests before they reach the solver.
+//
+// Every check the solver's preconditions need happens here, so a request that
+// passes can be solved without NaN or overflow. Failures are values, mapped
+// one-to-one onto gRPC codes: INVALID_ARGUMENT for a bad field (the message
+// names the field, the batch index where there is one, and the value, e.g.
+// "limb.upper_length must be finite and > 0, got -1"), RESOURCE_EXHAUSTED for
+// a batch over the server's limit.
+#ifndef IK_SERVER_REQUEST_VALIDATION_H_
+#define IK_SERVER_REQUEST_VALIDATION_H_
+
+#include <cstddef>
+#include <string>
+
+#include "grpcpp/support/status.h"
+#include "ik/v1/ik.pb.h"
+
+namespace ik::server {
+
+// Formats a double the way error messages show it: shortest round-trip form
+// ("-1", "0.1", "1e+301", "nan", "-inf").
+std::string FormatValue(double value);
+
+// Checks a Solve (or one SolveStream) request. OK or INVALID_ARGUMENT.
+grpc::Status ValidateSolveRequest(const v1::SolveRequest& request);
+
+// Checks a SolveBatch request: the limb, bend and tolerance as for Solve, the
+// target arrays of equal length (OK when both are empty) with every value
+// finite and bounded, and at most `max_batch` targets (RESOURCE_EXHAUSTED).
+grpc::Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
+                                       std::size_t max_batch);
+
+}  // namespace ik::server
+
+#endif  // IK_SERVER_REQUEST_VALIDATION_H_

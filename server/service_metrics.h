@@ -1,0 +1,84 @@
+// The Prometheus metrics ikd exports, built once and kept as references.
+//
+// prometheus-cpp's Family::Add is slow and takes a lock, so every child the
+// request path touches (one per method x status code, per outcome) is
+// created in the constructor; recording is then a lookup in a fixed array.
+//
+// Exported (all lower-case label values):
+//   ik_rpc_requests_total{method,code}   calls answered, by gRPC status code
+//   ik_rpc_duration_seconds{method}      histogram, 10 us .. 1 s buckets
+//   ik_rpc_in_flight{method}             calls being handled
+//   ik_solves_total{outcome}             targets solved (each batch target)
+//   ik_batch_targets                     histogram of SolveBatch sizes
+#ifndef IK_SERVER_SERVICE_METRICS_H_
+#define IK_SERVER_SERVICE_METRICS_H_
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+#include "grpcpp/support/status.h"
+#include "prometheus/counter.h"
+#include "prometheus/gauge.h"
+#include "prometheus/histogram.h"
+#include "prometheus/registry.h"
+#include "solver/types.h"
+
+namespace ik::server {
+
+// The RPC methods, as they appear in the `method` label.
+enum class Method { kSolve, kSolveBatch, kSolveStream };
+inline constexpr std::size_t kMethodCount = 3;
+std::string_view MethodLabel(Method method);
+
+// Lower-case name of a gRPC status code ("ok", "invalid_argument", ...).
+std::string_view CodeLabel(grpc::StatusCode code);
+
+// Thread-safe; the registry must outlive it.
+class ServiceMetrics {
+ public:
+  explicit ServiceMetrics(prometheus::Registry& registry);
+
+  // One finished call: its status and wall time in seconds.
+  void RecordCall(Method method, grpc::StatusCode code, double seconds);
+  // `count` targets solved with `outcome`.
+  void RecordSolves(Outcome outcome, std::uint64_t count = 1);
+  // Outcome counts indexed by Outcome value (see kOutcomeSlots).
+  void RecordSolves(const std::array<std::uint64_t, kOutcomeSlots>& counts);
+  void RecordBatchSize(std::size_t targets);
+  prometheus::Gauge& in_flight(Method method) {
+    return *in_flight_[static_cast<std::size_t>(method)];
+  }
+
+ private:
+  // gRPC codes run from OK (0) to UNAUTHENTICATED (16).
+  static constexpr std::size_t kCodeCount = 17;
+
+  std::array<std::array<prometheus::Counter*, kCodeCount>, kMethodCount>
+      requests_{};
+  std::array<prometheus::Histogram*, kMethodCount> durations_{};
+  std::array<prometheus::Gauge*, kMethodCount> in_flight_{};
+  std::array<prometheus::Counter*, kOutcomeSlots> solves_{};
+  prometheus::Histogram* batch_targets_ = nullptr;
+};
+
+// Counts a call in flight for its lifetime and records it when done.
+class CallRecorder {
+ public:
+  CallRecorder(ServiceMetrics& metrics, Method method);
+  ~CallRecorder() = default;
+  CallRecorder(const CallRecorder&) = delete;
+  CallRecorder& operator=(const CallRecorder&) = delete;
+  // Records the call's status and duration; call exactly once.
+  void Finish(grpc::StatusCode code);
+
+ private:
+  ServiceMetrics& metrics_;
+  Method method_;
+  std::int64_t start_ns_;
+};
+
+}  // namespace ik::server
+
+#endif  // IK_SERVER_SERVICE_METRICS_H_

@@ -1,0 +1,83 @@
+// The per-method request path shared by the gRPC service and its tests.
+#include "server/solve_handlers.h"
+
+#include <algorithm>
+#include <span>
+#include <vector>
+
+#include "server/proto_convert.h"
+#include "server/request_validation.h"
+#include "solver/two_bone_solver.h"
+
+namespace ik::server {
+namespace {
+
+// Resizes a packed repeated field to `n` and returns its storage.
+std::span<double> Packed(google::protobuf::RepeatedField<double>* field,
+                         std::size_t n) {
+  field->Resize(static_cast<int>(n), 0.0);
+  return {field->mutable_data(), n};
+}
+
+}  // namespace
+
+grpc::Status HandleSolve(const v1::SolveRequest& request,
+                         v1::SolveResponse* response) {
+  if (grpc::Status status = ValidateSolveRequest(request); !status.ok()) {
+    return status;
+  }
+  const Solution2 solution =
+      SolveTwoBone(ToDomain(request.limb()), ToDomain(request.target()),
+                   ToSolveOptions(request));
+  ToProto(solution, response);
+  return grpc::Status::OK;
+}
+
+grpc::Status HandleSolveBatch(const v1::SolveBatchRequest& request,
+                              std::size_t max_batch,
+                              const std::function<bool()>& cancelled,
+                              v1::SolveBatchResponse* response,
+                              OutcomeCounts* counts) {
+  if (grpc::Status status = ValidateSolveBatchRequest(request, max_batch);
+      !status.ok()) {
+    return status;
+  }
+  const std::size_t n = static_cast<std::size_t>(request.target_x_size());
+  const Limb2 limb = ToDomain(request.limb());
+  const SolveOptions options = ToSolveOptions(request);
+  std::vector<Outcome> outcomes(n);
+  const BatchOutput output{outcomes,
+                           Packed(response->mutable_shoulder_angle(), n),
+                           Packed(response->mutable_elbow_angle(), n),
+                           Packed(response->mutable_miss_distance(), n),
+                           Packed(response->mutable_end_x(), n),
+                           Packed(response->mutable_end_y(), n)};
+  const std::span<const double> xs(request.target_x().data(), n);
+  const std::span<const double> ys(request.target_y().data(), n);
+  for (std::size_t begin = 0; begin < n; begin += kBatchChunk) {
+    if (cancelled && cancelled()) {
+      response->Clear();
+      return grpc::Status(grpc::StatusCode::CANCELLED,
+                          "batch cancelled by the client after " +
+                              std::to_string(begin) + " of " +
+                              std::to_string(n) + " targets");
+    }
+    const std::size_t size = std::min(kBatchChunk, n - begin);
+    SolveTwoBoneBatch(
+        limb, xs.subspan(begin, size), ys.subspan(begin, size), options,
+        {output.outcome.subspan(begin, size),
+         output.shoulder_angle_rad.subspan(begin, size),
+         output.elbow_angle_rad.subspan(begin, size),
+         output.miss_distance.subspan(begin, size),
+         output.end_x.subspan(begin, size), output.end_y.subspan(begin, size)});
+  }
+  auto* outcome_field = response->mutable_outcome();
+  outcome_field->Resize(static_cast<int>(n), v1::OUTCOME_UNSPECIFIED);
+  for (std::size_t i = 0; i < n; ++i) {
+    outcome_field->Set(static_cast<int>(i), ToProto(outcomes[i]));
+    ++(*counts)[static_cast<std::size_t>(outcomes[i])];
+  }
+  return grpc::Status::OK;
+}
+
+}  // namespace ik::server

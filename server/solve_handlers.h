@@ -1,0 +1,42 @@
+// The validate -> convert -> solve -> respond path of each ik.v1 method,
+// independent of how the call arrived (gRPC reactor, fuzzer, tests).
+#ifndef IK_SERVER_SOLVE_HANDLERS_H_
+#define IK_SERVER_SOLVE_HANDLERS_H_
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+
+#include "grpcpp/support/status.h"
+#include "ik/v1/ik.pb.h"
+#include "solver/types.h"
+
+namespace ik::server {
+
+// Validates `request` and, when valid, fills `response` with its answer.
+// Returns OK or INVALID_ARGUMENT (response untouched).
+grpc::Status HandleSolve(const v1::SolveRequest& request,
+                         v1::SolveResponse* response);
+
+// Targets solved between two checks of `cancelled` in HandleSolveBatch: small
+// enough that a cancelled million-target batch stops within ~1 ms.
+inline constexpr std::size_t kBatchChunk = 16384;
+
+// Outcome counts of a batch, indexed by Outcome value.
+using OutcomeCounts = std::array<std::uint64_t, kOutcomeSlots>;
+
+// Validates `request` (at most `max_batch` targets) and solves it into
+// `response` in request order, adding each target's outcome to `counts`.
+// `cancelled` is polled between chunks; when it returns true the batch stops
+// and CANCELLED is returned. Returns OK, INVALID_ARGUMENT, RESOURCE_EXHAUSTED
+// or CANCELLED.
+grpc::Status HandleSolveBatch(const v1::SolveBatchRequest& request,
+                              std::size_t max_batch,
+                              const std::function<bool()>& cancelled,
+                              v1::SolveBatchResponse* response,
+                              OutcomeCounts* counts);
+
+}  // namespace ik::server
+
+#endif  // IK_SERVER_SOLVE_HANDLERS_H_
