@@ -19,17 +19,25 @@ bool DeadlinePassed(const grpc::CallbackServerContext* context) {
 
 const Status kDeadlineExceeded(StatusCode::DEADLINE_EXCEEDED,
                                "deadline passed before the call was computed");
+const Status kShuttingDown(StatusCode::UNAVAILABLE,
+                           "ikd is shutting down; retry on another replica");
 
 // Answers one SolveStream request at a time, in order: read, solve, write,
 // read... so a slow reader applies back-pressure instead of queueing answers.
 class SolveStreamReactor final
     : public grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse> {
  public:
-  SolveStreamReactor(ServiceMetrics& metrics, ShadowVerifier* verifier)
+  // A stream opened while draining is refused at once.
+  SolveStreamReactor(ServiceMetrics& metrics, ShadowVerifier* verifier,
+                     bool refuse)
       : metrics_(metrics),
         verifier_(verifier),
         recorder_(metrics, Method::kSolveStream) {
-    StartRead(&request_);
+    if (refuse) {
+      Finish(kShuttingDown);
+    } else {
+      StartRead(&request_);
+    }
   }
 
   void OnReadDone(bool ok) override {
@@ -85,8 +93,9 @@ grpc::ServerUnaryReactor* IkService::Solve(grpc::CallbackServerContext* context,
                                            v1::SolveResponse* response) {
   CallRecorder recorder(metrics_, Method::kSolve);
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  Status status = DeadlinePassed(context) ? kDeadlineExceeded
-                                          : HandleSolve(*request, response);
+  Status status = draining()                ? kShuttingDown
+                  : DeadlinePassed(context) ? kDeadlineExceeded
+                                            : HandleSolve(*request, response);
   if (status.ok()) {
     metrics_.RecordSolves(static_cast<Outcome>(response->outcome()));
   }
@@ -118,7 +127,10 @@ grpc::ServerUnaryReactor* IkService::SolveBatch(
     reactor->Finish(status);
   };
   const auto targets = static_cast<std::size_t>(request->target_x_size());
-  if (targets <= kInlineBatchLimit || targets > options_.max_batch) {
+  if (draining()) {
+    recorder->Finish(kShuttingDown.error_code());
+    reactor->Finish(kShuttingDown);
+  } else if (targets <= kInlineBatchLimit || targets > options_.max_batch) {
     run();
   } else if (!pool_.TrySubmit(run)) {
     const Status busy(StatusCode::RESOURCE_EXHAUSTED,
@@ -131,7 +143,7 @@ grpc::ServerUnaryReactor* IkService::SolveBatch(
 
 grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>*
 IkService::SolveStream(grpc::CallbackServerContext* context) {
-  return new SolveStreamReactor(metrics_, verifier_);
+  return new SolveStreamReactor(metrics_, verifier_, draining());
 }
 
 }  // namespace ik::server

@@ -3,6 +3,7 @@
 #ifndef IK_SERVER_IK_SERVICE_H_
 #define IK_SERVER_IK_SERVICE_H_
 
+#include <atomic>
 #include <cstddef>
 
 #include "grpcpp/grpcpp.h"
@@ -40,11 +41,18 @@ class IkService final : public v1::IkService::CallbackService {
   grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* SolveStream(
       grpc::CallbackServerContext* context) override;
 
+  // From now on new calls get UNAVAILABLE; calls already running (and open
+  // streams) go on. Thread-safe.
+  void StartDraining() { draining_.store(true, std::memory_order_release); }
+
  private:
+  bool draining() const { return draining_.load(std::memory_order_acquire); }
+
   const Options options_;
   ServiceMetrics& metrics_;
   WorkerPool& pool_;
   ShadowVerifier* verifier_;
+  std::atomic<bool> draining_{false};
 };
 
 }  // namespace ik::server

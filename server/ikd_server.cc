@@ -27,6 +27,8 @@ constexpr std::size_t kQueuedBatchesPerWorker = 4;
 
 constexpr char kServiceName[] = "ik.v1.IkService";
 
+constexpr std::chrono::milliseconds kDrainPollInterval{5};
+
 // "host" part of "host:port" (IPv6 hosts keep their brackets).
 std::string HostOf(const std::string& address) {
   const std::size_t colon = address.rfind(':');
@@ -109,6 +111,9 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
   int selected_port = 0;
   builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(),
                            &selected_port);
+  // gRPC sets SO_REUSEPORT by default, which would let a second ikd bind the
+  // same port and silently split the traffic; a taken port must be an error.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.SetMaxReceiveMessageSize(
       static_cast<int>(MaxReceiveMessageBytes(options.max_batch)));
   builder.RegisterService(state->service.get());
@@ -133,13 +138,21 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
 void IkdServer::Shutdown() {
   if (state_ == nullptr || state_->shut_down) return;
   state_->shut_down = true;
-  // Health watchers see the drain before the listeners close.
+  // Health watchers see the drain first; then new calls are refused with
+  // UNAVAILABLE while running ones get the grace period. gRPC's own
+  // Shutdown(deadline) would also wait out the deadline for idle connected
+  // clients, so ikd drains by its own count of calls in flight and then
+  // shuts gRPC down at once, cancelling whatever is left.
   state_->server->GetHealthCheckService()->SetServingStatus(false);
-  const auto deadline =
-      std::chrono::system_clock::now() +
-      std::chrono::duration_cast<std::chrono::system_clock::duration>(
-          state_->grace_period);
-  state_->server->Shutdown(deadline);
+  state_->service->StartDraining();
+  const auto give_up = std::chrono::steady_clock::now() +
+                       std::chrono::duration_cast<std::chrono::nanoseconds>(
+                           state_->grace_period);
+  while (state_->metrics->calls_in_flight() > 0 &&
+         std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(kDrainPollInterval);
+  }
+  state_->server->Shutdown(std::chrono::system_clock::now());
   state_->server->Wait();
   state_->pool.reset();  // runs any batch still queued, then joins
   state_->exposer.reset();

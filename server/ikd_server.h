@@ -45,8 +45,10 @@ class IkdServer {
   // "host:port" of /metrics, or empty when disabled.
   const std::string& metrics_address() const { return metrics_address_; }
 
-  // Graceful stop: health flips to NOT_SERVING, listeners close, in-flight
-  // calls get the grace period, then the rest are cancelled. Idempotent.
+  // Graceful stop: health flips to NOT_SERVING, new calls get UNAVAILABLE,
+  // calls in flight (and open streams) get up to the grace period, then gRPC
+  // shuts down, cancelling what is left. Returns as soon as nothing is in
+  // flight. Idempotent.
   void Shutdown();
 
  private:

@@ -136,6 +136,7 @@ void ServiceMetrics::RecordBatchSize(std::size_t targets) {
 
 CallRecorder::CallRecorder(ServiceMetrics& metrics, Method method)
     : metrics_(metrics), method_(method), start_ns_(NowNs()) {
+  metrics_.calls_in_flight_.fetch_add(1, std::memory_order_acq_rel);
   metrics_.in_flight(method_).Increment();
 }
 
@@ -143,6 +144,7 @@ void CallRecorder::Finish(grpc::StatusCode code) {
   metrics_.in_flight(method_).Decrement();
   metrics_.RecordCall(method_, code, static_cast<double>(NowNs() - start_ns_) *
                                          1e-9);
+  metrics_.calls_in_flight_.fetch_sub(1, std::memory_order_acq_rel);
 }
 
 }  // namespace ik::server

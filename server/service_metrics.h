@@ -14,6 +14,7 @@
 #define IK_SERVER_SERVICE_METRICS_H_
 
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
@@ -50,6 +51,10 @@ class ServiceMetrics {
   prometheus::Gauge& in_flight(Method method) {
     return *in_flight_[static_cast<std::size_t>(method)];
   }
+  // Calls started and not yet recorded, over all methods (for draining).
+  std::int64_t calls_in_flight() const {
+    return calls_in_flight_.load(std::memory_order_acquire);
+  }
 
  private:
   // gRPC codes run from OK (0) to UNAUTHENTICATED (16).
@@ -61,6 +66,9 @@ class ServiceMetrics {
   std::array<prometheus::Gauge*, kMethodCount> in_flight_{};
   std::array<prometheus::Counter*, kOutcomeSlots> solves_{};
   prometheus::Histogram* batch_targets_ = nullptr;
+  std::atomic<std::int64_t> calls_in_flight_{0};
+
+  friend class CallRecorder;
 };
 
 // Counts a call in flight for its lifetime and records it when done.

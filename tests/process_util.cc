@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <regex>
@@ -113,9 +114,14 @@ ProcessResult RunProcess(const std::vector<std::string>& argv,
 }
 
 IkdProcess::IkdProcess(const std::vector<std::string>& extra_args) {
-  std::vector<std::string> argv = {BinaryPath("server/ikd"), "--listen",
-                                   "127.0.0.1:0", "--metrics-listen",
-                                   "127.0.0.1:0"};
+  std::vector<std::string> argv = {BinaryPath("server/ikd")};
+  const auto given = [&extra_args](const char* flag) {
+    return std::find(extra_args.begin(), extra_args.end(), flag) !=
+           extra_args.end();
+  };
+  for (const char* flag : {"--listen", "--metrics-listen"}) {
+    if (!given(flag)) argv.insert(argv.end(), {flag, "127.0.0.1:0"});
+  }
   argv.insert(argv.end(), extra_args.begin(), extra_args.end());
   int err[2];
   if (pipe(err)) throw std::runtime_error("pipe");

@@ -33,8 +33,9 @@ ProcessResult RunProcess(const std::vector<std::string>& argv,
 // stopped (SIGTERM, then SIGKILL after 10 s) in the destructor.
 class IkdProcess {
  public:
-  // `extra_args` are appended to --listen 127.0.0.1:0 --metrics-listen
-  // 127.0.0.1:0. Waits up to 20 s for the startup line.
+  // Runs ikd with `extra_args`, plus --listen 127.0.0.1:0 and
+  // --metrics-listen 127.0.0.1:0 unless `extra_args` sets them. Waits up to
+  // 20 s for the startup line.
   explicit IkdProcess(const std::vector<std::string>& extra_args = {});
   ~IkdProcess();
   IkdProcess(const IkdProcess&) = delete;

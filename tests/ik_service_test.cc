@@ -1,0 +1,350 @@
+// IkService through a real gRPC server on an ephemeral loopback port, in
+// process: answers agree with the solver, bad input gets its code and
+// message, health answers.
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "gmock/gmock.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "grpcpp/grpcpp.h"
+#include "gtest/gtest.h"
+#include "ik/v1/ik.grpc.pb.h"
+#include "server/ik_service.h"
+#include "server/ikd_server.h"
+#include "server/proto_convert.h"
+#include "solver/two_bone_solver.h"
+
+namespace ik::server {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+class IkServiceTest : public testing::Test {
+ protected:
+  void SetUp() override { StartServer({}); }
+
+  void StartServer(ServerOptions options) {
+    options.listen = "127.0.0.1:0";
+    options.metrics_listen = "";
+    options.grace_period_seconds = 1;
+    server_.reset();
+    ASSERT_TRUE(IkdServer::Start(options, &server_).ok());
+    grpc::ChannelArguments args;
+    args.SetMaxReceiveMessageSize(-1);
+    channel_ = grpc::CreateCustomChannel(
+        server_->grpc_address(), grpc::InsecureChannelCredentials(), args);
+    stub_ = v1::IkService::NewStub(channel_);
+  }
+
+  static std::unique_ptr<grpc::ClientContext> Context() {
+    auto context = std::make_unique<grpc::ClientContext>();
+    context->set_deadline(std::chrono::system_clock::now() +
+                          std::chrono::seconds(30));
+    return context;
+  }
+
+  grpc::Status Solve(const v1::SolveRequest& request,
+                     v1::SolveResponse* response) {
+    return stub_->Solve(Context().get(), request, response);
+  }
+
+  std::unique_ptr<IkdServer> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::IkService::Stub> stub_;
+};
+
+v1::SolveRequest MakeRequest(double x, double y, v1::Bend bend) {
+  v1::SolveRequest request;
+  request.mutable_limb()->mutable_root()->set_x(1.5);
+  request.mutable_limb()->mutable_root()->set_y(-2);
+  request.mutable_limb()->set_upper_length(104);
+  request.mutable_limb()->set_lower_length(185);
+  request.mutable_target()->set_x(x);
+  request.mutable_target()->set_y(y);
+  request.set_bend(bend);
+  return request;
+}
+
+// Targets over every outcome of the 104/185 limb rooted at (1.5, -2).
+std::vector<std::pair<double, double>> Targets() {
+  std::vector<std::pair<double, double>> targets = {
+      {1.5, -2}, {290.5, -2}, {1.5, 79}, {1.5, 10}, {400, 300}, {150, 160}};
+  for (double x = -320; x <= 320; x += 45) {
+    for (double y = -300; y <= 300; y += 55) targets.push_back({x, y});
+  }
+  return targets;
+}
+
+v1::SolveResponse Expected(const v1::SolveRequest& request) {
+  v1::SolveResponse expected;
+  ToProto(SolveTwoBone(ToDomain(request.limb()), ToDomain(request.target()),
+                       ToSolveOptions(request)),
+          &expected);
+  return expected;
+}
+
+void ExpectSamePose(const v1::Pose2& a, const v1::Pose2& b) {
+  EXPECT_EQ(a.shoulder_angle(), b.shoulder_angle());
+  EXPECT_EQ(a.elbow_angle(), b.elbow_angle());
+  EXPECT_EQ(a.elbow().x(), b.elbow().x());
+  EXPECT_EQ(a.elbow().y(), b.elbow().y());
+  EXPECT_EQ(a.end().x(), b.end().x());
+  EXPECT_EQ(a.end().y(), b.end().y());
+}
+
+void ExpectSameResponse(const v1::SolveResponse& a,
+                        const v1::SolveResponse& b) {
+  EXPECT_EQ(a.outcome(), b.outcome());
+  EXPECT_EQ(a.miss_distance(), b.miss_distance());
+  ExpectSamePose(a.pose(), b.pose());
+  EXPECT_EQ(a.has_other_pose(), b.has_other_pose());
+  ExpectSamePose(a.other_pose(), b.other_pose());
+}
+
+TEST_F(IkServiceTest, SolveAgreesWithSolver) {
+  std::set<int> outcomes;
+  for (v1::Bend bend : {v1::BEND_UNSPECIFIED, v1::BEND_NEGATIVE}) {
+    for (auto [x, y] : Targets()) {
+      const v1::SolveRequest request = MakeRequest(x, y, bend);
+      v1::SolveResponse response;
+      ASSERT_TRUE(Solve(request, &response).ok());
+      ExpectSameResponse(response, Expected(request));
+      outcomes.insert(response.outcome());
+    }
+  }
+  EXPECT_EQ(outcomes.size(), 5u) << "targets should cover every outcome";
+}
+
+TEST_F(IkServiceTest, ClassicTriangleOverTheWire) {
+  v1::SolveRequest request = MakeRequest(225, 0, v1::BEND_POSITIVE);
+  request.mutable_limb()->mutable_root()->Clear();
+  v1::SolveResponse response;
+  ASSERT_TRUE(Solve(request, &response).ok());
+  EXPECT_EQ(response.outcome(), v1::REACHED);
+  EXPECT_NEAR(response.pose().shoulder_angle(), -0.9502, 5e-5);
+  EXPECT_NEAR(M_PI - response.pose().elbow_angle(), 1.7164, 5e-5);
+  EXPECT_NEAR(response.pose().end().x(), 225, 1e-12);
+  EXPECT_TRUE(response.has_other_pose());
+}
+
+v1::SolveBatchRequest MakeBatch(std::size_t n, v1::Bend bend) {
+  v1::SolveBatchRequest batch;
+  batch.mutable_limb()->mutable_root()->set_x(1.5);
+  batch.mutable_limb()->mutable_root()->set_y(-2);
+  batch.mutable_limb()->set_upper_length(104);
+  batch.mutable_limb()->set_lower_length(185);
+  batch.set_bend(bend);
+  const auto targets = Targets();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto [x, y] = targets[i % targets.size()];
+    batch.add_target_x(x + 0.001 * static_cast<double>(i / targets.size()));
+    batch.add_target_y(y);
+  }
+  return batch;
+}
+
+void ExpectBatchMatchesSolve(const v1::SolveBatchRequest& batch,
+                             const v1::SolveBatchResponse& response) {
+  ASSERT_EQ(response.outcome_size(), batch.target_x_size());
+  ASSERT_EQ(response.end_y_size(), batch.target_x_size());
+  for (int i = 0; i < batch.target_x_size(); ++i) {
+    const v1::SolveResponse expected = Expected(
+        MakeRequest(batch.target_x(i), batch.target_y(i), batch.bend()));
+    ASSERT_EQ(response.outcome(i), expected.outcome()) << i;
+    ASSERT_EQ(response.shoulder_angle(i), expected.pose().shoulder_angle());
+    ASSERT_EQ(response.elbow_angle(i), expected.pose().elbow_angle());
+    ASSERT_EQ(response.miss_distance(i), expected.miss_distance());
+    ASSERT_EQ(response.end_x(i), expected.pose().end().x());
+    ASSERT_EQ(response.end_y(i), expected.pose().end().y());
+  }
+}
+
+TEST_F(IkServiceTest, SolveBatchAgreesWithSolveInline) {
+  const v1::SolveBatchRequest batch = MakeBatch(200, v1::BEND_NEGATIVE);
+  v1::SolveBatchResponse response;
+  ASSERT_TRUE(stub_->SolveBatch(Context().get(), batch, &response).ok());
+  ExpectBatchMatchesSolve(batch, response);
+}
+
+TEST_F(IkServiceTest, LargeSolveBatchRunsOnWorkersAndAgrees) {
+  const v1::SolveBatchRequest batch =
+      MakeBatch(3 * kInlineBatchLimit + 7, v1::BEND_POSITIVE);
+  v1::SolveBatchResponse response;
+  ASSERT_TRUE(stub_->SolveBatch(Context().get(), batch, &response).ok());
+  ExpectBatchMatchesSolve(batch, response);
+}
+
+TEST_F(IkServiceTest, EmptyBatchIsAnEmptyAnswer) {
+  v1::SolveBatchRequest batch = MakeBatch(0, v1::BEND_POSITIVE);
+  v1::SolveBatchResponse response;
+  ASSERT_TRUE(stub_->SolveBatch(Context().get(), batch, &response).ok());
+  EXPECT_EQ(response.outcome_size(), 0);
+}
+
+TEST_F(IkServiceTest, SolveStreamAnswersEachRequestInOrder) {
+  auto context = Context();
+  auto stream = stub_->SolveStream(context.get());
+  const auto targets = Targets();
+  for (auto [x, y] : targets) {
+    const v1::SolveRequest request = MakeRequest(x, y, v1::BEND_NEGATIVE);
+    ASSERT_TRUE(stream->Write(request));
+    v1::SolveResponse response;
+    ASSERT_TRUE(stream->Read(&response));
+    ExpectSameResponse(response, Expected(request));
+  }
+  stream->WritesDone();
+  v1::SolveResponse extra;
+  EXPECT_FALSE(stream->Read(&extra));
+  EXPECT_TRUE(stream->Finish().ok());
+}
+
+TEST_F(IkServiceTest, BadStreamMessageEndsStreamNamingItsIndex) {
+  auto context = Context();
+  auto stream = stub_->SolveStream(context.get());
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_TRUE(stream->Write(MakeRequest(100, 100, v1::BEND_POSITIVE)));
+    v1::SolveResponse response;
+    ASSERT_TRUE(stream->Read(&response));
+  }
+  v1::SolveRequest bad = MakeRequest(100, 100, v1::BEND_POSITIVE);
+  bad.mutable_limb()->set_upper_length(-1);
+  stream->Write(bad);
+  v1::SolveResponse response;
+  EXPECT_FALSE(stream->Read(&response));
+  const grpc::Status status = stream->Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(),
+            "request[2]: limb.upper_length must be finite and > 0 (at most "
+            "1e+300), got -1");
+  // The server lives on.
+  v1::SolveResponse after;
+  EXPECT_TRUE(Solve(MakeRequest(100, 100, v1::BEND_POSITIVE), &after).ok());
+}
+
+TEST_F(IkServiceTest, BadSolveFieldsAreInvalidArgument) {
+  struct Case {
+    void (*mutate)(v1::SolveRequest*);
+    std::string message;
+  };
+  const Case cases[] = {
+      {[](v1::SolveRequest* r) { r->mutable_limb()->set_upper_length(-1); },
+       "limb.upper_length must be finite and > 0 (at most 1e+300), got -1"},
+      {[](v1::SolveRequest* r) { r->mutable_target()->set_y(kNaN); },
+       "target.y must be finite with magnitude <= 1e+300, got nan"},
+      {[](v1::SolveRequest* r) { r->set_tolerance(-1e-3); },
+       "tolerance must be finite and >= 0 (0 = default, at most 1e+300), got "
+       "-0.001"},
+  };
+  for (const Case& c : cases) {
+    v1::SolveRequest request = MakeRequest(1, 1, v1::BEND_POSITIVE);
+    c.mutate(&request);
+    v1::SolveResponse response;
+    const grpc::Status status = Solve(request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(status.error_message(), c.message);
+  }
+}
+
+TEST_F(IkServiceTest, BadBatchFieldsNameTheIndex) {
+  v1::SolveBatchRequest batch = MakeBatch(10, v1::BEND_POSITIVE);
+  batch.set_target_x(7, std::numeric_limits<double>::infinity());
+  v1::SolveBatchResponse response;
+  grpc::Status status = stub_->SolveBatch(Context().get(), batch, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(),
+            "target_x[7] must be finite with magnitude <= 1e+300, got inf");
+  batch = MakeBatch(10, v1::BEND_POSITIVE);
+  batch.add_target_y(3);
+  status = stub_->SolveBatch(Context().get(), batch, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("equal lengths, got 10 and 11"));
+}
+
+TEST_F(IkServiceTest, OverLimitBatchIsResourceExhausted) {
+  StartServer({.max_batch = 100});
+  v1::SolveBatchResponse response;
+  grpc::Status status = stub_->SolveBatch(
+      Context().get(), MakeBatch(101, v1::BEND_POSITIVE), &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(status.error_message(),
+            "batch of 101 targets exceeds the server's --max-batch of 100");
+  // Far over the limit, the message-size limit refuses it before the handler.
+  status = stub_->SolveBatch(Context().get(),
+                             MakeBatch(10000, v1::BEND_POSITIVE), &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_TRUE(stub_
+                  ->SolveBatch(Context().get(),
+                               MakeBatch(100, v1::BEND_POSITIVE), &response)
+                  .ok());
+}
+
+TEST_F(IkServiceTest, ExpiredDeadlineIsNotComputed) {
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() -
+                       std::chrono::seconds(1));
+  v1::SolveResponse response;
+  const grpc::Status status =
+      stub_->Solve(&context, MakeRequest(1, 1, v1::BEND_POSITIVE), &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+}
+
+TEST_F(IkServiceTest, HealthIsServingForBothNames) {
+  auto health = grpc::health::v1::Health::NewStub(channel_);
+  for (const char* service : {"", "ik.v1.IkService"}) {
+    grpc::health::v1::HealthCheckRequest request;
+    request.set_service(service);
+    grpc::health::v1::HealthCheckResponse response;
+    ASSERT_TRUE(health->Check(Context().get(), request, &response).ok());
+    EXPECT_EQ(response.status(),
+              grpc::health::v1::HealthCheckResponse::SERVING);
+  }
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service("no.such.Service");
+  grpc::health::v1::HealthCheckResponse response;
+  EXPECT_EQ(health->Check(Context().get(), request, &response).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+}
+
+TEST_F(IkServiceTest, ShutdownFlipsHealthAndRefusesNewCalls) {
+  auto health = grpc::health::v1::Health::NewStub(channel_);
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service("ik.v1.IkService");
+  auto watch_context = Context();
+  auto watch = health->Watch(watch_context.get(), request);
+  grpc::health::v1::HealthCheckResponse status;
+  ASSERT_TRUE(watch->Read(&status));
+  EXPECT_EQ(status.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+  server_->Shutdown();
+  // The watcher sees NOT_SERVING before its stream ends.
+  bool saw_not_serving = false;
+  while (watch->Read(&status)) {
+    saw_not_serving |=
+        status.status() == grpc::health::v1::HealthCheckResponse::NOT_SERVING;
+  }
+  EXPECT_TRUE(saw_not_serving);
+  v1::SolveResponse response;
+  EXPECT_EQ(Solve(MakeRequest(1, 1, v1::BEND_POSITIVE), &response).error_code(),
+            grpc::StatusCode::UNAVAILABLE);
+}
+
+TEST(IkdServerTest, AddressInUseIsAnError) {
+  std::unique_ptr<IkdServer> first;
+  ASSERT_TRUE(IkdServer::Start({.listen = "127.0.0.1:0", .metrics_listen = ""},
+                               &first)
+                  .ok());
+  std::unique_ptr<IkdServer> second;
+  const grpc::Status status = IkdServer::Start(
+      {.listen = first->grpc_address(), .metrics_listen = ""}, &second);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_THAT(status.error_message(), HasSubstr(first->grpc_address()));
+  EXPECT_EQ(second, nullptr);
+}
+
+}  // namespace
+}  // namespace ik::server

@@ -1,0 +1,167 @@
+// /metrics of a live ikd: counters move by exactly the calls made, and the
+// exposition passes `promtool check metrics`.
+#include <cmath>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "grpcpp/grpcpp.h"
+#include "gtest/gtest.h"
+#include "ik/v1/ik.grpc.pb.h"
+#include "tests/process_util.h"
+
+namespace ik {
+namespace {
+
+constexpr char kPromtool[] = "/usr/bin/promtool";
+
+// Sample name with labels as exposed (labels sorted by prometheus-cpp) ->
+// value.
+std::map<std::string, double> Scrape(const std::string& address) {
+  int status = 0;
+  const std::string body = testing::HttpGet(address, "/metrics", &status);
+  EXPECT_EQ(status, 200);
+  std::map<std::string, double> samples;
+  std::istringstream lines(body);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const std::size_t space = line.rfind(' ');
+    samples[line.substr(0, space)] = std::stod(line.substr(space + 1));
+  }
+  return samples;
+}
+
+class MetricsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(ikd_.ok()) << ikd_.stderr_text();
+    ASSERT_FALSE(ikd_.metrics_address().empty());
+    stub_ = v1::IkService::NewStub(grpc::CreateChannel(
+        ikd_.grpc_address(), grpc::InsecureChannelCredentials()));
+  }
+
+  static void SetDeadline(grpc::ClientContext* context) {
+    context->set_deadline(std::chrono::system_clock::now() +
+                          std::chrono::seconds(10));
+  }
+
+  grpc::Status Solve(double x, double y, double upper = 1) {
+    v1::SolveRequest request;
+    request.mutable_limb()->set_upper_length(upper);
+    request.mutable_limb()->set_lower_length(1);
+    request.mutable_target()->set_x(x);
+    request.mutable_target()->set_y(y);
+    grpc::ClientContext context;
+    SetDeadline(&context);
+    v1::SolveResponse response;
+    return stub_->Solve(&context, request, &response);
+  }
+
+  testing::IkdProcess ikd_;
+  std::unique_ptr<v1::IkService::Stub> stub_;
+};
+
+TEST_F(MetricsTest, CountersMoveByTheCallsMade) {
+  const auto before = Scrape(ikd_.metrics_address());
+  ASSERT_TRUE(Solve(1, 1).ok());          // reached
+  ASSERT_TRUE(Solve(5, 0).ok());          // too far
+  ASSERT_TRUE(Solve(0, 0).ok());          // at root
+  ASSERT_FALSE(Solve(1, 1, -1).ok());     // invalid argument
+  v1::SolveBatchRequest batch;
+  batch.mutable_limb()->set_upper_length(1);
+  batch.mutable_limb()->set_lower_length(1);
+  for (double x : {0.5, 1.0, 1.5, 9.0, 2.0}) {
+    batch.add_target_x(x);
+    batch.add_target_y(0);
+  }
+  {
+    grpc::ClientContext context;
+    SetDeadline(&context);
+    v1::SolveBatchResponse response;
+    ASSERT_TRUE(stub_->SolveBatch(&context, batch, &response).ok());
+  }
+  {
+    grpc::ClientContext context;
+    SetDeadline(&context);
+    auto stream = stub_->SolveStream(&context);
+    v1::SolveRequest request;
+    request.mutable_limb()->set_upper_length(1);
+    request.mutable_limb()->set_lower_length(1);
+    request.mutable_target()->set_x(1);
+    v1::SolveResponse response;
+    for (int i = 0; i < 2; ++i) {
+      ASSERT_TRUE(stream->Write(request));
+      ASSERT_TRUE(stream->Read(&response));
+    }
+    stream->WritesDone();
+    ASSERT_TRUE(stream->Finish().ok());
+  }
+  const auto after = Scrape(ikd_.metrics_address());
+  const auto delta = [&](const std::string& name) {
+    const auto b = before.find(name);
+    const auto a = after.find(name);
+    EXPECT_NE(a, after.end()) << name;
+    return (a == after.end() ? 0 : a->second) -
+           (b == before.end() ? 0 : b->second);
+  };
+  EXPECT_EQ(delta(R"(ik_rpc_requests_total{code="ok",method="solve"})"), 3);
+  EXPECT_EQ(
+      delta(R"(ik_rpc_requests_total{code="invalid_argument",method="solve"})"),
+      1);
+  EXPECT_EQ(delta(R"(ik_rpc_requests_total{code="ok",method="solve_batch"})"),
+            1);
+  EXPECT_EQ(delta(R"(ik_rpc_requests_total{code="ok",method="solve_stream"})"),
+            1);
+  EXPECT_EQ(delta(R"(ik_rpc_duration_seconds_count{method="solve"})"), 4);
+  EXPECT_EQ(delta(R"(ik_rpc_duration_seconds_count{method="solve_batch"})"),
+            1);
+  // Solve: reached, too_far, target_at_root. Batch (1,1 limb): 0.5 and 1.0
+  // and 1.5 reached, 9 too far, 2 singular. Stream: 2 x reached.
+  EXPECT_EQ(delta(R"(ik_solves_total{outcome="reached"})"), 1 + 3 + 2);
+  EXPECT_EQ(delta(R"(ik_solves_total{outcome="too_far"})"), 1 + 1);
+  EXPECT_EQ(delta(R"(ik_solves_total{outcome="target_at_root"})"), 1);
+  EXPECT_EQ(delta(R"(ik_solves_total{outcome="reached_singular"})"), 1);
+  EXPECT_EQ(delta(R"(ik_solves_total{outcome="too_close"})"), 0);
+  EXPECT_EQ(delta("ik_batch_targets_count"), 1);
+  EXPECT_EQ(delta("ik_batch_targets_sum"), 5);
+  EXPECT_EQ(delta(R"(ik_batch_targets_bucket{le="10"})"), 1);
+  EXPECT_EQ(delta(R"(ik_batch_targets_bucket{le="1"})"), 0);
+  for (const char* method : {"solve", "solve_batch", "solve_stream"}) {
+    EXPECT_EQ(after.at(std::string(R"(ik_rpc_in_flight{method=")") + method +
+                       "\"}"),
+              0);
+  }
+  // Duration buckets span 10 us to 1 s.
+  EXPECT_TRUE(after.count(R"(ik_rpc_duration_seconds_bucket{method="solve",le="1e-05"})"));
+  EXPECT_TRUE(after.count(R"(ik_rpc_duration_seconds_bucket{method="solve",le="1"})"));
+}
+
+TEST_F(MetricsTest, PromtoolFindsNothingToLint) {
+  ASSERT_TRUE(Solve(1, 1).ok());
+  int status = 0;
+  const std::string body =
+      testing::HttpGet(ikd_.metrics_address(), "/metrics", &status);
+  ASSERT_EQ(status, 200);
+  const auto result =
+      testing::RunProcess({kPromtool, "check", "metrics"}, body);
+  EXPECT_EQ(result.exit_code, 0) << result.stdout_text << result.stderr_text;
+  EXPECT_EQ(result.stdout_text + result.stderr_text, "");
+  // The check can fail: a counter without _total is flagged.
+  const auto bad = testing::RunProcess(
+      {kPromtool, "check", "metrics"},
+      "# HELP bad_counter x\n# TYPE bad_counter counter\nbad_counter 1\n");
+  EXPECT_NE(bad.stdout_text + bad.stderr_text, "");
+}
+
+TEST_F(MetricsTest, NoRequestDataInMetrics) {
+  ASSERT_TRUE(Solve(123.456789, 987.654321).ok());
+  const std::string body =
+      testing::HttpGet(ikd_.metrics_address(), "/metrics");
+  EXPECT_EQ(body.find("123.456789"), std::string::npos);
+  EXPECT_EQ(body.find("987.654321"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ik
