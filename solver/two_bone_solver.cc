@@ -14,6 +14,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "solver/batch_kernel.h"
 #include "solver/forward_kinematics.h"
 
 namespace ik {
@@ -21,10 +22,13 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// Wraps an angle into (-pi, pi].
+// Wraps an angle in [-3pi, 3pi) into (-pi, pi]; every angle the solver forms
+// is a sum of two in [-pi, pi]. The batch kernel wraps the same way, so both
+// paths round alike.
 double WrapAngle(double angle_rad) {
-  const double wrapped = std::remainder(angle_rad, 2.0 * kPi);
-  return wrapped <= -kPi ? kPi : wrapped;
+  if (angle_rad > kPi) return angle_rad - 2.0 * kPi;
+  if (angle_rad <= -kPi) return angle_rad + 2.0 * kPi;
+  return angle_rad;
 }
 
 double BendSign(Bend bend) { return bend == Bend::kNegative ? -1.0 : 1.0; }
@@ -158,17 +162,8 @@ Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
 void SolveTwoBoneBatch(const Limb2& limb, std::span<const double> target_x,
                        std::span<const double> target_y,
                        const SolveOptions& options, const BatchOutput& output) {
-  const std::size_t count = target_x.size();
-  for (std::size_t i = 0; i < count; ++i) {
-    const Solution2 solution =
-        SolveTwoBone(limb, {target_x[i], target_y[i]}, options);
-    output.outcome[i] = solution.outcome;
-    output.shoulder_angle_rad[i] = solution.pose.shoulder_angle_rad;
-    output.elbow_angle_rad[i] = solution.pose.elbow_angle_rad;
-    output.miss_distance[i] = solution.miss_distance;
-    output.end_x[i] = solution.pose.end.x;
-    output.end_y[i] = solution.pose.end.y;
-  }
+  internal::SolveBatchKernel(internal::BestIsa(), limb, target_x, target_y,
+                             options, output);
 }
 
 }  // namespace ik

@@ -366,7 +366,9 @@ TEST(TwoBoneSolverTest, LargestAcceptedMagnitudesStayFinite) {
   ExpectAllFinite(SolveTwoBone({{denormal, 0}, 1, 1}, {denormal, denormal}, {}));
 }
 
-TEST(TwoBoneSolverTest, BatchEqualsSingleSolves) {
+// The batch runs the vectorised kernel (batch_kernel_test.cc checks every
+// instruction set); here, the public entry point against single solves.
+TEST(TwoBoneSolverTest, BatchAgreesWithSingleSolves) {
   const Limb2 limb{{1, -2}, 104, 185};
   std::vector<double> xs, ys;
   for (double x = -400; x <= 400; x += 37) {
@@ -383,12 +385,13 @@ TEST(TwoBoneSolverTest, BatchEqualsSingleSolves) {
                     {outcome, shoulder, elbow, miss, end_x, end_y});
   for (std::size_t i = 0; i < n; ++i) {
     const Solution2 s = SolveTwoBone(limb, {xs[i], ys[i]}, options);
+    constexpr double kAgreement = 1e-12 * 400;  // relative to the limb span
     ASSERT_EQ(outcome[i], s.outcome);
-    ASSERT_EQ(shoulder[i], s.pose.shoulder_angle_rad);
-    ASSERT_EQ(elbow[i], s.pose.elbow_angle_rad);
-    ASSERT_EQ(miss[i], s.miss_distance);
-    ASSERT_EQ(end_x[i], s.pose.end.x);
-    ASSERT_EQ(end_y[i], s.pose.end.y);
+    ASSERT_NEAR(shoulder[i], s.pose.shoulder_angle_rad, 1e-12);
+    ASSERT_NEAR(elbow[i], s.pose.elbow_angle_rad, 1e-12);
+    ASSERT_NEAR(miss[i], s.miss_distance, kAgreement);
+    ASSERT_NEAR(end_x[i], s.pose.end.x, kAgreement);
+    ASSERT_NEAR(end_y[i], s.pose.end.y, kAgreement);
   }
 }
 

@@ -1,0 +1,253 @@
+// Branch-free, vectorisable two-bone batch solve, built three times (SSE2,
+// AVX2, AVX-512) and dispatched on the CPU's features.
+//
+// Compiled with -O3 -fno-math-errno -fno-trapping-math (see CMakeLists.txt):
+// the first lets sqrt become one instruction, the second lets GCC if-convert
+// the outcome selects. Neither changes any result the kernel computes; no
+// -ffast-math, so IEEE rounding, signed zeros and infinities are preserved.
+#include "solver/batch_kernel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <numbers>
+
+// libmvec (glibc >= 2.35) has vector variants of these; declaring them simd
+// lets GCC call _ZGV{b,d,e}N*_* from a vectorised loop. glibc only declares
+// them itself under -ffast-math.
+extern "C" {
+double atan2(double, double) noexcept __attribute__((simd("notinbranch")));
+double hypot(double, double) noexcept __attribute__((simd("notinbranch")));
+double cos(double) noexcept __attribute__((simd("notinbranch")));
+}
+
+namespace ik::internal {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kHalfPi = std::numbers::pi / 2;
+
+// Everything about the limb and options that is the same for every target,
+// in the scaled units of SolveTwoBone (longer bone in [1, 2)).
+struct BatchConstants {
+  double root_x, root_y;
+  double upper_length, lower_length;  // unscaled, for forward kinematics
+  double scale;                       // 2^-k, exact
+  double upper, lower, sum, difference, tolerance;
+  double sq_difference;  // upper^2 - lower^2, factored
+  double sign;           // +1 or -1: the bend
+  double reference_rad;  // shoulder angle when the target is at the root
+  bool upper_is_longer;
+};
+
+BatchConstants Prepare(const Limb2& limb, const SolveOptions& options) {
+  BatchConstants c;
+  c.root_x = limb.root.x;
+  c.root_y = limb.root.y;
+  c.upper_length = limb.upper_length;
+  c.lower_length = limb.lower_length;
+  const int exponent =
+      std::ilogb(std::max(limb.upper_length, limb.lower_length));
+  c.scale = std::ldexp(1.0, -exponent);
+  c.upper = std::ldexp(limb.upper_length, -exponent);
+  c.lower = std::ldexp(limb.lower_length, -exponent);
+  c.sum = c.upper + c.lower;
+  c.difference = std::abs(c.upper - c.lower);
+  c.tolerance =
+      std::ldexp(EffectiveTolerance(limb, options.tolerance), -exponent);
+  c.sq_difference = (c.upper - c.lower) * (c.upper + c.lower);
+  c.sign = options.bend == Bend::kNegative ? -1.0 : 1.0;
+  const Vec2 ref = options.reference_direction;
+  c.reference_rad =
+      (ref.x == 0.0 && ref.y == 0.0) ? 0.0 : std::atan2(ref.y, ref.x);
+  c.upper_is_longer = limb.upper_length >= limb.lower_length;
+  return c;
+}
+
+// Wraps an angle in [-3pi, 3pi) into (-pi, pi], exactly as SolveTwoBone does;
+// written as two selects so the loop stays free of control flow.
+inline double Wrap(double angle_rad) {
+  double wrapped = angle_rad > kPi ? angle_rad - 2.0 * kPi : angle_rad;
+  wrapped = wrapped <= -kPi ? wrapped + 2.0 * kPi : wrapped;
+  return wrapped;
+}
+
+// Targets per pass of the kernel: the three loops below share scratch arrays
+// this long, which stay in L1 (9 arrays x 8 bytes x 256 = 18 KiB).
+constexpr std::size_t kChunk = 256;
+
+// The kernel, inlined into one function per instruction set. GCC 12 will not
+// if-convert a loop that also calls functions, so each chunk runs as three
+// loops: (1) the libmvec calls of the geometry, no selects; (2) the outcome
+// table as branch-free selects, no calls; (3) forward kinematics and the
+// miss distance, calls only. Every outcome's pose is formed and the outcome
+// selects among them; lanes of other outcomes may compute NaN or inf, which
+// the selects discard.
+[[gnu::always_inline]] inline void Kernel(
+    const BatchConstants& c, std::size_t count,
+    const double* __restrict target_x, const double* __restrict target_y,
+    Outcome* __restrict outcome, double* __restrict shoulder_out,
+    double* __restrict elbow_out, double* __restrict miss_out,
+    double* __restrict end_x_out, double* __restrict end_y_out) {
+  const double folded_elbow = c.sign * kPi;
+  const double wrapped_reference = Wrap(c.reference_rad);
+  // The longer bone points along the target ray in a folded pose.
+  const double folded_offset = c.upper_is_longer ? 0.0 : kPi;
+  alignas(64) double d[kChunk], theta[kChunk], upper_offset[kChunk],
+      lower_offset[kChunk];
+  for (std::size_t begin = 0; begin < count; begin += kChunk) {
+    const std::size_t n = std::min(kChunk, count - begin);
+    const double* __restrict tx = target_x + begin;
+    const double* __restrict ty = target_y + begin;
+    double* __restrict shoulder = shoulder_out + begin;
+    double* __restrict elbow = elbow_out + begin;
+
+    // (1) Geometry: the Heron form of SolveTwoBone.
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dx = tx[i] - c.root_x;
+      const double dy = ty[i] - c.root_y;
+      const double di = hypot(dx, dy) * c.scale;
+      const double inv_2d = 0.5 / di;
+      const double across =
+          std::sqrt((c.sum - di) * (c.sum + di)) *
+          std::sqrt((di - c.difference) * (di + c.difference)) * inv_2d;
+      const double along = (c.sq_difference + di * di) * inv_2d;
+      const double remaining = (di * di - c.sq_difference) * inv_2d;
+      d[i] = di;
+      theta[i] = atan2(dy, dx);
+      upper_offset[i] = atan2(across, along);
+      lower_offset[i] = atan2(across, remaining);
+    }
+
+    // (2) The outcome table; first matching row wins. Bitwise & and | (not
+    // && and ||) keep the masks branch-free; the masks are exclusive. The
+    // constants are copied to locals: loads through `c` could alias the
+    // stores and would stay in the loop.
+    const double tolerance = c.tolerance, sum = c.sum,
+                 difference = c.difference, sign = c.sign;
+    Outcome* __restrict kinds = outcome + begin;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double di = d[i];
+      const bool at_root = di <= tolerance;
+      const bool too_far = (di > sum + tolerance) & !at_root;
+      const bool too_close =
+          (di < difference - tolerance) & !at_root & !too_far;
+      const double stretch_gap = std::abs(di - sum);
+      const double fold_gap = std::abs(di - difference);
+      const double nearest_gap = stretch_gap < fold_gap ? stretch_gap : fold_gap;
+      const bool singular =
+          (nearest_gap <= tolerance) & !at_root & !too_far & !too_close;
+      const bool singular_stretched = singular & (stretch_gap <= fold_gap);
+      const bool stretched = too_far | singular_stretched;
+      const bool folded = too_close | (singular & !singular_stretched);
+
+      const double offsets = upper_offset[i] + lower_offset[i];
+      const double reached_elbow = sign * (offsets < kPi ? offsets : kPi);
+      const double reached_shoulder = Wrap(theta[i] - sign * upper_offset[i]);
+      const double stretched_shoulder = Wrap(theta[i]);
+      const double folded_shoulder = Wrap(theta[i] + folded_offset);
+
+      double s = reached_shoulder;
+      s = folded ? folded_shoulder : s;
+      s = stretched ? stretched_shoulder : s;
+      s = at_root ? wrapped_reference : s;
+      double e = reached_elbow;
+      e = (folded | at_root) ? folded_elbow : e;
+      e = stretched ? 0.0 : e;
+      // A chain of int selects here defeats GCC 12's if-conversion; with
+      // exclusive masks, a sum of offsets from kReached is the same value.
+      constexpr int kBase = static_cast<int>(Outcome::kReached);
+      const int kind =
+          kBase +
+          int(singular) * (static_cast<int>(Outcome::kReachedSingular) - kBase) +
+          int(too_close) * (static_cast<int>(Outcome::kTooClose) - kBase) +
+          int(too_far) * (static_cast<int>(Outcome::kTooFar) - kBase) +
+          int(at_root) * (static_cast<int>(Outcome::kTargetAtRoot) - kBase);
+      shoulder[i] = s;
+      elbow[i] = e;
+      kinds[i] = static_cast<Outcome>(kind);
+    }
+
+    // (3) Forward kinematics of the chosen angles, as ForwardKinematics does.
+    for (std::size_t i = 0; i < n; ++i) {
+      const double lower_angle = shoulder[i] + elbow[i];
+      const double upper_dx = c.upper_length * cos(shoulder[i]);
+      const double upper_dy = c.upper_length * cos(shoulder[i] - kHalfPi);
+      const double lower_dx = c.lower_length * cos(lower_angle);
+      const double lower_dy = c.lower_length * cos(lower_angle - kHalfPi);
+      const double end_x = c.root_x + (upper_dx + lower_dx);
+      const double end_y = c.root_y + (upper_dy + lower_dy);
+      end_x_out[begin + i] = end_x;
+      end_y_out[begin + i] = end_y;
+      miss_out[begin + i] = hypot(end_x - tx[i], end_y - ty[i]);
+    }
+  }
+}
+
+#define IK_KERNEL_ARGS                                                      \
+  const BatchConstants &c, std::size_t n, const double *x, const double *y, \
+      Outcome *o, double *s, double *e, double *m, double *ex, double *ey
+
+void KernelSse2(IK_KERNEL_ARGS) { Kernel(c, n, x, y, o, s, e, m, ex, ey); }
+
+[[gnu::target("avx2,fma")]] void KernelAvx2(IK_KERNEL_ARGS) {
+  Kernel(c, n, x, y, o, s, e, m, ex, ey);
+}
+
+[[gnu::target("avx512f,avx512dq,avx512vl")]] void KernelAvx512(
+    IK_KERNEL_ARGS) {
+  Kernel(c, n, x, y, o, s, e, m, ex, ey);
+}
+
+#undef IK_KERNEL_ARGS
+
+}  // namespace
+
+std::string_view IsaName(Isa isa) {
+  switch (isa) {
+    case Isa::kSse2:
+      return "sse2";
+    case Isa::kAvx2:
+      return "avx2";
+    case Isa::kAvx512:
+      return "avx512";
+  }
+  return "unknown";
+}
+
+bool IsaSupported(Isa isa) {
+  switch (isa) {
+    case Isa::kSse2:
+      return true;
+    case Isa::kAvx2:
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    case Isa::kAvx512:
+      return __builtin_cpu_supports("avx512f") &&
+             __builtin_cpu_supports("avx512dq") &&
+             __builtin_cpu_supports("avx512vl");
+  }
+  return false;
+}
+
+Isa BestIsa() {
+  static const Isa best = IsaSupported(Isa::kAvx512) ? Isa::kAvx512
+                          : IsaSupported(Isa::kAvx2) ? Isa::kAvx2
+                                                     : Isa::kSse2;
+  return best;
+}
+
+void SolveBatchKernel(Isa isa, const Limb2& limb,
+                      std::span<const double> target_x,
+                      std::span<const double> target_y,
+                      const SolveOptions& options, const BatchOutput& output) {
+  const BatchConstants c = Prepare(limb, options);
+  const auto run = isa == Isa::kAvx512 ? KernelAvx512
+                   : isa == Isa::kAvx2 ? KernelAvx2
+                                       : KernelSse2;
+  run(c, target_x.size(), target_x.data(), target_y.data(),
+      output.outcome.data(),
+      output.shoulder_angle_rad.data(), output.elbow_angle_rad.data(),
+      output.miss_distance.data(), output.end_x.data(), output.end_y.data());
+}
+
+}  // namespace ik::internal

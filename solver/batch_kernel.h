@@ -1,0 +1,37 @@
+// The vectorised batch kernel behind SolveTwoBoneBatch, one build per
+// instruction set, chosen at run time. Internal to the solver library: use
+// SolveTwoBoneBatch; tests and benchmarks use this header to run each path.
+#ifndef IK_SOLVER_BATCH_KERNEL_H_
+#define IK_SOLVER_BATCH_KERNEL_H_
+
+#include <span>
+#include <string_view>
+
+#include "solver/two_bone_solver.h"
+
+namespace ik::internal {
+
+// The instruction sets the kernel is built for. kSse2 is the x86-64 baseline
+// and always runs; the others run where the CPU has them.
+enum class Isa { kSse2, kAvx2, kAvx512 };
+
+std::string_view IsaName(Isa isa);
+bool IsaSupported(Isa isa);
+// The widest supported instruction set (what SolveTwoBoneBatch uses).
+Isa BestIsa();
+
+// SolveTwoBoneBatch's contract, computed with `isa`'s vector width. The loop
+// is branch-free (every outcome's pose is formed, then selected), with
+// libmvec's vector atan2, hypot and cos; sin(x) is cos(x - pi/2), because
+// GCC fuses sin and cos of one argument into sincos, which has no vector
+// variant. Agrees with SolveTwoBone to ~1e-15 relative (tested to 1e-12):
+// outcomes are equal, angles and positions differ by a few ulps of libmvec.
+// Requires IsaSupported(isa).
+void SolveBatchKernel(Isa isa, const Limb2& limb,
+                      std::span<const double> target_x,
+                      std::span<const double> target_y,
+                      const SolveOptions& options, const BatchOutput& output);
+
+}  // namespace ik::internal
+
+#endif  // IK_SOLVER_BATCH_KERNEL_H_

@@ -1,0 +1,115 @@
+#include "solver/batch_kernel.h"
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "gtest/gtest.h"
+
+namespace ik::internal {
+namespace {
+
+// Agreement the issue demands between the batch and scalar paths, relative
+// to the limb's size (|root| + upper + lower) for positions and miss, and to
+// pi for angles.
+constexpr double kRelativeAgreement = 1e-12;
+
+struct Batch {
+  Limb2 limb;
+  SolveOptions options;
+  std::vector<double> x, y;
+};
+
+// Targets over every outcome, including exact boundaries, for limbs from
+// 1e-9 to 1e9 with roots far from the origin.
+std::vector<Batch> Batches() {
+  std::vector<Batch> batches;
+  std::mt19937_64 rng(4242);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (double scale : {1e-9, 1e-3, 1.0, 104.0, 1e6, 1e9}) {
+    for (const auto& [upper, lower] : {std::pair{1.0, 1.0}, {104.0 / 185, 1.0},
+                                       {1.0, 0.3}, {1.0, 1e-6}}) {
+      for (Bend bend : {Bend::kPositive, Bend::kNegative}) {
+        Batch b;
+        b.limb = {{scale * 37.5, -scale * 12.25}, upper * scale, lower * scale};
+        b.options.bend = bend;
+        const double s = b.limb.upper_length + b.limb.lower_length;
+        const double f = std::abs(b.limb.upper_length - b.limb.lower_length);
+        const double tol = EffectiveTolerance(b.limb, 0.0);
+        for (int i = 0; i < 1003; ++i) {
+          const double a = 2 * M_PI * unit(rng) - M_PI;
+          double d = 1.3 * s * unit(rng);
+          switch (i % 10) {  // boundaries, exactly and within tolerance
+            case 0: d = s; break;
+            case 1: d = f; break;
+            case 2: d = s + tol * (2 * unit(rng) - 1); break;
+            case 3: d = f + tol * (2 * unit(rng) - 1); break;
+            case 4: d = tol * unit(rng); break;
+            case 5: d = s + 3 * tol; break;
+            default: break;
+          }
+          b.x.push_back(b.limb.root.x + d * std::cos(a));
+          b.y.push_back(b.limb.root.y + d * std::sin(a));
+        }
+        b.x.push_back(b.limb.root.x);  // exactly at the root
+        b.y.push_back(b.limb.root.y);
+        batches.push_back(std::move(b));
+      }
+    }
+  }
+  return batches;
+}
+
+class BatchKernelTest : public testing::TestWithParam<Isa> {};
+
+TEST_P(BatchKernelTest, AgreesWithScalarSolve) {
+  const Isa isa = GetParam();
+  if (!IsaSupported(isa)) GTEST_SKIP() << IsaName(isa) << " not on this CPU";
+  std::size_t compared = 0;
+  for (const Batch& b : Batches()) {
+    const std::size_t n = b.x.size();
+    std::vector<Outcome> outcome(n);
+    std::vector<double> shoulder(n), elbow(n), miss(n), end_x(n), end_y(n);
+    SolveBatchKernel(isa, b.limb, b.x, b.y, b.options,
+                     {outcome, shoulder, elbow, miss, end_x, end_y});
+    const double size = std::hypot(b.limb.root.x, b.limb.root.y) +
+                        b.limb.upper_length + b.limb.lower_length;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Solution2 s = SolveTwoBone(b.limb, {b.x[i], b.y[i]}, b.options);
+      ASSERT_EQ(OutcomeName(outcome[i]), OutcomeName(s.outcome)) << i;
+      // Angles compared on the circle: pi and -pi are the same direction.
+      const double shoulder_gap = std::remainder(
+          shoulder[i] - s.pose.shoulder_angle_rad, 2 * M_PI);
+      ASSERT_LE(std::abs(shoulder_gap), kRelativeAgreement * M_PI) << i;
+      ASSERT_GT(shoulder[i], -M_PI);
+      ASSERT_LE(shoulder[i], M_PI);
+      ASSERT_LE(std::abs(elbow[i] - s.pose.elbow_angle_rad),
+                kRelativeAgreement * M_PI)
+          << i;
+      ASSERT_LE(std::abs(end_x[i] - s.pose.end.x), kRelativeAgreement * size);
+      ASSERT_LE(std::abs(end_y[i] - s.pose.end.y), kRelativeAgreement * size);
+      ASSERT_LE(std::abs(miss[i] - s.miss_distance), kRelativeAgreement * size);
+      ASSERT_TRUE(std::isfinite(miss[i]));
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 40000u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Isas, BatchKernelTest,
+                         testing::Values(Isa::kSse2, Isa::kAvx2, Isa::kAvx512),
+                         [](const testing::TestParamInfo<Isa>& info) {
+                           return std::string(IsaName(info.param));
+                         });
+
+TEST(BatchKernelTest, BestIsaIsSupported) {
+  EXPECT_TRUE(IsaSupported(BestIsa()));
+  EXPECT_TRUE(IsaSupported(Isa::kSse2));
+}
+
+TEST(BatchKernelTest, EmptyBatchWritesNothing) {
+  SolveBatchKernel(BestIsa(), {{0, 0}, 1, 1}, {}, {}, {}, {});
+}
+
+}  // namespace
+}  // namespace ik::internal
