@@ -11,6 +11,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(IK_BUILD_TESTS "Build the test suite" ON)
+option(IK_BUILD_BENCHMARKS "Build the benchmarks (bench/)" ON)
 
 # Every dependency comes from Debian packages (see scripts/setup.sh).
 find_package(Threads REQUIRED)
@@ -45,4 +46,7 @@ add_subdirectory(server)
 add_subdirectory(client)
 if(IK_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(IK_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
 endif()

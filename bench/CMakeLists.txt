@@ -1,0 +1,18 @@
+# Benchmarks (Google Benchmark). Speed targets live here, not in tests; see
+# scripts/bench.sh and BENCHMARKS.md.
+find_package(benchmark REQUIRED)
+find_package(orocos_kdl QUIET)
+
+add_executable(solver_bench solver_bench.cc)
+target_link_libraries(solver_bench PRIVATE ik::solver benchmark::benchmark)
+if(orocos_kdl_FOUND)
+  # KDL's package sets variables only.
+  target_include_directories(solver_bench SYSTEM PRIVATE
+                             ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(solver_bench PRIVATE ${orocos_kdl_LIBRARIES})
+  target_compile_definitions(solver_bench PRIVATE IK_HAVE_KDL)
+  find_package(Eigen3 REQUIRED)
+  target_link_libraries(solver_bench PRIVATE Eigen3::Eigen)
+else()
+  message(STATUS "orocos_kdl not found: solver_bench runs without the KDL peer")
+endif()

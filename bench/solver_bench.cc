@@ -1,0 +1,132 @@
+// Solver benchmarks: the scalar analytic solve, the batch kernel on each
+// instruction set, and Orocos KDL's numerical LMA solver on the same planar
+// chain (when KDL is installed), each with its accuracy as a counter.
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "benchmark/benchmark.h"
+#include "solver/batch_kernel.h"
+#include "solver/two_bone_solver.h"
+
+#ifdef IK_HAVE_KDL
+#include "kdl/chain.hpp"
+#include "kdl/chainfksolverpos_recursive.hpp"
+#include "kdl/chainiksolverpos_lma.hpp"
+#endif
+
+namespace ik {
+namespace {
+
+// The classic tutorial limb; targets spread over the reachable annulus and a
+// little beyond it, fixed by the seed so every run solves the same set.
+const Limb2 kLimb{{0, 0}, 104, 185};
+
+struct Targets {
+  std::vector<double> x, y;
+};
+
+Targets MakeTargets(std::size_t n, bool reachable_only) {
+  Targets t;
+  std::mt19937_64 rng(1234);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  const double inner = 81 * (reachable_only ? 1.01 : 0.5);
+  const double outer = 289 * (reachable_only ? 0.99 : 1.2);
+  std::uniform_real_distribution<double> radius(inner, outer);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = angle(rng), r = radius(rng);
+    t.x.push_back(r * std::cos(a));
+    t.y.push_back(r * std::sin(a));
+  }
+  return t;
+}
+
+void BM_SolveScalar(benchmark::State& state) {
+  const Targets t = MakeTargets(1024, false);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Solution2 s = SolveTwoBone(kLimb, {t.x[i], t.y[i]}, {});
+    benchmark::DoNotOptimize(s);
+    i = (i + 1) & 1023;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_SolveScalar);
+
+void BM_BatchKernel(benchmark::State& state) {
+  const auto isa = static_cast<internal::Isa>(state.range(0));
+  if (!internal::IsaSupported(isa)) {
+    state.SkipWithError("instruction set not supported on this CPU");
+    return;
+  }
+  state.SetLabel(std::string(internal::IsaName(isa)));
+  const std::size_t n = static_cast<std::size_t>(state.range(1));
+  const Targets t = MakeTargets(n, false);
+  std::vector<Outcome> outcome(n);
+  std::vector<double> shoulder(n), elbow(n), miss(n), end_x(n), end_y(n);
+  double worst_reached_miss = 0;
+  for (auto _ : state) {
+    internal::SolveBatchKernel(isa, kLimb, t.x, t.y, {},
+                               {outcome, shoulder, elbow, miss, end_x, end_y});
+    benchmark::ClobberMemory();
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (IsReached(outcome[i])) {
+      worst_reached_miss = std::max(worst_reached_miss, miss[i]);
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(n));
+  state.counters["worst_miss"] = worst_reached_miss;
+}
+BENCHMARK(BM_BatchKernel)
+    ->ArgsProduct({{static_cast<int>(internal::Isa::kSse2),
+                    static_cast<int>(internal::Isa::kAvx2),
+                    static_cast<int>(internal::Isa::kAvx512)},
+                   {10000}});
+
+#ifdef IK_HAVE_KDL
+// The same limb as a KDL chain: two revolute joints about z, links along x.
+KDL::Chain PlanarChain() {
+  KDL::Chain chain;
+  chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ),
+                                KDL::Frame(KDL::Vector(104, 0, 0))));
+  chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ),
+                                KDL::Frame(KDL::Vector(185, 0, 0))));
+  return chain;
+}
+
+void BM_KdlLma(benchmark::State& state) {
+  const KDL::Chain chain = PlanarChain();
+  // Position only: weights 1 on x, y; 0 on z and the rotations, which a
+  // planar two-joint chain cannot control.
+  Eigen::Matrix<double, 6, 1> weights;
+  weights << 1, 1, 0, 0, 0, 0;
+  KDL::ChainIkSolverPos_LMA solver(chain, weights);
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  const Targets t = MakeTargets(1024, true);
+  KDL::JntArray q_init(2), q_out(2);
+  q_init(0) = 0.1;
+  q_init(1) = 0.5;
+  std::size_t i = 0;
+  double worst_miss = 0;
+  int failures = 0;
+  for (auto _ : state) {
+    const KDL::Frame goal(KDL::Vector(t.x[i], t.y[i], 0));
+    const int rc = solver.CartToJnt(q_init, goal, q_out);
+    failures += rc < 0;
+    KDL::Frame reached;
+    fk.JntToCart(q_out, reached);
+    worst_miss = std::max(worst_miss, (reached.p - goal.p).Norm());
+    i = (i + 1) & 1023;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["worst_miss"] = worst_miss;
+  state.counters["failures"] = failures;
+}
+BENCHMARK(BM_KdlLma);
+#endif
+
+}  // namespace
+}  // namespace ik
+
+BENCHMARK_MAIN();
