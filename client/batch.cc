@@ -96,12 +96,12 @@ CommandResult RunBatch(const ConnectionOptions& connection,
 
   const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
   const std::size_t total = targets.value.size();
-  const auto chunk = static_cast<std::size_t>(std::max<std::int64_t>(
-      options.chunk_size, 1));
+  const auto chunk =
+      static_cast<std::size_t>(std::max<std::int64_t>(options.chunk_size, 1));
   for (std::size_t begin = 0; begin < total; begin += chunk) {
     const std::size_t end = std::min(total, begin + chunk);
-    const CommandResult result = SolveChunk(*stub, connection, options,
-                                            targets.value, begin, end, out);
+    const CommandResult result =
+        SolveChunk(*stub, connection, options, targets.value, begin, end, out);
     if (result.code != ExitCode::kOk) {
       out.flush();
       return result;

@@ -18,9 +18,9 @@ inline constexpr std::int64_t kDefaultChunkSize = 10000;
 
 struct BatchOptions {
   LimbOptions limb;
-  std::string in_path;   // "-" reads `stdin_stream`.
-  std::string out_path;  // "-" writes `stdout_stream`.
-  BatchFormat format = BatchFormat::kCsv;        // Input and output alike.
+  std::string in_path;                          // "-" reads `stdin_stream`.
+  std::string out_path;                         // "-" writes `stdout_stream`.
+  BatchFormat format = BatchFormat::kCsv;       // Input and output alike.
   std::int64_t chunk_size = kDefaultChunkSize;  // Targets per call, >= 1.
 };
 

@@ -37,8 +37,7 @@ bool NextLine(std::istream& in, std::string* line) {
 }
 
 // Parses one CSV field as a finite number; empty error when fine.
-std::string CsvNumber(std::string_view field, const char* name,
-                      double* value) {
+std::string CsvNumber(std::string_view field, const char* name, double* value) {
   const ParseResult<double> parsed = ParseFiniteNumber(name, field);
   if (parsed.ok()) {
     *value = parsed.value;
@@ -79,7 +78,8 @@ ParseResult<std::vector<Point2>> ReadCsv(std::istream& in) {
     }
     Point2 target;
     std::string error = CsvNumber(text.substr(0, comma), "x", &target.x);
-    if (error.empty()) error = CsvNumber(text.substr(comma + 1), "y", &target.y);
+    if (error.empty())
+      error = CsvNumber(text.substr(comma + 1), "y", &target.y);
     if (!error.empty()) return Result::Error(LineError(number, error));
     targets.push_back(target);
   }
@@ -114,9 +114,9 @@ ParseResult<std::vector<Point2>> ReadJsonl(std::istream& in) {
     const nlohmann::json object =
         nlohmann::json::parse(line, /*cb=*/nullptr, /*allow_exceptions=*/false);
     if (!object.is_object()) {
-      return Result::Error(LineError(
-          number, "expected a JSON object {\"x\":..,\"y\":..}, got " +
-                      Quoted(Trim(line))));
+      return Result::Error(
+          LineError(number, "expected a JSON object {\"x\":..,\"y\":..}, got " +
+                                Quoted(Trim(line))));
     }
     Point2 target;
     std::string error = JsonNumber(object, "x", &target.x);

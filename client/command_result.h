@@ -39,6 +39,10 @@ struct ParseResult {
   T value{};
   std::string error;
 
+  ParseResult() = default;
+  ParseResult(T parsed)
+      : value(std::move(parsed)) {}  // NOLINT(google-explicit-constructor)
+
   bool ok() const { return error.empty(); }
   static ParseResult Error(std::string message) {
     ParseResult r;

@@ -19,12 +19,11 @@ std::string FormatPoint(const ik::v1::Vec2& point) {
   return "(" + FormatNumber(point.x()) + ", " + FormatNumber(point.y()) + ")";
 }
 
-void AppendPose(const ik::v1::Pose2& pose, const char* unit,
-                std::string* out) {
+void AppendPose(const ik::v1::Pose2& pose, const char* unit, std::string* out) {
   *out += "  shoulder_angle: " + FormatNumber(pose.shoulder_angle()) + " " +
           unit + "\n";
-  *out += "  elbow_angle:    " + FormatNumber(pose.elbow_angle()) + " " +
-          unit + "\n";
+  *out += "  elbow_angle:    " + FormatNumber(pose.elbow_angle()) + " " + unit +
+          "\n";
   *out += "  elbow:          " + FormatPoint(pose.elbow()) + "\n";
   *out += "  end:            " + FormatPoint(pose.end()) + "\n";
 }
@@ -52,7 +51,8 @@ void ConvertAnglesToDegrees(ik::v1::SolveResponse* response) {
 std::string FormatSolveText(const ik::v1::SolveResponse& response,
                             AngleUnit unit) {
   const char* unit_name = unit == AngleUnit::kDegrees ? "deg" : "rad";
-  std::string out = "outcome:          " + OutcomeName(response.outcome()) + "\n";
+  std::string out =
+      "outcome:          " + OutcomeName(response.outcome()) + "\n";
   out += "pose (requested bend):\n";
   AppendPose(response.pose(), unit_name, &out);
   out += "miss_distance:    " + FormatNumber(response.miss_distance()) + "\n";

@@ -19,10 +19,10 @@ CommandResult RunHealth(const ConnectionOptions& connection,
     out << HealthCheckResponse::ServingStatus_Name(
                HealthCheckResponse::SERVICE_UNKNOWN)
         << "\n";
-    return {ExitCode::kNotServing,
-            "Health.Check: service '" + options.service +
-                "' is unknown to the server: NOT_FOUND: " +
-                status.error_message()};
+    return {
+        ExitCode::kNotServing,
+        "Health.Check: service '" + options.service +
+            "' is unknown to the server: NOT_FOUND: " + status.error_message()};
   }
   if (!status.ok()) {
     return CommandResult::Failure(RpcFailureMessage("Health.Check", status));

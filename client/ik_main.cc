@@ -17,10 +17,15 @@ namespace {
 using ik::client::CommandResult;
 using ik::client::ExitCode;
 
-constexpr char kExitCodes[] = R"(Exit codes:
+constexpr char kFooter[] =
+    R"(Every command takes --server HOST:PORT (default 127.0.0.1:50051) and
+--timeout SECONDS (deadline per call, default 10). Run 'ik COMMAND --help'
+for a command's flags, input and output.
+
+Exit codes:
   0  success; for health: the service is SERVING
   1  an RPC failed or the server could not be reached, output could not be
-     written, or (load) at least one call failed
+     written, or (load) at least one error was counted
   2  usage error: bad flag or value, unreadable --in or unwritable --out,
      malformed batch input; nothing was sent
   3  health only: the server answered, but not SERVING (NOT_SERVING,
@@ -39,7 +44,7 @@ void AddCommonFlags(CLI::App* command, CommonFlags* flags) {
       ->type_name("HOST:PORT");
   command
       ->add_option("--timeout", flags->timeout,
-                   "Deadline of each call, seconds, in (0, 86400] (default 10)")
+                   "Deadline per call, seconds, (0, 86400] (default 10)")
       ->type_name("SECONDS");
 }
 
@@ -47,16 +52,14 @@ void AddCommonFlags(CLI::App* command, CommonFlags* flags) {
 // defaults (104, 185) or are required.
 void AddLimbFlags(CLI::App* command, ik::client::LimbFlags* flags,
                   bool defaults) {
-  CLI::Option* upper = command->add_option(
-      "--upper", flags->upper,
-      std::string("Upper bone length, root to elbow, limb units (the server "
-                  "requires > 0)") +
-          (defaults ? " (default 104)" : ""));
-  CLI::Option* lower = command->add_option(
-      "--lower", flags->lower,
-      std::string("Lower bone length, elbow to end, limb units (the server "
-                  "requires > 0)") +
-          (defaults ? " (default 185)" : ""));
+  CLI::Option* upper =
+      command->add_option("--upper", flags->upper,
+                          std::string("Upper bone length, root to elbow, > 0") +
+                              (defaults ? " (default 104)" : ""));
+  CLI::Option* lower =
+      command->add_option("--lower", flags->lower,
+                          std::string("Lower bone length, elbow to end, > 0") +
+                              (defaults ? " (default 185)" : ""));
   upper->type_name("LENGTH");
   lower->type_name("LENGTH");
   if (defaults) {
@@ -68,17 +71,17 @@ void AddLimbFlags(CLI::App* command, ik::client::LimbFlags* flags,
   }
   command
       ->add_option("--root", flags->root,
-                   "Shoulder (limb root) position, limb units (default 0,0)")
+                   "Shoulder (limb root) position (default 0,0)")
       ->type_name("X,Y");
   command
       ->add_option("--bend", flags->bend,
-                   "Sign of the elbow angle; positive turns the lower bone "
-                   "counter-clockwise from the upper one (default positive)")
+                   "Elbow angle sign; positive = lower bone turns "
+                   "counter-clockwise (default positive)")
       ->type_name("positive|negative");
   command
       ->add_option("--tolerance", flags->tolerance,
-                   "Reach tolerance, limb units, >= 0; 0 = the server default "
-                   "1e-9*(upper+lower) (default 0)")
+                   "Reach tolerance, >= 0; 0 = 1e-9*(upper+lower) "
+                   "(default 0)")
       ->type_name("T");
 }
 
@@ -96,14 +99,14 @@ int UsageError(const std::string& message) {
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "ik: command-line client of ikd, the analytic two-bone inverse "
-      "kinematics gRPC service (ik.v1.IkService). Lengths and positions share "
-      "one unit of your choosing; angles are radians (counter-clockwise "
-      "positive) unless --degrees.",
+      "ik: command-line client of ikd, the two-bone inverse kinematics gRPC "
+      "service.\nLengths and positions share one unit of your choosing; "
+      "angles are radians,\ncounter-clockwise positive (solve --degrees "
+      "prints degrees).",
       "ik"};
   app.require_subcommand(1);
-  app.footer(kExitCodes);
-  app.get_formatter()->column_width(36);
+  app.footer(kFooter);
+  app.get_formatter()->column_width(30);
 
   // ik solve
   CommonFlags solve_common;
@@ -113,29 +116,35 @@ int main(int argc, char** argv) {
   bool solve_degrees = false;
   bool solve_json = false;
   CLI::App* solve = app.add_subcommand(
-      "solve",
-      "Solve one target (IkService.Solve) and print the outcome, both angles, "
-      "elbow and end positions, the miss distance and, for REACHED, the pose "
-      "of the opposite bend");
+      "solve", "Solve one target (IkService.Solve) and print the answer");
   AddLimbFlags(solve, &solve_limb, /*defaults=*/false);
   solve->add_option("--target", solve_target, "Target point, limb units")
       ->type_name("X,Y")
       ->required();
   solve
       ->add_option("--reference-direction", solve_reference,
-                   "Where the upper bone points when the target is at the "
-                   "root; any non-zero length (default 1,0)")
+                   "Upper bone direction for a target at the root "
+                   "(default 1,0)")
       ->type_name("X,Y");
   solve->add_flag("--degrees", solve_degrees,
-                  "Print angles in degrees instead of radians; with --json the "
-                  "angle fields then hold degrees too");
+                  "Angles in degrees, not radians (with --json too: the "
+                  "angle fields then hold degrees)");
   solve->add_flag("--json", solve_json,
                   "Print the SolveResponse as protobuf canonical JSON "
-                  "(camelCase names, zero values included) instead of text");
+                  "(zero values included)");
   AddCommonFlags(solve, &solve_common);
   solve->footer(
-      "Exit codes: 0 answered (whatever the outcome), 1 the call failed "
-      "(e.g. INVALID_ARGUMENT from the server), 2 usage error.");
+      R"(Prints the outcome (REACHED, REACHED_SINGULAR, TOO_FAR, TOO_CLOSE or
+TARGET_AT_ROOT), the pose for the requested bend (shoulder angle from +x,
+elbow angle relative to the upper bone, elbow and end positions), the miss
+distance |end - target| and, when present (REACHED), the opposite bend's pose.
+Numbers are printed so that they read back exactly.
+
+Exit codes:
+  0  answered, whatever the outcome
+  1  the call failed: "ik: Solve failed: CODE: message" (e.g. INVALID_ARGUMENT
+     from the server for a length <= 0, or UNAVAILABLE)
+  2  usage error (bad flag or value, e.g. a non-finite number))");
 
   // ik batch
   CommonFlags batch_common;
@@ -146,24 +155,14 @@ int main(int argc, char** argv) {
   std::string batch_chunk = std::to_string(ik::client::kDefaultChunkSize);
   CLI::App* batch = app.add_subcommand(
       "batch",
-      "Solve many targets for one limb (IkService.SolveBatch, in chunks) and "
-      "write one result per target, in input order");
+      "Solve many targets for one limb (IkService.SolveBatch), CSV or JSONL");
   AddLimbFlags(batch, &batch_limb, /*defaults=*/false);
-  batch
-      ->add_option("--in", batch_in,
-                   "Targets: CSV with the header row x,y, or (jsonl) one "
-                   "object {\"x\":..,\"y\":..} per line; - for stdin. Blank "
-                   "lines are skipped; everything is checked before anything "
-                   "is sent")
+  batch->add_option("--in", batch_in, "Targets file, - for stdin")
       ->type_name("FILE|-")
       ->required();
   batch
       ->add_option("--out", batch_out,
-                   "Results: CSV with the header row x,y,outcome,"
-                   "shoulder_angle,elbow_angle,miss_distance,end_x,end_y, or "
-                   "(jsonl) one object per line with those keys; - for "
-                   "stdout. Angles in radians, numbers round-trip exactly, "
-                   "outcome as its name (e.g. REACHED)")
+                   "Results file (created or truncated), - for stdout")
       ->type_name("FILE|-")
       ->required();
   batch
@@ -172,33 +171,52 @@ int main(int argc, char** argv) {
       ->type_name("csv|jsonl");
   batch
       ->add_option("--chunk-size", batch_chunk,
-                   "Targets per SolveBatch call, >= 1; at most the server's "
+                   "Targets per SolveBatch call, >= 1, at most the server's "
                    "--max-batch (default 10000)")
       ->type_name("N");
   AddCommonFlags(batch, &batch_common);
-  batch->footer(
-      "Exit codes: 0 all answered, 1 a call failed (the output then holds "
-      "the chunks answered before it) or writing failed, 2 usage error, "
-      "unreadable --in, unwritable --out or malformed input (message names "
-      "the line and the bad value; nothing is sent).");
+  batch->footer(R"(Input (--in):
+  csv    a header row x,y, then one row x,y per target
+  jsonl  one JSON object {"x": X, "y": Y} per line (other keys are ignored)
+  Blank lines are skipped. Every line is checked before anything is sent.
+Output (--out), one result per target in input order:
+  csv    header row x,y,outcome,shoulder_angle,elbow_angle,miss_distance,
+         end_x,end_y, then one row per target
+  jsonl  one JSON object per line with those keys
+  x,y echo the target; outcome is the enum name (e.g. REACHED); angles are
+  radians; numbers are printed so that they read back exactly.
+Targets are sent as SolveBatch calls of --chunk-size targets, one at a time,
+each with its own --timeout deadline.
+
+Exit codes:
+  0  every target answered
+  1  a call failed ("ik: SolveBatch failed: CODE: message"; the output then
+     holds the chunks answered before it) or writing the output failed
+  2  usage error, unreadable --in, unwritable --out, or malformed input (the
+     message names the line number and the bad value); nothing was sent)");
 
   // ik health
   CommonFlags health_common;
   std::string health_service = ik::client::kDefaultHealthService;
   CLI::App* health = app.add_subcommand(
-      "health",
-      "Ask the server's grpc.health.v1.Health/Check and print the status "
-      "(SERVING, NOT_SERVING, UNKNOWN or SERVICE_UNKNOWN)");
+      "health", "Check the server's health (grpc.health.v1.Health/Check)");
   health
       ->add_option("--service", health_service,
-                   "Service to ask about; \"\" for the whole server (default "
-                   "ik.v1.IkService)")
+                   "Service to ask about, \"\" = the whole server "
+                   "(default ik.v1.IkService)")
       ->type_name("NAME");
   AddCommonFlags(health, &health_common);
   health->footer(
-      "Exit codes: 0 SERVING, 1 the server could not be reached or the call "
-      "failed otherwise, 2 usage error, 3 the server answered anything but "
-      "SERVING (NOT_SERVING, UNKNOWN, SERVICE_UNKNOWN).");
+      R"(Prints the status on one line: SERVING, NOT_SERVING, UNKNOWN, or
+SERVICE_UNKNOWN when the server does not know the service (NOT_FOUND).
+
+Exit codes:
+  0  SERVING
+  1  the server could not be reached (e.g. UNAVAILABLE, DEADLINE_EXCEEDED) or
+     the call failed otherwise: "ik: Health.Check failed: CODE: message"
+  2  usage error
+  3  the server answered, but not SERVING (NOT_SERVING, UNKNOWN,
+     SERVICE_UNKNOWN))");
 
   // ik load
   CommonFlags load_common;
@@ -208,28 +226,23 @@ int main(int argc, char** argv) {
   std::string load_duration = "10s";
   std::string load_batch_size = "100";
   std::string load_max_calls = "0";
-  CLI::App* load = app.add_subcommand(
-      "load",
-      "Closed-loop load generator: each of N threads sends its next call when "
-      "the previous one finishes, until --duration has passed or --max-calls "
-      "calls have started. Targets are a fixed spread over the disc of "
-      "radius 1.25*(upper+lower) (too close, reachable and too far). Prints "
-      "calls/s, targets/s, p50/p90/p99/max latency of successful calls "
-      "(microseconds) and errors by status code");
+  CLI::App* load =
+      app.add_subcommand("load",
+                         "Closed-loop load generator for Solve, SolveBatch or "
+                         "SolveStream");
   load->add_option("--rpc", load_rpc,
-                   "What one call is: a Solve, a SolveBatch of --batch-size "
-                   "targets, or one request/response round trip on the "
-                   "thread's SolveStream (default solve)")
+                   "What one call is (default solve); see below")
       ->type_name("solve|batch|stream");
   load->add_option("--concurrency", load_concurrency,
-                   "Threads, each with one call in flight, 1..1000 (default 1)")
+                   "Threads, each with one call in flight, 1..1000 "
+                   "(default 1)")
       ->type_name("N");
   load->add_option("--duration", load_duration,
-                   "How long to send, like 500ms, 10s or 1m; at most 10m "
+                   "How long to send: 500ms, 10s, 1m...; at most 10m "
                    "(default 10s)")
       ->type_name("DURATION");
   load->add_option("--batch-size", load_batch_size,
-                   "Targets per SolveBatch call with --rpc batch, 1..1000000 "
+                   "Targets per call with --rpc batch, 1..1000000 "
                    "(default 100)")
       ->type_name("K");
   load->add_option("--max-calls", load_max_calls,
@@ -239,9 +252,33 @@ int main(int argc, char** argv) {
   AddLimbFlags(load, &load_limb, /*defaults=*/true);
   AddCommonFlags(load, &load_common);
   load->footer(
-      "Exit codes: 0 no call failed, 1 at least one call failed (see the "
-      "errors line), 2 usage error.");
+      R"(Each of --concurrency threads sends its next call when its previous one
+finishes, until --duration has passed or --max-calls calls have started,
+whichever comes first; calls in flight then finish (each within --timeout).
+  --rpc solve   one unary Solve per call
+  --rpc batch   one unary SolveBatch of --batch-size targets per call
+  --rpc stream  one request/response round trip per call on the thread's own
+                SolveStream (the stream's deadline: the run's end + --timeout)
+Targets are a fixed spread over the disc of radius 1.25*(upper+lower) around
+the root: too close, reachable and too far.
+Prints rpc, concurrency, elapsed_s, calls, calls/s, targets, targets/s,
+latency_us (p50, p90, p99 and max of successful calls, microseconds) and
+errors (the count, and by status code name, e.g. UNAVAILABLE=3).
 
+Exit codes:
+  0  no call failed
+  1  at least one call (or a stream's end) failed (see the errors line)
+  2  usage error)");
+
+  // CLI11 would only say "A subcommand is required" for a mistyped command.
+  const std::string first = argc > 1 ? argv[1] : "-";
+  if (first.empty() ||
+      (first[0] != '-' && first != "solve" && first != "batch" &&
+       first != "health" && first != "load")) {
+    return UsageError(std::string("unknown command '") + argv[1] +
+                      "', expected solve, batch, health or load (see ik "
+                      "--help)");
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -285,14 +322,14 @@ int main(int argc, char** argv) {
     const auto format = ik::client::ParseBatchFormat("--format", batch_format);
     if (!format.ok()) return UsageError(format.error);
     options.format = format.value;
-    const auto chunk = ik::client::ParseInteger("--chunk-size", batch_chunk, 1,
-                                                INT32_MAX);
+    const auto chunk =
+        ik::client::ParseInteger("--chunk-size", batch_chunk, 1, INT32_MAX);
     if (!chunk.ok()) return UsageError(chunk.error);
     options.chunk_size = chunk.value;
     options.in_path = batch_in;
     options.out_path = batch_out;
-    return Finish(ik::client::RunBatch(connection.value, options, std::cin,
-                                       std::cout));
+    return Finish(
+        ik::client::RunBatch(connection.value, options, std::cin, std::cout));
   }
 
   if (health->parsed()) {
@@ -319,16 +356,16 @@ int main(int argc, char** argv) {
       "--concurrency", load_concurrency, 1, ik::client::kMaxLoadConcurrency);
   if (!concurrency.ok()) return UsageError(concurrency.error);
   options.concurrency = static_cast<int>(concurrency.value);
-  const auto duration = ik::client::ParseDuration(
-      "--duration", load_duration, ik::client::kMaxLoadDuration);
+  const auto duration = ik::client::ParseDuration("--duration", load_duration,
+                                                  ik::client::kMaxLoadDuration);
   if (!duration.ok()) return UsageError(duration.error);
   options.duration = duration.value;
   const auto batch_size = ik::client::ParseInteger(
       "--batch-size", load_batch_size, 1, ik::client::kMaxLoadBatchSize);
   if (!batch_size.ok()) return UsageError(batch_size.error);
   options.batch_size = static_cast<int>(batch_size.value);
-  const auto max_calls = ik::client::ParseInteger(
-      "--max-calls", load_max_calls, 0, INT64_MAX);
+  const auto max_calls =
+      ik::client::ParseInteger("--max-calls", load_max_calls, 0, INT64_MAX);
   if (!max_calls.ok()) return UsageError(max_calls.error);
   options.max_calls = max_calls.value;
   return Finish(

@@ -72,8 +72,8 @@ void RunUnaryThread(ik::v1::IkService::Stub& stub,
                     const ConnectionOptions& connection,
                     const LoadOptions& options, int thread, SharedRun& run,
                     ThreadStats& stats) {
-  std::uint64_t next_target = static_cast<std::uint64_t>(thread) *
-                              kThreadTargetOffset;
+  std::uint64_t next_target =
+      static_cast<std::uint64_t>(thread) * kThreadTargetOffset;
   ik::v1::SolveRequest solve;
   ik::v1::SolveResponse solve_response;
   ik::v1::SolveBatchRequest batch;
@@ -119,15 +119,14 @@ void RunStreamThread(ik::v1::IkService::Stub& stub,
                      ThreadStats& stats) {
   using Stream =
       grpc::ClientReaderWriter<ik::v1::SolveRequest, ik::v1::SolveResponse>;
-  std::uint64_t next_target = static_cast<std::uint64_t>(thread) *
-                              kThreadTargetOffset;
+  std::uint64_t next_target =
+      static_cast<std::uint64_t>(thread) * kThreadTargetOffset;
   std::unique_ptr<grpc::ClientContext> context;
   std::unique_ptr<Stream> stream;
   ik::v1::SolveRequest request;
   ik::v1::SolveResponse response;
-  const auto timeout =
-      std::chrono::duration_cast<Clock::duration>(
-          std::chrono::duration<double>(connection.timeout_seconds));
+  const auto timeout = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(connection.timeout_seconds));
   while (run.Acquire()) {
     if (stream == nullptr) {
       // One deadline for the whole stream: the end of the run plus a call's
@@ -182,9 +181,9 @@ ParseResult<LoadRpc> ParseLoadRpc(std::string_view flag,
   if (text == "solve") return {LoadRpc::kSolve};
   if (text == "batch") return {LoadRpc::kBatch};
   if (text == "stream") return {LoadRpc::kStream};
-  return ParseResult<LoadRpc>::Error(std::string(flag) +
-                                     ": expected solve, batch or stream, got '" +
-                                     std::string(text) + "'");
+  return ParseResult<LoadRpc>::Error(
+      std::string(flag) + ": expected solve, batch or stream, got '" +
+      std::string(text) + "'");
 }
 
 std::string LoadRpcName(LoadRpc rpc) {
@@ -262,16 +261,17 @@ LoadReport RunLoad(const ConnectionOptions& connection,
 }
 
 std::string FormatLoadReport(const LoadReport& report) {
-  const double seconds = report.elapsed_seconds > 0 ? report.elapsed_seconds
-                                                    : 1e-9;
+  const double seconds =
+      report.elapsed_seconds > 0 ? report.elapsed_seconds : 1e-9;
   std::string out;
   out += "rpc:          " + LoadRpcName(report.rpc) + "\n";
   out += "concurrency:  " + std::to_string(report.concurrency) + "\n";
   out += "elapsed_s:    " + Fixed(report.elapsed_seconds, 3) + "\n";
   out += "calls:        " + std::to_string(report.calls) + " (ok " +
          std::to_string(report.ok_calls) + ")\n";
-  out += "calls/s:      " +
-         Fixed(static_cast<double>(report.calls) / seconds, 1) + "\n";
+  out +=
+      "calls/s:      " + Fixed(static_cast<double>(report.calls) / seconds, 1) +
+      "\n";
   out += "targets:      " + std::to_string(report.targets) + "\n";
   out += "targets/s:    " +
          Fixed(static_cast<double>(report.targets) / seconds, 1) + "\n";
@@ -300,9 +300,9 @@ CommandResult RunLoadCommand(const ConnectionOptions& connection,
   out << FormatLoadReport(report);
   out.flush();
   if (report.error_count > 0) {
-    return CommandResult::Failure("load: " +
-                                  std::to_string(report.error_count) +
-                                  " calls failed");
+    return CommandResult::Failure(
+        "load: " + std::to_string(report.error_count) +
+        " errors (see the errors line)");
   }
   if (!out) return CommandResult::Failure("writing the report failed");
   return CommandResult::Ok();

@@ -29,11 +29,18 @@ inline constexpr std::chrono::milliseconds kMaxLoadDuration =
     std::chrono::minutes(10);
 
 // Parses "solve", "batch" or "stream". Error names `flag` and `text`.
-ParseResult<LoadRpc> ParseLoadRpc(std::string_view flag,
-                                  std::string_view text);
+ParseResult<LoadRpc> ParseLoadRpc(std::string_view flag, std::string_view text);
 
 // The name used on the command line, e.g. "stream".
 std::string LoadRpcName(LoadRpc rpc);
+
+// The limb `ik load` uses unless told otherwise: upper 104, lower 185.
+inline LimbOptions DefaultLoadLimb() {
+  LimbOptions limb;
+  limb.upper_length = 104.0;
+  limb.lower_length = 185.0;
+  return limb;
+}
 
 struct LoadOptions {
   LoadRpc rpc = LoadRpc::kSolve;
@@ -41,7 +48,7 @@ struct LoadOptions {
   std::chrono::milliseconds duration = std::chrono::seconds(10);  // <= 10 min.
   int batch_size = 100;        // Targets per SolveBatch call (rpc kBatch).
   std::int64_t max_calls = 0;  // Calls started in all, 0 = no limit.
-  LimbOptions limb{104.0, 185.0};
+  LimbOptions limb = DefaultLoadLimb();
 };
 
 // Target number `index` of a deterministic spread over the disc of radius
@@ -54,10 +61,10 @@ struct LoadReport {
   LoadRpc rpc = LoadRpc::kSolve;
   int concurrency = 0;
   double elapsed_seconds = 0.0;
-  std::int64_t calls = 0;         // Completed calls, successful or not.
-  std::int64_t ok_calls = 0;      // Successful calls.
-  std::int64_t targets = 0;       // Targets answered by successful calls.
-  std::int64_t error_count = 0;   // Failed calls (and failed stream ends).
+  std::int64_t calls = 0;        // Completed calls, successful or not.
+  std::int64_t ok_calls = 0;     // Successful calls.
+  std::int64_t targets = 0;      // Targets answered by successful calls.
+  std::int64_t error_count = 0;  // Failed calls (and failed stream ends).
   std::map<std::string, std::int64_t> errors;  // By status code name.
   std::int64_t p50_us = 0;
   std::int64_t p90_us = 0;
@@ -77,7 +84,7 @@ LoadReport RunLoad(const ConnectionOptions& connection,
 std::string FormatLoadReport(const LoadReport& report);
 
 // Runs the load, writes the report to `out`. Returns Ok when no call failed,
-// otherwise Failure naming the number of failed calls.
+// otherwise Failure naming the number of errors.
 CommandResult RunLoadCommand(const ConnectionOptions& connection,
                              const LoadOptions& options, std::ostream& out);
 

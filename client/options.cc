@@ -34,9 +34,8 @@ ParseResult<double> ParseFiniteNumber(std::string_view flag,
                                       std::string_view text) {
   double value = 0.0;
   if (!ToFiniteDouble(text, &value)) {
-    return ParseResult<double>::Error(std::string(flag) +
-                                      ": expected a finite number, got " +
-                                      Quoted(text));
+    return ParseResult<double>::Error(
+        std::string(flag) + ": expected a finite number, got " + Quoted(text));
   }
   return {value};
 }
@@ -74,9 +73,8 @@ ParseResult<std::int64_t> ParseInteger(std::string_view flag,
   if (digits.empty() || ec != std::errc() || ptr != end || value < min ||
       value > max) {
     return ParseResult<std::int64_t>::Error(
-        std::string(flag) + ": expected an integer in [" +
-        std::to_string(min) + ", " + std::to_string(max) + "], got " +
-        Quoted(text));
+        std::string(flag) + ": expected an integer in [" + std::to_string(min) +
+        ", " + std::to_string(max) + "], got " + Quoted(text));
   }
   return {value};
 }
@@ -97,9 +95,8 @@ ParseResult<std::chrono::milliseconds> ParseDuration(
     body.remove_suffix(1);
   }
   double amount = 0.0;
-  const bool parsed = scale_ms > 0.0 && !body.empty() &&
-                      body.front() != '-' && body.front() != '+' &&
-                      ToFiniteDouble(body, &amount);
+  const bool parsed = scale_ms > 0.0 && !body.empty() && body.front() != '-' &&
+                      body.front() != '+' && ToFiniteDouble(body, &amount);
   const double ms = std::round(amount * scale_ms);
   if (!parsed || ms < 1.0 || ms > static_cast<double>(max.count())) {
     return ParseResult<std::chrono::milliseconds>::Error(

@@ -13,10 +13,10 @@ namespace ik::client {
 
 struct SolveOptions {
   LimbOptions limb;
-  Point2 target;                        // Limb units.
+  Point2 target;                         // Limb units.
   Point2 reference_direction{1.0, 0.0};  // Used only for a target at the root.
   AngleUnit unit = AngleUnit::kRadians;  // Angles in the output.
-  bool json = false;                    // Canonical proto JSON instead of text.
+  bool json = false;  // Canonical proto JSON instead of text.
 };
 
 // Calls Solve with a deadline and writes the answer to `out` (text, or JSON

@@ -39,16 +39,16 @@ using ik::testing::RunProcess;
 // The classic triangle: upper 104, lower 185, target (225, 0).
 constexpr double kUpper = 104.0;
 constexpr double kLower = 185.0;
-constexpr double kShoulderOffset = 0.9502;          // Rad, from the target.
-constexpr double kInteriorElbow = 1.7164;           // Rad, inside the triangle.
-constexpr double kAngleTolerance = 1e-4;            // The constants' rounding.
+constexpr double kShoulderOffset = 0.9502;  // Rad, from the target.
+constexpr double kInteriorElbow = 1.7164;   // Rad, inside the triangle.
+constexpr double kAngleTolerance = 1e-4;    // The constants' rounding.
 constexpr double kDegreesPerRadian = 180.0 / std::numbers::pi;
 
 // Targets covering every outcome: reached, far, close, at the root, singular.
 const std::vector<Point2>& MixedTargets() {
   static const std::vector<Point2> targets = {
-      {225, 0},  {150, 160}, {-100, 50}, {400, 0},        {10, 10},
-      {0, 0},    {289, 0},   {0, -81},   {-0.125, 1e-3}, {3e2, -7.5}};
+      {225, 0}, {150, 160}, {-100, 50}, {400, 0},       {10, 10},
+      {0, 0},   {289, 0},   {0, -81},   {-0.125, 1e-3}, {3e2, -7.5}};
   return targets;
 }
 
@@ -60,8 +60,8 @@ TEST(IkClientOptionsTest, ParsesPointsAndRejectsNonFiniteOrJunk) {
   ASSERT_TRUE(ok.ok()) << ok.error;
   EXPECT_EQ(ok.value.x, 150.0);
   EXPECT_EQ(ok.value.y, -150.0);
-  for (const char* bad : {"1,x", "1", "1,2,3", "nan,0", "0,inf", ",", "1e999,0",
-                          ""}) {
+  for (const char* bad :
+       {"1,x", "1", "1,2,3", "nan,0", "0,inf", ",", "1e999,0", ""}) {
     const auto result = ParsePoint("--target", bad);
     EXPECT_FALSE(result.ok()) << bad;
     EXPECT_NE(result.error.find("--target"), std::string::npos);
@@ -78,7 +78,8 @@ TEST(IkClientOptionsTest, ParsesDurations) {
   EXPECT_EQ(ParseDuration("--duration", "1.5s", max).value.count(), 1500);
   EXPECT_EQ(ParseDuration("--duration", "1m", max).value.count(), 60000);
   EXPECT_EQ(ParseDuration("--duration", "10m", max).value.count(), 600000);
-  for (const char* bad : {"10", "0s", "-1s", "11m", "1h", "s", "abc", "0.1ms"}) {
+  for (const char* bad :
+       {"10", "0s", "-1s", "11m", "1h", "s", "abc", "0.1ms"}) {
     const auto result = ParseDuration("--duration", bad, max);
     EXPECT_FALSE(result.ok()) << bad;
     EXPECT_NE(result.error.find("--duration"), std::string::npos);
@@ -86,8 +87,8 @@ TEST(IkClientOptionsTest, ParsesDurations) {
 }
 
 TEST(IkClientFormatTest, NumbersRoundTripExactly) {
-  for (const double value : {0.1, -0.9501777919548339, 1e-300, 225.0,
-                             1.0 / 3.0, 6.02214076e23}) {
+  for (const double value :
+       {0.1, -0.9501777919548339, 1e-300, 225.0, 1.0 / 3.0, 6.02214076e23}) {
     EXPECT_EQ(std::stod(FormatNumber(value)), value) << FormatNumber(value);
   }
   EXPECT_EQ(FormatNumber(225.0), "225");
@@ -107,8 +108,7 @@ TEST(IkClientBatchIoTest, CsvErrorsNameTheLineAndTheValue) {
     std::istringstream in(c.input);
     const auto result = ReadTargets(in, BatchFormat::kCsv);
     EXPECT_FALSE(result.ok()) << c.input;
-    EXPECT_NE(result.error.find(c.expected), std::string::npos)
-        << result.error;
+    EXPECT_NE(result.error.find(c.expected), std::string::npos) << result.error;
   }
   std::istringstream good("x,y\r\n1,2\n\n -3.5 , 4e1\n");
   const auto result = ReadTargets(good, BatchFormat::kCsv);
@@ -176,9 +176,7 @@ std::string ReadFile(const std::string& path) {
   return text.str();
 }
 
-bool FileExists(const std::string& path) {
-  return std::ifstream(path).good();
-}
+bool FileExists(const std::string& path) { return std::ifstream(path).good(); }
 
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> lines;
@@ -252,9 +250,10 @@ class IkClientTest : public ::testing::Test {
   }
 
   // Checks one batch result against a direct Solve of its target.
-  void ExpectMatchesDirectSolve(const Point2& target, const std::string& outcome,
-                                double shoulder, double elbow, double miss,
-                                double end_x, double end_y) {
+  void ExpectMatchesDirectSolve(const Point2& target,
+                                const std::string& outcome, double shoulder,
+                                double elbow, double miss, double end_x,
+                                double end_y) {
     const ik::v1::SolveResponse direct = DirectSolve(target.x, target.y);
     SCOPED_TRACE("target " + FormatNumber(target.x) + "," +
                  FormatNumber(target.y));
@@ -293,13 +292,14 @@ class IkClientTest : public ::testing::Test {
     }
   }
 
-  IkdProcess ikd_;
+  // Metrics off: the client tests need none, and ikd stops faster.
+  IkdProcess ikd_{{"--metrics-listen", ""}};
   std::unique_ptr<ik::v1::IkService::Stub> stub_;
 };
 
 TEST_F(IkClientTest, SolveTextShowsTheClassicTriangle) {
-  const ProcessResult r = Ik({"solve", "--upper", "104", "--lower", "185",
-                              "--target", "225,0"});
+  const ProcessResult r =
+      Ik({"solve", "--upper", "104", "--lower", "185", "--target", "225,0"});
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
   const std::string& out = r.stdout_text;
   EXPECT_NE(out.find("outcome:          REACHED\n"), std::string::npos) << out;
@@ -322,15 +322,15 @@ TEST_F(IkClientTest, SolveTextShowsTheClassicTriangle) {
   EXPECT_EQ(shoulder, direct.pose().shoulder_angle());
   EXPECT_EQ(elbow, direct.pose().elbow_angle());
   EXPECT_EQ(NumberAfter(out, "miss_distance:"), direct.miss_distance());
-  EXPECT_NE(out.find("elbow:          (" +
-                     FormatNumber(direct.pose().elbow().x()) + ", " +
-                     FormatNumber(direct.pose().elbow().y()) + ")"),
-            std::string::npos)
+  EXPECT_NE(
+      out.find("elbow:          (" + FormatNumber(direct.pose().elbow().x()) +
+               ", " + FormatNumber(direct.pose().elbow().y()) + ")"),
+      std::string::npos)
       << out;
-  EXPECT_NE(out.find("end:            (" +
-                     FormatNumber(direct.pose().end().x()) + ", " +
-                     FormatNumber(direct.pose().end().y()) + ")"),
-            std::string::npos)
+  EXPECT_NE(
+      out.find("end:            (" + FormatNumber(direct.pose().end().x()) +
+               ", " + FormatNumber(direct.pose().end().y()) + ")"),
+      std::string::npos)
       << out;
 }
 
@@ -346,8 +346,8 @@ TEST_F(IkClientTest, SolveNegativeBendAndRootAreSent) {
 }
 
 TEST_F(IkClientTest, SolveOmitsTheOtherPoseWhenAbsent) {
-  const ProcessResult r = Ik({"solve", "--upper", "104", "--lower", "185",
-                              "--target", "400,0"});
+  const ProcessResult r =
+      Ik({"solve", "--upper", "104", "--lower", "185", "--target", "400,0"});
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
   EXPECT_NE(r.stdout_text.find("outcome:          TOO_FAR"), std::string::npos);
   EXPECT_EQ(r.stdout_text.find("other_pose"), std::string::npos);
@@ -391,9 +391,8 @@ TEST_F(IkClientTest, SolveDegreesConvertsTextAndJson) {
   EXPECT_NEAR(NumberAfter(text.stdout_text, "elbow_angle:"),
               direct.pose().elbow_angle() * kDegreesPerRadian, 1e-9);
 
-  const ProcessResult json =
-      Ik({"solve", "--upper", "104", "--lower", "185", "--target", "150,160",
-          "--degrees", "--json"});
+  const ProcessResult json = Ik({"solve", "--upper", "104", "--lower", "185",
+                                 "--target", "150,160", "--degrees", "--json"});
   ASSERT_EQ(json.exit_code, 0) << json.stderr_text;
   ik::v1::SolveResponse parsed;
   ASSERT_TRUE(
@@ -407,8 +406,8 @@ TEST_F(IkClientTest, SolveDegreesConvertsTextAndJson) {
 }
 
 TEST_F(IkClientTest, ServerValidationErrorExitsOneWithTheServersMessage) {
-  const ProcessResult r = Ik({"solve", "--upper", "-1", "--lower", "185",
-                              "--target", "225,0"});
+  const ProcessResult r =
+      Ik({"solve", "--upper", "-1", "--lower", "185", "--target", "225,0"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_EQ(r.stdout_text, "");
   EXPECT_EQ(r.stderr_text.rfind("ik: Solve failed: INVALID_ARGUMENT: ", 0), 0u)
@@ -416,14 +415,13 @@ TEST_F(IkClientTest, ServerValidationErrorExitsOneWithTheServersMessage) {
   EXPECT_NE(r.stderr_text.find("limb.upper_length"), std::string::npos);
   EXPECT_EQ(Lines(r.stderr_text).size(), 1u) << r.stderr_text;
 
-  const ProcessResult batch =
-      Ik({"batch", "--upper", "104", "--lower", "-185", "--in", "-", "--out",
-          "-"},
-         "x,y\n1,2\n");
+  const ProcessResult batch = Ik(
+      {"batch", "--upper", "104", "--lower", "-185", "--in", "-", "--out", "-"},
+      "x,y\n1,2\n");
   EXPECT_EQ(batch.exit_code, 1);
-  EXPECT_EQ(batch.stderr_text.rfind("ik: SolveBatch failed: INVALID_ARGUMENT: ",
-                                    0),
-            0u)
+  EXPECT_EQ(
+      batch.stderr_text.rfind("ik: SolveBatch failed: INVALID_ARGUMENT: ", 0),
+      0u)
       << batch.stderr_text;
   EXPECT_NE(batch.stderr_text.find("limb.lower_length"), std::string::npos);
 }
@@ -433,9 +431,8 @@ TEST_F(IkClientTest, BatchCsvFileRoundTripMatchesDirectSolves) {
   const std::string out = TempPath("out.csv");
   std::ofstream(in) << CsvTargets(MixedTargets());
   // Chunks of 3 over 10 targets: four SolveBatch calls, order kept.
-  const ProcessResult r =
-      Ik({"batch", "--upper", "104", "--lower", "185", "--in", in, "--out", out,
-          "--chunk-size", "3"});
+  const ProcessResult r = Ik({"batch", "--upper", "104", "--lower", "185",
+                              "--in", in, "--out", out, "--chunk-size", "3"});
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
   EXPECT_EQ(r.stdout_text, "");
   ExpectCsvResults(ReadFile(out), MixedTargets());
@@ -457,9 +454,10 @@ TEST_F(IkClientTest, BatchJsonlRoundTripMatchesDirectSolves) {
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
   const std::vector<std::string> lines = Lines(ReadFile(out));
   ASSERT_EQ(lines.size(), MixedTargets().size());
-  const std::vector<std::string> keys = {
-      "x",           "y",           "outcome", "shoulder_angle",
-      "elbow_angle", "miss_distance", "end_x", "end_y"};
+  const std::vector<std::string> keys = {"x",           "y",
+                                         "outcome",     "shoulder_angle",
+                                         "elbow_angle", "miss_distance",
+                                         "end_x",       "end_y"};
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const auto row = nlohmann::ordered_json::parse(lines[i]);
     std::vector<std::string> row_keys;
@@ -478,10 +476,9 @@ TEST_F(IkClientTest, BatchJsonlRoundTripMatchesDirectSolves) {
 }
 
 TEST_F(IkClientTest, BatchReadsStdinAndWritesStdout) {
-  const ProcessResult r =
-      Ik({"batch", "--upper", "104", "--lower", "185", "--in", "-", "--out",
-          "-", "--chunk-size", "7"},
-         CsvTargets(MixedTargets()));
+  const ProcessResult r = Ik({"batch", "--upper", "104", "--lower", "185",
+                              "--in", "-", "--out", "-", "--chunk-size", "7"},
+                             CsvTargets(MixedTargets()));
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
   ExpectCsvResults(r.stdout_text, MixedTargets());
 }
@@ -492,9 +489,9 @@ TEST_F(IkClientTest, BatchOfManyTargetsUsesTheDefaultChunks) {
   for (int i = 0; i < 25000; ++i) {
     targets.push_back(LoadTarget(DefaultLoadLimb(), static_cast<unsigned>(i)));
   }
-  const ProcessResult r = Ik({"batch", "--upper", "104", "--lower", "185",
-                              "--in", "-", "--out", "-"},
-                             CsvTargets(targets));
+  const ProcessResult r = Ik(
+      {"batch", "--upper", "104", "--lower", "185", "--in", "-", "--out", "-"},
+      CsvTargets(targets));
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
   const std::vector<std::string> lines = Lines(r.stdout_text);
   ASSERT_EQ(lines.size(), targets.size() + 1);
@@ -503,10 +500,30 @@ TEST_F(IkClientTest, BatchOfManyTargetsUsesTheDefaultChunks) {
     const std::vector<std::string> f = SplitCsv(lines[i + 1]);
     ASSERT_EQ(f.size(), 8u);
     EXPECT_EQ(std::stod(f[0]), targets[i].x);
-    ExpectMatchesDirectSolve(targets[i], f[2], std::stod(f[3]),
-                             std::stod(f[4]), std::stod(f[5]), std::stod(f[6]),
-                             std::stod(f[7]));
+    ExpectMatchesDirectSolve(targets[i], f[2], std::stod(f[3]), std::stod(f[4]),
+                             std::stod(f[5]), std::stod(f[6]), std::stod(f[7]));
   }
+}
+
+TEST_F(IkClientTest, BatchAnswerOverTheDefaultFourMegabytesFits) {
+  // 120,000 targets in one call: the answer (~4.9 MB) is over gRPC's default
+  // 4 MiB receive limit, which the client lifts.
+  std::vector<Point2> targets;
+  for (int i = 0; i < 120000; ++i) {
+    targets.push_back(LoadTarget(DefaultLoadLimb(), static_cast<unsigned>(i)));
+  }
+  const ProcessResult r =
+      Ik({"batch", "--upper", "104", "--lower", "185", "--in", "-", "--out",
+          "-", "--chunk-size", "120000"},
+         CsvTargets(targets));
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  const std::vector<std::string> lines = Lines(r.stdout_text);
+  ASSERT_EQ(lines.size(), targets.size() + 1);
+  const std::vector<std::string> last = SplitCsv(lines.back());
+  ASSERT_EQ(last.size(), 8u);
+  ExpectMatchesDirectSolve(targets.back(), last[2], std::stod(last[3]),
+                           std::stod(last[4]), std::stod(last[5]),
+                           std::stod(last[6]), std::stod(last[7]));
 }
 
 TEST_F(IkClientTest, MalformedBatchInputExitsTwoNamingTheLineAndSendsNothing) {
@@ -524,7 +541,8 @@ TEST_F(IkClientTest, MalformedBatchInputExitsTwoNamingTheLineAndSendsNothing) {
       {"csv", "x,y\n1,2\ninf,3\n", {"line 3", "'inf'"}},
       {"csv", "lat,lon\n1,2\n", {"line 1", "'lat,lon'"}},
       {"jsonl", "{\"x\":1,\"y\":2}\n{\"x\":1}\n", {"line 2", "\"y\""}},
-      {"jsonl", "{\"x\":1,\"y\":2}\n{\"x\":\"a\",\"y\":2}\n",
+      {"jsonl",
+       "{\"x\":1,\"y\":2}\n{\"x\":\"a\",\"y\":2}\n",
        {"line 2", "'\"a\"'"}},
       {"jsonl", "{\"x\":1,\"y\":2}\n\n[1,2]\n", {"line 3", "'[1,2]'"}},
   };
@@ -532,8 +550,8 @@ TEST_F(IkClientTest, MalformedBatchInputExitsTwoNamingTheLineAndSendsNothing) {
     SCOPED_TRACE(c.input);
     const std::string out = TempPath("out");
     const ProcessResult r =
-        IkAt({"batch", "--upper", "104", "--lower", "185", "--in", "-",
-              "--out", out, "--format", c.format, "--server", dead.address()},
+        IkAt({"batch", "--upper", "104", "--lower", "185", "--in", "-", "--out",
+              out, "--format", c.format, "--server", dead.address()},
              c.input);
     EXPECT_EQ(r.exit_code, 2) << r.stderr_text;
     EXPECT_EQ(r.stderr_text.rfind("ik: stdin: line ", 0), 0u) << r.stderr_text;
@@ -707,9 +725,8 @@ TEST_P(IkLoadTest, ShortRunReportsThroughputAndNoErrors) {
 }
 
 TEST_P(IkLoadTest, MaxCallsStopsBeforeTheDuration) {
-  const ProcessResult r =
-      Ik({"load", "--rpc", GetParam(), "--duration", "10m", "--max-calls",
-          "120", "--concurrency", "3"});
+  const ProcessResult r = Ik({"load", "--rpc", GetParam(), "--duration", "10m",
+                              "--max-calls", "120", "--concurrency", "3"});
   EXPECT_FALSE(r.timed_out);
   EXPECT_EQ(r.exit_code, 0) << r.stdout_text << r.stderr_text;
   EXPECT_NE(r.stdout_text.find("\ncalls:        120 (ok 120)\n"),
@@ -727,9 +744,11 @@ TEST_F(IkClientTest, LoadCountsErrorsByCodeAndExitsOne) {
                                 dead.address(), "--timeout", "2"});
   EXPECT_EQ(r.exit_code, 1) << r.stderr_text;
   EXPECT_TRUE(std::regex_search(
-      r.stdout_text, std::regex(R"(errors: +[1-9]\d* \(UNAVAILABLE=[1-9]\d*\))")))
+      r.stdout_text,
+      std::regex(R"(errors: +[1-9]\d* \(UNAVAILABLE=[1-9]\d*\))")))
       << r.stdout_text;
-  EXPECT_NE(r.stderr_text.find("calls failed"), std::string::npos);
+  EXPECT_NE(r.stderr_text.find("errors (see the errors line)"),
+            std::string::npos);
 
   const ProcessResult invalid =
       Ik({"load", "--rpc", "stream", "--upper", "-1", "--max-calls", "5"});

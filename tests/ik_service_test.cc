@@ -149,19 +149,30 @@ v1::SolveBatchRequest MakeBatch(std::size_t n, v1::Bend bend) {
   return batch;
 }
 
+// SolveBatch runs the vectorised kernel, which agrees with the scalar Solve to
+// rounding (solver/batch_kernel_test.cc); over the wire, outcomes are equal
+// and values within kBatchAgreement of the limb's span.
+constexpr double kBatchAgreement = 1e-12;
+
 void ExpectBatchMatchesSolve(const v1::SolveBatchRequest& batch,
                              const v1::SolveBatchResponse& response) {
+  const double span = 1.5 + 2 + 104 + 185;
   ASSERT_EQ(response.outcome_size(), batch.target_x_size());
   ASSERT_EQ(response.end_y_size(), batch.target_x_size());
   for (int i = 0; i < batch.target_x_size(); ++i) {
     const v1::SolveResponse expected = Expected(
         MakeRequest(batch.target_x(i), batch.target_y(i), batch.bend()));
     ASSERT_EQ(response.outcome(i), expected.outcome()) << i;
-    ASSERT_EQ(response.shoulder_angle(i), expected.pose().shoulder_angle());
-    ASSERT_EQ(response.elbow_angle(i), expected.pose().elbow_angle());
-    ASSERT_EQ(response.miss_distance(i), expected.miss_distance());
-    ASSERT_EQ(response.end_x(i), expected.pose().end().x());
-    ASSERT_EQ(response.end_y(i), expected.pose().end().y());
+    ASSERT_NEAR(response.shoulder_angle(i), expected.pose().shoulder_angle(),
+                kBatchAgreement * M_PI);
+    ASSERT_NEAR(response.elbow_angle(i), expected.pose().elbow_angle(),
+                kBatchAgreement * M_PI);
+    ASSERT_NEAR(response.miss_distance(i), expected.miss_distance(),
+                kBatchAgreement * span);
+    ASSERT_NEAR(response.end_x(i), expected.pose().end().x(),
+                kBatchAgreement * span);
+    ASSERT_NEAR(response.end_y(i), expected.pose().end().y(),
+                kBatchAgreement * span);
   }
 }
 
