@@ -32,7 +32,7 @@ constexpr double kHalfPi = std::numbers::pi / 2;
 struct BatchConstants {
   double root_x, root_y;
   double upper_length, lower_length;  // unscaled, for forward kinematics
-  double scale;                       // 2^-k, exact
+  double scale_a, scale_b;  // 2^-k as two factors that cannot overflow
   double upper, lower, sum, difference, tolerance;
   double sq_difference;  // upper^2 - lower^2, factored
   double sign;           // +1 or -1: the bend
@@ -48,7 +48,8 @@ BatchConstants Prepare(const Limb2& limb, const SolveOptions& options) {
   c.lower_length = limb.lower_length;
   const int exponent =
       std::ilogb(std::max(limb.upper_length, limb.lower_length));
-  c.scale = std::ldexp(1.0, -exponent);
+  c.scale_a = std::ldexp(1.0, -(exponent / 2));
+  c.scale_b = std::ldexp(1.0, -(exponent - exponent / 2));
   c.upper = std::ldexp(limb.upper_length, -exponent);
   c.lower = std::ldexp(limb.lower_length, -exponent);
   c.sum = c.upper + c.lower;
@@ -93,8 +94,8 @@ constexpr std::size_t kChunk = 256;
   const double wrapped_reference = Wrap(c.reference_rad);
   // The longer bone points along the target ray in a folded pose.
   const double folded_offset = c.upper_is_longer ? 0.0 : kPi;
-  alignas(64) double d[kChunk], theta[kChunk], upper_offset[kChunk],
-      lower_offset[kChunk];
+  alignas(64) double d[kChunk], theta[kChunk], reached_shoulder_raw[kChunk],
+      reached_elbow_mag[kChunk];
   for (std::size_t begin = 0; begin < count; begin += kChunk) {
     const std::size_t n = std::min(kChunk, count - begin);
     const double* __restrict tx = target_x + begin;
@@ -102,21 +103,26 @@ constexpr std::size_t kChunk = 256;
     double* __restrict shoulder = shoulder_out + begin;
     double* __restrict elbow = elbow_out + begin;
 
-    // (1) Geometry: the Heron form of SolveTwoBone.
+    // (1) Geometry: the Heron form and the two atan2s of SolveTwoBone.
     for (std::size_t i = 0; i < n; ++i) {
       const double dx = tx[i] - c.root_x;
       const double dy = ty[i] - c.root_y;
-      const double di = hypot(dx, dy) * c.scale;
+      const double distance = hypot(dx, dy);
+      const double di = distance * c.scale_a * c.scale_b;
       const double inv_2d = 0.5 / di;
       const double across =
           std::sqrt((c.sum - di) * (c.sum + di)) *
           std::sqrt((di - c.difference) * (di + c.difference)) * inv_2d;
       const double along = (c.sq_difference + di * di) * inv_2d;
       const double remaining = (di * di - c.sq_difference) * inv_2d;
+      const double cos_t = dx / distance, sin_t = dy / distance;
+      const double signed_across = c.sign * across;
       d[i] = di;
       theta[i] = atan2(dy, dx);
-      upper_offset[i] = atan2(across, along);
-      lower_offset[i] = atan2(across, remaining);
+      reached_shoulder_raw[i] = atan2(sin_t * along - cos_t * signed_across,
+                                      cos_t * along + sin_t * signed_across);
+      reached_elbow_mag[i] =
+          atan2(across * di, along * remaining - across * across);
     }
 
     // (2) The outcome table; first matching row wins. Bitwise & and | (not
@@ -141,9 +147,8 @@ constexpr std::size_t kChunk = 256;
       const bool stretched = too_far | singular_stretched;
       const bool folded = too_close | (singular & !singular_stretched);
 
-      const double offsets = upper_offset[i] + lower_offset[i];
-      const double reached_elbow = sign * (offsets < kPi ? offsets : kPi);
-      const double reached_shoulder = Wrap(theta[i] - sign * upper_offset[i]);
+      const double reached_elbow = sign * reached_elbow_mag[i];
+      const double reached_shoulder = Wrap(reached_shoulder_raw[i]);
       const double stretched_shoulder = Wrap(theta[i]);
       const double folded_shoulder = Wrap(theta[i] + folded_offset);
 

@@ -1,6 +1,7 @@
 #include "solver/batch_kernel.h"
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -26,7 +27,7 @@ std::vector<Batch> Batches() {
   std::vector<Batch> batches;
   std::mt19937_64 rng(4242);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (double scale : {1e-9, 1e-3, 1.0, 104.0, 1e6, 1e9}) {
+  for (double scale : {1e-300, 1e-9, 1e-3, 1.0, 104.0, 1e6, 1e9, 1e290}) {
     for (const auto& [upper, lower] : {std::pair{1.0, 1.0}, {104.0 / 185, 1.0},
                                        {1.0, 0.3}, {1.0, 1e-6}}) {
       for (Bend bend : {Bend::kPositive, Bend::kNegative}) {
@@ -105,6 +106,26 @@ INSTANTIATE_TEST_SUITE_P(Isas, BatchKernelTest,
 TEST(BatchKernelTest, BestIsaIsSupported) {
   EXPECT_TRUE(IsaSupported(BestIsa()));
   EXPECT_TRUE(IsaSupported(Isa::kSse2));
+}
+
+TEST(BatchKernelTest, SubnormalLimbStaysFinite) {
+  const double tiny = std::numeric_limits<double>::denorm_min();
+  const std::vector<double> x = {0, tiny, 1}, y = {0, 0, 1};
+  std::vector<Outcome> outcome(3);
+  std::vector<double> shoulder(3), elbow(3), miss(3), end_x(3), end_y(3);
+  for (Isa isa : {Isa::kSse2, Isa::kAvx2, Isa::kAvx512}) {
+    if (!IsaSupported(isa)) continue;
+    SolveBatchKernel(isa, {{0, 0}, tiny, tiny}, x, y, {},
+                     {outcome, shoulder, elbow, miss, end_x, end_y});
+    EXPECT_EQ(outcome[0], Outcome::kTargetAtRoot) << IsaName(isa);
+    EXPECT_EQ(outcome[2], Outcome::kTooFar) << IsaName(isa);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_TRUE(std::isfinite(shoulder[i]) && std::isfinite(elbow[i]) &&
+                  std::isfinite(miss[i]) && std::isfinite(end_x[i]) &&
+                  std::isfinite(end_y[i]))
+          << IsaName(isa) << " " << i;
+    }
+  }
 }
 
 TEST(BatchKernelTest, EmptyBatchWritesNothing) {

@@ -46,15 +46,24 @@ struct ScaledGeometry {
   double difference;  // f
   double distance;    // d; may be +inf for a target far beyond a tiny limb
   double tolerance;   // may be +inf for a huge tolerance
-  // Direction of root->target (unscaled differences: atan2 is scale-free).
-  double target_angle_rad;
+  // root->target, unscaled (directions are scale-free).
+  double dx;
+  double dy;
+  // Unit vector along root->target; (1, 0) when the target is at the root.
+  double cos_target;
+  double sin_target;
 };
 
 ScaledGeometry Scale(const Limb2& limb, Vec2 target, double tolerance) {
+  // Multiplying by 2^-k is exact (and cheaper than ldexp per value); as two
+  // factors 2^-(k/2) and 2^-(k - k/2), so that neither overflows even for a
+  // subnormal limb (k down to -1074).
   const int exponent =
       std::ilogb(std::max(limb.upper_length, limb.lower_length));
-  const auto scaled = [exponent](double value) {
-    return std::ldexp(value, -exponent);
+  const double scale_a = std::ldexp(1.0, -(exponent / 2));
+  const double scale_b = std::ldexp(1.0, -(exponent - exponent / 2));
+  const auto scaled = [scale_a, scale_b](double value) {
+    return value * scale_a * scale_b;
   };
   const double dx = target.x - limb.root.x;
   const double dy = target.y - limb.root.y;
@@ -63,9 +72,13 @@ ScaledGeometry Scale(const Limb2& limb, Vec2 target, double tolerance) {
   g.lower = scaled(limb.lower_length);
   g.sum = g.upper + g.lower;
   g.difference = std::abs(g.upper - g.lower);
-  g.distance = scaled(std::hypot(dx, dy));
+  const double distance = std::hypot(dx, dy);
+  g.distance = scaled(distance);
   g.tolerance = scaled(tolerance);
-  g.target_angle_rad = std::atan2(dy, dx);
+  g.dx = dx;
+  g.dy = dy;
+  g.cos_target = distance > 0.0 ? dx / distance : 1.0;
+  g.sin_target = distance > 0.0 ? dy / distance : 0.0;
   return g;
 }
 
@@ -78,8 +91,14 @@ double FoldedShoulder(const ScaledGeometry& g, double direction_rad) {
   return g.upper >= g.lower ? direction_rad : direction_rad + kPi;
 }
 
-// The law-of-cosines pose for `bend`; requires f < d < s.
-Pose2 ReachedPose(const Limb2& limb, const ScaledGeometry& g, Bend bend) {
+// The two law-of-cosines poses, for `bend` and its mirror image; requires
+// f < d < s. Each angle is one atan2 of well-conditioned arguments: the
+// shoulder of the upper bone's direction (the target direction turned by the
+// angle at the root, cos = along/u, sin = across/u), the elbow of
+//   tan(elbow) = across * d / (along * remaining - across^2),
+// the tangent-sum of the angles the two bones make with the target line.
+void ReachedPoses(const Limb2& limb, const ScaledGeometry& g, Bend bend,
+                  Pose2* pose, Pose2* other_pose) {
   const double d = g.distance;
   const double across =
       std::sqrt((g.sum - d) * (g.sum + d)) *
@@ -88,16 +107,21 @@ Pose2 ReachedPose(const Limb2& limb, const ScaledGeometry& g, Bend bend) {
       (g.upper - g.lower) * (g.upper + g.lower);
   const double along = (upper_sq_minus_lower_sq + d * d) / (2.0 * d);
   const double remaining = (d * d - upper_sq_minus_lower_sq) / (2.0 * d);
-  // Angle between the upper bone and the root->target line, and between that
-  // line and the lower bone; their sum is pi minus the interior elbow angle.
-  const double upper_offset_rad = std::atan2(across, along);
-  const double lower_offset_rad = std::atan2(across, remaining);
-  const double sign = BendSign(bend);
   const double elbow_rad =
-      sign * std::min(upper_offset_rad + lower_offset_rad, kPi);
-  const double shoulder_rad =
-      WrapAngle(g.target_angle_rad - sign * upper_offset_rad);
-  return ForwardKinematics(limb, shoulder_rad, elbow_rad);
+      std::atan2(across * d, along * remaining - across * across);
+  const double c = g.cos_target, s = g.sin_target;
+  // A positive bend puts the elbow clockwise of the target line.
+  const double positive_shoulder_rad =
+      std::atan2(s * along - c * across, c * along + s * across);
+  const double negative_shoulder_rad =
+      std::atan2(s * along + c * across, c * along - s * across);
+  const bool positive = bend == Bend::kPositive;
+  *pose = ForwardKinematics(
+      limb, WrapAngle(positive ? positive_shoulder_rad : negative_shoulder_rad),
+      positive ? elbow_rad : -elbow_rad);
+  *other_pose = ForwardKinematics(
+      limb, WrapAngle(positive ? negative_shoulder_rad : positive_shoulder_rad),
+      positive ? -elbow_rad : elbow_rad);
 }
 
 Solution2 Answer(Outcome outcome, const Pose2& pose, Vec2 target) {
@@ -121,8 +145,13 @@ Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
       Scale(limb, target, EffectiveTolerance(limb, options.tolerance));
   const double d = g.distance;
   const Bend bend = options.bend;
-  const double stretched_rad = WrapAngle(g.target_angle_rad);
-  const double folded_rad = WrapAngle(FoldedShoulder(g, g.target_angle_rad));
+  // Only the unreached outcomes need the target's angle.
+  const auto stretched_rad = [&g] {
+    return WrapAngle(std::atan2(g.dy, g.dx));
+  };
+  const auto folded_rad = [&g] {
+    return WrapAngle(FoldedShoulder(g, std::atan2(g.dy, g.dx)));
+  };
 
   if (d <= g.tolerance) {
     const Vec2 ref = options.reference_direction;
@@ -134,12 +163,12 @@ Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
                   target);
   }
   if (d > g.sum + g.tolerance) {
-    return Answer(Outcome::kTooFar, ForwardKinematics(limb, stretched_rad, 0.0),
+    return Answer(Outcome::kTooFar, ForwardKinematics(limb, stretched_rad(), 0.0),
                   target);
   }
   if (d < g.difference - g.tolerance) {
     return Answer(Outcome::kTooClose,
-                  ForwardKinematics(limb, folded_rad, FoldedElbow(bend)),
+                  ForwardKinematics(limb, folded_rad(), FoldedElbow(bend)),
                   target);
   }
   const double stretch_gap = std::abs(d - g.sum);
@@ -147,15 +176,15 @@ Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
   if (std::min(stretch_gap, fold_gap) <= g.tolerance) {
     const Pose2 pose =
         stretch_gap <= fold_gap
-            ? ForwardKinematics(limb, stretched_rad, 0.0)
-            : ForwardKinematics(limb, folded_rad, FoldedElbow(bend));
+            ? ForwardKinematics(limb, stretched_rad(), 0.0)
+            : ForwardKinematics(limb, folded_rad(), FoldedElbow(bend));
     return Answer(Outcome::kReachedSingular, pose, target);
   }
-  Solution2 solution =
-      Answer(Outcome::kReached, ReachedPose(limb, g, bend), target);
+  Pose2 pose, other_pose;
+  ReachedPoses(limb, g, bend, &pose, &other_pose);
+  Solution2 solution = Answer(Outcome::kReached, pose, target);
   solution.has_other_pose = true;
-  solution.other_pose = ReachedPose(
-      limb, g, bend == Bend::kPositive ? Bend::kNegative : Bend::kPositive);
+  solution.other_pose = other_pose;
   return solution;
 }
 

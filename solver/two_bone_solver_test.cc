@@ -364,6 +364,16 @@ TEST(TwoBoneSolverTest, LargestAcceptedMagnitudesStayFinite) {
   ExpectAllFinite(SolveTwoBone(tiny, {-m, m}, {.tolerance = m}));
   const double denormal = std::numeric_limits<double>::denorm_min();
   ExpectAllFinite(SolveTwoBone({{denormal, 0}, 1, 1}, {denormal, denormal}, {}));
+  // Subnormal bones: the power-of-two scaling must not overflow.
+  for (const Vec2 target : {Vec2{0, 0}, Vec2{denormal, 0}, Vec2{1, 1}}) {
+    const Solution2 s =
+        SolveTwoBone({{0, 0}, denormal, 2 * denormal}, target, {});
+    ExpectAllFinite(s);
+  }
+  EXPECT_EQ(SolveTwoBone({{0, 0}, denormal, denormal}, {0, 0}, {}).outcome,
+            Outcome::kTargetAtRoot);
+  EXPECT_EQ(SolveTwoBone({{0, 0}, denormal, denormal}, {1, 1}, {}).outcome,
+            Outcome::kTooFar);
 }
 
 // The batch runs the vectorised kernel (batch_kernel_test.cc checks every
