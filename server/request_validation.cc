@@ -14,38 +14,43 @@ namespace {
 using grpc::Status;
 using grpc::StatusCode;
 
-// The first failed check, as a field name and the rule it broke.
+// The first failed check: the field (a prefix and a suffix, so the name is
+// only built when something failed), the rule it broke and the value. The
+// success path allocates nothing.
 struct Violation {
-  std::string field;
-  std::string rule;
+  std::string_view field;
+  std::string_view field_suffix;
+  std::string_view rule;
   double value;
+  std::string index = {};  // "[i]" for batch elements
 };
 
 using Check = std::optional<Violation>;
 
-const std::string kBoundedRule =
-    "must be finite with magnitude <= " + FormatValue(kMaxMagnitude);
+// Rules, as the messages state them (kMaxMagnitude is 1e300).
+constexpr std::string_view kBoundedRule =
+    "must be finite with magnitude <= 1e+300";
+constexpr std::string_view kLengthRule =
+    "must be finite and > 0 (at most 1e+300)";
+constexpr std::string_view kToleranceRule =
+    "must be finite and >= 0 (0 = default, at most 1e+300)";
+constexpr std::string_view kBendRule =
+    "must be BEND_UNSPECIFIED, BEND_POSITIVE or BEND_NEGATIVE";
+static_assert(kMaxMagnitude == 1e300, "update the rule texts above");
 
 bool IsBounded(double value) {
   return std::isfinite(value) && std::abs(value) <= kMaxMagnitude;
 }
 
-Check CheckCoordinate(std::string field, double value) {
-  if (IsBounded(value)) return std::nullopt;
-  return Violation{std::move(field), kBoundedRule, value};
+Check CheckVec2(std::string_view field, const v1::Vec2& v) {
+  if (!IsBounded(v.x())) return Violation{field, ".x", kBoundedRule, v.x()};
+  if (!IsBounded(v.y())) return Violation{field, ".y", kBoundedRule, v.y()};
+  return std::nullopt;
 }
 
-Check CheckVec2(const std::string& field, const v1::Vec2& v) {
-  if (Check c = CheckCoordinate(field + ".x", v.x())) return c;
-  return CheckCoordinate(field + ".y", v.y());
-}
-
-Check CheckLength(std::string field, double value) {
+Check CheckLength(std::string_view field, double value) {
   if (value > 0.0 && IsBounded(value)) return std::nullopt;
-  return Violation{std::move(field),
-                   "must be finite and > 0 (at most " +
-                       FormatValue(kMaxMagnitude) + ")",
-                   value};
+  return Violation{field, "", kLengthRule, value};
 }
 
 Check CheckLimb(const v1::Limb2& limb) {
@@ -56,22 +61,20 @@ Check CheckLimb(const v1::Limb2& limb) {
 
 Check CheckTolerance(double value) {
   if (value >= 0.0 && IsBounded(value)) return std::nullopt;
-  return Violation{"tolerance",
-                   "must be finite and >= 0 (0 = default, at most " +
-                       FormatValue(kMaxMagnitude) + ")",
-                   value};
+  return Violation{"tolerance", "", kToleranceRule, value};
 }
 
 Check CheckBend(int bend) {
   if (v1::Bend_IsValid(bend)) return std::nullopt;
-  return Violation{"bend",
-                   "must be BEND_UNSPECIFIED, BEND_POSITIVE or BEND_NEGATIVE",
-                   static_cast<double>(bend)};
+  return Violation{"bend", "", kBendRule, static_cast<double>(bend)};
 }
 
 Status InvalidArgument(const Violation& v) {
-  return Status(StatusCode::INVALID_ARGUMENT,
-                v.field + " " + v.rule + ", got " + FormatValue(v.value));
+  std::string message;
+  message.append(v.field).append(v.index).append(v.field_suffix);
+  message.append(" ").append(v.rule).append(", got ");
+  message.append(FormatValue(v.value));
+  return Status(StatusCode::INVALID_ARGUMENT, std::move(message));
 }
 
 }  // namespace
@@ -111,15 +114,12 @@ Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
   if (!c) c = CheckTolerance(request.tolerance());
   if (c) return InvalidArgument(*c);
   for (std::size_t i = 0; i < count; ++i) {
-    const std::string index = "[" + std::to_string(i) + "]";
-    if (!IsBounded(request.target_x(i))) {
-      return InvalidArgument({"target_x" + index, kBoundedRule,
-                              request.target_x(i)});
-    }
-    if (!IsBounded(request.target_y(i))) {
-      return InvalidArgument({"target_y" + index, kBoundedRule,
-                              request.target_y(i)});
-    }
+    const double x = request.target_x(static_cast<int>(i));
+    const double y = request.target_y(static_cast<int>(i));
+    if (IsBounded(x) && IsBounded(y)) continue;
+    const bool bad_x = !IsBounded(x);
+    return InvalidArgument({bad_x ? "target_x" : "target_y", "", kBoundedRule,
+                            bad_x ? x : y, "[" + std::to_string(i) + "]"});
   }
   return Status::OK;
 }

@@ -278,7 +278,9 @@ TEST_F(IkServiceTest, BadBatchFieldsNameTheIndex) {
 }
 
 TEST_F(IkServiceTest, OverLimitBatchIsResourceExhausted) {
-  StartServer({.max_batch = 100});
+  ServerOptions options;
+  options.max_batch = 100;
+  StartServer(options);
   v1::SolveBatchResponse response;
   grpc::Status status = stub_->SolveBatch(
       Context().get(), MakeBatch(101, v1::BEND_POSITIVE), &response);
@@ -345,13 +347,14 @@ TEST_F(IkServiceTest, ShutdownFlipsHealthAndRefusesNewCalls) {
 }
 
 TEST(IkdServerTest, AddressInUseIsAnError) {
+  ServerOptions options;
+  options.listen = "127.0.0.1:0";
+  options.metrics_listen = "";
   std::unique_ptr<IkdServer> first;
-  ASSERT_TRUE(IkdServer::Start({.listen = "127.0.0.1:0", .metrics_listen = ""},
-                               &first)
-                  .ok());
+  ASSERT_TRUE(IkdServer::Start(options, &first).ok());
+  options.listen = first->grpc_address();
   std::unique_ptr<IkdServer> second;
-  const grpc::Status status = IkdServer::Start(
-      {.listen = first->grpc_address(), .metrics_listen = ""}, &second);
+  const grpc::Status status = IkdServer::Start(options, &second);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
   EXPECT_THAT(status.error_message(), HasSubstr(first->grpc_address()));
   EXPECT_EQ(second, nullptr);
