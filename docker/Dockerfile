@@ -1,24 +1,56 @@
-# ikd container image: build stage with Debian's -dev packages, slim runtime
-# stage with only the shared libraries. Build from the repository root:
+# ikd container image: a build stage with Debian's -dev packages (the same
+# scripts/setup.sh list as a developer machine) and a slim runtime stage with
+# only the shared libraries the binaries load. Build from the repository root:
 #   docker build -f docker/Dockerfile -t ikd .
+#   docker run --rm -p 127.0.0.1:50051:50051 -p 127.0.0.1:9464:9464 ikd
+# The image holds ikd (the entrypoint), the ik client (used by the
+# HEALTHCHECK, and for `docker exec ... ik load`) and the ik-verify runner.
+# tests/ecosystem/dockerfile_test.py checks that the runtime package list
+# below covers every library ldd finds for those binaries.
+
+# --- build -------------------------------------------------------------------
 FROM debian:bookworm AS build
 COPY scripts/setup.sh /src/scripts/setup.sh
-RUN /src/scripts/setup.sh
+RUN /src/scripts/setup.sh && rm -rf /var/lib/apt/lists/*
 COPY . /src
 RUN cmake -S /src -B /build -DCMAKE_BUILD_TYPE=Release -DIK_BUILD_TESTS=OFF \
- && cmake --build /build --parallel "$(nproc)" --target ikd ik
+      -DIK_BUILD_BENCHMARKS=OFF \
+ && cmake --build /build --parallel "$(nproc)" --target ikd ik ik-verify \
+ && strip /build/server/ikd /build/client/ik /build/verify/ik-verify
 
+# --- runtime -----------------------------------------------------------------
 FROM debian:bookworm-slim AS runtime
+# Shared libraries only (no -dev packages, no compiler). gRPC pulls in absl,
+# c-ares, re2, OpenSSL and zlib; prometheus-cpp-pull pulls in civetweb.
+# Debian's Ceres CMake package links libceres.a statically into ikd (shadow
+# verification) and ik-verify, so libceres3 itself is not needed, but the
+# libraries Ceres uses are: glog (with gflags, libunwind), SuiteSparse
+# CHOLMOD and CXSparse, and ATLAS (liblapack.so.3, libf77blas.so.3). libc6,
+# libstdc++6, libgcc-s1, zlib1g and liblzma5 are in the base image.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      libgrpc++1.51 libprotobuf32 libprometheus-cpp-pull1.0 \
+      libgrpc++1.51 \
+      libprotobuf32 \
       libprometheus-cpp-core1.0 \
+      libprometheus-cpp-pull1.0 \
+      libgoogle-glog0v6 \
+      libcholmod3 \
+      libcxsparse3 \
+      libatlas3-base \
  && rm -rf /var/lib/apt/lists/*
-COPY --from=build /build/server/ikd /build/client/ik /usr/local/bin/
-RUN useradd --system --uid 10001 ikd
-USER ikd
-# Inside a container ikd must listen on all interfaces to be reachable.
+COPY --from=build /build/server/ikd /build/client/ik /build/verify/ik-verify \
+     /usr/local/bin/
+# A fixed non-root UID, so orchestrators can check runAsNonRoot.
+RUN useradd --system --uid 10001 --no-create-home --shell /usr/sbin/nologin ikd
+USER 10001:10001
+# gRPC (ik.v1.IkService, grpc.health.v1.Health, reflection) and /metrics.
 EXPOSE 50051 9464
-HEALTHCHECK --interval=10s --timeout=3s \
+# The standard gRPC health service, asked through the ik client: exit 0 only
+# when ik.v1.IkService is SERVING (NOT_SERVING while draining on SIGTERM).
+HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
   CMD ["ik", "health", "--server", "127.0.0.1:50051", "--timeout", "2"]
+# Inside a container ikd must listen on all interfaces to be reachable; the
+# host decides what is published (compose.yaml publishes nothing of ikd).
+# SIGTERM (docker stop) drains gracefully within --grace-period.
+STOPSIGNAL SIGTERM
 ENTRYPOINT ["ikd", "--listen", "0.0.0.0:50051", "--metrics-listen", "0.0.0.0:9464"]
