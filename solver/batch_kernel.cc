@@ -135,9 +135,10 @@ constexpr std::size_t kChunk = 256;
     for (std::size_t i = 0; i < n; ++i) {
       const double di = d[i];
       const bool at_root = di <= tolerance;
-      const bool too_far = (di > sum + tolerance) & !at_root;
+      // Gaps against the tolerance, exactly as SolveTwoBone classifies.
+      const bool too_far = (di - sum > tolerance) & !at_root;
       const bool too_close =
-          (di < difference - tolerance) & !at_root & !too_far;
+          (difference - di > tolerance) & !at_root & !too_far;
       const double stretch_gap = std::abs(di - sum);
       const double fold_gap = std::abs(di - difference);
       const double nearest_gap = stretch_gap < fold_gap ? stretch_gap : fold_gap;

@@ -47,6 +47,9 @@ std::vector<Batch> Batches() {
             case 3: d = f + tol * (2 * unit(rng) - 1); break;
             case 4: d = tol * unit(rng); break;
             case 5: d = s + 3 * tol; break;
+            case 6: d = s + tol; break;  // boundaries exactly on the tolerance
+            case 7: d = f - tol; break;
+            case 8: d = std::nextafter(s + tol, 0.0); break;
             default: break;
           }
           b.x.push_back(b.limb.root.x + d * std::cos(a));

@@ -100,9 +100,12 @@ double FoldedShoulder(const ScaledGeometry& g, double direction_rad) {
 void ReachedPoses(const Limb2& limb, const ScaledGeometry& g, Bend bend,
                   Pose2* pose, Pose2* other_pose) {
   const double d = g.distance;
+  // The factors are positive in this branch; the max() only makes that
+  // independent of the caller.
   const double across =
-      std::sqrt((g.sum - d) * (g.sum + d)) *
-      std::sqrt((d - g.difference) * (d + g.difference)) / (2.0 * d);
+      std::sqrt(std::max(0.0, (g.sum - d) * (g.sum + d))) *
+      std::sqrt(std::max(0.0, (d - g.difference) * (d + g.difference))) /
+      (2.0 * d);
   const double upper_sq_minus_lower_sq =
       (g.upper - g.lower) * (g.upper + g.lower);
   const double along = (upper_sq_minus_lower_sq + d * d) / (2.0 * d);
@@ -162,11 +165,17 @@ Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
                   ForwardKinematics(limb, WrapAngle(ref_rad), FoldedElbow(bend)),
                   target);
   }
-  if (d > g.sum + g.tolerance) {
+  // Every boundary is a comparison of one computed gap (d - s, f - d) with
+  // the tolerance, the same gaps the singular test below uses: comparing d
+  // with a rounded s + tol instead could leave a target that is neither too
+  // far nor singular, yet beyond reach (and the reached formula would take
+  // the square root of a negative number). A correctly rounded difference has
+  // the sign of the exact one, so the reached branch really has f < d < s.
+  if (d - g.sum > g.tolerance) {
     return Answer(Outcome::kTooFar, ForwardKinematics(limb, stretched_rad(), 0.0),
                   target);
   }
-  if (d < g.difference - g.tolerance) {
+  if (g.difference - d > g.tolerance) {
     return Answer(Outcome::kTooClose,
                   ForwardKinematics(limb, folded_rad(), FoldedElbow(bend)),
                   target);

@@ -196,6 +196,35 @@ TEST(TwoBoneSolverTest, ToleranceBoundariesAreInclusive) {
             Outcome::kReached);
 }
 
+// Found by the verifier's catalogue: d = s + tol with the default tolerance
+// used to fall between "too far" (d > rounded s + tol) and "singular"
+// (|d - s| <= tol) and produce NaN. Every boundary, one ulp either side, at
+// several angles and scales, must classify and stay finite.
+TEST(TwoBoneSolverTest, ToleranceBoundariesOneUlpEitherSideStayFinite) {
+  for (double scale : {1e-6, 1.0, 104.0, 1e6}) {
+    const Limb2 limb{{3 * scale, -2 * scale}, 104 * scale, 185 * scale};
+    const double s = limb.upper_length + limb.lower_length;
+    const double f = limb.lower_length - limb.upper_length;
+    const double tol = EffectiveTolerance(limb, 0.0);
+    for (double boundary : {s + tol, s - tol, f + tol, f - tol, s, f, tol}) {
+      for (double d : {std::nextafter(boundary, 0.0), boundary,
+                       std::nextafter(boundary, 1e300)}) {
+        for (double a : {0.0, 0.3, 2.0, -1.0, 3.14159}) {
+          const Vec2 target{limb.root.x + d * std::cos(a),
+                            limb.root.y + d * std::sin(a)};
+          for (Bend bend : {Bend::kPositive, Bend::kNegative}) {
+            const Solution2 sol = SolveTwoBone(limb, target, {.bend = bend});
+            ExpectAllFinite(sol);
+            if (IsReached(sol.outcome)) {
+              EXPECT_LE(sol.miss_distance, tol + 1e-12 * s) << d;
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
 TEST(TwoBoneSolverTest, DefaultToleranceIsRelativeToTotalLength) {
   const Limb2 limb{{0, 0}, 3e6, 1e6};
   EXPECT_EQ(EffectiveTolerance(limb, 0.0), 4e6 * kDefaultRelativeTolerance);
