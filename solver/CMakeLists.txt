@@ -7,7 +7,11 @@ target_include_directories(ik_solver PUBLIC ${PROJECT_SOURCE_DIR})
 # The batch kernel vectorises with libmvec's atan2/hypot/cos; see
 # batch_kernel.cc for why these two flags and no -ffast-math.
 set_source_files_properties(batch_kernel.cc PROPERTIES
-  COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
+  COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
+# Both paths must round alike (see batch_kernel.cc): no FMA contraction even
+# when built with -march flags that allow it.
+set_source_files_properties(two_bone_solver.cc PROPERTIES
+  COMPILE_OPTIONS "-ffp-contract=off")
 target_link_libraries(ik_solver PRIVATE mvec m)
 
 if(IK_BUILD_TESTS)

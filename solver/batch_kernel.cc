@@ -1,10 +1,13 @@
 // Branch-free, vectorisable two-bone batch solve, built three times (SSE2,
 // AVX2, AVX-512) and dispatched on the CPU's features.
 //
-// Compiled with -O3 -fno-math-errno -fno-trapping-math (see CMakeLists.txt):
-// the first lets sqrt become one instruction, the second lets GCC if-convert
-// the outcome selects. Neither changes any result the kernel computes; no
-// -ffast-math, so IEEE rounding, signed zeros and infinities are preserved.
+// Compiled with -O3 -fno-math-errno -fno-trapping-math -ffp-contract=off (see
+// CMakeLists.txt): the first lets sqrt become one instruction, the second
+// lets GCC if-convert the outcome selects, the third keeps the AVX2/AVX-512
+// builds from fusing a*b+c into FMA, which rounds differently from the
+// scalar solver and would classify a target on a tolerance boundary
+// differently. None changes any result; no -ffast-math, so IEEE rounding,
+// signed zeros and infinities are preserved.
 #include "solver/batch_kernel.h"
 
 #include <algorithm>
@@ -108,7 +111,11 @@ constexpr std::size_t kChunk = 256;
       const double dx = tx[i] - c.root_x;
       const double dy = ty[i] - c.root_y;
       const double distance = hypot(dx, dy);
-      const double di = distance * c.scale_a * c.scale_b;
+      // As SolveTwoBone: d from correctly rounded operations, bit for bit.
+      const double scaled_dx = dx * c.scale_a * c.scale_b;
+      const double scaled_dy = dy * c.scale_a * c.scale_b;
+      const double di =
+          std::sqrt(scaled_dx * scaled_dx + scaled_dy * scaled_dy);
       const double inv_2d = 0.5 / di;
       const double across =
           std::sqrt((c.sum - di) * (c.sum + di)) *

@@ -73,7 +73,13 @@ ScaledGeometry Scale(const Limb2& limb, Vec2 target, double tolerance) {
   g.sum = g.upper + g.lower;
   g.difference = std::abs(g.upper - g.lower);
   const double distance = std::hypot(dx, dy);
-  g.distance = scaled(distance);
+  // d from correctly rounded operations only (no libm hypot), so that the
+  // batch kernel, whose vector hypot may differ by an ulp, computes the very
+  // same d and classifies a target on a tolerance boundary the same way. In
+  // scaled units a square overflows only for targets 1e154 limb lengths away
+  // (too far either way) and underflows only far inside the tolerance.
+  const double scaled_dx = scaled(dx), scaled_dy = scaled(dy);
+  g.distance = std::sqrt(scaled_dx * scaled_dx + scaled_dy * scaled_dy);
   g.tolerance = scaled(tolerance);
   g.dx = dx;
   g.dy = dy;
