@@ -1,0 +1,183 @@
+// A deliberately wrong ik.v1.IkService for testing ik-verify: answers like
+// ikd (the analytic solver) but corrupts one class of answer, chosen with
+// --fault, on every RPC (or only on SolveBatch with --fault batch_only).
+//
+//   faulty_ikd --listen 127.0.0.1:0 --fault opposite_bend
+// prints "faulty_ikd listening grpc=HOST:PORT fault=NAME" on stderr once
+// serving, and serves until killed. Test-only: no flags library, no metrics.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <set>
+#include <string>
+
+#include "grpcpp/grpcpp.h"
+#include "ik/v1/ik.grpc.pb.h"
+#include "solver/forward_kinematics.h"
+#include "solver/two_bone_solver.h"
+
+namespace {
+
+const std::set<std::string> kFaults = {"none",
+                                       "opposite_bend",
+                                       "angle_offset",
+                                       "reached_miss",
+                                       "too_close_as_reached",
+                                       "miss_distance",
+                                       "positions",
+                                       "nan",
+                                       "batch_only"};
+
+ik::Limb2 LimbOf(const ik::v1::Limb2& l) {
+  return {{l.root().x(), l.root().y()}, l.upper_length(), l.lower_length()};
+}
+
+ik::SolveOptions OptionsOf(ik::v1::Bend bend, double tolerance,
+                           ik::Vec2 reference) {
+  ik::SolveOptions o;
+  o.bend =
+      bend == ik::v1::BEND_NEGATIVE ? ik::Bend::kNegative : ik::Bend::kPositive;
+  o.tolerance = tolerance;
+  o.reference_direction = reference;
+  return o;
+}
+
+void Corrupt(const std::string& fault, const ik::Limb2& limb, ik::Vec2 target,
+             ik::Solution2& s) {
+  const double length = limb.upper_length + limb.lower_length;
+  const auto miss = [&] {
+    s.miss_distance =
+        std::hypot(s.pose.end.x - target.x, s.pose.end.y - target.y);
+  };
+  if (fault == "opposite_bend" && s.has_other_pose) {
+    std::swap(s.pose, s.other_pose);
+  } else if (fault == "angle_offset" || fault == "batch_only") {
+    s.pose = ik::ForwardKinematics(limb, s.pose.shoulder_angle_rad + 1e-6,
+                                   s.pose.elbow_angle_rad);
+    miss();
+  } else if (fault == "reached_miss" && s.outcome == ik::Outcome::kTooFar) {
+    s.outcome = ik::Outcome::kReached;
+  } else if (fault == "too_close_as_reached" &&
+             s.outcome == ik::Outcome::kTooClose) {
+    s.outcome = ik::Outcome::kReached;
+  } else if (fault == "miss_distance") {
+    s.miss_distance += 1e-3 * length;
+  } else if (fault == "positions") {
+    s.pose.end.x += 1e-6 * length;
+  } else if (fault == "nan") {
+    s.pose.shoulder_angle_rad = std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+void ToProto(const ik::Pose2& p, ik::v1::Pose2* out) {
+  out->set_shoulder_angle(p.shoulder_angle_rad);
+  out->set_elbow_angle(p.elbow_angle_rad);
+  out->mutable_elbow()->set_x(p.elbow.x);
+  out->mutable_elbow()->set_y(p.elbow.y);
+  out->mutable_end()->set_x(p.end.x);
+  out->mutable_end()->set_y(p.end.y);
+}
+
+class FaultyService final : public ik::v1::IkService::Service {
+ public:
+  explicit FaultyService(std::string fault) : fault_(std::move(fault)) {}
+
+  grpc::Status Solve(grpc::ServerContext*, const ik::v1::SolveRequest* request,
+                     ik::v1::SolveResponse* response) override {
+    Answer(*request, response);
+    return grpc::Status::OK;
+  }
+
+  grpc::Status SolveBatch(grpc::ServerContext*,
+                          const ik::v1::SolveBatchRequest* request,
+                          ik::v1::SolveBatchResponse* response) override {
+    const ik::Limb2 limb = LimbOf(request->limb());
+    const ik::SolveOptions options =
+        OptionsOf(request->bend(), request->tolerance(), {1, 0});
+    const int n = std::min(request->target_x_size(), request->target_y_size());
+    for (int i = 0; i < n; ++i) {
+      const ik::Vec2 target{request->target_x(i), request->target_y(i)};
+      ik::Solution2 s = ik::SolveTwoBone(limb, target, options);
+      Corrupt(fault_, limb, target, s);
+      response->add_outcome(static_cast<ik::v1::Outcome>(s.outcome));
+      response->add_shoulder_angle(s.pose.shoulder_angle_rad);
+      response->add_elbow_angle(s.pose.elbow_angle_rad);
+      response->add_miss_distance(s.miss_distance);
+      response->add_end_x(s.pose.end.x);
+      response->add_end_y(s.pose.end.y);
+    }
+    return grpc::Status::OK;
+  }
+
+  grpc::Status SolveStream(
+      grpc::ServerContext*,
+      grpc::ServerReaderWriter<ik::v1::SolveResponse, ik::v1::SolveRequest>*
+          stream) override {
+    ik::v1::SolveRequest request;
+    while (stream->Read(&request)) {
+      ik::v1::SolveResponse response;
+      Answer(request, &response);
+      if (!stream->Write(response)) break;
+    }
+    return grpc::Status::OK;
+  }
+
+ private:
+  void Answer(const ik::v1::SolveRequest& request,
+              ik::v1::SolveResponse* response) const {
+    const ik::Limb2 limb = LimbOf(request.limb());
+    const ik::Vec2 target{request.target().x(), request.target().y()};
+    ik::Solution2 s =
+        ik::SolveTwoBone(limb, target,
+                         OptionsOf(request.bend(), request.tolerance(),
+                                   {request.reference_direction().x(),
+                                    request.reference_direction().y()}));
+    if (fault_ != "batch_only") Corrupt(fault_, limb, target, s);
+    response->set_outcome(static_cast<ik::v1::Outcome>(s.outcome));
+    ToProto(s.pose, response->mutable_pose());
+    response->set_miss_distance(s.miss_distance);
+    if (s.has_other_pose) ToProto(s.other_pose, response->mutable_other_pose());
+  }
+
+  std::string fault_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string listen = "127.0.0.1:0";
+  std::string fault = "none";
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (std::strcmp(argv[i], "--listen") == 0) {
+      listen = argv[i + 1];
+    } else if (std::strcmp(argv[i], "--fault") == 0) {
+      fault = argv[i + 1];
+    } else {
+      std::fprintf(stderr,
+                   "usage: faulty_ikd [--listen ADDR] [--fault NAME]\n");
+      return 2;
+    }
+  }
+  if (!kFaults.contains(fault)) {
+    std::fprintf(stderr, "faulty_ikd: unknown fault '%s'\n", fault.c_str());
+    return 2;
+  }
+  FaultyService service(fault);
+  int port = 0;
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || port == 0) {
+    std::fprintf(stderr, "faulty_ikd: cannot listen on %s\n", listen.c_str());
+    return 1;
+  }
+  const std::string host = listen.substr(0, listen.rfind(':'));
+  std::fprintf(stderr, "faulty_ikd listening grpc=%s:%d fault=%s\n",
+               host.c_str(), port, fault.c_str());
+  std::fflush(stderr);
+  server->Wait();
+  return 0;
+}

@@ -1,0 +1,241 @@
+// ik-verify: checks the analytic IK, in process or on a live server, against
+// the independent Ceres verifier, case by case.
+//
+//   ik-verify --in-process --random 100000 --seed 7
+//   ik-verify --server 127.0.0.1:50051 --json run.json --svg run.svg
+//   ik-verify --server 127.0.0.1:50051 --cases failures.jsonl --no-catalogue
+//
+// Exit codes: 0 every case passed; 1 some case failed; 2 could not run (bad
+// flags, unreadable case file, server unreachable, output not writable).
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "CLI/CLI.hpp"
+#include "verify/cases.h"
+#include "verify/logging.h"
+#include "verify/report_writer.h"
+#include "verify/suite.h"
+
+namespace {
+
+constexpr int kExitPass = 0;
+constexpr int kExitFail = 1;
+constexpr int kExitCouldNotRun = 2;
+
+// Progress on stderr for long runs: one line rewritten in place on a
+// terminal, a line every few seconds otherwise (logs stay readable).
+class Progress {
+ public:
+  explicit Progress(bool enabled)
+      : enabled_(enabled), tty_(isatty(STDERR_FILENO) != 0) {}
+  ~Progress() { Finish(); }
+
+  void Update(std::string_view stage, std::size_t done, std::size_t total) {
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    const auto interval =
+        tty_ ? std::chrono::milliseconds(200) : std::chrono::milliseconds(5000);
+    if (now - last_ < interval && done != total) return;
+    last_ = now;
+    char line[160];
+    std::snprintf(line, sizeof line, "ik-verify: %.*s %zu/%zu (%.0f%%)",
+                  static_cast<int>(stage.size()), stage.data(), done, total,
+                  total ? 100.0 * done / total : 100.0);
+    if (tty_) {
+      std::fprintf(stderr, "\r%-70s", line);
+      dirty_ = true;
+    } else {
+      std::fprintf(stderr, "%s\n", line);
+    }
+  }
+
+  void Finish() {
+    if (dirty_) std::fprintf(stderr, "\n");
+    dirty_ = false;
+  }
+
+ private:
+  bool enabled_;
+  bool tty_;
+  bool dirty_ = false;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Checks two-bone IK answers against an independent numerical "
+      "(Ceres) verifier. Exit 0: all pass; 1: failures; 2: could not run."};
+  std::string server;
+  bool in_process = false;
+  std::size_t random = 0;
+  std::uint64_t seed = 1;
+  std::string cases_file;
+  bool no_catalogue = false;
+  std::string json_file;
+  std::string svg_file;
+  std::size_t worst = 10;
+  std::string engine = "tiny";
+  ik::verify::ServerOptions server_options;
+  int connect_seconds = 5;
+  int deadline_seconds = 120;
+  bool quiet = false;
+  bool verbose = false;
+
+  auto* server_flag =
+      app.add_option("--server", server, "check a live ikd at HOST:PORT");
+  auto* in_process_flag = app.add_flag("--in-process", in_process,
+                                       "check the analytic library directly");
+  server_flag->excludes(in_process_flag);
+  app.add_option("--random", random,
+                 "add N random cases (inside, outside, both boundaries of "
+                 "the annulus, near the root)");
+  app.add_option("--seed", seed, "seed of the random cases")
+      ->capture_default_str();
+  app.add_option("--cases", cases_file,
+                 "add the cases of a CSV or JSONL file (see verify/cases.h)")
+      ->check(CLI::ExistingFile);
+  app.add_flag("--no-catalogue", no_catalogue,
+               "leave out the built-in catalogue of edge cases");
+  app.add_option("--json", json_file, "write every case to this JSON file");
+  app.add_option("--svg", svg_file, "draw the workspace to this SVG file");
+  app.add_option("--worst", worst, "failing cases shown in full")
+      ->capture_default_str();
+  app.add_option("--engine", engine, "Ceres minimiser: tiny or solver")
+      ->check(CLI::IsMember({"tiny", "solver"}))
+      ->capture_default_str();
+  app.add_option("--batch-size", server_options.batch_size,
+                 "targets per SolveBatch call")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--rpc-threads", server_options.solve_threads,
+                 "concurrent Solve calls")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  app.add_option("--connect-timeout", connect_seconds,
+                 "seconds to wait for the server")
+      ->check(CLI::Range(1, 3600))
+      ->capture_default_str();
+  app.add_option("--deadline", deadline_seconds, "seconds per RPC")
+      ->check(CLI::Range(1, 86400))
+      ->capture_default_str();
+  app.add_flag("--quiet", quiet, "no progress line on stderr");
+  app.add_flag("--verbose", verbose, "let Ceres log (to stderr)");
+  try {
+    app.parse(argc, argv);
+    if (server.empty() && !in_process) {
+      throw CLI::RequiredError("one of --server or --in-process");
+    }
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return e.get_exit_code() == 0 ? code : kExitCouldNotRun;
+  }
+  ik::verify::InitLogging(argv[0], verbose);
+
+  std::vector<ik::verify::CaseResult> results;
+  ik::verify::RunInfo info;
+  const auto add = [&results](std::vector<ik::verify::NamedCase> cases) {
+    for (ik::verify::NamedCase& c : cases) {
+      results.push_back({std::move(c), {}, {}});
+    }
+  };
+  if (!no_catalogue) {
+    std::vector<ik::verify::NamedCase> catalogue = ik::verify::Catalogue();
+    info.catalogue_cases = catalogue.size();
+    add(std::move(catalogue));
+  }
+  if (random > 0) {
+    info.random_cases = random;
+    info.seed = seed;
+    add(ik::verify::RandomCases(random, seed));
+  }
+  if (!cases_file.empty()) {
+    absl::StatusOr<std::vector<ik::verify::NamedCase>> loaded =
+        ik::verify::LoadCases(cases_file);
+    if (!loaded.ok()) {
+      std::cerr << "ik-verify: " << loaded.status().message() << "\n";
+      return kExitCouldNotRun;
+    }
+    info.file_cases = loaded->size();
+    add(*std::move(loaded));
+  }
+  if (results.empty()) {
+    std::cerr << "ik-verify: no cases (--no-catalogue without --random or "
+                 "--cases)\n";
+    return kExitCouldNotRun;
+  }
+
+  std::unique_ptr<ik::verify::AnswerSource> source;
+  if (in_process) {
+    source = ik::verify::InProcessSource();
+  } else {
+    server_options.address = server;
+    server_options.connect_timeout = std::chrono::seconds(connect_seconds);
+    server_options.rpc_deadline = std::chrono::seconds(deadline_seconds);
+    absl::StatusOr<std::unique_ptr<ik::verify::AnswerSource>> connected =
+        ik::verify::ConnectToServer(server_options);
+    if (!connected.ok()) {
+      std::cerr << "ik-verify: " << connected.status().message() << "\n";
+      return kExitCouldNotRun;
+    }
+    source = *std::move(connected);
+  }
+  info.source = source->Describe();
+  info.engine = engine;
+
+  ik::verify::SuiteOptions suite;
+  suite.verifier.minimize.engine = engine == "solver"
+                                       ? ik::verify::Engine::kCeresSolver
+                                       : ik::verify::Engine::kTinySolver;
+  suite.verifier.minimize.verbose = verbose;
+  Progress progress(!quiet && results.size() >= 2000);
+  const auto report = [&progress](std::string_view stage, std::size_t done,
+                                  std::size_t total) {
+    progress.Update(stage, done, total);
+  };
+  auto start = std::chrono::steady_clock::now();
+  if (absl::Status answered = source->Answer(results, report); !answered.ok()) {
+    progress.Finish();
+    std::cerr << "ik-verify: " << answered.message() << "\n";
+    return kExitCouldNotRun;
+  }
+  info.answer_seconds = SecondsSince(start);
+  start = std::chrono::steady_clock::now();
+  ik::verify::VerifyResults(suite, results, report);
+  info.verify_seconds = SecondsSince(start);
+  progress.Finish();
+
+  ik::verify::WriteText(std::cout, info, results, worst);
+  std::cout.flush();
+  bool outputs_ok = true;
+  if (!json_file.empty()) {
+    if (absl::Status s = ik::verify::WriteJson(json_file, info, results);
+        !s.ok()) {
+      std::cerr << "ik-verify: " << s.message() << "\n";
+      outputs_ok = false;
+    }
+  }
+  if (!svg_file.empty()) {
+    if (absl::Status s = ik::verify::WriteSvg(svg_file, info, results);
+        !s.ok()) {
+      std::cerr << "ik-verify: " << s.message() << "\n";
+      outputs_ok = false;
+    }
+  }
+  if (!outputs_ok) return kExitCouldNotRun;
+  for (const ik::verify::CaseResult& r : results) {
+    if (!r.passed()) return kExitFail;
+  }
+  return kExitPass;
+}

@@ -1,0 +1,244 @@
+// Multi-start Levenberg-Marquardt over (shoulder, elbow).
+#include "verify/numerical_ik.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "ceres/tiny_solver.h"
+#include "ceres/tiny_solver_autodiff_function.h"
+#include "verify/geometry.h"
+
+namespace ik::verify {
+namespace {
+
+// Targets farther than this many total lengths are pulled in along their ray
+// for the optimiser (see Minimize's comment).
+constexpr double kMaxTargetRatio = 1e6;
+// Offset of the grid from its symmetric points, radians: a start exactly
+// stretched toward the target, say, has a zero gradient for every target on
+// that line and would never move.
+constexpr double kGridOffsetRad = 0.1;
+
+struct StartResult {
+  double shoulder_rad = 0.0;
+  double elbow_rad = 0.0;
+  int iterations = 0;
+  ceres::TerminationType termination_type = ceres::NO_CONVERGENCE;
+  const char* termination = "";
+};
+
+template <typename Functor>
+using TinySolverFor =
+    ceres::TinySolver<ceres::TinySolverAutoDiffFunction<Functor, 2, 2>>;
+
+template <typename Solver>
+const char* TinyStatusName(typename Solver::Status status) {
+  switch (status) {
+    case Solver::GRADIENT_TOO_SMALL:
+      return "GRADIENT_TOO_SMALL";
+    case Solver::RELATIVE_STEP_SIZE_TOO_SMALL:
+      return "RELATIVE_STEP_SIZE_TOO_SMALL";
+    case Solver::COST_TOO_SMALL:
+      return "COST_TOO_SMALL";
+    case Solver::HIT_MAX_ITERATIONS:
+      return "HIT_MAX_ITERATIONS";
+    case Solver::COST_CHANGE_TOO_SMALL:
+      return "COST_CHANGE_TOO_SMALL";
+  }
+  return "UNKNOWN";
+}
+
+// One Ceres minimiser of `Functor`'s squared norm for one case, run from
+// several starts.
+template <typename Functor>
+class Runner {
+ public:
+  Runner(const MinimizeOptions& options, int max_num_iterations,
+         double parameter_tolerance, const Functor& functor)
+      : engine_(options.engine), functor_(functor), tiny_function_(functor_) {
+    if (engine_ == Engine::kTinySolver) {
+      tiny_.options.max_num_iterations = max_num_iterations;
+      tiny_.options.gradient_tolerance = options.gradient_tolerance;
+      tiny_.options.parameter_tolerance = parameter_tolerance;
+      // TinySolver's function tolerance is absolute, which means nothing for
+      // costs that range over 1e-30 ... 1e12: rely on the other tests.
+      tiny_.options.function_tolerance = 0.0;
+      tiny_.options.cost_threshold = options.cost_threshold;
+      tiny_.options.initial_trust_region_radius =
+          options.initial_trust_region_radius;
+    } else {
+      problem_ = std::make_unique<ceres::Problem>();
+      problem_->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<Functor, 2, 2>(new Functor(functor)),
+          nullptr, ceres_angles_);
+      ceres_options_.linear_solver_type = ceres::DENSE_QR;
+      ceres_options_.max_num_iterations = max_num_iterations;
+      ceres_options_.function_tolerance = options.function_tolerance;
+      ceres_options_.gradient_tolerance = options.gradient_tolerance;
+      ceres_options_.parameter_tolerance = parameter_tolerance;
+      ceres_options_.initial_trust_region_radius =
+          options.initial_trust_region_radius;
+      ceres_options_.num_threads = 1;
+      ceres_options_.logging_type =
+          options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+      ceres_options_.minimizer_progress_to_stdout = options.verbose;
+    }
+  }
+
+  StartResult Run(double shoulder_rad, double elbow_rad) {
+    StartResult result;
+    if (engine_ == Engine::kTinySolver) {
+      using Solver = TinySolverFor<Functor>;
+      Eigen::Vector2d x(shoulder_rad, elbow_rad);
+      const typename Solver::Summary& summary = tiny_.Solve(tiny_function_, &x);
+      result.shoulder_rad = x[0];
+      result.elbow_rad = x[1];
+      result.iterations = summary.iterations;
+      result.termination_type = summary.status == Solver::HIT_MAX_ITERATIONS
+                                    ? ceres::NO_CONVERGENCE
+                                    : ceres::CONVERGENCE;
+      result.termination = TinyStatusName<Solver>(summary.status);
+    } else {
+      ceres_angles_[0] = shoulder_rad;
+      ceres_angles_[1] = elbow_rad;
+      ceres::Solver::Summary summary;
+      ceres::Solve(ceres_options_, problem_.get(), &summary);
+      result.shoulder_rad = ceres_angles_[0];
+      result.elbow_rad = ceres_angles_[1];
+      result.iterations = static_cast<int>(summary.iterations.size());
+      result.termination_type = summary.termination_type;
+      result.termination =
+          ceres::TerminationTypeToString(summary.termination_type);
+    }
+    return result;
+  }
+
+ private:
+  Engine engine_;
+  Functor functor_;
+  ceres::TinySolverAutoDiffFunction<Functor, 2, 2> tiny_function_;
+  TinySolverFor<Functor> tiny_;
+  double ceres_angles_[2] = {0.0, 0.0};
+  // Only for Engine::kCeresSolver: building one costs more than a whole
+  // TinySolver run.
+  std::unique_ptr<ceres::Problem> problem_;
+  ceres::Solver::Options ceres_options_;
+};
+
+}  // namespace
+
+ceres::CostFunction* EndEffectorResidual::Create(double upper_length,
+                                                 double lower_length,
+                                                 Vec2 target) {
+  return new ceres::AutoDiffCostFunction<EndEffectorResidual, 2, 2>(
+      new EndEffectorResidual(upper_length, lower_length, target));
+}
+
+NumericalOptimum Minimize(const MinimizeOptions& options, const Case& c,
+                          const Pose* claim_start) {
+  const auto start_time = std::chrono::steady_clock::now();
+  const Geometry g = MeasureGeometry(c);
+  const double upper = c.limb.upper_length;
+  const double lower = c.limb.lower_length;
+  const double scale = g.sum;
+  // The optimiser works in units of the total length so its tolerances mean
+  // the same for every limb size.
+  Vec2 scaled_target = {g.offset.x / scale, g.offset.y / scale};
+  if (!(g.distance <= kMaxTargetRatio * scale)) {
+    scaled_target = {kMaxTargetRatio * std::cos(g.target_angle_rad),
+                     kMaxTargetRatio * std::sin(g.target_angle_rad)};
+  }
+  Runner<EndEffectorResidual> runner(
+      options, options.max_num_iterations, options.parameter_tolerance,
+      EndEffectorResidual(upper / scale, lower / scale, scaled_target));
+  Runner<StationarityResidual> polisher(
+      options, options.polish_max_iterations,
+      options.polish_parameter_tolerance,
+      StationarityResidual(upper / scale, lower / scale, scaled_target));
+
+  NumericalOptimum best;
+  best.miss_distance = std::numeric_limits<double>::infinity();
+  // No pose does better than the triangle inequality allows: |end - root|
+  // lies in [f, s] for every pose.
+  const double lower_bound = std::max({0.0, g.beyond_reach, g.inside_hole});
+  const double early_exit_miss =
+      lower_bound + options.early_exit_relative_miss * (g.sum + g.distance);
+  // The miss is measured unscaled, to the real target, with the verifier's
+  // forward kinematics: the optimiser's own cost is not trusted.
+  const auto miss_of = [&](const StartResult& r) {
+    if (!std::isfinite(r.shoulder_rad) || !std::isfinite(r.elbow_rad)) {
+      return std::numeric_limits<double>::infinity();
+    }
+    return Distance(
+        ForwardOffsets(upper, lower, r.shoulder_rad, r.elbow_rad).end,
+        g.offset);
+  };
+  const auto run_start = [&](double shoulder_rad, double elbow_rad,
+                             bool from_claim) {
+    StartResult r = runner.Run(shoulder_rad, elbow_rad);
+    ++best.starts;
+    best.total_iterations += r.iterations;
+    double miss = miss_of(r);
+    bool polished = false;
+    std::string termination = r.termination;
+    if (options.polish && std::isfinite(miss) && miss > early_exit_miss) {
+      const StartResult p = polisher.Run(r.shoulder_rad, r.elbow_rad);
+      best.total_iterations += p.iterations;
+      const double polished_miss = miss_of(p);
+      if (polished_miss < miss) {
+        miss = polished_miss;
+        polished = true;
+        termination += std::string(", polished: ") + p.termination;
+        r.iterations += p.iterations;
+        r.shoulder_rad = p.shoulder_rad;
+        r.elbow_rad = p.elbow_rad;
+        r.termination_type = p.termination_type;
+      }
+    }
+    if (!(miss < best.miss_distance)) return;
+    best.miss_distance = miss;
+    best.shoulder_angle_rad = WrapAngle(r.shoulder_rad);
+    best.elbow_angle_rad = WrapAngle(r.elbow_rad);
+    best.reach =
+        Norm(ForwardOffsets(upper, lower, r.shoulder_rad, r.elbow_rad).end);
+    best.iterations = r.iterations;
+    best.termination_type = r.termination_type;
+    best.termination = termination;
+    best.best_from_claim = from_claim;
+    best.polished = polished;
+  };
+  const auto done = [&] {
+    return options.early_exit && best.miss_distance <= early_exit_miss;
+  };
+
+  const int n = std::max(1, options.grid_size);
+  const double step = 2.0 * kPi / n;
+  for (int i = 0; i < n && !done(); ++i) {
+    for (int j = 0; j < n && !done(); ++j) {
+      const double shoulder =
+          g.target_angle_rad - kPi + (i + 0.5) * step + kGridOffsetRad;
+      const double elbow = -kPi + (j + 0.5) * step + kGridOffsetRad;
+      run_start(shoulder, elbow, false);
+    }
+  }
+  const bool claim_usable = options.start_from_claim &&
+                            claim_start != nullptr &&
+                            std::isfinite(claim_start->shoulder_angle_rad) &&
+                            std::isfinite(claim_start->elbow_angle_rad);
+  if (claim_usable && !done()) {
+    run_start(claim_start->shoulder_angle_rad, claim_start->elbow_angle_rad,
+              true);
+  }
+  best.early_exit = best.starts < n * n + (claim_usable ? 1 : 0);
+  if (!std::isfinite(best.miss_distance)) best.termination = "FAILURE";
+  best.seconds = std::chrono::duration<double>(
+                     std::chrono::steady_clock::now() - start_time)
+                     .count();
+  return best;
+}
+
+}  // namespace ik::verify

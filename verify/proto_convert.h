@@ -1,0 +1,52 @@
+// Conversions between the API's messages (ik/v1/ik.proto) and the verifier's
+// own types, for checking answers that arrive over gRPC.
+//
+// Total and non-validating: a request with a bad field converts to a case
+// that ValidateCase rejects; an answer with missing or unknown values
+// converts to a claim that fails the matching check.
+#ifndef IK_VERIFY_PROTO_CONVERT_H_
+#define IK_VERIFY_PROTO_CONVERT_H_
+
+#include <cstddef>
+#include <optional>
+#include <span>
+
+#include "ik/v1/ik.pb.h"
+#include "verify/types.h"
+
+namespace ik::verify {
+
+Outcome FromProto(v1::Outcome outcome);  // unknown values -> kUnspecified
+v1::Outcome ToProto(Outcome outcome);
+// BEND_UNSPECIFIED (and unknown values) mean positive, as in the API.
+Bend FromProto(v1::Bend bend);
+v1::Bend ToProto(Bend bend);
+
+// The request a user would send for `c`, and back. An unset reference
+// direction is (0, 0), which the API reads as +x.
+v1::SolveRequest ToSolveRequest(const Case& c);
+Case CaseFromRequest(const v1::SolveRequest& request);
+
+// The claim a Solve/SolveStream response makes (it can carry other_pose).
+Claim ClaimFromResponse(const v1::SolveResponse& response);
+
+// One SolveBatch request for `targets` on one limb, bend and tolerance (the
+// API fixes the batch reference direction at +x).
+v1::SolveBatchRequest ToBatchRequest(const Limb& limb, Bend bend,
+                                     double tolerance,
+                                     std::span<const Vec2> targets);
+// Entry `index` of a batch, as a case (reference direction +x). Requires
+// index < min(target_x_size(), target_y_size()).
+Case CaseFromBatch(const v1::SolveBatchRequest& request, std::size_t index);
+// Entry `index` of a batch answer, as a claim (no elbow position, no other
+// pose); nullopt when any of the response's arrays is too short for it.
+std::optional<Claim> ClaimFromBatch(const v1::SolveBatchResponse& response,
+                                    std::size_t index);
+
+// True when the API would answer `c` the same through SolveBatch: its
+// reference direction is +x or (0, 0), the only one a batch can carry.
+bool BatchCompatible(const Case& c);
+
+}  // namespace ik::verify
+
+#endif  // IK_VERIFY_PROTO_CONVERT_H_
