@@ -23,6 +23,78 @@ find_package(nlohmann_json CONFIG REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# --- Sanitizers and fuzzing ---------------------------------------------------
+# Whole-build instrumentation, so every library, test and the ikd/ik children
+# the tests fork are checked alike. scripts/test.sh builds each configuration
+# in its own directory; README "Fuzzing and sanitizers" says how to run them.
+set(IK_SANITIZE "" CACHE STRING
+    "Instrument every target: address (ASan + UBSan), thread (TSan) or empty")
+set_property(CACHE IK_SANITIZE PROPERTY STRINGS "" address thread)
+option(IK_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+if(IK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "IK_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  if(NOT IK_BUILD_TESTS)
+    message(FATAL_ERROR "IK_FUZZ needs IK_BUILD_TESTS (tests/fuzz lives there)")
+  endif()
+  # The fuzzers' invariant checks catch wrong answers; ASan and UBSan catch
+  # the memory errors and UB that would otherwise pass silently.
+  if(IK_SANITIZE STREQUAL "thread")
+    message(FATAL_ERROR "IK_FUZZ builds with IK_SANITIZE=address, not thread")
+  endif()
+  set(IK_SANITIZE address)
+  # Coverage feedback in every library; libFuzzer's main only in the fuzzers.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(IK_SANITIZE STREQUAL "address")
+  # No UB recovery: a UBSan report must fail the test, not scroll by.
+  # _GLIBCXX_ASSERTIONS adds bounds checks to std containers; it keeps the ABI.
+  add_compile_options(-fsanitize=address,undefined
+                      -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+                      -D_GLIBCXX_ASSERTIONS)
+  add_link_options(-fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12's sanitizer instrumentation makes -Wmaybe-uninitialized fire
+    # falsely inside libstdc++ (<regex>, std::function).
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
+elseif(IK_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(NOT IK_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "IK_SANITIZE must be address, thread or empty, "
+                      "got '${IK_SANITIZE}'")
+endif()
+
+# ik_label_tests(LABEL TARGETS...) gives every test that gtest_discover_tests
+# found in each of TARGETS the CTest label LABEL (ctest -L LABEL), and makes
+# the target ik_LABEL_tests build them all, so a build of just those tests
+# (scripts/test.sh's TSan phase) cannot miss one. Discovery names the tests
+# only at ctest time, so the label is set by a script CTest includes after
+# the target's discovered-test list.
+function(ik_label_tests label)
+  if(NOT TARGET ik_${label}_tests)
+    add_custom_target(ik_${label}_tests)
+  endif()
+  add_dependencies(ik_${label}_tests ${ARGN})
+  foreach(target ${ARGN})
+    get_target_property(dir ${target} SOURCE_DIR)
+    set(script "${CMAKE_CURRENT_BINARY_DIR}/${target}_label_${label}.cmake")
+    string(CONFIGURE [=[
+if(NOT DEFINED @target@_TESTS)  # not built: label the failing placeholder
+  set_tests_properties(@target@_NOT_BUILT PROPERTIES LABELS @label@)
+elseif(@target@_TESTS)
+  set_tests_properties(${@target@_TESTS} PROPERTIES LABELS @label@)
+endif()
+]=] content @ONLY)
+    file(WRITE "${script}" "${content}")
+    set_property(DIRECTORY "${dir}" APPEND PROPERTY TEST_INCLUDE_FILES
+                 "${script}")
+  endforeach()
+endfunction()
+# --- end of sanitizers and fuzzing --------------------------------------------
+
 if(IK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
@@ -44,6 +116,7 @@ add_subdirectory(proto)
 add_subdirectory(solver)
 add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(verify)
 if(IK_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -1,15 +1,86 @@
 #include "client/channel.h"
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
+#include <fstream>
+#include <sstream>
 
 namespace ik::client {
+namespace {
+
+// Reads the PEM file `path` given to `flag` into `pem`; returns the error.
+std::string ReadPemFile(std::string_view flag, const std::string& path,
+                        std::string* pem) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  if (in) text << in.rdbuf();
+  if (!in || in.bad()) {
+    return std::string(flag) + ": cannot read '" + path +
+           "': " + std::strerror(errno);
+  }
+  *pem = text.str();
+  if (pem->find("-----BEGIN ") == std::string::npos) {
+    return std::string(flag) + ": '" + path +
+           "' holds no PEM block (-----BEGIN ...)";
+  }
+  return "";
+}
+
+}  // namespace
+
+ParseResult<TlsOptions> LoadTlsOptions(const TlsFlags& flags) {
+  using Result = ParseResult<TlsOptions>;
+  TlsOptions tls;
+  tls.enabled = flags.tls || !flags.ca.empty() || !flags.cert.empty() ||
+                !flags.key.empty() || !flags.server_name.empty();
+  if (!tls.enabled) return tls;
+  if (flags.cert.empty() != flags.key.empty()) {
+    return Result::Error(
+        flags.cert.empty()
+            ? "--tls-key '" + flags.key + "' given without --tls-cert"
+            : "--tls-cert '" + flags.cert + "' given without --tls-key");
+  }
+  const struct {
+    std::string_view flag;
+    const std::string& path;
+    std::string* pem;
+  } files[] = {{"--tls-ca", flags.ca, &tls.ca_pem},
+               {"--tls-cert", flags.cert, &tls.cert_pem},
+               {"--tls-key", flags.key, &tls.key_pem}};
+  for (const auto& file : files) {
+    if (file.path.empty()) continue;
+    if (std::string error = ReadPemFile(file.flag, file.path, file.pem);
+        !error.empty()) {
+      return Result::Error(std::move(error));
+    }
+  }
+  tls.server_name = flags.server_name;
+  return tls;
+}
 
 std::shared_ptr<grpc::Channel> MakeChannel(const ConnectionOptions& options) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(-1);
-  // Only plaintext today; TLS options will choose SslCredentials here.
-  std::shared_ptr<grpc::ChannelCredentials> credentials =
-      grpc::InsecureChannelCredentials();
+  std::shared_ptr<grpc::ChannelCredentials> credentials;
+  if (options.tls.enabled) {
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = options.tls.ca_pem;
+    ssl.pem_cert_chain = options.tls.cert_pem;
+    ssl.pem_private_key = options.tls.key_pem;
+    credentials = grpc::SslCredentials(ssl);
+    if (!options.tls.server_name.empty()) {
+      args.SetSslTargetNameOverride(options.tls.server_name);
+    }
+  } else {
+    credentials = grpc::InsecureChannelCredentials();
+  }
+  if (options.load_balancing == LoadBalancing::kRoundRobin) {
+    // The default service config; a resolver's own config would replace it.
+    constexpr char kRoundRobin[] =
+        R"({"loadBalancingConfig":[{"round_robin":{}}]})";
+    args.SetServiceConfigJSON(kRoundRobin);
+  }
   return grpc::CreateCustomChannel(options.server, credentials, args);
 }
 

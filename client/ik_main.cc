@@ -19,8 +19,12 @@ using ik::client::ExitCode;
 
 constexpr char kFooter[] =
     R"(Every command takes --server HOST:PORT (default 127.0.0.1:50051) and
---timeout SECONDS (deadline per call, default 10). Run 'ik COMMAND --help'
-for a command's flags, input and output.
+--timeout SECONDS (deadline per call, default 10), and for a TLS server
+--tls-ca FILE (plus --tls-cert/--tls-key FILE for mutual TLS, and
+--tls-server-name NAME). --server also takes a list of IP:PORT addresses
+(127.0.0.1:50051,127.0.0.1:50052) or a resolver URI (dns:///NAME:PORT), and
+--lb round_robin spreads calls over every address (default pick_first: one at
+a time). Run 'ik COMMAND --help' for a command's flags, input and output.
 
 Exit codes:
   0  success; for health: the service is SERVING
@@ -31,21 +35,73 @@ Exit codes:
   3  health only: the server answered, but not SERVING (NOT_SERVING,
      UNKNOWN, or SERVICE_UNKNOWN for a service it does not know))";
 
-// The text of --server and --timeout.
+// The text of --server, --timeout, --lb and the --tls-* flags.
 struct CommonFlags {
   std::string server = "127.0.0.1:50051";
   std::string timeout = "10";
+  std::string lb = "pick_first";
+  ik::client::TlsFlags tls;
 };
 
 void AddCommonFlags(CLI::App* command, CommonFlags* flags) {
   command
       ->add_option("--server", flags->server,
-                   "Server address host:port (default 127.0.0.1:50051)")
+                   "Server address host:port, a list IP:PORT,IP:PORT,... or "
+                   "a gRPC target URI such as dns:///NAME:PORT (default "
+                   "127.0.0.1:50051)")
       ->type_name("HOST:PORT");
+  command
+      ->add_option("--lb", flags->lb,
+                   "How calls spread over the addresses --server resolves "
+                   "to: pick_first (one at a time) or round_robin (every "
+                   "ready one in turn) (default pick_first)")
+      ->type_name("pick_first|round_robin");
   command
       ->add_option("--timeout", flags->timeout,
                    "Deadline per call, seconds, (0, 86400] (default 10)")
       ->type_name("SECONDS");
+  command->add_flag("--tls", flags->tls.tls,
+                    "Connect with TLS (implied by the other --tls-* flags); "
+                    "without --tls-ca the server must chain to gRPC's "
+                    "default roots");
+  command
+      ->add_option("--tls-ca", flags->tls.ca,
+                   "PEM CA certificates the server's certificate must chain "
+                   "to (turns TLS on)")
+      ->type_name("FILE");
+  command
+      ->add_option("--tls-cert", flags->tls.cert,
+                   "PEM client certificate chain, for a server that requires "
+                   "one (mutual TLS; needs --tls-key)")
+      ->type_name("FILE");
+  command->add_option("--tls-key", flags->tls.key, "PEM key of --tls-cert")
+      ->type_name("FILE");
+  command
+      ->add_option("--tls-server-name", flags->tls.server_name,
+                   "Name the server's certificate must hold, when it is not "
+                   "the host of --server (turns TLS on)")
+      ->type_name("NAME");
+}
+
+// --server, --timeout and the TLS flags (files read) as ConnectionOptions.
+ik::client::ParseResult<ik::client::ConnectionOptions> ParseConnection(
+    const CommonFlags& flags) {
+  auto connection =
+      ik::client::ParseConnectionOptions(flags.server, flags.timeout);
+  if (!connection.ok()) return connection;
+  const auto lb = ik::client::ParseLoadBalancing("--lb", flags.lb);
+  if (!lb.ok()) {
+    return ik::client::ParseResult<ik::client::ConnectionOptions>::Error(
+        lb.error);
+  }
+  connection.value.load_balancing = lb.value;
+  auto tls = ik::client::LoadTlsOptions(flags.tls);
+  if (!tls.ok()) {
+    return ik::client::ParseResult<ik::client::ConnectionOptions>::Error(
+        tls.error);
+  }
+  connection.value.tls = std::move(tls.value);
+  return connection;
 }
 
 // The limb flags; `defaults` says whether --upper/--lower have the load
@@ -291,8 +347,7 @@ Exit codes:
   }
 
   if (solve->parsed()) {
-    const auto connection = ik::client::ParseConnectionOptions(
-        solve_common.server, solve_common.timeout);
+    const auto connection = ParseConnection(solve_common);
     if (!connection.ok()) return UsageError(connection.error);
     ik::client::SolveOptions options;
     const auto limb = ik::client::ParseLimbOptions(solve_limb);
@@ -312,8 +367,7 @@ Exit codes:
   }
 
   if (batch->parsed()) {
-    const auto connection = ik::client::ParseConnectionOptions(
-        batch_common.server, batch_common.timeout);
+    const auto connection = ParseConnection(batch_common);
     if (!connection.ok()) return UsageError(connection.error);
     ik::client::BatchOptions options;
     const auto limb = ik::client::ParseLimbOptions(batch_limb);
@@ -333,8 +387,7 @@ Exit codes:
   }
 
   if (health->parsed()) {
-    const auto connection = ik::client::ParseConnectionOptions(
-        health_common.server, health_common.timeout);
+    const auto connection = ParseConnection(health_common);
     if (!connection.ok()) return UsageError(connection.error);
     ik::client::HealthOptions options;
     options.service = health_service;
@@ -342,8 +395,7 @@ Exit codes:
   }
 
   // load
-  const auto connection = ik::client::ParseConnectionOptions(
-      load_common.server, load_common.timeout);
+  const auto connection = ParseConnection(load_common);
   if (!connection.ok()) return UsageError(connection.error);
   ik::client::LoadOptions options;
   const auto limb = ik::client::ParseLimbOptions(load_limb);

@@ -1,5 +1,8 @@
 #include "client/options.h"
 
+#include <arpa/inet.h>
+#include <sys/socket.h>
+
 #include <charconv>
 #include <cmath>
 #include <system_error>
@@ -107,14 +110,78 @@ ParseResult<std::chrono::milliseconds> ParseDuration(
   return {std::chrono::milliseconds(static_cast<std::int64_t>(ms))};
 }
 
+ParseResult<std::string> ParseServerTarget(std::string_view server) {
+  using Result = ParseResult<std::string>;
+  const std::string_view text = Trim(server);
+  if (text.empty()) {
+    return Result::Error("--server: expected host:port, got " +
+                         Quoted(server));
+  }
+  for (std::string_view scheme :
+       {"dns:", "ipv4:", "ipv6:", "unix:", "unix-abstract:"}) {
+    if (text.starts_with(scheme)) return {std::string(text)};
+  }
+  if (text.find(',') == std::string_view::npos) return {std::string(text)};
+  // A list: each entry IP:PORT, all of one family.
+  std::string addresses;
+  std::string_view family;
+  std::string_view rest = text;
+  while (true) {
+    const std::size_t comma = rest.find(',');
+    const std::string_view entry = Trim(rest.substr(0, comma));
+    const std::size_t colon = entry.rfind(':');
+    std::string_view host =
+        colon == std::string_view::npos ? "" : entry.substr(0, colon);
+    const std::string_view port =
+        colon == std::string_view::npos ? "" : entry.substr(colon + 1);
+    std::string_view entry_family = "ipv4";
+    if (host.size() > 2 && host.front() == '[' && host.back() == ']') {
+      host = host.substr(1, host.size() - 2);
+      entry_family = "ipv6";
+    }
+    unsigned char ip[16];
+    int port_number = 0;
+    const auto [end, ec] =
+        std::from_chars(port.data(), port.data() + port.size(), port_number);
+    const bool ok =
+        !host.empty() &&
+        inet_pton(entry_family == "ipv4" ? AF_INET : AF_INET6,
+                  std::string(host).c_str(), ip) == 1 &&
+        !port.empty() && ec == std::errc() &&
+        end == port.data() + port.size() && port_number >= 1 &&
+        port_number <= 65535 && (family.empty() || family == entry_family);
+    if (!ok) {
+      return Result::Error(
+          "--server: a list of servers takes IP:PORT entries of one family "
+          "(127.0.0.1:50051,127.0.0.1:50052 or [::1]:50051,[::1]:50052; for "
+          "a DNS name use dns:///NAME:PORT), got " +
+          Quoted(entry) + " in " + Quoted(text));
+    }
+    family = entry_family;
+    if (!addresses.empty()) addresses += ',';
+    addresses += entry;
+    if (comma == std::string_view::npos) break;
+    rest = rest.substr(comma + 1);
+  }
+  return {std::string(family) + ":" + addresses};
+}
+
+ParseResult<LoadBalancing> ParseLoadBalancing(std::string_view flag,
+                                              std::string_view text) {
+  const std::string_view word = Trim(text);
+  if (word == "pick_first") return {LoadBalancing::kPickFirst};
+  if (word == "round_robin") return {LoadBalancing::kRoundRobin};
+  return ParseResult<LoadBalancing>::Error(
+      std::string(flag) + ": expected pick_first or round_robin, got " +
+      Quoted(text));
+}
+
 ParseResult<ConnectionOptions> ParseConnectionOptions(
     std::string_view server, std::string_view timeout_seconds) {
   ConnectionOptions options;
-  if (Trim(server).empty()) {
-    return ParseResult<ConnectionOptions>::Error(
-        "--server: expected host:port, got " + Quoted(server));
-  }
-  options.server = std::string(Trim(server));
+  const ParseResult<std::string> target = ParseServerTarget(server);
+  if (!target.ok()) return ParseResult<ConnectionOptions>::Error(target.error);
+  options.server = target.value;
   if (!ToFiniteDouble(timeout_seconds, &options.timeout_seconds) ||
       options.timeout_seconds <= 0.0 ||
       options.timeout_seconds > kMaxTimeoutSeconds) {

@@ -67,7 +67,20 @@ ParseResult<std::chrono::milliseconds> ParseDuration(
 // The largest --timeout accepted, seconds.
 inline constexpr double kMaxTimeoutSeconds = 86400.0;
 
-// Converts --server and --timeout (seconds, finite, in (0, 86400]).
+// Converts --server to a gRPC target. One host:port, or a URI with a
+// resolver scheme (dns:///NAME:PORT, ipv4:, ipv6:, unix:), is kept as given;
+// a comma-separated list of IP addresses ("127.0.0.1:50051,127.0.0.1:50052",
+// IPv6 as [::1]:50051) becomes the static target "ipv4:A:P,B:P" (or
+// "ipv6:..."), one address per server, to use with --lb round_robin. Error
+// names --server and the entry at fault.
+ParseResult<std::string> ParseServerTarget(std::string_view server);
+
+// Parses --lb: "pick_first" (gRPC's default) or "round_robin".
+ParseResult<LoadBalancing> ParseLoadBalancing(std::string_view flag,
+                                              std::string_view text);
+
+// Converts --server (see ParseServerTarget) and --timeout (seconds, finite,
+// in (0, 86400]).
 ParseResult<ConnectionOptions> ParseConnectionOptions(
     std::string_view server, std::string_view timeout_seconds);
 

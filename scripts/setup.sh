@@ -13,6 +13,17 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # Test tools: promtool (lints /metrics), python3 (parses the SVG report)
   prometheus python3
+  # Fuzzing (scripts/fuzz.sh): clang with libFuzzer and its sanitizer runtimes
+  clang-14 libclang-rt-14-dev
+  # TLS tests: tests/make_test_certs.sh makes throwaway certificates
+  openssl
+  # Ecosystem tests (tests/ecosystem/): `docker-compose config` validates
+  # docker/compose.yaml offline; the Python example client and reflection
+  # tests use Debian's gRPC and protobuf for /usr/bin/python3 (stubs come
+  # from protoc + grpc_python_plugin, already above; python3-grpc-tools is
+  # 1.14 in bookworm, too old to match); PyYAML reads the compose, Grafana
+  # provisioning and Kubernetes files
+  docker-compose python3-grpcio python3-protobuf python3-yaml
 )
 
 missing=()

@@ -1,9 +1,131 @@
 #!/usr/bin/env bash
-# Quick start, part 2: install dependencies, build, and run every test
-# (unit, service, process, metrics) with CTest.
+# Quick start, part 2: install dependencies, build, and run every test.
+#
+# Usage: scripts/test.sh [--quick]
+#
+# Phases, each in its own build directory:
+#   normal  build/       the whole suite (unit, service, process, metrics)
+#   asan    build-asan/  the whole suite again under ASan + UBSan
+#   tsan    build-tsan/  the tests labelled "concurrency" under TSan
+#   fuzz    build-fuzz/  a bounded run of the request fuzzer (scripts/fuzz.sh)
+# --quick (or IK_TEST_QUICK=1) runs only the normal phase, for developers.
+# Every phase runs even when an earlier one fails; the closing lines are each
+# phase's wall time and counts, then "N passed, N failed" over all phases
+# (a phase that fails to build counts as one failure). Exit 0 only when
+# nothing failed. The sanitizer phases read tests/lsan.supp and
+# tests/tsan.supp (see README "Fuzzing and sanitizers").
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+quick=${IK_TEST_QUICK:-0}
+for arg in "$@"; do
+  case $arg in
+    --quick) quick=1 ;;
+    *) echo "usage: scripts/test.sh [--quick]" >&2; exit 2 ;;
+  esac
+done
+# Seconds of bounded fuzzing in the full run.
+fuzz_seconds=${IK_FUZZ_SECONDS:-60}
+
 scripts/setup.sh
-scripts/build.sh
-ctest --test-dir "${BUILD_DIR:-build}" --output-on-failure --timeout 600 \
-      --parallel "$(nproc)"
+
+if [[ $quick == 1 ]]; then
+  scripts/build.sh
+  exec ctest --test-dir "${BUILD_DIR:-build}" --output-on-failure \
+             --timeout 600 --parallel "$(nproc)"
+fi
+
+# Sanitizer settings for the build (gtest discovery runs the test binaries)
+# and for the tests and the ikd/ik processes they start. Options the caller
+# already set come last, so they win.
+root=$PWD
+export ASAN_OPTIONS="detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_stack_use_after_return=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
+export LSAN_OPTIONS="suppressions=$root/tests/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+export TSAN_OPTIONS="suppressions=$root/tests/tsan.supp:print_suppressions=0:second_deadlock_stack=1${TSAN_OPTIONS:+:$TSAN_OPTIONS}"
+
+total_passed=0
+total_failed=0
+summary=()
+log=$(mktemp "${TMPDIR:-/tmp}/ik-test.XXXXXX")
+trap 'rm -f "$log"' EXIT
+
+# record NAME START_SECONDS PASSED FAILED
+record() {
+  local elapsed=$((SECONDS - $2))
+  summary+=("$(printf '%-7s %3dm%02ds  %4d passed, %d failed' "$1" \
+               $((elapsed / 60)) $((elapsed % 60)) "$3" "$4")")
+  total_passed=$((total_passed + $3))
+  total_failed=$((total_failed + $4))
+}
+
+# run_ctest NAME START BUILD_DIR [CTEST_ARG...]: runs ctest and records its
+# own count ("N% tests passed, F tests failed out of T"); no test run is a
+# failure.
+run_ctest() {
+  local name=$1 start=$2 dir=$3
+  shift 3
+  ctest --test-dir "$dir" --output-on-failure --timeout 600 \
+        --parallel "$(nproc)" "$@" 2>&1 | tee "$log" || true
+  local line
+  line=$(grep -E '^[0-9]+% tests passed, [0-9]+ tests? failed out of [0-9]+' \
+         "$log" | tail -n 1)
+  if [[ -z $line ]]; then
+    record "$name" "$start" 0 1
+    return
+  fi
+  local failed total
+  failed=$(sed -E 's/.* ([0-9]+) tests? failed.*/\1/' <<<"$line")
+  total=$(sed -E 's/.* out of ([0-9]+).*/\1/' <<<"$line")
+  record "$name" "$start" $((total - failed)) "$failed"
+}
+
+# build_sanitized NAME DIR SANITIZER [TARGET...]
+build_sanitized() {
+  local dir=$2 sanitizer=$3
+  shift 3
+  local targets=()
+  for target in "$@"; do targets+=(--target "$target"); done
+  cmake -S . -B "$dir" -DIK_SANITIZE="$sanitizer" -DIK_BUILD_BENCHMARKS=OFF \
+        -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-RelWithDebInfo}" >/dev/null &&
+    cmake --build "$dir" --parallel "$(nproc)" "${targets[@]}"
+}
+
+echo "=== test.sh: normal build and suite (${BUILD_DIR:-build}) ==="
+start=$SECONDS
+if scripts/build.sh; then
+  run_ctest normal "$start" "${BUILD_DIR:-build}"
+else
+  record normal "$start" 0 1
+fi
+
+echo "=== test.sh: ASan + UBSan build and suite (build-asan) ==="
+start=$SECONDS
+if build_sanitized asan "${ASAN_BUILD_DIR:-build-asan}" address; then
+  run_ctest asan "$start" "${ASAN_BUILD_DIR:-build-asan}"
+else
+  record asan "$start" 0 1
+fi
+
+echo "=== test.sh: TSan build and concurrency tests (build-tsan) ==="
+start=$SECONDS
+if build_sanitized tsan "${TSAN_BUILD_DIR:-build-tsan}" thread \
+     ik_concurrency_tests; then
+  run_ctest tsan "$start" "${TSAN_BUILD_DIR:-build-tsan}" -L concurrency
+else
+  record tsan "$start" 0 1
+fi
+
+echo "=== test.sh: fuzzer build and ${fuzz_seconds}s fuzz run (build-fuzz) ==="
+start=$SECONDS
+if FUZZ_BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz} \
+     scripts/fuzz.sh "$fuzz_seconds"; then
+  record fuzz "$start" 1 0
+else
+  record fuzz "$start" 0 1
+fi
+
+echo "=== test.sh: summary (phase, wall time, counts) ==="
+printf '%s\n' "${summary[@]}"
+echo "$total_passed passed, $total_failed failed"
+((total_failed == 0))

@@ -12,7 +12,7 @@ add_library(ik_service
 add_library(ik::service ALIAS ik_service)
 target_link_libraries(ik_service
   PUBLIC ik::solver ik::proto gRPC::grpc++ prometheus-cpp::core Threads::Threads
-  PRIVATE prometheus-cpp::pull gRPC::grpc++_reflection)
+  PRIVATE prometheus-cpp::pull gRPC::grpc++_reflection ik_shadow_verifier)
 
 add_executable(ikd ikd_main.cc)
 target_link_libraries(ikd PRIVATE ik::service CLI11::CLI11)

@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "server/shadow_verifier.h"
 #include "server/solve_handlers.h"
 
 namespace ik::server {
@@ -53,6 +54,7 @@ class SolveStreamReactor final
       return;
     }
     metrics_.RecordSolves(static_cast<Outcome>(response_.outcome()));
+    if (verifier_ != nullptr) verifier_->MaybeVerify(request_, response_);
     StartWrite(&response_);
   }
 
@@ -98,6 +100,7 @@ grpc::ServerUnaryReactor* IkService::Solve(grpc::CallbackServerContext* context,
                                             : HandleSolve(*request, response);
   if (status.ok()) {
     metrics_.RecordSolves(static_cast<Outcome>(response->outcome()));
+    if (verifier_ != nullptr) verifier_->MaybeVerify(*request, *response);
   }
   recorder.Finish(status.error_code());
   reactor->Finish(status);
@@ -122,6 +125,9 @@ grpc::ServerUnaryReactor* IkService::SolveBatch(
     if (status.ok()) {
       metrics_.RecordSolves(counts);
       metrics_.RecordBatchSize(static_cast<std::size_t>(request->target_x_size()));
+      if (verifier_ != nullptr) {
+        verifier_->MaybeVerifyBatch(*request, *response);
+      }
     }
     recorder->Finish(status.error_code());
     reactor->Finish(status);

@@ -2,6 +2,7 @@
 // SIGINT/SIGTERM and shuts down gracefully.
 #include <signal.h>
 
+#include <climits>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -24,16 +25,71 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-batch", options.max_batch,
                  "largest SolveBatch in targets; larger calls get "
-                 "RESOURCE_EXHAUSTED (also sizes the receive-message limit)")
+                 "RESOURCE_EXHAUSTED (also sizes the message limits: receive "
+                 "16 B and send 41 B per target, plus 64 KiB)")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{1}, ik::server::MaxBatchLimit()));
   app.add_option("--threads", options.threads,
                  "worker threads for large batches; 0 = one per core")
       ->capture_default_str();
   app.add_option("--grace-period", options.grace_period_seconds,
-                 "seconds in-flight calls get to finish at shutdown")
+                 "seconds in-flight calls get to finish at shutdown (and "
+                 "open calls on a connection past --max-connection-age)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--verify-sample", options.verify_sample,
+                 "fraction of answers re-checked in the background by the "
+                 "independent Ceres verifier (0 = off); results in "
+                 "ik_verifications_total, failures logged with the whole case")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  // Limits and hardening: README "Limits and hardening" has the details.
+  app.add_option("--max-concurrent-streams", options.max_concurrent_streams,
+                 "calls one client connection may have open at once (HTTP/2 "
+                 "streams); gRPC clients queue the rest")
+      ->capture_default_str()
+      ->check(CLI::Range(1, INT_MAX));
+  app.add_option("--max-memory-mb", options.max_memory_mb,
+                 "MiB gRPC may hold for connection and incoming-message "
+                 "buffers (resource quota); under pressure it cancels calls "
+                 "(RESOURCE_EXHAUSTED) and closes connections (UNAVAILABLE); "
+                 "must hold one --max-batch request; 0 = no quota")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{0}, ik::server::MaxMemoryMbLimit()));
+  app.add_option("--keepalive-seconds", options.keepalive_seconds,
+                 "ping a connection after this many seconds without activity; "
+                 "0 = never")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--keepalive-timeout-seconds",
+                 options.keepalive_timeout_seconds,
+                 "close the connection (cancelling its calls) when a ping is "
+                 "unanswered this long; keep it above 5 (idle gRPC C++ "
+                 "clients read their connection only every 5 s)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-connection-idle-seconds",
+                 options.max_connection_idle_seconds,
+                 "close a connection with no call open for this long (clients "
+                 "reconnect when needed); 0 = never")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-connection-age-seconds",
+                 options.max_connection_age_seconds,
+                 "ask clients to reconnect after this long; calls still open "
+                 "--grace-period later are cancelled; 0 = never")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--tls-cert", options.tls_cert,
+                 "PEM certificate chain: serve TLS instead of plaintext "
+                 "(needs --tls-key)")
+      ->type_name("FILE");
+  app.add_option("--tls-key", options.tls_key, "PEM private key of --tls-cert")
+      ->type_name("FILE");
+  app.add_option("--tls-client-ca", options.tls_client_ca,
+                 "PEM CA certificates: require every client to present a "
+                 "certificate they signed (mutual TLS; needs --tls-cert)")
+      ->type_name("FILE");
   CLI11_PARSE(app, argc, argv);
 
   ik::server::InstallStopSignalHandlers();
@@ -44,11 +100,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ikd: %s\n", status.error_message().c_str());
     return 1;
   }
-  std::fprintf(stderr, "ikd listening grpc=%s metrics=%s\n",
+  std::fprintf(stderr, "ikd listening grpc=%s metrics=%s tls=%s\n",
                server->grpc_address().c_str(),
                server->metrics_address().empty()
                    ? "off"
-                   : server->metrics_address().c_str());
+                   : server->metrics_address().c_str(),
+               server->transport_security().c_str());
   std::fflush(stderr);
 
   const int signal_number = ik::server::WaitForStopSignal();

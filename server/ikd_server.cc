@@ -1,18 +1,37 @@
 // ikd's wiring: gRPC server, worker pool, metrics exposer.
 #include "server/ikd_server.h"
 
+#include <netdb.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <climits>
+#include <cmath>
+#include <cstring>
 #include <exception>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <sstream>
 #include <thread>
 
+#include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
-#include "grpcpp/health_check_service_interface.h"
+#include "grpcpp/resource_quota.h"
+#include "grpcpp/security/server_credentials.h"
+#include "grpcpp/support/server_interceptor.h"
 #include "prometheus/exposer.h"
 #include "prometheus/registry.h"
 #include "server/ik_service.h"
 #include "server/service_metrics.h"
+#include "server/shadow_verifier.h"
 #include "server/worker_pool.h"
 
 namespace ik::server {
@@ -20,6 +39,8 @@ namespace {
 
 // Two packed doubles per target.
 constexpr std::size_t kBytesPerTarget = 2 * sizeof(double);
+// Five packed doubles and one packed outcome enum (values < 128, so one byte).
+constexpr std::size_t kResponseBytesPerTarget = 5 * sizeof(double) + 1;
 // Limb, bend, tolerance, field tags and gRPC framing.
 constexpr std::size_t kMessageHeadroomBytes = 64 * 1024;
 // Queued large batches per worker before RESOURCE_EXHAUSTED.
@@ -28,6 +49,19 @@ constexpr std::size_t kQueuedBatchesPerWorker = 4;
 constexpr char kServiceName[] = "ik.v1.IkService";
 
 constexpr std::chrono::milliseconds kDrainPollInterval{5};
+// The drain ends once nothing is in flight and no call has arrived for this
+// long (or at the grace deadline).
+constexpr std::chrono::milliseconds kDrainQuietTime{100};
+
+// Only the sync-API service (reflection) draws threads from the resource
+// quota; the callback services run on gRPC's own event-engine threads.
+constexpr int kMaxSyncThreads = 8;
+// Client pings closer together than this while ikd sends nothing count as
+// strikes; past kMaxPingStrikes the connection gets GOAWAY too_many_pings.
+constexpr int kMinClientPingIntervalMs = 10'000;
+constexpr int kMaxPingStrikes = 2;
+// A connection must finish its HTTP/2 (and TLS) handshake within this.
+constexpr int kHandshakeTimeoutMs = 10'000;
 
 // "host" part of "host:port" (IPv6 hosts keep their brackets).
 std::string HostOf(const std::string& address) {
@@ -35,15 +69,407 @@ std::string HostOf(const std::string& address) {
   return colon == std::string::npos ? address : address.substr(0, colon);
 }
 
+// Largest time a millisecond channel argument can hold, in seconds.
+constexpr double kMaxArgSeconds = INT_MAX / 1000.0;
+
+// `seconds` as a channel argument; 0 becomes `zero_value` (gRPC's "off").
+int ArgMilliseconds(double seconds, int zero_value) {
+  if (seconds == 0.0) return zero_value;
+  return static_cast<int>(
+      std::min<double>(std::ceil(seconds * 1000.0), INT_MAX));
+}
+
+grpc::Status BadOption(const std::string& message) {
+  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
+}
+
+grpc::Status CheckSeconds(const char* flag, double seconds, bool zero_ok) {
+  if (std::isfinite(seconds) && seconds <= kMaxArgSeconds &&
+      (seconds > 0.0 || (zero_ok && seconds == 0.0))) {
+    return grpc::Status::OK;
+  }
+  std::ostringstream message;
+  message << flag << " must be " << (zero_ok ? ">= 0" : "> 0")
+          << " and at most " << kMaxArgSeconds << " seconds, got " << seconds;
+  return BadOption(message.str());
+}
+
+// Reads the PEM file `path` given to `flag`; the error names both.
+grpc::Status ReadPemFile(const char* flag, const std::string& path,
+                         std::string* pem) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    return BadOption(std::string("cannot read ") + flag + " file '" + path +
+                     "': " + std::strerror(errno));
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) {
+    return BadOption(std::string("cannot read ") + flag + " file '" + path +
+                     "': " + std::strerror(errno));
+  }
+  *pem = text.str();
+  if (pem->find("-----BEGIN ") == std::string::npos) {
+    return BadOption(std::string(flag) + " file '" + path +
+                     "' holds no PEM block (-----BEGIN ...)");
+  }
+  return grpc::Status::OK;
+}
+
+// Plaintext, or TLS from the --tls-* files; `security` gets "off", "tls" or
+// "mtls".
+grpc::Status MakeServerCredentials(
+    const ServerOptions& options,
+    std::shared_ptr<grpc::ServerCredentials>* credentials,
+    std::string* security) {
+  const bool has_cert = !options.tls_cert.empty();
+  const bool has_key = !options.tls_key.empty();
+  const bool has_ca = !options.tls_client_ca.empty();
+  if (has_key && !has_cert) {
+    return BadOption("--tls-key '" + options.tls_key +
+                     "' given without --tls-cert");
+  }
+  if (has_cert && !has_key) {
+    return BadOption("--tls-cert '" + options.tls_cert +
+                     "' given without --tls-key");
+  }
+  if (has_ca && !has_cert) {
+    return BadOption("--tls-client-ca '" + options.tls_client_ca +
+                     "' needs --tls-cert and --tls-key (mutual TLS is TLS)");
+  }
+  if (!has_cert) {
+    *credentials = grpc::InsecureServerCredentials();
+    *security = "off";
+    return grpc::Status::OK;
+  }
+  grpc::SslServerCredentialsOptions::PemKeyCertPair pair;
+  if (auto s = ReadPemFile("--tls-cert", options.tls_cert, &pair.cert_chain);
+      !s.ok()) {
+    return s;
+  }
+  if (auto s = ReadPemFile("--tls-key", options.tls_key, &pair.private_key);
+      !s.ok()) {
+    return s;
+  }
+  grpc::SslServerCredentialsOptions ssl(
+      has_ca ? GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY
+             : GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
+  if (has_ca) {
+    if (auto s = ReadPemFile("--tls-client-ca", options.tls_client_ca,
+                             &ssl.pem_root_certs);
+        !s.ok()) {
+      return s;
+    }
+  }
+  ssl.pem_key_cert_pairs.push_back(std::move(pair));
+  *credentials = grpc::SslServerCredentials(ssl);
+  *security = has_ca ? "mtls" : "tls";
+  return grpc::Status::OK;
+}
+
+grpc::Status CheckLimits(const ServerOptions& options) {
+  if (options.max_concurrent_streams < 1 ||
+      options.max_concurrent_streams > static_cast<std::uint32_t>(INT_MAX)) {
+    return BadOption("--max-concurrent-streams must be in [1, " +
+                     std::to_string(INT_MAX) + "], got " +
+                     std::to_string(options.max_concurrent_streams));
+  }
+  if (options.max_memory_mb > MaxMemoryMbLimit()) {
+    return BadOption("--max-memory-mb must be at most " +
+                     std::to_string(MaxMemoryMbLimit()) + ", got " +
+                     std::to_string(options.max_memory_mb));
+  }
+  // gRPC cancels a stream whose message does not fit the quota, so a smaller
+  // quota would refuse every full-size batch.
+  const std::size_t request_mb =
+      (MaxReceiveMessageBytes(options.max_batch) + (1 << 20) - 1) >> 20;
+  if (options.max_memory_mb > 0 && options.max_memory_mb < request_mb) {
+    return BadOption(
+        "--max-memory-mb " + std::to_string(options.max_memory_mb) +
+        " cannot hold one --max-batch request of " +
+        std::to_string(options.max_batch) + " targets (" +
+        std::to_string(request_mb) + " MiB); raise it or lower --max-batch");
+  }
+  const struct {
+    const char* flag;
+    double seconds;
+    bool zero_ok;
+  } times[] = {
+      {"--keepalive-seconds", options.keepalive_seconds, true},
+      {"--keepalive-timeout-seconds", options.keepalive_timeout_seconds, false},
+      {"--max-connection-idle-seconds", options.max_connection_idle_seconds,
+       true},
+      {"--max-connection-age-seconds", options.max_connection_age_seconds,
+       true},
+      {"--grace-period", options.grace_period_seconds, true},
+  };
+  for (const auto& t : times) {
+    if (auto s = CheckSeconds(t.flag, t.seconds, t.zero_ok); !s.ok()) return s;
+  }
+  return grpc::Status::OK;
+}
+
+// Counts the calls gRPC has handed to ikd, of every service, and those not
+// yet done: a call is done once its status has been handed to the transport,
+// which is later than ikd's handlers finishing it.
+struct CallTracker {
+  std::atomic<std::uint64_t> started{0};
+  std::atomic<std::int64_t> live{0};
+};
+
+// Exists exactly as long as its call: gRPC creates one per call and deletes
+// it with the call.
+class CallTrackingInterceptor final : public grpc::experimental::Interceptor {
+ public:
+  explicit CallTrackingInterceptor(CallTracker* tracker) : tracker_(tracker) {
+    tracker_->started.fetch_add(1, std::memory_order_relaxed);
+    tracker_->live.fetch_add(1, std::memory_order_acq_rel);
+  }
+  ~CallTrackingInterceptor() override {
+    tracker_->live.fetch_sub(1, std::memory_order_acq_rel);
+  }
+  void Intercept(
+      grpc::experimental::InterceptorBatchMethods* methods) override {
+    methods->Proceed();
+  }
+
+ private:
+  CallTracker* const tracker_;
+};
+
+class CallTrackingFactory final
+    : public grpc::experimental::ServerInterceptorFactoryInterface {
+ public:
+  explicit CallTrackingFactory(CallTracker* tracker) : tracker_(tracker) {}
+  grpc::experimental::Interceptor* CreateServerInterceptor(
+      grpc::experimental::ServerRpcInfo* info) override {
+    return new CallTrackingInterceptor(tracker_);
+  }
+
+ private:
+  CallTracker* const tracker_;
+};
+
+using grpc::health::v1::HealthCheckRequest;
+using grpc::health::v1::HealthCheckResponse;
+
+// grpc.health.v1.Health for ikd. gRPC's default health service never ends a
+// Watch itself, so open watches would hold gRPC's Shutdown(deadline) to its
+// deadline; this one ends them when the drain is over, letting gRPC's
+// shutdown wait only for real calls (answers still being written included).
+class HealthService final : public grpc::health::v1::Health::CallbackService {
+ public:
+  // `services` are known and SERVING; any other name is unknown.
+  explicit HealthService(const std::vector<std::string>& services) {
+    for (const std::string& name : services) {
+      statuses_[name] = HealthCheckResponse::SERVING;
+    }
+  }
+
+  // Sets every known service's status and tells their watchers.
+  void SetServing(bool serving) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& [name, status] : statuses_) {
+      status = serving ? HealthCheckResponse::SERVING
+                       : HealthCheckResponse::NOT_SERVING;
+    }
+    for (WatchReactor* watch : watches_)
+      watch->Send(StatusLocked(watch->name()));
+  }
+
+  // Ends every watch (after what it was sent has been written) with
+  // UNAVAILABLE and refuses new ones.
+  void EndWatches() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ended_ = true;
+    for (WatchReactor* watch : watches_) watch->End();
+  }
+
+  grpc::ServerUnaryReactor* Check(grpc::CallbackServerContext* context,
+                                  const HealthCheckRequest* request,
+                                  HealthCheckResponse* response) override {
+    grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = statuses_.find(request->service());
+    if (it == statuses_.end()) {
+      reactor->Finish(
+          grpc::Status(grpc::StatusCode::NOT_FOUND, "service name unknown"));
+    } else {
+      response->set_status(it->second);
+      reactor->Finish(grpc::Status::OK);
+    }
+    return reactor;
+  }
+
+  grpc::ServerWriteReactor<HealthCheckResponse>* Watch(
+      grpc::CallbackServerContext* context,
+      const HealthCheckRequest* request) override {
+    auto* watch = new WatchReactor(this, request->service());
+    std::lock_guard<std::mutex> lock(mutex_);
+    watches_.insert(watch);
+    if (ended_) {
+      watch->End();
+    } else {
+      watch->Send(StatusLocked(request->service()));
+    }
+    return watch;
+  }
+
+ private:
+  // Writes the latest status (collapsing changes that come faster than the
+  // client reads), one write at a time.
+  class WatchReactor final
+      : public grpc::ServerWriteReactor<HealthCheckResponse> {
+   public:
+    WatchReactor(HealthService* service, std::string name)
+        : service_(service), name_(std::move(name)) {}
+
+    const std::string& name() const { return name_; }
+
+    void Send(HealthCheckResponse::ServingStatus status) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (finished_ || ending_) return;
+      if (writing_) {
+        pending_ = status;
+        return;
+      }
+      StartWriteLocked(status);
+    }
+
+    void End() {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ending_ = true;
+      if (!writing_) FinishLocked(EndStatus());
+    }
+
+    void OnWriteDone(bool ok) override {
+      std::lock_guard<std::mutex> lock(mutex_);
+      writing_ = false;
+      if (!ok) {
+        FinishLocked(grpc::Status(grpc::StatusCode::CANCELLED,
+                                  "health watch closed by the client"));
+      } else if (pending_.has_value() && !ending_) {
+        const auto status = *pending_;
+        pending_.reset();
+        StartWriteLocked(status);
+      } else if (ending_) {
+        FinishLocked(EndStatus());
+      }
+    }
+
+    void OnCancel() override {
+      std::lock_guard<std::mutex> lock(mutex_);
+      FinishLocked(
+          grpc::Status(grpc::StatusCode::CANCELLED, "health watch cancelled"));
+    }
+
+    void OnDone() override {
+      service_->Forget(this);
+      delete this;
+    }
+
+   private:
+    static grpc::Status EndStatus() {
+      return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                          "ikd is shutting down; retry on another replica");
+    }
+
+    void StartWriteLocked(HealthCheckResponse::ServingStatus status) {
+      response_.set_status(status);
+      writing_ = true;
+      StartWrite(&response_);
+    }
+
+    void FinishLocked(const grpc::Status& status) {
+      if (finished_) return;
+      finished_ = true;
+      Finish(status);
+    }
+
+    HealthService* const service_;
+    const std::string name_;
+    std::mutex mutex_;
+    HealthCheckResponse response_;
+    std::optional<HealthCheckResponse::ServingStatus> pending_;
+    bool writing_ = false;
+    bool ending_ = false;
+    bool finished_ = false;
+  };
+
+  HealthCheckResponse::ServingStatus StatusLocked(const std::string& name) {
+    const auto it = statuses_.find(name);
+    return it == statuses_.end() ? HealthCheckResponse::SERVICE_UNKNOWN
+                                 : it->second;
+  }
+
+  void Forget(WatchReactor* watch) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    watches_.erase(watch);
+  }
+
+  std::mutex mutex_;
+  std::map<std::string, HealthCheckResponse::ServingStatus> statuses_;
+  std::set<WatchReactor*> watches_;
+  bool ended_ = false;
+};
+
+// civetweb's accept loop polls its listening socket with a 2 s timeout and
+// checks the stop flag only between polls, so destroying the Exposer alone
+// takes up to 2 s. While it is being destroyed, a thread connects to the
+// metrics port every few milliseconds to wake that poll; the stop then takes
+// milliseconds. (Loopback only: the address is ikd's own metrics listener.)
+void StopExposer(std::unique_ptr<prometheus::Exposer> exposer,
+                 const std::string& address) {
+  if (exposer == nullptr) return;
+  std::atomic<bool> stopped{false};
+  std::thread waker([&stopped, &address] {
+    const std::size_t colon = address.rfind(':');
+    std::string host = address.substr(0, colon);
+    if (host.size() > 1 && host.front() == '[')
+      host = host.substr(1, host.size() - 2);
+    const std::string port = address.substr(colon + 1);
+    addrinfo hints{};
+    hints.ai_socktype = SOCK_STREAM;
+    hints.ai_flags = AI_NUMERICHOST | AI_NUMERICSERV;
+    addrinfo* resolved = nullptr;
+    if (getaddrinfo(host == "0.0.0.0" ? "127.0.0.1"
+                    : host == "::"    ? "::1"
+                                      : host.c_str(),
+                    port.c_str(), &hints, &resolved) != 0) {
+      return;
+    }
+    while (!stopped.load()) {
+      const int fd = socket(resolved->ai_family, SOCK_STREAM, 0);
+      if (fd >= 0) {
+        connect(fd, resolved->ai_addr, resolved->ai_addrlen);
+        close(fd);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    freeaddrinfo(resolved);
+  });
+  exposer.reset();
+  stopped.store(true);
+  waker.join();
+}
+
 }  // namespace
+
+std::size_t MaxMemoryMbLimit() {
+  return std::numeric_limits<std::size_t>::max() >> 20;
+}
 
 std::size_t MaxReceiveMessageBytes(std::size_t max_batch) {
   return max_batch * kBytesPerTarget + kMessageHeadroomBytes;
 }
 
+std::size_t MaxSendMessageBytes(std::size_t max_batch) {
+  return max_batch * kResponseBytesPerTarget + kMessageHeadroomBytes;
+}
+
 std::size_t MaxBatchLimit() {
   return (static_cast<std::size_t>(INT_MAX) - kMessageHeadroomBytes) /
-         kBytesPerTarget;
+         std::max(kBytesPerTarget, kResponseBytesPerTarget);
 }
 
 struct IkdServer::State {
@@ -51,7 +477,13 @@ struct IkdServer::State {
       std::make_shared<prometheus::Registry>();
   std::unique_ptr<ServiceMetrics> metrics;
   std::unique_ptr<WorkerPool> pool;
+  // Before `service`, which borrows it; null when --verify-sample is 0.
+  std::unique_ptr<ShadowVerifier> verifier;
   std::unique_ptr<IkService> service;
+  // Before `server`, so that they outlive the server's last call.
+  std::unique_ptr<HealthService> health;
+  CallTracker calls;
+  grpc::ResourceQuota quota{"ikd"};
   std::unique_ptr<grpc::Server> server;
   std::unique_ptr<prometheus::Exposer> exposer;
   std::chrono::duration<double> grace_period{0};
@@ -72,9 +504,17 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
                       std::to_string(MaxBatchLimit()) + "], got " +
                       std::to_string(options.max_batch));
   }
-  if (!(options.grace_period_seconds >= 0.0)) {
+  if (Status status = CheckLimits(options); !status.ok()) return status;
+  if (!(options.verify_sample >= 0.0 && options.verify_sample <= 1.0)) {
     return Status(StatusCode::INVALID_ARGUMENT,
-                  "--grace-period must be >= 0 seconds");
+                  "--verify-sample must be in [0, 1], got " +
+                      std::to_string(options.verify_sample));
+  }
+  std::shared_ptr<grpc::ServerCredentials> credentials;
+  std::string security;
+  if (Status status = MakeServerCredentials(options, &credentials, &security);
+      !status.ok()) {
+    return status;
   }
   auto state = std::make_unique<State>();
   state->grace_period =
@@ -85,9 +525,9 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
       state->exposer =
           std::make_unique<prometheus::Exposer>(options.metrics_listen);
     } catch (const std::exception& e) {
-      return Status(StatusCode::UNAVAILABLE,
-                    "cannot serve metrics on " + options.metrics_listen +
-                        ": " + e.what());
+      return Status(StatusCode::UNAVAILABLE, "cannot serve metrics on " +
+                                                 options.metrics_listen + ": " +
+                                                 e.what());
     }
     state->exposer->RegisterCollectable(state->registry);
     const auto ports = state->exposer->GetListeningPorts();
@@ -99,63 +539,139 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
       options.threads > 0
           ? options.threads
           : std::max<std::size_t>(1, std::thread::hardware_concurrency());
-  state->pool = std::make_unique<WorkerPool>(
-      threads, threads * kQueuedBatchesPerWorker);
+  state->pool =
+      std::make_unique<WorkerPool>(threads, threads * kQueuedBatchesPerWorker);
+  if (options.verify_sample > 0.0) {
+    ShadowVerifier::Options verifier_options;
+    verifier_options.sample_fraction = options.verify_sample;
+    state->verifier =
+        std::make_unique<ShadowVerifier>(verifier_options, *state->registry);
+  }
   state->service = std::make_unique<IkService>(
       IkService::Options{.max_batch = options.max_batch}, *state->metrics,
-      *state->pool, nullptr);
+      *state->pool, state->verifier.get());
 
-  grpc::EnableDefaultHealthCheckService(true);
+  // ikd's own health service (see HealthService), under the standard name.
+  grpc::EnableDefaultHealthCheckService(false);
+  state->health = std::make_unique<HealthService>(
+      std::vector<std::string>{"", kServiceName});
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int selected_port = 0;
-  builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(),
-                           &selected_port);
+  builder.AddListeningPort(options.listen, credentials, &selected_port);
   // gRPC sets SO_REUSEPORT by default, which would let a second ikd bind the
   // same port and silently split the traffic; a taken port must be an error.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.SetMaxReceiveMessageSize(
       static_cast<int>(MaxReceiveMessageBytes(options.max_batch)));
+  // gRPC's default send limit is unlimited; a bound sized for the largest
+  // valid answer turns a bug into RESOURCE_EXHAUSTED instead of a huge write.
+  builder.SetMaxSendMessageSize(
+      static_cast<int>(MaxSendMessageBytes(options.max_batch)));
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS,
+                             static_cast<int>(options.max_concurrent_streams));
+  if (options.max_memory_mb > 0) {
+    state->quota.Resize(options.max_memory_mb << 20);
+  }
+  state->quota.SetMaxThreads(kMaxSyncThreads);
+  builder.SetResourceQuota(state->quota);
+  // Keepalive: ping every connection (with or without calls) after
+  // --keepalive-seconds of silence, and drop it when the ping goes
+  // unanswered, so a vanished client's streams do not stay open. Pings
+  // without data are not limited in number, so an idle stream is probed for
+  // as long as it lasts (1.51 already exempts keepalive pings from the
+  // default limit of two; this keeps it so).
+  builder.AddChannelArgument(
+      GRPC_ARG_KEEPALIVE_TIME_MS,
+      ArgMilliseconds(options.keepalive_seconds, INT_MAX));
+  builder.AddChannelArgument(
+      GRPC_ARG_KEEPALIVE_TIMEOUT_MS,
+      ArgMilliseconds(options.keepalive_timeout_seconds, INT_MAX));
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
+  builder.AddChannelArgument(
+      GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
+      kMinClientPingIntervalMs);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, kMaxPingStrikes);
+  builder.AddChannelArgument(GRPC_ARG_SERVER_HANDSHAKE_TIMEOUT_MS,
+                             kHandshakeTimeoutMs);
+  if (options.max_connection_idle_seconds > 0) {
+    builder.AddChannelArgument(
+        GRPC_ARG_MAX_CONNECTION_IDLE_MS,
+        ArgMilliseconds(options.max_connection_idle_seconds, INT_MAX));
+  }
+  if (options.max_connection_age_seconds > 0) {
+    builder.AddChannelArgument(
+        GRPC_ARG_MAX_CONNECTION_AGE_MS,
+        ArgMilliseconds(options.max_connection_age_seconds, INT_MAX));
+    builder.AddChannelArgument(
+        GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
+        ArgMilliseconds(options.grace_period_seconds, 0));
+  }
   builder.RegisterService(state->service.get());
+  builder.RegisterService(state->health.get());
+  std::vector<
+      std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>>
+      interceptors;
+  interceptors.push_back(std::make_unique<CallTrackingFactory>(&state->calls));
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   state->server = builder.BuildAndStart();
   if (state->server == nullptr || selected_port == 0) {
     return Status(StatusCode::UNAVAILABLE,
                   "cannot listen for gRPC on " + options.listen +
-                      " (address in use or invalid)");
+                      (security == "off"
+                           ? " (address in use or invalid)"
+                           : " (address in use or invalid, or the --tls-cert "
+                             "/ --tls-key pair is not usable)"));
   }
-  grpc::HealthCheckServiceInterface* health =
-      state->server->GetHealthCheckService();
-  health->SetServingStatus("", true);
-  health->SetServingStatus(kServiceName, true);
 
   server->reset(new IkdServer(std::move(state)));
   (*server)->grpc_address_ =
       HostOf(options.listen) + ":" + std::to_string(selected_port);
   (*server)->metrics_address_ = metrics_address;
+  (*server)->security_ = security;
   return Status::OK;
 }
 
 void IkdServer::Shutdown() {
+  using Clock = std::chrono::steady_clock;
   if (state_ == nullptr || state_->shut_down) return;
   state_->shut_down = true;
   // Health watchers see the drain first; then new calls are refused with
-  // UNAVAILABLE while running ones get the grace period. gRPC's own
-  // Shutdown(deadline) would also wait out the deadline for idle connected
-  // clients, so ikd drains by its own count of calls in flight and then
-  // shuts gRPC down at once, cancelling whatever is left.
-  state_->server->GetHealthCheckService()->SetServingStatus(false);
+  // UNAVAILABLE while running ones get the grace period.
+  state_->health->SetServing(false);
   state_->service->StartDraining();
-  const auto give_up = std::chrono::steady_clock::now() +
-                       std::chrono::duration_cast<std::chrono::nanoseconds>(
-                           state_->grace_period);
-  while (state_->metrics->calls_in_flight() > 0 &&
-         std::chrono::steady_clock::now() < give_up) {
+  const auto give_up =
+      Clock::now() +
+      std::chrono::duration_cast<Clock::duration>(state_->grace_period);
+  // gRPC 1.51 answers a call that arrives once its Shutdown has begun (before
+  // the client has seen the GOAWAY) with CANCELLED, which clients do not
+  // retry. So the drain lasts until no ik.v1 call is in flight and none has
+  // arrived for a while (clients were told UNAVAILABLE), or the deadline.
+  std::uint64_t started = state_->calls.started.load();
+  auto quiet_since = Clock::now();
+  while (Clock::now() < give_up) {
+    const std::uint64_t now_started = state_->calls.started.load();
+    if (now_started != started || state_->metrics->calls_in_flight() > 0) {
+      started = now_started;
+      quiet_since = Clock::now();
+    } else if (Clock::now() - quiet_since >= kDrainQuietTime) {
+      break;
+    }
+    std::this_thread::sleep_for(kDrainPollInterval);
+  }
+  // Watches have been sent NOT_SERVING and end now; then every call left is
+  // one whose answer is still being written. gRPC's Shutdown(deadline) would
+  // also wait for clients to close idle connections, so ikd waits for the
+  // calls itself and then stops gRPC at once, cancelling what is left.
+  state_->health->EndWatches();
+  while (state_->calls.live.load() > 0 && Clock::now() < give_up) {
     std::this_thread::sleep_for(kDrainPollInterval);
   }
   state_->server->Shutdown(std::chrono::system_clock::now());
   state_->server->Wait();
   state_->pool.reset();  // runs any batch still queued, then joins
-  state_->exposer.reset();
+  StopExposer(std::move(state_->exposer), metrics_address_);
 }
 
 }  // namespace ik::server

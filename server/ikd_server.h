@@ -5,6 +5,7 @@
 #define IK_SERVER_IKD_SERVER_H_
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -13,24 +14,62 @@
 namespace ik::server {
 
 struct ServerOptions {
-  // gRPC listen address; port 0 picks a free port (see IkdServer::grpc_address).
+  // gRPC listen address; port 0 picks a free port (see
+  // IkdServer::grpc_address).
   std::string listen = "127.0.0.1:50051";
   // Prometheus /metrics address; empty disables the endpoint.
   std::string metrics_listen = "127.0.0.1:9464";
-  // Largest SolveBatch, in targets; also sizes the receive-message limit.
+  // Largest SolveBatch, in targets; also sizes both message limits.
   std::size_t max_batch = 1'000'000;
   // Worker threads for large batches; 0 = one per core.
   std::size_t threads = 0;
   // Seconds in-flight calls get to finish at shutdown before being cancelled.
   double grace_period_seconds = 5.0;
+  // Fraction in [0, 1] of answers re-checked by the Ceres verifier on a
+  // background thread (ShadowVerifier); 0 = off.
+  double verify_sample = 0.0;
+
+  // Limits and hardening (README "Limits and hardening"). Times in seconds;
+  // for the connection-level ones 0 turns the mechanism off.
+  //
+  // Calls (HTTP/2 streams) one client connection may have open at once;
+  // gRPC clients queue further calls until one finishes.
+  std::uint32_t max_concurrent_streams = 100;
+  // Bytes gRPC may hold for connection and incoming-message buffers, in MiB
+  // (gRPC's resource quota); 0 = no quota. Under pressure gRPC cancels
+  // streams (RESOURCE_EXHAUSTED) and sends connections GOAWAY (UNAVAILABLE).
+  // Must hold one max_batch request.
+  std::size_t max_memory_mb = 1024;
+  // Ping a connection after this long without activity ...
+  double keepalive_seconds = 30.0;
+  // ... and close it if the ping is not answered within this.
+  double keepalive_timeout_seconds = 10.0;
+  // Close (GOAWAY) a connection that has had no call for this long.
+  double max_connection_idle_seconds = 300.0;
+  // Close (GOAWAY) every connection after this long, then cancel what is
+  // still open on it after grace_period_seconds more.
+  double max_connection_age_seconds = 0.0;
+
+  // TLS: PEM files. tls_cert + tls_key serve TLS instead of plaintext;
+  // tls_client_ca additionally requires a client certificate signed by it.
+  std::string tls_cert;
+  std::string tls_key;
+  std::string tls_client_ca;
 };
 
 // Bytes of a SolveBatch request with `max_batch` targets, plus headroom for
 // the limb and framing: the receive-message limit ikd sets.
 std::size_t MaxReceiveMessageBytes(std::size_t max_batch);
 
-// Largest --max-batch whose message limit still fits gRPC's int sizes.
+// Bytes of a SolveBatch response with `max_batch` targets (five doubles and
+// one outcome varint each), plus headroom: the send-message limit ikd sets.
+std::size_t MaxSendMessageBytes(std::size_t max_batch);
+
+// Largest --max-batch whose message limits still fit gRPC's int sizes.
 std::size_t MaxBatchLimit();
+
+// Largest --max-memory-mb whose byte count fits a size_t.
+std::size_t MaxMemoryMbLimit();
 
 class IkdServer {
  public:
@@ -44,11 +83,14 @@ class IkdServer {
   const std::string& grpc_address() const { return grpc_address_; }
   // "host:port" of /metrics, or empty when disabled.
   const std::string& metrics_address() const { return metrics_address_; }
+  // "off", "tls" or "mtls" (client certificates required).
+  const std::string& transport_security() const { return security_; }
 
   // Graceful stop: health flips to NOT_SERVING, new calls get UNAVAILABLE,
-  // calls in flight (and open streams) get up to the grace period, then gRPC
-  // shuts down, cancelling what is left. Returns as soon as nothing is in
-  // flight. Idempotent.
+  // calls in flight (and open streams) get up to the grace period. Once
+  // nothing is in flight and no call has arrived for 100 ms (or at the grace
+  // deadline) health watches end and gRPC shuts down, cancelling what is
+  // left. Idempotent.
   void Shutdown();
 
  private:
@@ -58,6 +100,7 @@ class IkdServer {
   std::unique_ptr<State> state_;
   std::string grpc_address_;
   std::string metrics_address_;
+  std::string security_;
 };
 
 }  // namespace ik::server

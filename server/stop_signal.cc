@@ -3,6 +3,8 @@
 #include "server/stop_signal.h"
 
 #include <fcntl.h>
+#include <poll.h>
+#include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -20,6 +22,14 @@ void OnStopSignal(int signal_number) {
   errno = saved_errno;
 }
 
+sigset_t StopSignals() {
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  return signals;
+}
+
 }  // namespace
 
 void InstallStopSignalHandlers() {
@@ -31,9 +41,26 @@ void InstallStopSignalHandlers() {
   action.sa_flags = SA_RESTART;
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
+  // Threads started from here on inherit the block, so once
+  // WaitForStopSignal unblocks its own thread the kernel delivers there.
+  // Under TSan this is what makes SIGTERM work at all: TSan defers a signal
+  // until its thread next leaves intercepted code, which a gRPC thread parked
+  // in absl's raw futex wait may never do. Threads a library started earlier
+  // may still take the signal, and the self-pipe handles that as before.
+  const sigset_t signals = StopSignals();
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 }
 
 int WaitForStopSignal() {
+  // A signal that arrived while blocked is pending and is delivered here.
+  const sigset_t signals = StopSignals();
+  pthread_sigmask(SIG_UNBLOCK, &signals, nullptr);
+  // poll() first because SA_RESTART never restarts it: under TSan, which runs
+  // the handler only when the interrupted call returns, a restarted read()
+  // would never return.
+  pollfd readable{stop_pipe[0], POLLIN, 0};
+  while (poll(&readable, 1, -1) < 0 && errno == EINTR) {
+  }
   unsigned char byte = 0;
   while (read(stop_pipe[0], &byte, 1) < 0 && errno == EINTR) {
   }

@@ -24,4 +24,75 @@ add_dependencies(ikd_process_test ikd)
 ik_test(ik_client_test SOURCES ik_client_test.cc
         LIBS ik_test_support ik::proto ik::client nlohmann_json::nlohmann_json)
 add_dependencies(ik_client_test ik ikd)
+# --- hardening tests: limits, keepalive, TLS, shutdown, load -----------------
+# Real ikd (and ik) processes; answers are checked against the solver linked
+# into the tests. make_test_certs.sh makes the throwaway TLS certificates.
+add_library(ik_hardening_test_support hardening_util.cc)
+target_link_libraries(ik_hardening_test_support
+  PUBLIC ik_test_support ik::service GTest::gtest)
+target_compile_definitions(ik_hardening_test_support
+  PRIVATE IK_CERT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/make_test_certs.sh")
+foreach(name limits_test keepalive_test tls_test)
+  ik_test(${name} SOURCES ${name}.cc LIBS ik_hardening_test_support)
+  add_dependencies(${name} ikd ik)
+endforeach()
+# These measure a whole ikd's throughput, memory and shutdown timing, so they
+# run alone (RUN_SERIAL) rather than beside other tests on shared cores.
+foreach(name shutdown_test load_test)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name}
+    PRIVATE ik_hardening_test_support GTest::gmock GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "IK_BINARY_DIR=${PROJECT_BINARY_DIR}"
+               RUN_SERIAL TRUE)
+  add_dependencies(${name} ikd ik)
+endforeach()
+# --- end of hardening tests --------------------------------------------------
 # --- verification (verify/) tests --------------------------------------------
+# ik-verify as a process against a real ikd, against tests/faulty_ikd (a
+# deliberately wrong IkService), in process and with case files; and ikd's
+# live shadow verification (--verify-sample).
+add_executable(faulty_ikd faulty_ikd.cc)
+target_link_libraries(faulty_ikd PRIVATE ik::proto ik::solver gRPC::grpc++)
+ik_test(ik_verify_test SOURCES ik_verify_test.cc
+        LIBS ik_test_support ik::proto nlohmann_json::nlohmann_json)
+add_dependencies(ik_verify_test ik-verify faulty_ikd ikd)
+
+# --- ecosystem tests: containers, dashboards, Prometheus, Python, LB ---------
+# Python scripts (tests/ecosystem/*_test.py, Debian's /usr/bin/python3)
+# against the built ikd and ik: docker/ and docker/k8s/ files validated
+# offline (promtool, docker-compose config, ldd + dpkg for the image's
+# runtime packages), the Grafana dashboard's metric names against a live
+# scrape, a real Prometheus scraping a live ikd, the Python example client
+# and reflection from Python, the proto's documentation and lint, and
+# `ik --lb round_robin` over three ikd. Exit 77 = skipped (a tool that
+# cannot be installed; the output says which). ctest -L ecosystem runs them.
+set(IK_ECOSYSTEM_DIR ${CMAKE_CURRENT_SOURCE_DIR}/ecosystem)
+# ik_ecosystem_test(NAME SCRIPT [UNITTEST_CLASS...])
+function(ik_ecosystem_test name script)
+  add_test(NAME ecosystem.${name}
+           COMMAND /usr/bin/python3 ${IK_ECOSYSTEM_DIR}/${script} ${ARGN})
+  set_tests_properties(ecosystem.${name} PROPERTIES
+    SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS ecosystem
+    ENVIRONMENT "IK_SOURCE_DIR=${PROJECT_SOURCE_DIR};IK_IKD=$<TARGET_FILE:ikd>;IK_IK=$<TARGET_FILE:ik>;IK_VERIFY=$<$<TARGET_EXISTS:ik-verify>:$<TARGET_FILE:ik-verify>>;PYTHONDONTWRITEBYTECODE=1")
+endfunction()
+ik_ecosystem_test(proto_lint proto_lint_test.py)
+ik_ecosystem_test(prometheus_config deploy_config_test.py PrometheusConfigTest)
+ik_ecosystem_test(compose deploy_config_test.py ComposeTest)
+ik_ecosystem_test(k8s_manifests deploy_config_test.py KubernetesTest)
+ik_ecosystem_test(dockerfile dockerfile_test.py DockerfileStructureTest)
+ik_ecosystem_test(docker_runtime_packages dockerfile_test.py
+                  RuntimePackagesTest)
+ik_ecosystem_test(dashboard dashboard_test.py)
+ik_ecosystem_test(prometheus_scrape prometheus_test.py)
+ik_ecosystem_test(python_client python_client_test.py)
+ik_ecosystem_test(round_robin round_robin_test.py)
+# --- end of ecosystem tests --------------------------------------------------
+
+# --- labels ------------------------------------------------------------------
+# "concurrency": the multi-threaded tests (in-process servers, ikd and ik
+# processes, the worker pool) that scripts/test.sh runs under TSan.
+ik_label_tests(concurrency ik_service_test reflection_test metrics_test
+               ikd_process_test ik_client_test worker_pool_test)
+# --- fuzzing: the libFuzzer target (IK_FUZZ=ON), else its corpus replay ------
+add_subdirectory(fuzz)

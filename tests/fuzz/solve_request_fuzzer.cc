@@ -1,0 +1,376 @@
+// libFuzzer target: arbitrary bytes as ik.v1 requests through HandleSolve and
+// HandleSolveBatch, the validate -> solve -> respond path every gRPC call
+// takes, checking each answer against the API's promises (README "Outcomes"
+// and "Bad input") rather than against the solver's own arithmetic.
+//
+// Input: byte 0 selects the method and, for a batch, the server's limit;
+// the rest is the serialized request.
+//   byte0 & 1 == 0: SolveRequest.
+//   byte0 & 1 == 1: SolveBatchRequest with max_batch = byte0 >> 1, or
+//                   kMaxBatch when that is 0.
+// Bytes that do not parse are skipped: gRPC refuses them before any handler.
+//
+// A broken promise prints what broke and the request, then traps, so
+// libFuzzer saves the input as a crash file.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <initializer_list>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <utility>
+
+#include "grpcpp/support/status.h"
+#include "ik/v1/ik.pb.h"
+#include "server/solve_handlers.h"
+#include "solver/two_bone_solver.h"
+
+namespace ik::fuzz {
+namespace {
+
+// The fuzzer's batch limit: big enough for many chunks of the kernel's
+// 256-target loops, small enough that no input allocates much.
+constexpr std::size_t kMaxBatch = 4096;
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
+// Rounding allowance in units of epsilon times the problem's size. The
+// solver's error is a few epsilon (README: reached ends land within ~1e-15
+// of the limb length); 64 leaves room for libm and libmvec differences
+// without hiding a real mistake, which is at least ~1e-9 of the size.
+constexpr double kSlackUlps = 64;
+
+// The request being checked, printed when a check fails.
+const google::protobuf::Message* g_request = nullptr;
+
+[[noreturn]] void Fail(const char* what, const std::string& detail) {
+  std::fprintf(stderr, "\nsolve_request_fuzzer: broken promise: %s\n%s\n", what,
+               detail.c_str());
+  if (g_request != nullptr) {
+    std::fprintf(stderr, "request:\n%s\n", g_request->DebugString().c_str());
+  }
+  std::fflush(stderr);
+  __builtin_trap();
+}
+
+std::string Show(std::initializer_list<std::pair<const char*, double>> values) {
+  std::string text;
+  char buffer[64];
+  for (const auto& [name, value] : values) {
+    std::snprintf(buffer, sizeof buffer, "%s=%.17g ", name, value);
+    text += buffer;
+  }
+  return text;
+}
+
+#define IK_FUZZ_CHECK(condition, ...)        \
+  do {                                       \
+    if (!(condition)) {                      \
+      Fail(#condition, Show({__VA_ARGS__})); \
+    }                                        \
+  } while (false)
+
+bool IsBounded(double value) {
+  return std::isfinite(value) && std::abs(value) <= kMaxMagnitude;
+}
+
+// Validity as README "Bad input" states it, written independently of
+// request_validation.cc so the two can disagree.
+bool IsValidLimb(const v1::Limb2& limb) {
+  return IsBounded(limb.root().x()) && IsBounded(limb.root().y()) &&
+         limb.upper_length() > 0 && IsBounded(limb.upper_length()) &&
+         limb.lower_length() > 0 && IsBounded(limb.lower_length());
+}
+
+bool IsValidCommon(const v1::Limb2& limb, int bend, double tolerance) {
+  return IsValidLimb(limb) && v1::Bend_IsValid(bend) && tolerance >= 0 &&
+         IsBounded(tolerance);
+}
+
+// The outcome table of README "Outcomes" in unscaled units; the first
+// matching row wins.
+v1::Outcome Rule(double d, double s, double f, double tol) {
+  if (d <= tol) return v1::TARGET_AT_ROOT;
+  if (d > s + tol) return v1::TOO_FAR;
+  if (d < f - tol) return v1::TOO_CLOSE;
+  if (std::min(std::abs(d - s), std::abs(d - f)) <= tol) {
+    return v1::REACHED_SINGULAR;
+  }
+  return v1::REACHED;
+}
+
+// True when `outcome` is the table's answer for some distance within `slack`
+// of `d`: every zone is an interval of d, so the ends of the window and the
+// zone boundaries inside it (and their neighbours) cover every answer.
+bool OutcomeFits(v1::Outcome outcome, double d, double s, double f, double tol,
+                 double slack) {
+  const double lo = d - slack, hi = d + slack;
+  double points[] = {lo, d, hi, tol, s + tol, f - tol, s - tol, f + tol, s, f};
+  for (double p : points) {
+    if (p < lo || p > hi) continue;
+    for (double q :
+         {std::nextafter(p, -INFINITY), p, std::nextafter(p, INFINITY)}) {
+      if (Rule(q, s, f, tol) == outcome) return true;
+    }
+  }
+  return false;
+}
+
+// Distance between two angles on the circle.
+double AngleGap(double a, double b) {
+  return std::abs(std::remainder(a - b, 2 * kPi));
+}
+
+// One answer (a Solve pose or one batch entry) against the promises.
+struct Answer {
+  v1::Outcome outcome;
+  double shoulder, elbow;
+  double end_x, end_y;
+  double miss;
+};
+
+struct Problem {
+  double root_x, root_y, upper, lower;
+  double target_x, target_y;
+  double tolerance;  // as requested; 0 = default
+  double bend_sign;
+  double reference_rad;  // shoulder of TARGET_AT_ROOT
+};
+
+void CheckAngles(double shoulder, double elbow, double bend_sign) {
+  IK_FUZZ_CHECK(shoulder > -kPi && shoulder <= kPi, {"shoulder", shoulder});
+  IK_FUZZ_CHECK(elbow >= -kPi && elbow <= kPi, {"elbow", elbow});
+  // Every pose but the opposite-bend one keeps the requested bend's sign.
+  IK_FUZZ_CHECK(elbow * bend_sign >= 0, {"elbow", elbow},
+                {"bend_sign", bend_sign});
+}
+
+void CheckAnswer(const Problem& p, const Answer& a) {
+  IK_FUZZ_CHECK(
+      v1::Outcome_IsValid(a.outcome) && a.outcome != v1::OUTCOME_UNSPECIFIED,
+      {"outcome", a.outcome});
+  IK_FUZZ_CHECK(std::isfinite(a.shoulder) && std::isfinite(a.elbow) &&
+                    std::isfinite(a.end_x) && std::isfinite(a.end_y) &&
+                    std::isfinite(a.miss),
+                {"shoulder", a.shoulder}, {"elbow", a.elbow},
+                {"end_x", a.end_x}, {"end_y", a.end_y}, {"miss", a.miss});
+  CheckAngles(a.shoulder, a.elbow, p.bend_sign);
+
+  // miss_distance is |end - target| of the returned pose.
+  const double miss = std::hypot(a.end_x - p.target_x, a.end_y - p.target_y);
+  IK_FUZZ_CHECK(std::abs(a.miss - miss) <= 16 * kEpsilon * miss + 1e-300,
+                {"miss", a.miss}, {"|end - target|", miss});
+
+  // The end is forward kinematics of the angles.
+  const double root_size = std::abs(p.root_x) + std::abs(p.root_y);
+  const double s = p.upper + p.lower;
+  const double pose_slack = kSlackUlps * kEpsilon * (root_size + s);
+  const double fk_x = p.root_x + p.upper * std::cos(a.shoulder) +
+                      p.lower * std::cos(a.shoulder + a.elbow);
+  const double fk_y = p.root_y + p.upper * std::sin(a.shoulder) +
+                      p.lower * std::sin(a.shoulder + a.elbow);
+  IK_FUZZ_CHECK(std::hypot(a.end_x - fk_x, a.end_y - fk_y) <= pose_slack,
+                {"end_x", a.end_x}, {"fk_x", fk_x}, {"end_y", a.end_y},
+                {"fk_y", fk_y}, {"slack", pose_slack});
+
+  // The outcome fits the distance, and the miss fits the outcome.
+  const double f = std::abs(p.upper - p.lower);
+  const double tol =
+      p.tolerance > 0 ? p.tolerance : kDefaultRelativeTolerance * s;
+  const double d = std::hypot(p.target_x - p.root_x, p.target_y - p.root_y);
+  const double slack =
+      kSlackUlps * kEpsilon *
+      (root_size + std::abs(p.target_x) + std::abs(p.target_y) + s + tol);
+  IK_FUZZ_CHECK(OutcomeFits(a.outcome, d, s, f, tol, slack),
+                {"outcome", a.outcome}, {"d", d}, {"s", s}, {"f", f},
+                {"tol", tol}, {"slack", slack});
+  switch (a.outcome) {
+    case v1::REACHED:
+      // Rounding only: the tolerance is no licence to miss.
+      IK_FUZZ_CHECK(a.miss <= pose_slack, {"miss", a.miss},
+                    {"slack", pose_slack});
+      break;
+    case v1::REACHED_SINGULAR:
+      IK_FUZZ_CHECK(a.miss <= tol + pose_slack + slack, {"miss", a.miss},
+                    {"tol", tol}, {"slack", pose_slack + slack});
+      IK_FUZZ_CHECK(a.elbow == 0 || a.elbow == p.bend_sign * kPi,
+                    {"elbow", a.elbow});
+      break;
+    case v1::TOO_FAR:
+      IK_FUZZ_CHECK(std::abs(a.miss - (d - s)) <= slack, {"miss", a.miss},
+                    {"d - s", d - s}, {"slack", slack});
+      IK_FUZZ_CHECK(a.elbow == 0, {"elbow", a.elbow});
+      break;
+    case v1::TOO_CLOSE:
+      IK_FUZZ_CHECK(std::abs(a.miss - (f - d)) <= slack, {"miss", a.miss},
+                    {"f - d", f - d}, {"slack", slack});
+      IK_FUZZ_CHECK(a.elbow == p.bend_sign * kPi, {"elbow", a.elbow});
+      break;
+    case v1::TARGET_AT_ROOT:
+      IK_FUZZ_CHECK(a.miss >= f - d - slack && a.miss <= f + d + slack,
+                    {"miss", a.miss}, {"f", f}, {"d", d}, {"slack", slack});
+      IK_FUZZ_CHECK(a.elbow == p.bend_sign * kPi, {"elbow", a.elbow});
+      IK_FUZZ_CHECK(AngleGap(a.shoulder, p.reference_rad) <= 8 * kEpsilon * kPi,
+                    {"shoulder", a.shoulder}, {"reference", p.reference_rad});
+      break;
+    default:
+      break;
+  }
+}
+
+void CheckError(const grpc::Status& status, bool batch) {
+  const grpc::StatusCode code = status.error_code();
+  IK_FUZZ_CHECK(code == grpc::StatusCode::INVALID_ARGUMENT ||
+                    (batch && code == grpc::StatusCode::RESOURCE_EXHAUSTED),
+                {"code", code});
+  IK_FUZZ_CHECK(!status.error_message().empty(), {"code", code});
+}
+
+double BendSign(int bend) { return bend == v1::BEND_NEGATIVE ? -1.0 : 1.0; }
+
+void FuzzSolve(const v1::SolveRequest& request) {
+  v1::SolveResponse response;
+  const grpc::Status status = server::HandleSolve(request, &response);
+  const auto& t = request.target();
+  const auto& ref = request.reference_direction();
+  const bool valid =
+      IsValidCommon(request.limb(), request.bend(), request.tolerance()) &&
+      IsBounded(t.x()) && IsBounded(t.y()) && IsBounded(ref.x()) &&
+      IsBounded(ref.y());
+  IK_FUZZ_CHECK(status.ok() == valid, {"status_ok", status.ok()},
+                {"valid", valid});
+  if (!status.ok()) {
+    CheckError(status, /*batch=*/false);
+    IK_FUZZ_CHECK(response.ByteSizeLong() == 0,
+                  {"bytes", static_cast<double>(response.ByteSizeLong())});
+    return;
+  }
+  const auto& limb = request.limb();
+  const Problem p{.root_x = limb.root().x(),
+                  .root_y = limb.root().y(),
+                  .upper = limb.upper_length(),
+                  .lower = limb.lower_length(),
+                  .target_x = t.x(),
+                  .target_y = t.y(),
+                  .tolerance = request.tolerance(),
+                  .bend_sign = BendSign(request.bend()),
+                  .reference_rad = (ref.x() == 0 && ref.y() == 0)
+                                       ? 0.0
+                                       : std::atan2(ref.y(), ref.x())};
+  const v1::Pose2& pose = response.pose();
+  CheckAnswer(p, {response.outcome(), pose.shoulder_angle(), pose.elbow_angle(),
+                  pose.end().x(), pose.end().y(), response.miss_distance()});
+
+  // The elbow position is the upper bone's end.
+  const double pose_slack =
+      kSlackUlps * kEpsilon *
+      (std::abs(p.root_x) + std::abs(p.root_y) + p.upper + p.lower);
+  for (const v1::Pose2* q : {&pose, &response.other_pose()}) {
+    IK_FUZZ_CHECK(
+        std::isfinite(q->elbow().x()) && std::isfinite(q->elbow().y()),
+        {"elbow.x", q->elbow().x()}, {"elbow.y", q->elbow().y()});
+    if (q == &response.other_pose() && !response.has_other_pose()) continue;
+    const double ex = p.root_x + p.upper * std::cos(q->shoulder_angle());
+    const double ey = p.root_y + p.upper * std::sin(q->shoulder_angle());
+    IK_FUZZ_CHECK(
+        std::hypot(q->elbow().x() - ex, q->elbow().y() - ey) <= pose_slack,
+        {"elbow.x", q->elbow().x()}, {"fk_x", ex}, {"elbow.y", q->elbow().y()},
+        {"fk_y", ey});
+  }
+
+  // other_pose: REACHED only, the opposite bend, also on the target.
+  IK_FUZZ_CHECK(
+      response.has_other_pose() == (response.outcome() == v1::REACHED),
+      {"outcome", response.outcome()},
+      {"has_other_pose", response.has_other_pose()});
+  if (response.has_other_pose()) {
+    const v1::Pose2& other = response.other_pose();
+    CheckAngles(other.shoulder_angle(), -other.elbow_angle(), p.bend_sign);
+    IK_FUZZ_CHECK(
+        std::isfinite(other.end().x()) && std::isfinite(other.end().y()),
+        {"end.x", other.end().x()}, {"end.y", other.end().y()});
+    const double miss =
+        std::hypot(other.end().x() - p.target_x, other.end().y() - p.target_y);
+    IK_FUZZ_CHECK(miss <= pose_slack, {"other_miss", miss},
+                  {"slack", pose_slack});
+  }
+}
+
+void FuzzSolveBatch(const v1::SolveBatchRequest& request,
+                    std::size_t max_batch) {
+  v1::SolveBatchResponse response;
+  server::OutcomeCounts counts{};
+  const grpc::Status status = server::HandleSolveBatch(
+      request, max_batch, [] { return false; }, &response, &counts);
+  const int n = request.target_x_size();
+  bool valid =
+      IsValidCommon(request.limb(), request.bend(), request.tolerance()) &&
+      request.target_y_size() == n && static_cast<std::size_t>(n) <= max_batch;
+  for (int i = 0; valid && i < n; ++i) {
+    valid = IsBounded(request.target_x(i)) && IsBounded(request.target_y(i));
+  }
+  IK_FUZZ_CHECK(status.ok() == valid, {"status_ok", status.ok()},
+                {"valid", valid});
+  if (!status.ok()) {
+    CheckError(status, /*batch=*/true);
+    IK_FUZZ_CHECK(
+        (status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) ==
+            (static_cast<std::size_t>(n) > max_batch),
+        {"code", status.error_code()}, {"n", n});
+    return;
+  }
+  for (int size : {response.outcome_size(), response.shoulder_angle_size(),
+                   response.elbow_angle_size(), response.miss_distance_size(),
+                   response.end_x_size(), response.end_y_size()}) {
+    IK_FUZZ_CHECK(size == n, {"size", size}, {"n", n});
+  }
+  const auto& limb = request.limb();
+  Problem p{.root_x = limb.root().x(),
+            .root_y = limb.root().y(),
+            .upper = limb.upper_length(),
+            .lower = limb.lower_length(),
+            .tolerance = request.tolerance(),
+            .bend_sign = BendSign(request.bend()),
+            .reference_rad = 0.0};
+  server::OutcomeCounts expected{};
+  for (int i = 0; i < n; ++i) {
+    p.target_x = request.target_x(i);
+    p.target_y = request.target_y(i);
+    CheckAnswer(p, {response.outcome(i), response.shoulder_angle(i),
+                    response.elbow_angle(i), response.end_x(i),
+                    response.end_y(i), response.miss_distance(i)});
+    ++expected[static_cast<std::size_t>(response.outcome(i))];
+  }
+  IK_FUZZ_CHECK(counts == expected, {"n", n});
+}
+
+}  // namespace
+}  // namespace ik::fuzz
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,
+                                      std::size_t size) {
+  using namespace ik;
+  if (size == 0) return 0;
+  const std::uint8_t selector = data[0];
+  const void* body = data + 1;
+  const int body_size = static_cast<int>(size - 1);
+  if ((selector & 1) == 0) {
+    v1::SolveRequest request;
+    if (!request.ParseFromArray(body, body_size)) return 0;
+    fuzz::g_request = &request;
+    fuzz::FuzzSolve(request);
+  } else {
+    v1::SolveBatchRequest request;
+    if (!request.ParseFromArray(body, body_size)) return 0;
+    const std::size_t max_batch =
+        (selector >> 1) == 0 ? fuzz::kMaxBatch : selector >> 1;
+    fuzz::g_request = &request;
+    fuzz::FuzzSolveBatch(request, max_batch);
+  }
+  fuzz::g_request = nullptr;
+  return 0;
+}

@@ -1,0 +1,79 @@
+// Test support for the hardening tests (limits, TLS, load, shutdown): metric
+// scrapes, process memory, per-test connections, bounded waits and answers
+// checked against the solver linked into the test.
+#ifndef IK_TESTS_HARDENING_UTIL_H_
+#define IK_TESTS_HARDENING_UTIL_H_
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <cstddef>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "grpcpp/grpcpp.h"
+#include "gtest/gtest.h"
+#include "ik/v1/ik.grpc.pb.h"
+
+namespace ik::testing {
+
+// Sample (name with labels as exposed, labels sorted) -> value; empty when
+// the scrape failed.
+using Samples = std::map<std::string, double>;
+Samples ScrapeMetrics(const std::string& metrics_address);
+
+// The value of `key` in `samples`, 0 when absent.
+double SampleValue(const Samples& samples, const std::string& key);
+
+// `ik_rpc_requests_total{code="<code>",method="<method>"}`.
+std::string RequestsKey(const std::string& method, const std::string& code);
+
+// Resident set size of `pid` in KiB (VmRSS of /proc/PID/status), -1 when
+// unreadable.
+long VmRssKib(pid_t pid);
+
+// A plaintext channel with its own TCP connection (not shared with other
+// channels to the same address through gRPC's global subchannel pool) and no
+// receive limit.
+std::shared_ptr<grpc::Channel> OwnChannel(const std::string& address);
+
+// now + `timeout`, for ClientContext::set_deadline.
+std::chrono::system_clock::time_point DeadlineIn(
+    std::chrono::milliseconds timeout);
+
+// Polls `done` every `interval` until it returns true or `timeout` passed;
+// returns its last result.
+bool WaitUntil(
+    const std::function<bool()>& done, std::chrono::milliseconds timeout,
+    std::chrono::milliseconds interval = std::chrono::milliseconds(10));
+
+// The limb the hardening tests use: upper 104, lower 185, rooted at (1, -2).
+void FillTestLimb(v1::Limb2* limb);
+
+// A Solve request for the test limb; target `index` of a deterministic spread
+// covering every outcome.
+v1::SolveRequest TestSolveRequest(std::size_t index);
+
+// A SolveBatch of `n` such targets, starting at `first`.
+v1::SolveBatchRequest TestBatchRequest(std::size_t n, std::size_t first = 0);
+
+// `response` is the solver's answer to `request`, bit for bit (the server
+// runs the same scalar solver).
+::testing::AssertionResult SolveIsCorrect(const v1::SolveRequest& request,
+                                          const v1::SolveResponse& response);
+
+// `response` answers every target of `request` (sizes match) and every
+// `stride`-th target agrees with the scalar solver: same outcome, values
+// within 1e-12 of the limb's span (the batch kernel is vectorised).
+::testing::AssertionResult BatchIsCorrect(
+    const v1::SolveBatchRequest& request,
+    const v1::SolveBatchResponse& response, std::size_t stride = 1);
+
+// Path of tests/make_test_certs.sh (compiled in by tests/CMakeLists.txt).
+std::string CertScriptPath();
+
+}  // namespace ik::testing
+
+#endif  // IK_TESTS_HARDENING_UTIL_H_

@@ -1,0 +1,138 @@
+// Bounded load against one real ikd with the real `ik load`: no errors, answers
+// spot-checked against the solver while the load runs, and ikd's memory
+// measured before and after.
+#include <signal.h>
+
+#include <atomic>
+#include <cstdio>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "gmock/gmock.h"
+#include "grpcpp/grpcpp.h"
+#include "gtest/gtest.h"
+#include "ik/v1/ik.grpc.pb.h"
+#include "tests/hardening_util.h"
+#include "tests/process_util.h"
+
+namespace ik {
+namespace {
+
+using std::chrono::seconds;
+using testing::BinaryPath;
+using testing::DeadlineIn;
+using testing::IkdProcess;
+using testing::OwnChannel;
+using testing::ProcessResult;
+using testing::RunProcess;
+
+constexpr int kConcurrency = 16;
+// ikd's RSS may grow by at most this over all the runs (allocator caches,
+// gRPC buffers), in MiB.
+constexpr long kMaxRssGrowthMib = 50;
+
+// "name: <number>" from `ik load`'s report, or -1.
+double ReportValue(const std::string& report, const std::string& name) {
+  const std::regex line(name + R"(:\s+([0-9.]+))");
+  std::smatch match;
+  return std::regex_search(report, match, line) ? std::stod(match[1]) : -1.0;
+}
+
+// The "p50=... p90=... p99=... max=..." of `ik load`'s latency line (us).
+std::string LatencyText(const std::string& report) {
+  const std::regex line(R"(latency_us:\s+(\S+ \S+ \S+ \S+))");
+  std::smatch match;
+  return std::regex_search(report, match, line) ? match[1].str() : "?";
+}
+
+// Checks answers over its own connection while the load runs: a Solve and a
+// small SolveBatch in turn, until `stop`.
+struct SpotChecker {
+  std::atomic<int> checked{0};
+  std::atomic<int> wrong{0};
+  std::atomic<int> failed{0};
+
+  void Run(const std::string& address, const std::atomic<bool>& stop) {
+    auto stub = v1::IkService::NewStub(OwnChannel(address));
+    for (std::size_t i = 0; !stop; ++i) {
+      grpc::ClientContext context;
+      context.set_deadline(DeadlineIn(seconds(10)));
+      grpc::Status status;
+      bool correct = false;
+      if (i % 2 == 0) {
+        const v1::SolveRequest request = testing::TestSolveRequest(i);
+        v1::SolveResponse response;
+        status = stub->Solve(&context, request, &response);
+        correct = status.ok() && testing::SolveIsCorrect(request, response);
+      } else {
+        const v1::SolveBatchRequest request =
+            testing::TestBatchRequest(257, i * 257);
+        v1::SolveBatchResponse response;
+        status = stub->SolveBatch(&context, request, &response);
+        correct = status.ok() && testing::BatchIsCorrect(request, response);
+      }
+      if (!status.ok()) {
+        ++failed;
+      } else if (!correct) {
+        ++wrong;
+      } else {
+        ++checked;
+      }
+    }
+  }
+};
+
+TEST(LoadTest, ManyClientsForAFixedTimeWithoutErrorsOrGrowth) {
+  // Four workers with a queue of 16 hold 16 concurrent large batches, so no
+  // call should be refused as busy.
+  IkdProcess ikd({"--threads", "4", "--metrics-listen", ""});
+  ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
+  const long rss_before = testing::VmRssKib(ikd.pid());
+  ASSERT_GT(rss_before, 0);
+
+  struct Run {
+    std::string rpc;
+    std::string duration;
+    std::string batch_size;
+  };
+  const Run runs[] = {
+      {"solve", "3s", "1"}, {"batch", "3s", "10000"}, {"stream", "2s", "1"}};
+  for (const Run& run : runs) {
+    SpotChecker checker;
+    std::atomic<bool> stop{false};
+    std::thread checking([&] { checker.Run(ikd.grpc_address(), stop); });
+    const ProcessResult result = RunProcess(
+        {BinaryPath("client/ik"), "load", "--rpc", run.rpc, "--concurrency",
+         std::to_string(kConcurrency), "--duration", run.duration,
+         "--batch-size", run.batch_size, "--max-calls", "2000000", "--timeout",
+         "10", "--server", ikd.grpc_address()},
+        "", seconds(60));
+    stop = true;
+    checking.join();
+    EXPECT_EQ(result.exit_code, 0) << result.stdout_text << result.stderr_text;
+    EXPECT_EQ(ReportValue(result.stdout_text, "errors"), 0)
+        << result.stdout_text;
+    const double calls_per_second = ReportValue(result.stdout_text, "calls/s");
+    EXPECT_GT(calls_per_second, 0) << result.stdout_text;
+    EXPECT_GT(checker.checked, 0);
+    EXPECT_EQ(checker.wrong, 0);
+    EXPECT_EQ(checker.failed, 0);
+    std::printf(
+        "load %s: concurrency %d, %.0f calls/s, %.0f targets/s, "
+        "latency us %s; %d answers spot-checked; ikd RSS %ld MiB\n",
+        run.rpc.c_str(), kConcurrency, calls_per_second,
+        ReportValue(result.stdout_text, "targets/s"),
+        LatencyText(result.stdout_text).c_str(), checker.checked.load(),
+        testing::VmRssKib(ikd.pid()) / 1024);
+  }
+  const long rss_after = testing::VmRssKib(ikd.pid());
+  std::printf("ikd RSS: %ld MiB before, %ld MiB after\n", rss_before / 1024,
+              rss_after / 1024);
+  EXPECT_LT((rss_after - rss_before) / 1024, kMaxRssGrowthMib);
+  EXPECT_EQ(ikd.Stop(SIGTERM), 0);
+}
+
+}  // namespace
+}  // namespace ik
