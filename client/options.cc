@@ -114,8 +114,7 @@ ParseResult<std::string> ParseServerTarget(std::string_view server) {
   using Result = ParseResult<std::string>;
   const std::string_view text = Trim(server);
   if (text.empty()) {
-    return Result::Error("--server: expected host:port, got " +
-                         Quoted(server));
+    return Result::Error("--server: expected host:port, got " + Quoted(server));
   }
   for (std::string_view scheme :
        {"dns:", "ipv4:", "ipv6:", "unix:", "unix-abstract:"}) {
@@ -143,13 +142,13 @@ ParseResult<std::string> ParseServerTarget(std::string_view server) {
     int port_number = 0;
     const auto [end, ec] =
         std::from_chars(port.data(), port.data() + port.size(), port_number);
-    const bool ok =
-        !host.empty() &&
-        inet_pton(entry_family == "ipv4" ? AF_INET : AF_INET6,
-                  std::string(host).c_str(), ip) == 1 &&
-        !port.empty() && ec == std::errc() &&
-        end == port.data() + port.size() && port_number >= 1 &&
-        port_number <= 65535 && (family.empty() || family == entry_family);
+    const bool ok = !host.empty() &&
+                    inet_pton(entry_family == "ipv4" ? AF_INET : AF_INET6,
+                              std::string(host).c_str(), ip) == 1 &&
+                    !port.empty() && ec == std::errc() &&
+                    end == port.data() + port.size() && port_number >= 1 &&
+                    port_number <= 65535 &&
+                    (family.empty() || family == entry_family);
     if (!ok) {
       return Result::Error(
           "--server: a list of servers takes IP:PORT entries of one family "

@@ -124,7 +124,8 @@ grpc::ServerUnaryReactor* IkService::SolveBatch(
                   &counts);
     if (status.ok()) {
       metrics_.RecordSolves(counts);
-      metrics_.RecordBatchSize(static_cast<std::size_t>(request->target_x_size()));
+      metrics_.RecordBatchSize(
+          static_cast<std::size_t>(request->target_x_size()));
       if (verifier_ != nullptr) {
         verifier_->MaybeVerifyBatch(*request, *response);
       }

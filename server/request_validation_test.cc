@@ -74,15 +74,15 @@ INSTANTIATE_TEST_SUITE_P(
                  [](auto* r) { r->mutable_limb()->set_lower_length(1e301); },
                  "limb.lower_length must be finite and > 0 (at most 1e+300), "
                  "got 1e+301"},
-        BadInput{"NaNRootX",
-                 [](auto* r) { r->mutable_limb()->mutable_root()->set_x(kNaN); },
-                 "limb.root.x must be finite with magnitude <= 1e+300, got nan"},
-        BadInput{"InfRootY",
-                 [](auto* r) {
-                   r->mutable_limb()->mutable_root()->set_y(-kInf);
-                 },
-                 "limb.root.y must be finite with magnitude <= 1e+300, got "
-                 "-inf"},
+        BadInput{
+            "NaNRootX",
+            [](auto* r) { r->mutable_limb()->mutable_root()->set_x(kNaN); },
+            "limb.root.x must be finite with magnitude <= 1e+300, got nan"},
+        BadInput{
+            "InfRootY",
+            [](auto* r) { r->mutable_limb()->mutable_root()->set_y(-kInf); },
+            "limb.root.y must be finite with magnitude <= 1e+300, got "
+            "-inf"},
         BadInput{"NaNTargetX",
                  [](auto* r) { r->mutable_target()->set_x(kNaN); },
                  "target.x must be finite with magnitude <= 1e+300, got nan"},
@@ -90,17 +90,14 @@ INSTANTIATE_TEST_SUITE_P(
                  [](auto* r) { r->mutable_target()->set_y(-1e308); },
                  "target.y must be finite with magnitude <= 1e+300, got "
                  "-1e+308"},
-        BadInput{"NegativeTolerance",
-                 [](auto* r) { r->set_tolerance(-0.5); },
+        BadInput{"NegativeTolerance", [](auto* r) { r->set_tolerance(-0.5); },
                  "tolerance must be finite and >= 0 (0 = default, at most "
                  "1e+300), got -0.5"},
         BadInput{"NaNTolerance", [](auto* r) { r->set_tolerance(kNaN); },
                  "tolerance must be finite and >= 0 (0 = default, at most "
                  "1e+300), got nan"},
         BadInput{"InfReferenceDirection",
-                 [](auto* r) {
-                   r->mutable_reference_direction()->set_y(kInf);
-                 },
+                 [](auto* r) { r->mutable_reference_direction()->set_y(kInf); },
                  "reference_direction.y must be finite with magnitude <= "
                  "1e+300, got inf"},
         BadInput{"UnknownBend",

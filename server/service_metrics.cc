@@ -93,8 +93,9 @@ ServiceMetrics::ServiceMetrics(prometheus::Registry& registry) {
   }
   auto& solves = prometheus::BuildCounter()
                      .Name("ik_solves_total")
-                     .Help("Targets solved, by outcome; every batch target "
-                           "counts.")
+                     .Help(
+                         "Targets solved, by outcome; every batch target "
+                         "counts.")
                      .Register(registry);
   for (Outcome outcome : kOutcomes) {
     solves_[static_cast<std::size_t>(outcome)] =
@@ -111,8 +112,9 @@ void ServiceMetrics::RecordCall(Method method, grpc::StatusCode code,
                                 double seconds) {
   const auto m = static_cast<std::size_t>(method);
   const auto c = static_cast<std::size_t>(code);
-  requests_[m][c < kCodeCount ? c : static_cast<std::size_t>(
-                                        grpc::StatusCode::UNKNOWN)]
+  requests_[m][c < kCodeCount
+                   ? c
+                   : static_cast<std::size_t>(grpc::StatusCode::UNKNOWN)]
       ->Increment();
   durations_[m]->Observe(seconds);
 }
@@ -142,8 +144,8 @@ CallRecorder::CallRecorder(ServiceMetrics& metrics, Method method)
 
 void CallRecorder::Finish(grpc::StatusCode code) {
   metrics_.in_flight(method_).Decrement();
-  metrics_.RecordCall(method_, code, static_cast<double>(NowNs() - start_ns_) *
-                                         1e-9);
+  metrics_.RecordCall(method_, code,
+                      static_cast<double>(NowNs() - start_ns_) * 1e-9);
   metrics_.calls_in_flight_.fetch_sub(1, std::memory_order_acq_rel);
 }
 

@@ -148,7 +148,8 @@ constexpr std::size_t kChunk = 256;
           (difference - di > tolerance) & !at_root & !too_far;
       const double stretch_gap = std::abs(di - sum);
       const double fold_gap = std::abs(di - difference);
-      const double nearest_gap = stretch_gap < fold_gap ? stretch_gap : fold_gap;
+      const double nearest_gap =
+          stretch_gap < fold_gap ? stretch_gap : fold_gap;
       const bool singular =
           (nearest_gap <= tolerance) & !at_root & !too_far & !too_close;
       const bool singular_stretched = singular & (stretch_gap <= fold_gap);
@@ -172,7 +173,8 @@ constexpr std::size_t kChunk = 256;
       constexpr int kBase = static_cast<int>(Outcome::kReached);
       const int kind =
           kBase +
-          int(singular) * (static_cast<int>(Outcome::kReachedSingular) - kBase) +
+          int(singular) *
+              (static_cast<int>(Outcome::kReachedSingular) - kBase) +
           int(too_close) * (static_cast<int>(Outcome::kTooClose) - kBase) +
           int(too_far) * (static_cast<int>(Outcome::kTooFar) - kBase) +
           int(at_root) * (static_cast<int>(Outcome::kTargetAtRoot) - kBase);
@@ -207,8 +209,7 @@ void KernelSse2(IK_KERNEL_ARGS) { Kernel(c, n, x, y, o, s, e, m, ex, ey); }
   Kernel(c, n, x, y, o, s, e, m, ex, ey);
 }
 
-[[gnu::target("avx512f,avx512dq,avx512vl")]] void KernelAvx512(
-    IK_KERNEL_ARGS) {
+[[gnu::target("avx512f,avx512dq,avx512vl")]] void KernelAvx512(IK_KERNEL_ARGS) {
   Kernel(c, n, x, y, o, s, e, m, ex, ey);
 }
 
@@ -258,9 +259,9 @@ void SolveBatchKernel(Isa isa, const Limb2& limb,
                    : isa == Isa::kAvx2 ? KernelAvx2
                                        : KernelSse2;
   run(c, target_x.size(), target_x.data(), target_y.data(),
-      output.outcome.data(),
-      output.shoulder_angle_rad.data(), output.elbow_angle_rad.data(),
-      output.miss_distance.data(), output.end_x.data(), output.end_y.data());
+      output.outcome.data(), output.shoulder_angle_rad.data(),
+      output.elbow_angle_rad.data(), output.miss_distance.data(),
+      output.end_x.data(), output.end_y.data());
 }
 
 }  // namespace ik::internal

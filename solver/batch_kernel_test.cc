@@ -28,8 +28,8 @@ std::vector<Batch> Batches() {
   std::mt19937_64 rng(4242);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (double scale : {1e-300, 1e-9, 1e-3, 1.0, 104.0, 1e6, 1e9, 1e290}) {
-    for (const auto& [upper, lower] : {std::pair{1.0, 1.0}, {104.0 / 185, 1.0},
-                                       {1.0, 0.3}, {1.0, 1e-6}}) {
+    for (const auto& [upper, lower] :
+         {std::pair{1.0, 1.0}, {104.0 / 185, 1.0}, {1.0, 0.3}, {1.0, 1e-6}}) {
       for (Bend bend : {Bend::kPositive, Bend::kNegative}) {
         Batch b;
         b.limb = {{scale * 37.5, -scale * 12.25}, upper * scale, lower * scale};
@@ -41,16 +41,35 @@ std::vector<Batch> Batches() {
           const double a = 2 * M_PI * unit(rng) - M_PI;
           double d = 1.3 * s * unit(rng);
           switch (i % 10) {  // boundaries, exactly and within tolerance
-            case 0: d = s; break;
-            case 1: d = f; break;
-            case 2: d = s + tol * (2 * unit(rng) - 1); break;
-            case 3: d = f + tol * (2 * unit(rng) - 1); break;
-            case 4: d = tol * unit(rng); break;
-            case 5: d = s + 3 * tol; break;
-            case 6: d = s + tol; break;  // boundaries exactly on the tolerance
-            case 7: d = f - tol; break;
-            case 8: d = std::nextafter(s + tol, 0.0); break;
-            default: break;
+            case 0:
+              d = s;
+              break;
+            case 1:
+              d = f;
+              break;
+            case 2:
+              d = s + tol * (2 * unit(rng) - 1);
+              break;
+            case 3:
+              d = f + tol * (2 * unit(rng) - 1);
+              break;
+            case 4:
+              d = tol * unit(rng);
+              break;
+            case 5:
+              d = s + 3 * tol;
+              break;
+            case 6:
+              d = s + tol;
+              break;  // boundaries exactly on the tolerance
+            case 7:
+              d = f - tol;
+              break;
+            case 8:
+              d = std::nextafter(s + tol, 0.0);
+              break;
+            default:
+              break;
           }
           b.x.push_back(b.limb.root.x + d * std::cos(a));
           b.y.push_back(b.limb.root.y + d * std::sin(a));
@@ -82,8 +101,8 @@ TEST_P(BatchKernelTest, AgreesWithScalarSolve) {
       const Solution2 s = SolveTwoBone(b.limb, {b.x[i], b.y[i]}, b.options);
       ASSERT_EQ(OutcomeName(outcome[i]), OutcomeName(s.outcome)) << i;
       // Angles compared on the circle: pi and -pi are the same direction.
-      const double shoulder_gap = std::remainder(
-          shoulder[i] - s.pose.shoulder_angle_rad, 2 * M_PI);
+      const double shoulder_gap =
+          std::remainder(shoulder[i] - s.pose.shoulder_angle_rad, 2 * M_PI);
       ASSERT_LE(std::abs(shoulder_gap), kRelativeAgreement * M_PI) << i;
       ASSERT_GT(shoulder[i], -M_PI);
       ASSERT_LE(shoulder[i], M_PI);

@@ -155,9 +155,7 @@ Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
   const double d = g.distance;
   const Bend bend = options.bend;
   // Only the unreached outcomes need the target's angle.
-  const auto stretched_rad = [&g] {
-    return WrapAngle(std::atan2(g.dy, g.dx));
-  };
+  const auto stretched_rad = [&g] { return WrapAngle(std::atan2(g.dy, g.dx)); };
   const auto folded_rad = [&g] {
     return WrapAngle(FoldedShoulder(g, std::atan2(g.dy, g.dx)));
   };
@@ -167,9 +165,9 @@ Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
     const double ref_rad =
         (ref.x == 0.0 && ref.y == 0.0) ? 0.0 : std::atan2(ref.y, ref.x);
     // The upper bone points along the reference direction.
-    return Answer(Outcome::kTargetAtRoot,
-                  ForwardKinematics(limb, WrapAngle(ref_rad), FoldedElbow(bend)),
-                  target);
+    return Answer(
+        Outcome::kTargetAtRoot,
+        ForwardKinematics(limb, WrapAngle(ref_rad), FoldedElbow(bend)), target);
   }
   // Every boundary is a comparison of one computed gap (d - s, f - d) with
   // the tolerance, the same gaps the singular test below uses: comparing d
@@ -178,8 +176,8 @@ Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
   // the square root of a negative number). A correctly rounded difference has
   // the sign of the exact one, so the reached branch really has f < d < s.
   if (d - g.sum > g.tolerance) {
-    return Answer(Outcome::kTooFar, ForwardKinematics(limb, stretched_rad(), 0.0),
-                  target);
+    return Answer(Outcome::kTooFar,
+                  ForwardKinematics(limb, stretched_rad(), 0.0), target);
   }
   if (g.difference - d > g.tolerance) {
     return Answer(Outcome::kTooClose,

@@ -22,9 +22,9 @@ constexpr double kAngleTolerance = 1e-12;
 double Distance(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
 void ExpectAllFinite(const Solution2& s) {
-  for (double v : {s.pose.shoulder_angle_rad, s.pose.elbow_angle_rad,
-                   s.pose.elbow.x, s.pose.elbow.y, s.pose.end.x, s.pose.end.y,
-                   s.miss_distance}) {
+  for (double v :
+       {s.pose.shoulder_angle_rad, s.pose.elbow_angle_rad, s.pose.elbow.x,
+        s.pose.elbow.y, s.pose.end.x, s.pose.end.y, s.miss_distance}) {
     ASSERT_TRUE(std::isfinite(v)) << v;
   }
 }
@@ -64,12 +64,14 @@ TEST(TwoBoneSolverTest, ClassicTriangle) {
   constexpr double kTutorialDegreesRounding = 2e-3;  // deg
   EXPECT_NEAR(root_rad * kDegPerRad, 54.4424, kTutorialDegreesRounding);
   EXPECT_NEAR(interior_rad * kDegPerRad, 98.3425, kTutorialDegreesRounding);
-  EXPECT_NEAR(root_rad, std::acos((104.0 * 104 + 225.0 * 225 - 185.0 * 185) /
-                                  (2.0 * 104 * 225)),
-              kAngleTolerance);
-  EXPECT_NEAR(interior_rad, std::acos((104.0 * 104 + 185.0 * 185 - 225.0 * 225) /
-                                      (2.0 * 104 * 185)),
-              kAngleTolerance);
+  EXPECT_NEAR(
+      root_rad,
+      std::acos((104.0 * 104 + 225.0 * 225 - 185.0 * 185) / (2.0 * 104 * 225)),
+      kAngleTolerance);
+  EXPECT_NEAR(
+      interior_rad,
+      std::acos((104.0 * 104 + 185.0 * 185 - 225.0 * 225) / (2.0 * 104 * 185)),
+      kAngleTolerance);
   EXPECT_LT(s.miss_distance, 1e-12);
   ASSERT_TRUE(s.has_other_pose);
   EXPECT_NEAR(s.other_pose.shoulder_angle_rad, root_rad, kAngleTolerance);
@@ -80,7 +82,8 @@ TEST(TwoBoneSolverTest, ClassicTriangle) {
 TEST(TwoBoneSolverTest, ClassicTriangleRotatedKeepsAngleToTargetLine) {
   const Limb2 limb{{10, -20}, 104, 185};
   const double line_rad = std::atan2(160.0, 150.0);
-  const Vec2 target{10 + 225 * std::cos(line_rad), -20 + 225 * std::sin(line_rad)};
+  const Vec2 target{10 + 225 * std::cos(line_rad),
+                    -20 + 225 * std::sin(line_rad)};
   const Solution2 s = SolveTwoBone(limb, target, {.bend = Bend::kNegative});
   ASSERT_EQ(s.outcome, Outcome::kReached);
   EXPECT_NEAR(s.pose.shoulder_angle_rad - line_rad, 0.9502, 5e-5);
@@ -116,51 +119,150 @@ TEST_P(TwoBoneEdgeCaseTest, OutcomePoseAndMiss) {
   ExpectConsistent(c.limb, s.pose);
 }
 
-const Limb2 kLongUpper{{0, 0}, 3, 1};   // s = 4, f = 2
-const Limb2 kLongLower{{0, 0}, 1, 3};   // s = 4, f = 2
-const Limb2 kEqual{{0, 0}, 2, 2};       // s = 4, f = 0
+const Limb2 kLongUpper{{0, 0}, 3, 1};  // s = 4, f = 2
+const Limb2 kLongLower{{0, 0}, 1, 3};  // s = 4, f = 2
+const Limb2 kEqual{{0, 0}, 2, 2};      // s = 4, f = 0
 
-INSTANTIATE_TEST_SUITE_P(
-    OutcomeTable, TwoBoneEdgeCaseTest,
-    testing::Values(
-        EdgeCase{"AtRootPositive", kLongUpper, {0, 0}, Bend::kPositive,
-                 Outcome::kTargetAtRoot, 0.0, kPi, 2.0},
-        EdgeCase{"AtRootNegative", kLongUpper, {0, 0}, Bend::kNegative,
-                 Outcome::kTargetAtRoot, 0.0, -kPi, 2.0},
-        EdgeCase{"AtRootEqualBones", kEqual, {0, 0}, Bend::kPositive,
-                 Outcome::kTargetAtRoot, 0.0, kPi, 0.0},
-        EdgeCase{"TooFarPositive", kLongUpper, {0, 6}, Bend::kPositive,
-                 Outcome::kTooFar, kPi / 2, 0.0, 2.0},
-        EdgeCase{"TooFarNegative", kLongUpper, {-6, 0}, Bend::kNegative,
-                 Outcome::kTooFar, kPi, 0.0, 2.0},
-        EdgeCase{"TooCloseLongUpper", kLongUpper, {1, 0}, Bend::kPositive,
-                 Outcome::kTooClose, 0.0, kPi, 1.0},
-        EdgeCase{"TooCloseLongUpperNegative", kLongUpper, {0, 1},
-                 Bend::kNegative, Outcome::kTooClose, kPi / 2, -kPi, 1.0},
-        EdgeCase{"TooCloseLongLower", kLongLower, {1, 0}, Bend::kPositive,
-                 Outcome::kTooClose, kPi, kPi, 1.0},
-        EdgeCase{"TooCloseLongLowerNegative", kLongLower, {0, -1},
-                 Bend::kNegative, Outcome::kTooClose, kPi / 2, -kPi, 1.0},
-        EdgeCase{"ExactlyStretched", kLongUpper, {0, 4}, Bend::kPositive,
-                 Outcome::kReachedSingular, kPi / 2, 0.0, 0.0},
-        EdgeCase{"ExactlyStretchedNegative", kLongUpper, {0, -4},
-                 Bend::kNegative, Outcome::kReachedSingular, -kPi / 2, 0.0,
-                 0.0},
-        EdgeCase{"ExactlyFolded", kLongUpper, {2, 0}, Bend::kPositive,
-                 Outcome::kReachedSingular, 0.0, kPi, 0.0},
-        EdgeCase{"ExactlyFoldedNegative", kLongLower, {2, 0}, Bend::kNegative,
-                 Outcome::kReachedSingular, kPi, -kPi, 0.0},
-        EdgeCase{"RightAngleElbowPositive", {{0, 0}, 1, 1}, {1, 1},
-                 Bend::kPositive, Outcome::kReached, 0.0, kPi / 2, 0.0},
-        EdgeCase{"RightAngleElbowNegative", {{0, 0}, 1, 1}, {1, 1},
-                 Bend::kNegative, Outcome::kReached, kPi / 2, -kPi / 2, 0.0},
-        EdgeCase{"StretchedAlongMinusXIsPi", kLongUpper, {-4, 0},
-                 Bend::kPositive, Outcome::kReachedSingular, kPi, 0.0, 0.0},
-        EdgeCase{"NegativeZeroTarget", kLongUpper, {-0.0, -0.0},
-                 Bend::kPositive, Outcome::kTargetAtRoot, 0.0, kPi, 2.0}),
-    [](const testing::TestParamInfo<EdgeCase>& info) {
-      return info.param.name;
-    });
+INSTANTIATE_TEST_SUITE_P(OutcomeTable, TwoBoneEdgeCaseTest,
+                         testing::Values(EdgeCase{"AtRootPositive",
+                                                  kLongUpper,
+                                                  {0, 0},
+                                                  Bend::kPositive,
+                                                  Outcome::kTargetAtRoot,
+                                                  0.0,
+                                                  kPi,
+                                                  2.0},
+                                         EdgeCase{"AtRootNegative",
+                                                  kLongUpper,
+                                                  {0, 0},
+                                                  Bend::kNegative,
+                                                  Outcome::kTargetAtRoot,
+                                                  0.0,
+                                                  -kPi,
+                                                  2.0},
+                                         EdgeCase{"AtRootEqualBones",
+                                                  kEqual,
+                                                  {0, 0},
+                                                  Bend::kPositive,
+                                                  Outcome::kTargetAtRoot,
+                                                  0.0,
+                                                  kPi,
+                                                  0.0},
+                                         EdgeCase{"TooFarPositive",
+                                                  kLongUpper,
+                                                  {0, 6},
+                                                  Bend::kPositive,
+                                                  Outcome::kTooFar,
+                                                  kPi / 2,
+                                                  0.0,
+                                                  2.0},
+                                         EdgeCase{"TooFarNegative",
+                                                  kLongUpper,
+                                                  {-6, 0},
+                                                  Bend::kNegative,
+                                                  Outcome::kTooFar,
+                                                  kPi,
+                                                  0.0,
+                                                  2.0},
+                                         EdgeCase{"TooCloseLongUpper",
+                                                  kLongUpper,
+                                                  {1, 0},
+                                                  Bend::kPositive,
+                                                  Outcome::kTooClose,
+                                                  0.0,
+                                                  kPi,
+                                                  1.0},
+                                         EdgeCase{"TooCloseLongUpperNegative",
+                                                  kLongUpper,
+                                                  {0, 1},
+                                                  Bend::kNegative,
+                                                  Outcome::kTooClose,
+                                                  kPi / 2,
+                                                  -kPi,
+                                                  1.0},
+                                         EdgeCase{"TooCloseLongLower",
+                                                  kLongLower,
+                                                  {1, 0},
+                                                  Bend::kPositive,
+                                                  Outcome::kTooClose,
+                                                  kPi,
+                                                  kPi,
+                                                  1.0},
+                                         EdgeCase{"TooCloseLongLowerNegative",
+                                                  kLongLower,
+                                                  {0, -1},
+                                                  Bend::kNegative,
+                                                  Outcome::kTooClose,
+                                                  kPi / 2,
+                                                  -kPi,
+                                                  1.0},
+                                         EdgeCase{"ExactlyStretched",
+                                                  kLongUpper,
+                                                  {0, 4},
+                                                  Bend::kPositive,
+                                                  Outcome::kReachedSingular,
+                                                  kPi / 2,
+                                                  0.0,
+                                                  0.0},
+                                         EdgeCase{"ExactlyStretchedNegative",
+                                                  kLongUpper,
+                                                  {0, -4},
+                                                  Bend::kNegative,
+                                                  Outcome::kReachedSingular,
+                                                  -kPi / 2,
+                                                  0.0,
+                                                  0.0},
+                                         EdgeCase{"ExactlyFolded",
+                                                  kLongUpper,
+                                                  {2, 0},
+                                                  Bend::kPositive,
+                                                  Outcome::kReachedSingular,
+                                                  0.0,
+                                                  kPi,
+                                                  0.0},
+                                         EdgeCase{"ExactlyFoldedNegative",
+                                                  kLongLower,
+                                                  {2, 0},
+                                                  Bend::kNegative,
+                                                  Outcome::kReachedSingular,
+                                                  kPi,
+                                                  -kPi,
+                                                  0.0},
+                                         EdgeCase{"RightAngleElbowPositive",
+                                                  {{0, 0}, 1, 1},
+                                                  {1, 1},
+                                                  Bend::kPositive,
+                                                  Outcome::kReached,
+                                                  0.0,
+                                                  kPi / 2,
+                                                  0.0},
+                                         EdgeCase{"RightAngleElbowNegative",
+                                                  {{0, 0}, 1, 1},
+                                                  {1, 1},
+                                                  Bend::kNegative,
+                                                  Outcome::kReached,
+                                                  kPi / 2,
+                                                  -kPi / 2,
+                                                  0.0},
+                                         EdgeCase{"StretchedAlongMinusXIsPi",
+                                                  kLongUpper,
+                                                  {-4, 0},
+                                                  Bend::kPositive,
+                                                  Outcome::kReachedSingular,
+                                                  kPi,
+                                                  0.0,
+                                                  0.0},
+                                         EdgeCase{"NegativeZeroTarget",
+                                                  kLongUpper,
+                                                  {-0.0, -0.0},
+                                                  Bend::kPositive,
+                                                  Outcome::kTargetAtRoot,
+                                                  0.0,
+                                                  kPi,
+                                                  2.0}),
+                         [](const testing::TestParamInfo<EdgeCase>& info) {
+                           return info.param.name;
+                         });
 
 TEST(TwoBoneSolverTest, TargetAtRootFollowsReferenceDirection) {
   const Limb2 limb{{5, 5}, 3, 1};
@@ -173,8 +275,8 @@ TEST(TwoBoneSolverTest, TargetAtRootFollowsReferenceDirection) {
 }
 
 TEST(TwoBoneSolverTest, ZeroReferenceDirectionMeansPlusX) {
-  const Solution2 s = SolveTwoBone({{0, 0}, 3, 1}, {0, 0},
-                                   {.reference_direction = {0, 0}});
+  const Solution2 s =
+      SolveTwoBone({{0, 0}, 3, 1}, {0, 0}, {.reference_direction = {0, 0}});
   EXPECT_EQ(s.pose.shoulder_angle_rad, 0.0);
 }
 
@@ -315,7 +417,8 @@ TEST(TwoBoneSolverTest, RandomReachableTargetsAtAllScalesLandWithinTolerance) {
     const double root_span = kMaxRootSpan * s * (unit(rng) - 0.5);
     const bool swap = unit(rng) < 0.5;
     const Limb2 limb{{root_span, -root_span * unit(rng)},
-                     swap ? lower : upper, swap ? upper : lower};
+                     swap ? lower : upper,
+                     swap ? upper : lower};
     const double tol = EffectiveTolerance(limb, 0.0);
     const double d = f + 2 * tol + (s - f - 4 * tol) * unit(rng);
     const double a = angle(rng);
@@ -346,7 +449,8 @@ TEST(TwoBoneSolverTest, NearSingularTargetsStayAccurate) {
 
 TEST(TwoBoneSolverTest, InvariantUnderMovingTheRoot) {
   const Vec2 offset{123.25, -77.5};
-  for (const Vec2 target : {Vec2{2.5, 1}, Vec2{9, 9}, Vec2{0.5, 0}, Vec2{0, 0}}) {
+  for (const Vec2 target :
+       {Vec2{2.5, 1}, Vec2{9, 9}, Vec2{0.5, 0}, Vec2{0, 0}}) {
     const Solution2 a = SolveTwoBone({{0, 0}, 3, 1}, target, {});
     const Solution2 b = SolveTwoBone(
         {offset, 3, 1}, {target.x + offset.x, target.y + offset.y}, {});
@@ -367,8 +471,8 @@ TEST(TwoBoneSolverTest, ExtremeFiniteInputsNeverGiveNaN) {
   };
   const auto random_length = [&] { return std::pow(10.0, exponent(rng)); };
   for (int i = 0; i < 100000; ++i) {
-    const Limb2 limb{{random_value(), random_value()}, random_length(),
-                     random_length()};
+    const Limb2 limb{
+        {random_value(), random_value()}, random_length(), random_length()};
     const SolveOptions options{
         .bend = coin(rng) ? Bend::kPositive : Bend::kNegative,
         .tolerance = coin(rng) ? 0.0 : random_length(),
@@ -392,7 +496,8 @@ TEST(TwoBoneSolverTest, LargestAcceptedMagnitudesStayFinite) {
   ExpectAllFinite(SolveTwoBone(tiny, {-m, m}, {}));
   ExpectAllFinite(SolveTwoBone(tiny, {-m, m}, {.tolerance = m}));
   const double denormal = std::numeric_limits<double>::denorm_min();
-  ExpectAllFinite(SolveTwoBone({{denormal, 0}, 1, 1}, {denormal, denormal}, {}));
+  ExpectAllFinite(
+      SolveTwoBone({{denormal, 0}, 1, 1}, {denormal, denormal}, {}));
   // Subnormal bones: the power-of-two scaling must not overflow.
   for (const Vec2 target : {Vec2{0, 0}, Vec2{denormal, 0}, Vec2{1, 1}}) {
     const Solution2 s =

@@ -1,6 +1,8 @@
 // IkService through a real gRPC server on an ephemeral loopback port, in
 // process: answers agree with the solver, bad input gets its code and
 // message, health answers.
+#include "server/ik_service.h"
+
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -13,7 +15,6 @@
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "ik/v1/ik.grpc.pb.h"
-#include "server/ik_service.h"
 #include "server/ikd_server.h"
 #include "server/proto_convert.h"
 #include "solver/two_bone_solver.h"
@@ -274,7 +275,8 @@ TEST_F(IkServiceTest, BadBatchFieldsNameTheIndex) {
   batch.add_target_y(3);
   status = stub_->SolveBatch(Context().get(), batch, &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_THAT(status.error_message(), HasSubstr("equal lengths, got 10 and 11"));
+  EXPECT_THAT(status.error_message(),
+              HasSubstr("equal lengths, got 10 and 11"));
 }
 
 TEST_F(IkServiceTest, OverLimitBatchIsResourceExhausted) {

@@ -65,10 +65,10 @@ class MetricsTest : public ::testing::Test {
 
 TEST_F(MetricsTest, CountersMoveByTheCallsMade) {
   const auto before = Scrape(ikd_.metrics_address());
-  ASSERT_TRUE(Solve(1, 1).ok());          // reached
-  ASSERT_TRUE(Solve(5, 0).ok());          // too far
-  ASSERT_TRUE(Solve(0, 0).ok());          // at root
-  ASSERT_FALSE(Solve(1, 1, -1).ok());     // invalid argument
+  ASSERT_TRUE(Solve(1, 1).ok());       // reached
+  ASSERT_TRUE(Solve(5, 0).ok());       // too far
+  ASSERT_TRUE(Solve(0, 0).ok());       // at root
+  ASSERT_FALSE(Solve(1, 1, -1).ok());  // invalid argument
   v1::SolveBatchRequest batch;
   batch.mutable_limb()->set_upper_length(1);
   batch.mutable_limb()->set_lower_length(1);
@@ -115,8 +115,7 @@ TEST_F(MetricsTest, CountersMoveByTheCallsMade) {
   EXPECT_EQ(delta(R"(ik_rpc_requests_total{code="ok",method="solve_stream"})"),
             1);
   EXPECT_EQ(delta(R"(ik_rpc_duration_seconds_count{method="solve"})"), 4);
-  EXPECT_EQ(delta(R"(ik_rpc_duration_seconds_count{method="solve_batch"})"),
-            1);
+  EXPECT_EQ(delta(R"(ik_rpc_duration_seconds_count{method="solve_batch"})"), 1);
   // Solve: reached, too_far, target_at_root. Batch (1,1 limb): 0.5 and 1.0
   // and 1.5 reached, 9 too far, 2 singular. Stream: 2 x reached.
   EXPECT_EQ(delta(R"(ik_solves_total{outcome="reached"})"), 1 + 3 + 2);
@@ -129,13 +128,15 @@ TEST_F(MetricsTest, CountersMoveByTheCallsMade) {
   EXPECT_EQ(delta(R"(ik_batch_targets_bucket{le="10"})"), 1);
   EXPECT_EQ(delta(R"(ik_batch_targets_bucket{le="1"})"), 0);
   for (const char* method : {"solve", "solve_batch", "solve_stream"}) {
-    EXPECT_EQ(after.at(std::string(R"(ik_rpc_in_flight{method=")") + method +
-                       "\"}"),
-              0);
+    EXPECT_EQ(
+        after.at(std::string(R"(ik_rpc_in_flight{method=")") + method + "\"}"),
+        0);
   }
   // Duration buckets span 10 us to 1 s.
-  EXPECT_TRUE(after.count(R"(ik_rpc_duration_seconds_bucket{method="solve",le="1e-05"})"));
-  EXPECT_TRUE(after.count(R"(ik_rpc_duration_seconds_bucket{method="solve",le="1"})"));
+  EXPECT_TRUE(after.count(
+      R"(ik_rpc_duration_seconds_bucket{method="solve",le="1e-05"})"));
+  EXPECT_TRUE(
+      after.count(R"(ik_rpc_duration_seconds_bucket{method="solve",le="1"})"));
 }
 
 TEST_F(MetricsTest, PromtoolFindsNothingToLint) {
@@ -157,8 +158,7 @@ TEST_F(MetricsTest, PromtoolFindsNothingToLint) {
 
 TEST_F(MetricsTest, NoRequestDataInMetrics) {
   ASSERT_TRUE(Solve(123.456789, 987.654321).ok());
-  const std::string body =
-      testing::HttpGet(ikd_.metrics_address(), "/metrics");
+  const std::string body = testing::HttpGet(ikd_.metrics_address(), "/metrics");
   EXPECT_EQ(body.find("123.456789"), std::string::npos);
   EXPECT_EQ(body.find("987.654321"), std::string::npos);
 }

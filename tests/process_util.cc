@@ -31,7 +31,8 @@ pid_t Spawn(const std::vector<std::string>& argv, int stdin_fd, int stdout_fd,
   dup2(stderr_fd, STDERR_FILENO);
   for (int fd = 3; fd < 1024; ++fd) close(fd);
   std::vector<char*> args;
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  for (const std::string& a : argv)
+    args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   execv(args[0], args.data());
   _exit(127);

@@ -25,9 +25,9 @@ struct ProcessResult {
 
 // Runs argv[0] with arguments argv[1..], feeding `stdin_text`, and waits at
 // most `timeout` (then kills it with SIGKILL and sets timed_out).
-ProcessResult RunProcess(const std::vector<std::string>& argv,
-                         const std::string& stdin_text = "",
-                         std::chrono::seconds timeout = std::chrono::seconds(60));
+ProcessResult RunProcess(
+    const std::vector<std::string>& argv, const std::string& stdin_text = "",
+    std::chrono::seconds timeout = std::chrono::seconds(60));
 
 // A live `ikd` on ephemeral loopback ports, started in the constructor and
 // stopped (SIGTERM, then SIGKILL after 10 s) in the destructor.

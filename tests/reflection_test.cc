@@ -3,10 +3,10 @@
 #include <string>
 #include <vector>
 
+#include "gmock/gmock.h"
 #include "google/protobuf/descriptor.pb.h"
 #include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
-#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/process_util.h"
 
@@ -70,8 +70,8 @@ TEST_F(ReflectionTest, DescribesIkServiceMethods) {
   for (const auto& method : file.service(0).method()) {
     methods.push_back(method.name());
   }
-  EXPECT_THAT(methods, ::testing::ElementsAre("Solve", "SolveBatch",
-                                              "SolveStream"));
+  EXPECT_THAT(methods,
+              ::testing::ElementsAre("Solve", "SolveBatch", "SolveStream"));
   EXPECT_TRUE(file.service(0).method(2).client_streaming());
   EXPECT_TRUE(file.service(0).method(2).server_streaming());
 }
