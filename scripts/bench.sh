@@ -27,7 +27,7 @@ if ((${#extra[@]})); then
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${extra[@]}"
 fi
 
-BUILD_DIR=$BUILD_DIR BUILD_TYPE=Release scripts/build.sh -DIK_BUILD_TESTS=OFF \
+BUILD_DIR=$BUILD_DIR BUILD_TYPE=${BENCH_BUILD_TYPE:-Release} scripts/build.sh -DIK_BUILD_TESTS=OFF \
   >/dev/null
 mkdir -p "$OUT"
 IKD=$BUILD_DIR/server/ikd
