@@ -38,6 +38,8 @@ struct BatchConstants {
   double scale_a, scale_b;  // 2^-k as two factors that cannot overflow
   double upper, lower, sum, difference, tolerance;
   double sq_difference;  // upper^2 - lower^2, factored
+  // The outcome table, unscaled as in SolveTwoBone (no overflow possible).
+  double unscaled_sum, unscaled_difference, unscaled_tolerance;
   double sign;           // +1 or -1: the bend
   double reference_rad;  // shoulder angle when the target is at the root
   bool upper_is_longer;
@@ -60,6 +62,9 @@ BatchConstants Prepare(const Limb2& limb, const SolveOptions& options) {
   c.tolerance =
       std::ldexp(EffectiveTolerance(limb, options.tolerance), -exponent);
   c.sq_difference = (c.upper - c.lower) * (c.upper + c.lower);
+  c.unscaled_sum = limb.upper_length + limb.lower_length;
+  c.unscaled_difference = std::abs(limb.upper_length - limb.lower_length);
+  c.unscaled_tolerance = EffectiveTolerance(limb, options.tolerance);
   c.sign = options.bend == Bend::kNegative ? -1.0 : 1.0;
   const Vec2 ref = options.reference_direction;
   c.reference_rad =
@@ -106,25 +111,26 @@ constexpr std::size_t kChunk = 256;
     double* __restrict shoulder = shoulder_out + begin;
     double* __restrict elbow = elbow_out + begin;
 
-    // (1) Geometry: the Heron form and the two atan2s of SolveTwoBone.
+    // (0) The distance, exactly as SolveTwoBone computes it (selects, no
+    // calls, so this loop vectorises on its own).
+    for (std::size_t i = 0; i < n; ++i) {
+      d[i] = RobustDistance(tx[i] - c.root_x, ty[i] - c.root_y);
+    }
+
+    // (1) Geometry: the ratio-form Heron and the two atan2s of SolveTwoBone.
     for (std::size_t i = 0; i < n; ++i) {
       const double dx = tx[i] - c.root_x;
       const double dy = ty[i] - c.root_y;
-      const double distance = hypot(dx, dy);
-      // As SolveTwoBone: d from correctly rounded operations, bit for bit.
-      const double scaled_dx = dx * c.scale_a * c.scale_b;
-      const double scaled_dy = dy * c.scale_a * c.scale_b;
-      const double di =
-          std::sqrt(scaled_dx * scaled_dx + scaled_dy * scaled_dy);
-      const double inv_2d = 0.5 / di;
-      const double across =
-          std::sqrt((c.sum - di) * (c.sum + di)) *
-          std::sqrt((di - c.difference) * (di + c.difference)) * inv_2d;
-      const double along = (c.sq_difference + di * di) * inv_2d;
-      const double remaining = (di * di - c.sq_difference) * inv_2d;
+      const double distance = d[i];
+      const double di = distance * c.scale_a * c.scale_b;
+      const double across = 0.5 * std::sqrt((c.sum - di) * (c.sum + di)) *
+                            std::sqrt((di - c.difference) / di) *
+                            std::sqrt((di + c.difference) / di);
+      const double offset = c.sq_difference / (2.0 * di);
+      const double along = offset + 0.5 * di;
+      const double remaining = 0.5 * di - offset;
       const double cos_t = dx / distance, sin_t = dy / distance;
       const double signed_across = c.sign * across;
-      d[i] = di;
       theta[i] = atan2(dy, dx);
       reached_shoulder_raw[i] = atan2(sin_t * along - cos_t * signed_across,
                                       cos_t * along + sin_t * signed_across);
@@ -136,8 +142,8 @@ constexpr std::size_t kChunk = 256;
     // && and ||) keep the masks branch-free; the masks are exclusive. The
     // constants are copied to locals: loads through `c` could alias the
     // stores and would stay in the loop.
-    const double tolerance = c.tolerance, sum = c.sum,
-                 difference = c.difference, sign = c.sign;
+    const double tolerance = c.unscaled_tolerance, sum = c.unscaled_sum,
+                 difference = c.unscaled_difference, sign = c.sign;
     Outcome* __restrict kinds = outcome + begin;
     for (std::size_t i = 0; i < n; ++i) {
       const double di = d[i];

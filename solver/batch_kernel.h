@@ -15,6 +15,19 @@ namespace ik::internal {
 // and always runs; the others run where the CPU has them.
 enum class Isa { kSse2, kAvx2, kAvx512 };
 
+// |(dx, dy)| from correctly rounded operations only, so that the scalar solver
+// and every build of the kernel compute the same bits (libm's and libmvec's
+// hypot differ by an ulp, and a target on a tolerance boundary must be
+// classified alike), without overflow or underflow for any finite input:
+// larger * sqrt(1 + (smaller / larger)^2), within 2 ulp of the true length.
+inline double RobustDistance(double dx, double dy) {
+  const double ax = dx < 0 ? -dx : dx, ay = dy < 0 ? -dy : dy;
+  const double larger = ax > ay ? ax : ay;
+  const double smaller = ax > ay ? ay : ax;
+  const double ratio = larger > 0.0 ? smaller / larger : 0.0;
+  return larger * __builtin_sqrt(1.0 + ratio * ratio);
+}
+
 std::string_view IsaName(Isa isa);
 bool IsaSupported(Isa isa);
 // The widest supported instruction set (what SolveTwoBoneBatch uses).

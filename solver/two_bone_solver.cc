@@ -46,6 +46,14 @@ struct ScaledGeometry {
   double difference;  // f
   double distance;    // d; may be +inf for a target far beyond a tiny limb
   double tolerance;   // may be +inf for a huge tolerance
+  // The outcome table is evaluated unscaled: inputs are bounded by
+  // kMaxMagnitude, so these never overflow, while scaled values may (a
+  // target 1e10 from a 1e-300 limb) and then every comparison would be
+  // inf against inf.
+  double unscaled_distance;
+  double unscaled_sum;
+  double unscaled_difference;
+  double unscaled_tolerance;
   // root->target, unscaled (directions are scale-free).
   double dx;
   double dy;
@@ -72,15 +80,13 @@ ScaledGeometry Scale(const Limb2& limb, Vec2 target, double tolerance) {
   g.lower = scaled(limb.lower_length);
   g.sum = g.upper + g.lower;
   g.difference = std::abs(g.upper - g.lower);
-  const double distance = std::hypot(dx, dy);
-  // d from correctly rounded operations only (no libm hypot), so that the
-  // batch kernel, whose vector hypot may differ by an ulp, computes the very
-  // same d and classifies a target on a tolerance boundary the same way. In
-  // scaled units a square overflows only for targets 1e154 limb lengths away
-  // (too far either way) and underflows only far inside the tolerance.
-  const double scaled_dx = scaled(dx), scaled_dy = scaled(dy);
-  g.distance = std::sqrt(scaled_dx * scaled_dx + scaled_dy * scaled_dy);
+  const double distance = internal::RobustDistance(dx, dy);
+  g.distance = scaled(distance);
   g.tolerance = scaled(tolerance);
+  g.unscaled_distance = distance;
+  g.unscaled_sum = limb.upper_length + limb.lower_length;
+  g.unscaled_difference = std::abs(limb.upper_length - limb.lower_length);
+  g.unscaled_tolerance = tolerance;
   g.dx = dx;
   g.dy = dy;
   g.cos_target = distance > 0.0 ? dx / distance : 1.0;
@@ -106,16 +112,19 @@ double FoldedShoulder(const ScaledGeometry& g, double direction_rad) {
 void ReachedPoses(const Limb2& limb, const ScaledGeometry& g, Bend bend,
                   Pose2* pose, Pose2* other_pose) {
   const double d = g.distance;
-  // The factors are positive in this branch; the max() only makes that
-  // independent of the caller.
-  const double across =
-      std::sqrt(std::max(0.0, (g.sum - d) * (g.sum + d))) *
-      std::sqrt(std::max(0.0, (d - g.difference) * (d + g.difference))) /
-      (2.0 * d);
+  // In ratio form, so that nothing underflows for a target very close to the
+  // root of a limb with (nearly) equal bones, where d^2 would: the factors
+  // are positive in this branch; the max() only makes that independent of
+  // the caller.
   const double upper_sq_minus_lower_sq =
       (g.upper - g.lower) * (g.upper + g.lower);
-  const double along = (upper_sq_minus_lower_sq + d * d) / (2.0 * d);
-  const double remaining = (d * d - upper_sq_minus_lower_sq) / (2.0 * d);
+  const double across = 0.5 *
+                        std::sqrt(std::max(0.0, (g.sum - d) * (g.sum + d))) *
+                        std::sqrt(std::max(0.0, (d - g.difference) / d)) *
+                        std::sqrt((d + g.difference) / d);
+  const double offset = upper_sq_minus_lower_sq / (2.0 * d);
+  const double along = offset + 0.5 * d;
+  const double remaining = 0.5 * d - offset;
   const double elbow_rad =
       std::atan2(across * d, along * remaining - across * across);
   const double c = g.cos_target, s = g.sin_target;
@@ -152,7 +161,9 @@ Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
                        const SolveOptions& options) {
   const ScaledGeometry g =
       Scale(limb, target, EffectiveTolerance(limb, options.tolerance));
-  const double d = g.distance;
+  const double d = g.unscaled_distance;
+  const double sum = g.unscaled_sum, difference = g.unscaled_difference;
+  const double tolerance = g.unscaled_tolerance;
   const Bend bend = options.bend;
   // Only the unreached outcomes need the target's angle.
   const auto stretched_rad = [&g] { return WrapAngle(std::atan2(g.dy, g.dx)); };
@@ -160,7 +171,7 @@ Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
     return WrapAngle(FoldedShoulder(g, std::atan2(g.dy, g.dx)));
   };
 
-  if (d <= g.tolerance) {
+  if (d <= tolerance) {
     const Vec2 ref = options.reference_direction;
     const double ref_rad =
         (ref.x == 0.0 && ref.y == 0.0) ? 0.0 : std::atan2(ref.y, ref.x);
@@ -175,18 +186,18 @@ Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
   // far nor singular, yet beyond reach (and the reached formula would take
   // the square root of a negative number). A correctly rounded difference has
   // the sign of the exact one, so the reached branch really has f < d < s.
-  if (d - g.sum > g.tolerance) {
+  if (d - sum > tolerance) {
     return Answer(Outcome::kTooFar,
                   ForwardKinematics(limb, stretched_rad(), 0.0), target);
   }
-  if (g.difference - d > g.tolerance) {
+  if (difference - d > tolerance) {
     return Answer(Outcome::kTooClose,
                   ForwardKinematics(limb, folded_rad(), FoldedElbow(bend)),
                   target);
   }
-  const double stretch_gap = std::abs(d - g.sum);
-  const double fold_gap = std::abs(d - g.difference);
-  if (std::min(stretch_gap, fold_gap) <= g.tolerance) {
+  const double stretch_gap = std::abs(d - sum);
+  const double fold_gap = std::abs(d - difference);
+  if (std::min(stretch_gap, fold_gap) <= tolerance) {
     const Pose2 pose =
         stretch_gap <= fold_gap
             ? ForwardKinematics(limb, stretched_rad(), 0.0)

@@ -327,6 +327,24 @@ TEST(TwoBoneSolverTest, ToleranceBoundariesOneUlpEitherSideStayFinite) {
   }
 }
 
+// Found by the fuzzer: scaled squares underflowed (a target 1e-200 from the
+// root of a unit limb with tolerance 1e-300 came back straight, missing by
+// 2) or overflowed (a target 1e10 from a 1e-300 limb with tolerance 1e9 was
+// "at the root"). The outcome table is now evaluated unscaled and the reached
+// formula in ratio form.
+TEST(TwoBoneSolverTest, ExtremeRatiosOfDistanceToToleranceAndLength) {
+  Solution2 s =
+      SolveTwoBone({{0, 0}, 1, 1}, {1e-200, 0}, {.tolerance = 1e-300});
+  EXPECT_EQ(s.outcome, Outcome::kReached);
+  EXPECT_LE(s.miss_distance, 1e-15);
+  EXPECT_NEAR(s.pose.elbow_angle_rad, kPi, 1e-12);
+  s = SolveTwoBone({{0, 0}, 1e-300, 1e-300}, {1e10, 0}, {.tolerance = 1e9});
+  EXPECT_EQ(s.outcome, Outcome::kTooFar);
+  EXPECT_NEAR(s.miss_distance, 1e10, 1e-6);
+  s = SolveTwoBone({{0, 0}, 1e-300, 1e-300}, {1e8, 0}, {.tolerance = 1e9});
+  EXPECT_EQ(s.outcome, Outcome::kTargetAtRoot);
+}
+
 TEST(TwoBoneSolverTest, DefaultToleranceIsRelativeToTotalLength) {
   const Limb2 limb{{0, 0}, 3e6, 1e6};
   EXPECT_EQ(EffectiveTolerance(limb, 0.0), 4e6 * kDefaultRelativeTolerance);
