@@ -3,13 +3,13 @@
 # corpus_src/: each file is the selector byte solve_request_fuzzer.cc expects
 # followed by the text-format request encoded with protoc. solve_*.txtpb are
 # SolveRequests (selector 0), batch_*.txtpb SolveBatchRequests (selector 1,
-# or the value of a "# selector: N" line). Run from anywhere; commit the
-# result.
+# or the value of a "# selector: N" line). Files in corpus/ that no source
+# names (inputs merged from a fuzz run) are left alone. Run from anywhere;
+# commit the result.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 proto_dir="$here/../../proto"
 out="$here/corpus"
-rm -rf "$out"
 mkdir -p "$out"
 
 for src in "$here"/corpus_src/*.txtpb; do
