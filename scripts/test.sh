@@ -105,7 +105,7 @@ else
   record normal "$start" 0 1
 fi
 
-echo "=== test.sh: ASan + UBSan build and suite (build-asan) ==="
+echo "=== test.sh: ASan + UBSan build and suite (${ASAN_BUILD_DIR:-build-asan}) ==="
 start=$SECONDS
 if build_sanitized asan "${ASAN_BUILD_DIR:-build-asan}" address; then
   run_ctest asan "$start" "${ASAN_BUILD_DIR:-build-asan}"
@@ -113,7 +113,7 @@ else
   record asan "$start" 0 1
 fi
 
-echo "=== test.sh: TSan build and concurrency tests (build-tsan) ==="
+echo "=== test.sh: TSan build and concurrency tests (${TSAN_BUILD_DIR:-build-tsan}) ==="
 start=$SECONDS
 if build_sanitized tsan "${TSAN_BUILD_DIR:-build-tsan}" thread \
      ik_concurrency_tests; then
@@ -122,7 +122,7 @@ else
   record tsan "$start" 0 1
 fi
 
-echo "=== test.sh: fuzzer build and ${fuzz_seconds}s fuzz run (build-fuzz) ==="
+echo "=== test.sh: fuzzer build and ${fuzz_seconds}s fuzz run (${FUZZ_BUILD_DIR:-build-fuzz}) ==="
 start=$SECONDS
 if FUZZ_BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz} \
      scripts/fuzz.sh "$fuzz_seconds"; then
