@@ -11,18 +11,9 @@ namespace {
 // At most this much of a bad line or value is quoted in an error.
 constexpr std::size_t kMaxQuoted = 80;
 
-std::string_view Trim(std::string_view text) {
-  const std::size_t begin = text.find_first_not_of(" \t");
-  if (begin == std::string_view::npos) return {};
-  const std::size_t end = text.find_last_not_of(" \t");
-  return text.substr(begin, end - begin + 1);
-}
-
-std::string Quoted(std::string_view text) {
-  if (text.size() > kMaxQuoted) {
-    return "'" + std::string(text.substr(0, kMaxQuoted)) + "...'";
-  }
-  return "'" + std::string(text) + "'";
+// A bad line or value, quoted for an error (at most kMaxQuoted characters).
+std::string QuotedShort(std::string_view text) {
+  return Quoted(text, kMaxQuoted);
 }
 
 std::string LineError(std::size_t line, const std::string& what) {
@@ -43,7 +34,7 @@ std::string CsvNumber(std::string_view field, const char* name, double* value) {
     *value = parsed.value;
     return "";
   }
-  return std::string("bad ") + name + " value " + Quoted(field) +
+  return std::string("bad ") + name + " value " + QuotedShort(field) +
          " (expected a finite number)";
 }
 
@@ -67,14 +58,14 @@ ParseResult<std::vector<Point2>> ReadCsv(std::istream& in) {
           Trim(text.substr(0, comma)) != "x" ||
           Trim(text.substr(comma + 1)) != "y") {
         return Result::Error(LineError(
-            number, "expected the header row x,y, got " + Quoted(text)));
+            number, "expected the header row x,y, got " + QuotedShort(text)));
       }
       have_header = true;
       continue;
     }
     if (comma == std::string_view::npos || second != std::string_view::npos) {
       return Result::Error(
-          LineError(number, "expected two values x,y, got " + Quoted(text)));
+          LineError(number, "expected two values x,y, got " + QuotedShort(text)));
     }
     Point2 target;
     std::string error = CsvNumber(text.substr(0, comma), "x", &target.x);
@@ -96,7 +87,7 @@ std::string JsonNumber(const nlohmann::json& object, const char* name,
   const auto it = object.find(name);
   if (it == object.end()) return std::string("missing \"") + name + "\"";
   if (!it->is_number() || !std::isfinite(it->get<double>())) {
-    return std::string("bad ") + name + " value " + Quoted(it->dump()) +
+    return std::string("bad ") + name + " value " + QuotedShort(it->dump()) +
            " (expected a finite number)";
   }
   *value = it->get<double>();
@@ -116,13 +107,13 @@ ParseResult<std::vector<Point2>> ReadJsonl(std::istream& in) {
     if (!object.is_object()) {
       return Result::Error(
           LineError(number, "expected a JSON object {\"x\":..,\"y\":..}, got " +
-                                Quoted(Trim(line))));
+                                QuotedShort(Trim(line))));
     }
     Point2 target;
     std::string error = JsonNumber(object, "x", &target.x);
     if (error.empty()) error = JsonNumber(object, "y", &target.y);
     if (!error.empty()) {
-      return Result::Error(LineError(number, error + " in " + Quoted(line)));
+      return Result::Error(LineError(number, error + " in " + QuotedShort(line)));
     }
     targets.push_back(target);
   }
@@ -138,7 +129,7 @@ ParseResult<BatchFormat> ParseBatchFormat(std::string_view flag,
   if (word == "csv") return {BatchFormat::kCsv};
   if (word == "jsonl") return {BatchFormat::kJsonl};
   return ParseResult<BatchFormat>::Error(
-      std::string(flag) + ": expected csv or jsonl, got " + Quoted(text));
+      std::string(flag) + ": expected csv or jsonl, got " + QuotedShort(text));
 }
 
 ParseResult<std::vector<Point2>> ReadTargets(std::istream& in,

@@ -8,8 +8,6 @@
 #include <system_error>
 
 namespace ik::client {
-namespace {
-
 std::string_view Trim(std::string_view text) {
   const std::size_t begin = text.find_first_not_of(" \t");
   if (begin == std::string_view::npos) return {};
@@ -17,9 +15,14 @@ std::string_view Trim(std::string_view text) {
   return text.substr(begin, end - begin + 1);
 }
 
-std::string Quoted(std::string_view text) {
+std::string Quoted(std::string_view text, std::size_t max_chars) {
+  if (text.size() > max_chars) {
+    return "'" + std::string(text.substr(0, max_chars)) + "...'";
+  }
   return "'" + std::string(text) + "'";
 }
+
+namespace {
 
 // Parses the whole of `text` as a finite double; false otherwise.
 bool ToFiniteDouble(std::string_view text, double* value) {

@@ -39,6 +39,14 @@ struct LimbFlags {
   std::string tolerance = "0";
 };
 
+// `text` without leading and trailing spaces and tabs.
+std::string_view Trim(std::string_view text);
+
+// `text` in single quotes for an error message, cut to `max_chars` (with
+// "...") when longer.
+std::string Quoted(std::string_view text,
+                   std::size_t max_chars = std::string_view::npos);
+
 // Parses a finite decimal number ("1", "-2.5", "1e3"; surrounding blanks
 // allowed). Error: "<flag>: expected a finite number, got '<text>'".
 ParseResult<double> ParseFiniteNumber(std::string_view flag,

@@ -9,6 +9,7 @@ static_assert(static_cast<int>(Outcome::kReachedSingular) ==
 static_assert(static_cast<int>(Outcome::kTooFar) == v1::TOO_FAR);
 static_assert(static_cast<int>(Outcome::kTooClose) == v1::TOO_CLOSE);
 static_assert(static_cast<int>(Outcome::kTargetAtRoot) == v1::TARGET_AT_ROOT);
+static_assert(static_cast<int>(Outcome::kLimited) == v1::LIMITED);
 static_assert(kOutcomeSlots == v1::Outcome_ARRAYSIZE);
 
 Vec2 ToDomain(const v1::Vec2& v) { return {v.x(), v.y()}; }
@@ -56,6 +57,8 @@ void ToProto(const Solution2& solution, v1::SolveResponse* out) {
   } else {
     out->clear_other_pose();
   }
+  out->set_stretch_factor(solution.stretch_factor);
+  out->set_soften_distance(solution.soften_distance);
 }
 
 }  // namespace ik::server

@@ -10,9 +10,9 @@ namespace {
 constexpr std::array<Method, kMethodCount> kMethods = {
     Method::kSolve, Method::kSolveBatch, Method::kSolveStream};
 
-constexpr std::array<Outcome, 5> kOutcomes = {
-    Outcome::kReached, Outcome::kReachedSingular, Outcome::kTooFar,
-    Outcome::kTooClose, Outcome::kTargetAtRoot};
+constexpr std::array<Outcome, 6> kOutcomes = {
+    Outcome::kReached,  Outcome::kReachedSingular, Outcome::kTooFar,
+    Outcome::kTooClose, Outcome::kTargetAtRoot,    Outcome::kLimited};
 
 // 10 us .. 1 s, about three buckets per decade.
 const prometheus::Histogram::BucketBoundaries kDurationBuckets = {

@@ -36,7 +36,7 @@ struct BatchConstants {
   double root_x, root_y;
   double upper_length, lower_length;  // unscaled, for forward kinematics
   double scale_a, scale_b;  // 2^-k as two factors that cannot overflow
-  double upper, lower, sum, difference, tolerance;
+  double upper, lower, sum, difference;
   double sq_difference;  // upper^2 - lower^2, factored
   // The outcome table, unscaled as in SolveTwoBone (no overflow possible).
   double unscaled_sum, unscaled_difference, unscaled_tolerance;
@@ -59,8 +59,6 @@ BatchConstants Prepare(const Limb2& limb, const SolveOptions& options) {
   c.lower = std::ldexp(limb.lower_length, -exponent);
   c.sum = c.upper + c.lower;
   c.difference = std::abs(c.upper - c.lower);
-  c.tolerance =
-      std::ldexp(EffectiveTolerance(limb, options.tolerance), -exponent);
   c.sq_difference = (c.upper - c.lower) * (c.upper + c.lower);
   c.unscaled_sum = limb.upper_length + limb.lower_length;
   c.unscaled_difference = std::abs(limb.upper_length - limb.lower_length);

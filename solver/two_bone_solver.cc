@@ -44,8 +44,7 @@ struct ScaledGeometry {
   double lower;
   double sum;         // s
   double difference;  // f
-  double distance;    // d; may be +inf for a target far beyond a tiny limb
-  double tolerance;   // may be +inf for a huge tolerance
+  double distance;    // d; used only where f < d < s, so never overflows
   // The outcome table is evaluated unscaled: inputs are bounded by
   // kMaxMagnitude, so these never overflow, while scaled values may (a
   // target 1e10 from a 1e-300 limb) and then every comparison would be
@@ -82,7 +81,6 @@ ScaledGeometry Scale(const Limb2& limb, Vec2 target, double tolerance) {
   g.difference = std::abs(g.upper - g.lower);
   const double distance = internal::RobustDistance(dx, dy);
   g.distance = scaled(distance);
-  g.tolerance = scaled(tolerance);
   g.unscaled_distance = distance;
   g.unscaled_sum = limb.upper_length + limb.lower_length;
   g.unscaled_difference = std::abs(limb.upper_length - limb.lower_length);

@@ -49,6 +49,10 @@ struct Solution2 {
   // Only for kReached: the mirror-image pose with the opposite bend.
   bool has_other_pose = false;
   Pose2 other_pose;
+  // How much stretch scaled the bones, >= 1; 1 when not stretched.
+  double stretch_factor = 1.0;
+  // How far softening held the end back, limb units; 0 when not softened.
+  double soften_distance = 0.0;
 };
 
 // The tolerance SolveTwoBone applies for `requested_tolerance` (0 = default).

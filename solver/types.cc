@@ -15,6 +15,8 @@ std::string_view OutcomeName(Outcome outcome) {
       return "too_close";
     case Outcome::kTargetAtRoot:
       return "target_at_root";
+    case Outcome::kLimited:
+      return "limited";
   }
   return "unknown";
 }

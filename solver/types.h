@@ -43,10 +43,13 @@ enum class Outcome {
   kTooFar = 3,
   kTooClose = 4,
   kTargetAtRoot = 5,
+  // Joint limits exclude the pose the table gives: the answer is the
+  // limit-respecting pose closest to the target.
+  kLimited = 6,
 };
 
 // Number of Outcome values plus one, for arrays indexed by outcome value.
-inline constexpr int kOutcomeSlots = 6;
+inline constexpr int kOutcomeSlots = 7;
 
 // Lower-case name of an outcome ("reached", "too_far", ...), for labels and
 // logs.

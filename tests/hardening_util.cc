@@ -42,26 +42,13 @@ void TestTarget(std::size_t index, double* x, double* y) {
 
 }  // namespace
 
-Samples ScrapeMetrics(const std::string& metrics_address) {
-  int status = 0;
-  const std::string body = HttpGet(metrics_address, "/metrics", &status);
-  Samples samples;
-  if (status != 200) return samples;
-  std::istringstream lines(body);
-  std::string line;
-  while (std::getline(lines, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    const std::size_t space = line.rfind(' ');
-    if (space == std::string::npos) continue;
-    samples[line.substr(0, space)] =
-        std::strtod(line.c_str() + space + 1, nullptr);
-  }
-  return samples;
-}
-
-double SampleValue(const Samples& samples, const std::string& key) {
-  const auto it = samples.find(key);
-  return it == samples.end() ? 0.0 : it->second;
+bool StreamRoundTripIsCorrect(
+    grpc::ClientReaderWriter<v1::SolveRequest, v1::SolveResponse>* stream,
+    std::size_t index) {
+  const v1::SolveRequest request = TestSolveRequest(index);
+  v1::SolveResponse response;
+  return stream->Write(request) && stream->Read(&response) &&
+         SolveIsCorrect(request, response);
 }
 
 std::string RequestsKey(const std::string& method, const std::string& code) {

@@ -19,14 +19,6 @@
 
 namespace ik::testing {
 
-// Sample (name with labels as exposed, labels sorted) -> value; empty when
-// the scrape failed.
-using Samples = std::map<std::string, double>;
-Samples ScrapeMetrics(const std::string& metrics_address);
-
-// The value of `key` in `samples`, 0 when absent.
-double SampleValue(const Samples& samples, const std::string& key);
-
 // `ik_rpc_requests_total{code="<code>",method="<method>"}`.
 std::string RequestsKey(const std::string& method, const std::string& code);
 
@@ -63,6 +55,12 @@ v1::SolveBatchRequest TestBatchRequest(std::size_t n, std::size_t first = 0);
 // runs the same scalar solver).
 ::testing::AssertionResult SolveIsCorrect(const v1::SolveRequest& request,
                                           const v1::SolveResponse& response);
+
+// One request/response round trip (TestSolveRequest(index)) on an open
+// SolveStream; true when both succeed and the answer is correct.
+bool StreamRoundTripIsCorrect(
+    grpc::ClientReaderWriter<v1::SolveRequest, v1::SolveResponse>* stream,
+    std::size_t index);
 
 // `response` answers every target of `request` (sizes match) and every
 // `stride`-th target agrees with the scalar solver: same outcome, values

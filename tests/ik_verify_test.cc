@@ -352,18 +352,11 @@ TEST(IkVerifyTest, CaseFilesInBothFormats) {
 
 // --- ikd's live shadow verification ------------------------------------------
 
+// The sample's value, or -1 when the scrape failed or the sample is absent.
 double ScrapeSample(const std::string& address, const std::string& sample) {
-  int status = 0;
-  const std::string body = testing::HttpGet(address, "/metrics", &status);
-  if (status != 200) return -1;
-  std::istringstream lines(body);
-  std::string line;
-  while (std::getline(lines, line)) {
-    if (line.rfind(sample + " ", 0) == 0) {
-      return std::stod(line.substr(sample.size() + 1));
-    }
-  }
-  return -1;
+  const testing::Samples samples = testing::ScrapeMetrics(address);
+  const auto it = samples.find(sample);
+  return it == samples.end() ? -1 : it->second;
 }
 
 TEST(ShadowVerificationTest, EverySampledCallIsVerifiedOrCountedAsDropped) {

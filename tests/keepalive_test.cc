@@ -176,15 +176,6 @@ class PlayDeadClient {
   int goaways_ = 0;
 };
 
-// One round trip on an open SolveStream, checked against the solver.
-bool RoundTrip(
-    grpc::ClientReaderWriter<v1::SolveRequest, v1::SolveResponse>* stream,
-    std::size_t index) {
-  const v1::SolveRequest request = TestSolveRequest(index);
-  v1::SolveResponse response;
-  return stream->Write(request) && stream->Read(&response) &&
-         testing::SolveIsCorrect(request, response);
-}
 
 TEST(KeepaliveTest, ClientThatStopsAnsweringPingsIsDroppedWithItsStream) {
   IkdProcess ikd(
@@ -234,7 +225,7 @@ TEST(KeepaliveTest, LiveClientWithAnIdleStreamIsKept) {
   grpc::ClientContext context;
   context.set_deadline(DeadlineIn(seconds(30)));
   auto stream = stub->SolveStream(&context);
-  ASSERT_TRUE(RoundTrip(stream.get(), 1));
+  ASSERT_TRUE(testing::StreamRoundTripIsCorrect(stream.get(), 1));
   // A reader waits for the next answer while the stream idles for several
   // keepalive periods (this wait is the point of the test).
   const v1::SolveRequest request = TestSolveRequest(2);
@@ -293,11 +284,11 @@ TEST(ConnectionLifetimeTest, ConnectionWithAnOpenStreamIsNotIdle) {
   grpc::ClientContext context;
   context.set_deadline(DeadlineIn(seconds(30)));
   auto stream = stub->SolveStream(&context);
-  ASSERT_TRUE(RoundTrip(stream.get(), 1));
+  ASSERT_TRUE(testing::StreamRoundTripIsCorrect(stream.get(), 1));
   // Several idle periods pass without a message (the wait is the test).
   EXPECT_FALSE(channel->WaitForStateChange(GRPC_CHANNEL_READY,
                                            DeadlineIn(milliseconds(1200))));
-  EXPECT_TRUE(RoundTrip(stream.get(), 2));
+  EXPECT_TRUE(testing::StreamRoundTripIsCorrect(stream.get(), 2));
   stream->WritesDone();
   EXPECT_TRUE(stream->Finish().ok());
   EXPECT_EQ(ikd.Stop(SIGTERM), 0);
@@ -312,7 +303,7 @@ TEST(ConnectionLifetimeTest, OldConnectionIsClosedAfterAgePlusGrace) {
   grpc::ClientContext context;
   context.set_deadline(DeadlineIn(seconds(20)));
   auto stream = stub->SolveStream(&context);
-  ASSERT_TRUE(RoundTrip(stream.get(), 1));
+  ASSERT_TRUE(testing::StreamRoundTripIsCorrect(stream.get(), 1));
   // The stream stays idle; ikd ends it once the connection is past its age
   // and the grace period (gRPC adds up to 10% jitter to the age).
   v1::SolveResponse response;

@@ -108,15 +108,6 @@ TEST(MessageLimitsTest, OversizeRequestIsResourceExhaustedNamingTheLimit) {
   EXPECT_TRUE(testing::BatchIsCorrect(fits, response));
 }
 
-// One round trip on an open SolveStream.
-bool RoundTrip(
-    grpc::ClientReaderWriter<v1::SolveRequest, v1::SolveResponse>* stream,
-    std::size_t index) {
-  const v1::SolveRequest request = TestSolveRequest(index);
-  v1::SolveResponse response;
-  return stream->Write(request) && stream->Read(&response) &&
-         testing::SolveIsCorrect(request, response);
-}
 
 TEST(ConcurrencyLimitsTest, CallsPerConnectionAreBoundedAndTheRestQueue) {
   IkdProcess ikd({"--max-concurrent-streams", "2", "--metrics-listen", ""});
@@ -129,7 +120,7 @@ TEST(ConcurrencyLimitsTest, CallsPerConnectionAreBoundedAndTheRestQueue) {
   for (int i = 0; i < 2; ++i) {
     contexts[i].set_deadline(DeadlineIn(seconds(60)));
     streams[i] = stub->SolveStream(&contexts[i]);
-    ASSERT_TRUE(RoundTrip(streams[i].get(), i));
+    ASSERT_TRUE(testing::StreamRoundTripIsCorrect(streams[i].get(), i));
   }
   const v1::SolveRequest request = TestSolveRequest(7);
   v1::SolveResponse response;
@@ -162,7 +153,7 @@ TEST(ConcurrencyLimitsTest, CallsPerConnectionAreBoundedAndTheRestQueue) {
   EXPECT_TRUE(streams[0]->Finish().ok());
   queued.join();
   EXPECT_TRUE(queued_ok);
-  EXPECT_TRUE(RoundTrip(streams[1].get(), 9));
+  EXPECT_TRUE(testing::StreamRoundTripIsCorrect(streams[1].get(), 9));
   streams[1]->WritesDone();
   EXPECT_TRUE(streams[1]->Finish().ok());
 }

@@ -16,20 +16,10 @@ namespace {
 
 constexpr char kPromtool[] = "/usr/bin/promtool";
 
-// Sample name with labels as exposed (labels sorted by prometheus-cpp) ->
-// value.
 std::map<std::string, double> Scrape(const std::string& address) {
   int status = 0;
-  const std::string body = testing::HttpGet(address, "/metrics", &status);
+  testing::Samples samples = testing::ScrapeMetrics(address, &status);
   EXPECT_EQ(status, 200);
-  std::map<std::string, double> samples;
-  std::istringstream lines(body);
-  std::string line;
-  while (std::getline(lines, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    const std::size_t space = line.rfind(' ');
-    samples[line.substr(0, space)] = std::stod(line.substr(space + 1));
-  }
   return samples;
 }
 

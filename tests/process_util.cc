@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <regex>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -225,6 +226,29 @@ std::string HttpGet(const std::string& address, const std::string& path,
   }
   if (status) *status = std::atoi(response.c_str() + response.find(' ') + 1);
   return response.substr(body + 4);
+}
+
+Samples ScrapeMetrics(const std::string& metrics_address, int* status) {
+  int http_status = 0;
+  const std::string body = HttpGet(metrics_address, "/metrics", &http_status);
+  if (status) *status = http_status;
+  Samples samples;
+  if (http_status != 200) return samples;
+  std::istringstream lines(body);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const std::size_t space = line.rfind(' ');
+    if (space == std::string::npos) continue;
+    samples[line.substr(0, space)] =
+        std::strtod(line.c_str() + space + 1, nullptr);
+  }
+  return samples;
+}
+
+double SampleValue(const Samples& samples, const std::string& key) {
+  const auto it = samples.find(key);
+  return it == samples.end() ? 0.0 : it->second;
 }
 
 }  // namespace ik::testing

@@ -7,6 +7,7 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,15 @@ class IkdProcess {
 // empty string on any failure (with `status` set to 0).
 std::string HttpGet(const std::string& address, const std::string& path,
                     int* status = nullptr);
+
+// One scrape of http://address/metrics: sample (name with labels as exposed,
+// labels sorted by prometheus-cpp) -> value. Empty when the scrape failed;
+// `status` (when given) gets the HTTP status, 0 on failure.
+using Samples = std::map<std::string, double>;
+Samples ScrapeMetrics(const std::string& metrics_address, int* status = nullptr);
+
+// The value of `key` in `samples`, 0 when absent.
+double SampleValue(const Samples& samples, const std::string& key);
 
 }  // namespace ik::testing
 

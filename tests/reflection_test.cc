@@ -71,9 +71,12 @@ TEST_F(ReflectionTest, DescribesIkServiceMethods) {
     methods.push_back(method.name());
   }
   EXPECT_THAT(methods,
-              ::testing::ElementsAre("Solve", "SolveBatch", "SolveStream"));
-  EXPECT_TRUE(file.service(0).method(2).client_streaming());
-  EXPECT_TRUE(file.service(0).method(2).server_streaming());
+              ::testing::ElementsAre("Solve", "SolveBatch", "SolveStream",
+                                     "Solve3", "Solve3Batch", "Solve3Stream"));
+  for (int streaming : {2, 5}) {
+    EXPECT_TRUE(file.service(0).method(streaming).client_streaming());
+    EXPECT_TRUE(file.service(0).method(streaming).server_streaming());
+  }
 }
 
 TEST_F(ReflectionTest, UnknownSymbolIsNotFound) {

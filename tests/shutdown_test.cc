@@ -138,12 +138,6 @@ void RunLoad(const std::string& address, int thread, int max_calls,
   }
 }
 
-bool RoundTrip(SolveStream* stream, std::size_t index) {
-  const v1::SolveRequest request = TestSolveRequest(index);
-  v1::SolveResponse response;
-  return stream->Write(request) && stream->Read(&response) &&
-         testing::SolveIsCorrect(request, response);
-}
 
 TEST(GracefulShutdownTest, SigtermUnderLoadLosesNoAnsweredCall) {
   constexpr int kThreads = 6;
@@ -162,7 +156,7 @@ TEST(GracefulShutdownTest, SigtermUnderLoadLosesNoAnsweredCall) {
   grpc::ClientContext held_context;
   held_context.set_deadline(DeadlineIn(seconds(120)));
   std::unique_ptr<SolveStream> held = held_stub->SolveStream(&held_context);
-  ASSERT_TRUE(RoundTrip(held.get(), 1));
+  ASSERT_TRUE(testing::StreamRoundTripIsCorrect(held.get(), 1));
 
   LoadTally tally;
   std::atomic<bool> stop{false};
@@ -196,7 +190,7 @@ TEST(GracefulShutdownTest, SigtermUnderLoadLosesNoAnsweredCall) {
               "ikd is shutting down; retry on another replica");
   }
   // The call in flight goes on being served, then ends normally.
-  EXPECT_TRUE(RoundTrip(held.get(), 3));
+  EXPECT_TRUE(testing::StreamRoundTripIsCorrect(held.get(), 3));
   EXPECT_TRUE(held->WritesDone());
   EXPECT_TRUE(held->Finish().ok());
   const auto held_closed = Clock::now();
@@ -294,7 +288,7 @@ TEST(GracefulShutdownTest, GracePeriodBoundsTheDrain) {
   grpc::ClientContext context;
   context.set_deadline(DeadlineIn(seconds(60)));
   std::unique_ptr<SolveStream> stream = stub->SolveStream(&context);
-  ASSERT_TRUE(RoundTrip(stream.get(), 1));
+  ASSERT_TRUE(testing::StreamRoundTripIsCorrect(stream.get(), 1));
   // The client never closes its stream; the grace period ends the wait.
   const auto start = Clock::now();
   EXPECT_EQ(ikd.Stop(SIGTERM, seconds(10)), 0);
