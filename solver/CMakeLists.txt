@@ -1,7 +1,8 @@
 # The pure solver library: domain types, forward kinematics, the analytic
 # solver. No gRPC, protobuf or prometheus here, and none may be added.
 add_library(ik_solver
-  types.cc forward_kinematics.cc two_bone_solver.cc batch_kernel.cc)
+  types.cc forward_kinematics.cc two_bone_solver.cc batch_kernel.cc
+  reach_shaping.cc)
 add_library(ik::solver ALIAS ik_solver)
 target_include_directories(ik_solver PUBLIC ${PROJECT_SOURCE_DIR})
 # The batch kernel vectorises with libmvec's atan2/hypot/cos; see

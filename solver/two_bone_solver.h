@@ -51,7 +51,8 @@ struct Solution2 {
   Pose2 other_pose;
   // How much stretch scaled the bones, >= 1; 1 when not stretched.
   double stretch_factor = 1.0;
-  // How far softening held the end back, limb units; 0 when not softened.
+  // |target - softened target|, limb units (see reach_shaping.h); 0 when
+  // soften is off or not in effect.
   double soften_distance = 0.0;
 };
 
