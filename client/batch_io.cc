@@ -64,8 +64,8 @@ ParseResult<std::vector<Point2>> ReadCsv(std::istream& in) {
       continue;
     }
     if (comma == std::string_view::npos || second != std::string_view::npos) {
-      return Result::Error(
-          LineError(number, "expected two values x,y, got " + QuotedShort(text)));
+      return Result::Error(LineError(
+          number, "expected two values x,y, got " + QuotedShort(text)));
     }
     Point2 target;
     std::string error = CsvNumber(text.substr(0, comma), "x", &target.x);
@@ -113,7 +113,8 @@ ParseResult<std::vector<Point2>> ReadJsonl(std::istream& in) {
     std::string error = JsonNumber(object, "x", &target.x);
     if (error.empty()) error = JsonNumber(object, "y", &target.y);
     if (!error.empty()) {
-      return Result::Error(LineError(number, error + " in " + QuotedShort(line)));
+      return Result::Error(
+          LineError(number, error + " in " + QuotedShort(line)));
     }
     targets.push_back(target);
   }

@@ -1,16 +1,15 @@
 #!/usr/bin/env bash
 # Quick start, part 2: install dependencies, build, and run every test.
 #
-# Usage: scripts/test.sh [--full]
+# Usage: scripts/test.sh [--quick]
 #
 # Phases, each in its own build directory:
 #   normal  build/       the whole suite (unit, service, process, metrics)
 #   asan    build-asan/  the whole suite again under ASan + UBSan
 #   tsan    build-tsan/  the tests labelled "concurrency" under TSan
 #   fuzz    build-fuzz/  a bounded run of the request fuzzer (scripts/fuzz.sh)
-# By default (and in CI) only the normal phase runs: the sanitizer and fuzz
-# phases are not yet green and within CI's time on every run (see the
-# hardening issue's notes). --full (or IK_TEST_FULL=1) runs all four.
+# All four run by default (and in CI). --quick (or IK_TEST_QUICK=1) runs only
+# the normal phase, for a fast local loop.
 # Every phase runs even when an earlier one fails; the closing lines are each
 # phase's wall time and counts, then "N passed, N failed" over all phases
 # (a phase that fails to build counts as one failure). Exit 0 only when
@@ -19,13 +18,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-quick=1
-[[ ${IK_TEST_FULL:-0} == 1 ]] && quick=0
+quick=0
+[[ ${IK_TEST_QUICK:-0} == 1 ]] && quick=1
 for arg in "$@"; do
   case $arg in
-    --full) quick=0 ;;
     --quick) quick=1 ;;
-    *) echo "usage: scripts/test.sh [--full]" >&2; exit 2 ;;
+    --full) quick=0 ;;  # the default; kept for scripts that pass it
+    *) echo "usage: scripts/test.sh [--quick]" >&2; exit 2 ;;
   esac
 done
 # Seconds of bounded fuzzing in the full run.
@@ -43,7 +42,7 @@ fi
 # and for the tests and the ikd/ik processes they start. Options the caller
 # already set come last, so they win.
 root=$PWD
-export ASAN_OPTIONS="detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_stack_use_after_return=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
+export ASAN_OPTIONS="detect_leaks=1:quarantine_size_mb=16:check_initialization_order=1:strict_init_order=1:detect_stack_use_after_return=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
 export LSAN_OPTIONS="suppressions=$root/tests/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 # ignore_noninstrumented_modules: malloc, free and memcpy called from inside

@@ -32,7 +32,7 @@ target_link_libraries(ik_hardening_test_support
   PUBLIC ik_test_support ik::service GTest::gtest)
 target_compile_definitions(ik_hardening_test_support
   PRIVATE IK_CERT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/make_test_certs.sh")
-foreach(name limits_test keepalive_test tls_test)
+foreach(name limits_test keepalive_test tls_test wire_input_test)
   ik_test(${name} SOURCES ${name}.cc LIBS ik_hardening_test_support)
   add_dependencies(${name} ikd ik)
 endforeach()
@@ -81,8 +81,12 @@ ik_ecosystem_test(prometheus_config deploy_config_test.py PrometheusConfigTest)
 ik_ecosystem_test(compose deploy_config_test.py ComposeTest)
 ik_ecosystem_test(k8s_manifests deploy_config_test.py KubernetesTest)
 ik_ecosystem_test(dockerfile dockerfile_test.py DockerfileStructureTest)
-ik_ecosystem_test(docker_runtime_packages dockerfile_test.py
-                  RuntimePackagesTest)
+# The runtime image ships release binaries: a sanitizer build links runtime
+# libraries the image rightly lacks, so the check runs on plain builds only.
+if(IK_SANITIZE STREQUAL "")
+  ik_ecosystem_test(docker_runtime_packages dockerfile_test.py
+                    RuntimePackagesTest)
+endif()
 ik_ecosystem_test(dashboard dashboard_test.py)
 ik_ecosystem_test(prometheus_scrape prometheus_test.py)
 ik_ecosystem_test(python_client python_client_test.py)

@@ -22,6 +22,15 @@ namespace ik::testing {
 // `ik_rpc_requests_total{code="<code>",method="<method>"}`.
 std::string RequestsKey(const std::string& method, const std::string& code);
 
+// AddressSanitizer keeps freed memory in quarantine (scripts/test.sh caps it
+// at 16 MiB per process) and larger allocator caches, so memory bounds allow
+// this much more in an ASan build, in MiB; 0 in every other build.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr long kSanitizerRssAllowanceMib = 64;
+#else
+inline constexpr long kSanitizerRssAllowanceMib = 0;
+#endif
+
 // Resident set size of `pid` in KiB (VmRSS of /proc/PID/status), -1 when
 // unreadable.
 long VmRssKib(pid_t pid);

@@ -108,7 +108,6 @@ TEST(MessageLimitsTest, OversizeRequestIsResourceExhaustedNamingTheLimit) {
   EXPECT_TRUE(testing::BatchIsCorrect(fits, response));
 }
 
-
 TEST(ConcurrencyLimitsTest, CallsPerConnectionAreBoundedAndTheRestQueue) {
   IkdProcess ikd({"--max-concurrent-streams", "2", "--metrics-listen", ""});
   ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
@@ -223,7 +222,8 @@ TEST(ConcurrencyLimitsTest, FloodIsRefusedInPartInBoundedMemory) {
   // In-transit bytes are bounded by the quota and queued batches by the
   // worker queue (1 running + 4 queued, ~14 MB each), whatever the flood.
   const long growth_mib = (peak_rss - rss_before) / 1024;
-  EXPECT_LT(growth_mib, 256) << "peak RSS " << peak_rss / 1024 << " MiB";
+  EXPECT_LT(growth_mib, 256 + testing::kSanitizerRssAllowanceMib)
+      << "peak RSS " << peak_rss / 1024 << " MiB";
   std::printf(
       "flood: %d ok, %d RESOURCE_EXHAUSTED, %d UNAVAILABLE; ikd RSS "
       "%ld MiB before, peak %ld MiB\n",

@@ -130,7 +130,8 @@ TEST(LoadTest, ManyClientsForAFixedTimeWithoutErrorsOrGrowth) {
   const long rss_after = testing::VmRssKib(ikd.pid());
   std::printf("ikd RSS: %ld MiB before, %ld MiB after\n", rss_before / 1024,
               rss_after / 1024);
-  EXPECT_LT((rss_after - rss_before) / 1024, kMaxRssGrowthMib);
+  EXPECT_LT((rss_after - rss_before) / 1024,
+            kMaxRssGrowthMib + testing::kSanitizerRssAllowanceMib);
   EXPECT_EQ(ikd.Stop(SIGTERM), 0);
 }
 
