@@ -6,6 +6,7 @@ add_library(ik_service
   solve_handlers.cc
   service_metrics.cc
   worker_pool.cc
+  wire_codec.cc
   ik_service.cc
   ikd_server.cc
   stop_signal.cc)

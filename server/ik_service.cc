@@ -7,6 +7,7 @@
 
 #include "server/shadow_verifier.h"
 #include "server/solve_handlers.h"
+#include "server/wire_codec.h"
 
 namespace ik::server {
 namespace {
@@ -26,7 +27,7 @@ const Status kShuttingDown(StatusCode::UNAVAILABLE,
 // Answers one SolveStream request at a time, in order: read, solve, write,
 // read... so a slow reader applies back-pressure instead of queueing answers.
 class SolveStreamReactor final
-    : public grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse> {
+    : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer> {
  public:
   // A stream opened while draining is refused at once.
   SolveStreamReactor(ServiceMetrics& metrics, ShadowVerifier* verifier,
@@ -37,7 +38,7 @@ class SolveStreamReactor final
     if (refuse) {
       Finish(kShuttingDown);
     } else {
-      StartRead(&request_);
+      StartRead(&request_bytes_);
     }
   }
 
@@ -46,8 +47,12 @@ class SolveStreamReactor final
       Finish(Status::OK);
       return;
     }
-    response_.Clear();
-    const Status status = HandleSolve(request_, &response_);
+    Status status = ParseRequest(request_bytes_, &request_);
+    if (status.ok()) {
+      response_.Clear();
+      status = HandleSolve(request_, &response_);
+    }
+    if (status.ok()) status = SerializeAnswer(response_, &response_bytes_);
     if (!status.ok()) {
       Finish(Status(status.error_code(), "request[" + std::to_string(index_) +
                                              "]: " + status.error_message()));
@@ -55,7 +60,7 @@ class SolveStreamReactor final
     }
     metrics_.RecordSolves(static_cast<Outcome>(response_.outcome()));
     if (verifier_ != nullptr) verifier_->MaybeVerify(request_, response_);
-    StartWrite(&response_);
+    StartWrite(&response_bytes_);
   }
 
   void OnWriteDone(bool ok) override {
@@ -64,21 +69,22 @@ class SolveStreamReactor final
       return;
     }
     ++index_;
-    StartRead(&request_);
+    StartRead(&request_bytes_);
   }
 
   void OnDone() override { delete this; }
 
   void Finish(const Status& status) {
     recorder_.Finish(status.error_code());
-    grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>::Finish(
-        status);
+    grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>::Finish(status);
   }
 
  private:
   ServiceMetrics& metrics_;
   ShadowVerifier* verifier_;
   CallRecorder recorder_;
+  grpc::ByteBuffer request_bytes_;
+  grpc::ByteBuffer response_bytes_;
   v1::SolveRequest request_;
   v1::SolveResponse response_;
   std::size_t index_ = 0;
@@ -90,17 +96,22 @@ IkService::IkService(const Options& options, ServiceMetrics& metrics,
                      WorkerPool& pool, ShadowVerifier* verifier)
     : options_(options), metrics_(metrics), pool_(pool), verifier_(verifier) {}
 
-grpc::ServerUnaryReactor* IkService::Solve(grpc::CallbackServerContext* context,
-                                           const v1::SolveRequest* request,
-                                           v1::SolveResponse* response) {
+grpc::ServerUnaryReactor* IkService::Solve(
+    grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
+    grpc::ByteBuffer* response_bytes) {
   CallRecorder recorder(metrics_, Method::kSolve);
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  Status status = draining()                ? kShuttingDown
-                  : DeadlinePassed(context) ? kDeadlineExceeded
-                                            : HandleSolve(*request, response);
+  v1::SolveRequest request;
+  v1::SolveResponse response;
+  Status status = draining() ? kShuttingDown
+                  : DeadlinePassed(context)
+                      ? kDeadlineExceeded
+                      : ParseRequest(*request_bytes, &request);
+  if (status.ok()) status = HandleSolve(request, &response);
+  if (status.ok()) status = SerializeAnswer(response, response_bytes);
   if (status.ok()) {
-    metrics_.RecordSolves(static_cast<Outcome>(response->outcome()));
-    if (verifier_ != nullptr) verifier_->MaybeVerify(*request, *response);
+    metrics_.RecordSolves(static_cast<Outcome>(response.outcome()));
+    if (verifier_ != nullptr) verifier_->MaybeVerify(request, response);
   }
   recorder.Finish(status.error_code());
   reactor->Finish(status);
@@ -108,36 +119,51 @@ grpc::ServerUnaryReactor* IkService::Solve(grpc::CallbackServerContext* context,
 }
 
 grpc::ServerUnaryReactor* IkService::SolveBatch(
-    grpc::CallbackServerContext* context, const v1::SolveBatchRequest* request,
-    v1::SolveBatchResponse* response) {
+    grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
+    grpc::ByteBuffer* response_bytes) {
   auto recorder = std::make_shared<CallRecorder>(metrics_, Method::kSolveBatch);
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (draining()) {
+    recorder->Finish(kShuttingDown.error_code());
+    reactor->Finish(kShuttingDown);
+    return reactor;
+  }
+  // The messages live until the (possibly pooled) run has finished the call.
+  struct Messages {
+    v1::SolveBatchRequest request;
+    v1::SolveBatchResponse response;
+  };
+  auto messages = std::make_shared<Messages>();
+  if (Status parsed = ParseRequest(*request_bytes, &messages->request);
+      !parsed.ok()) {
+    recorder->Finish(parsed.error_code());
+    reactor->Finish(parsed);
+    return reactor;
+  }
   // Runs the batch and finishes the call; `context` stays valid until Finish.
-  auto run = [this, context, request, response, reactor, recorder] {
+  auto run = [this, context, messages, response_bytes, reactor, recorder] {
+    const v1::SolveBatchRequest& request = messages->request;
+    v1::SolveBatchResponse& response = messages->response;
     OutcomeCounts counts{};
-    const Status status =
-        DeadlinePassed(context)
-            ? kDeadlineExceeded
-            : HandleSolveBatch(
-                  *request, options_.max_batch,
-                  [context] { return context->IsCancelled(); }, response,
-                  &counts);
+    Status status = DeadlinePassed(context)
+                        ? kDeadlineExceeded
+                        : HandleSolveBatch(
+                              request, options_.max_batch,
+                              [context] { return context->IsCancelled(); },
+                              &response, &counts);
+    if (status.ok()) status = SerializeAnswer(response, response_bytes);
     if (status.ok()) {
       metrics_.RecordSolves(counts);
       metrics_.RecordBatchSize(
-          static_cast<std::size_t>(request->target_x_size()));
-      if (verifier_ != nullptr) {
-        verifier_->MaybeVerifyBatch(*request, *response);
-      }
+          static_cast<std::size_t>(request.target_x_size()));
+      if (verifier_ != nullptr) verifier_->MaybeVerifyBatch(request, response);
     }
     recorder->Finish(status.error_code());
     reactor->Finish(status);
   };
-  const auto targets = static_cast<std::size_t>(request->target_x_size());
-  if (draining()) {
-    recorder->Finish(kShuttingDown.error_code());
-    reactor->Finish(kShuttingDown);
-  } else if (targets <= kInlineBatchLimit || targets > options_.max_batch) {
+  const auto targets =
+      static_cast<std::size_t>(messages->request.target_x_size());
+  if (targets <= kInlineBatchLimit || targets > options_.max_batch) {
     run();
   } else if (!pool_.TrySubmit(run)) {
     const Status busy(StatusCode::RESOURCE_EXHAUSTED,
@@ -148,7 +174,7 @@ grpc::ServerUnaryReactor* IkService::SolveBatch(
   return reactor;
 }
 
-grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>*
+grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>*
 IkService::SolveStream(grpc::CallbackServerContext* context) {
   return new SolveStreamReactor(metrics_, verifier_, draining());
 }

@@ -19,7 +19,18 @@ class ShadowVerifier;
 // computations never hold gRPC's callback threads; smaller ones run inline.
 inline constexpr std::size_t kInlineBatchLimit = 4096;
 
-class IkService final : public v1::IkService::CallbackService {
+// The methods are raw (ByteBuffer in, ByteBuffer out) so that ikd parses
+// requests itself: see server/wire_codec.h for why.
+// Every method is on the callback API; the 2D ones are raw.
+using IkServiceBase = v1::IkService::WithRawCallbackMethod_Solve<
+    v1::IkService::WithRawCallbackMethod_SolveBatch<
+        v1::IkService::WithRawCallbackMethod_SolveStream<
+            v1::IkService::WithCallbackMethod_Solve3<
+                v1::IkService::WithCallbackMethod_Solve3Batch<
+                    v1::IkService::WithCallbackMethod_Solve3Stream<
+                        v1::IkService::Service>>>>>>;
+
+class IkService final : public IkServiceBase {
  public:
   struct Options {
     // Largest SolveBatch accepted; larger ones get RESOURCE_EXHAUSTED.
@@ -31,14 +42,15 @@ class IkService final : public v1::IkService::CallbackService {
   IkService(const Options& options, ServiceMetrics& metrics, WorkerPool& pool,
             ShadowVerifier* verifier);
 
+  // Each parses its request bytes (INVALID_ARGUMENT when they do not parse),
+  // then validates, solves and answers as ik.proto documents.
   grpc::ServerUnaryReactor* Solve(grpc::CallbackServerContext* context,
-                                  const v1::SolveRequest* request,
-                                  v1::SolveResponse* response) override;
-  grpc::ServerUnaryReactor* SolveBatch(
-      grpc::CallbackServerContext* context,
-      const v1::SolveBatchRequest* request,
-      v1::SolveBatchResponse* response) override;
-  grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* SolveStream(
+                                  const grpc::ByteBuffer* request,
+                                  grpc::ByteBuffer* response) override;
+  grpc::ServerUnaryReactor* SolveBatch(grpc::CallbackServerContext* context,
+                                       const grpc::ByteBuffer* request,
+                                       grpc::ByteBuffer* response) override;
+  grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* SolveStream(
       grpc::CallbackServerContext* context) override;
 
   // From now on new calls get UNAVAILABLE; calls already running (and open

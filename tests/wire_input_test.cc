@@ -31,6 +31,9 @@ using testing::IkdProcess;
 
 constexpr char kSolveMethod[] = "/ik.v1.IkService/Solve";
 constexpr char kBatchMethod[] = "/ik.v1.IkService/SolveBatch";
+constexpr char kStreamMethod[] = "/ik.v1.IkService/SolveStream";
+constexpr char kSolveType[] = "ik.v1.SolveRequest";
+constexpr char kBatchType[] = "ik.v1.SolveBatchRequest";
 
 struct RawAnswer {
   grpc::Status status;
@@ -78,6 +81,7 @@ RawAnswer CallRaw(const std::string& address, const std::string& method,
 struct BadBytes {
   const char* name;
   const char* method;
+  const char* type;  // the request's message type
   std::string bytes;
 };
 
@@ -91,20 +95,18 @@ std::string SerializedBatch() {
 
 class UnparsableRequestTest : public ::testing::TestWithParam<BadBytes> {};
 
-// gRPC parses the request before ikd's handler runs, so a message that does
-// not parse never reaches the solver. gRPC 1.51's callback API then answers
-// UNIMPLEMENTED with an empty message (server_callback_handlers.h: a failed
-// deserialization takes the same path as a missing reactor); the test pins
-// what matters whatever gRPC's code: refused, nothing solved, server intact.
-TEST_P(UnparsableRequestTest, IsRefusedWithoutReachingTheSolver) {
+// ikd parses request bytes itself (server/wire_codec.h), so a message that
+// does not parse is INVALID_ARGUMENT naming the message type, never reaches
+// the solver, and leaves the server serving.
+TEST_P(UnparsableRequestTest, IsInvalidArgumentNamingTheMessageType) {
   IkdProcess ikd;
   ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
   const RawAnswer answer =
       CallRaw(ikd.grpc_address(), GetParam().method, GetParam().bytes);
-  EXPECT_FALSE(answer.status.ok());
-  std::printf("%s: gRPC code %d '%s'\n", GetParam().name,
-              static_cast<int>(answer.status.error_code()),
-              answer.status.error_message().c_str());
+  EXPECT_EQ(answer.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(answer.status.error_message(),
+            std::string("request is not a valid ") + GetParam().type +
+                " (the bytes do not parse as protobuf)");
   EXPECT_TRUE(ServerStillAnswers(ikd.grpc_address()));
   // No solve was counted for the refused call.
   const testing::Samples samples =
@@ -120,17 +122,68 @@ TEST_P(UnparsableRequestTest, IsRefusedWithoutReachingTheSolver) {
 INSTANTIATE_TEST_SUITE_P(
     Bytes, UnparsableRequestTest,
     ::testing::Values(
-        BadBytes{"garbage_solve", kSolveMethod, std::string(16, '\xff')},
-        BadBytes{"garbage_batch", kBatchMethod, std::string(16, '\xff')},
-        BadBytes{"truncated_solve", kSolveMethod,
+        BadBytes{"garbage_solve", kSolveMethod, kSolveType,
+                 std::string(16, '\xff')},
+        BadBytes{"garbage_batch", kBatchMethod, kBatchType,
+                 std::string(16, '\xff')},
+        BadBytes{"truncated_solve", kSolveMethod, kSolveType,
                  SerializedSolve().substr(0, SerializedSolve().size() / 2)},
-        BadBytes{"truncated_batch", kBatchMethod,
+        BadBytes{"truncated_batch", kBatchMethod, kBatchType,
                  SerializedBatch().substr(0, SerializedBatch().size() - 3)},
         // A length prefix longer than the message.
-        BadBytes{"overlong_length", kSolveMethod, std::string("\x0a\x7f", 2)}),
+        BadBytes{"overlong_length", kSolveMethod, kSolveType,
+                 std::string("\x0a\x7f", 2)}),
     [](const ::testing::TestParamInfo<BadBytes>& info) {
       return std::string(info.param.name);
     });
+
+// On a stream, gRPC would report an unparsable message to the server as the
+// client's half-close (the stream ending OK, the message dropped); ikd parses
+// itself, so the stream ends INVALID_ARGUMENT naming the message's index,
+// after the answers to the good messages before it.
+TEST(WireInputTest, UnparsableStreamMessageEndsTheStreamNamingItsIndex) {
+  IkdProcess ikd;
+  ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
+  grpc::GenericStub stub(testing::OwnChannel(ikd.grpc_address()));
+  grpc::CompletionQueue queue;
+  grpc::ClientContext context;
+  context.set_deadline(testing::DeadlineIn(seconds(10)));
+  // Each operation is awaited before the next, so one tag suffices.
+  auto await = [&queue] {
+    void* tag = nullptr;
+    bool ok = false;
+    return queue.Next(&tag, &ok) && ok;
+  };
+  auto stream = stub.PrepareCall(&context, kStreamMethod, &queue);
+  stream->StartCall(nullptr);
+  ASSERT_TRUE(await());
+  auto write = [&](const std::string& bytes) {
+    grpc::Slice slice(bytes);
+    grpc::ByteBuffer buffer(&slice, 1);
+    stream->Write(buffer, nullptr);
+    return await();
+  };
+  ASSERT_TRUE(write(SerializedSolve()));
+  grpc::ByteBuffer answer;
+  stream->Read(&answer, nullptr);
+  ASSERT_TRUE(await()) << "the good message is answered";
+  ASSERT_TRUE(write(std::string(16, '\xff')));
+  stream->Read(&answer, nullptr);
+  EXPECT_FALSE(await()) << "no answer to the garbage";
+  grpc::Status status;
+  stream->Finish(&status, nullptr);
+  await();  // Finish always completes ok; the status is what matters
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(),
+            "request[1]: request is not a valid ik.v1.SolveRequest (the bytes "
+            "do not parse as protobuf)");
+  queue.Shutdown();
+  void* tag = nullptr;
+  bool ok = false;
+  while (queue.Next(&tag, &ok)) {
+  }
+  EXPECT_TRUE(ServerStillAnswers(ikd.grpc_address()));
+}
 
 // Unknown fields (a newer client's additions) are skipped, as proto3
 // requires: the answer is exactly the one for the known fields alone.

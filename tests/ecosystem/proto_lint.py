@@ -48,7 +48,6 @@ IGNORE_ONLY = {
         "ik.v1.IkService.SolveStream": "streams Solve's own messages by "
                                        "design (one SolveResponse per "
                                        "SolveRequest)",
-    },
         "ik.v1.IkService.Solve3Stream": "streams Solve3's own messages, as "
                                         "SolveStream does Solve's",
     },
