@@ -1,7 +1,7 @@
 # The pure solver library: domain types, forward kinematics, the analytic
 # solver. No gRPC, protobuf or prometheus here, and none may be added.
 add_library(ik_solver
-  types.cc forward_kinematics.cc two_bone_solver.cc batch_kernel.cc
+  types.cc forward_kinematics.cc two_bone_solver.cc batch_kernel.cc joint_limits.cc
   reach_shaping.cc)
 add_library(ik::solver ALIAS ik_solver)
 target_include_directories(ik_solver PUBLIC ${PROJECT_SOURCE_DIR})
@@ -18,6 +18,9 @@ target_link_libraries(ik_solver PRIVATE mvec m)
 if(IK_BUILD_TESTS)
   ik_test(two_bone_solver_test SOURCES two_bone_solver_test.cc LIBS ik::solver)
   ik_test(batch_kernel_test SOURCES batch_kernel_test.cc LIBS ik::solver)
+  ik_test(reach_shaping_test SOURCES reach_shaping_test.cc LIBS ik::solver)
+  ik_test(joint_limits_test SOURCES joint_limits_test.cc LIBS ik::solver)
+  ik_test(two_bone_solver_options_test SOURCES two_bone_solver_options_test.cc LIBS ik::solver)
   ik_test(forward_kinematics_test SOURCES forward_kinematics_test.cc
           LIBS ik::solver)
 endif()

@@ -155,8 +155,13 @@ double EffectiveTolerance(const Limb2& limb, double requested_tolerance) {
   return kDefaultRelativeTolerance * (limb.upper_length + limb.lower_length);
 }
 
-Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
-                       const SolveOptions& options) {
+namespace {
+
+// The outcome table (with stretch when `stretch` is enabled); no soften, no
+// limits.
+Solution2 SolveTable(const Limb2& limb, Vec2 target,
+                     const SolveOptions& options,
+                     const StretchOptions& stretch) {
   const ScaledGeometry g =
       Scale(limb, target, EffectiveTolerance(limb, options.tolerance));
   const double d = g.unscaled_distance;
@@ -185,6 +190,18 @@ Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
   // the square root of a negative number). A correctly rounded difference has
   // the sign of the exact one, so the reached branch really has f < d < s.
   if (d - sum > tolerance) {
+    const double factor =
+        stretch.enabled ? StretchFactor(stretch, d, sum, tolerance) : 1.0;
+    if (factor > 1.0) {
+      const Limb2 scaled{limb.root, limb.upper_length * factor,
+                         limb.lower_length * factor};
+      Solution2 solution =
+          Answer(d - factor * sum <= tolerance ? Outcome::kReachedSingular
+                                               : Outcome::kTooFar,
+                 ForwardKinematics(scaled, stretched_rad(), 0.0), target);
+      solution.stretch_factor = factor;
+      return solution;
+    }
     return Answer(Outcome::kTooFar,
                   ForwardKinematics(limb, stretched_rad(), 0.0), target);
   }
@@ -210,11 +227,85 @@ Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
   return solution;
 }
 
+// The limits rule of SolveTwoBone applied to the unlimited `solution`.
+Solution2 ApplyLimits(const Limb2& limb, Vec2 target, const JointLimits& limits,
+                      Solution2 solution) {
+  const bool mirror_allowed = solution.outcome == Outcome::kReached &&
+                              solution.has_other_pose &&
+                              SatisfiesLimits(limits, solution.other_pose);
+  if (!SatisfiesLimits(limits, solution.pose)) {
+    if (mirror_allowed) {
+      solution.pose = solution.other_pose;
+      solution.miss_distance = Distance(solution.pose.end, target);
+    } else {
+      solution = Answer(Outcome::kLimited,
+                        ClosestPoseWithinLimits(limb, target, limits), target);
+    }
+  }
+  solution.has_other_pose = false;
+  solution.other_pose = Pose2{};
+  return solution;
+}
+
+}  // namespace
+
+Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
+                       const SolveOptions& options) {
+  if (options.limits) {
+    return ApplyLimits(limb, target, *options.limits,
+                       SolveTable(limb, target, options, StretchOptions{}));
+  }
+  if (options.soften > 0.0) {
+    const double dx = target.x - limb.root.x;
+    const double dy = target.y - limb.root.y;
+    const double d = internal::RobustDistance(dx, dy);
+    const double softened = SoftenedDistance(
+        options.soften, d, limb.upper_length + limb.lower_length);
+    if (softened < d) {
+      // d > softened >= 0 here. Direction first, then length, so that a
+      // target far from a tiny limb loses no digits.
+      const Vec2 aim{limb.root.x + dx / d * softened,
+                     limb.root.y + dy / d * softened};
+      Solution2 solution = SolveTable(limb, aim, options, StretchOptions{});
+      solution.miss_distance = Distance(solution.pose.end, target);
+      solution.soften_distance = d - softened;
+      solution.has_other_pose = false;
+      solution.other_pose = Pose2{};
+      return solution;
+    }
+    return SolveTable(limb, target, options, StretchOptions{});
+  }
+  return SolveTable(limb, target, options, options.stretch);
+}
+
 void SolveTwoBoneBatch(const Limb2& limb, std::span<const double> target_x,
                        std::span<const double> target_y,
                        const SolveOptions& options, const BatchOutput& output) {
-  internal::SolveBatchKernel(internal::BestIsa(), limb, target_x, target_y,
-                             options, output);
+  const bool shaped = options.limits.has_value() || options.stretch.enabled ||
+                      options.soften > 0.0;
+  if (!shaped) {
+    internal::SolveBatchKernel(internal::BestIsa(), limb, target_x, target_y,
+                               options, output);
+    std::fill(output.stretch_factor.begin(), output.stretch_factor.end(), 1.0);
+    std::fill(output.soften_distance.begin(), output.soften_distance.end(),
+              0.0);
+    return;
+  }
+  for (std::size_t i = 0; i < target_x.size(); ++i) {
+    const Solution2 s = SolveTwoBone(limb, {target_x[i], target_y[i]}, options);
+    output.outcome[i] = s.outcome;
+    output.shoulder_angle_rad[i] = s.pose.shoulder_angle_rad;
+    output.elbow_angle_rad[i] = s.pose.elbow_angle_rad;
+    output.miss_distance[i] = s.miss_distance;
+    output.end_x[i] = s.pose.end.x;
+    output.end_y[i] = s.pose.end.y;
+    if (!output.stretch_factor.empty()) {
+      output.stretch_factor[i] = s.stretch_factor;
+    }
+    if (!output.soften_distance.empty()) {
+      output.soften_distance[i] = s.soften_distance;
+    }
+  }
 }
 
 }  // namespace ik

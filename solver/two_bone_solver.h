@@ -12,8 +12,11 @@
 #define IK_SOLVER_TWO_BONE_SOLVER_H_
 
 #include <cstddef>
+#include <optional>
 #include <span>
 
+#include "solver/joint_limits.h"
+#include "solver/reach_shaping.h"
 #include "solver/types.h"
 
 namespace ik {
@@ -38,6 +41,14 @@ struct SolveOptions {
   // Where the upper bone points when the target is at the root. Any length;
   // the zero vector means +x.
   Vec2 reference_direction{1.0, 0.0};
+  // Joint limits (joint_limits.h); unset = none. When set, stretch and soften
+  // are ignored (the service refuses the combination).
+  std::optional<JointLimits> limits;
+  // Stretch (reach_shaping.h); off by default. max_ratio finite and >= 1.
+  StretchOptions stretch;
+  // Soft IK (reach_shaping.h), in [0, 1]; 0 = off. When > 0, stretch is
+  // ignored (the service refuses the combination).
+  double soften = 0.0;
 };
 
 struct Solution2 {
@@ -74,12 +85,34 @@ double EffectiveTolerance(const Limb2& limb, double requested_tolerance);
 //   kTooClose:        folded, end on the ray root->target at distance f;
 //                     miss = f - d.
 //   kTargetAtRoot:    folded, upper bone along the reference direction.
+//
+// With every option below off (the defaults) the answer is bit-identical to
+// that of a solver without them. The options, in the order they apply:
+//   soften > 0: with d = |target - root|, s = upper + lower and
+//     d' = SoftenedDistance(soften, d, s): when d' < d the solver solves the
+//     softened target t' on the ray root->target at distance d' with the
+//     rules above; outcome and pose are t''s, soften_distance = d - d',
+//     miss_distance = |end - target| (so it includes soften_distance), and
+//     there is no other_pose. When d' == d (d <= s - soften * s) the answer
+//     is exactly the one without soften.
+//   stretch.enabled, d - s > tol (tolerance as EffectiveTolerance): both
+//     bones scale by k = StretchFactor(stretch, d, s, tol) and the limb points
+//     straight at the target (elbow 0), positions from the scaled lengths;
+//     kReachedSingular when d - k * s <= tol, else kTooFar with miss
+//     ~ d - k * s. stretch_factor = k (1 in every other case).
+//   limits set (then soften and stretch are ignored): the answer above is
+//     returned when its pose satisfies the limits (SatisfiesLimits); else, if
+//     the outcome is kReached and the mirror pose satisfies them, the mirror
+//     pose as kReached; else ClosestPoseWithinLimits as kLimited with
+//     miss_distance = |end - target|. other_pose is never set with limits.
 // Never returns NaN or infinity. Computation is scaled by a power of two of
 // the bone lengths, so accuracy is the same for limbs from 1e-300 to 1e300.
 Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
                        const SolveOptions& options);
 
-// Packed answers of SolveTwoBoneBatch; every span has the batch's size.
+// Packed answers of SolveTwoBoneBatch; every span has the batch's size,
+// except the optional ones, which are either empty (not written) or of the
+// batch's size.
 struct BatchOutput {
   std::span<Outcome> outcome;
   std::span<double> shoulder_angle_rad;
@@ -87,11 +120,17 @@ struct BatchOutput {
   std::span<double> miss_distance;
   std::span<double> end_x;
   std::span<double> end_y;
+  // Optional: Solution2::stretch_factor and Solution2::soften_distance.
+  std::span<double> stretch_factor = {};
+  std::span<double> soften_distance = {};
 };
 
 // Solves one limb for many targets: entry i of each output is SolveTwoBone's
 // answer for (target_x[i], target_y[i]). Same preconditions as SolveTwoBone,
 // for every target; in addition every span has target_x.size() elements.
+// With limits, stretch and soften off this runs the vectorised kernel
+// (batch_kernel.h, equal to SolveTwoBone within ~1e-15 relative); with any of
+// them on it calls SolveTwoBone per target (bit-identical to it).
 void SolveTwoBoneBatch(const Limb2& limb, std::span<const double> target_x,
                        std::span<const double> target_y,
                        const SolveOptions& options, const BatchOutput& output);
