@@ -22,14 +22,38 @@ Bend ToDomain(v1::Bend bend) {
   return bend == v1::BEND_NEGATIVE ? Bend::kNegative : Bend::kPositive;
 }
 
+JointLimits ToDomain(const v1::JointLimits& limits) {
+  return {.shoulder_min_rad = limits.shoulder_min(),
+          .shoulder_max_rad = limits.shoulder_max(),
+          .elbow_min_rad = limits.elbow_min(),
+          .elbow_max_rad = limits.elbow_max()};
+}
+
+StretchOptions ToDomain(const v1::Stretch& stretch) {
+  // A disabled Stretch is ignored: its max_ratio is not validated either.
+  if (!stretch.enabled()) return {};
+  return {.enabled = true, .max_ratio = stretch.max_ratio()};
+}
+
 SolveOptions ToSolveOptions(const v1::SolveRequest& request) {
-  return {.bend = ToDomain(request.bend()),
-          .tolerance = request.tolerance(),
-          .reference_direction = ToDomain(request.reference_direction())};
+  SolveOptions options;
+  options.bend = ToDomain(request.bend());
+  options.tolerance = request.tolerance();
+  options.reference_direction = ToDomain(request.reference_direction());
+  if (request.has_limits()) options.limits = ToDomain(request.limits());
+  options.stretch = ToDomain(request.stretch());
+  options.soften = request.soften();
+  return options;
 }
 
 SolveOptions ToSolveOptions(const v1::SolveBatchRequest& request) {
-  return {.bend = ToDomain(request.bend()), .tolerance = request.tolerance()};
+  SolveOptions options;
+  options.bend = ToDomain(request.bend());
+  options.tolerance = request.tolerance();
+  if (request.has_limits()) options.limits = ToDomain(request.limits());
+  options.stretch = ToDomain(request.stretch());
+  options.soften = request.soften();
+  return options;
 }
 
 void ToProto(Vec2 v, v1::Vec2* out) {

@@ -15,7 +15,11 @@ Vec2 ToDomain(const v1::Vec2& v);
 Limb2 ToDomain(const v1::Limb2& limb);
 // BEND_UNSPECIFIED means positive.
 Bend ToDomain(v1::Bend bend);
+JointLimits ToDomain(const v1::JointLimits& limits);
+// A disabled Stretch converts to the default (off) StretchOptions.
+StretchOptions ToDomain(const v1::Stretch& stretch);
 // The reference direction defaults to +x (the solver treats (0,0) as +x).
+// Limits are set only when the request has them; stretch and soften copied.
 SolveOptions ToSolveOptions(const v1::SolveRequest& request);
 SolveOptions ToSolveOptions(const v1::SolveBatchRequest& request);
 

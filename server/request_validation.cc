@@ -3,6 +3,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <numbers>
 #include <optional>
 #include <string_view>
 
@@ -69,12 +70,89 @@ Check CheckBend(int bend) {
   return Violation{"bend", "", kBendRule, static_cast<double>(bend)};
 }
 
+constexpr std::string_view kAngleBoundRule =
+    "must be finite and within [-pi, pi]";
+constexpr std::string_view kMaxRatioRule = "must be finite and >= 1";
+constexpr std::string_view kSoftenRule = "must be in [0, 1]";
+
+// Each bound finite within [-pi, pi] (kLimitSlackRad is no licence to exceed
+// it: the bounds are the caller's numbers).
+Check CheckAngleBound(std::string_view field, double value) {
+  if (std::isfinite(value) && std::abs(value) <= std::numbers::pi) {
+    return std::nullopt;
+  }
+  return Violation{field, "", kAngleBoundRule, value};
+}
+
+Check CheckStretch(const v1::Stretch& stretch) {
+  // A disabled Stretch is ignored, whatever its max_ratio.
+  if (!stretch.enabled()) return std::nullopt;
+  const double ratio = stretch.max_ratio();
+  if (std::isfinite(ratio) && ratio >= 1.0) return std::nullopt;
+  return Violation{"stretch.max_ratio", "", kMaxRatioRule, ratio};
+}
+
+Check CheckSoften(double soften) {
+  if (soften >= 0.0 && soften <= 1.0) return std::nullopt;
+  return Violation{"soften", "", kSoftenRule, soften};
+}
+
+Status InvalidArgument(std::string message) {
+  return Status(StatusCode::INVALID_ARGUMENT, std::move(message));
+}
+
 Status InvalidArgument(const Violation& v) {
   std::string message;
   message.append(v.field).append(v.index).append(v.field_suffix);
   message.append(" ").append(v.rule).append(", got ");
   message.append(FormatValue(v.value));
   return Status(StatusCode::INVALID_ARGUMENT, std::move(message));
+}
+
+// Limits, stretch and soften, shared by Solve and SolveBatch: each field's
+// own rule first, then min <= max, then the combinations this version
+// refuses.
+Status CheckReachOptions(bool has_limits, const v1::JointLimits& limits,
+                         const v1::Stretch& stretch, double soften) {
+  Check c;
+  if (has_limits) {
+    if (!c) c = CheckAngleBound("limits.shoulder_min", limits.shoulder_min());
+    if (!c) c = CheckAngleBound("limits.shoulder_max", limits.shoulder_max());
+    if (!c) c = CheckAngleBound("limits.elbow_min", limits.elbow_min());
+    if (!c) c = CheckAngleBound("limits.elbow_max", limits.elbow_max());
+  }
+  if (!c) c = CheckStretch(stretch);
+  if (!c) c = CheckSoften(soften);
+  if (c) return InvalidArgument(*c);
+  if (has_limits) {
+    if (limits.shoulder_min() > limits.shoulder_max()) {
+      return InvalidArgument(
+          "limits.shoulder_min must be <= limits.shoulder_max, got " +
+          FormatValue(limits.shoulder_min()) + " > " +
+          FormatValue(limits.shoulder_max()));
+    }
+    if (limits.elbow_min() > limits.elbow_max()) {
+      return InvalidArgument(
+          "limits.elbow_min must be <= limits.elbow_max, got " +
+          FormatValue(limits.elbow_min()) + " > " +
+          FormatValue(limits.elbow_max()));
+    }
+    if (stretch.enabled()) {
+      return InvalidArgument(
+          "limits cannot be combined with stretch, got stretch.enabled true");
+    }
+    if (soften > 0.0) {
+      return InvalidArgument(
+          "limits cannot be combined with soften, got soften " +
+          FormatValue(soften));
+    }
+  }
+  if (stretch.enabled() && soften > 0.0) {
+    return InvalidArgument(
+        "stretch cannot be combined with soften, got soften " +
+        FormatValue(soften));
+  }
+  return Status::OK;
 }
 
 }  // namespace
@@ -91,7 +169,9 @@ Status ValidateSolveRequest(const v1::SolveRequest& request) {
   if (!c) c = CheckBend(request.bend());
   if (!c) c = CheckTolerance(request.tolerance());
   if (!c) c = CheckVec2("reference_direction", request.reference_direction());
-  return c ? InvalidArgument(*c) : Status::OK;
+  if (c) return InvalidArgument(*c);
+  return CheckReachOptions(request.has_limits(), request.limits(),
+                           request.stretch(), request.soften());
 }
 
 Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
@@ -113,6 +193,11 @@ Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
   if (!c) c = CheckBend(request.bend());
   if (!c) c = CheckTolerance(request.tolerance());
   if (c) return InvalidArgument(*c);
+  if (Status status = CheckReachOptions(request.has_limits(), request.limits(),
+                                        request.stretch(), request.soften());
+      !status.ok()) {
+    return status;
+  }
   for (std::size_t i = 0; i < count; ++i) {
     const double x = request.target_x(static_cast<int>(i));
     const double y = request.target_y(static_cast<int>(i));

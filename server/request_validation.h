@@ -22,11 +22,18 @@ namespace ik::server {
 std::string FormatValue(double value);
 
 // Checks a Solve (or one SolveStream) request. OK or INVALID_ARGUMENT.
+// Besides limb, target, bend, tolerance and reference direction: limits (when
+// set) each bound finite within [-pi, pi] and min <= max ("limits.elbow_min
+// must be <= limits.elbow_max, got 1 > 0.5"); stretch.max_ratio finite and
+// >= 1 when stretch.enabled (a disabled Stretch is ignored); soften in [0, 1]
+// (NaN refused); and no two of limits, enabled stretch and soften > 0
+// together ("limits cannot be combined with soften, got soften 0.2").
 grpc::Status ValidateSolveRequest(const v1::SolveRequest& request);
 
 // Checks a SolveBatch request: the limb, bend and tolerance as for Solve, the
 // target arrays of equal length (OK when both are empty) with every value
-// finite and bounded, and at most `max_batch` targets (RESOURCE_EXHAUSTED).
+// finite and bounded, limits, stretch and soften as for Solve, and at most
+// `max_batch` targets (RESOURCE_EXHAUSTED).
 grpc::Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
                                        std::size_t max_batch);
 

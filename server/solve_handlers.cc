@@ -19,6 +19,12 @@ std::span<double> Packed(google::protobuf::RepeatedField<double>* field,
   return {field->mutable_data(), n};
 }
 
+// The chunk [begin, begin + size) of an optional output; empty stays empty.
+std::span<double> Chunk(std::span<double> values, std::size_t begin,
+                        std::size_t size) {
+  return values.empty() ? values : values.subspan(begin, size);
+}
+
 }  // namespace
 
 grpc::Status HandleSolve(const v1::SolveRequest& request,
@@ -46,12 +52,18 @@ grpc::Status HandleSolveBatch(const v1::SolveBatchRequest& request,
   const Limb2 limb = ToDomain(request.limb());
   const SolveOptions options = ToSolveOptions(request);
   std::vector<Outcome> outcomes(n);
-  const BatchOutput output{outcomes,
-                           Packed(response->mutable_shoulder_angle(), n),
-                           Packed(response->mutable_elbow_angle(), n),
-                           Packed(response->mutable_miss_distance(), n),
-                           Packed(response->mutable_end_x(), n),
-                           Packed(response->mutable_end_y(), n)};
+  // stretch_factor and soften_distance only when the request enables them.
+  const BatchOutput output{
+      outcomes,
+      Packed(response->mutable_shoulder_angle(), n),
+      Packed(response->mutable_elbow_angle(), n),
+      Packed(response->mutable_miss_distance(), n),
+      Packed(response->mutable_end_x(), n),
+      Packed(response->mutable_end_y(), n),
+      options.stretch.enabled ? Packed(response->mutable_stretch_factor(), n)
+                              : std::span<double>(),
+      options.soften > 0.0 ? Packed(response->mutable_soften_distance(), n)
+                           : std::span<double>()};
   const std::span<const double> xs(request.target_x().data(), n);
   const std::span<const double> ys(request.target_y().data(), n);
   for (std::size_t begin = 0; begin < n; begin += kBatchChunk) {
@@ -69,7 +81,9 @@ grpc::Status HandleSolveBatch(const v1::SolveBatchRequest& request,
          output.shoulder_angle_rad.subspan(begin, size),
          output.elbow_angle_rad.subspan(begin, size),
          output.miss_distance.subspan(begin, size),
-         output.end_x.subspan(begin, size), output.end_y.subspan(begin, size)});
+         output.end_x.subspan(begin, size), output.end_y.subspan(begin, size),
+         Chunk(output.stretch_factor, begin, size),
+         Chunk(output.soften_distance, begin, size)});
   }
   auto* outcome_field = response->mutable_outcome();
   outcome_field->Resize(static_cast<int>(n), v1::OUTCOME_UNSPECIFIED);

@@ -5,6 +5,8 @@ target_link_libraries(ik_test_support PUBLIC Threads::Threads)
 
 # --- service (server/) tests -------------------------------------------------
 ik_test(ik_service_test SOURCES ik_service_test.cc LIBS ik::service)
+ik_test(ik_service_limits_test SOURCES ik_service_limits_test.cc
+        LIBS ik::service ik_test_support)
 
 # Reflection client stubs for tests only; this binary talks to an ikd process
 # and links no server code, so its generated classes cannot clash with the
