@@ -8,6 +8,7 @@ add_library(ik_client_lib
   health.cc
   load.cc
   options.cc
+  reach_options.cc
   solve.cc)
 add_library(ik::client ALIAS ik_client_lib)
 target_link_libraries(ik_client_lib

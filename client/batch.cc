@@ -22,6 +22,7 @@ CommandResult SolveChunk(ik::v1::IkService::Stub& stub,
   FillLimb(options.limb, request.mutable_limb());
   request.set_bend(options.limb.bend);
   request.set_tolerance(options.limb.tolerance);
+  FillReach(options.reach, &request);
   request.mutable_target_x()->Reserve(static_cast<int>(end - begin));
   request.mutable_target_y()->Reserve(static_cast<int>(end - begin));
   for (std::size_t i = begin; i < end; ++i) {
@@ -39,7 +40,9 @@ CommandResult SolveChunk(ik::v1::IkService::Stub& stub,
   const int n = static_cast<int>(end - begin);
   if (response.outcome_size() != n || response.shoulder_angle_size() != n ||
       response.elbow_angle_size() != n || response.miss_distance_size() != n ||
-      response.end_x_size() != n || response.end_y_size() != n) {
+      response.end_x_size() != n || response.end_y_size() != n ||
+      (options.reach.stretch && response.stretch_factor_size() != n) ||
+      (options.reach.soften != 0.0 && response.soften_distance_size() != n)) {
     return CommandResult::Failure(
         "SolveBatch failed: the answer does not hold exactly " +
         std::to_string(n) + " results");
@@ -55,6 +58,10 @@ CommandResult SolveChunk(ik::v1::IkService::Stub& stub,
     row.miss_distance = response.miss_distance(i);
     row.end_x = response.end_x(i);
     row.end_y = response.end_y(i);
+    if (options.reach.stretch) row.stretch_factor = response.stretch_factor(i);
+    if (options.reach.soften != 0.0) {
+      row.soften_distance = response.soften_distance(i);
+    }
     text += FormatResultRow(row, options.format);
   }
   out << text;
@@ -92,7 +99,9 @@ CommandResult RunBatch(const ConnectionOptions& connection,
     }
   }
   std::ostream& out = to_stdout ? stdout_stream : out_file;
-  if (options.format == BatchFormat::kCsv) out << CsvResultHeader();
+  if (options.format == BatchFormat::kCsv) {
+    out << CsvResultHeader(options.reach.stretch, options.reach.soften != 0.0);
+  }
 
   const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
   const std::size_t total = targets.value.size();

@@ -11,6 +11,7 @@
 #include "client/channel.h"
 #include "client/command_result.h"
 #include "client/options.h"
+#include "client/reach_options.h"
 
 namespace ik::client {
 
@@ -22,6 +23,9 @@ struct BatchOptions {
   std::string out_path;                         // "-" writes `stdout_stream`.
   BatchFormat format = BatchFormat::kCsv;       // Input and output alike.
   std::int64_t chunk_size = kDefaultChunkSize;  // Targets per call, >= 1.
+  // Limits (radians), stretch, soften for every target; the output gains a
+  // stretch_factor / soften_distance column when stretch / soften is on.
+  ReachOptions reach;
 };
 
 // Reads and checks every target first, then sends them in order as

@@ -64,8 +64,8 @@ ParseResult<std::vector<Point2>> ReadCsv(std::istream& in) {
       continue;
     }
     if (comma == std::string_view::npos || second != std::string_view::npos) {
-      return Result::Error(
-          LineError(number, "expected two values x,y, got " + QuotedShort(text)));
+      return Result::Error(LineError(
+          number, "expected two values x,y, got " + QuotedShort(text)));
     }
     Point2 target;
     std::string error = CsvNumber(text.substr(0, comma), "x", &target.x);
@@ -113,7 +113,8 @@ ParseResult<std::vector<Point2>> ReadJsonl(std::istream& in) {
     std::string error = JsonNumber(object, "x", &target.x);
     if (error.empty()) error = JsonNumber(object, "y", &target.y);
     if (!error.empty()) {
-      return Result::Error(LineError(number, error + " in " + QuotedShort(line)));
+      return Result::Error(
+          LineError(number, error + " in " + QuotedShort(line)));
     }
     targets.push_back(target);
   }
@@ -137,8 +138,12 @@ ParseResult<std::vector<Point2>> ReadTargets(std::istream& in,
   return format == BatchFormat::kCsv ? ReadCsv(in) : ReadJsonl(in);
 }
 
-std::string CsvResultHeader() {
-  return "x,y,outcome,shoulder_angle,elbow_angle,miss_distance,end_x,end_y\n";
+std::string CsvResultHeader(bool stretch_factor, bool soften_distance) {
+  std::string header =
+      "x,y,outcome,shoulder_angle,elbow_angle,miss_distance,end_x,end_y";
+  if (stretch_factor) header += ",stretch_factor";
+  if (soften_distance) header += ",soften_distance";
+  return header + "\n";
 }
 
 std::string FormatResultRow(const BatchResultRow& row, BatchFormat format) {
@@ -152,6 +157,8 @@ std::string FormatResultRow(const BatchResultRow& row, BatchFormat format) {
     object["miss_distance"] = row.miss_distance;
     object["end_x"] = row.end_x;
     object["end_y"] = row.end_y;
+    if (row.stretch_factor) object["stretch_factor"] = *row.stretch_factor;
+    if (row.soften_distance) object["soften_distance"] = *row.soften_distance;
     return object.dump() + "\n";
   }
   std::string out;
@@ -165,6 +172,12 @@ std::string FormatResultRow(const BatchResultRow& row, BatchFormat format) {
                              row.miss_distance, row.end_x, row.end_y}) {
     out += ',';
     out += FormatNumber(value);
+  }
+  for (const std::optional<double>& value :
+       {row.stretch_factor, row.soften_distance}) {
+    if (!value) continue;
+    out += ',';
+    out += FormatNumber(*value);
   }
   out += '\n';
   return out;

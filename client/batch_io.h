@@ -4,6 +4,7 @@
 #define IK_CLIENT_BATCH_IO_H_
 
 #include <istream>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <string_view>
@@ -39,15 +40,20 @@ struct BatchResultRow {
   double miss_distance = 0.0;
   double end_x = 0.0;
   double end_y = 0.0;
+  // Optional columns, present when the request enabled stretch / soften.
+  std::optional<double> stretch_factor;
+  std::optional<double> soften_distance;
 };
 
 // The CSV header line, '\n'-terminated:
-// "x,y,outcome,shoulder_angle,elbow_angle,miss_distance,end_x,end_y".
-std::string CsvResultHeader();
+// "x,y,outcome,shoulder_angle,elbow_angle,miss_distance,end_x,end_y", then
+// ",stretch_factor" and ",soften_distance" when asked for.
+std::string CsvResultHeader(bool stretch_factor = false,
+                            bool soften_distance = false);
 
 // One output line ('\n'-terminated): a CSV row in header order, or a JSON
-// object with the header's names as keys. Numbers round-trip exactly; the
-// outcome is its enum name.
+// object with the header's names as keys (the optional columns when the row
+// has them). Numbers round-trip exactly; the outcome is its enum name.
 std::string FormatResultRow(const BatchResultRow& row, BatchFormat format);
 
 }  // namespace ik::client

@@ -49,13 +49,21 @@ void ConvertAnglesToDegrees(ik::v1::SolveResponse* response) {
 }
 
 std::string FormatSolveText(const ik::v1::SolveResponse& response,
-                            AngleUnit unit) {
+                            AngleUnit unit, ShownFields shown) {
   const char* unit_name = unit == AngleUnit::kDegrees ? "deg" : "rad";
   std::string out =
       "outcome:          " + OutcomeName(response.outcome()) + "\n";
   out += "pose (requested bend):\n";
   AppendPose(response.pose(), unit_name, &out);
   out += "miss_distance:    " + FormatNumber(response.miss_distance()) + "\n";
+  if (shown.stretch_factor) {
+    out +=
+        "stretch_factor:   " + FormatNumber(response.stretch_factor()) + "\n";
+  }
+  if (shown.soften_distance) {
+    out +=
+        "soften_distance:  " + FormatNumber(response.soften_distance()) + "\n";
+  }
   if (response.has_other_pose()) {
     out += "other_pose (opposite bend):\n";
     AppendPose(response.other_pose(), unit_name, &out);

@@ -23,11 +23,18 @@ enum class AngleUnit { kRadians, kDegrees };
 // and, when present, other_pose) from radians to degrees.
 void ConvertAnglesToDegrees(ik::v1::SolveResponse* response);
 
+// Optional lines of FormatSolveText: shown when the request enabled them.
+struct ShownFields {
+  bool stretch_factor = false;
+  bool soften_distance = false;
+};
+
 // A readable multi-line answer (ends with '\n'): outcome, the pose's angles
 // labelled with `unit` (the angles must already be in that unit), elbow and
-// end positions, miss distance, and the other pose when present.
+// end positions, miss distance, stretch_factor and soften_distance when
+// `shown` says so, and the other pose when present.
 std::string FormatSolveText(const ik::v1::SolveResponse& response,
-                            AngleUnit unit);
+                            AngleUnit unit, ShownFields shown = {});
 
 // Protobuf's canonical JSON of `response`, printing primitive fields even when
 // zero, followed by '\n'. Error: the serializer's message.

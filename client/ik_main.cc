@@ -10,6 +10,7 @@
 #include "client/health.h"
 #include "client/load.h"
 #include "client/options.h"
+#include "client/reach_options.h"
 #include "client/solve.h"
 
 namespace {
@@ -141,6 +142,44 @@ void AddLimbFlags(CLI::App* command, ik::client::LimbFlags* flags,
       ->type_name("T");
 }
 
+// --limits, --stretch and --soften; `options` receives the CLI11 options so
+// that main can tell which were given.
+struct ReachFlagOptions {
+  CLI::Option* limits;
+  CLI::Option* stretch;
+  CLI::Option* soften;
+};
+
+ReachFlagOptions AddReachFlags(CLI::App* command, ik::client::ReachFlags* flags,
+                               const char* limits_unit) {
+  return {
+      command
+          ->add_option("--limits", flags->limits,
+                       std::string("Joint limits: shoulder angle (from +x) "
+                                   "and elbow angle (relative) bounds, ") +
+                           limits_unit +
+                           ", each within [-pi, pi], min <= max; the answer "
+                           "respects them (LIMITED when no pose reaches)")
+          ->type_name("SMIN,SMAX,EMIN,EMAX"),
+      command
+          ->add_option("--stretch", flags->stretch,
+                       "Stretch both bones by up to MAX_RATIO (>= 1) to "
+                       "reach a target beyond reach")
+          ->type_name("MAX_RATIO"),
+      command
+          ->add_option("--soften", flags->soften,
+                       "Soft IK in [0, 1] (0 = off): near full extension the "
+                       "end approaches the target smoothly")
+          ->type_name("S")};
+}
+
+// Marks which reach flags were given.
+void NoteGiven(const ReachFlagOptions& options, ik::client::ReachFlags* flags) {
+  flags->limits_given = options.limits->count() > 0;
+  flags->stretch_given = options.stretch->count() > 0;
+  flags->soften_given = options.soften->count() > 0;
+}
+
 // Prints the result's message (if any) and returns its exit code.
 int Finish(const CommandResult& result) {
   if (!result.message.empty()) std::cerr << "ik: " << result.message << "\n";
@@ -188,13 +227,19 @@ int main(int argc, char** argv) {
   solve->add_flag("--json", solve_json,
                   "Print the SolveResponse as protobuf canonical JSON "
                   "(zero values included)");
+  ik::client::ReachFlags solve_reach;
+  const ReachFlagOptions solve_reach_options =
+      AddReachFlags(solve, &solve_reach, "radians (degrees with --degrees)");
   AddCommonFlags(solve, &solve_common);
   solve->footer(
-      R"(Prints the outcome (REACHED, REACHED_SINGULAR, TOO_FAR, TOO_CLOSE or
-TARGET_AT_ROOT), the pose for the requested bend (shoulder angle from +x,
-elbow angle relative to the upper bone, elbow and end positions), the miss
-distance |end - target| and, when present (REACHED), the opposite bend's pose.
-Numbers are printed so that they read back exactly.
+      R"(Prints the outcome (REACHED, REACHED_SINGULAR, TOO_FAR, TOO_CLOSE,
+TARGET_AT_ROOT or, with --limits, LIMITED), the pose for the requested bend
+(shoulder angle from +x, elbow angle relative to the upper bone, elbow and end
+positions), the miss distance |end - target|, stretch_factor with --stretch,
+soften_distance (how far softening held the end back) with --soften and,
+when present (REACHED without --limits or softening), the opposite bend's
+pose. Numbers are printed so that they read back exactly. --limits cannot be
+combined with --stretch or --soften, nor --stretch with --soften.
 
 Exit codes:
   0  answered, whatever the outcome
@@ -230,6 +275,9 @@ Exit codes:
                    "Targets per SolveBatch call, >= 1, at most the server's "
                    "--max-batch (default 10000)")
       ->type_name("N");
+  ik::client::ReachFlags batch_reach;
+  const ReachFlagOptions batch_reach_options =
+      AddReachFlags(batch, &batch_reach, "radians");
   AddCommonFlags(batch, &batch_common);
   batch->footer(R"(Input (--in):
   csv    a header row x,y, then one row x,y per target
@@ -240,7 +288,9 @@ Output (--out), one result per target in input order:
          end_x,end_y, then one row per target
   jsonl  one JSON object per line with those keys
   x,y echo the target; outcome is the enum name (e.g. REACHED); angles are
-  radians; numbers are printed so that they read back exactly.
+  radians; numbers are printed so that they read back exactly. With
+  --stretch a stretch_factor column follows, with --soften a soften_distance
+  column (in jsonl: keys of those names).
 Targets are sent as SolveBatch calls of --chunk-size targets, one at a time,
 each with its own --timeout deadline.
 
@@ -363,6 +413,10 @@ Exit codes:
     options.unit = solve_degrees ? ik::client::AngleUnit::kDegrees
                                  : ik::client::AngleUnit::kRadians;
     options.json = solve_json;
+    NoteGiven(solve_reach_options, &solve_reach);
+    const auto reach = ik::client::ParseReachOptions(solve_reach, options.unit);
+    if (!reach.ok()) return UsageError(reach.error);
+    options.reach = reach.value;
     return Finish(ik::client::RunSolve(connection.value, options, std::cout));
   }
 
@@ -382,6 +436,11 @@ Exit codes:
     options.chunk_size = chunk.value;
     options.in_path = batch_in;
     options.out_path = batch_out;
+    NoteGiven(batch_reach_options, &batch_reach);
+    const auto reach = ik::client::ParseReachOptions(
+        batch_reach, ik::client::AngleUnit::kRadians);
+    if (!reach.ok()) return UsageError(reach.error);
+    options.reach = reach.value;
     return Finish(
         ik::client::RunBatch(connection.value, options, std::cin, std::cout));
   }

@@ -14,6 +14,7 @@ CommandResult RunSolve(const ConnectionOptions& connection,
   request.set_tolerance(options.limb.tolerance);
   request.mutable_reference_direction()->set_x(options.reference_direction.x);
   request.mutable_reference_direction()->set_y(options.reference_direction.y);
+  FillReach(options.reach, &request);
 
   const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
   grpc::ClientContext context;
@@ -30,7 +31,9 @@ CommandResult RunSolve(const ConnectionOptions& connection,
     if (!json.ok()) return CommandResult::Failure(json.error);
     out << json.value;
   } else {
-    out << FormatSolveText(response, options.unit);
+    out << FormatSolveText(response, options.unit,
+                           {.stretch_factor = options.reach.stretch,
+                            .soften_distance = options.reach.soften != 0.0});
   }
   out.flush();
   if (!out) return CommandResult::Failure("writing the answer failed");

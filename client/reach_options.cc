@@ -1,0 +1,92 @@
+// Parsing of --limits, --stretch and --soften; see reach_options.h.
+#include "client/reach_options.h"
+
+#include <array>
+#include <numbers>
+#include <string_view>
+
+#include "client/options.h"
+
+namespace ik::client {
+namespace {
+
+// Four comma-separated finite numbers.
+bool ParseFour(std::string_view text, std::array<double, 4>* values) {
+  for (std::size_t i = 0; i < 4; ++i) {
+    const std::size_t comma = text.find(',');
+    if ((comma == std::string_view::npos) != (i == 3)) return false;
+    const ParseResult<double> value =
+        ParseFiniteNumber("", text.substr(0, comma));
+    if (!value.ok()) return false;
+    (*values)[i] = value.value;
+    if (i < 3) text.remove_prefix(comma + 1);
+  }
+  return true;
+}
+
+template <typename Request>
+void Fill(const ReachOptions& options, Request* request) {
+  if (options.has_limits) {
+    ik::v1::JointLimits* limits = request->mutable_limits();
+    limits->set_shoulder_min(options.shoulder_min_rad);
+    limits->set_shoulder_max(options.shoulder_max_rad);
+    limits->set_elbow_min(options.elbow_min_rad);
+    limits->set_elbow_max(options.elbow_max_rad);
+  }
+  if (options.stretch) {
+    request->mutable_stretch()->set_enabled(true);
+    request->mutable_stretch()->set_max_ratio(options.stretch_max_ratio);
+  }
+  request->set_soften(options.soften);
+}
+
+}  // namespace
+
+ParseResult<ReachOptions> ParseReachOptions(const ReachFlags& flags,
+                                            AngleUnit limits_unit) {
+  using Result = ParseResult<ReachOptions>;
+  ReachOptions options;
+  if (flags.limits_given) {
+    std::array<double, 4> values;
+    if (!ParseFour(flags.limits, &values)) {
+      return Result::Error(
+          std::string("--limits: expected SMIN,SMAX,EMIN,EMAX (four finite "
+                      "numbers, ") +
+          (limits_unit == AngleUnit::kDegrees ? "degrees" : "radians") +
+          "), got " + Quoted(flags.limits));
+    }
+    if (limits_unit == AngleUnit::kDegrees) {
+      for (double& value : values) value = value / 180.0 * std::numbers::pi;
+    }
+    options.has_limits = true;
+    options.shoulder_min_rad = values[0];
+    options.shoulder_max_rad = values[1];
+    options.elbow_min_rad = values[2];
+    options.elbow_max_rad = values[3];
+  }
+  if (flags.stretch_given) {
+    const ParseResult<double> ratio =
+        ParseFiniteNumber("--stretch", flags.stretch);
+    if (!ratio.ok()) return Result::Error(ratio.error);
+    options.stretch = true;
+    options.stretch_max_ratio = ratio.value;
+  }
+  if (flags.soften_given) {
+    const ParseResult<double> soften =
+        ParseFiniteNumber("--soften", flags.soften);
+    if (!soften.ok()) return Result::Error(soften.error);
+    options.soften = soften.value;
+  }
+  return {options};
+}
+
+void FillReach(const ReachOptions& options, ik::v1::SolveRequest* request) {
+  Fill(options, request);
+}
+
+void FillReach(const ReachOptions& options,
+               ik::v1::SolveBatchRequest* request) {
+  Fill(options, request);
+}
+
+}  // namespace ik::client
