@@ -182,5 +182,58 @@ TEST(SolveBatchRequestValidationTest, ChecksLimbAndTolerance) {
               HasSubstr("tolerance must be finite and >= 0"));
 }
 
+// Limits, stretch and soften (the full table of messages is in
+// tests/ik_service_limits_test.cc): the order of the checks.
+TEST(ReachOptionsValidationTest, FieldRulesComeBeforeCombinations) {
+  v1::SolveRequest request = ValidRequest();
+  request.mutable_limits()->set_elbow_max(1);
+  request.set_soften(7);  // Bad on its own and combined with limits.
+  EXPECT_EQ(ValidateSolveRequest(request).error_message(),
+            "soften must be in [0, 1], got 7");
+  request.set_soften(0.5);
+  EXPECT_EQ(ValidateSolveRequest(request).error_message(),
+            "limits cannot be combined with soften, got soften 0.5");
+  // A bad limb comes first of all.
+  request.mutable_limb()->set_upper_length(0);
+  EXPECT_THAT(ValidateSolveRequest(request).error_message(),
+              HasSubstr("limb.upper_length"));
+}
+
+TEST(ReachOptionsValidationTest, AcceptsEdgeValues) {
+  v1::SolveRequest request = ValidRequest();
+  request.mutable_limits()->set_shoulder_min(-M_PI);
+  request.mutable_limits()->set_shoulder_max(M_PI);
+  request.mutable_limits()->set_elbow_min(-M_PI);
+  request.mutable_limits()->set_elbow_max(-M_PI);
+  EXPECT_TRUE(ValidateSolveRequest(request).ok());
+  request.mutable_limits()->set_elbow_max(std::nextafter(M_PI, 4.0));
+  EXPECT_EQ(ValidateSolveRequest(request).error_message(),
+            "limits.elbow_max must be finite and within [-pi, pi], got "
+            "3.1415926535897936");
+  request = ValidRequest();
+  request.set_soften(-0.0);
+  EXPECT_TRUE(ValidateSolveRequest(request).ok());
+  request.mutable_stretch()->set_enabled(true);
+  request.mutable_stretch()->set_max_ratio(1);
+  EXPECT_TRUE(ValidateSolveRequest(request).ok());
+  // A disabled Stretch is ignored, whatever its max_ratio.
+  request.mutable_stretch()->set_enabled(false);
+  request.mutable_stretch()->set_max_ratio(kNaN);
+  request.set_soften(1);
+  EXPECT_TRUE(ValidateSolveRequest(request).ok());
+}
+
+TEST(ReachOptionsValidationTest, BatchChecksThemBeforeTheTargets) {
+  v1::SolveBatchRequest request = ValidBatch(3);
+  request.set_target_x(1, kNaN);
+  request.mutable_stretch()->set_enabled(true);
+  request.mutable_stretch()->set_max_ratio(0.5);
+  EXPECT_EQ(ValidateSolveBatchRequest(request, 10).error_message(),
+            "stretch.max_ratio must be finite and >= 1, got 0.5");
+  request.mutable_stretch()->set_max_ratio(2);
+  EXPECT_EQ(ValidateSolveBatchRequest(request, 10).error_message(),
+            "target_x[1] must be finite with magnitude <= 1e+300, got nan");
+}
+
 }  // namespace
 }  // namespace ik::server
