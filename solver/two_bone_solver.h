@@ -43,9 +43,9 @@ struct SolveOptions {
   Vec2 reference_direction{1.0, 0.0};
   // Joint limits (joint_limits.h); unset = none. When set, stretch and soften
   // are ignored (the service refuses the combination).
-  std::optional<JointLimits> limits;
+  std::optional<JointLimits> limits = std::nullopt;
   // Stretch (reach_shaping.h); off by default. max_ratio finite and >= 1.
-  StretchOptions stretch;
+  StretchOptions stretch = {};
   // Soft IK (reach_shaping.h), in [0, 1]; 0 = off. When > 0, stretch is
   // ignored (the service refuses the combination).
   double soften = 0.0;

@@ -224,6 +224,49 @@ TEST(JointLimitsSolveTest, TooFarAndTooClose) {
   EXPECT_EQ(negative.outcome, Outcome::kTooClose);
 }
 
+// Limits, stretch and soften at the extremes of the accepted range: finite
+// answers, within the limits, as close as the grid relative to the limb.
+TEST(OptionsAtExtremeScalesTest, FiniteAndWithinLimits) {
+  const JointLimits limits{0.5, 1.0, -0.3, 0.3};
+  for (double scale : {1e-300, 1e-150, 1.0, 1e150, 1e300 / 4}) {
+    const Limb2 limb{{scale, -scale}, scale, 0.5 * scale};
+    for (Vec2 target : {Vec2{scale, -scale}, Vec2{-scale, 0.2 * scale},
+                        Vec2{3.5 * scale, 0.1 * scale}}) {
+      const Solution2 limited = SolveTwoBone(limb, target, WithLimits(limits));
+      EXPECT_TRUE(SatisfiesLimits(limits, limited.pose)) << scale;
+      EXPECT_TRUE(std::isfinite(limited.miss_distance)) << scale;
+      EXPECT_TRUE(std::isfinite(limited.pose.end.x)) << scale;
+      EXPECT_LE(limited.miss_distance,
+                GridMinimum(limb, target, limits) + 1e-9 * 1.5 * scale)
+          << scale;
+      SolveOptions stretch;
+      stretch.stretch = {.enabled = true, .max_ratio = 2.0};
+      const Solution2 stretched = SolveTwoBone(limb, target, stretch);
+      EXPECT_TRUE(std::isfinite(stretched.pose.end.x)) << scale;
+      EXPECT_TRUE(std::isfinite(stretched.pose.end.y)) << scale;
+      EXPECT_GE(stretched.stretch_factor, 1.0);
+      EXPECT_LE(stretched.stretch_factor, 2.0);
+      SolveOptions soften;
+      soften.soften = 0.5;
+      const Solution2 softened = SolveTwoBone(limb, target, soften);
+      EXPECT_TRUE(std::isfinite(softened.pose.end.x)) << scale;
+      EXPECT_TRUE(std::isfinite(softened.soften_distance)) << scale;
+      EXPECT_GE(softened.soften_distance, 0.0);
+    }
+  }
+  // A target 1e10 limb lengths away from a tiny limb: the softened aim keeps
+  // its direction.
+  const Limb2 tiny{{0, 0}, 1e-300, 1e-300};
+  SolveOptions soften;
+  soften.soften = 0.25;
+  const Solution2 s = SolveTwoBone(tiny, {3e-290, 4e-290}, soften);
+  EXPECT_TRUE(IsReached(s.outcome));
+  EXPECT_NEAR(std::atan2(s.pose.end.y, s.pose.end.x), std::atan2(4.0, 3.0),
+              1e-12);
+  EXPECT_NEAR(std::hypot(s.pose.end.x, s.pose.end.y) / 2e-300,
+              SoftenedDistance(0.25, 5e-290, 2e-300) / 2e-300, 1e-12);
+}
+
 SolveOptions WithStretch(double max_ratio) {
   SolveOptions options;
   options.stretch = {.enabled = true, .max_ratio = max_ratio};
