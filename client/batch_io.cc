@@ -138,8 +138,12 @@ ParseResult<std::vector<Point2>> ReadTargets(std::istream& in,
   return format == BatchFormat::kCsv ? ReadCsv(in) : ReadJsonl(in);
 }
 
-std::string CsvResultHeader() {
-  return "x,y,outcome,shoulder_angle,elbow_angle,miss_distance,end_x,end_y\n";
+std::string CsvResultHeader(bool stretch_factor, bool soften_distance) {
+  std::string header =
+      "x,y,outcome,shoulder_angle,elbow_angle,miss_distance,end_x,end_y";
+  if (stretch_factor) header += ",stretch_factor";
+  if (soften_distance) header += ",soften_distance";
+  return header + "\n";
 }
 
 std::string FormatResultRow(const BatchResultRow& row, BatchFormat format) {
@@ -153,6 +157,8 @@ std::string FormatResultRow(const BatchResultRow& row, BatchFormat format) {
     object["miss_distance"] = row.miss_distance;
     object["end_x"] = row.end_x;
     object["end_y"] = row.end_y;
+    if (row.stretch_factor) object["stretch_factor"] = *row.stretch_factor;
+    if (row.soften_distance) object["soften_distance"] = *row.soften_distance;
     return object.dump() + "\n";
   }
   std::string out;
@@ -166,6 +172,12 @@ std::string FormatResultRow(const BatchResultRow& row, BatchFormat format) {
                              row.miss_distance, row.end_x, row.end_y}) {
     out += ',';
     out += FormatNumber(value);
+  }
+  for (const std::optional<double>& value :
+       {row.stretch_factor, row.soften_distance}) {
+    if (!value) continue;
+    out += ',';
+    out += FormatNumber(*value);
   }
   out += '\n';
   return out;
