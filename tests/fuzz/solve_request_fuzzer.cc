@@ -91,6 +91,33 @@ bool IsValidCommon(const v1::Limb2& limb, int bend, double tolerance) {
          IsBounded(tolerance);
 }
 
+// Joint limits, stretch and soften as ik.proto states them: bounds finite in
+// [-pi, pi] with min <= max; max_ratio finite and >= 1 when enabled; soften
+// in [0, 1]; at most one of the three in effect.
+template <typename Request>
+bool IsValidShaping(const Request& request) {
+  const bool limited = request.has_limits();
+  if (limited) {
+    const v1::JointLimits& l = request.limits();
+    for (double bound :
+         {l.shoulder_min(), l.shoulder_max(), l.elbow_min(), l.elbow_max()}) {
+      if (!(bound >= -kPi && bound <= kPi)) return false;
+    }
+    if (!(l.shoulder_min() <= l.shoulder_max()) ||
+        !(l.elbow_min() <= l.elbow_max())) {
+      return false;
+    }
+  }
+  const bool stretched = request.stretch().enabled();
+  if (stretched && !(std::isfinite(request.stretch().max_ratio()) &&
+                     request.stretch().max_ratio() >= 1)) {
+    return false;
+  }
+  if (!(request.soften() >= 0 && request.soften() <= 1)) return false;
+  const bool softened = request.soften() != 0;
+  return int(limited) + int(stretched) + int(softened) <= 1;
+}
+
 // The outcome table of README "Outcomes" in unscaled units; the first
 // matching row wins.
 v1::Outcome Rule(double d, double s, double f, double tol) {
@@ -131,6 +158,8 @@ struct Answer {
   double shoulder, elbow;
   double end_x, end_y;
   double miss;
+  double stretch_factor = 1;
+  double soften_distance = 0;
 };
 
 struct Problem {
@@ -139,8 +168,29 @@ struct Problem {
   double tolerance;  // as requested; 0 = default
   double bend_sign;
   double reference_rad;  // shoulder of TARGET_AT_ROOT
+  // Reach shaping (validated: at most one in effect).
+  const v1::JointLimits* limits = nullptr;  // null = none
+  double max_ratio = 0;                     // 0 = stretch off
+  double soften = 0;                        // 0 = off
 };
 
+// The soft-IK aim distance of ik.proto's SolveRequest.soften, written from
+// its formula (not from solver/reach_shaping.cc).
+double SoftAim(double d, double s, double soften) {
+  const double da = soften * s, ds = s - da;
+  if (soften == 0 || d <= ds) return d;
+  return ds + da * (1 - std::exp(-(d - ds) / da));
+}
+
+// Within [lo, hi] allowing the API's 1e-12 rad slack; shoulders wrap.
+bool WithinBounds(double angle, double lo, double hi, bool wraps) {
+  constexpr double kSlack = 1e-12;
+  if (angle >= lo - kSlack && angle <= hi + kSlack) return true;
+  return wraps && (angle - 2 * kPi >= lo - kSlack) &&
+         (angle - 2 * kPi <= hi + kSlack);
+}
+
+// bend_sign 0: either bend may come back (joint limits may pick the other).
 void CheckAngles(double shoulder, double elbow, double bend_sign) {
   IK_FUZZ_CHECK(shoulder > -kPi && shoulder <= kPi, {"shoulder", shoulder});
   IK_FUZZ_CHECK(elbow >= -kPi && elbow <= kPi, {"elbow", elbow});
@@ -149,7 +199,19 @@ void CheckAngles(double shoulder, double elbow, double bend_sign) {
                 {"bend_sign", bend_sign});
 }
 
+// An answer to a request with limits, stretch or soften: the promises that
+// hold whatever the shaping, plus each option's own.
+void CheckShapedAnswer(const Problem& p, const Answer& a);
+
 void CheckAnswer(const Problem& p, const Answer& a) {
+  if (p.limits != nullptr || p.max_ratio != 0 || p.soften != 0) {
+    CheckShapedAnswer(p, a);
+    return;
+  }
+  IK_FUZZ_CHECK(a.stretch_factor == 1 && a.soften_distance == 0,
+                {"stretch_factor", a.stretch_factor},
+                {"soften_distance", a.soften_distance});
+  IK_FUZZ_CHECK(a.outcome != v1::LIMITED, {"outcome", a.outcome});
   IK_FUZZ_CHECK(
       v1::Outcome_IsValid(a.outcome) && a.outcome != v1::OUTCOME_UNSPECIFIED,
       {"outcome", a.outcome});
@@ -222,6 +284,81 @@ void CheckAnswer(const Problem& p, const Answer& a) {
   }
 }
 
+void CheckShapedAnswer(const Problem& p, const Answer& a) {
+  IK_FUZZ_CHECK(
+      v1::Outcome_IsValid(a.outcome) && a.outcome != v1::OUTCOME_UNSPECIFIED,
+      {"outcome", a.outcome});
+  IK_FUZZ_CHECK(a.outcome != v1::LIMITED || p.limits != nullptr,
+                {"outcome", a.outcome});
+  IK_FUZZ_CHECK(std::isfinite(a.shoulder) && std::isfinite(a.elbow) &&
+                    std::isfinite(a.end_x) && std::isfinite(a.end_y) &&
+                    std::isfinite(a.miss) && std::isfinite(a.stretch_factor) &&
+                    std::isfinite(a.soften_distance),
+                {"shoulder", a.shoulder}, {"elbow", a.elbow},
+                {"end_x", a.end_x}, {"end_y", a.end_y}, {"miss", a.miss},
+                {"stretch_factor", a.stretch_factor},
+                {"soften_distance", a.soften_distance});
+  CheckAngles(a.shoulder, a.elbow, p.limits != nullptr ? 0.0 : p.bend_sign);
+  const double miss = std::hypot(a.end_x - p.target_x, a.end_y - p.target_y);
+  IK_FUZZ_CHECK(std::abs(a.miss - miss) <= 16 * kEpsilon * miss + 1e-300,
+                {"miss", a.miss}, {"|end - target|", miss});
+
+  // Positions are forward kinematics with the bones scaled by the stretch.
+  const double k = a.stretch_factor;
+  IK_FUZZ_CHECK(k >= 1 && (p.max_ratio == 0 ? k == 1 : k <= p.max_ratio),
+                {"stretch_factor", k}, {"max_ratio", p.max_ratio});
+  const double root_size = std::abs(p.root_x) + std::abs(p.root_y);
+  const double s = p.upper + p.lower;
+  const double f = std::abs(p.upper - p.lower);
+  const double pose_slack = kSlackUlps * kEpsilon * (root_size + k * s);
+  const double fk_x = p.root_x + k * p.upper * std::cos(a.shoulder) +
+                      k * p.lower * std::cos(a.shoulder + a.elbow);
+  const double fk_y = p.root_y + k * p.upper * std::sin(a.shoulder) +
+                      k * p.lower * std::sin(a.shoulder + a.elbow);
+  IK_FUZZ_CHECK(std::hypot(a.end_x - fk_x, a.end_y - fk_y) <= pose_slack,
+                {"end_x", a.end_x}, {"fk_x", fk_x}, {"end_y", a.end_y},
+                {"fk_y", fk_y}, {"slack", pose_slack});
+  const double tol =
+      p.tolerance > 0 ? p.tolerance : kDefaultRelativeTolerance * s;
+  const double d = std::hypot(p.target_x - p.root_x, p.target_y - p.root_y);
+  const double slack =
+      kSlackUlps * kEpsilon *
+      (root_size + std::abs(p.target_x) + std::abs(p.target_y) + k * s + tol);
+  if (k > 1) {
+    IK_FUZZ_CHECK(a.elbow == 0 && (a.outcome == v1::REACHED_SINGULAR ||
+                                   a.outcome == v1::TOO_FAR),
+                  {"elbow", a.elbow}, {"outcome", a.outcome});
+  }
+  if (p.soften != 0) {
+    // The outcome is the table's for the softened target.
+    const double aim = SoftAim(d, s, p.soften);
+    IK_FUZZ_CHECK(std::abs(a.soften_distance - (d - aim)) <= slack,
+                  {"soften_distance", a.soften_distance}, {"d - aim", d - aim},
+                  {"slack", slack});
+    IK_FUZZ_CHECK(OutcomeFits(a.outcome, aim, s, f, tol, slack),
+                  {"outcome", a.outcome}, {"aim", aim}, {"s", s}, {"f", f},
+                  {"tol", tol});
+  } else {
+    IK_FUZZ_CHECK(a.soften_distance == 0,
+                  {"soften_distance", a.soften_distance});
+  }
+  if (p.limits != nullptr) {
+    const v1::JointLimits& l = *p.limits;
+    IK_FUZZ_CHECK(
+        WithinBounds(a.shoulder, l.shoulder_min(), l.shoulder_max(), true) &&
+            WithinBounds(a.elbow, l.elbow_min(), l.elbow_max(), false),
+        {"shoulder", a.shoulder}, {"elbow", a.elbow});
+    // No pose, limited or not, beats the unlimited optimum.
+    const double best_miss = std::max({0.0, d - s, f - d});
+    IK_FUZZ_CHECK(a.miss >= best_miss - slack, {"miss", a.miss},
+                  {"best", best_miss});
+    if (a.outcome != v1::LIMITED) {
+      IK_FUZZ_CHECK(OutcomeFits(a.outcome, d, s, f, tol, slack),
+                    {"outcome", a.outcome}, {"d", d});
+    }
+  }
+}
+
 void CheckError(const grpc::Status& status, bool batch) {
   const grpc::StatusCode code = status.error_code();
   IK_FUZZ_CHECK(code == grpc::StatusCode::INVALID_ARGUMENT ||
@@ -240,7 +377,7 @@ void FuzzSolve(const v1::SolveRequest& request) {
   const bool valid =
       IsValidCommon(request.limb(), request.bend(), request.tolerance()) &&
       IsBounded(t.x()) && IsBounded(t.y()) && IsBounded(ref.x()) &&
-      IsBounded(ref.y());
+      IsBounded(ref.y()) && IsValidShaping(request);
   IK_FUZZ_CHECK(status.ok() == valid, {"status_ok", status.ok()},
                 {"valid", valid});
   if (!status.ok()) {
@@ -250,43 +387,52 @@ void FuzzSolve(const v1::SolveRequest& request) {
     return;
   }
   const auto& limb = request.limb();
-  const Problem p{.root_x = limb.root().x(),
-                  .root_y = limb.root().y(),
-                  .upper = limb.upper_length(),
-                  .lower = limb.lower_length(),
-                  .target_x = t.x(),
-                  .target_y = t.y(),
-                  .tolerance = request.tolerance(),
-                  .bend_sign = BendSign(request.bend()),
-                  .reference_rad = (ref.x() == 0 && ref.y() == 0)
-                                       ? 0.0
-                                       : std::atan2(ref.y(), ref.x())};
+  const Problem p{
+      .root_x = limb.root().x(),
+      .root_y = limb.root().y(),
+      .upper = limb.upper_length(),
+      .lower = limb.lower_length(),
+      .target_x = t.x(),
+      .target_y = t.y(),
+      .tolerance = request.tolerance(),
+      .bend_sign = BendSign(request.bend()),
+      .reference_rad =
+          (ref.x() == 0 && ref.y() == 0) ? 0.0 : std::atan2(ref.y(), ref.x()),
+      .limits = request.has_limits() ? &request.limits() : nullptr,
+      .max_ratio =
+          request.stretch().enabled() ? request.stretch().max_ratio() : 0.0,
+      .soften = request.soften()};
   const v1::Pose2& pose = response.pose();
   CheckAnswer(p, {response.outcome(), pose.shoulder_angle(), pose.elbow_angle(),
-                  pose.end().x(), pose.end().y(), response.miss_distance()});
+                  pose.end().x(), pose.end().y(), response.miss_distance(),
+                  response.stretch_factor(), response.soften_distance()});
 
   // The elbow position is the upper bone's end.
+  const double k = response.stretch_factor();
   const double pose_slack =
       kSlackUlps * kEpsilon *
-      (std::abs(p.root_x) + std::abs(p.root_y) + p.upper + p.lower);
+      (std::abs(p.root_x) + std::abs(p.root_y) + k * (p.upper + p.lower));
   for (const v1::Pose2* q : {&pose, &response.other_pose()}) {
     IK_FUZZ_CHECK(
         std::isfinite(q->elbow().x()) && std::isfinite(q->elbow().y()),
         {"elbow.x", q->elbow().x()}, {"elbow.y", q->elbow().y()});
     if (q == &response.other_pose() && !response.has_other_pose()) continue;
-    const double ex = p.root_x + p.upper * std::cos(q->shoulder_angle());
-    const double ey = p.root_y + p.upper * std::sin(q->shoulder_angle());
+    const double ex = p.root_x + k * p.upper * std::cos(q->shoulder_angle());
+    const double ey = p.root_y + k * p.upper * std::sin(q->shoulder_angle());
     IK_FUZZ_CHECK(
         std::hypot(q->elbow().x() - ex, q->elbow().y() - ey) <= pose_slack,
         {"elbow.x", q->elbow().x()}, {"fk_x", ex}, {"elbow.y", q->elbow().y()},
         {"fk_y", ey});
   }
 
-  // other_pose: REACHED only, the opposite bend, also on the target.
-  IK_FUZZ_CHECK(
-      response.has_other_pose() == (response.outcome() == v1::REACHED),
-      {"outcome", response.outcome()},
-      {"has_other_pose", response.has_other_pose()});
+  // other_pose: REACHED only, the opposite bend, also on the target; never
+  // with limits, nor when softening moved the aim.
+  const bool other_expected = response.outcome() == v1::REACHED &&
+                              p.limits == nullptr &&
+                              response.soften_distance() == 0;
+  IK_FUZZ_CHECK(response.has_other_pose() == other_expected,
+                {"outcome", response.outcome()},
+                {"has_other_pose", response.has_other_pose()});
   if (response.has_other_pose()) {
     const v1::Pose2& other = response.other_pose();
     CheckAngles(other.shoulder_angle(), -other.elbow_angle(), p.bend_sign);
@@ -309,17 +455,23 @@ void FuzzSolveBatch(const v1::SolveBatchRequest& request,
   const int n = request.target_x_size();
   bool valid =
       IsValidCommon(request.limb(), request.bend(), request.tolerance()) &&
-      request.target_y_size() == n && static_cast<std::size_t>(n) <= max_batch;
+      request.target_y_size() == n && IsValidShaping(request);
+  const bool over_limit = static_cast<std::size_t>(n) > max_batch;
   for (int i = 0; valid && i < n; ++i) {
     valid = IsBounded(request.target_x(i)) && IsBounded(request.target_y(i));
   }
-  IK_FUZZ_CHECK(status.ok() == valid, {"status_ok", status.ok()},
-                {"valid", valid});
+  // Valid and within the limit: OK. Over the limit: RESOURCE_EXHAUSTED
+  // unless some field is bad (either may be reported first).
+  IK_FUZZ_CHECK(status.ok() == (valid && !over_limit),
+                {"status_ok", status.ok()}, {"valid", valid},
+                {"over_limit", over_limit});
   if (!status.ok()) {
     CheckError(status, /*batch=*/true);
+    IK_FUZZ_CHECK(status.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED ||
+                      over_limit,
+                  {"code", status.error_code()}, {"n", n});
     IK_FUZZ_CHECK(
-        (status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) ==
-            (static_cast<std::size_t>(n) > max_batch),
+        status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED || !valid,
         {"code", status.error_code()}, {"n", n});
     return;
   }
@@ -335,14 +487,26 @@ void FuzzSolveBatch(const v1::SolveBatchRequest& request,
             .lower = limb.lower_length(),
             .tolerance = request.tolerance(),
             .bend_sign = BendSign(request.bend()),
-            .reference_rad = 0.0};
+            .reference_rad = 0.0,
+            .limits = request.has_limits() ? &request.limits() : nullptr,
+            .max_ratio = request.stretch().enabled()
+                             ? request.stretch().max_ratio()
+                             : 0.0,
+            .soften = request.soften()};
+  // The shaping arrays are there exactly when their option is on.
+  IK_FUZZ_CHECK(response.stretch_factor_size() == (p.max_ratio != 0 ? n : 0),
+                {"stretch_size", response.stretch_factor_size()}, {"n", n});
+  IK_FUZZ_CHECK(response.soften_distance_size() == (p.soften != 0 ? n : 0),
+                {"soften_size", response.soften_distance_size()}, {"n", n});
   server::OutcomeCounts expected{};
   for (int i = 0; i < n; ++i) {
     p.target_x = request.target_x(i);
     p.target_y = request.target_y(i);
     CheckAnswer(p, {response.outcome(i), response.shoulder_angle(i),
                     response.elbow_angle(i), response.end_x(i),
-                    response.end_y(i), response.miss_distance(i)});
+                    response.end_y(i), response.miss_distance(i),
+                    p.max_ratio != 0 ? response.stretch_factor(i) : 1.0,
+                    p.soften != 0 ? response.soften_distance(i) : 0.0});
     ++expected[static_cast<std::size_t>(response.outcome(i))];
   }
   IK_FUZZ_CHECK(counts == expected, {"n", n});
