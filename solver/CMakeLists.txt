@@ -13,11 +13,16 @@ set_source_files_properties(batch_kernel.cc PROPERTIES
 # when built with -march flags that allow it.
 set_source_files_properties(two_bone_solver.cc PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off")
+# The spatial limb (issue 7): its own file, same rounding rules.
+target_sources(ik_solver PRIVATE two_bone_3d.cc)
+set_source_files_properties(two_bone_3d.cc PROPERTIES
+  COMPILE_OPTIONS "-ffp-contract=off")
 target_link_libraries(ik_solver PRIVATE mvec m)
 
 if(IK_BUILD_TESTS)
   ik_test(two_bone_solver_test SOURCES two_bone_solver_test.cc LIBS ik::solver)
   ik_test(batch_kernel_test SOURCES batch_kernel_test.cc LIBS ik::solver)
+  ik_test(two_bone_3d_test SOURCES two_bone_3d_test.cc LIBS ik::solver)
   ik_test(forward_kinematics_test SOURCES forward_kinematics_test.cc
           LIBS ik::solver)
 endif()

@@ -1,0 +1,163 @@
+// Spatial two-bone IK: the bend plane from the pole (or the fallback axis),
+// then the planar solver in that plane; see two_bone_3d.h for the rules.
+#include "solver/two_bone_3d.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ik {
+namespace {
+
+Vec3 Add(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+Vec3 Sub(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+Vec3 Scale(Vec3 a, double k) { return {a.x * k, a.y * k, a.z * k}; }
+double Dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+Vec3 Cross(Vec3 a, Vec3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+double MaxAbs(Vec3 v) {
+  return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+}
+
+// |v| without overflow or underflow: the components are divided by the
+// largest one first (inputs bounded by kMaxMagnitude give differences below
+// 4e300, whose squares would overflow; subnormal ones would underflow).
+double Norm(Vec3 v) {
+  const double m = MaxAbs(v);
+  if (m == 0.0) return 0.0;
+  const Vec3 q{v.x / m, v.y / m, v.z / m};
+  return m * std::sqrt(Dot(q, q));
+}
+
+// v / |v| for v != 0, computed in the same scaled form as Norm.
+Vec3 Unit(Vec3 v) {
+  const double m = MaxAbs(v);
+  const Vec3 q{v.x / m, v.y / m, v.z / m};
+  return Scale(q, 1.0 / std::sqrt(Dot(q, q)));
+}
+
+// The unit component of `direction` (unit) perpendicular to `u` (unit), or
+// false when its length (the sine of the angle between them) is at most
+// kPoleLineThreshold. Gram-Schmidt twice, so the result is orthogonal to u
+// to rounding even when the first pass cancels most digits.
+bool PerpendicularUnit(Vec3 direction, Vec3 u, Vec3* w) {
+  const Vec3 first = Sub(direction, Scale(u, Dot(direction, u)));
+  if (!(Norm(first) > kPoleLineThreshold)) return false;
+  const Vec3 second = Sub(first, Scale(u, Dot(first, u)));
+  *w = Unit(second);
+  return true;
+}
+
+// The fallback bend direction for `u`: world +z perpendicular to u, or world
+// +x when u is (within the threshold) along +-z.
+Vec3 FallbackAxis(Vec3 u) {
+  Vec3 w;
+  if (PerpendicularUnit({0.0, 0.0, 1.0}, u, &w)) return w;
+  PerpendicularUnit({1.0, 0.0, 0.0}, u, &w);  // cannot fail: u is near +-z
+  return w;
+}
+
+// The bend direction for a target direction `u` and the pole.
+Vec3 BendDirection(Vec3 u, Vec3 root, Vec3 pole) {
+  const Vec3 to_pole = Sub(pole, root);
+  Vec3 w;
+  if (MaxAbs(to_pole) > 0.0 && PerpendicularUnit(Unit(to_pole), u, &w)) {
+    return w;
+  }
+  return FallbackAxis(u);
+}
+
+// root + a * u + b * w, offsets summed before the root is added.
+Vec3 InPlane(Vec3 root, Vec3 u, Vec3 w, double a, double b) {
+  return Add(root, Add(Scale(u, a), Scale(w, b)));
+}
+
+}  // namespace
+
+Solution3 SolveTwoBone3(const Limb3& limb, Vec3 target, Vec3 pole,
+                        const Solve3Options& options) {
+  const Limb2 planar_limb{{0.0, 0.0}, limb.upper_length, limb.lower_length};
+  const double tolerance = EffectiveTolerance(planar_limb, options.tolerance);
+  const Vec3 to_target = Sub(target, limb.root);
+  const double distance = Norm(to_target);
+  const double sum = limb.upper_length + limb.lower_length;
+  Solution3 solution;
+
+  // The bend plane: u along the target (or the pole, at the root), w toward
+  // the pole's side; u_end is the direction root -> end for bend_normal.
+  Vec3 u, w, u_end;
+  double aim = distance;  // distance from the root the planar solver aims at
+  if (distance <= tolerance) {
+    const Vec3 to_pole = Sub(pole, limb.root);
+    u = MaxAbs(to_pole) > 0.0 ? Unit(to_pole) : Vec3{1.0, 0.0, 0.0};
+    w = FallbackAxis(u);
+    u_end = limb.upper_length >= limb.lower_length ? u : Scale(u, -1.0);
+  } else {
+    u = Unit(to_target);
+    w = BendDirection(u, limb.root, pole);
+    u_end = u;
+    if (options.soften > 0.0) {
+      aim = SoftenedDistance(options.soften, distance, sum);
+      solution.soften_distance = distance - aim;
+    } else if (options.stretch.enabled && distance > sum + tolerance) {
+      const double k = StretchFactor(options.stretch, distance, sum, tolerance);
+      const double upper = k * limb.upper_length;
+      const double reach = upper + k * limb.lower_length;
+      solution.outcome = distance - reach <= tolerance
+                             ? Outcome::kReachedSingular
+                             : Outcome::kTooFar;
+      solution.elbow = InPlane(limb.root, u, w, upper, 0.0);
+      solution.end = InPlane(limb.root, u, w, reach, 0.0);
+      solution.elbow_angle_rad = 0.0;
+      solution.bend_normal = Cross(u, w);
+      solution.miss_distance = Norm(Sub(solution.end, target));
+      solution.stretch_factor = k;
+      return solution;
+    }
+  }
+
+  // In the plane: u is +x, w is +y. A negative planar bend puts the elbow
+  // counter-clockwise of the target line, i.e. at y >= 0: the pole's side.
+  const Solution2 planar =
+      SolveTwoBone(planar_limb, {aim, 0.0},
+                   {.bend = Bend::kNegative, .tolerance = tolerance});
+  solution.outcome = planar.outcome;
+  solution.elbow =
+      InPlane(limb.root, u, w, planar.pose.elbow.x, planar.pose.elbow.y);
+  solution.end = InPlane(limb.root, u, w, planar.pose.end.x, planar.pose.end.y);
+  solution.elbow_angle_rad = std::abs(planar.pose.elbow_angle_rad);
+  solution.bend_normal = Cross(u_end, w);
+  solution.miss_distance = Norm(Sub(solution.end, target));
+  return solution;
+}
+
+void SolveTwoBone3Batch(const Limb3& limb, const Batch3Points& targets,
+                        Vec3 pole, const Batch3Points& poles,
+                        const Solve3Options& options,
+                        const Batch3Output& output) {
+  const bool per_target_poles = !poles.x.empty();
+  for (std::size_t i = 0; i < targets.x.size(); ++i) {
+    const Vec3 pole_i =
+        per_target_poles ? Vec3{poles.x[i], poles.y[i], poles.z[i]} : pole;
+    const Solution3 s = SolveTwoBone3(
+        limb, {targets.x[i], targets.y[i], targets.z[i]}, pole_i, options);
+    output.outcome[i] = s.outcome;
+    output.elbow_x[i] = s.elbow.x;
+    output.elbow_y[i] = s.elbow.y;
+    output.elbow_z[i] = s.elbow.z;
+    output.end_x[i] = s.end.x;
+    output.end_y[i] = s.end.y;
+    output.end_z[i] = s.end.z;
+    output.elbow_angle_rad[i] = s.elbow_angle_rad;
+    output.miss_distance[i] = s.miss_distance;
+    if (!output.stretch_factor.empty()) {
+      output.stretch_factor[i] = s.stretch_factor;
+    }
+    if (!output.soften_distance.empty()) {
+      output.soften_distance[i] = s.soften_distance;
+    }
+  }
+}
+
+}  // namespace ik
