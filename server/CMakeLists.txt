@@ -13,6 +13,8 @@ add_library(ik::service ALIAS ik_service)
 target_link_libraries(ik_service
   PUBLIC ik::solver ik::proto gRPC::grpc++ prometheus-cpp::core Threads::Threads
   PRIVATE prometheus-cpp::pull gRPC::grpc++_reflection ik_shadow_verifier)
+# The spatial limb's methods (issue 7).
+target_sources(ik_service PRIVATE proto_convert_3d.cc solve3_handlers.cc)
 
 add_executable(ikd ikd_main.cc)
 target_link_libraries(ikd PRIVATE ik::service CLI11::CLI11)

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "server/shadow_verifier.h"
+#include "server/solve3_handlers.h"
 #include "server/solve_handlers.h"
 
 namespace ik::server {
@@ -84,6 +85,61 @@ class SolveStreamReactor final
   std::size_t index_ = 0;
 };
 
+// Solve3Stream's reactor: SolveStreamReactor's read, solve, write loop for
+// the spatial limb.
+class Solve3StreamReactor final
+    : public grpc::ServerBidiReactor<v1::Solve3Request, v1::Solve3Response> {
+ public:
+  Solve3StreamReactor(ServiceMetrics& metrics, bool refuse)
+      : metrics_(metrics), recorder_(metrics, Method::kSolve3Stream) {
+    if (refuse) {
+      Finish(kShuttingDown);
+    } else {
+      StartRead(&request_);
+    }
+  }
+
+  void OnReadDone(bool ok) override {
+    if (!ok) {
+      Finish(Status::OK);
+      return;
+    }
+    response_.Clear();
+    const Status status = HandleSolve3(request_, &response_);
+    if (!status.ok()) {
+      Finish(Status(status.error_code(), "request[" + std::to_string(index_) +
+                                             "]: " + status.error_message()));
+      return;
+    }
+    metrics_.RecordSolves(static_cast<Outcome>(response_.outcome()));
+    StartWrite(&response_);
+  }
+
+  void OnWriteDone(bool ok) override {
+    if (!ok) {
+      Finish(Status(StatusCode::CANCELLED, "stream closed by the client"));
+      return;
+    }
+    ++index_;
+    StartRead(&request_);
+  }
+
+  void OnDone() override { delete this; }
+
+  void Finish(const Status& status) {
+    recorder_.Finish(status.error_code());
+    grpc::ServerBidiReactor<v1::Solve3Request, v1::Solve3Response>::Finish(
+        status);
+  }
+
+ private:
+  ServiceMetrics& metrics_;
+  CallRecorder recorder_;
+  v1::Solve3Request request_;
+  v1::Solve3Response response_;
+  std::size_t index_ = 0;
+};
+
 }  // namespace
 
 IkService::IkService(const Options& options, ServiceMetrics& metrics,
@@ -151,6 +207,65 @@ grpc::ServerUnaryReactor* IkService::SolveBatch(
 grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>*
 IkService::SolveStream(grpc::CallbackServerContext* context) {
   return new SolveStreamReactor(metrics_, verifier_, draining());
+}
+
+grpc::ServerUnaryReactor* IkService::Solve3(
+    grpc::CallbackServerContext* context, const v1::Solve3Request* request,
+    v1::Solve3Response* response) {
+  CallRecorder recorder(metrics_, Method::kSolve3);
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  Status status = draining()                ? kShuttingDown
+                  : DeadlinePassed(context) ? kDeadlineExceeded
+                                            : HandleSolve3(*request, response);
+  if (status.ok()) {
+    metrics_.RecordSolves(static_cast<Outcome>(response->outcome()));
+  }
+  recorder.Finish(status.error_code());
+  reactor->Finish(status);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* IkService::Solve3Batch(
+    grpc::CallbackServerContext* context, const v1::Solve3BatchRequest* request,
+    v1::Solve3BatchResponse* response) {
+  auto recorder =
+      std::make_shared<CallRecorder>(metrics_, Method::kSolve3Batch);
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  auto run = [this, context, request, response, reactor, recorder] {
+    OutcomeCounts counts{};
+    const Status status =
+        DeadlinePassed(context)
+            ? kDeadlineExceeded
+            : HandleSolve3Batch(
+                  *request, options_.max_batch,
+                  [context] { return context->IsCancelled(); }, response,
+                  &counts);
+    if (status.ok()) {
+      metrics_.RecordSolves(counts);
+      metrics_.RecordBatchSize(
+          static_cast<std::size_t>(request->target_x_size()));
+    }
+    recorder->Finish(status.error_code());
+    reactor->Finish(status);
+  };
+  const auto targets = static_cast<std::size_t>(request->target_x_size());
+  if (draining()) {
+    recorder->Finish(kShuttingDown.error_code());
+    reactor->Finish(kShuttingDown);
+  } else if (targets <= kInlineBatchLimit || targets > options_.max_batch) {
+    run();
+  } else if (!pool_.TrySubmit(run)) {
+    const Status busy(StatusCode::RESOURCE_EXHAUSTED,
+                      "server busy: the batch queue is full, retry later");
+    recorder->Finish(busy.error_code());
+    reactor->Finish(busy);
+  }
+  return reactor;
+}
+
+grpc::ServerBidiReactor<v1::Solve3Request, v1::Solve3Response>*
+IkService::Solve3Stream(grpc::CallbackServerContext* context) {
+  return new Solve3StreamReactor(metrics_, draining());
 }
 
 }  // namespace ik::server

@@ -41,6 +41,19 @@ class IkService final : public v1::IkService::CallbackService {
   grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveResponse>* SolveStream(
       grpc::CallbackServerContext* context) override;
 
+  // The spatial limb: same validation, metrics (methods "solve3",
+  // "solve3_batch", "solve3_stream"), draining and worker-pool rules as
+  // their planar twins. Not shadow-verified yet.
+  grpc::ServerUnaryReactor* Solve3(grpc::CallbackServerContext* context,
+                                   const v1::Solve3Request* request,
+                                   v1::Solve3Response* response) override;
+  grpc::ServerUnaryReactor* Solve3Batch(
+      grpc::CallbackServerContext* context,
+      const v1::Solve3BatchRequest* request,
+      v1::Solve3BatchResponse* response) override;
+  grpc::ServerBidiReactor<v1::Solve3Request, v1::Solve3Response>* Solve3Stream(
+      grpc::CallbackServerContext* context) override;
+
   // From now on new calls get UNAVAILABLE; calls already running (and open
   // streams) go on. Thread-safe.
   void StartDraining() { draining_.store(true, std::memory_order_release); }

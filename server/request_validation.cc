@@ -125,3 +125,128 @@ Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
 }
 
 }  // namespace ik::server
+
+// --- Spatial limb (Solve3*) -------------------------------------------------
+// Appended for issue 7. The stretch and soften checks are the rules every
+// request with those fields shares (SolveRequest's too); the lead may fold
+// them with the planar ones when merging.
+namespace ik::server {
+namespace {
+
+constexpr std::string_view kMaxRatioRule = "must be finite and >= 1";
+constexpr std::string_view kSoftenRule = "must be in [0, 1]";
+constexpr std::string_view kSoftenWithStretchRule =
+    "must be 0 when stretch is enabled";
+
+Check CheckVec3(std::string_view field, const v1::Vec3& v) {
+  if (!IsBounded(v.x())) return Violation{field, ".x", kBoundedRule, v.x()};
+  if (!IsBounded(v.y())) return Violation{field, ".y", kBoundedRule, v.y()};
+  if (!IsBounded(v.z())) return Violation{field, ".z", kBoundedRule, v.z()};
+  return std::nullopt;
+}
+
+Check CheckLimb3(const v1::Limb3& limb) {
+  if (Check c = CheckVec3("limb.root", limb.root())) return c;
+  if (Check c = CheckLength("limb.upper_length", limb.upper_length())) return c;
+  return CheckLength("limb.lower_length", limb.lower_length());
+}
+
+// Stretch and soften, shared by every request that has them.
+Check CheckStretchAndSoften(const v1::Stretch& stretch, double soften) {
+  if (stretch.enabled() &&
+      !(std::isfinite(stretch.max_ratio()) && stretch.max_ratio() >= 1.0)) {
+    return Violation{"stretch.max_ratio", "", kMaxRatioRule,
+                     stretch.max_ratio()};
+  }
+  if (!(soften >= 0.0 && soften <= 1.0)) {
+    return Violation{"soften", "", kSoftenRule, soften};
+  }
+  if (stretch.enabled() && soften != 0.0) {
+    return Violation{"soften", "", kSoftenWithStretchRule, soften};
+  }
+  return std::nullopt;
+}
+
+// The first element of equally long arrays `xs`, `ys`, `zs` (named
+// `<prefix>_x` ...) that is not finite and bounded.
+Check CheckPoints(std::string_view x_name, std::string_view y_name,
+                  std::string_view z_name,
+                  const google::protobuf::RepeatedField<double>& xs,
+                  const google::protobuf::RepeatedField<double>& ys,
+                  const google::protobuf::RepeatedField<double>& zs) {
+  for (int i = 0; i < xs.size(); ++i) {
+    const double x = xs.Get(i), y = ys.Get(i), z = zs.Get(i);
+    if (IsBounded(x) && IsBounded(y) && IsBounded(z)) continue;
+    const bool bad_x = !IsBounded(x), bad_y = !bad_x && !IsBounded(y);
+    return Violation{bad_x   ? x_name
+                     : bad_y ? y_name
+                             : z_name,
+                     "", kBoundedRule,
+                     bad_x   ? x
+                     : bad_y ? y
+                             : z,
+                     "[" + std::to_string(i) + "]"};
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+Status ValidateSolve3Request(const v1::Solve3Request& request) {
+  Check c = CheckLimb3(request.limb());
+  if (!c) c = CheckVec3("target", request.target());
+  if (!c) c = CheckVec3("pole", request.pole());
+  if (!c) c = CheckTolerance(request.tolerance());
+  if (!c) c = CheckStretchAndSoften(request.stretch(), request.soften());
+  return c ? InvalidArgument(*c) : Status::OK;
+}
+
+Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
+                                  std::size_t max_batch) {
+  const std::size_t count = static_cast<std::size_t>(request.target_x_size());
+  if (count > max_batch) {
+    return Status(StatusCode::RESOURCE_EXHAUSTED,
+                  "batch of " + std::to_string(count) +
+                      " targets exceeds the server's --max-batch of " +
+                      std::to_string(max_batch));
+  }
+  if (request.target_y_size() != request.target_x_size() ||
+      request.target_z_size() != request.target_x_size()) {
+    return Status(StatusCode::INVALID_ARGUMENT,
+                  "target_x, target_y and target_z must have equal lengths, "
+                  "got " +
+                      std::to_string(request.target_x_size()) + ", " +
+                      std::to_string(request.target_y_size()) + " and " +
+                      std::to_string(request.target_z_size()));
+  }
+  const bool no_poles = request.pole_x_size() == 0 &&
+                        request.pole_y_size() == 0 &&
+                        request.pole_z_size() == 0;
+  const bool all_poles = request.pole_x_size() == request.target_x_size() &&
+                         request.pole_y_size() == request.target_x_size() &&
+                         request.pole_z_size() == request.target_x_size();
+  if (!no_poles && !all_poles) {
+    return Status(StatusCode::INVALID_ARGUMENT,
+                  "pole_x, pole_y and pole_z must be empty or as long as "
+                  "target_x (" +
+                      std::to_string(request.target_x_size()) + "), got " +
+                      std::to_string(request.pole_x_size()) + ", " +
+                      std::to_string(request.pole_y_size()) + " and " +
+                      std::to_string(request.pole_z_size()));
+  }
+  Check c = CheckLimb3(request.limb());
+  if (!c) c = CheckVec3("pole", request.pole());
+  if (!c) c = CheckTolerance(request.tolerance());
+  if (!c) c = CheckStretchAndSoften(request.stretch(), request.soften());
+  if (!c) {
+    c = CheckPoints("target_x", "target_y", "target_z", request.target_x(),
+                    request.target_y(), request.target_z());
+  }
+  if (!c && !no_poles) {
+    c = CheckPoints("pole_x", "pole_y", "pole_z", request.pole_x(),
+                    request.pole_y(), request.pole_z());
+  }
+  return c ? InvalidArgument(*c) : Status::OK;
+}
+
+}  // namespace ik::server

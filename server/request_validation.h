@@ -30,6 +30,22 @@ grpc::Status ValidateSolveRequest(const v1::SolveRequest& request);
 grpc::Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
                                        std::size_t max_batch);
 
+// --- Spatial limb (Solve3*) -------------------------------------------------
+
+// Checks a Solve3 (or one Solve3Stream) request: limb root, target and pole
+// finite with magnitude <= 1e300, lengths finite and > 0, tolerance >= 0,
+// stretch.max_ratio finite and >= 1 when stretch is enabled (a disabled
+// Stretch is ignored), soften in [0, 1] and 0 when stretch is enabled.
+// OK or INVALID_ARGUMENT.
+grpc::Status ValidateSolve3Request(const v1::Solve3Request& request);
+
+// Checks a Solve3Batch request: the limb, pole, tolerance, stretch and soften
+// as for Solve3; target_x/y/z of equal length; pole_x/y/z all empty or all as
+// long as target_x; every value finite and bounded (the message names the
+// array and index); at most `max_batch` targets (RESOURCE_EXHAUSTED).
+grpc::Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
+                                        std::size_t max_batch);
+
 }  // namespace ik::server
 
 #endif  // IK_SERVER_REQUEST_VALIDATION_H_

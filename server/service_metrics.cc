@@ -8,7 +8,8 @@ namespace ik::server {
 namespace {
 
 constexpr std::array<Method, kMethodCount> kMethods = {
-    Method::kSolve, Method::kSolveBatch, Method::kSolveStream};
+    Method::kSolve,  Method::kSolveBatch,  Method::kSolveStream,
+    Method::kSolve3, Method::kSolve3Batch, Method::kSolve3Stream};
 
 constexpr std::array<Outcome, 6> kOutcomes = {
     Outcome::kReached,  Outcome::kReachedSingular, Outcome::kTooFar,
@@ -38,6 +39,12 @@ std::string_view MethodLabel(Method method) {
       return "solve_batch";
     case Method::kSolveStream:
       return "solve_stream";
+    case Method::kSolve3:
+      return "solve3";
+    case Method::kSolve3Batch:
+      return "solve3_batch";
+    case Method::kSolve3Stream:
+      return "solve3_stream";
   }
   return "unknown";
 }

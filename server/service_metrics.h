@@ -9,7 +9,8 @@
 //   ik_rpc_duration_seconds{method}      histogram, 10 us .. 1 s buckets
 //   ik_rpc_in_flight{method}             calls being handled
 //   ik_solves_total{outcome}             targets solved (each batch target)
-//   ik_batch_targets                     histogram of SolveBatch sizes
+//   ik_batch_targets                     histogram of SolveBatch and
+//                                        Solve3Batch sizes
 #ifndef IK_SERVER_SERVICE_METRICS_H_
 #define IK_SERVER_SERVICE_METRICS_H_
 
@@ -29,8 +30,15 @@
 namespace ik::server {
 
 // The RPC methods, as they appear in the `method` label.
-enum class Method { kSolve, kSolveBatch, kSolveStream };
-inline constexpr std::size_t kMethodCount = 3;
+enum class Method {
+  kSolve,
+  kSolveBatch,
+  kSolveStream,
+  kSolve3,
+  kSolve3Batch,
+  kSolve3Stream,
+};
+inline constexpr std::size_t kMethodCount = 6;
 std::string_view MethodLabel(Method method);
 
 // Lower-case name of a gRPC status code ("ok", "invalid_argument", ...).

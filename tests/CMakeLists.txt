@@ -5,6 +5,7 @@ target_link_libraries(ik_test_support PUBLIC Threads::Threads)
 
 # --- service (server/) tests -------------------------------------------------
 ik_test(ik_service_test SOURCES ik_service_test.cc LIBS ik::service)
+ik_test(ik_service_3d_test SOURCES ik_service_3d_test.cc LIBS ik::service)
 
 # Reflection client stubs for tests only; this binary talks to an ikd process
 # and links no server code, so its generated classes cannot clash with the

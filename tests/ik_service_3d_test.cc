@@ -1,0 +1,422 @@
+// The spatial IkService methods (Solve3, Solve3Batch, Solve3Stream) through a
+// real gRPC server on an ephemeral loopback port, in process: answers agree
+// with the solver bit for bit, bad input gets its code and exact message.
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "grpcpp/grpcpp.h"
+#include "gtest/gtest.h"
+#include "ik/v1/ik.grpc.pb.h"
+#include "server/ikd_server.h"
+#include "solver/two_bone_3d.h"
+
+namespace ik::server {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+class IkService3Test : public testing::Test {
+ protected:
+  void SetUp() override { StartServer({}); }
+
+  void StartServer(ServerOptions options) {
+    options.listen = "127.0.0.1:0";
+    options.metrics_listen = "";
+    options.grace_period_seconds = 1;
+    server_.reset();
+    ASSERT_TRUE(IkdServer::Start(options, &server_).ok());
+    grpc::ChannelArguments args;
+    args.SetMaxReceiveMessageSize(-1);
+    channel_ = grpc::CreateCustomChannel(
+        server_->grpc_address(), grpc::InsecureChannelCredentials(), args);
+    stub_ = v1::IkService::NewStub(channel_);
+  }
+
+  static std::unique_ptr<grpc::ClientContext> Context() {
+    auto context = std::make_unique<grpc::ClientContext>();
+    context->set_deadline(std::chrono::system_clock::now() +
+                          std::chrono::seconds(30));
+    return context;
+  }
+
+  grpc::Status Solve3(const v1::Solve3Request& request,
+                      v1::Solve3Response* response) {
+    return stub_->Solve3(Context().get(), request, response);
+  }
+
+  std::unique_ptr<IkdServer> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::IkService::Stub> stub_;
+};
+
+void SetVec3(v1::Vec3* out, Vec3 v) {
+  out->set_x(v.x);
+  out->set_y(v.y);
+  out->set_z(v.z);
+}
+
+const Limb3 kLimb{{1.5, -2, 0.5}, 104, 185};
+
+v1::Solve3Request MakeRequest(Vec3 target, Vec3 pole) {
+  v1::Solve3Request request;
+  SetVec3(request.mutable_limb()->mutable_root(), kLimb.root);
+  request.mutable_limb()->set_upper_length(kLimb.upper_length);
+  request.mutable_limb()->set_lower_length(kLimb.lower_length);
+  SetVec3(request.mutable_target(), target);
+  SetVec3(request.mutable_pole(), pole);
+  return request;
+}
+
+// Targets over every outcome, and poles including degenerate ones.
+std::vector<std::pair<Vec3, Vec3>> Cases() {
+  std::vector<std::pair<Vec3, Vec3>> cases = {
+      {kLimb.root, {0, 0, 50}},            // at the root
+      {{290.5, -2, 0.5}, {0, 50, 0}},      // singular stretched
+      {{1.5, 79, 0.5}, {50, 0, 0}},        // singular folded
+      {{1.5, 10, 0.5}, {0, 0, 9}},         // too close
+      {{400, 300, 100}, {0, 0, 100}},      // too far
+      {{150, 160, -20}, {150, 160, -20}},  // pole at the target
+      {{150, 160, -20}, kLimb.root},       // pole at the root
+  };
+  for (double x = -300; x <= 300; x += 75) {
+    for (double z = -300; z <= 300; z += 100) {
+      cases.push_back({{x, 40, z}, {x * 0.3, -100, 7}});
+    }
+  }
+  return cases;
+}
+
+Solution3 Expected(const v1::Solve3Request& r) {
+  Solve3Options options;
+  options.tolerance = r.tolerance();
+  if (r.stretch().enabled()) options.stretch = {true, r.stretch().max_ratio()};
+  options.soften = r.soften();
+  return SolveTwoBone3(kLimb, {r.target().x(), r.target().y(), r.target().z()},
+                       {r.pole().x(), r.pole().y(), r.pole().z()}, options);
+}
+
+void ExpectSame(const v1::Solve3Response& got, const Solution3& want) {
+  EXPECT_EQ(static_cast<int>(got.outcome()), static_cast<int>(want.outcome));
+  EXPECT_EQ(got.elbow().x(), want.elbow.x);
+  EXPECT_EQ(got.elbow().y(), want.elbow.y);
+  EXPECT_EQ(got.elbow().z(), want.elbow.z);
+  EXPECT_EQ(got.end().x(), want.end.x);
+  EXPECT_EQ(got.end().y(), want.end.y);
+  EXPECT_EQ(got.end().z(), want.end.z);
+  EXPECT_EQ(got.elbow_angle(), want.elbow_angle_rad);
+  EXPECT_EQ(got.bend_normal().x(), want.bend_normal.x);
+  EXPECT_EQ(got.bend_normal().y(), want.bend_normal.y);
+  EXPECT_EQ(got.bend_normal().z(), want.bend_normal.z);
+  EXPECT_EQ(got.miss_distance(), want.miss_distance);
+  EXPECT_EQ(got.stretch_factor(), want.stretch_factor);
+  EXPECT_EQ(got.soften_distance(), want.soften_distance);
+}
+
+TEST_F(IkService3Test, Solve3AgreesWithSolver) {
+  for (auto [target, pole] : Cases()) {
+    for (int variant = 0; variant < 3; ++variant) {
+      v1::Solve3Request request = MakeRequest(target, pole);
+      if (variant == 1) {
+        request.mutable_stretch()->set_enabled(true);
+        request.mutable_stretch()->set_max_ratio(1.3);
+      }
+      if (variant == 2) request.set_soften(0.4);
+      v1::Solve3Response response;
+      ASSERT_TRUE(Solve3(request, &response).ok());
+      ExpectSame(response, Expected(request));
+    }
+  }
+}
+
+TEST_F(IkService3Test, ClassicTriangleOverTheWire) {
+  v1::Solve3Request request = MakeRequest({1.5, -2, 225.5}, {1.5, 100, 0.5});
+  v1::Solve3Response response;
+  ASSERT_TRUE(Solve3(request, &response).ok());
+  EXPECT_EQ(response.outcome(), v1::REACHED);
+  EXPECT_NEAR(
+      response.elbow_angle(),
+      std::acos(-1) - std::acos((104.0 * 104 + 185.0 * 185 - 225.0 * 225) /
+                                (2.0 * 104 * 185)),
+      1e-12);
+  EXPECT_GT(response.elbow().y(), -2);            // toward the pole (+y)
+  EXPECT_NEAR(response.elbow().x(), 1.5, 1e-12);  // in the plane x = 1.5
+  EXPECT_EQ(response.stretch_factor(), 1.0);
+}
+
+v1::Solve3BatchRequest MakeBatch(std::size_t n, bool per_target_poles) {
+  v1::Solve3BatchRequest batch;
+  SetVec3(batch.mutable_limb()->mutable_root(), kLimb.root);
+  batch.mutable_limb()->set_upper_length(kLimb.upper_length);
+  batch.mutable_limb()->set_lower_length(kLimb.lower_length);
+  SetVec3(batch.mutable_pole(), {0, 0, 80});
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i);
+    batch.add_target_x(std::cos(t) * (i % 350));
+    batch.add_target_y(std::sin(t) * (i % 300));
+    batch.add_target_z(std::cos(3 * t) * 100);
+    if (per_target_poles) {
+      batch.add_pole_x(std::sin(t) * 50);
+      batch.add_pole_y(-30);
+      batch.add_pole_z(std::cos(t) * 50);
+    }
+  }
+  return batch;
+}
+
+void ExpectBatchAgrees(const v1::Solve3BatchRequest& batch,
+                       const v1::Solve3BatchResponse& response) {
+  const int n = batch.target_x_size();
+  ASSERT_EQ(response.outcome_size(), n);
+  ASSERT_EQ(response.elbow_z_size(), n);
+  ASSERT_EQ(response.stretch_factor_size(), batch.stretch().enabled() ? n : 0);
+  ASSERT_EQ(response.soften_distance_size(), batch.soften() > 0 ? n : 0);
+  Solve3Options options;
+  if (batch.stretch().enabled()) {
+    options.stretch = {true, batch.stretch().max_ratio()};
+  }
+  options.soften = batch.soften();
+  for (int i = 0; i < n; ++i) {
+    const Vec3 pole =
+        batch.pole_x_size() > 0
+            ? Vec3{batch.pole_x(i), batch.pole_y(i), batch.pole_z(i)}
+            : Vec3{batch.pole().x(), batch.pole().y(), batch.pole().z()};
+    const Solution3 s = SolveTwoBone3(
+        kLimb, {batch.target_x(i), batch.target_y(i), batch.target_z(i)}, pole,
+        options);
+    ASSERT_EQ(static_cast<int>(response.outcome(i)),
+              static_cast<int>(s.outcome))
+        << i;
+    EXPECT_EQ(response.elbow_x(i), s.elbow.x);
+    EXPECT_EQ(response.elbow_y(i), s.elbow.y);
+    EXPECT_EQ(response.elbow_z(i), s.elbow.z);
+    EXPECT_EQ(response.end_x(i), s.end.x);
+    EXPECT_EQ(response.end_y(i), s.end.y);
+    EXPECT_EQ(response.end_z(i), s.end.z);
+    EXPECT_EQ(response.elbow_angle(i), s.elbow_angle_rad);
+    EXPECT_EQ(response.miss_distance(i), s.miss_distance);
+    if (response.stretch_factor_size() > 0) {
+      EXPECT_EQ(response.stretch_factor(i), s.stretch_factor);
+    }
+    if (response.soften_distance_size() > 0) {
+      EXPECT_EQ(response.soften_distance(i), s.soften_distance);
+    }
+  }
+}
+
+TEST_F(IkService3Test, Solve3BatchAgreesWithSolver) {
+  for (bool per_target : {false, true}) {
+    for (int variant = 0; variant < 3; ++variant) {
+      v1::Solve3BatchRequest batch = MakeBatch(500, per_target);
+      if (variant == 1) {
+        batch.mutable_stretch()->set_enabled(true);
+        batch.mutable_stretch()->set_max_ratio(1.2);
+      }
+      if (variant == 2) batch.set_soften(0.1);
+      v1::Solve3BatchResponse response;
+      ASSERT_TRUE(stub_->Solve3Batch(Context().get(), batch, &response).ok());
+      ExpectBatchAgrees(batch, response);
+    }
+  }
+}
+
+TEST_F(IkService3Test, LargeSolve3BatchRunsOnWorkersAndAgrees) {
+  const v1::Solve3BatchRequest batch = MakeBatch(40000, true);
+  v1::Solve3BatchResponse response;
+  ASSERT_TRUE(stub_->Solve3Batch(Context().get(), batch, &response).ok());
+  ExpectBatchAgrees(batch, response);
+}
+
+TEST_F(IkService3Test, EmptyBatchIsAnEmptyAnswer) {
+  v1::Solve3BatchResponse response;
+  ASSERT_TRUE(
+      stub_->Solve3Batch(Context().get(), MakeBatch(0, false), &response).ok());
+  EXPECT_EQ(response.outcome_size(), 0);
+}
+
+TEST_F(IkService3Test, Solve3StreamAnswersEachRequestInOrder) {
+  auto context = Context();
+  auto stream = stub_->Solve3Stream(context.get());
+  for (auto [target, pole] : Cases()) {
+    const v1::Solve3Request request = MakeRequest(target, pole);
+    ASSERT_TRUE(stream->Write(request));
+    v1::Solve3Response response;
+    ASSERT_TRUE(stream->Read(&response));
+    ExpectSame(response, Expected(request));
+  }
+  stream->WritesDone();
+  v1::Solve3Response extra;
+  EXPECT_FALSE(stream->Read(&extra));
+  EXPECT_TRUE(stream->Finish().ok());
+}
+
+TEST_F(IkService3Test, BadStreamMessageEndsStreamNamingItsIndex) {
+  auto context = Context();
+  auto stream = stub_->Solve3Stream(context.get());
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(stream->Write(MakeRequest({100, 100, 0}, {0, 0, 1})));
+    v1::Solve3Response response;
+    ASSERT_TRUE(stream->Read(&response));
+  }
+  v1::Solve3Request bad = MakeRequest({100, 100, 0}, {0, 0, 1});
+  bad.mutable_pole()->set_z(kNaN);
+  stream->Write(bad);
+  v1::Solve3Response response;
+  EXPECT_FALSE(stream->Read(&response));
+  const grpc::Status status = stream->Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(),
+            "request[3]: pole.z must be finite with magnitude <= 1e+300, got "
+            "nan");
+  v1::Solve3Response after;
+  EXPECT_TRUE(Solve3(MakeRequest({100, 100, 0}, {0, 0, 1}), &after).ok());
+}
+
+TEST_F(IkService3Test, BadSolve3FieldsAreInvalidArgument) {
+  struct Case {
+    void (*mutate)(v1::Solve3Request*);
+    std::string message;
+  };
+  const Case cases[] = {
+      {[](v1::Solve3Request* r) { r->mutable_pole()->set_x(kNaN); },
+       "pole.x must be finite with magnitude <= 1e+300, got nan"},
+      {[](v1::Solve3Request* r) { r->mutable_target()->set_z(kNaN); },
+       "target.z must be finite with magnitude <= 1e+300, got nan"},
+      {[](v1::Solve3Request* r) { r->mutable_target()->set_y(2e300); },
+       "target.y must be finite with magnitude <= 1e+300, got 2e+300"},
+      {[](v1::Solve3Request* r) {
+         r->mutable_limb()->mutable_root()->set_z(
+             -std::numeric_limits<double>::infinity());
+       },
+       "limb.root.z must be finite with magnitude <= 1e+300, got -inf"},
+      {[](v1::Solve3Request* r) { r->mutable_limb()->set_upper_length(-1); },
+       "limb.upper_length must be finite and > 0 (at most 1e+300), got -1"},
+      {[](v1::Solve3Request* r) { r->mutable_limb()->set_lower_length(0); },
+       "limb.lower_length must be finite and > 0 (at most 1e+300), got 0"},
+      {[](v1::Solve3Request* r) { r->set_tolerance(-1e-3); },
+       "tolerance must be finite and >= 0 (0 = default, at most 1e+300), got "
+       "-0.001"},
+      {[](v1::Solve3Request* r) {
+         r->mutable_stretch()->set_enabled(true);
+         r->mutable_stretch()->set_max_ratio(0.5);
+       },
+       "stretch.max_ratio must be finite and >= 1, got 0.5"},
+      {[](v1::Solve3Request* r) {
+         r->mutable_stretch()->set_enabled(true);
+         r->mutable_stretch()->set_max_ratio(kNaN);
+       },
+       "stretch.max_ratio must be finite and >= 1, got nan"},
+      {[](v1::Solve3Request* r) { r->set_soften(1.5); },
+       "soften must be in [0, 1], got 1.5"},
+      {[](v1::Solve3Request* r) { r->set_soften(-0.25); },
+       "soften must be in [0, 1], got -0.25"},
+      {[](v1::Solve3Request* r) { r->set_soften(kNaN); },
+       "soften must be in [0, 1], got nan"},
+      {[](v1::Solve3Request* r) {
+         r->mutable_stretch()->set_enabled(true);
+         r->mutable_stretch()->set_max_ratio(2);
+         r->set_soften(0.5);
+       },
+       "soften must be 0 when stretch is enabled, got 0.5"},
+  };
+  for (const Case& c : cases) {
+    v1::Solve3Request request = MakeRequest({1, 1, 1}, {0, 0, 5});
+    c.mutate(&request);
+    v1::Solve3Response response;
+    const grpc::Status status = Solve3(request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+        << c.message;
+    EXPECT_EQ(status.error_message(), c.message);
+  }
+  // A disabled Stretch is ignored, whatever its max_ratio.
+  v1::Solve3Request ignored = MakeRequest({1, 1, 1}, {0, 0, 5});
+  ignored.mutable_stretch()->set_max_ratio(0.5);
+  v1::Solve3Response response;
+  EXPECT_TRUE(Solve3(ignored, &response).ok());
+}
+
+TEST_F(IkService3Test, BadBatchFieldsNameTheIndex) {
+  struct Case {
+    void (*mutate)(v1::Solve3BatchRequest*);
+    std::string message;
+  };
+  const Case cases[] = {
+      {[](v1::Solve3BatchRequest* b) { b->set_target_z(7, kNaN); },
+       "target_z[7] must be finite with magnitude <= 1e+300, got nan"},
+      {[](v1::Solve3BatchRequest* b) {
+         b->set_target_x(3, std::numeric_limits<double>::infinity());
+       },
+       "target_x[3] must be finite with magnitude <= 1e+300, got inf"},
+      {[](v1::Solve3BatchRequest* b) { b->set_pole_y(9, kNaN); },
+       "pole_y[9] must be finite with magnitude <= 1e+300, got nan"},
+      {[](v1::Solve3BatchRequest* b) { b->mutable_pole()->set_x(kNaN); },
+       "pole.x must be finite with magnitude <= 1e+300, got nan"},
+      {[](v1::Solve3BatchRequest* b) { b->add_target_y(3); },
+       "target_x, target_y and target_z must have equal lengths, got 10, 11 "
+       "and 10"},
+      {[](v1::Solve3BatchRequest* b) { b->mutable_target_z()->RemoveLast(); },
+       "target_x, target_y and target_z must have equal lengths, got 10, 10 "
+       "and 9"},
+      {[](v1::Solve3BatchRequest* b) { b->mutable_pole_z()->RemoveLast(); },
+       "pole_x, pole_y and pole_z must be empty or as long as target_x (10), "
+       "got 10, 10 and 9"},
+      {[](v1::Solve3BatchRequest* b) {
+         b->clear_pole_x();
+         b->clear_pole_y();
+       },
+       "pole_x, pole_y and pole_z must be empty or as long as target_x (10), "
+       "got 0, 0 and 10"},
+      {[](v1::Solve3BatchRequest* b) {
+         b->mutable_limb()->set_upper_length(-2);
+       },
+       "limb.upper_length must be finite and > 0 (at most 1e+300), got -2"},
+      {[](v1::Solve3BatchRequest* b) {
+         b->mutable_stretch()->set_enabled(true);
+         b->mutable_stretch()->set_max_ratio(0.99);
+       },
+       "stretch.max_ratio must be finite and >= 1, got 0.99"},
+      {[](v1::Solve3BatchRequest* b) { b->set_soften(2); },
+       "soften must be in [0, 1], got 2"},
+  };
+  for (const Case& c : cases) {
+    v1::Solve3BatchRequest batch = MakeBatch(10, true);
+    c.mutate(&batch);
+    v1::Solve3BatchResponse response;
+    const grpc::Status status =
+        stub_->Solve3Batch(Context().get(), batch, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+        << c.message;
+    EXPECT_EQ(status.error_message(), c.message);
+  }
+}
+
+TEST_F(IkService3Test, OverLimitBatchIsResourceExhausted) {
+  ServerOptions options;
+  options.max_batch = 100;
+  StartServer(options);
+  v1::Solve3BatchResponse response;
+  grpc::Status status =
+      stub_->Solve3Batch(Context().get(), MakeBatch(101, false), &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(status.error_message(),
+            "batch of 101 targets exceeds the server's --max-batch of 100");
+  EXPECT_TRUE(
+      stub_->Solve3Batch(Context().get(), MakeBatch(100, false), &response)
+          .ok());
+}
+
+TEST_F(IkService3Test, ExpiredDeadlineIsNotComputed) {
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() -
+                       std::chrono::seconds(1));
+  v1::Solve3Response response;
+  const grpc::Status status =
+      stub_->Solve3(&context, MakeRequest({1, 1, 1}, {0, 0, 1}), &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+}
+
+}  // namespace
+}  // namespace ik::server
