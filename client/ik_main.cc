@@ -11,6 +11,7 @@
 #include "client/load.h"
 #include "client/options.h"
 #include "client/solve.h"
+#include "client/solve3.h"
 
 namespace {
 
@@ -326,14 +327,80 @@ Exit codes:
   1  at least one call (or a stream's end) failed (see the errors line)
   2  usage error)");
 
+  // ik solve3 (the spatial limb with a pole)
+  CommonFlags solve3_common;
+  std::string solve3_upper, solve3_lower, solve3_root = "0,0,0";
+  std::string solve3_target, solve3_pole, solve3_tolerance = "0";
+  std::string solve3_stretch, solve3_soften = "0";
+  bool solve3_json = false;
+  CLI::App* solve3 = app.add_subcommand(
+      "solve3",
+      "Solve one target for a spatial limb with a pole (IkService.Solve3)");
+  solve3->add_option("--upper", solve3_upper, "Upper bone length, > 0")
+      ->type_name("LENGTH")
+      ->required();
+  solve3->add_option("--lower", solve3_lower, "Lower bone length, > 0")
+      ->type_name("LENGTH")
+      ->required();
+  solve3->add_option("--root", solve3_root, "Limb root (default 0,0,0)")
+      ->type_name("X,Y,Z");
+  solve3->add_option("--target", solve3_target, "Target point, limb units")
+      ->type_name("X,Y,Z")
+      ->required();
+  solve3
+      ->add_option("--pole", solve3_pole,
+                   "Pole (hint) point: the elbow bends toward it, in the "
+                   "plane through root, target and pole")
+      ->type_name("X,Y,Z")
+      ->required();
+  solve3
+      ->add_option("--tolerance", solve3_tolerance,
+                   "Reach tolerance, >= 0; 0 = 1e-9*(upper+lower) (default 0)")
+      ->type_name("T");
+  solve3
+      ->add_option("--stretch", solve3_stretch,
+                   "Let both bones stretch by up to this ratio (>= 1) to "
+                   "reach a target beyond reach (default off)")
+      ->type_name("MAX_RATIO");
+  solve3
+      ->add_option("--soften", solve3_soften,
+                   "Soft IK near full extension, in [0, 1]; 0 = off "
+                   "(default 0)")
+      ->type_name("S");
+  solve3->add_flag("--json", solve3_json,
+                   "Print the Solve3Response as protobuf canonical JSON");
+  AddCommonFlags(solve3, &solve3_common);
+  solve3->footer(
+      R"(Prints the outcome, elbow and end positions, elbow_angle (the interior
+bend in radians, 0 = straight, pi = folded), bend_normal (unit normal of the
+bend plane), miss_distance, stretch_factor and soften_distance. A pole on the
+root-target line (or at the root or the target) falls back to world +z
+(perpendicular to the target direction; +x when that is along z).
+
+Exit codes:
+  0  answered, whatever the outcome
+  1  the call failed: "ik: Solve3 failed: CODE: message"
+  2  usage error (bad flag or value))");
+
+  // ik batch --3d
+  bool batch_3d = false;
+  std::string batch_pole;
+  batch->add_flag("--3d", batch_3d,
+                  "Spatial limb (IkService.Solve3Batch): --root X,Y,Z, "
+                  "--pole X,Y,Z, targets x,y,z");
+  batch
+      ->add_option("--pole", batch_pole,
+                   "With --3d: the pole for every target (required)")
+      ->type_name("X,Y,Z");
+
   // CLI11 would only say "A subcommand is required" for a mistyped command.
   const std::string first = argc > 1 ? argv[1] : "-";
   if (first.empty() ||
       (first[0] != '-' && first != "solve" && first != "batch" &&
-       first != "health" && first != "load")) {
+       first != "health" && first != "load" && first != "solve3")) {
     return UsageError(std::string("unknown command '") + argv[1] +
-                      "', expected solve, batch, health or load (see ik "
-                      "--help)");
+                      "', expected solve, solve3, batch, health or load (see "
+                      "ik --help)");
   }
   try {
     app.parse(argc, argv);
@@ -364,6 +431,89 @@ Exit codes:
                                  : ik::client::AngleUnit::kRadians;
     options.json = solve_json;
     return Finish(ik::client::RunSolve(connection.value, options, std::cout));
+  }
+
+  if (solve3->parsed()) {
+    const auto connection = ParseConnection(solve3_common);
+    if (!connection.ok()) return UsageError(connection.error);
+    ik::client::Solve3Options options;
+    const auto upper = ik::client::ParseFiniteNumber("--upper", solve3_upper);
+    if (!upper.ok()) return UsageError(upper.error);
+    const auto lower = ik::client::ParseFiniteNumber("--lower", solve3_lower);
+    if (!lower.ok()) return UsageError(lower.error);
+    const auto root = ik::client::ParsePoint3("--root", solve3_root);
+    if (!root.ok()) return UsageError(root.error);
+    const auto target = ik::client::ParsePoint3("--target", solve3_target);
+    if (!target.ok()) return UsageError(target.error);
+    const auto pole = ik::client::ParsePoint3("--pole", solve3_pole);
+    if (!pole.ok()) return UsageError(pole.error);
+    const auto tolerance =
+        ik::client::ParseFiniteNumber("--tolerance", solve3_tolerance);
+    if (!tolerance.ok()) return UsageError(tolerance.error);
+    const auto soften =
+        ik::client::ParseFiniteNumber("--soften", solve3_soften);
+    if (!soften.ok()) return UsageError(soften.error);
+    if (solve3->count("--stretch") > 0) {
+      const auto stretch =
+          ik::client::ParseFiniteNumber("--stretch", solve3_stretch);
+      if (!stretch.ok()) return UsageError(stretch.error);
+      options.limb.stretch_max_ratio = stretch.value;
+    }
+    options.limb.upper_length = upper.value;
+    options.limb.lower_length = lower.value;
+    options.limb.root = root.value;
+    options.limb.pole = pole.value;
+    options.limb.tolerance = tolerance.value;
+    options.limb.soften = soften.value;
+    options.target = target.value;
+    options.json = solve3_json;
+    return Finish(ik::client::RunSolve3(connection.value, options, std::cout));
+  }
+
+  if (batch->parsed() && !batch_3d && batch->count("--pole") > 0) {
+    return UsageError("--pole: only with --3d (see ik batch --help)");
+  }
+  if (batch->parsed() && batch_3d) {
+    const auto connection = ParseConnection(batch_common);
+    if (!connection.ok()) return UsageError(connection.error);
+    if (batch->count("--bend") > 0) {
+      return UsageError(
+          "--bend: not used with --3d (the pole chooses the side)");
+    }
+    if (batch->count("--pole") == 0) {
+      return UsageError("--pole: required with --3d (see ik batch --help)");
+    }
+    ik::client::Batch3Options options;
+    const auto upper =
+        ik::client::ParseFiniteNumber("--upper", batch_limb.upper);
+    if (!upper.ok()) return UsageError(upper.error);
+    const auto lower =
+        ik::client::ParseFiniteNumber("--lower", batch_limb.lower);
+    if (!lower.ok()) return UsageError(lower.error);
+    const auto root = ik::client::ParsePoint3(
+        "--root", batch->count("--root") > 0 ? batch_limb.root : "0,0,0");
+    if (!root.ok()) return UsageError(root.error);
+    const auto pole = ik::client::ParsePoint3("--pole", batch_pole);
+    if (!pole.ok()) return UsageError(pole.error);
+    const auto tolerance =
+        ik::client::ParseFiniteNumber("--tolerance", batch_limb.tolerance);
+    if (!tolerance.ok()) return UsageError(tolerance.error);
+    const auto format = ik::client::ParseBatchFormat("--format", batch_format);
+    if (!format.ok()) return UsageError(format.error);
+    const auto chunk =
+        ik::client::ParseInteger("--chunk-size", batch_chunk, 1, INT32_MAX);
+    if (!chunk.ok()) return UsageError(chunk.error);
+    options.limb.upper_length = upper.value;
+    options.limb.lower_length = lower.value;
+    options.limb.root = root.value;
+    options.limb.pole = pole.value;
+    options.limb.tolerance = tolerance.value;
+    options.format = format.value;
+    options.chunk_size = chunk.value;
+    options.in_path = batch_in;
+    options.out_path = batch_out;
+    return Finish(
+        ik::client::RunBatch3(connection.value, options, std::cin, std::cout));
   }
 
   if (batch->parsed()) {

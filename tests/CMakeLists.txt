@@ -25,6 +25,9 @@ add_dependencies(ikd_process_test ikd)
 ik_test(ik_client_test SOURCES ik_client_test.cc
         LIBS ik_test_support ik::proto ik::client nlohmann_json::nlohmann_json)
 add_dependencies(ik_client_test ik ikd)
+ik_test(ik_client_3d_test SOURCES ik_client_3d_test.cc
+        LIBS ik_test_support ik::proto ik::client nlohmann_json::nlohmann_json)
+add_dependencies(ik_client_3d_test ik ikd)
 # --- hardening tests: limits, keepalive, TLS, shutdown, load -----------------
 # Real ikd (and ik) processes; answers are checked against the solver linked
 # into the tests. make_test_certs.sh makes the throwaway TLS certificates.

@@ -1,0 +1,355 @@
+// `ik solve3` and `ik batch --3d` as a user runs them: the real `ik` binary
+// against a live ikd, answers checked against direct Solve3 calls; plus the
+// 3D parsing and formatting of ik::client.
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "client/format.h"
+#include "client/solve3.h"
+#include "grpcpp/grpcpp.h"
+#include "gtest/gtest.h"
+#include "ik/v1/ik.grpc.pb.h"
+#include "nlohmann/json.hpp"
+#include "tests/process_util.h"
+
+namespace ik::client {
+namespace {
+
+using ik::testing::BinaryPath;
+using ik::testing::IkdProcess;
+using ik::testing::ProcessResult;
+using ik::testing::RunProcess;
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> fields;
+  std::istringstream in(line);
+  for (std::string field; std::getline(in, field, ',');) {
+    fields.push_back(field);
+  }
+  return fields;
+}
+
+// ---------------------------------------------------------------------------
+// Library checks.
+
+TEST(IkClient3dOptionsTest, ParsesPoint3AndRejectsJunk) {
+  const auto ok = ParsePoint3("--pole", " 1 , -2.5e1 ,3");
+  ASSERT_TRUE(ok.ok()) << ok.error;
+  EXPECT_EQ(ok.value.x, 1.0);
+  EXPECT_EQ(ok.value.y, -25.0);
+  EXPECT_EQ(ok.value.z, 3.0);
+  for (const char* bad : {"1,2", "1,2,3,4", "1,x,3", "nan,0,0", "0,0,inf", ",,",
+                          "", "1e999,0,0"}) {
+    const auto result = ParsePoint3("--pole", bad);
+    EXPECT_FALSE(result.ok()) << bad;
+    EXPECT_EQ(result.error,
+              std::string("--pole: expected x,y,z (three finite numbers), "
+                          "got '") +
+                  bad + "'");
+  }
+}
+
+TEST(IkClient3dBatchIoTest, ErrorsNameTheLineAndTheValue) {
+  struct Case {
+    const char* input;
+    BatchFormat format;
+    const char* expected;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"x,y,z\n1,2,3\n3,abc,1\n", BatchFormat::kCsv,
+            "line 3: bad y value 'abc' (expected a finite number)"},
+           {"x,y,z\n1,2\n", BatchFormat::kCsv,
+            "line 2: expected three values x,y,z, got '1,2'"},
+           {"x,y\n1,2\n", BatchFormat::kCsv,
+            "line 1: expected the header row x,y,z, got 'x,y'"},
+           {"", BatchFormat::kCsv,
+            "line 1: expected the header row x,y,z, got end of input"},
+           {"{\"x\":1,\"y\":2}\n", BatchFormat::kJsonl,
+            "line 1: missing \"z\" in '{\"x\":1,\"y\":2}'"},
+           {"\n{\"x\":1,\"y\":2,\"z\":\"a\"}\n", BatchFormat::kJsonl,
+            "line 2: bad z value '\"a\"' (expected a finite number)"},
+           {"[1,2,3]\n", BatchFormat::kJsonl,
+            "line 1: expected a JSON object"}}) {
+    std::istringstream in(c.input);
+    const auto result = ReadTargets3(in, c.format);
+    EXPECT_FALSE(result.ok()) << c.input;
+    EXPECT_NE(result.error.find(c.expected), std::string::npos) << result.error;
+  }
+  std::istringstream good("x,y,z\r\n1,2,3\n\n -3.5 , 4e1 ,0\n");
+  const auto result = ReadTargets3(good, BatchFormat::kCsv);
+  ASSERT_TRUE(result.ok()) << result.error;
+  ASSERT_EQ(result.value.size(), 2u);
+  EXPECT_EQ(result.value[1].x, -3.5);
+  EXPECT_EQ(result.value[1].y, 40.0);
+  EXPECT_EQ(result.value[1].z, 0.0);
+}
+
+// ---------------------------------------------------------------------------
+// The binary against a live ikd.
+
+constexpr double kUpper = 104.0;
+constexpr double kLower = 185.0;
+
+class IkClient3dTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(ikd_.ok()) << ikd_.stderr_text();
+    stub_ = ik::v1::IkService::NewStub(grpc::CreateChannel(
+        ikd_.grpc_address(), grpc::InsecureChannelCredentials()));
+  }
+
+  ProcessResult Ik(std::vector<std::string> args,
+                   const std::string& stdin_text = "") {
+    args.push_back("--server");
+    args.push_back(ikd_.grpc_address());
+    args.insert(args.begin(), BinaryPath("client/ik"));
+    return RunProcess(args, stdin_text);
+  }
+
+  ik::v1::Solve3Response DirectSolve3(Point3 target, Point3 pole,
+                                      Point3 root = {}) {
+    ik::v1::Solve3Request request;
+    request.mutable_limb()->mutable_root()->set_x(root.x);
+    request.mutable_limb()->mutable_root()->set_y(root.y);
+    request.mutable_limb()->mutable_root()->set_z(root.z);
+    request.mutable_limb()->set_upper_length(kUpper);
+    request.mutable_limb()->set_lower_length(kLower);
+    request.mutable_target()->set_x(target.x);
+    request.mutable_target()->set_y(target.y);
+    request.mutable_target()->set_z(target.z);
+    request.mutable_pole()->set_x(pole.x);
+    request.mutable_pole()->set_y(pole.y);
+    request.mutable_pole()->set_z(pole.z);
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() +
+                         std::chrono::seconds(10));
+    ik::v1::Solve3Response response;
+    const grpc::Status status = stub_->Solve3(&context, request, &response);
+    EXPECT_TRUE(status.ok()) << status.error_message();
+    return response;
+  }
+
+  std::string TempPath(const std::string& name) const {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    return ::testing::TempDir() + "ik_client_3d_test_" + info->name() + "_" +
+           std::to_string(getpid()) + "_" + name;
+  }
+
+  IkdProcess ikd_{{"--metrics-listen", ""}};
+  std::unique_ptr<ik::v1::IkService::Stub> stub_;
+};
+
+TEST_F(IkClient3dTest, Solve3TextShowsTheClassicTriangle) {
+  const ProcessResult r =
+      Ik({"solve3", "--upper", "104", "--lower", "185", "--root", "0,0,0",
+          "--target", "0,0,225", "--pole", "0,100,0"});
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  EXPECT_EQ(r.stderr_text, "");
+  const ik::v1::Solve3Response direct = DirectSolve3({0, 0, 225}, {0, 100, 0});
+  const std::string expected =
+      "outcome:          REACHED\n"
+      "elbow:            (" +
+      FormatNumber(direct.elbow().x()) + ", " +
+      FormatNumber(direct.elbow().y()) + ", " +
+      FormatNumber(direct.elbow().z()) +
+      ")\n"
+      "end:              (" +
+      FormatNumber(direct.end().x()) + ", " + FormatNumber(direct.end().y()) +
+      ", " + FormatNumber(direct.end().z()) +
+      ")\n"
+      "elbow_angle:      " +
+      FormatNumber(direct.elbow_angle()) +
+      " rad\n"
+      "bend_normal:      (-1, 0, 0)\n"
+      "miss_distance:    " +
+      FormatNumber(direct.miss_distance()) +
+      "\n"
+      "stretch_factor:   1\n"
+      "soften_distance:  0\n";
+  EXPECT_EQ(r.stdout_text, expected);
+  // 180 - 98.3439 deg interior: the bend of the classic triangle.
+  EXPECT_NEAR(direct.elbow_angle() * 180 / std::acos(-1), 81.656099, 1e-5);
+  EXPECT_GT(direct.elbow().y(), 0);  // toward the pole
+}
+
+TEST_F(IkClient3dTest, Solve3JsonWithStretchAndSoften) {
+  ProcessResult r =
+      Ik({"solve3", "--upper", "104", "--lower", "185", "--target", "0,400,0",
+          "--pole", "0,0,50", "--stretch", "1.5", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  nlohmann::json json = nlohmann::json::parse(r.stdout_text);
+  EXPECT_EQ(json["outcome"], "REACHED_SINGULAR");
+  EXPECT_DOUBLE_EQ(json["stretchFactor"].get<double>(), 400.0 / 289);
+  EXPECT_EQ(json["elbowAngle"].get<double>(), 0.0);
+  EXPECT_EQ(json["softenDistance"].get<double>(), 0.0);
+
+  r = Ik({"solve3", "--upper", "104", "--lower", "185", "--target", "0,289,0",
+          "--pole", "0,0,50", "--soften", "0.2", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  json = nlohmann::json::parse(r.stdout_text);
+  EXPECT_EQ(json["outcome"], "REACHED");
+  EXPECT_GT(json["softenDistance"].get<double>(), 0.0);
+  EXPECT_NEAR(json["missDistance"].get<double>(),
+              json["softenDistance"].get<double>(), 1e-9);
+}
+
+TEST_F(IkClient3dTest, ServerValidationErrorExitsOneWithTheServersMessage) {
+  struct Case {
+    std::vector<std::string> extra;
+    std::string message;
+  };
+  for (const Case& c : std::vector<Case>{
+           {{"--upper", "-1", "--lower", "185"},
+            "ik: Solve3 failed: INVALID_ARGUMENT: limb.upper_length must be "
+            "finite and > 0 (at most 1e+300), got -1\n"},
+           {{"--upper", "104", "--lower", "185", "--stretch", "0.5"},
+            "ik: Solve3 failed: INVALID_ARGUMENT: stretch.max_ratio must be "
+            "finite and >= 1, got 0.5\n"},
+           {{"--upper", "104", "--lower", "185", "--soften", "1.5"},
+            "ik: Solve3 failed: INVALID_ARGUMENT: soften must be in [0, 1], "
+            "got 1.5\n"}}) {
+    std::vector<std::string> args = {"solve3", "--target", "1,2,3", "--pole",
+                                     "0,0,1"};
+    args.insert(args.end(), c.extra.begin(), c.extra.end());
+    const ProcessResult r = Ik(args);
+    EXPECT_EQ(r.exit_code, 1) << r.stderr_text;
+    EXPECT_EQ(r.stdout_text, "");
+    EXPECT_EQ(r.stderr_text, c.message);
+  }
+}
+
+TEST_F(IkClient3dTest, UsageErrorsExitTwoNamingTheFlag) {
+  const std::vector<std::string> base = {"--upper", "104", "--lower", "185"};
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;  // a prefix of stderr
+  };
+  for (const Case& c : std::vector<Case>{
+           {{"solve3", "--target", "1,2", "--pole", "0,0,1"},
+            "ik: --target: expected x,y,z (three finite numbers), got '1,2'"},
+           {{"solve3", "--target", "1,2,3", "--pole", "0,nan,1"},
+            "ik: --pole: expected x,y,z (three finite numbers), got "
+            "'0,nan,1'"},
+           {{"solve3", "--target", "1,2,3", "--pole", "0,0,1", "--root", "1,2"},
+            "ik: --root: expected x,y,z"},
+           {{"solve3", "--target", "1,2,3", "--pole", "0,0,1", "--stretch",
+             "big"},
+            "ik: --stretch: expected a finite number, got 'big'"},
+           {{"solve3", "--target", "1,2,3", "--pole", "0,0,1", "--soften", "x"},
+            "ik: --soften: expected a finite number, got 'x'"},
+           {{"solve3", "--target", "1,2,3"}, "ik: --pole is required"},
+           {{"batch", "--3d", "--in", "-", "--out", "-"},
+            "ik: --pole: required with --3d"},
+           {{"batch", "--in", "-", "--out", "-", "--pole", "0,0,1"},
+            "ik: --pole: only with --3d"},
+           {{"batch", "--3d", "--in", "-", "--out", "-", "--pole", "0,0,1",
+             "--bend", "negative"},
+            "ik: --bend: not used with --3d"},
+           {{"batch", "--3d", "--in", "-", "--out", "-", "--pole", "0,0,1",
+             "--root", "0,0"},
+            "ik: --root: expected x,y,z"}}) {
+    std::vector<std::string> args = c.args;
+    args.insert(args.begin() + 1, base.begin(), base.end());
+    const ProcessResult r = Ik(args, "x,y,z\n1,2,3\n");
+    EXPECT_EQ(r.exit_code, 2) << c.message << "\n" << r.stderr_text;
+    EXPECT_EQ(r.stdout_text, "");
+    EXPECT_EQ(r.stderr_text.rfind(c.message, 0), 0u) << r.stderr_text;
+  }
+}
+
+TEST_F(IkClient3dTest, BatchCsvMatchesDirectSolves) {
+  const std::vector<Point3> targets = {
+      {0, 0, 225},    {300, 0, 0}, {0, 0, 0}, {10, 10, 10},
+      {-50, 120, 80}, {0, 100, 0}};  // the last: on the pole's line
+  std::string csv = "x,y,z\n";
+  for (const Point3& t : targets) {
+    csv += FormatNumber(t.x) + "," + FormatNumber(t.y) + "," +
+           FormatNumber(t.z) + "\n";
+  }
+  const std::string in = TempPath("in.csv"), out = TempPath("out.csv");
+  std::ofstream(in) << csv;
+  const ProcessResult r = Ik({"batch", "--3d", "--upper", "104", "--lower",
+                              "185", "--root", "1,2,3", "--pole", "0,100,0",
+                              "--in", in, "--out", out, "--chunk-size", "4"});
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  std::stringstream text;
+  text << std::ifstream(out).rdbuf();
+  const std::vector<std::string> lines = Lines(text.str());
+  ASSERT_EQ(lines.size(), targets.size() + 1) << text.str();
+  EXPECT_EQ(lines[0],
+            "x,y,z,outcome,elbow_x,elbow_y,elbow_z,end_x,end_y,end_z,"
+            "elbow_angle,miss_distance");
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    const std::vector<std::string> f = SplitCsv(lines[i + 1]);
+    ASSERT_EQ(f.size(), 12u) << lines[i + 1];
+    const ik::v1::Solve3Response d =
+        DirectSolve3(targets[i], {0, 100, 0}, {1, 2, 3});
+    EXPECT_EQ(std::stod(f[0]), targets[i].x);
+    EXPECT_EQ(std::stod(f[2]), targets[i].z);
+    EXPECT_EQ(f[3], ik::v1::Outcome_Name(d.outcome()));
+    EXPECT_EQ(std::stod(f[4]), d.elbow().x());
+    EXPECT_EQ(std::stod(f[5]), d.elbow().y());
+    EXPECT_EQ(std::stod(f[6]), d.elbow().z());
+    EXPECT_EQ(std::stod(f[7]), d.end().x());
+    EXPECT_EQ(std::stod(f[8]), d.end().y());
+    EXPECT_EQ(std::stod(f[9]), d.end().z());
+    EXPECT_EQ(std::stod(f[10]), d.elbow_angle());
+    EXPECT_EQ(std::stod(f[11]), d.miss_distance());
+  }
+  std::remove(in.c_str());
+  std::remove(out.c_str());
+}
+
+TEST_F(IkClient3dTest, BatchJsonlOnStdinMatchesDirectSolves) {
+  const ProcessResult r =
+      Ik({"batch", "--3d", "--format", "jsonl", "--upper", "104", "--lower",
+          "185", "--pole", "0,0,-40", "--in", "-", "--out", "-"},
+         "{\"x\": 150, \"y\": 160, \"z\": 0, \"tag\": \"a\"}\n\n"
+         "{\"x\": 0, \"y\": 0, \"z\": 0}\n");
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  const std::vector<std::string> lines = Lines(r.stdout_text);
+  ASSERT_EQ(lines.size(), 2u) << r.stdout_text;
+  const Point3 targets[] = {{150, 160, 0}, {0, 0, 0}};
+  for (std::size_t i = 0; i < 2; ++i) {
+    const nlohmann::json row = nlohmann::json::parse(lines[i]);
+    const ik::v1::Solve3Response d = DirectSolve3(targets[i], {0, 0, -40});
+    EXPECT_EQ(row["outcome"], ik::v1::Outcome_Name(d.outcome()));
+    EXPECT_EQ(row["elbow_z"].get<double>(), d.elbow().z());
+    EXPECT_EQ(row["end_y"].get<double>(), d.end().y());
+    EXPECT_EQ(row["elbow_angle"].get<double>(), d.elbow_angle());
+    EXPECT_EQ(row["miss_distance"].get<double>(), d.miss_distance());
+  }
+}
+
+TEST_F(IkClient3dTest, MalformedBatchInputExitsTwoAndServerErrorExitsOne) {
+  ProcessResult r = Ik({"batch", "--3d", "--upper", "104", "--lower", "185",
+                        "--pole", "0,0,1", "--in", "-", "--out", "-"},
+                       "x,y,z\n1,2,3\n4,5\n");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.stdout_text, "");  // nothing sent, nothing written
+  EXPECT_EQ(r.stderr_text,
+            "ik: stdin: line 3: expected three values x,y,z, got '4,5'\n");
+  r = Ik({"batch", "--3d", "--upper", "0", "--lower", "185", "--pole", "0,0,1",
+          "--in", "-", "--out", "-"},
+         "x,y,z\n1,2,3\n");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.stderr_text,
+            "ik: Solve3Batch failed: INVALID_ARGUMENT: limb.upper_length must "
+            "be finite and > 0 (at most 1e+300), got 0\n");
+}
+
+}  // namespace
+}  // namespace ik::client
