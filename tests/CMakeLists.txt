@@ -19,6 +19,8 @@ ik_test(ikd_process_test SOURCES ikd_process_test.cc
         LIBS ik::proto ik_test_support)
 add_dependencies(reflection_test ikd)
 add_dependencies(metrics_test ikd)
+ik_test(metrics_3d_test SOURCES metrics_3d_test.cc LIBS ik::proto ik_test_support)
+add_dependencies(metrics_3d_test ikd)
 add_dependencies(ikd_process_test ikd)
 # --- client (client/) tests --------------------------------------------------
 # The `ik` binary as a child process against a live ikd, plus library checks.
