@@ -148,6 +148,10 @@ class RealPrometheusTest(unittest.TestCase):
             expected[method] = ecoutil.metric_sum(
                 direct, "ik_rpc_requests_total", method=method, code="ok")
             self.assertGreater(expected[method], 0, method)
+        # The spatial methods' series exist too (no traffic here: 0).
+        for method in ("solve3", "solve3_batch", "solve3_stream"):
+            expected[method] = ecoutil.metric_sum(
+                direct, "ik_rpc_requests_total", method=method, code="ok")
         solves = ecoutil.metric_sum(direct, "ik_solves_total")
         self.assertGreaterEqual(solves, 1 + 4 + 30 * 100 + 20)
 

@@ -158,6 +158,12 @@ class PythonClientTest(unittest.TestCase):
                            ".ik.v1.SolveBatchResponse", False, False),
             "SolveStream": (".ik.v1.SolveRequest", ".ik.v1.SolveResponse",
                             True, True),
+            "Solve3": (".ik.v1.Solve3Request", ".ik.v1.Solve3Response",
+                       False, False),
+            "Solve3Batch": (".ik.v1.Solve3BatchRequest",
+                            ".ik.v1.Solve3BatchResponse", False, False),
+            "Solve3Stream": (".ik.v1.Solve3Request", ".ik.v1.Solve3Response",
+                             True, True),
         })
         # (grpc.health.v1.Health is listed, but whether reflection can
         # describe it depends on whether health.proto's descriptors happen
