@@ -7,6 +7,7 @@ target_link_libraries(ik_test_support PUBLIC Threads::Threads)
 ik_test(ik_service_test SOURCES ik_service_test.cc LIBS ik::service)
 ik_test(ik_service_limits_test SOURCES ik_service_limits_test.cc
         LIBS ik::service ik_test_support)
+ik_test(ik_service_3d_test SOURCES ik_service_3d_test.cc LIBS ik::service)
 
 # Reflection client stubs for tests only; this binary talks to an ikd process
 # and links no server code, so its generated classes cannot clash with the
@@ -20,6 +21,8 @@ ik_test(ikd_process_test SOURCES ikd_process_test.cc
         LIBS ik::proto ik_test_support)
 add_dependencies(reflection_test ikd)
 add_dependencies(metrics_test ikd)
+ik_test(metrics_3d_test SOURCES metrics_3d_test.cc LIBS ik::proto ik_test_support)
+add_dependencies(metrics_3d_test ikd)
 add_dependencies(ikd_process_test ikd)
 # --- client (client/) tests --------------------------------------------------
 # The `ik` binary as a child process against a live ikd, plus library checks.
@@ -29,6 +32,9 @@ add_dependencies(ik_client_test ik ikd)
 ik_test(ik_client_limits_test SOURCES ik_client_limits_test.cc
         LIBS ik_test_support ik::proto ik::client nlohmann_json::nlohmann_json)
 add_dependencies(ik_client_limits_test ik ikd)
+ik_test(ik_client_3d_test SOURCES ik_client_3d_test.cc
+        LIBS ik_test_support ik::proto ik::client nlohmann_json::nlohmann_json)
+add_dependencies(ik_client_3d_test ik ikd)
 # --- hardening tests: limits, keepalive, TLS, shutdown, load -----------------
 # Real ikd (and ik) processes; answers are checked against the solver linked
 # into the tests. make_test_certs.sh makes the throwaway TLS certificates.
