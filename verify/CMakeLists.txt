@@ -6,6 +6,7 @@ find_package(Ceres REQUIRED)
 find_package(absl CONFIG REQUIRED)
 
 add_library(ik_verify types.cc geometry.cc numerical_ik.cc verifier.cc
+            verifier_extensions.cc verifier3.cc
             cases.cc logging.cc)
 add_library(ik::verify ALIAS ik_verify)
 target_include_directories(ik_verify PUBLIC ${PROJECT_SOURCE_DIR})

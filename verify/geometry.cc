@@ -150,6 +150,50 @@ absl::Status ValidateCase(const Case& c) {
     if (!Bounded(value)) return bad(name, value);
   }
   if (c.tolerance < 0.0) return bad("tolerance", c.tolerance);
+  return ValidateExtensions(c.limits, c.stretch, c.soften);
+}
+
+absl::Status ValidateExtensions(const std::optional<JointLimits>& limits,
+                                const StretchSpec& stretch, double soften) {
+  const auto bad = [](std::string_view field, double value,
+                      std::string_view why) {
+    return absl::InvalidArgumentError(text::Cat(field, " = ", value, " ", why));
+  };
+  if (limits) {
+    const std::pair<const char*, double> bounds[] = {
+        {"limits.shoulder_min", limits->shoulder_min_rad},
+        {"limits.shoulder_max", limits->shoulder_max_rad},
+        {"limits.elbow_min", limits->elbow_min_rad},
+        {"limits.elbow_max", limits->elbow_max_rad}};
+    for (const auto& [name, value] : bounds) {
+      if (!(std::isfinite(value) && value >= -kPi && value <= kPi)) {
+        return bad(name, value, "must be finite and in [-pi, pi]");
+      }
+    }
+    if (!(limits->shoulder_min_rad <= limits->shoulder_max_rad)) {
+      return bad("limits.shoulder_min", limits->shoulder_min_rad,
+                 "must be <= limits.shoulder_max");
+    }
+    if (!(limits->elbow_min_rad <= limits->elbow_max_rad)) {
+      return bad("limits.elbow_min", limits->elbow_min_rad,
+                 "must be <= limits.elbow_max");
+    }
+  }
+  if (stretch.enabled &&
+      !(std::isfinite(stretch.max_ratio) && stretch.max_ratio >= 1.0)) {
+    return bad("stretch.max_ratio", stretch.max_ratio,
+               "must be finite and >= 1");
+  }
+  if (!(soften >= 0.0 && soften <= 1.0)) {
+    return bad("soften", soften, "must be in [0, 1]");
+  }
+  if (limits && (stretch.enabled || soften != 0.0)) {
+    return absl::InvalidArgumentError(
+        "limits cannot be combined with stretch or soften");
+  }
+  if (stretch.enabled && soften != 0.0) {
+    return absl::InvalidArgumentError("soften cannot be combined with stretch");
+  }
   return absl::OkStatus();
 }
 

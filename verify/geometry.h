@@ -9,6 +9,7 @@
 #define IK_VERIFY_GEOMETRY_H_
 
 #include <numbers>
+#include <optional>
 #include <string_view>
 
 #include "absl/status/status.h"
@@ -95,7 +96,15 @@ std::string_view EdgeClassName(EdgeClass edge_class);
 // (0, kMaxMagnitude], finite coordinates, tolerance and reference direction of
 // magnitude <= kMaxMagnitude, tolerance >= 0); INVALID_ARGUMENT naming the
 // first offending field otherwise.
+// Also rejects invalid limits, stretch and soften (ValidateExtensions).
 absl::Status ValidateCase(const Case& c);
+
+// OK when the optional features meet the API's preconditions: each limit
+// finite in [-pi, pi] with min <= max; max_ratio finite and >= 1 when stretch
+// is enabled; soften in [0, 1] (NaN fails); limits not combined with an
+// enabled stretch or a non-zero soften; stretch not combined with soften.
+absl::Status ValidateExtensions(const std::optional<JointLimits>& limits,
+                                const StretchSpec& stretch, double soften);
 
 }  // namespace ik::verify
 

@@ -22,6 +22,8 @@ constexpr double kMaxTargetRatio = 1e6;
 // stretched toward the target, say, has a zero gradient for every target on
 // that line and would never move.
 constexpr double kGridOffsetRad = 0.1;
+// Narrower limit intervals are held constant by MinimizeInBox.
+constexpr double kMinBoxWidthRad = 1e-15;
 
 struct StartResult {
   double shoulder_rad = 0.0;
@@ -234,6 +236,123 @@ NumericalOptimum Minimize(const MinimizeOptions& options, const Case& c,
               true);
   }
   best.early_exit = best.starts < n * n + (claim_usable ? 1 : 0);
+  if (!std::isfinite(best.miss_distance)) best.termination = "FAILURE";
+  best.seconds = std::chrono::duration<double>(
+                     std::chrono::steady_clock::now() - start_time)
+                     .count();
+  return best;
+}
+
+NumericalOptimum MinimizeInBox(const MinimizeOptions& options, const Case& c,
+                               const JointLimits& box,
+                               const Pose* claim_start) {
+  const auto start_time = std::chrono::steady_clock::now();
+  const Geometry g = MeasureGeometry(c);
+  const double upper = c.limb.upper_length;
+  const double lower = c.limb.lower_length;
+  const double scale = g.sum;
+  Vec2 scaled_target = {g.offset.x / scale, g.offset.y / scale};
+  if (!(g.distance <= kMaxTargetRatio * scale)) {
+    scaled_target = {kMaxTargetRatio * std::cos(g.target_angle_rad),
+                     kMaxTargetRatio * std::sin(g.target_angle_rad)};
+  }
+  const double lo[2] = {box.shoulder_min_rad, box.elbow_min_rad};
+  const double hi[2] = {box.shoulder_max_rad, box.elbow_max_rad};
+  // A zero-width interval is held constant (a subset manifold): Ceres'
+  // bounded minimiser wants lower < upper.
+  std::vector<int> fixed;
+  for (int k = 0; k < 2; ++k) {
+    if (!(hi[k] - lo[k] > kMinBoxWidthRad)) fixed.push_back(k);
+  }
+  double angles[2] = {lo[0], lo[1]};
+  ceres::Problem problem;
+  problem.AddResidualBlock(
+      EndEffectorResidual::Create(upper / scale, lower / scale, scaled_target),
+      nullptr, angles);
+  if (fixed.size() == 2) {
+    problem.SetParameterBlockConstant(angles);
+  } else {
+    if (!fixed.empty()) {
+      problem.SetManifold(angles, new ceres::SubsetManifold(2, fixed));
+    }
+    for (int k = 0; k < 2; ++k) {
+      if (hi[k] - lo[k] > kMinBoxWidthRad) {
+        problem.SetParameterLowerBound(angles, k, lo[k]);
+        problem.SetParameterUpperBound(angles, k, hi[k]);
+      }
+    }
+  }
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.max_num_iterations = options.max_num_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.gradient_tolerance = options.gradient_tolerance;
+  solver_options.parameter_tolerance = options.parameter_tolerance;
+  solver_options.initial_trust_region_radius =
+      options.initial_trust_region_radius;
+  solver_options.num_threads = 1;
+  solver_options.logging_type =
+      options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  solver_options.minimizer_progress_to_stdout = options.verbose;
+
+  NumericalOptimum best;
+  best.miss_distance = std::numeric_limits<double>::infinity();
+  const auto clamp_into = [&](int k, double v) {
+    return std::clamp(v, lo[k], hi[k]);
+  };
+  const auto run_start = [&](double shoulder_rad, double elbow_rad,
+                             bool from_claim) {
+    angles[0] = clamp_into(0, shoulder_rad);
+    angles[1] = clamp_into(1, elbow_rad);
+    ceres::Solver::Summary summary;
+    if (fixed.size() < 2) ceres::Solve(solver_options, &problem, &summary);
+    ++best.starts;
+    const int iterations = static_cast<int>(summary.iterations.size());
+    best.total_iterations += iterations;
+    // The result is clamped once more (rounding) and measured with the
+    // verifier's own forward kinematics, unscaled, to the real target.
+    const double shoulder = clamp_into(0, angles[0]);
+    const double elbow = clamp_into(1, angles[1]);
+    if (!std::isfinite(shoulder) || !std::isfinite(elbow)) return;
+    const double miss =
+        Distance(ForwardOffsets(upper, lower, shoulder, elbow).end, g.offset);
+    if (!(miss < best.miss_distance)) return;
+    best.miss_distance = miss;
+    best.shoulder_angle_rad = shoulder;
+    best.elbow_angle_rad = elbow;
+    best.reach = Norm(ForwardOffsets(upper, lower, shoulder, elbow).end);
+    best.iterations = iterations;
+    best.termination_type =
+        fixed.size() < 2 ? summary.termination_type : ceres::CONVERGENCE;
+    best.termination =
+        fixed.size() < 2
+            ? ceres::TerminationTypeToString(summary.termination_type)
+            : "FIXED";
+    best.best_from_claim = from_claim;
+  };
+  const int n = std::max(1, options.box_grid_size);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      run_start(lo[0] + (hi[0] - lo[0]) * (i + 0.5) / n,
+                lo[1] + (hi[1] - lo[1]) * (j + 0.5) / n, false);
+    }
+  }
+  // The corners: the optimum lies on the boundary whenever the box excludes
+  // every pose that reaches.
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 2; ++j)
+      run_start(i ? hi[0] : lo[0], j ? hi[1] : lo[1], false);
+  }
+  if (options.start_from_claim && claim_start != nullptr &&
+      std::isfinite(claim_start->shoulder_angle_rad) &&
+      std::isfinite(claim_start->elbow_angle_rad)) {
+    double shoulder = claim_start->shoulder_angle_rad;
+    // +pi is the same direction as -pi: a claim at +pi starts at the bound.
+    if (shoulder > hi[0] && shoulder - 2 * kPi >= lo[0] - kMinBoxWidthRad) {
+      shoulder -= 2 * kPi;
+    }
+    run_start(shoulder, claim_start->elbow_angle_rad, true);
+  }
   if (!std::isfinite(best.miss_distance)) best.termination = "FAILURE";
   best.seconds = std::chrono::duration<double>(
                      std::chrono::steady_clock::now() - start_time)

@@ -162,6 +162,10 @@ struct MinimizeOptions {
   // jump whole turns and get rejected; 1 suits angles. Default 1.
   double initial_trust_region_radius = 1.0;
 
+  // MinimizeInBox only: starts on a box_grid_size x box_grid_size grid
+  // inside the limits' box (plus its four corners). Default 4.
+  int box_grid_size = 4;
+
   // Let ceres::Solve log its progress (to glog). Default false: silent.
   bool verbose = false;
 };
@@ -206,6 +210,20 @@ struct NumericalOptimum {
 // miss is still measured to the real target.
 NumericalOptimum Minimize(const MinimizeOptions& options, const Case& c,
                           const Pose* claim_start);
+
+// Minimises the end effector's distance to c.target over the angles within
+// `box` (shoulder in [shoulder_min, shoulder_max], elbow in [elbow_min,
+// elbow_max], exactly, no wrapping): the best limit-respecting pose. Always
+// ceres::Solve (TinySolver has no bounds) with
+// Problem::SetParameterLowerBound/UpperBound; a zero-width interval is held
+// constant. Starts: box_grid_size^2 grid points inside the box, its four
+// corners, and the claimed angles (clamped into the box; a shoulder of +pi
+// counts as -pi) when given. No polish and no early exit. The returned angles
+// lie in the box (not wrapped).
+//
+// Preconditions: ValidateCase(c) is OK and `box` is valid (ValidateExtensions).
+NumericalOptimum MinimizeInBox(const MinimizeOptions& options, const Case& c,
+                               const JointLimits& box, const Pose* claim_start);
 
 }  // namespace ik::verify
 

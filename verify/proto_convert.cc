@@ -26,6 +26,25 @@ Limb LimbFromProto(const v1::Limb2& limb) {
           limb.lower_length()};
 }
 
+v1::Vec3 Vec3ToProto(const Vec3& v) {
+  v1::Vec3 out;
+  out.set_x(v.x);
+  out.set_y(v.y);
+  out.set_z(v.z);
+  return out;
+}
+
+Vec3 Vec3FromProto(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+void StretchToProto(const StretchSpec& stretch, v1::Stretch* out) {
+  out->set_enabled(stretch.enabled);
+  out->set_max_ratio(stretch.max_ratio);
+}
+
+StretchSpec StretchFromProto(const v1::Stretch& stretch) {
+  return {stretch.enabled(), stretch.max_ratio()};
+}
+
 }  // namespace
 
 Outcome FromProto(v1::Outcome outcome) {
@@ -40,6 +59,8 @@ Outcome FromProto(v1::Outcome outcome) {
       return Outcome::kTooClose;
     case v1::TARGET_AT_ROOT:
       return Outcome::kTargetAtRoot;
+    case v1::LIMITED:
+      return Outcome::kLimited;
     default:
       return Outcome::kUnspecified;
   }
@@ -57,6 +78,8 @@ v1::Outcome ToProto(Outcome outcome) {
       return v1::TOO_CLOSE;
     case Outcome::kTargetAtRoot:
       return v1::TARGET_AT_ROOT;
+    case Outcome::kLimited:
+      return v1::LIMITED;
     case Outcome::kUnspecified:
       break;
   }
@@ -80,6 +103,15 @@ v1::SolveRequest ToSolveRequest(const Case& c) {
   request.set_tolerance(c.tolerance);
   request.mutable_reference_direction()->set_x(c.reference_direction.x);
   request.mutable_reference_direction()->set_y(c.reference_direction.y);
+  if (c.limits) {
+    v1::JointLimits* limits = request.mutable_limits();
+    limits->set_shoulder_min(c.limits->shoulder_min_rad);
+    limits->set_shoulder_max(c.limits->shoulder_max_rad);
+    limits->set_elbow_min(c.limits->elbow_min_rad);
+    limits->set_elbow_max(c.limits->elbow_max_rad);
+  }
+  if (c.stretch.enabled) StretchToProto(c.stretch, request.mutable_stretch());
+  request.set_soften(c.soften);
   return request;
 }
 
@@ -91,6 +123,13 @@ Case CaseFromRequest(const v1::SolveRequest& request) {
   c.tolerance = request.tolerance();
   c.reference_direction = {request.reference_direction().x(),
                            request.reference_direction().y()};
+  if (request.has_limits()) {
+    const v1::JointLimits& limits = request.limits();
+    c.limits = JointLimits{limits.shoulder_min(), limits.shoulder_max(),
+                           limits.elbow_min(), limits.elbow_max()};
+  }
+  c.stretch = StretchFromProto(request.stretch());
+  c.soften = request.soften();
   return c;
 }
 
@@ -103,6 +142,8 @@ Claim ClaimFromResponse(const v1::SolveResponse& response) {
   if (response.has_other_pose()) {
     claim.other_pose = PoseFromProto(response.other_pose());
   }
+  claim.stretch_factor = response.stretch_factor();
+  claim.soften_distance = response.soften_distance();
   return claim;
 }
 
@@ -152,7 +193,47 @@ std::optional<Claim> ClaimFromBatch(const v1::SolveBatchResponse& response,
 
 bool BatchCompatible(const Case& c) {
   const Vec2 r = c.reference_direction;
-  return r.y == 0.0 && r.x >= 0.0;
+  return r.y == 0.0 && r.x >= 0.0 && !c.limits && !c.stretch.enabled &&
+         c.soften == 0.0;
+}
+
+v1::Solve3Request ToSolve3Request(const Case3& c) {
+  v1::Solve3Request request;
+  request.mutable_limb()->mutable_root()->CopyFrom(Vec3ToProto(c.limb.root));
+  request.mutable_limb()->set_upper_length(c.limb.upper_length);
+  request.mutable_limb()->set_lower_length(c.limb.lower_length);
+  request.mutable_target()->CopyFrom(Vec3ToProto(c.target));
+  request.mutable_pole()->CopyFrom(Vec3ToProto(c.pole));
+  request.set_tolerance(c.tolerance);
+  if (c.stretch.enabled) StretchToProto(c.stretch, request.mutable_stretch());
+  request.set_soften(c.soften);
+  return request;
+}
+
+Case3 Case3FromRequest(const v1::Solve3Request& request) {
+  Case3 c;
+  c.limb.root = Vec3FromProto(request.limb().root());
+  c.limb.upper_length = request.limb().upper_length();
+  c.limb.lower_length = request.limb().lower_length();
+  c.target = Vec3FromProto(request.target());
+  c.pole = Vec3FromProto(request.pole());
+  c.tolerance = request.tolerance();
+  c.stretch = StretchFromProto(request.stretch());
+  c.soften = request.soften();
+  return c;
+}
+
+Claim3 Claim3FromResponse(const v1::Solve3Response& response) {
+  Claim3 claim;
+  claim.outcome = FromProto(response.outcome());
+  claim.elbow = Vec3FromProto(response.elbow());
+  claim.end = Vec3FromProto(response.end());
+  claim.elbow_angle_rad = response.elbow_angle();
+  claim.bend_normal = Vec3FromProto(response.bend_normal());
+  claim.miss_distance = response.miss_distance();
+  claim.stretch_factor = response.stretch_factor();
+  claim.soften_distance = response.soften_distance();
+  return claim;
 }
 
 }  // namespace ik::verify

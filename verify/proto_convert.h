@@ -44,8 +44,17 @@ std::optional<Claim> ClaimFromBatch(const v1::SolveBatchResponse& response,
                                     std::size_t index);
 
 // True when the API would answer `c` the same through SolveBatch: its
-// reference direction is +x or (0, 0), the only one a batch can carry.
+// reference direction is +x or (0, 0), the only one a batch can carry, and it
+// has no limits, stretch or soften (the runner's batch path does not send
+// them yet).
 bool BatchCompatible(const Case& c);
+
+// Solve3: the request for a spatial case, and back; the claim a Solve3 or
+// Solve3Stream response makes (stretch_factor and soften_distance always
+// carried).
+v1::Solve3Request ToSolve3Request(const Case3& c);
+Case3 Case3FromRequest(const v1::Solve3Request& request);
+Claim3 Claim3FromResponse(const v1::Solve3Response& response);
 
 }  // namespace ik::verify
 

@@ -59,6 +59,8 @@ Outcome FromSolver(ik::Outcome outcome) {
       return Outcome::kTooClose;
     case ik::Outcome::kTargetAtRoot:
       return Outcome::kTargetAtRoot;
+    case ik::Outcome::kLimited:
+      return Outcome::kLimited;
   }
   return Outcome::kUnspecified;
 }
@@ -392,6 +394,8 @@ Claim AnalyticClaim(const Case& c) {
   claim.miss_distance = s.miss_distance;
   claim.reports_other_pose = true;
   if (s.has_other_pose) claim.other_pose = FromSolver(s.other_pose);
+  claim.stretch_factor = s.stretch_factor;
+  claim.soften_distance = s.soften_distance;
   return claim;
 }
 

@@ -31,6 +31,8 @@ std::string_view OutcomeName(Outcome outcome) {
       return "too_close";
     case Outcome::kTargetAtRoot:
       return "target_at_root";
+    case Outcome::kLimited:
+      return "limited";
   }
   return "unknown";
 }
@@ -43,7 +45,8 @@ std::optional<Outcome> ParseOutcome(std::string_view name) {
   const std::string n = Lower(name);
   for (Outcome o :
        {Outcome::kUnspecified, Outcome::kReached, Outcome::kReachedSingular,
-        Outcome::kTooFar, Outcome::kTooClose, Outcome::kTargetAtRoot}) {
+        Outcome::kTooFar, Outcome::kTooClose, Outcome::kTargetAtRoot,
+        Outcome::kLimited}) {
     if (n == OutcomeName(o)) return o;
   }
   return std::nullopt;

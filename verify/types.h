@@ -38,6 +38,25 @@ enum class Outcome {
   kTooFar,
   kTooClose,
   kTargetAtRoot,
+  // Joint limits exclude every answer the table above gives (2D only).
+  kLimited,
+};
+
+// Joint limits of the planar limb, radians, in Pose's frames: shoulder
+// absolute from +x, elbow relative to the upper bone. Valid when each bound is
+// finite, within [-pi, pi], and min <= max.
+struct JointLimits {
+  double shoulder_min_rad = -3.141592653589793;
+  double shoulder_max_rad = 3.141592653589793;
+  double elbow_min_rad = -3.141592653589793;
+  double elbow_max_rad = 3.141592653589793;
+};
+
+// Stretch as the API defines it: ignored when !enabled; else max_ratio is
+// finite and >= 1.
+struct StretchSpec {
+  bool enabled = false;
+  double max_ratio = 1.0;
 };
 
 // One request, as a user sends it to Solve.
@@ -49,6 +68,12 @@ struct Case {
   double tolerance = 0.0;
   // Upper bone direction for a target at the root; (0, 0) means +x.
   Vec2 reference_direction{1.0, 0.0};
+  // Optional joint limits; cannot be combined with stretch or soften.
+  std::optional<JointLimits> limits;
+  // Optional stretch; cannot be combined with soften.
+  StretchSpec stretch;
+  // Soft IK, in [0, 1], 0 = off.
+  double soften = 0.0;
 };
 
 struct Pose {
@@ -70,6 +95,53 @@ struct Claim {
   // presence is checked: set exactly for kReached. False for SolveBatch.
   bool reports_other_pose = false;
   std::optional<Pose> other_pose;
+  // The bone scale the answer reports (>= 1, exactly 1 when not stretched);
+  // nullopt when the answer does not carry it (a batch without stretch).
+  std::optional<double> stretch_factor;
+  // |target - softened target| the answer reports, limb units; nullopt when
+  // the answer does not carry it (a batch without soften).
+  std::optional<double> soften_distance;
+};
+
+// --- Spatial limbs (Solve3) --------------------------------------------------
+// Right-handed frame, limb units.
+
+struct Vec3 {
+  double x = 0.0;
+  double y = 0.0;
+  double z = 0.0;
+};
+
+struct Limb3 {
+  Vec3 root;
+  double upper_length = 1.0;
+  double lower_length = 1.0;
+};
+
+// One Solve3 request.
+struct Case3 {
+  Limb3 limb;
+  Vec3 target;
+  // The elbow lies in the plane through root, target and pole, on its side.
+  Vec3 pole;
+  // As Case::tolerance.
+  double tolerance = 0.0;
+  StretchSpec stretch;
+  double soften = 0.0;
+};
+
+// One Solve3 answer.
+struct Claim3 {
+  Outcome outcome = Outcome::kUnspecified;
+  Vec3 elbow;
+  Vec3 end;
+  // Interior bend, [0, pi], 0 = straight.
+  double elbow_angle_rad = 0.0;
+  // Unit u x w (u: root -> end, w: perpendicular to u toward the elbow).
+  Vec3 bend_normal;
+  double miss_distance = 0.0;
+  std::optional<double> stretch_factor;
+  std::optional<double> soften_distance;
 };
 
 // Lower-case names ("reached", "too_far", "positive"...), for reports, case

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "verify/text.h"
+#include "verify/verifier_extensions.h"
 
 namespace ik::verify {
 namespace {
@@ -190,6 +191,20 @@ std::string_view CheckName(Check check) {
       return "other_pose";
     case Check::kDerivation:
       return "derivation";
+    case Check::kLimits:
+      return "limits";
+    case Check::kStretch:
+      return "stretch";
+    case Check::kSoften:
+      return "soften";
+    case Check::kPolePlane:
+      return "pole_plane";
+    case Check::kBoneLengths:
+      return "bone_lengths";
+    case Check::kElbowAngle:
+      return "elbow_angle";
+    case Check::kBendNormal:
+      return "bend_normal";
   }
   return "unknown";
 }
@@ -234,8 +249,10 @@ std::string Report::FullReport() const {
   return out;
 }
 
-Report Verify(const VerifierOptions& options, const Case& c,
-              const Claim& claim) {
+// The checks of a case without limits, stretch or soften (any such fields
+// of `c` are ignored; the callers strip them).
+static Report VerifyRigid(const VerifierOptions& options, const Case& c,
+                          const Claim& claim) {
   Report report;
   if (absl::Status valid = ValidateCase(c); !valid.ok()) {
     report.failures.push_back(
@@ -391,6 +408,36 @@ Report Verify(const VerifierOptions& options, const Case& c,
   }
   report.relative_position_error =
       report.position_error / checker.position_scale();
+  return report;
+}
+
+Report Verify(const VerifierOptions& options, const Case& c,
+              const Claim& claim) {
+  if (absl::Status valid = ValidateCase(c); !valid.ok()) {
+    Report report;
+    report.failures.push_back(
+        {Check::kCaseValid, std::string(valid.message())});
+    return report;
+  }
+  Case rigid = c;
+  rigid.limits.reset();
+  rigid.stretch = {};
+  rigid.soften = 0.0;
+  const RigidVerifier verify_rigid = [&options](const Case& rc,
+                                                const Claim& rclaim) {
+    return VerifyRigid(options, rc, rclaim);
+  };
+  if (c.limits) {
+    return VerifyWithLimits(options, rigid, *c.limits, claim, verify_rigid);
+  }
+  if (c.stretch.enabled) {
+    return VerifyWithStretch(options, rigid, c.stretch, claim, verify_rigid);
+  }
+  if (c.soften != 0.0) {
+    return VerifyWithSoften(options, rigid, c.soften, claim, verify_rigid);
+  }
+  Report report = VerifyRigid(options, rigid, claim);
+  CheckReachShapingOff(claim, report);
   return report;
 }
 

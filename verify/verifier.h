@@ -34,6 +34,7 @@
 #ifndef IK_VERIFY_VERIFIER_H_
 #define IK_VERIFY_VERIFIER_H_
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -58,8 +59,16 @@ enum class Check {
   kClosestPose,        // unreached/singular/at-root pose is the documented one
   kOtherPose,          // other_pose set exactly for REACHED, mirror-image
   kDerivation,         // numerical and geometric derivations agree
+  // Issue 7 (verifier_extensions.h, verifier3.h):
+  kLimits,       // pose within the joint limits; the limits rule's choice
+  kStretch,      // stretch_factor and the stretched limb's answer
+  kSoften,       // soften_distance and the softened target's answer
+  kPolePlane,    // 3D: elbow in the root-target-pole plane, on the pole side
+  kBoneLengths,  // 3D: |elbow - root| = upper, |end - elbow| = lower
+  kElbowAngle,   // 3D: elbow_angle = the interior bend of the positions
+  kBendNormal,   // 3D: bend_normal unit and = u x w
 };
-inline constexpr int kNumChecks = 12;
+inline constexpr int kNumChecks = 19;
 
 // "case_valid", "finite", "angle_range", ... (the names tests and files use).
 std::string_view CheckName(Check check);
@@ -88,6 +97,12 @@ struct VerifierOptions {
   // ("~0 (rounding only) when reached"); false accepts any miss <= tol.
   // Default true.
   bool strict_reached = true;
+
+  // Limits: how close to the slack kLimitSlackRad a candidate pose's
+  // violation may be before the verifier calls the limit test undecided and
+  // accepts either choice (its reached poses are numerical, good to ~1e-15
+  // rad). Default 5e-13.
+  double limit_decision_band_rad = 5e-13;
 };
 
 struct Failure {
@@ -122,6 +137,15 @@ struct Report {
   // The geometry the verdict was judged in.
   Geometry geometry;
 
+  // Limits only: the best limit-respecting pose Ceres found (MinimizeInBox),
+  // when the verdict needed it (a LIMITED claim or expected outcome).
+  std::optional<NumericalOptimum> bounded_optimum;
+  // Stretch only: the factor the verifier expects (1 when not stretched).
+  double expected_stretch_factor = 1.0;
+  // Soften only: the verifier's softened target and |target - it|.
+  std::optional<Vec2> softened_target;
+  double expected_soften_distance = 0.0;
+
   bool passed() const { return failures.empty(); }
   bool Failed(Check check) const;
   // "PASS reached" or "FAIL too_far: outcome, optimality".
@@ -130,9 +154,10 @@ struct Report {
   std::string FullReport() const;
 };
 
-// Verifies `claim` as an answer to `c`. Never throws for any input (NaN,
-// infinities, an invalid case: those fail a named check); the only cost is
-// the minimisation (~1 us per start with the default engine, 1-10 starts).
+// Verifies `claim` as an answer to `c`. Cases with limits, stretch or soften
+// are judged as verifier_extensions.h describes. Never throws for any input
+// (NaN, infinities, an invalid case: those fail a named check); the only cost
+// is the minimisation (~1 us per start with the default engine, 1-10 starts).
 // Thread-safe: no shared state.
 Report Verify(const VerifierOptions& options, const Case& c,
               const Claim& claim);
