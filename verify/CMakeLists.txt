@@ -39,6 +39,9 @@ if(IK_BUILD_TESTS)
     PRIVATE IK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   ik_test(verifier_fault_test SOURCES verifier_fault_test.cc
           LIBS ik_verify_suite)
+  ik_test(verifier_extensions_test SOURCES verifier_extensions_test.cc
+          LIBS ik_verify_suite)
+  ik_test(verifier3_test SOURCES verifier3_test.cc LIBS ik_verify_suite)
   ik_test(cases_test SOURCES cases_test.cc LIBS ik::verify)
   ik_test(shadow_verifier_test
           SOURCES ${PROJECT_SOURCE_DIR}/server/shadow_verifier_test.cc
