@@ -160,6 +160,10 @@ Report Verify3(const VerifierOptions& options, const Case3& c,
       e2 = AnyPerpendicular(e1);
     }
   }
+  // Once more perpendicular: the first projection leaves ~eps |pole - root|
+  // of e1 in e2 when the pole is near the line, which would tilt the
+  // projected positions by far more than rounding.
+  e2 = Unit(Perpendicular(e2, e1));
   const Vec3 e3 = Cross(e1, e2);
   const double plane_slack = position_slack * frame_conditioning;
 
