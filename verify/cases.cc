@@ -328,6 +328,100 @@ std::vector<NamedCase> Catalogue() {
   return out;
 }
 
+std::vector<NamedCase> FeatureCatalogue() {
+  std::vector<NamedCase> out;
+  const Limb classic{{0, 0}, 104, 185};
+  const auto limited = [&out, &classic](std::string name, Vec2 target,
+                                        JointLimits limits,
+                                        Bend bend = Bend::kPositive) {
+    Case c = Make(classic, target, bend);
+    c.limits = limits;
+    out.push_back({std::move(name), c});
+  };
+  const auto stretched = [&out, &classic](std::string name, Vec2 target,
+                                          double max_ratio,
+                                          bool enabled = true) {
+    Case c = Make(classic, target);
+    c.stretch = {enabled, max_ratio};
+    out.push_back({std::move(name), c});
+  };
+  const auto softened = [&out, &classic](std::string name, Vec2 target,
+                                         double soften) {
+    Case c = Make(classic, target);
+    c.soften = soften;
+    out.push_back({std::move(name), c});
+  };
+  // Reached poses of (150, 160) bend by +-1.49 rad.
+  limited("limits_exclude_both_bends", {150, 160}, {-kPi, kPi, -0.3, 0.3});
+  limited("limits_allow_only_the_mirror", {150, 160}, {-kPi, kPi, -kPi, 0.0});
+  limited("limits_full_range", {150, 160}, {-kPi, kPi, -kPi, kPi});
+  // The target of shoulder 0.3, elbow 1.2 (the verifier's own forward
+  // kinematics): the solution sits exactly on the limits.
+  const Vec2 touch = ForwardKinematics(classic, 0.3, 1.2).end;
+  limited("limits_touch_the_solution_elbow", touch, {-kPi, kPi, 0.7, 1.2});
+  limited("limits_touch_the_solution_shoulder", touch, {0.3, 1.0, -kPi, kPi});
+  limited("limits_target_at_root", {0, 0}, {-kPi, kPi, -1.0, 1.0});
+  limited("limits_target_at_root_folded_allowed", {0, 0},
+          {-kPi, kPi, -kPi, kPi}, Bend::kNegative);
+  limited("limits_too_far_shoulder_excluded", {400, 30}, {0.5, 1.0, -kPi, kPi});
+  limited("limits_too_far_within", {400, 30}, {-1.0, 1.0, -0.1, 0.1});
+  limited("limits_too_close_fold_excluded", {30, 40}, {-kPi, kPi, -2.0, 2.0});
+  limited("limits_single_pose_box", {150, 160}, {0.5, 0.5, 1.0, 1.0});
+  limited("limits_shoulder_at_minus_pi", {-300, 0}, {-kPi, -3.0, -0.1, 0.1});
+  stretched("stretch_within_ratio", {400, 0}, 1.5);
+  // 361.25 = 1.25 * 289 exactly: the factor is exactly max_ratio.
+  stretched("stretch_at_exactly_max_ratio", {361.25, 0}, 1.25);
+  stretched("stretch_beyond_max_ratio", {500, 100}, 1.2);
+  stretched("stretch_not_needed", {150, 160}, 2.0);
+  stretched("stretch_ratio_one", {400, 30}, 1.0);
+  stretched("stretch_disabled_is_ignored", {400, 30}, 0.5, false);
+  softened("soften_near_full_extension", {280, 0}, 0.1);
+  softened("soften_at_full_extension", {289, 0}, 0.1);
+  softened("soften_one", {150, 160}, 1.0);
+  softened("soften_inactive_below_ds", {100, 50}, 0.2);
+  softened("soften_too_far", {400, 30}, 0.1);
+  softened("soften_one_target_at_root", {0, 0}, 1.0);
+  softened("soften_one_into_the_hole", {90, 0}, 1.0);
+  return out;
+}
+
+std::vector<NamedCase3> Catalogue3() {
+  std::vector<NamedCase3> out;
+  const auto add = [&out](std::string name, Vec3 root, Vec3 target, Vec3 pole,
+                          StretchSpec stretch = {}, double soften = 0.0) {
+    Case3 c;
+    c.limb = {root, 104, 185};
+    c.target = target;
+    c.pole = pole;
+    c.stretch = stretch;
+    c.soften = soften;
+    out.push_back({std::move(name), c});
+  };
+  const Vec3 o{0, 0, 0};
+  add("3d_reached", o, {100, 120, 80}, {0, 0, 200});
+  add("3d_reached_pole_below", o, {150, 0, 160}, {0, -50, 0});
+  add("3d_too_far", o, {300, 100, 50}, {0, 50, 0});
+  add("3d_too_close", o, {30, 20, 10}, {0, 0, 10});
+  add("3d_exactly_stretched", o, {0, 289, 0}, {1, 0, 0});
+  add("3d_exactly_folded", o, {0, 0, 81}, {1, 0, 0});
+  add("3d_target_at_root", o, o, {0, 100, 0});
+  add("3d_pole_on_the_line", o, {100, 120, 80}, {200, 240, 160});
+  add("3d_pole_on_the_line_behind_root", o, {100, 120, 80}, {-50, -60, -40});
+  add("3d_pole_at_root", o, {100, 120, 80}, o);
+  add("3d_pole_at_target", o, {100, 120, 80}, {100, 120, 80});
+  add("3d_target_and_pole_at_root", o, o, o);
+  add("3d_pole_just_off_the_line", o, {100, 0, 0}, {50, 1e-3, 0});
+  add("3d_far_root", {1e6, -1e6, 5e5}, {1e6 + 100, -1e6 + 120, 5e5 + 80},
+      {1e6, -1e6, 5e5 + 200});
+  add("3d_stretch_within_ratio", o, {400, 0, 0}, {0, 1, 0}, {true, 1.5});
+  add("3d_stretch_at_exactly_max_ratio", o, {0, 0, 361.25}, {1, 0, 0},
+      {true, 1.25});
+  add("3d_stretch_beyond_max_ratio", o, {0, 500, 100}, {1, 0, 0}, {true, 1.2});
+  add("3d_soften_near_full_extension", o, {0, 0, 280}, {5, 5, 0}, {}, 0.1);
+  add("3d_soften_one", o, {100, 120, 80}, {0, 0, 200}, {}, 1.0);
+  return out;
+}
+
 std::vector<NamedCase> RandomCases(std::size_t count, std::uint64_t seed) {
   SplitMix64 rng(seed);
   constexpr int kLimbs = 8;

@@ -42,6 +42,27 @@ struct NamedCase {
 // and far from the origin, every quadrant and -0.0 coordinates.
 std::vector<NamedCase> Catalogue();
 
+// The named edge cases of joint limits, stretch and soften (issue 7): limits
+// that exclude both bends, allow only the mirror, touch the solution exactly
+// (elbow and shoulder), with the target at the root, too far and too close
+// with the closest pose excluded, a single-pose box, a shoulder bound at -pi;
+// stretch within, at exactly and beyond max_ratio, not needed, ratio 1,
+// disabled; soften near and at full extension, soften = 1 (also at the root
+// and into the hole), inactive below ds, too far. Not part of Catalogue():
+// they need a solver that implements the features.
+std::vector<NamedCase> FeatureCatalogue();
+
+struct NamedCase3 {
+  std::string name;
+  Case3 c;
+};
+
+// The spatial edge cases: reached, too far, too close, exactly stretched and
+// folded, target at the root, the pole on the line (ahead and behind), at the
+// root, at the target, at the root with the target, just off the line, a far
+// root, stretch within / at exactly / beyond max_ratio, soften.
+std::vector<NamedCase3> Catalogue3();
+
 // `count` cases from `seed` (same seed, same cases, on any platform): a few
 // limbs of very different sizes and shapes, each with targets inside the
 // annulus, beyond it, in its hole, on both boundaries (within a few

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
+#include "verify/cases.h"
 #include "verify/geometry.h"
 #include "verify/logging.h"
 #include "verify/verifier.h"
@@ -89,8 +90,10 @@ Claim3 Answer(const Case3& c, Vec3 fallback_side = {0, 0, 1}) {
     elbow = Mul(e1, uk);
     end = Mul(e1, sk);
     claim.elbow_angle_rad = 0;
-  } else if (std::abs(uk - lk) - d > tol) {
-    claim.outcome = Outcome::kTooClose;
+  } else if (std::abs(uk - lk) - d > tol ||
+             std::abs(std::abs(uk - lk) - d) <= tol) {
+    claim.outcome = std::abs(uk - lk) - d > tol ? Outcome::kTooClose
+                                                : Outcome::kReachedSingular;
     const double sign = uk >= lk ? 1 : -1;
     elbow = Mul(e1, sign * uk);
     end = Mul(e1, sign * (uk - lk));
@@ -322,6 +325,23 @@ TEST(Verify3Test, PoleJustOffTheLineDecidesTheSide) {
   flipped.bend_normal = Mul(flipped.bend_normal, -1);
   EXPECT_TRUE(Verify3({}, c, flipped).Failed(Check::kPolePlane));
 }
+
+class Catalogue3Test : public ::testing::TestWithParam<NamedCase3> {};
+
+TEST_P(Catalogue3Test, RightAnswerPasses) {
+  for (Engine engine : {Engine::kTinySolver, Engine::kCeresSolver}) {
+    VerifierOptions options;
+    options.minimize.engine = engine;
+    const Report r = Verify3(options, GetParam().c, Answer(GetParam().c));
+    EXPECT_TRUE(r.passed()) << r.FullReport();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Catalogue, Catalogue3Test,
+                         ::testing::ValuesIn(Catalogue3()),
+                         [](const ::testing::TestParamInfo<NamedCase3>& info) {
+                           return info.param.name;
+                         });
 
 TEST(Verify3Test, BadCasesFailCaseValid) {
   Case3 c = kReached;

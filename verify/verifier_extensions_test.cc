@@ -6,6 +6,7 @@
 // each planted fault fails naming its check, with both Ceres engines.
 #include "verify/verifier_extensions.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <functional>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
+#include "verify/cases.h"
 #include "verify/geometry.h"
 #include "verify/logging.h"
 #include "verify/suite.h"
@@ -354,6 +356,60 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<Param>& info) {
       return Name(std::get<0>(info.param).name, std::get<1>(info.param));
     });
+
+// The right answer by this file's own rules: the limits rule on top of the
+// rigid solver and the edge scan, stretch and soften by hand.
+Claim Oracle(const Case& c) {
+  if (c.limits) {
+    for (bool mirror : {false, true}) {
+      if (mirror && AnalyticClaim(Rigid(c)).outcome != Outcome::kReached) break;
+      Claim claim = RigidAnswer(c, mirror);
+      if (LimitViolationRad(*c.limits, claim.pose.shoulder_angle_rad,
+                            claim.pose.elbow_angle_rad) <= kLimitSlackRad) {
+        return claim;
+      }
+    }
+    return LimitedByEdgeScan(c);
+  }
+  if (c.stretch.enabled) {
+    const double d = std::hypot(c.target.x, c.target.y);
+    const double s = c.limb.upper_length + c.limb.lower_length;
+    if (d - s > 1e-9 * s) return StretchedAnswer(c);
+    return AnalyticClaim(c);
+  }
+  if (c.soften > 0) return SoftenedAnswer(c);
+  return AnalyticClaim(c);
+}
+
+class FeatureCatalogueTest : public ::testing::TestWithParam<NamedCase> {};
+
+TEST_P(FeatureCatalogueTest, OracleAnswerPasses) {
+  for (Engine engine : {Engine::kTinySolver, Engine::kCeresSolver}) {
+    VerifierOptions options;
+    options.minimize.engine = engine;
+    const Report r = Verify(options, GetParam().c, Oracle(GetParam().c));
+    EXPECT_TRUE(r.passed()) << r.FullReport();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Catalogue, FeatureCatalogueTest,
+                         ::testing::ValuesIn(FeatureCatalogue()),
+                         [](const ::testing::TestParamInfo<NamedCase>& info) {
+                           return info.param.name;
+                         });
+
+TEST(FeatureCatalogueTest, CoversEveryOutcomeOfTheRules) {
+  std::vector<Outcome> seen;
+  for (const NamedCase& named : FeatureCatalogue()) {
+    seen.push_back(Verify({}, named.c, Oracle(named.c)).expected_outcome);
+  }
+  for (Outcome o :
+       {Outcome::kReached, Outcome::kReachedSingular, Outcome::kTooFar,
+        Outcome::kTooClose, Outcome::kTargetAtRoot, Outcome::kLimited}) {
+    EXPECT_NE(std::find(seen.begin(), seen.end(), o), seen.end())
+        << OutcomeName(o);
+  }
+}
 
 TEST(LimitsTest, ExpectedOutcomes) {
   EXPECT_EQ(Verify({}, kBothExcluded, LimitedByEdgeScan(kBothExcluded))
