@@ -422,6 +422,89 @@ std::vector<NamedCase3> Catalogue3() {
   return out;
 }
 
+std::vector<NamedCase> RandomFeatureCases(std::size_t count,
+                                          std::uint64_t seed) {
+  SplitMix64 rng(seed);
+  std::vector<NamedCase> out;
+  out.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    Case c;
+    const double upper = std::pow(10.0, rng.Uniform(-1.0, 1.0));
+    c.limb = {{rng.Uniform(-10, 10), rng.Uniform(-10, 10)},
+              upper,
+              upper * std::pow(10.0, rng.Uniform(-0.5, 0.5))};
+    c.bend = rng.Below(2) ? Bend::kNegative : Bend::kPositive;
+    const double s = c.limb.upper_length + c.limb.lower_length;
+    const double angle = rng.Uniform(-kPi, kPi);
+    const double d = s * rng.Uniform(0.0, 1.6);
+    c.target = {c.limb.root.x + d * std::cos(angle),
+                c.limb.root.y + d * std::sin(angle)};
+    const char* kind = "";
+    switch (rng.Below(3)) {
+      case 0: {
+        kind = "limits";
+        const double s0 = rng.Uniform(-kPi, kPi), s1 = rng.Uniform(-kPi, kPi);
+        const double e0 = rng.Uniform(-kPi, kPi), e1 = rng.Uniform(-kPi, kPi);
+        c.limits = JointLimits{std::min(s0, s1), std::max(s0, s1),
+                               std::min(e0, e1), std::max(e0, e1)};
+        break;
+      }
+      case 1:
+        kind = "stretch";
+        c.stretch = {true, rng.Uniform(1.0, 1.5)};
+        break;
+      default:
+        kind = "soften";
+        c.soften = rng.Uniform(0.0, 1.0);
+        break;
+    }
+    out.push_back({text::Cat("random_", kind, "_", i), c});
+  }
+  return out;
+}
+
+std::vector<NamedCase3> RandomCases3(std::size_t count, std::uint64_t seed) {
+  SplitMix64 rng(seed);
+  std::vector<NamedCase3> out;
+  out.reserve(count);
+  const auto direction = [&rng] {
+    // Uniform on the sphere.
+    const double z = rng.Uniform(-1.0, 1.0);
+    const double a = rng.Uniform(-kPi, kPi);
+    const double r = std::sqrt(1.0 - z * z);
+    return Vec3{r * std::cos(a), r * std::sin(a), z};
+  };
+  for (std::size_t i = 0; i < count; ++i) {
+    Case3 c;
+    const double upper = std::pow(10.0, rng.Uniform(-1.0, 1.0));
+    c.limb = {
+        {rng.Uniform(-10, 10), rng.Uniform(-10, 10), rng.Uniform(-10, 10)},
+        upper,
+        upper * std::pow(10.0, rng.Uniform(-0.5, 0.5))};
+    const double s = c.limb.upper_length + c.limb.lower_length;
+    const Vec3 t = direction();
+    const double d = s * rng.Uniform(0.0, 1.6);
+    c.target = {c.limb.root.x + d * t.x, c.limb.root.y + d * t.y,
+                c.limb.root.z + d * t.z};
+    const Vec3 p = direction();
+    const double pd = s * rng.Uniform(0.1, 3.0);
+    c.pole = {c.limb.root.x + pd * p.x, c.limb.root.y + pd * p.y,
+              c.limb.root.z + pd * p.z};
+    switch (rng.Below(3)) {
+      case 0:
+        c.stretch = {true, rng.Uniform(1.0, 1.5)};
+        break;
+      case 1:
+        c.soften = rng.Uniform(0.0, 1.0);
+        break;
+      default:
+        break;
+    }
+    out.push_back({text::Cat("random3_", i), c});
+  }
+  return out;
+}
+
 std::vector<NamedCase> RandomCases(std::size_t count, std::uint64_t seed) {
   SplitMix64 rng(seed);
   constexpr int kLimbs = 8;

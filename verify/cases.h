@@ -63,6 +63,15 @@ struct NamedCase3 {
 // root, stretch within / at exactly / beyond max_ratio, soften.
 std::vector<NamedCase3> Catalogue3();
 
+// `count` seeded planar cases, each with random limits (any box in
+// [-pi, pi]^2), stretch (max_ratio in [1, 1.5]) or soften (in [0, 1]); targets
+// from the root out to 1.6 s.
+std::vector<NamedCase> RandomFeatureCases(std::size_t count,
+                                          std::uint64_t seed);
+// `count` seeded spatial cases: targets in every direction out to 1.6 s,
+// poles in every direction, a third with stretch, a third with soften.
+std::vector<NamedCase3> RandomCases3(std::size_t count, std::uint64_t seed);
+
 // `count` cases from `seed` (same seed, same cases, on any platform): a few
 // limbs of very different sizes and shapes, each with targets inside the
 // annulus, beyond it, in its hole, on both boundaries (within a few

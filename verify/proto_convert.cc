@@ -142,7 +142,12 @@ Claim ClaimFromResponse(const v1::SolveResponse& response) {
   if (response.has_other_pose()) {
     claim.other_pose = PoseFromProto(response.other_pose());
   }
-  claim.stretch_factor = response.stretch_factor();
+  // proto3 cannot tell an unset double from 0, and 0 is never a valid
+  // factor (>= 1): a server that predates stretch leaves it 0, which counts as
+  // not carried (checked only when the case stretches).
+  if (response.stretch_factor() != 0.0) {
+    claim.stretch_factor = response.stretch_factor();
+  }
   claim.soften_distance = response.soften_distance();
   return claim;
 }
@@ -231,7 +236,9 @@ Claim3 Claim3FromResponse(const v1::Solve3Response& response) {
   claim.elbow_angle_rad = response.elbow_angle();
   claim.bend_normal = Vec3FromProto(response.bend_normal());
   claim.miss_distance = response.miss_distance();
-  claim.stretch_factor = response.stretch_factor();
+  if (response.stretch_factor() != 0.0) {
+    claim.stretch_factor = response.stretch_factor();
+  }
   claim.soften_distance = response.soften_distance();
   return claim;
 }

@@ -27,7 +27,8 @@ v1::Bend ToProto(Bend bend);
 v1::SolveRequest ToSolveRequest(const Case& c);
 Case CaseFromRequest(const v1::SolveRequest& request);
 
-// The claim a Solve/SolveStream response makes (it can carry other_pose).
+// The claim a Solve/SolveStream response makes (it can carry other_pose). A
+// stretch_factor of 0 (proto3's unset; never a valid factor) is not carried.
 Claim ClaimFromResponse(const v1::SolveResponse& response);
 
 // One SolveBatch request for `targets` on one limb, bend and tolerance (the
@@ -50,8 +51,7 @@ std::optional<Claim> ClaimFromBatch(const v1::SolveBatchResponse& response,
 bool BatchCompatible(const Case& c);
 
 // Solve3: the request for a spatial case, and back; the claim a Solve3 or
-// Solve3Stream response makes (stretch_factor and soften_distance always
-// carried).
+// Solve3Stream response makes (stretch_factor 0 = not carried, as above).
 v1::Solve3Request ToSolve3Request(const Case3& c);
 Case3 Case3FromRequest(const v1::Solve3Request& request);
 Claim3 Claim3FromResponse(const v1::Solve3Response& response);

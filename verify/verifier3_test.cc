@@ -343,6 +343,13 @@ INSTANTIATE_TEST_SUITE_P(Catalogue, Catalogue3Test,
                            return info.param.name;
                          });
 
+TEST(Verify3Test, RandomCasesPass) {
+  for (const NamedCase3& named : RandomCases3(300, 7)) {
+    const Report r = Verify3({}, named.c, Answer(named.c));
+    EXPECT_TRUE(r.passed()) << named.name << ": " << r.FullReport();
+  }
+}
+
 TEST(Verify3Test, BadCasesFailCaseValid) {
   Case3 c = kReached;
   c.pole.y = std::nan("");

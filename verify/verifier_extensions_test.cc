@@ -132,7 +132,8 @@ Claim RigidAnswer(const Case& c, bool mirror = false) {
 }
 
 Claim StretchedAnswer(const Case& c) {
-  const double d = std::hypot(c.target.x, c.target.y);
+  const Vec2 o{c.target.x - c.limb.root.x, c.target.y - c.limb.root.y};
+  const double d = std::hypot(o.x, o.y);
   const double s = c.limb.upper_length + c.limb.lower_length;
   const double k = std::min(d / s, c.stretch.max_ratio);
   Case scaled = Rigid(c);
@@ -141,7 +142,7 @@ Claim StretchedAnswer(const Case& c) {
   Claim claim;
   claim.outcome =
       d - k * s <= 1e-9 * s ? Outcome::kReachedSingular : Outcome::kTooFar;
-  SetAngles(scaled, claim.pose, std::atan2(c.target.y, c.target.x), 0.0);
+  SetAngles(scaled, claim.pose, std::atan2(o.y, o.x), 0.0);
   RecomputeMiss(c, claim);
   claim.reports_other_pose = true;
   claim.stretch_factor = k;
@@ -150,14 +151,16 @@ Claim StretchedAnswer(const Case& c) {
 }
 
 Claim SoftenedAnswer(const Case& c) {
-  const double d = std::hypot(c.target.x, c.target.y);
+  const Vec2 o{c.target.x - c.limb.root.x, c.target.y - c.limb.root.y};
+  const double d = std::hypot(o.x, o.y);
   const double s = c.limb.upper_length + c.limb.lower_length;
   const double da = c.soften * s, ds = s - da;
   const double ds_target =
       d <= ds ? d : ds + da * (1 - std::exp(-(d - ds) / da));
   Case aimed = Rigid(c);
-  if (d > 0)
-    aimed.target = {c.target.x * ds_target / d, c.target.y * ds_target / d};
+  if (d > ds_target)
+    aimed.target = {c.limb.root.x + o.x * ds_target / d,
+                    c.limb.root.y + o.y * ds_target / d};
   Claim claim = AnalyticClaim(aimed);
   claim.other_pose.reset();
   claim.reports_other_pose = true;
@@ -372,7 +375,8 @@ Claim Oracle(const Case& c) {
     return LimitedByEdgeScan(c);
   }
   if (c.stretch.enabled) {
-    const double d = std::hypot(c.target.x, c.target.y);
+    const Vec2 o{c.target.x - c.limb.root.x, c.target.y - c.limb.root.y};
+    const double d = std::hypot(o.x, o.y);
     const double s = c.limb.upper_length + c.limb.lower_length;
     if (d - s > 1e-9 * s) return StretchedAnswer(c);
     return AnalyticClaim(c);
@@ -408,6 +412,13 @@ TEST(FeatureCatalogueTest, CoversEveryOutcomeOfTheRules) {
         Outcome::kTooClose, Outcome::kTargetAtRoot, Outcome::kLimited}) {
     EXPECT_NE(std::find(seen.begin(), seen.end(), o), seen.end())
         << OutcomeName(o);
+  }
+}
+
+TEST(FeatureCatalogueTest, RandomCasesPass) {
+  for (const NamedCase& named : RandomFeatureCases(200, 7)) {
+    const Report r = Verify({}, named.c, Oracle(named.c));
+    EXPECT_TRUE(r.passed()) << named.name << ": " << r.FullReport();
   }
 }
 
