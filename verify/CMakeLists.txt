@@ -6,6 +6,7 @@ find_package(Ceres REQUIRED)
 find_package(absl CONFIG REQUIRED)
 
 add_library(ik_verify types.cc geometry.cc numerical_ik.cc verifier.cc
+            verifier_extensions.cc verifier3.cc
             cases.cc logging.cc)
 add_library(ik::verify ALIAS ik_verify)
 target_include_directories(ik_verify PUBLIC ${PROJECT_SOURCE_DIR})
@@ -38,6 +39,9 @@ if(IK_BUILD_TESTS)
     PRIVATE IK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   ik_test(verifier_fault_test SOURCES verifier_fault_test.cc
           LIBS ik_verify_suite)
+  ik_test(verifier_extensions_test SOURCES verifier_extensions_test.cc
+          LIBS ik_verify_suite)
+  ik_test(verifier3_test SOURCES verifier3_test.cc LIBS ik_verify_suite)
   ik_test(cases_test SOURCES cases_test.cc LIBS ik::verify)
   ik_test(shadow_verifier_test
           SOURCES ${PROJECT_SOURCE_DIR}/server/shadow_verifier_test.cc

@@ -27,7 +27,8 @@ v1::Bend ToProto(Bend bend);
 v1::SolveRequest ToSolveRequest(const Case& c);
 Case CaseFromRequest(const v1::SolveRequest& request);
 
-// The claim a Solve/SolveStream response makes (it can carry other_pose).
+// The claim a Solve/SolveStream response makes (it can carry other_pose). A
+// stretch_factor of 0 (proto3's unset; never a valid factor) is not carried.
 Claim ClaimFromResponse(const v1::SolveResponse& response);
 
 // One SolveBatch request for `targets` on one limb, bend and tolerance (the
@@ -44,8 +45,16 @@ std::optional<Claim> ClaimFromBatch(const v1::SolveBatchResponse& response,
                                     std::size_t index);
 
 // True when the API would answer `c` the same through SolveBatch: its
-// reference direction is +x or (0, 0), the only one a batch can carry.
+// reference direction is +x or (0, 0), the only one a batch can carry, and it
+// has no limits, stretch or soften (the runner's batch path does not send
+// them yet).
 bool BatchCompatible(const Case& c);
+
+// Solve3: the request for a spatial case, and back; the claim a Solve3 or
+// Solve3Stream response makes (stretch_factor 0 = not carried, as above).
+v1::Solve3Request ToSolve3Request(const Case3& c);
+Case3 Case3FromRequest(const v1::Solve3Request& request);
+Claim3 Claim3FromResponse(const v1::Solve3Response& response);
 
 }  // namespace ik::verify
 
