@@ -41,7 +41,7 @@ echo "bench: solver benchmarks" >&2
 
 IKD_PID=
 start_ikd() {
-  "$IKD" --listen 127.0.0.1:0 --metrics-listen 127.0.0.1:0 "$@" \
+  "$IKD" --listen 127.0.0.1:0 --metrics-listen 127.0.0.1:0 --http-listen "" "$@" \
     2>"$OUT/ikd.log" &
   IKD_PID=$!
   for _ in $(seq 200); do

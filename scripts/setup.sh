@@ -9,6 +9,7 @@ PACKAGES=(
   g++ cmake make pkg-config
   # Libraries (find_package in CMakeLists.txt)
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
+  libcivetweb-dev
   libceres-dev prometheus-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   # Test tools: promtool (lints /metrics), python3 (parses the SVG report)
@@ -24,7 +25,26 @@ PACKAGES=(
   # 1.14 in bookworm, too old to match); PyYAML reads the compose, Grafana
   # provisioning and Kubernetes files
   docker-compose python3-grpcio python3-protobuf python3-yaml
+  # Browser test (tests/browser/): the playground in Debian's Chromium
+  chromium
 )
+# ... driven by playwright-core from npm (Debian's nodejs + npm, unless a
+# node with npm is installed already).
+if ! command -v npm >/dev/null; then
+  PACKAGES+=(nodejs npm)
+fi
+
+# playwright-core at the version of tests/browser/package-lock.json; it never
+# downloads a browser (the test uses /usr/bin/chromium).
+install_browser_test_modules() {
+  local dir
+  dir="$(cd "$(dirname "$0")/.." && pwd)/tests/browser"
+  if [[ ! -f "$dir/node_modules/playwright-core/package.json" ]]; then
+    echo "setup: npm ci in tests/browser"
+    (cd "$dir" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 \
+       npm ci --no-audit --no-fund --ignore-scripts)
+  fi
+}
 
 missing=()
 for package in "${PACKAGES[@]}"; do
@@ -36,6 +56,7 @@ done
 
 if ((${#missing[@]} == 0)); then
   echo "setup: all ${#PACKAGES[@]} packages present"
+  install_browser_test_modules
   exit 0
 fi
 
@@ -52,3 +73,4 @@ fi
 export DEBIAN_FRONTEND=noninteractive
 "${SUDO[@]}" apt-get update -qq
 "${SUDO[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+install_browser_test_modules

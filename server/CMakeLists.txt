@@ -8,11 +8,31 @@ add_library(ik_service
   worker_pool.cc
   ik_service.cc
   ikd_server.cc
-  stop_signal.cc)
+  stop_signal.cc
+  http_gateway.cc
+  listener_waker.cc
+  ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 add_library(ik::service ALIAS ik_service)
 target_link_libraries(ik_service
   PUBLIC ik::solver ik::proto gRPC::grpc++ prometheus-cpp::core Threads::Threads
-  PRIVATE prometheus-cpp::pull gRPC::grpc++_reflection ik_shadow_verifier)
+  PRIVATE prometheus-cpp::pull gRPC::grpc++_reflection ik_shadow_verifier
+          civetweb::civetweb)
+
+# The playground (client/web/) compiled into ikd, so it needs no files at run
+# time: web_assets.cc holds every file's bytes (server/web_assets.h).
+file(GLOB IK_WEB_FILES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/client/web/*.html
+     ${PROJECT_SOURCE_DIR}/client/web/*.js
+     ${PROJECT_SOURCE_DIR}/client/web/*.css)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc
+          -DBASE_DIR=${PROJECT_SOURCE_DIR}/client/web
+          "-DFILES=${IK_WEB_FILES}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${IK_WEB_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding client/web/ into ikd"
+  VERBATIM)
 
 add_executable(ikd ikd_main.cc)
 target_link_libraries(ikd PRIVATE ik::service CLI11::CLI11)

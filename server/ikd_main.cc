@@ -13,6 +13,7 @@
 
 int main(int argc, char** argv) {
   ik::server::ServerOptions options;
+  options.http_listen = "127.0.0.1:8080";
   CLI::App app{
       "ikd: analytic two-bone inverse kinematics over gRPC (ik.v1.IkService), "
       "with grpc.health.v1 health checks, server reflection and Prometheus "
@@ -22,6 +23,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--metrics-listen", options.metrics_listen,
                  "Prometheus /metrics address host:port; empty disables")
+      ->capture_default_str();
+  app.add_option("--http-listen", options.http_listen,
+                 "HTTP/JSON gateway (POST /v1/solve, POST /v1/solve:batch, "
+                 "GET /healthz) and the playground page at /, host:port; "
+                 "empty disables")
       ->capture_default_str();
   app.add_option("--max-batch", options.max_batch,
                  "largest SolveBatch in targets; larger calls get "
@@ -100,12 +106,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ikd: %s\n", status.error_message().c_str());
     return 1;
   }
-  std::fprintf(stderr, "ikd listening grpc=%s metrics=%s tls=%s\n",
-               server->grpc_address().c_str(),
-               server->metrics_address().empty()
-                   ? "off"
-                   : server->metrics_address().c_str(),
-               server->transport_security().c_str());
+  std::fprintf(
+      stderr, "ikd listening grpc=%s metrics=%s tls=%s http=%s\n",
+      server->grpc_address().c_str(),
+      server->metrics_address().empty() ? "off"
+                                        : server->metrics_address().c_str(),
+      server->transport_security().c_str(),
+      server->http_address().empty() ? "off" : server->http_address().c_str());
   std::fflush(stderr);
 
   const int signal_number = ik::server::WaitForStopSignal();

@@ -29,7 +29,9 @@
 #include "grpcpp/support/server_interceptor.h"
 #include "prometheus/exposer.h"
 #include "prometheus/registry.h"
+#include "server/http_gateway.h"
 #include "server/ik_service.h"
+#include "server/listener_waker.h"
 #include "server/service_metrics.h"
 #include "server/shadow_verifier.h"
 #include "server/worker_pool.h"
@@ -413,44 +415,11 @@ class HealthService final : public grpc::health::v1::Health::CallbackService {
   bool ended_ = false;
 };
 
-// civetweb's accept loop polls its listening socket with a 2 s timeout and
-// checks the stop flag only between polls, so destroying the Exposer alone
-// takes up to 2 s. While it is being destroyed, a thread connects to the
-// metrics port every few milliseconds to wake that poll; the stop then takes
-// milliseconds. (Loopback only: the address is ikd's own metrics listener.)
+// Destroys the Exposer quickly (see listener_waker.h).
 void StopExposer(std::unique_ptr<prometheus::Exposer> exposer,
                  const std::string& address) {
   if (exposer == nullptr) return;
-  std::atomic<bool> stopped{false};
-  std::thread waker([&stopped, &address] {
-    const std::size_t colon = address.rfind(':');
-    std::string host = address.substr(0, colon);
-    if (host.size() > 1 && host.front() == '[')
-      host = host.substr(1, host.size() - 2);
-    const std::string port = address.substr(colon + 1);
-    addrinfo hints{};
-    hints.ai_socktype = SOCK_STREAM;
-    hints.ai_flags = AI_NUMERICHOST | AI_NUMERICSERV;
-    addrinfo* resolved = nullptr;
-    if (getaddrinfo(host == "0.0.0.0" ? "127.0.0.1"
-                    : host == "::"    ? "::1"
-                                      : host.c_str(),
-                    port.c_str(), &hints, &resolved) != 0) {
-      return;
-    }
-    while (!stopped.load()) {
-      const int fd = socket(resolved->ai_family, SOCK_STREAM, 0);
-      if (fd >= 0) {
-        connect(fd, resolved->ai_addr, resolved->ai_addrlen);
-        close(fd);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    freeaddrinfo(resolved);
-  });
-  exposer.reset();
-  stopped.store(true);
-  waker.join();
+  RunWhileWakingListener(address, [&exposer] { exposer.reset(); });
 }
 
 }  // namespace
@@ -486,6 +455,8 @@ struct IkdServer::State {
   grpc::ResourceQuota quota{"ikd"};
   std::unique_ptr<grpc::Server> server;
   std::unique_ptr<prometheus::Exposer> exposer;
+  // Null when --http-listen is empty; borrows metrics and verifier.
+  std::unique_ptr<HttpGateway> gateway;
   std::chrono::duration<double> grace_period{0};
   bool shut_down = false;
 };
@@ -625,10 +596,26 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
                              "/ --tls-key pair is not usable)"));
   }
 
+  if (!options.http_listen.empty()) {
+    HttpGateway::Options gateway_options;
+    gateway_options.listen = options.http_listen;
+    gateway_options.max_batch = options.max_batch;
+    if (Status status =
+            HttpGateway::Start(gateway_options, *state->metrics,
+                               state->verifier.get(), &state->gateway);
+        !status.ok()) {
+      state->server->Shutdown(std::chrono::system_clock::now());
+      return status;
+    }
+  }
+
   server->reset(new IkdServer(std::move(state)));
   (*server)->grpc_address_ =
       HostOf(options.listen) + ":" + std::to_string(selected_port);
   (*server)->metrics_address_ = metrics_address;
+  if ((*server)->state_->gateway != nullptr) {
+    (*server)->http_address_ = (*server)->state_->gateway->address();
+  }
   (*server)->security_ = security;
   return Status::OK;
 }
@@ -640,7 +627,9 @@ void IkdServer::Shutdown() {
   // Health watchers see the drain first; then new calls are refused with
   // UNAVAILABLE while running ones get the grace period.
   state_->health->SetServing(false);
+  if (state_->gateway != nullptr) state_->gateway->SetNotServing();
   state_->service->StartDraining();
+  if (state_->gateway != nullptr) state_->gateway->StartDraining();
   const auto give_up =
       Clock::now() +
       std::chrono::duration_cast<Clock::duration>(state_->grace_period);
@@ -665,6 +654,9 @@ void IkdServer::Shutdown() {
   // also wait for clients to close idle connections, so ikd waits for the
   // calls itself and then stops gRPC at once, cancelling what is left.
   state_->health->EndWatches();
+  // HTTP calls are answered by now (the drain waited for calls_in_flight);
+  // close the gateway's listener and its keep-alive connections.
+  if (state_->gateway != nullptr) state_->gateway->Stop();
   while (state_->calls.live.load() > 0 && Clock::now() < give_up) {
     std::this_thread::sleep_for(kDrainPollInterval);
   }

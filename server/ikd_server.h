@@ -19,6 +19,10 @@ struct ServerOptions {
   std::string listen = "127.0.0.1:50051";
   // Prometheus /metrics address; empty disables the endpoint.
   std::string metrics_listen = "127.0.0.1:9464";
+  // HTTP/JSON gateway and playground address (server/http_gateway.h); empty
+  // disables it. Off here so that in-process servers never collide on a
+  // fixed port; ikd's --http-listen defaults to 127.0.0.1:8080.
+  std::string http_listen;
   // Largest SolveBatch, in targets; also sizes both message limits.
   std::size_t max_batch = 1'000'000;
   // Worker threads for large batches; 0 = one per core.
@@ -83,10 +87,13 @@ class IkdServer {
   const std::string& grpc_address() const { return grpc_address_; }
   // "host:port" of /metrics, or empty when disabled.
   const std::string& metrics_address() const { return metrics_address_; }
+  // "host:port" of the HTTP/JSON gateway, or empty when disabled.
+  const std::string& http_address() const { return http_address_; }
   // "off", "tls" or "mtls" (client certificates required).
   const std::string& transport_security() const { return security_; }
 
-  // Graceful stop: health flips to NOT_SERVING, new calls get UNAVAILABLE,
+  // Graceful stop: health (gRPC and /healthz) flips to NOT_SERVING, new
+  // calls (gRPC and HTTP) get UNAVAILABLE,
   // calls in flight (and open streams) get up to the grace period. Once
   // nothing is in flight and no call has arrived for 100 ms (or at the grace
   // deadline) health watches end and gRPC shuts down, cancelling what is
@@ -100,6 +107,7 @@ class IkdServer {
   std::unique_ptr<State> state_;
   std::string grpc_address_;
   std::string metrics_address_;
+  std::string http_address_;
   std::string security_;
 };
 

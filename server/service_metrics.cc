@@ -8,7 +8,8 @@ namespace ik::server {
 namespace {
 
 constexpr std::array<Method, kMethodCount> kMethods = {
-    Method::kSolve, Method::kSolveBatch, Method::kSolveStream};
+    Method::kSolve, Method::kSolveBatch, Method::kSolveStream,
+    Method::kHttpSolve, Method::kHttpSolveBatch};
 
 constexpr std::array<Outcome, 6> kOutcomes = {
     Outcome::kReached,  Outcome::kReachedSingular, Outcome::kTooFar,
@@ -38,6 +39,10 @@ std::string_view MethodLabel(Method method) {
       return "solve_batch";
     case Method::kSolveStream:
       return "solve_stream";
+    case Method::kHttpSolve:
+      return "http_solve";
+    case Method::kHttpSolveBatch:
+      return "http_solve_batch";
   }
   return "unknown";
 }

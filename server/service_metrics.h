@@ -28,9 +28,16 @@
 
 namespace ik::server {
 
-// The RPC methods, as they appear in the `method` label.
-enum class Method { kSolve, kSolveBatch, kSolveStream };
-inline constexpr std::size_t kMethodCount = 3;
+// The RPC methods, as they appear in the `method` label; the kHttp* ones are
+// the HTTP/JSON gateway's routes (server/http_gateway.h).
+enum class Method {
+  kSolve,
+  kSolveBatch,
+  kSolveStream,
+  kHttpSolve,
+  kHttpSolveBatch
+};
+inline constexpr std::size_t kMethodCount = 5;
 std::string_view MethodLabel(Method method);
 
 // Lower-case name of a gRPC status code ("ok", "invalid_argument", ...).

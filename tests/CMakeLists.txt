@@ -19,6 +19,14 @@ ik_test(ikd_process_test SOURCES ikd_process_test.cc
 add_dependencies(reflection_test ikd)
 add_dependencies(metrics_test ikd)
 add_dependencies(ikd_process_test ikd)
+# The HTTP/JSON gateway and the playground's files, in process and through
+# the ikd binary (server/http_gateway.h).
+ik_test(http_gateway_test SOURCES http_gateway_test.cc
+        LIBS ik::service ik_test_support)
+target_compile_definitions(http_gateway_test
+  PRIVATE IK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(http_gateway_test ikd)
+ik_label_tests(concurrency http_gateway_test)
 # --- client (client/) tests --------------------------------------------------
 # The `ik` binary as a child process against a live ikd, plus library checks.
 ik_test(ik_client_test SOURCES ik_client_test.cc
@@ -96,3 +104,6 @@ ik_label_tests(concurrency ik_service_test reflection_test metrics_test
                ikd_process_test ik_client_test worker_pool_test)
 # --- fuzzing: the libFuzzer target (IK_FUZZ=ON), else its corpus replay ------
 add_subdirectory(fuzz)
+
+# --- browser test: the playground in Chromium (ctest -L browser) -----------
+add_subdirectory(browser)

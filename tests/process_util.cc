@@ -121,7 +121,7 @@ IkdProcess::IkdProcess(const std::vector<std::string>& extra_args) {
     return std::find(extra_args.begin(), extra_args.end(), flag) !=
            extra_args.end();
   };
-  for (const char* flag : {"--listen", "--metrics-listen"}) {
+  for (const char* flag : {"--listen", "--metrics-listen", "--http-listen"}) {
     if (!given(flag)) argv.insert(argv.end(), {flag, "127.0.0.1:0"});
   }
   argv.insert(argv.end(), extra_args.begin(), extra_args.end());
@@ -133,7 +133,8 @@ IkdProcess::IkdProcess(const std::vector<std::string>& extra_args) {
   close(err[1]);
   stderr_fd_ = err[0];
   fcntl(stderr_fd_, F_SETFL, O_NONBLOCK);
-  // The startup line: "ikd listening grpc=HOST:PORT metrics=HOST:PORT|off".
+  // The startup line: "ikd listening grpc=HOST:PORT metrics=HOST:PORT|off
+  // tls=... http=HOST:PORT|off".
   const std::regex line(R"(ikd listening grpc=(\S+) metrics=(\S+))");
   const auto deadline = Clock::now() + std::chrono::seconds(20);
   while (Clock::now() < deadline) {
@@ -142,6 +143,11 @@ IkdProcess::IkdProcess(const std::vector<std::string>& extra_args) {
     if (std::regex_search(stderr_text_, match, line)) {
       grpc_address_ = match[1];
       metrics_address_ = match[2] == "off" ? "" : std::string(match[2]);
+      std::smatch http;
+      if (std::regex_search(stderr_text_, http, std::regex(R"( http=(\S+))")) &&
+          http[1] != "off") {
+        http_address_ = http[1];
+      }
       return;
     }
     int status;
@@ -188,15 +194,16 @@ int IkdProcess::Stop(int signal, std::chrono::seconds timeout) {
   return code;
 }
 
-std::string HttpGet(const std::string& address, const std::string& path,
-                    int* status) {
-  if (status) *status = 0;
+HttpResponse HttpRequest(const std::string& address, const std::string& method,
+                         const std::string& path, const std::string& body,
+                         const std::string& content_type) {
+  HttpResponse result;
   const std::size_t colon = address.rfind(':');
-  if (colon == std::string::npos) return "";
+  if (colon == std::string::npos) return result;
   const std::string host = address.substr(0, colon);
   const int port = std::atoi(address.c_str() + colon + 1);
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  if (fd < 0) return "";
+  if (fd < 0) return result;
   timeval tv{10, 0};
   setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   sockaddr_in addr{};
@@ -205,13 +212,21 @@ std::string HttpGet(const std::string& address, const std::string& path,
   inet_pton(AF_INET, host.c_str(), &addr.sin_addr);
   if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
     close(fd);
-    return "";
+    return result;
   }
-  const std::string request = "GET " + path + " HTTP/1.0\r\nHost: " + address +
-                              "\r\nConnection: close\r\n\r\n";
-  if (write(fd, request.data(), request.size()) < 0) {
-    close(fd);
-    return "";
+  std::string request = method + " " + path + " HTTP/1.0\r\nHost: " + address +
+                        "\r\nConnection: close\r\n";
+  if (!body.empty() || method == "POST") {
+    request += "Content-Type: " + content_type +
+               "\r\nContent-Length: " + std::to_string(body.size()) + "\r\n";
+  }
+  request += "\r\n" + body;
+  std::size_t written = 0;
+  while (written < request.size()) {
+    const ssize_t n = send(fd, request.data() + written,
+                           request.size() - written, MSG_NOSIGNAL);
+    if (n <= 0) break;  // the server may answer (413) before reading it all
+    written += static_cast<std::size_t>(n);
   }
   std::string response;
   char buffer[65536];
@@ -220,12 +235,44 @@ std::string HttpGet(const std::string& address, const std::string& path,
     response.append(buffer, static_cast<std::size_t>(n));
   }
   close(fd);
-  const std::size_t body = response.find("\r\n\r\n");
-  if (body == std::string::npos || response.compare(0, 5, "HTTP/") != 0) {
-    return "";
+  const std::size_t end_of_headers = response.find("\r\n\r\n");
+  if (end_of_headers == std::string::npos ||
+      response.compare(0, 5, "HTTP/") != 0) {
+    return result;
   }
-  if (status) *status = std::atoi(response.c_str() + response.find(' ') + 1);
-  return response.substr(body + 4);
+  result.status = std::atoi(response.c_str() + response.find(' ') + 1);
+  result.headers = response.substr(0, end_of_headers + 2);
+  result.body = response.substr(end_of_headers + 4);
+  return result;
+}
+
+std::string HeaderValue(const HttpResponse& response, const std::string& name) {
+  const auto lower = [](std::string text) {
+    for (char& c : text) c = static_cast<char>(std::tolower(c));
+    return text;
+  };
+  const std::string headers = lower(response.headers);
+  const std::string key = "\r\n" + lower(name) + ":";
+  const std::size_t at = headers.find(key);
+  if (at == std::string::npos) return "";
+  std::size_t begin = at + key.size();
+  const std::size_t end = response.headers.find("\r\n", begin);
+  while (begin < end && response.headers[begin] == ' ') ++begin;
+  return response.headers.substr(begin, end - begin);
+}
+
+std::string HttpGet(const std::string& address, const std::string& path,
+                    int* status) {
+  HttpResponse response = HttpRequest(address, "GET", path);
+  if (status) *status = response.status;
+  return response.status == 0 ? "" : std::move(response.body);
+}
+
+std::string HttpPost(const std::string& address, const std::string& path,
+                     const std::string& body, int* status) {
+  HttpResponse response = HttpRequest(address, "POST", path, body);
+  if (status) *status = response.status;
+  return response.status == 0 ? "" : std::move(response.body);
 }
 
 Samples ScrapeMetrics(const std::string& metrics_address, int* status) {

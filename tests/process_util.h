@@ -34,9 +34,9 @@ ProcessResult RunProcess(
 // stopped (SIGTERM, then SIGKILL after 10 s) in the destructor.
 class IkdProcess {
  public:
-  // Runs ikd with `extra_args`, plus --listen 127.0.0.1:0 and
-  // --metrics-listen 127.0.0.1:0 unless `extra_args` sets them. Waits up to
-  // 20 s for the startup line.
+  // Runs ikd with `extra_args`, plus --listen 127.0.0.1:0,
+  // --metrics-listen 127.0.0.1:0 and --http-listen 127.0.0.1:0 unless
+  // `extra_args` sets them. Waits up to 20 s for the startup line.
   explicit IkdProcess(const std::vector<std::string>& extra_args = {});
   ~IkdProcess();
   IkdProcess(const IkdProcess&) = delete;
@@ -47,6 +47,8 @@ class IkdProcess {
   const std::string& grpc_address() const { return grpc_address_; }
   // "127.0.0.1:PORT", empty when metrics are disabled.
   const std::string& metrics_address() const { return metrics_address_; }
+  // "127.0.0.1:PORT" of the HTTP/JSON gateway, empty when disabled.
+  const std::string& http_address() const { return http_address_; }
   pid_t pid() const { return pid_; }
 
   // Sends `signal` and waits up to `timeout` for the exit; returns the exit
@@ -62,19 +64,41 @@ class IkdProcess {
   int stderr_fd_ = -1;
   std::string grpc_address_;
   std::string metrics_address_;
+  std::string http_address_;
   std::string stderr_text_;
 };
+
+struct HttpResponse {
+  int status = 0;       // 0 when the request failed (no connection, no answer)
+  std::string headers;  // the status line and header lines, as received
+  std::string body;
+};
+
+// One HTTP/1.0 request to http://address/path over a plain TCP socket (10 s
+// receive timeout). A non-empty `body` is sent with `content_type`.
+HttpResponse HttpRequest(const std::string& address, const std::string& method,
+                         const std::string& path, const std::string& body = "",
+                         const std::string& content_type = "application/json");
+
+// The value of header `name` (case-insensitive) in `response`, or empty.
+std::string HeaderValue(const HttpResponse& response, const std::string& name);
 
 // GET http://address/path over a plain TCP socket; returns the body, or an
 // empty string on any failure (with `status` set to 0).
 std::string HttpGet(const std::string& address, const std::string& path,
                     int* status = nullptr);
 
+// POST `body` (application/json) to http://address/path; returns the
+// response body, `status` as for HttpGet.
+std::string HttpPost(const std::string& address, const std::string& path,
+                     const std::string& body, int* status = nullptr);
+
 // One scrape of http://address/metrics: sample (name with labels as exposed,
 // labels sorted by prometheus-cpp) -> value. Empty when the scrape failed;
 // `status` (when given) gets the HTTP status, 0 on failure.
 using Samples = std::map<std::string, double>;
-Samples ScrapeMetrics(const std::string& metrics_address, int* status = nullptr);
+Samples ScrapeMetrics(const std::string& metrics_address,
+                      int* status = nullptr);
 
 // The value of `key` in `samples`, 0 when absent.
 double SampleValue(const Samples& samples, const std::string& key);

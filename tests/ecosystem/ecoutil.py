@@ -101,6 +101,8 @@ class Ikd:
             argv += ["--listen", "127.0.0.1:0"]
         if "--metrics-listen" not in extra_args:
             argv += ["--metrics-listen", "127.0.0.1:0"]
+        if "--http-listen" not in extra_args:
+            argv += ["--http-listen", "127.0.0.1:0"]
         self.process = subprocess.Popen(argv, stdin=subprocess.DEVNULL,
                                         stdout=subprocess.DEVNULL,
                                         stderr=subprocess.PIPE, text=True)

@@ -1,0 +1,108 @@
+// ikd's HTTP/JSON gateway: ik.v1 over HTTP/1.1 with protobuf's canonical JSON
+// mapping, plus GET /healthz and the playground's static files, served by an
+// embedded civetweb (Debian's libcivetweb).
+//
+// Routes (everything else is 404, a known path with the wrong method 405):
+//   POST /v1/solve         body: JSON ik.v1.SolveRequest -> SolveResponse
+//   POST /v1/solve:batch   body: JSON SolveBatchRequest -> SolveBatchResponse
+//   GET  /healthz          200 {"status":"SERVING"} or 503 NOT_SERVING
+//   GET  / and /<file>     the files of client/web/, embedded at build time
+//
+// The API routes run the same validation and handlers as the gRPC service
+// (server/solve_handlers.h), so answers and error messages are identical,
+// and record the same metrics under the method labels http_solve and
+// http_solve_batch. Errors carry a JSON body {"code":"INVALID_ARGUMENT",
+// "message":"..."} (gRPC code name and the same message) with the HTTP
+// status of HttpStatusFor(code): 400 bad input or JSON, 413 over a limit,
+// 503 while draining.
+#ifndef IK_SERVER_HTTP_GATEWAY_H_
+#define IK_SERVER_HTTP_GATEWAY_H_
+
+#include <atomic>
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "grpcpp/support/status.h"
+#include "server/service_metrics.h"
+
+struct mg_connection;
+struct mg_context;
+
+namespace ik::server {
+
+class ShadowVerifier;
+
+// Request bodies accepted for a server whose --max-batch is `max_batch`: 64
+// bytes of JSON per target (two doubles in shortest form with separators)
+// plus 64 KiB for the limb and options. Larger bodies get 413.
+std::size_t MaxHttpBodyBytes(std::size_t max_batch);
+
+// HTTP status for a gRPC status code: OK 200, INVALID_ARGUMENT 400,
+// RESOURCE_EXHAUSTED 413, UNAVAILABLE 503, NOT_FOUND 404, UNIMPLEMENTED
+// 405, DEADLINE_EXCEEDED 504, anything else 500.
+int HttpStatusFor(grpc::StatusCode code);
+
+// Upper-case gRPC name of `code` as in the error body ("INVALID_ARGUMENT").
+std::string GrpcCodeName(grpc::StatusCode code);
+
+// Content-Type served for a static file, from its extension ("text/html;
+// charset=utf-8" for .html, "text/javascript; charset=utf-8" for .js,
+// "text/css; charset=utf-8", "image/png", "image/svg+xml",
+// "application/json"; otherwise "application/octet-stream").
+std::string_view ContentTypeFor(std::string_view path);
+
+class HttpGateway {
+ public:
+  struct Options {
+    // "host:port"; port 0 picks a free port (see address()).
+    std::string listen;
+    // The server's --max-batch: the batch limit and (via MaxHttpBodyBytes)
+    // the body limit.
+    std::size_t max_batch = 1'000'000;
+    // civetweb worker threads, i.e. HTTP requests handled at once.
+    int threads = 4;
+  };
+
+  // Starts listening. Borrows `metrics` and `verifier` (may be null), which
+  // must outlive the gateway. On failure (address in use or invalid) returns
+  // UNAVAILABLE naming the address and leaves `gateway` empty.
+  static grpc::Status Start(const Options& options, ServiceMetrics& metrics,
+                            ShadowVerifier* verifier,
+                            std::unique_ptr<HttpGateway>* gateway);
+  ~HttpGateway();
+  HttpGateway(const HttpGateway&) = delete;
+  HttpGateway& operator=(const HttpGateway&) = delete;
+
+  // "host:port" actually bound.
+  const std::string& address() const { return address_; }
+
+  // /healthz answers 503 NOT_SERVING from now on. Thread-safe.
+  void SetNotServing() { serving_.store(false, std::memory_order_release); }
+  // API calls get 503 UNAVAILABLE from now on (static files and /healthz
+  // are still served). Thread-safe.
+  void StartDraining() { draining_.store(true, std::memory_order_release); }
+  // Closes the listener and waits for requests being handled. Idempotent.
+  void Stop();
+
+ private:
+  HttpGateway(const Options& options, ServiceMetrics& metrics,
+              ShadowVerifier* verifier);
+  static int HandleRequest(mg_connection* connection, void* gateway);
+  int Handle(mg_connection* connection);
+  int HandleSolve(mg_connection* connection);
+  int HandleSolveBatch(mg_connection* connection);
+
+  const Options options_;
+  ServiceMetrics& metrics_;
+  ShadowVerifier* const verifier_;
+  std::atomic<bool> serving_{true};
+  std::atomic<bool> draining_{false};
+  mg_context* context_ = nullptr;
+  std::string address_;
+};
+
+}  // namespace ik::server
+
+#endif  // IK_SERVER_HTTP_GATEWAY_H_
