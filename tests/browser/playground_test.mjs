@@ -52,7 +52,7 @@ function startIkd() {
 
 // The gRPC answer for the page's default request at `target`.
 function grpcSolve(server, target) {
-  const out = execFileSync(IK, ["--server", server, "solve", "--upper", "104",
+  const out = execFileSync(IK, ["solve", "--server", server, "--upper", "104",
                                 "--lower", "185", "--bend", "positive",
                                 "--reference-direction", "1,0",
                                 "--target", `${target.x},${target.y}`, "--json"],
@@ -71,7 +71,7 @@ const browser = await chromium.launch({
 });
 let failed = false;
 try {
-  const page = await browser.newPage({ viewport: { width: 1100, height: 760 } });
+  const page = await browser.newPage({ viewport: { width: 1100, height: 800 } });
   // Nothing but the ikd under test may be contacted.
   await page.route("**/*", (route) =>
     route.request().url().startsWith(`http://${ikd.http}/`) ? route.continue()
