@@ -154,7 +154,9 @@ class RealPrometheusTest(unittest.TestCase):
         def caught_up():
             by_method = prometheus.vector(
                 'sum by (method) (ik_rpc_requests_total{code="ok"})')
-            seen = {dict(k)["method"]: v for k, v in by_method.items()}
+            # Methods without traffic (the HTTP gateway's here) are 0.
+            seen = {dict(k)["method"]: v for k, v in by_method.items()
+                    if v > 0}
             total = prometheus.vector("sum(ik_solves_total)")
             return (seen == expected and
                     list(total.values()) == [solves]) and (seen, total)
