@@ -282,10 +282,12 @@ int HttpGateway::Handle(mg_connection* connection) {
                                         "/v1/solve:batch)"));
 }
 
-int HttpGateway::HandleSolve(mg_connection* connection) {
-  CallRecorder recorder(metrics_, Method::kHttpSolve);
-  v1::SolveRequest request;
-  v1::SolveResponse response;
+template <typename Request, typename Response, typename Solve>
+int HttpGateway::ServeJsonCall(mg_connection* connection, Method method,
+                               Solve solve) {
+  CallRecorder recorder(metrics_, method);
+  Request request;
+  Response response;
   std::string body;
   Status status =
       draining_.load(std::memory_order_acquire) ? kShuttingDown : Status::OK;
@@ -294,45 +296,47 @@ int HttpGateway::HandleSolve(mg_connection* connection) {
                       options_.max_batch, &body);
   }
   if (status.ok()) status = ParseJson(body, &request);
-  if (status.ok()) status = server::HandleSolve(request, &response);
-  if (status.ok()) {
-    metrics_.RecordSolves(static_cast<Outcome>(response.outcome()));
-    if (verifier_ != nullptr) verifier_->MaybeVerify(request, response);
-  }
+  if (status.ok()) status = solve(request, &response);
   recorder.Finish(status.error_code());
   if (!status.ok()) return SendError(connection, status);
   Send(connection, 200, "application/json", ToJson(response));
   return 200;
 }
 
+int HttpGateway::HandleSolve(mg_connection* connection) {
+  return ServeJsonCall<v1::SolveRequest, v1::SolveResponse>(
+      connection, Method::kHttpSolve,
+      [this](const v1::SolveRequest& request, v1::SolveResponse* response) {
+        const Status status = server::HandleSolve(request, response);
+        if (status.ok()) {
+          metrics_.RecordSolves(static_cast<Outcome>(response->outcome()));
+          if (verifier_ != nullptr) verifier_->MaybeVerify(request, *response);
+        }
+        return status;
+      });
+}
+
 int HttpGateway::HandleSolveBatch(mg_connection* connection) {
-  CallRecorder recorder(metrics_, Method::kHttpSolveBatch);
-  v1::SolveBatchRequest request;
-  v1::SolveBatchResponse response;
-  OutcomeCounts counts{};
-  std::string body;
-  Status status =
-      draining_.load(std::memory_order_acquire) ? kShuttingDown : Status::OK;
-  if (status.ok()) {
-    status = ReadBody(connection, MaxHttpBodyBytes(options_.max_batch),
-                      options_.max_batch, &body);
-  }
-  if (status.ok()) status = ParseJson(body, &request);
-  if (status.ok()) {
-    // The batch runs on this civetweb thread; nothing cancels it (HTTP/1.1
-    // gives no cancellation signal before the answer is written).
-    status = server::HandleSolveBatch(
-        request, options_.max_batch, [] { return false; }, &response, &counts);
-  }
-  if (status.ok()) {
-    metrics_.RecordSolves(counts);
-    metrics_.RecordBatchSize(static_cast<std::size_t>(request.target_x_size()));
-    if (verifier_ != nullptr) verifier_->MaybeVerifyBatch(request, response);
-  }
-  recorder.Finish(status.error_code());
-  if (!status.ok()) return SendError(connection, status);
-  Send(connection, 200, "application/json", ToJson(response));
-  return 200;
+  return ServeJsonCall<v1::SolveBatchRequest, v1::SolveBatchResponse>(
+      connection, Method::kHttpSolveBatch,
+      [this](const v1::SolveBatchRequest& request,
+             v1::SolveBatchResponse* response) {
+        OutcomeCounts counts{};
+        // The batch runs on this civetweb thread; nothing cancels it
+        // (HTTP/1.1 gives no cancellation signal before the answer).
+        const Status status = server::HandleSolveBatch(
+            request, options_.max_batch, [] { return false; }, response,
+            &counts);
+        if (status.ok()) {
+          metrics_.RecordSolves(counts);
+          metrics_.RecordBatchSize(
+              static_cast<std::size_t>(request.target_x_size()));
+          if (verifier_ != nullptr) {
+            verifier_->MaybeVerifyBatch(request, *response);
+          }
+        }
+        return status;
+      });
 }
 
 }  // namespace ik::server

@@ -61,8 +61,10 @@ class HttpGateway {
     // The server's --max-batch: the batch limit and (via MaxHttpBodyBytes)
     // the body limit.
     std::size_t max_batch = 1'000'000;
-    // civetweb worker threads, i.e. HTTP requests handled at once.
-    int threads = 4;
+    // civetweb worker threads: connections served at once (civetweb gives
+    // each connection a thread; an idle keep-alive one is closed after
+    // civetweb's 500 ms keep_alive_timeout_ms).
+    int threads = 8;
   };
 
   // Starts listening. Borrows `metrics` and `verifier` (may be null), which
@@ -91,6 +93,12 @@ class HttpGateway {
               ShadowVerifier* verifier);
   static int HandleRequest(mg_connection* connection, void* gateway);
   int Handle(mg_connection* connection);
+  // One JSON call of `method`: refuses it while draining, reads and parses
+  // the body as Request, runs `solve(request, &response)` (which validates,
+  // solves and records outcomes) and answers; records the call's status.
+  // A new route (e.g. POST /v1/solve3) is one Handle* calling this.
+  template <typename Request, typename Response, typename Solve>
+  int ServeJsonCall(mg_connection* connection, Method method, Solve solve);
   int HandleSolve(mg_connection* connection);
   int HandleSolveBatch(mg_connection* connection);
 
