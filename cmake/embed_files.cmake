@@ -12,9 +12,9 @@ foreach(file IN LISTS FILES)
   string(LENGTH "${hex}" hex_length)
   math(EXPR size "${hex_length} / 2")
   string(REGEX REPLACE "([0-9a-f][0-9a-f])" "'\\\\x\\1'," bytes "${hex}")
-  # At most 16 bytes a line.
-  string(REGEX REPLACE "(('\\\\x[0-9a-f][0-9a-f]',){16})" "\\1\n    " bytes
-         "${bytes}")
+  # 16 bytes a line (CMake's regex has no {16}).
+  string(REPEAT "'\\\\x[0-9a-f][0-9a-f]'," 16 sixteen_bytes)
+  string(REGEX REPLACE "(${sixteen_bytes})" "\\1\n    " bytes "${bytes}")
   string(APPEND arrays
          "// ${relative}\nconstexpr char kFile${index}[] = {\n    ${bytes}'\\0'};\n")
   string(APPEND entries
