@@ -260,15 +260,16 @@
   // 10 units from the root through the too-close zone (|104 - 185| = 81),
   // where a law-of-cosines limb without ikd's rule flips its bend.
   const tutorialPath = [
-    { x: 225, y: 0, hold: 800 },
-    { x: 180, y: 135, hold: 0 },
-    { x: 260, y: 230, hold: 500 },   // distance 347: TOO_FAR
-    { x: 330, y: 0, hold: 300 },
-    { x: 225, y: 0, hold: 300 },
-    { x: 150, y: 40, hold: 0 },
-    { x: -150, y: -20, hold: 500 },  // passes through the TOO_CLOSE zone
-    { x: -225, y: 60, hold: 300 },
-    { x: 225, y: 0, hold: 0 },
+    { x: 225, y: 0, hold: 800, caption: "the tutorial's triangle: 104, 185, target at 225" },
+    { x: 180, y: 135, hold: 0, caption: "reaching around" },
+    { x: 260, y: 230, hold: 500, caption: "out of reach (347 > 289): straight at the target" },
+    { x: 330, y: 0, hold: 300, caption: "along the edge, still out of reach" },
+    { x: 225, y: 0, hold: 300, caption: "back to the triangle" },
+    { x: 150, y: 40, hold: 0, caption: "heading for the root" },
+    { x: -150, y: -20, hold: 500,
+      caption: "through the too-close zone (< 81): folded, the bend keeps its sign" },
+    { x: -225, y: 60, hold: 300, caption: "out the other side, same bend" },
+    { x: 225, y: 0, hold: 0, caption: "home" },
   ];
   const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
 
@@ -281,9 +282,11 @@
     $("reference-deg").value = 0;
     drawAnnulus();
     let from = tutorialPath[0];
+    $("replay-caption").textContent = from.caption;
     await solveAt(from.x, from.y);
     await sleep(from.hold);
     for (const to of tutorialPath.slice(1)) {
+      $("replay-caption").textContent = to.caption;
       const steps = Math.max(1, Math.ceil(Math.hypot(to.x - from.x, to.y - from.y) / 5));
       for (let i = 1; i <= steps; i++) {
         const t = i / steps;
@@ -293,6 +296,7 @@
       await sleep(to.hold);
       from = to;
     }
+    $("replay-caption").textContent = "";
     $("replay").disabled = false;
     replaying = false;
   }

@@ -161,6 +161,12 @@ try {
                                                      attributeFilter: ["data-solves"] });
   });
   await page.click("#replay");
+  // Mid-replay, in the too-close zone (the caption says so).
+  await page.waitForFunction(
+      () => document.getElementById("replay-caption").textContent.includes("too-close") &&
+            document.getElementById("readout").dataset.outcome === "TOO_CLOSE",
+      null, { timeout: 60000 });
+  await page.screenshot({ path: join(ARTIFACTS, "playground_replay_too_close.png") });
   await page.waitForFunction(() => !document.getElementById("replay").disabled,
                              null, { timeout: 120000 });
   const seen = await page.evaluate(() => window.replaySeen);
