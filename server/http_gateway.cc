@@ -45,12 +45,19 @@ std::string ToJson(const google::protobuf::Message& message) {
   return json;
 }
 
+// A JSON string literal of `text`, escaped by protobuf's JSON printer.
+std::string JsonString(const std::string& text) {
+  google::protobuf::Value value;
+  value.set_string_value(text);
+  std::string json;
+  (void)google::protobuf::util::MessageToJsonString(value, &json);
+  return json;
+}
+
+// {"code":"INVALID_ARGUMENT","message":"..."}, in that order.
 std::string ErrorJson(const Status& status) {
-  google::protobuf::Struct body;
-  (*body.mutable_fields())["code"].set_string_value(
-      GrpcCodeName(status.error_code()));
-  (*body.mutable_fields())["message"].set_string_value(status.error_message());
-  return ToJson(body);
+  return "{\"code\":" + JsonString(GrpcCodeName(status.error_code())) +
+         ",\"message\":" + JsonString(status.error_message()) + "}\n";
 }
 
 void Send(mg_connection* connection, int http_status,

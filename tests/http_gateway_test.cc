@@ -320,6 +320,11 @@ TEST_F(HttpGatewayTest, UnknownPathsAre404AndWrongMethods405) {
   testing::HttpResponse http = testing::HttpRequest(address, "GET", "/nope");
   EXPECT_EQ(http.status, 404);
   EXPECT_EQ(ParseError(http.body).code, "NOT_FOUND");
+  // Code first, then message; escaped by protobuf's JSON printer.
+  EXPECT_EQ(
+      http.body,
+      "{\"code\":\"NOT_FOUND\",\"message\":\"no such path: /nope (the API "
+      "is POST /v1/solve and POST /v1/solve:batch)\"}\n");
   EXPECT_THAT(ParseError(http.body).message, HasSubstr("/nope"));
   EXPECT_EQ(Post("/v1/solve3x", "{}").status, 404);
   http = testing::HttpRequest(address, "GET", "/v1/solve");
