@@ -150,7 +150,16 @@ try {
             `last answer is for the last pointer position: ${JSON.stringify(last.target)}`);
   console.log(`ok coalescing: ${stats.sent} requests for a 60-step sweep, max in flight 1`);
 
-  // The tutorial replay: the triangle, out of reach, through the too-close
+  // Bad input from the controls: the server's message, shown as it is.
+  await page.fill("#upper-length", "-1");
+  await page.waitForFunction(() => document.getElementById("readout").dataset.busy === "false" &&
+                                   document.getElementById("badge").dataset.outcome === "ERROR");
+  const errorText = await page.textContent("#error");
+  assert.equal(errorText, "400 INVALID_ARGUMENT: limb.upper_length must be finite and > 0 " +
+                          "(at most 1e+300), got -1");
+  console.log(`ok bad input: ${errorText}`);
+
+  // The tutorial replay (it resets the lengths): the triangle, out of reach, through the too-close
   // zone; the positive bend never flips (elbow angle never negative).
   await page.evaluate(() => {
     window.replaySeen = [];
