@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
+#include <functional>
+#include <future>
 #include <string>
 #include <vector>
 
@@ -78,12 +80,19 @@ void Send(mg_connection* connection, int http_status,
   }
 }
 
-int SendError(mg_connection* connection, const Status& status,
-              const char* allow = nullptr) {
+// Answers `status` (not OK) with its JSON error body `error_json`.
+int SendErrorJson(mg_connection* connection, const Status& status,
+                  const std::string& error_json, const char* allow = nullptr) {
   const int http_status = HttpStatusFor(status.error_code());
-  Send(connection, http_status, "application/json", ErrorJson(status), allow);
+  Send(connection, http_status, "application/json", error_json, allow);
   return http_status;
 }
+
+// Said when the pool cannot take the work (it never should: it has a thread
+// per civetweb worker); a constant, so that no JSON printing is needed.
+constexpr char kBusyJson[] =
+    "{\"code\":\"UNAVAILABLE\",\"message\":\"HTTP gateway busy, retry "
+    "later\"}\n";
 
 // Reads the request body, at most `limit` bytes: RESOURCE_EXHAUSTED when the
 // body (declared or actual) is larger.
@@ -187,7 +196,12 @@ std::string_view ContentTypeFor(std::string_view path) {
 
 HttpGateway::HttpGateway(const Options& options, ServiceMetrics& metrics,
                          ShadowVerifier* verifier)
-    : options_(options), metrics_(metrics), verifier_(verifier) {}
+    : options_(options),
+      metrics_(metrics),
+      verifier_(verifier),
+      pool_(std::make_unique<WorkerPool>(
+          static_cast<std::size_t>(std::max(1, options.threads)),
+          static_cast<std::size_t>(std::max(1, options.threads)))) {}
 
 HttpGateway::~HttpGateway() { Stop(); }
 
@@ -289,12 +303,29 @@ int HttpGateway::Handle(mg_connection* connection) {
                                         "/v1/solve:batch)"));
 }
 
+bool HttpGateway::RunOnPool(const std::function<void()>& work) {
+  std::promise<void> done;
+  if (!pool_->TrySubmit([&work, &done] {
+        work();
+        done.set_value();
+      })) {
+    return false;
+  }
+  done.get_future().wait();
+  return true;
+}
+
+int HttpGateway::SendError(mg_connection* connection, const Status& status,
+                           const char* allow) {
+  std::string json;
+  if (!RunOnPool([&] { json = ErrorJson(status); })) json = kBusyJson;
+  return SendErrorJson(connection, status, json, allow);
+}
+
 template <typename Request, typename Response, typename Solve>
 int HttpGateway::ServeJsonCall(mg_connection* connection, Method method,
                                Solve solve) {
   CallRecorder recorder(metrics_, method);
-  Request request;
-  Response response;
   std::string body;
   Status status =
       draining_.load(std::memory_order_acquire) ? kShuttingDown : Status::OK;
@@ -302,11 +333,25 @@ int HttpGateway::ServeJsonCall(mg_connection* connection, Method method,
     status = ReadBody(connection, MaxHttpBodyBytes(options_.max_batch),
                       options_.max_batch, &body);
   }
-  if (status.ok()) status = ParseJson(body, &request);
-  if (status.ok()) status = solve(request, &response);
+  // Parsing, solving and printing run on the pool's full-size stacks.
+  std::string answer;
+  const bool ran = RunOnPool([&] {
+    if (status.ok()) {
+      Request request;
+      Response response;
+      status = ParseJson(body, &request);
+      if (status.ok()) status = solve(request, &response);
+      if (status.ok()) answer = ToJson(response);
+    }
+    if (!status.ok()) answer = ErrorJson(status);
+  });
+  if (!ran) {
+    status = Status(StatusCode::UNAVAILABLE, "HTTP gateway busy, retry later");
+    answer = kBusyJson;
+  }
   recorder.Finish(status.error_code());
-  if (!status.ok()) return SendError(connection, status);
-  Send(connection, 200, "application/json", ToJson(response));
+  if (!status.ok()) return SendErrorJson(connection, status, answer);
+  Send(connection, 200, "application/json", answer);
   return 200;
 }
 

@@ -20,12 +20,14 @@
 
 #include <atomic>
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
 
 #include "grpcpp/support/status.h"
 #include "server/service_metrics.h"
+#include "server/worker_pool.h"
 
 struct mg_connection;
 struct mg_context;
@@ -92,6 +94,15 @@ class HttpGateway {
   HttpGateway(const Options& options, ServiceMetrics& metrics,
               ShadowVerifier* verifier);
   static int HandleRequest(mg_connection* connection, void* gateway);
+  // Runs `work` on pool_ and waits for it; false when the pool is full.
+  // civetweb's worker threads have small fixed stacks (a compile-time
+  // setting of the library), too small for protobuf's JSON code and the
+  // solver under sanitizers, so everything beyond reading the body and
+  // writing the answer runs on pool_'s ordinary threads.
+  bool RunOnPool(const std::function<void()>& work);
+  // Answers `status` (not OK) with its JSON error body.
+  int SendError(mg_connection* connection, const grpc::Status& status,
+                const char* allow = nullptr);
   int Handle(mg_connection* connection);
   // One JSON call of `method`: refuses it while draining, reads and parses
   // the body as Request, runs `solve(request, &response)` (which validates,
@@ -107,6 +118,8 @@ class HttpGateway {
   ShadowVerifier* const verifier_;
   std::atomic<bool> serving_{true};
   std::atomic<bool> draining_{false};
+  // One thread per civetweb worker, so a submission never waits for room.
+  std::unique_ptr<WorkerPool> pool_;
   mg_context* context_ = nullptr;
   std::string address_;
 };
