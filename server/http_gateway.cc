@@ -261,7 +261,15 @@ void HttpGateway::Stop() {
 }
 
 int HttpGateway::HandleRequest(mg_connection* connection, void* gateway) {
-  return static_cast<HttpGateway*>(gateway)->Handle(connection);
+  auto* self = static_cast<HttpGateway*>(gateway);
+  int http_status = 0;
+  // The whole request, reading and writing included, runs on the pool (the
+  // connection is not touched by civetweb meanwhile: this thread waits).
+  if (!self->RunOnPool([&] { http_status = self->Handle(connection); })) {
+    mg_send_http_error(connection, 503, "%s", kBusyJson);
+    return 503;
+  }
+  return http_status;
 }
 
 int HttpGateway::Handle(mg_connection* connection) {
@@ -317,9 +325,7 @@ bool HttpGateway::RunOnPool(const std::function<void()>& work) {
 
 int HttpGateway::SendError(mg_connection* connection, const Status& status,
                            const char* allow) {
-  std::string json;
-  if (!RunOnPool([&] { json = ErrorJson(status); })) json = kBusyJson;
-  return SendErrorJson(connection, status, json, allow);
+  return SendErrorJson(connection, status, ErrorJson(status), allow);
 }
 
 template <typename Request, typename Response, typename Solve>
@@ -333,22 +339,15 @@ int HttpGateway::ServeJsonCall(mg_connection* connection, Method method,
     status = ReadBody(connection, MaxHttpBodyBytes(options_.max_batch),
                       options_.max_batch, &body);
   }
-  // Parsing, solving and printing run on the pool's full-size stacks.
   std::string answer;
-  const bool ran = RunOnPool([&] {
-    if (status.ok()) {
-      Request request;
-      Response response;
-      status = ParseJson(body, &request);
-      if (status.ok()) status = solve(request, &response);
-      if (status.ok()) answer = ToJson(response);
-    }
-    if (!status.ok()) answer = ErrorJson(status);
-  });
-  if (!ran) {
-    status = Status(StatusCode::UNAVAILABLE, "HTTP gateway busy, retry later");
-    answer = kBusyJson;
+  if (status.ok()) {
+    Request request;
+    Response response;
+    status = ParseJson(body, &request);
+    if (status.ok()) status = solve(request, &response);
+    if (status.ok()) answer = ToJson(response);
   }
+  if (!status.ok()) answer = ErrorJson(status);
   recorder.Finish(status.error_code());
   if (!status.ok()) return SendErrorJson(connection, status, answer);
   Send(connection, 200, "application/json", answer);

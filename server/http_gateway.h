@@ -96,9 +96,9 @@ class HttpGateway {
   static int HandleRequest(mg_connection* connection, void* gateway);
   // Runs `work` on pool_ and waits for it; false when the pool is full.
   // civetweb's worker threads have small fixed stacks (a compile-time
-  // setting of the library), too small for protobuf's JSON code and the
-  // solver under sanitizers, so everything beyond reading the body and
-  // writing the answer runs on pool_'s ordinary threads.
+  // setting of the library), too small for protobuf's JSON code, the solver
+  // and civetweb's own printf under sanitizers, so every request is handled
+  // on pool_'s ordinary threads while the civetweb thread waits.
   bool RunOnPool(const std::function<void()>& work);
   // Answers `status` (not OK) with its JSON error body.
   int SendError(mg_connection* connection, const grpc::Status& status,
