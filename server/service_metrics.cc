@@ -8,8 +8,9 @@ namespace ik::server {
 namespace {
 
 constexpr std::array<Method, kMethodCount> kMethods = {
-    Method::kSolve,  Method::kSolveBatch,  Method::kSolveStream,
-    Method::kSolve3, Method::kSolve3Batch, Method::kSolve3Stream};
+    Method::kSolve,     Method::kSolveBatch,    Method::kSolveStream,
+    Method::kSolve3,    Method::kSolve3Batch,   Method::kSolve3Stream,
+    Method::kHttpSolve, Method::kHttpSolveBatch};
 
 constexpr std::array<Outcome, 6> kOutcomes = {
     Outcome::kReached,  Outcome::kReachedSingular, Outcome::kTooFar,
@@ -45,6 +46,10 @@ std::string_view MethodLabel(Method method) {
       return "solve3_batch";
     case Method::kSolve3Stream:
       return "solve3_stream";
+    case Method::kHttpSolve:
+      return "http_solve";
+    case Method::kHttpSolveBatch:
+      return "http_solve_batch";
   }
   return "unknown";
 }

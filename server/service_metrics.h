@@ -29,7 +29,8 @@
 
 namespace ik::server {
 
-// The RPC methods, as they appear in the `method` label.
+// The RPC methods, as they appear in the `method` label; the kHttp* ones are
+// the HTTP/JSON gateway's routes (server/http_gateway.h).
 enum class Method {
   kSolve,
   kSolveBatch,
@@ -37,8 +38,10 @@ enum class Method {
   kSolve3,
   kSolve3Batch,
   kSolve3Stream,
+  kHttpSolve,
+  kHttpSolveBatch,
 };
-inline constexpr std::size_t kMethodCount = 6;
+inline constexpr std::size_t kMethodCount = 8;
 std::string_view MethodLabel(Method method);
 
 // Lower-case name of a gRPC status code ("ok", "invalid_argument", ...).

@@ -148,17 +148,15 @@ class RealPrometheusTest(unittest.TestCase):
             expected[method] = ecoutil.metric_sum(
                 direct, "ik_rpc_requests_total", method=method, code="ok")
             self.assertGreater(expected[method], 0, method)
-        # The spatial methods' series exist too (no traffic here: 0).
-        for method in ("solve3", "solve3_batch", "solve3_stream"):
-            expected[method] = ecoutil.metric_sum(
-                direct, "ik_rpc_requests_total", method=method, code="ok")
         solves = ecoutil.metric_sum(direct, "ik_solves_total")
         self.assertGreaterEqual(solves, 1 + 4 + 30 * 100 + 20)
 
         def caught_up():
             by_method = prometheus.vector(
                 'sum by (method) (ik_rpc_requests_total{code="ok"})')
-            seen = {dict(k)["method"]: v for k, v in by_method.items()}
+            # Methods without traffic (solve3*, the HTTP gateway's) are 0.
+            seen = {dict(k)["method"]: v for k, v in by_method.items()
+                    if v > 0}
             total = prometheus.vector("sum(ik_solves_total)")
             return (seen == expected and
                     list(total.values()) == [solves]) and (seen, total)
