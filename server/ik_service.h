@@ -3,8 +3,11 @@
 #ifndef IK_SERVER_IK_SERVICE_H_
 #define IK_SERVER_IK_SERVICE_H_
 
+#include <array>
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
+#include <functional>
 
 #include "grpcpp/grpcpp.h"
 #include "ik/v1/ik.grpc.pb.h"
@@ -19,15 +22,14 @@ class ShadowVerifier;
 // computations never hold gRPC's callback threads; smaller ones run inline.
 inline constexpr std::size_t kInlineBatchLimit = 4096;
 
-// The methods are raw (ByteBuffer in, ByteBuffer out) so that ikd parses
-// requests itself: see server/wire_codec.h for why.
-// Every method is on the callback API; the 2D ones are raw.
+// Every method is raw (ByteBuffer in, ByteBuffer out) on the callback API,
+// so that ikd parses requests itself: see server/wire_codec.h for why.
 using IkServiceBase = v1::IkService::WithRawCallbackMethod_Solve<
     v1::IkService::WithRawCallbackMethod_SolveBatch<
         v1::IkService::WithRawCallbackMethod_SolveStream<
-            v1::IkService::WithCallbackMethod_Solve3<
-                v1::IkService::WithCallbackMethod_Solve3Batch<
-                    v1::IkService::WithCallbackMethod_Solve3Stream<
+            v1::IkService::WithRawCallbackMethod_Solve3<
+                v1::IkService::WithRawCallbackMethod_Solve3Batch<
+                    v1::IkService::WithRawCallbackMethod_Solve3Stream<
                         v1::IkService::Service>>>>>>;
 
 class IkService final : public IkServiceBase {
@@ -57,13 +59,12 @@ class IkService final : public IkServiceBase {
   // "solve3_batch", "solve3_stream"), draining and worker-pool rules as
   // their planar twins. Not shadow-verified yet.
   grpc::ServerUnaryReactor* Solve3(grpc::CallbackServerContext* context,
-                                   const v1::Solve3Request* request,
-                                   v1::Solve3Response* response) override;
-  grpc::ServerUnaryReactor* Solve3Batch(
-      grpc::CallbackServerContext* context,
-      const v1::Solve3BatchRequest* request,
-      v1::Solve3BatchResponse* response) override;
-  grpc::ServerBidiReactor<v1::Solve3Request, v1::Solve3Response>* Solve3Stream(
+                                   const grpc::ByteBuffer* request,
+                                   grpc::ByteBuffer* response) override;
+  grpc::ServerUnaryReactor* Solve3Batch(grpc::CallbackServerContext* context,
+                                        const grpc::ByteBuffer* request,
+                                        grpc::ByteBuffer* response) override;
+  grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* Solve3Stream(
       grpc::CallbackServerContext* context) override;
 
   // From now on new calls get UNAVAILABLE; calls already running (and open
@@ -72,6 +73,35 @@ class IkService final : public IkServiceBase {
 
  private:
   bool draining() const { return draining_.load(std::memory_order_acquire); }
+
+  // The one implementation of each call shape; `handle` is the method's
+  // handler (solve_handlers.h, solve3_handlers.h).
+  template <typename Request, typename Response>
+  grpc::ServerUnaryReactor* ServeUnary(
+      Method method, grpc::Status (*handle)(const Request&, Response*),
+      grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
+      grpc::ByteBuffer* response);
+  template <typename Request, typename Response>
+  grpc::ServerUnaryReactor* ServeBatch(
+      Method method,
+      grpc::Status (*handle)(const Request&, std::size_t,
+                             const std::function<bool()>&, Response*,
+                             std::array<std::uint64_t, kOutcomeSlots>*),
+      grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
+      grpc::ByteBuffer* response);
+
+  // After a successful answer: outcome metrics and shadow verification.
+  void Answered(const v1::SolveRequest& request,
+                const v1::SolveResponse& response);
+  void Answered(const v1::Solve3Request& request,
+                const v1::Solve3Response& response);
+  void AnsweredBatch(const v1::SolveBatchRequest& request,
+                     const v1::SolveBatchResponse& response);
+  void AnsweredBatch(const v1::Solve3BatchRequest& request,
+                     const v1::Solve3BatchResponse& response);
+
+  template <typename Request, typename Response>
+  friend class StreamReactor;
 
   const Options options_;
   ServiceMetrics& metrics_;

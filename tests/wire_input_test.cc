@@ -34,6 +34,8 @@ constexpr char kBatchMethod[] = "/ik.v1.IkService/SolveBatch";
 constexpr char kStreamMethod[] = "/ik.v1.IkService/SolveStream";
 constexpr char kSolveType[] = "ik.v1.SolveRequest";
 constexpr char kBatchType[] = "ik.v1.SolveBatchRequest";
+constexpr char kSolve3Method[] = "/ik.v1.IkService/Solve3";
+constexpr char kSolve3BatchMethod[] = "/ik.v1.IkService/Solve3Batch";
 
 struct RawAnswer {
   grpc::Status status;
@@ -124,6 +126,10 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadBytes{"garbage_solve", kSolveMethod, kSolveType,
                  std::string(16, '\xff')},
+        BadBytes{"garbage_solve3", kSolve3Method, "ik.v1.Solve3Request",
+                 std::string(16, '\xff')},
+        BadBytes{"garbage_solve3_batch", kSolve3BatchMethod,
+                 "ik.v1.Solve3BatchRequest", std::string(16, '\xff')},
         BadBytes{"garbage_batch", kBatchMethod, kBatchType,
                  std::string(16, '\xff')},
         BadBytes{"truncated_solve", kSolveMethod, kSolveType,
