@@ -116,7 +116,8 @@ ik_ecosystem_test(round_robin round_robin_test.py)
 # "concurrency": the multi-threaded tests (in-process servers, ikd and ik
 # processes, the worker pool) that scripts/test.sh runs under TSan.
 ik_label_tests(concurrency ik_service_test reflection_test metrics_test
-               ikd_process_test ik_client_test worker_pool_test)
+               ikd_process_test ik_client_test worker_pool_test
+               ik_service_3d_test ik_service_limits_test wire_input_test)
 # --- fuzzing: the libFuzzer target (IK_FUZZ=ON), else its corpus replay ------
 add_subdirectory(fuzz)
 
