@@ -537,7 +537,18 @@ Exit codes:
     if (batch->count("--pole") == 0) {
       return UsageError("--pole: required with --3d (see ik batch --help)");
     }
+    NoteGiven(batch_reach_options, &batch_reach);
+    if (batch_reach.limits_given) {
+      return UsageError("--limits: planar limbs only, not with --3d");
+    }
+    const auto reach = ik::client::ParseReachOptions(
+        batch_reach, ik::client::AngleUnit::kRadians);
+    if (!reach.ok()) return UsageError(reach.error);
     ik::client::Batch3Options options;
+    if (reach.value.stretch) {
+      options.limb.stretch_max_ratio = reach.value.stretch_max_ratio;
+    }
+    options.limb.soften = reach.value.soften;
     const auto upper =
         ik::client::ParseFiniteNumber("--upper", batch_limb.upper);
     if (!upper.ok()) return UsageError(upper.error);

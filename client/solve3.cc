@@ -198,6 +198,12 @@ CommandResult SolveChunk3(ik::v1::IkService::Stub& stub,
     row.end = {response.end_x(i), response.end_y(i), response.end_z(i)};
     row.elbow_angle = response.elbow_angle(i);
     row.miss_distance = response.miss_distance(i);
+    if (response.stretch_factor_size() == n) {
+      row.stretch_factor = response.stretch_factor(i);
+    }
+    if (response.soften_distance_size() == n) {
+      row.soften_distance = response.soften_distance(i);
+    }
     text += FormatResult3Row(row, options.format);
   }
   out << text;
@@ -279,9 +285,13 @@ ParseResult<std::vector<Point3>> ReadTargets3(std::istream& in,
   return format == BatchFormat::kCsv ? ReadCsv3(in) : ReadJsonl3(in);
 }
 
-std::string CsvResult3Header() {
-  return "x,y,z,outcome,elbow_x,elbow_y,elbow_z,end_x,end_y,end_z,elbow_angle,"
-         "miss_distance\n";
+std::string CsvResult3Header(bool stretch, bool soften) {
+  std::string header =
+      "x,y,z,outcome,elbow_x,elbow_y,elbow_z,end_x,end_y,end_z,elbow_angle,"
+      "miss_distance";
+  if (stretch) header += ",stretch_factor";
+  if (soften) header += ",soften_distance";
+  return header + "\n";
 }
 
 std::string FormatResult3Row(const Batch3ResultRow& row, BatchFormat format) {
@@ -299,6 +309,8 @@ std::string FormatResult3Row(const Batch3ResultRow& row, BatchFormat format) {
     object["end_z"] = row.end.z;
     object["elbow_angle"] = row.elbow_angle;
     object["miss_distance"] = row.miss_distance;
+    if (row.stretch_factor) object["stretch_factor"] = *row.stretch_factor;
+    if (row.soften_distance) object["soften_distance"] = *row.soften_distance;
     return object.dump() + "\n";
   }
   std::string out = FormatNumber(row.target.x) + "," +
@@ -309,6 +321,10 @@ std::string FormatResult3Row(const Batch3ResultRow& row, BatchFormat format) {
         row.elbow_angle, row.miss_distance}) {
     out += ',';
     out += FormatNumber(value);
+  }
+  for (const std::optional<double>& value :
+       {row.stretch_factor, row.soften_distance}) {
+    if (value) out += ',' + FormatNumber(*value);
   }
   out += '\n';
   return out;
@@ -343,7 +359,10 @@ CommandResult RunBatch3(const ConnectionOptions& connection,
     }
   }
   std::ostream& out = to_stdout ? stdout_stream : out_file;
-  if (options.format == BatchFormat::kCsv) out << CsvResult3Header();
+  if (options.format == BatchFormat::kCsv) {
+    out << CsvResult3Header(options.limb.stretch_max_ratio.has_value(),
+                            options.limb.soften != 0.0);
+  }
 
   const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
   const std::size_t total = targets.value.size();

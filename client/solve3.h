@@ -71,14 +71,18 @@ struct Batch3ResultRow {
   Point3 end;
   double elbow_angle = 0.0;  // Radians, [0, pi].
   double miss_distance = 0.0;
+  // Present only when the batch asked for stretch / soften.
+  std::optional<double> stretch_factor;
+  std::optional<double> soften_distance;
 };
 
 // "x,y,z,outcome,elbow_x,elbow_y,elbow_z,end_x,end_y,end_z,elbow_angle,
-// miss_distance\n".
-std::string CsvResult3Header();
+// miss_distance", then ",stretch_factor" with stretch and ",soften_distance"
+// with soften, and "\n".
+std::string CsvResult3Header(bool stretch = false, bool soften = false);
 
 // One output line: a CSV row in header order or a JSON object with the
-// header's names as keys.
+// header's names as keys (the optional columns when the row has them).
 std::string FormatResult3Row(const Batch3ResultRow& row, BatchFormat format);
 
 struct Batch3Options {

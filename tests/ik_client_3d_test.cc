@@ -260,7 +260,13 @@ TEST_F(IkClient3dTest, UsageErrorsExitTwoNamingTheFlag) {
             "ik: --bend: not used with --3d"},
            {{"batch", "--3d", "--in", "-", "--out", "-", "--pole", "0,0,1",
              "--root", "0,0"},
-            "ik: --root: expected x,y,z"}}) {
+            "ik: --root: expected x,y,z"},
+           {{"batch", "--3d", "--in", "-", "--out", "-", "--pole", "0,0,1",
+             "--limits", "0,1,0,1"},
+            "ik: --limits: planar limbs only, not with --3d"},
+           {{"batch", "--3d", "--in", "-", "--out", "-", "--pole", "0,0,1",
+             "--stretch", "big"},
+            "ik: --stretch: expected a finite number, got 'big'"}}) {
     std::vector<std::string> args = c.args;
     args.insert(args.begin() + 1, base.begin(), base.end());
     const ProcessResult r = Ik(args, "x,y,z\n1,2,3\n");
@@ -311,6 +317,40 @@ TEST_F(IkClient3dTest, BatchCsvMatchesDirectSolves) {
   }
   std::remove(in.c_str());
   std::remove(out.c_str());
+}
+
+// --stretch and --soften reach the server and add their columns (CSV) or
+// keys (JSONL); stretch_factor and soften_distance match direct Solve3 calls.
+TEST_F(IkClient3dTest, BatchStretchAndSoftenAddTheirColumns) {
+  ProcessResult r =
+      Ik({"batch", "--3d", "--upper", "104", "--lower", "185", "--pole",
+          "0,100,0", "--stretch", "1.5", "--in", "-", "--out", "-"},
+         "x,y,z\n400,0,0\n0,0,225\n");
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  std::vector<std::string> lines = Lines(r.stdout_text);
+  ASSERT_EQ(lines.size(), 3u) << r.stdout_text;
+  EXPECT_EQ(lines[0],
+            "x,y,z,outcome,elbow_x,elbow_y,elbow_z,end_x,end_y,end_z,"
+            "elbow_angle,miss_distance,stretch_factor");
+  std::vector<std::string> f = SplitCsv(lines[1]);
+  ASSERT_EQ(f.size(), 13u) << lines[1];
+  EXPECT_EQ(f[3], "REACHED_SINGULAR");
+  EXPECT_EQ(std::stod(f[12]), 400.0 / (kUpper + kLower));
+  EXPECT_EQ(std::stod(SplitCsv(lines[2])[12]), 1.0);
+
+  r = Ik(
+      {"batch", "--3d", "--format", "jsonl", "--upper", "104", "--lower", "185",
+       "--pole", "0,100,0", "--soften", "0.2", "--in", "-", "--out", "-"},
+      "{\"x\": 280, \"y\": 0, \"z\": 0}\n");
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  lines = Lines(r.stdout_text);
+  ASSERT_EQ(lines.size(), 1u) << r.stdout_text;
+  const nlohmann::json row = nlohmann::json::parse(lines[0]);
+  EXPECT_FALSE(row.contains("stretch_factor"));
+  ASSERT_TRUE(row.contains("soften_distance")) << lines[0];
+  EXPECT_GT(row["soften_distance"].get<double>(), 0.0);
+  EXPECT_EQ(row["soften_distance"].get<double>(),
+            row["miss_distance"].get<double>());
 }
 
 TEST_F(IkClient3dTest, BatchJsonlOnStdinMatchesDirectSolves) {
