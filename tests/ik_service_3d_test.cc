@@ -13,44 +13,19 @@
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/ikd_server.h"
 #include "solver/two_bone_3d.h"
+#include "tests/in_process_service.h"
 
 namespace ik::server {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-class IkService3Test : public testing::Test {
+class IkService3Test : public testing::InProcessServiceTest {
  protected:
-  void SetUp() override { StartServer({}); }
-
-  void StartServer(ServerOptions options) {
-    options.listen = "127.0.0.1:0";
-    options.metrics_listen = "";
-    options.grace_period_seconds = 1;
-    server_.reset();
-    ASSERT_TRUE(IkdServer::Start(options, &server_).ok());
-    grpc::ChannelArguments args;
-    args.SetMaxReceiveMessageSize(-1);
-    channel_ = grpc::CreateCustomChannel(
-        server_->grpc_address(), grpc::InsecureChannelCredentials(), args);
-    stub_ = v1::IkService::NewStub(channel_);
-  }
-
-  static std::unique_ptr<grpc::ClientContext> Context() {
-    auto context = std::make_unique<grpc::ClientContext>();
-    context->set_deadline(std::chrono::system_clock::now() +
-                          std::chrono::seconds(30));
-    return context;
-  }
-
   grpc::Status Solve3(const v1::Solve3Request& request,
                       v1::Solve3Response* response) {
     return stub_->Solve3(Context().get(), request, response);
   }
-
-  std::unique_ptr<IkdServer> server_;
-  std::shared_ptr<grpc::Channel> channel_;
-  std::unique_ptr<v1::IkService::Stub> stub_;
 };
 
 void SetVec3(v1::Vec3* out, Vec3 v) {

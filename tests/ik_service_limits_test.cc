@@ -17,6 +17,7 @@
 #include "server/ikd_server.h"
 #include "server/proto_convert.h"
 #include "solver/two_bone_solver.h"
+#include "tests/in_process_service.h"
 #include "tests/process_util.h"
 
 namespace ik::server {
@@ -25,26 +26,9 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-class IkServiceLimitsTest : public ::testing::Test {
+class IkServiceLimitsTest : public testing::InProcessServiceTest {
  protected:
-  void SetUp() override {
-    ServerOptions options;
-    options.listen = "127.0.0.1:0";
-    options.metrics_listen = "127.0.0.1:0";
-    options.grace_period_seconds = 1;
-    ASSERT_TRUE(IkdServer::Start(options, &server_).ok());
-    grpc::ChannelArguments args;
-    args.SetMaxReceiveMessageSize(-1);
-    stub_ = v1::IkService::NewStub(grpc::CreateCustomChannel(
-        server_->grpc_address(), grpc::InsecureChannelCredentials(), args));
-  }
-
-  static std::unique_ptr<grpc::ClientContext> Context() {
-    auto context = std::make_unique<grpc::ClientContext>();
-    context->set_deadline(std::chrono::system_clock::now() +
-                          std::chrono::seconds(30));
-    return context;
-  }
+  void SetUp() override { StartServer({}, /*metrics=*/true); }
 
   grpc::Status Solve(const v1::SolveRequest& request,
                      v1::SolveResponse* response) {
@@ -55,9 +39,6 @@ class IkServiceLimitsTest : public ::testing::Test {
                           v1::SolveBatchResponse* response) {
     return stub_->SolveBatch(Context().get(), request, response);
   }
-
-  std::unique_ptr<IkdServer> server_;
-  std::unique_ptr<v1::IkService::Stub> stub_;
 };
 
 void FillLimb(v1::Limb2* limb) {

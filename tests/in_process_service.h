@@ -1,0 +1,50 @@
+// A test fixture: ikd's server (IkdServer) in process on an ephemeral
+// loopback port, with a client channel and stub, for the service tests.
+#ifndef IK_TESTS_IN_PROCESS_SERVICE_H_
+#define IK_TESTS_IN_PROCESS_SERVICE_H_
+
+#include <chrono>
+#include <memory>
+
+#include "grpcpp/grpcpp.h"
+#include "gtest/gtest.h"
+#include "ik/v1/ik.grpc.pb.h"
+#include "server/ikd_server.h"
+
+namespace ik::testing {
+
+class InProcessServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override { StartServer({}); }
+
+  // (Re)starts the server with `options`, listening on 127.0.0.1:0, with
+  // metrics on another ephemeral port when `metrics` (else none).
+  void StartServer(server::ServerOptions options, bool metrics = false) {
+    options.listen = "127.0.0.1:0";
+    options.metrics_listen = metrics ? "127.0.0.1:0" : "";
+    options.grace_period_seconds = 1;
+    server_.reset();
+    ASSERT_TRUE(server::IkdServer::Start(options, &server_).ok());
+    grpc::ChannelArguments args;
+    args.SetMaxReceiveMessageSize(-1);
+    channel_ = grpc::CreateCustomChannel(
+        server_->grpc_address(), grpc::InsecureChannelCredentials(), args);
+    stub_ = v1::IkService::NewStub(channel_);
+  }
+
+  // A context with a 30 s deadline.
+  static std::unique_ptr<grpc::ClientContext> Context() {
+    auto context = std::make_unique<grpc::ClientContext>();
+    context->set_deadline(std::chrono::system_clock::now() +
+                          std::chrono::seconds(30));
+    return context;
+  }
+
+  std::unique_ptr<server::IkdServer> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::IkService::Stub> stub_;
+};
+
+}  // namespace ik::testing
+
+#endif  // IK_TESTS_IN_PROCESS_SERVICE_H_
