@@ -14,6 +14,7 @@
 #include "google/protobuf/util/json_util.h"
 #include "server/listener_waker.h"
 #include "server/shadow_verifier.h"
+#include "server/solve3_handlers.h"
 #include "server/solve_handlers.h"
 #include "server/web_assets.h"
 
@@ -24,6 +25,7 @@ using grpc::Status;
 using grpc::StatusCode;
 
 constexpr std::size_t kBodyBytesPerTarget = 64;
+constexpr std::size_t kBody3BytesPerTarget = 192;
 constexpr std::size_t kBodyHeadroomBytes = 64 * 1024;
 
 const Status kShuttingDown(StatusCode::UNAVAILABLE,
@@ -150,6 +152,10 @@ const WebAsset* FindAsset(std::string_view path) {
 
 std::size_t MaxHttpBodyBytes(std::size_t max_batch) {
   return max_batch * kBodyBytesPerTarget + kBodyHeadroomBytes;
+}
+
+std::size_t MaxHttp3BodyBytes(std::size_t max_batch) {
+  return max_batch * kBody3BytesPerTarget + kBodyHeadroomBytes;
 }
 
 int HttpStatusFor(grpc::StatusCode code) {
@@ -286,10 +292,13 @@ int HttpGateway::Handle(mg_connection* connection) {
                    std::string(path) + "; use " + allow),
         allow);
   };
-  if (path == "/v1/solve" || path == "/v1/solve:batch") {
+  if (path == "/v1/solve" || path == "/v1/solve:batch" ||
+      path == "/v1/solve3" || path == "/v1/solve3:batch") {
     if (method != "POST") return wrong_method("POST");
-    return path == "/v1/solve" ? HandleSolve(connection)
-                               : HandleSolveBatch(connection);
+    if (path == "/v1/solve") return HandleSolve(connection);
+    if (path == "/v1/solve:batch") return HandleSolveBatch(connection);
+    if (path == "/v1/solve3") return HandleSolve3(connection);
+    return HandleSolve3Batch(connection);
   }
   if (path == "/healthz") {
     if (!is_get) return wrong_method("GET, HEAD");
@@ -306,9 +315,10 @@ int HttpGateway::Handle(mg_connection* connection) {
   }
   return SendError(
       connection,
-      Status(StatusCode::NOT_FOUND, "no such path: " + std::string(path) +
-                                        " (the API is POST /v1/solve and POST "
-                                        "/v1/solve:batch)"));
+      Status(StatusCode::NOT_FOUND,
+             "no such path: " + std::string(path) +
+                 " (the API is POST /v1/solve, /v1/solve:batch, /v1/solve3 "
+                 "and /v1/solve3:batch)"));
 }
 
 bool HttpGateway::RunOnPool(const std::function<void()>& work) {
@@ -330,14 +340,13 @@ int HttpGateway::SendError(mg_connection* connection, const Status& status,
 
 template <typename Request, typename Response, typename Solve>
 int HttpGateway::ServeJsonCall(mg_connection* connection, Method method,
-                               Solve solve) {
+                               std::size_t body_limit, Solve solve) {
   CallRecorder recorder(metrics_, method);
   std::string body;
   Status status =
       draining_.load(std::memory_order_acquire) ? kShuttingDown : Status::OK;
   if (status.ok()) {
-    status = ReadBody(connection, MaxHttpBodyBytes(options_.max_batch),
-                      options_.max_batch, &body);
+    status = ReadBody(connection, body_limit, options_.max_batch, &body);
   }
   std::string answer;
   if (status.ok()) {
@@ -356,7 +365,7 @@ int HttpGateway::ServeJsonCall(mg_connection* connection, Method method,
 
 int HttpGateway::HandleSolve(mg_connection* connection) {
   return ServeJsonCall<v1::SolveRequest, v1::SolveResponse>(
-      connection, Method::kHttpSolve,
+      connection, Method::kHttpSolve, MaxHttpBodyBytes(options_.max_batch),
       [this](const v1::SolveRequest& request, v1::SolveResponse* response) {
         const Status status = server::HandleSolve(request, response);
         if (status.ok()) {
@@ -369,7 +378,7 @@ int HttpGateway::HandleSolve(mg_connection* connection) {
 
 int HttpGateway::HandleSolveBatch(mg_connection* connection) {
   return ServeJsonCall<v1::SolveBatchRequest, v1::SolveBatchResponse>(
-      connection, Method::kHttpSolveBatch,
+      connection, Method::kHttpSolveBatch, MaxHttpBodyBytes(options_.max_batch),
       [this](const v1::SolveBatchRequest& request,
              v1::SolveBatchResponse* response) {
         OutcomeCounts counts{};
@@ -385,6 +394,39 @@ int HttpGateway::HandleSolveBatch(mg_connection* connection) {
           if (verifier_ != nullptr) {
             verifier_->MaybeVerifyBatch(request, *response);
           }
+        }
+        return status;
+      });
+}
+
+// As the gRPC Solve3 and Solve3Batch (server/ik_service.cc); the shadow
+// verifier checks planar answers only.
+int HttpGateway::HandleSolve3(mg_connection* connection) {
+  return ServeJsonCall<v1::Solve3Request, v1::Solve3Response>(
+      connection, Method::kHttpSolve3, MaxHttp3BodyBytes(options_.max_batch),
+      [this](const v1::Solve3Request& request, v1::Solve3Response* response) {
+        const Status status = server::HandleSolve3(request, response);
+        if (status.ok()) {
+          metrics_.RecordSolves(static_cast<Outcome>(response->outcome()));
+        }
+        return status;
+      });
+}
+
+int HttpGateway::HandleSolve3Batch(mg_connection* connection) {
+  return ServeJsonCall<v1::Solve3BatchRequest, v1::Solve3BatchResponse>(
+      connection, Method::kHttpSolve3Batch,
+      MaxHttp3BodyBytes(options_.max_batch),
+      [this](const v1::Solve3BatchRequest& request,
+             v1::Solve3BatchResponse* response) {
+        OutcomeCounts counts{};
+        const Status status = server::HandleSolve3Batch(
+            request, options_.max_batch, [] { return false; }, response,
+            &counts);
+        if (status.ok()) {
+          metrics_.RecordSolves(counts);
+          metrics_.RecordBatchSize(
+              static_cast<std::size_t>(request.target_x_size()));
         }
         return status;
       });

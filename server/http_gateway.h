@@ -5,16 +5,18 @@
 // Routes (everything else is 404, a known path with the wrong method 405):
 //   POST /v1/solve         body: JSON ik.v1.SolveRequest -> SolveResponse
 //   POST /v1/solve:batch   body: JSON SolveBatchRequest -> SolveBatchResponse
+//   POST /v1/solve3        body: JSON Solve3Request -> Solve3Response
+//   POST /v1/solve3:batch  body: JSON Solve3BatchRequest -> Solve3BatchResponse
 //   GET  /healthz          200 {"status":"SERVING"} or 503 NOT_SERVING
 //   GET  / and /<file>     the files of client/web/, embedded at build time
 //
 // The API routes run the same validation and handlers as the gRPC service
-// (server/solve_handlers.h), so answers and error messages are identical,
-// and record the same metrics under the method labels http_solve and
-// http_solve_batch. Errors carry a JSON body {"code":"INVALID_ARGUMENT",
-// "message":"..."} (gRPC code name and the same message) with the HTTP
-// status of HttpStatusFor(code): 400 bad input or JSON, 413 over a limit,
-// 503 while draining.
+// (server/solve_handlers.h, server/solve3_handlers.h), so answers and error
+// messages are identical, and record the same metrics under the method labels
+// http_solve, http_solve_batch, http_solve3 and http_solve3_batch. Errors carry
+// a JSON body {"code":"INVALID_ARGUMENT", "message":"..."} (gRPC code name and
+// the same message) with the HTTP status of HttpStatusFor(code): 400 bad input
+// or JSON, 413 over a limit, 503 while draining.
 #ifndef IK_SERVER_HTTP_GATEWAY_H_
 #define IK_SERVER_HTTP_GATEWAY_H_
 
@@ -40,6 +42,9 @@ class ShadowVerifier;
 // bytes of JSON per target (two doubles in shortest form with separators)
 // plus 64 KiB for the limb and options. Larger bodies get 413.
 std::size_t MaxHttpBodyBytes(std::size_t max_batch);
+// The same for the 3D routes: 192 bytes of JSON per target (a target and a
+// per-target pole, six doubles) plus the same 64 KiB.
+std::size_t MaxHttp3BodyBytes(std::size_t max_batch);
 
 // HTTP status for a gRPC status code: OK 200, INVALID_ARGUMENT 400,
 // RESOURCE_EXHAUSTED 413, UNAVAILABLE 503, NOT_FOUND 404, UNIMPLEMENTED
@@ -105,13 +110,17 @@ class HttpGateway {
                 const char* allow = nullptr);
   int Handle(mg_connection* connection);
   // One JSON call of `method`: refuses it while draining, reads and parses
-  // the body as Request, runs `solve(request, &response)` (which validates,
-  // solves and records outcomes) and answers; records the call's status.
-  // A new route (e.g. POST /v1/solve3) is one Handle* calling this.
+  // the body (at most `body_limit` bytes) as Request, runs `solve(request,
+  // &response)` (which validates, solves and records outcomes) and answers;
+  // records the call's status. A new route (e.g. POST /v1/solve3) is one
+  // Handle* calling this.
   template <typename Request, typename Response, typename Solve>
-  int ServeJsonCall(mg_connection* connection, Method method, Solve solve);
+  int ServeJsonCall(mg_connection* connection, Method method,
+                    std::size_t body_limit, Solve solve);
   int HandleSolve(mg_connection* connection);
   int HandleSolveBatch(mg_connection* connection);
+  int HandleSolve3(mg_connection* connection);
+  int HandleSolve3Batch(mg_connection* connection);
 
   const Options options_;
   ServiceMetrics& metrics_;

@@ -8,9 +8,12 @@ namespace ik::server {
 namespace {
 
 constexpr std::array<Method, kMethodCount> kMethods = {
-    Method::kSolve,     Method::kSolveBatch,    Method::kSolveStream,
-    Method::kSolve3,    Method::kSolve3Batch,   Method::kSolve3Stream,
-    Method::kHttpSolve, Method::kHttpSolveBatch};
+    Method::kSolve,          Method::kSolveBatch,     Method::kSolveStream,
+    Method::kSolve3,         Method::kSolve3Batch,    Method::kSolve3Stream,
+    Method::kHttpSolve,      Method::kHttpSolveBatch, Method::kHttpSolve3,
+    Method::kHttpSolve3Batch};
+// Every method once, in enum order (a missing one would be kSolve again).
+static_assert(static_cast<std::size_t>(kMethods.back()) + 1 == kMethodCount);
 
 constexpr std::array<Outcome, 6> kOutcomes = {
     Outcome::kReached,  Outcome::kReachedSingular, Outcome::kTooFar,
@@ -50,6 +53,10 @@ std::string_view MethodLabel(Method method) {
       return "http_solve";
     case Method::kHttpSolveBatch:
       return "http_solve_batch";
+    case Method::kHttpSolve3:
+      return "http_solve3";
+    case Method::kHttpSolve3Batch:
+      return "http_solve3_batch";
   }
   return "unknown";
 }

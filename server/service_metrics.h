@@ -40,8 +40,10 @@ enum class Method {
   kSolve3Stream,
   kHttpSolve,
   kHttpSolveBatch,
+  kHttpSolve3,
+  kHttpSolve3Batch,
 };
-inline constexpr std::size_t kMethodCount = 8;
+inline constexpr std::size_t kMethodCount = 10;
 std::string_view MethodLabel(Method method);
 
 // Lower-case name of a gRPC status code ("ok", "invalid_argument", ...).

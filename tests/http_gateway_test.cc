@@ -1,10 +1,11 @@
 // The HTTP/JSON gateway (server/http_gateway.h) against a real in-process
 // ikd on ephemeral loopback ports, over plain HTTP sockets: JSON answers equal
-// the gRPC answers, every bad-input row gets its HTTP status and the gRPC
-// message, limits, draining, /healthz, static files, metrics; and the ikd
-// binary's --http-listen flag and startup line.
+// the gRPC answers (planar and spatial), every bad-input row gets its HTTP
+// status and the gRPC message, limits, draining, /healthz, static files,
+// metrics; and the ikd binary's --http-listen flag and startup line.
 #include "server/http_gateway.h"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -91,6 +92,65 @@ v1::SolveBatchRequest MakeBatch(int targets) {
     batch.add_target_y(250 - 5.1 * i);
   }
   return batch;
+}
+
+void SetVec3(v1::Vec3* out, double x, double y, double z) {
+  out->set_x(x);
+  out->set_y(y);
+  out->set_z(z);
+}
+
+v1::Solve3Request MakeRequest3(double x, double y, double z) {
+  v1::Solve3Request request;
+  SetVec3(request.mutable_limb()->mutable_root(), 1.5, -2, 0.5);
+  request.mutable_limb()->set_upper_length(104);
+  request.mutable_limb()->set_lower_length(185);
+  SetVec3(request.mutable_target(), x, y, z);
+  SetVec3(request.mutable_pole(), 0, 50, 80);
+  return request;
+}
+
+v1::Solve3BatchRequest MakeBatch3(int targets, bool per_target_poles) {
+  v1::Solve3BatchRequest batch;
+  SetVec3(batch.mutable_limb()->mutable_root(), 1.5, -2, 0.5);
+  batch.mutable_limb()->set_upper_length(104);
+  batch.mutable_limb()->set_lower_length(185);
+  SetVec3(batch.mutable_pole(), 0, 0, 80);
+  for (int i = 0; i < targets; ++i) {
+    const double t = i;
+    batch.add_target_x(std::cos(t) * (i % 350));
+    batch.add_target_y(std::sin(t) * (i % 300));
+    batch.add_target_z(std::cos(3 * t) * 100);
+    if (per_target_poles) {
+      batch.add_pole_x(std::sin(t) * 50);
+      batch.add_pole_y(-30);
+      batch.add_pole_z(std::cos(t) * 50);
+    }
+  }
+  return batch;
+}
+
+// The gateway's answer format: canonical JSON with every field printed.
+std::string CanonicalJson(const google::protobuf::Message& message) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.always_print_primitive_fields = true;
+  std::string json;
+  EXPECT_TRUE(
+      google::protobuf::util::MessageToJsonString(message, &json, options)
+          .ok());
+  return json + "\n";
+}
+
+// Field for field, with an unset field equal to its default: protobuf's JSON
+// parser reads the printed "-0" (e.g. a bend_normal component) as an unset
+// +0, so a strict Equals would see a field missing (the bytes are checked
+// separately).
+bool FieldEqual(const google::protobuf::Message& a,
+                const google::protobuf::Message& b) {
+  google::protobuf::util::MessageDifferencer differencer;
+  differencer.set_message_field_comparison(
+      google::protobuf::util::MessageDifferencer::EQUIVALENT);
+  return differencer.Compare(a, b);
 }
 
 class HttpGatewayTest : public ::testing::Test {
@@ -223,6 +283,38 @@ TEST_F(HttpGatewayTest, BadSolveInputGetsTheGrpcCodeAndMessage) {
        "-0.001"},
       {[](v1::SolveRequest* r) { r->set_bend(static_cast<v1::Bend>(7)); },
        "bend must be BEND_UNSPECIFIED, BEND_POSITIVE or BEND_NEGATIVE, got 7"},
+      {[](v1::SolveRequest* r) {
+         r->mutable_limits()->set_shoulder_min(1);
+         r->mutable_limits()->set_shoulder_max(0.5);
+       },
+       "limits.shoulder_min must be <= limits.shoulder_max, got 1 > 0.5"},
+      {[](v1::SolveRequest* r) {
+         r->mutable_limits()->set_elbow_min(0.25);
+         r->mutable_limits()->set_elbow_max(-0.25);
+       },
+       "limits.elbow_min must be <= limits.elbow_max, got 0.25 > -0.25"},
+      {[](v1::SolveRequest* r) {
+         r->mutable_stretch()->set_enabled(true);
+         r->mutable_stretch()->set_max_ratio(0.5);
+       },
+       "stretch.max_ratio must be finite and >= 1, got 0.5"},
+      {[](v1::SolveRequest* r) { r->set_soften(1.5); },
+       "soften must be in [0, 1], got 1.5"},
+      {[](v1::SolveRequest* r) { r->set_soften(kNaN); },
+       "soften must be in [0, 1], got nan"},
+      {[](v1::SolveRequest* r) {
+         r->mutable_limits()->set_shoulder_min(-1);
+         r->mutable_limits()->set_shoulder_max(1);
+         r->mutable_stretch()->set_enabled(true);
+         r->mutable_stretch()->set_max_ratio(2);
+       },
+       "limits cannot be combined with stretch, got stretch.enabled true"},
+      {[](v1::SolveRequest* r) {
+         r->mutable_stretch()->set_enabled(true);
+         r->mutable_stretch()->set_max_ratio(2);
+         r->set_soften(0.2);
+       },
+       "stretch cannot be combined with soften, got soften 0.2"},
   };
   for (const Case& c : cases) {
     v1::SolveRequest request = MakeRequest(100, 50);
@@ -284,6 +376,187 @@ TEST_F(HttpGatewayTest, BatchOverTheLimitIs413) {
   EXPECT_EQ(Post("/v1/solve:batch", ToJson(MakeBatch(100))).status, 200);
 }
 
+TEST_F(HttpGatewayTest, Solve3JsonEqualsTheGrpcAnswer) {
+  // Every 3D outcome, degenerate poles, and stretch and soften.
+  const std::vector<std::array<double, 3>> targets = {
+      {150, 160, -20}, {400, 300, 10}, {290.5, -2, 0.5},      {1.5, 79, 0.5},
+      {1.5, -2, 0.5},  {1.5, 10, 0.5}, {-60.25, 33.125, 200}, {0, 50, 80},
+      {-120, -90, 40}, {10, 300, -100}};
+  std::set<int> outcomes;
+  for (const auto& [x, y, z] : targets) {
+    for (int variant = 0; variant < 4; ++variant) {
+      v1::Solve3Request request = MakeRequest3(x, y, z);
+      if (variant == 1) {
+        request.mutable_stretch()->set_enabled(true);
+        request.mutable_stretch()->set_max_ratio(1.3);
+      }
+      if (variant == 2) request.set_soften(0.4);
+      if (variant == 3) *request.mutable_pole() = request.target();
+      v1::Solve3Response expected;
+      ASSERT_TRUE(stub_->Solve3(Context().get(), request, &expected).ok());
+      const testing::HttpResponse http = Post("/v1/solve3", ToJson(request));
+      ASSERT_EQ(http.status, 200) << http.body;
+      EXPECT_EQ(HeaderValue(http, "Content-Type"), "application/json");
+      // Byte for byte the canonical JSON of the gRPC answer ...
+      EXPECT_EQ(http.body, CanonicalJson(expected));
+      // ... and field for field (the JSON doubles round-trip).
+      v1::Solve3Response answer;
+      ASSERT_TRUE(
+          google::protobuf::util::JsonStringToMessage(http.body, &answer).ok())
+          << http.body;
+      EXPECT_TRUE(FieldEqual(answer, expected))
+          << http.body << "\nvs gRPC " << expected.ShortDebugString();
+      outcomes.insert(answer.outcome());
+    }
+  }
+  // REACHED, REACHED_SINGULAR, TOO_FAR, TOO_CLOSE, TARGET_AT_ROOT.
+  EXPECT_EQ(outcomes.size(), 5u);
+}
+
+TEST_F(HttpGatewayTest, Solve3BatchJsonEqualsTheGrpcAnswer) {
+  for (int size : {0, 1, 97}) {
+    for (int variant = 0; variant < 4; ++variant) {
+      v1::Solve3BatchRequest batch = MakeBatch3(size, variant % 2 == 1);
+      if (variant == 2) {
+        batch.mutable_stretch()->set_enabled(true);
+        batch.mutable_stretch()->set_max_ratio(1.2);
+      }
+      if (variant == 3) batch.set_soften(0.3);
+      v1::Solve3BatchResponse expected;
+      ASSERT_TRUE(stub_->Solve3Batch(Context().get(), batch, &expected).ok());
+      const testing::HttpResponse http =
+          Post("/v1/solve3:batch", ToJson(batch));
+      ASSERT_EQ(http.status, 200) << http.body;
+      EXPECT_EQ(http.body, CanonicalJson(expected)) << size << " " << variant;
+      v1::Solve3BatchResponse answer;
+      ASSERT_TRUE(
+          google::protobuf::util::JsonStringToMessage(http.body, &answer).ok());
+      EXPECT_TRUE(FieldEqual(answer, expected)) << size << " " << variant;
+      EXPECT_EQ(answer.outcome_size(), size);
+      EXPECT_EQ(answer.stretch_factor_size(), variant == 2 ? size : 0);
+      EXPECT_EQ(answer.soften_distance_size(), variant == 3 ? size : 0);
+    }
+  }
+}
+
+TEST_F(HttpGatewayTest, BadSolve3InputGetsTheGrpcCodeAndMessage) {
+  struct Case {
+    void (*mutate)(v1::Solve3Request*);
+    std::string message;
+  };
+  const Case cases[] = {
+      {[](v1::Solve3Request* r) { r->mutable_pole()->set_x(kNaN); },
+       "pole.x must be finite with magnitude <= 1e+300, got nan"},
+      {[](v1::Solve3Request* r) { r->mutable_target()->set_z(-kInf); },
+       "target.z must be finite with magnitude <= 1e+300, got -inf"},
+      {[](v1::Solve3Request* r) { r->mutable_limb()->set_upper_length(-1); },
+       "limb.upper_length must be finite and > 0 (at most 1e+300), got -1"},
+      {[](v1::Solve3Request* r) { r->mutable_limb()->set_lower_length(0); },
+       "limb.lower_length must be finite and > 0 (at most 1e+300), got 0"},
+      {[](v1::Solve3Request* r) { r->set_tolerance(-1e-3); },
+       "tolerance must be finite and >= 0 (0 = default, at most 1e+300), got "
+       "-0.001"},
+      {[](v1::Solve3Request* r) {
+         r->mutable_stretch()->set_enabled(true);
+         r->mutable_stretch()->set_max_ratio(0.5);
+       },
+       "stretch.max_ratio must be finite and >= 1, got 0.5"},
+      {[](v1::Solve3Request* r) { r->set_soften(1.5); },
+       "soften must be in [0, 1], got 1.5"},
+      {[](v1::Solve3Request* r) { r->set_soften(kNaN); },
+       "soften must be in [0, 1], got nan"},
+      {[](v1::Solve3Request* r) {
+         r->mutable_stretch()->set_enabled(true);
+         r->mutable_stretch()->set_max_ratio(2);
+         r->set_soften(0.5);
+       },
+       "stretch cannot be combined with soften, got soften 0.5"},
+  };
+  for (const Case& c : cases) {
+    v1::Solve3Request request = MakeRequest3(100, 50, 20);
+    c.mutate(&request);
+    v1::Solve3Response response;
+    const grpc::Status grpc_status =
+        stub_->Solve3(Context().get(), request, &response);
+    EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(grpc_status.error_message(), c.message);
+    ExpectSameError(Post("/v1/solve3", ToJson(request)), grpc_status, 400);
+  }
+}
+
+TEST_F(HttpGatewayTest, BadSolve3BatchInputGetsTheGrpcCodeAndMessage) {
+  struct Case {
+    void (*mutate)(v1::Solve3BatchRequest*);
+    std::string message;
+  };
+  const Case cases[] = {
+      {[](v1::Solve3BatchRequest* b) { b->set_target_z(7, kNaN); },
+       "target_z[7] must be finite with magnitude <= 1e+300, got nan"},
+      {[](v1::Solve3BatchRequest* b) { b->set_pole_y(9, kNaN); },
+       "pole_y[9] must be finite with magnitude <= 1e+300, got nan"},
+      {[](v1::Solve3BatchRequest* b) { b->add_target_y(3); },
+       "target_x, target_y and target_z must have equal lengths, got 10, 11 "
+       "and 10"},
+      {[](v1::Solve3BatchRequest* b) { b->mutable_pole_z()->RemoveLast(); },
+       "pole_x, pole_y and pole_z must be empty or as long as target_x (10), "
+       "got 10, 10 and 9"},
+      {[](v1::Solve3BatchRequest* b) {
+         b->mutable_limb()->set_upper_length(-2);
+       },
+       "limb.upper_length must be finite and > 0 (at most 1e+300), got -2"},
+      {[](v1::Solve3BatchRequest* b) { b->set_soften(1.5); },
+       "soften must be in [0, 1], got 1.5"},
+  };
+  for (const Case& c : cases) {
+    v1::Solve3BatchRequest batch = MakeBatch3(10, true);
+    c.mutate(&batch);
+    v1::Solve3BatchResponse response;
+    const grpc::Status grpc_status =
+        stub_->Solve3Batch(Context().get(), batch, &response);
+    EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(grpc_status.error_message(), c.message);
+    ExpectSameError(Post("/v1/solve3:batch", ToJson(batch)), grpc_status, 400);
+  }
+}
+
+TEST_F(HttpGatewayTest, Solve3BatchOverTheLimitIs413) {
+  ServerOptions options;
+  options.max_batch = 100;
+  StartServer(options);
+  v1::Solve3BatchResponse response;
+  const grpc::Status grpc_status =
+      stub_->Solve3Batch(Context().get(), MakeBatch3(101, false), &response);
+  EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(grpc_status.error_message(),
+            "batch of 101 targets exceeds the server's --max-batch of 100");
+  ExpectSameError(Post("/v1/solve3:batch", ToJson(MakeBatch3(101, false))),
+                  grpc_status, 413);
+  // A full batch with per-target poles of long doubles fits the 3D body
+  // limit (larger than the planar one) ...
+  v1::Solve3BatchRequest full = MakeBatch3(100, true);
+  for (int i = 0; i < 100; ++i) {
+    full.set_target_x(i, -123.45678901234567 + i * 1e-13);
+    full.set_pole_z(i, -98.765432109876543 - i * 1e-13);
+  }
+  const std::string full_json = ToJson(full);
+  EXPECT_GT(full_json.size(), MaxHttpBodyBytes(100) - 64 * 1024);
+  EXPECT_LE(full_json.size(), MaxHttp3BodyBytes(100));
+  EXPECT_EQ(Post("/v1/solve3:batch", full_json).status, 200);
+  // ... and a body over MaxHttp3BodyBytes(100) is refused unparsed.
+  const std::string huge(MaxHttp3BodyBytes(100) + 1, ' ');
+  const testing::HttpResponse http = Post("/v1/solve3:batch", huge);
+  EXPECT_EQ(http.status, 413);
+  const ErrorBody error = ParseError(http.body);
+  EXPECT_EQ(error.code, "RESOURCE_EXHAUSTED");
+  EXPECT_EQ(error.message,
+            "request body of " + std::to_string(huge.size()) +
+                " bytes exceeds the limit of " +
+                std::to_string(MaxHttp3BodyBytes(100)) +
+                " bytes (set by the server's --max-batch of 100)");
+  EXPECT_EQ(Post("/v1/solve3", std::string(MaxHttp3BodyBytes(100), ' ')).status,
+            400);
+}
+
 TEST_F(HttpGatewayTest, BadJsonIs400NamingTheParseError) {
   const struct {
     std::string path;
@@ -295,6 +568,8 @@ TEST_F(HttpGatewayTest, BadJsonIs400NamingTheParseError) {
       {"/v1/solve", R"({"no_such_field":1})", "ik.v1.SolveRequest"},
       {"/v1/solve", R"({"target":{"x":"east"}})", "ik.v1.SolveRequest"},
       {"/v1/solve:batch", "[1,2]", "ik.v1.SolveBatchRequest"},
+      {"/v1/solve3", R"({"pole":{"w":1}})", "ik.v1.Solve3Request"},
+      {"/v1/solve3:batch", R"({"targetX":"many"})", "ik.v1.Solve3BatchRequest"},
   };
   for (const auto& c : cases) {
     const testing::HttpResponse http = Post(c.path, c.body);
@@ -324,7 +599,8 @@ TEST_F(HttpGatewayTest, UnknownPathsAre404AndWrongMethods405) {
   EXPECT_EQ(
       http.body,
       "{\"code\":\"NOT_FOUND\",\"message\":\"no such path: /nope (the API "
-      "is POST /v1/solve and POST /v1/solve:batch)\"}\n");
+      "is POST /v1/solve, /v1/solve:batch, /v1/solve3 and "
+      "/v1/solve3:batch)\"}\n");
   EXPECT_THAT(ParseError(http.body).message, HasSubstr("/nope"));
   EXPECT_EQ(Post("/v1/solve3x", "{}").status, 404);
   http = testing::HttpRequest(address, "GET", "/v1/solve");
@@ -334,6 +610,11 @@ TEST_F(HttpGatewayTest, UnknownPathsAre404AndWrongMethods405) {
   EXPECT_EQ(
       testing::HttpRequest(address, "PUT", "/v1/solve:batch", "{}").status,
       405);
+  for (const char* path : {"/v1/solve3", "/v1/solve3:batch"}) {
+    http = testing::HttpRequest(address, "GET", path);
+    EXPECT_EQ(http.status, 405) << path;
+    EXPECT_EQ(HeaderValue(http, "Allow"), "POST") << path;
+  }
   http = Post("/healthz", "{}");
   EXPECT_EQ(http.status, 405);
   EXPECT_EQ(HeaderValue(http, "Allow"), "GET, HEAD");
@@ -426,6 +707,14 @@ TEST_F(HttpGatewayTest, DrainingAnswers503ThenTheGatewayStops) {
                   503);
   ExpectSameError(Post("/v1/solve:batch", ToJson(MakeBatch(3))), grpc_status,
                   503);
+  v1::Solve3Response response3;
+  const grpc::Status grpc_status3 =
+      stub_->Solve3(Context().get(), MakeRequest3(1, 1, 1), &response3);
+  EXPECT_EQ(grpc_status3.error_code(), grpc::StatusCode::UNAVAILABLE);
+  ExpectSameError(Post("/v1/solve3", ToJson(MakeRequest3(1, 1, 1))),
+                  grpc_status3, 503);
+  ExpectSameError(Post("/v1/solve3:batch", ToJson(MakeBatch3(3, true))),
+                  grpc_status3, 503);
   // The page itself is still served while draining.
   EXPECT_EQ(testing::HttpRequest(address, "GET", "/").status, 200);
   stream->WritesDone();
@@ -445,6 +734,17 @@ TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   bad.mutable_limb()->set_upper_length(-1);
   ASSERT_EQ(Post("/v1/solve", ToJson(bad)).status, 400);
   ASSERT_EQ(Post("/v1/solve:batch", ToJson(MakeBatch(5))).status, 200);
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_EQ(Post("/v1/solve3", ToJson(MakeRequest3(100, 20 * i, 5))).status,
+              200);
+  }
+  v1::Solve3Request bad3 = MakeRequest3(1, 1, 1);
+  bad3.set_soften(1.5);
+  ASSERT_EQ(Post("/v1/solve3", ToJson(bad3)).status, 400);
+  ASSERT_EQ(Post("/v1/solve3:batch", ToJson(MakeBatch3(7, true))).status, 200);
+  v1::Solve3BatchRequest bad_batch3 = MakeBatch3(7, true);
+  bad_batch3.add_target_z(1);
+  ASSERT_EQ(Post("/v1/solve3:batch", ToJson(bad_batch3)).status, 400);
   int status = 0;
   const testing::Samples samples =
       testing::ScrapeMetrics(server_->metrics_address(), &status);
@@ -470,11 +770,51 @@ TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   EXPECT_EQ(
       testing::SampleValue(samples, R"(ik_rpc_in_flight{method="http_solve"})"),
       0);
-  EXPECT_EQ(testing::SampleValue(samples, "ik_batch_targets_count"), 1);
-  // gRPC's own counters are untouched.
+  EXPECT_EQ(
+      testing::SampleValue(
+          samples, R"(ik_rpc_requests_total{code="ok",method="http_solve3"})"),
+      2);
+  EXPECT_EQ(
+      testing::SampleValue(
+          samples,
+          R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve3"})"),
+      1);
+  EXPECT_EQ(
+      testing::SampleValue(
+          samples,
+          R"(ik_rpc_requests_total{code="ok",method="http_solve3_batch"})"),
+      1);
+  EXPECT_EQ(
+      testing::SampleValue(
+          samples,
+          R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve3_batch"})"),
+      1);
+  EXPECT_EQ(
+      testing::SampleValue(
+          samples, R"(ik_rpc_duration_seconds_count{method="http_solve3"})"),
+      3);
   EXPECT_EQ(testing::SampleValue(
-                samples, R"(ik_rpc_requests_total{code="ok",method="solve"})"),
+                samples, R"(ik_rpc_in_flight{method="http_solve3_batch"})"),
             0);
+  // Targets solved: 3 + 5 planar, 2 + 7 spatial.
+  double solves = 0;
+  for (const char* outcome : {"reached", "reached_singular", "too_far",
+                              "too_close", "target_at_root", "limited"}) {
+    solves += testing::SampleValue(
+        samples, std::string(R"(ik_solves_total{outcome=")") + outcome + "\"}");
+  }
+  EXPECT_EQ(solves, 17);
+  EXPECT_EQ(testing::SampleValue(samples, "ik_batch_targets_count"), 2);
+  EXPECT_EQ(testing::SampleValue(samples, "ik_batch_targets_sum"), 12);
+  // gRPC's own counters are untouched.
+  for (const char* method : {"solve", "solve3", "solve3_batch"}) {
+    EXPECT_EQ(testing::SampleValue(
+                  samples,
+                  std::string(R"(ik_rpc_requests_total{code="ok",method=")") +
+                      method + "\"}"),
+              0)
+        << method;
+  }
   const std::string body =
       testing::HttpGet(server_->metrics_address(), "/metrics", &status);
   const auto lint = testing::RunProcess({kPromtool, "check", "metrics"}, body);
