@@ -43,14 +43,16 @@ COPY --from=build /build/server/ikd /build/client/ik /build/verify/ik-verify \
 # A fixed non-root UID, so orchestrators can check runAsNonRoot.
 RUN useradd --system --uid 10001 --no-create-home --shell /usr/sbin/nologin ikd
 USER 10001:10001
-# gRPC (ik.v1.IkService, grpc.health.v1.Health, reflection) and /metrics.
-EXPOSE 50051 9464
+# gRPC (ik.v1.IkService, grpc.health.v1.Health, reflection), /metrics, and
+# the HTTP/JSON gateway with the playground (POST /v1/solve..., GET /healthz).
+EXPOSE 50051 9464 8080
 # The standard gRPC health service, asked through the ik client: exit 0 only
 # when ik.v1.IkService is SERVING (NOT_SERVING while draining on SIGTERM).
 HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
   CMD ["ik", "health", "--server", "127.0.0.1:50051", "--timeout", "2"]
 # Inside a container ikd must listen on all interfaces to be reachable; the
-# host decides what is published (compose.yaml publishes nothing of ikd).
+# host decides what is published (compose.yaml publishes only the HTTP
+# gateway, on the host's loopback).
 # SIGTERM (docker stop) drains gracefully within --grace-period.
 STOPSIGNAL SIGTERM
-ENTRYPOINT ["ikd", "--listen", "0.0.0.0:50051", "--metrics-listen", "0.0.0.0:9464"]
+ENTRYPOINT ["ikd", "--listen", "0.0.0.0:50051", "--metrics-listen", "0.0.0.0:9464", "--http-listen", "0.0.0.0:8080"]

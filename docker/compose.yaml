@@ -5,8 +5,10 @@
 # Then Grafana at http://127.0.0.1:3000 (dashboard "ikd"), Prometheus at
 # http://127.0.0.1:9090, and load spread over every replica with
 #   docker compose -f docker/compose.yaml run --rm load
-# ikd publishes no host port, so any number of replicas can run; inside the
-# compose network the name `ikd` resolves to every replica (Docker's DNS),
+# The playground and HTTP/JSON gateway at http://127.0.0.1:8080 (with more
+# replicas each takes the next free port of 8080-8089, loopback only).
+# ikd publishes no fixed host port, so any number of replicas can run; inside
+# the compose network the name `ikd` resolves to every replica (Docker's DNS),
 # which is what Prometheus' dns_sd_configs and `ik --lb round_robin` use.
 services:
   ikd:
@@ -14,10 +16,15 @@ services:
       context: ..
       dockerfile: docker/Dockerfile
     image: ikd:latest
-    # Ports inside the network only (see Dockerfile ENTRYPOINT); no `ports:`.
+    # gRPC and metrics inside the network only (see Dockerfile ENTRYPOINT).
     expose:
       - "50051"
       - "9464"
+      - "8080"
+    # The HTTP gateway on the host's loopback only; a range, so that
+    # --scale ikd=N (N <= 10) still starts.
+    ports:
+      - "127.0.0.1:8080-8089:8080"
     # Shadow-verify 1% of answers (ik_verifications_total on the dashboard).
     command: ["--verify-sample", "0.01"]
     restart: unless-stopped

@@ -27,6 +27,10 @@ spec:
     - name: metrics
       port: 9464
       targetPort: metrics
+    - name: http
+      port: 8080
+      targetPort: http
+      appProtocol: http
 ---
 apiVersion: apps/v1
 kind: Deployment
@@ -65,13 +69,16 @@ spec:
         - name: ikd
           image: ikd:latest
           imagePullPolicy: IfNotPresent
-          # The image's entrypoint listens on 0.0.0.0:50051 and :9464.
+          # The image's entrypoint listens on 0.0.0.0:50051, :9464 and :8080
+          # (the HTTP/JSON gateway and playground).
           args: ["--verify-sample", "0.01", "--grace-period", "5"]
           ports:
             - name: grpc
               containerPort: 50051
             - name: metrics
               containerPort: 9464
+            - name: http
+              containerPort: 8080
           readinessProbe:
             grpc:
               port: 50051

@@ -126,7 +126,18 @@ class ComposeTest(unittest.TestCase):
         self.assertEqual(ikd["build"]["dockerfile"], "docker/Dockerfile")
         self.assertEqual(os.path.realpath(ikd["build"]["context"]),
                          os.path.realpath(ecoutil.SOURCE_DIR))
-        self.assertEqual(set(ikd["expose"]), {"50051", "9464"})
+        self.assertEqual(set(ikd["expose"]), {"50051", "9464", "8080"})
+        # Only the HTTP gateway is published: loopback, a host port range
+        # from 8080 (one port per replica), container port 8080 (the
+        # ENTRYPOINT's --http-listen).
+        self.assertEqual([host_port(p) for p in ikd["ports"]],
+                         [("127.0.0.1", "8080-8089")])
+        (port,) = ikd["ports"]
+        target = port["target"] if isinstance(port, dict) else \
+            str(port).split("/")[0].rsplit(":", 1)[1]
+        http_listen = dockerfile_entrypoint()[
+            dockerfile_entrypoint().index("--http-listen") + 1]
+        self.assertEqual(f"0.0.0.0:{target}", http_listen)
         self.assertEqual(ikd["healthcheck"]["test"][:3],
                          ["CMD", "ik", "health"])
 
@@ -187,6 +198,7 @@ class ComposeTest(unittest.TestCase):
         # The container's command line (entrypoint + command), on loopback.
         argv = [a.replace("0.0.0.0:50051", "127.0.0.1:0")
                  .replace("0.0.0.0:9464", "127.0.0.1:0")
+                 .replace("0.0.0.0:8080", "127.0.0.1:0")
                 for a in dockerfile_entrypoint()[1:]]
         command = list(self.config["services"]["ikd"].get("command", []))
         if "--verify-sample" in command and \
@@ -198,6 +210,9 @@ class ComposeTest(unittest.TestCase):
             done = ecoutil.run([ecoutil.IK, "health", "--server",
                                 ikd.grpc_address], timeout=30)
             self.assertEqual(done.stdout, "SERVING\n", done.stderr)
+            self.assertTrue(ikd.http_address, ikd.stderr())
+            self.assertEqual(ecoutil.http_get(ikd.http_address, "/healthz"),
+                             (200, '{"status":"SERVING"}\n'))
 
 
 class KubernetesTest(unittest.TestCase):
@@ -240,7 +255,8 @@ class KubernetesTest(unittest.TestCase):
         (container,) = deployment["spec"]["template"]["spec"]["containers"]
         container_ports = {p["name"]: p["containerPort"]
                            for p in container["ports"]}
-        self.assertEqual(container_ports, {"grpc": 50051, "metrics": 9464})
+        self.assertEqual(container_ports,
+                         {"grpc": 50051, "metrics": 9464, "http": 8080})
         for port in service["spec"]["ports"]:
             self.assertIn(port["targetPort"], container_ports)
         (budget,) = self.by_kind["PodDisruptionBudget"]

@@ -307,8 +307,9 @@ class DockerfileStructureTest(unittest.TestCase):
         args = dict(zip(entrypoint[1::2], entrypoint[2::2]))
         self.assertEqual(args["--listen"], "0.0.0.0:50051")
         self.assertEqual(args["--metrics-listen"], "0.0.0.0:9464")
+        self.assertEqual(args["--http-listen"], "0.0.0.0:8080")
         exposed = set(" ".join(instructions(self.runtime, "EXPOSE")).split())
-        self.assertEqual(exposed, {"50051", "9464"})
+        self.assertEqual(exposed, {"50051", "9464", "8080"})
         (health,) = instructions(self.runtime, "HEALTHCHECK")
         options, _, command = health.partition("CMD")
         self.assertRegex(options, r"--interval=\d+s")
@@ -330,6 +331,7 @@ class DockerfileStructureTest(unittest.TestCase):
         entrypoint = exec_form(instructions(self.runtime, "ENTRYPOINT")[0])
         args = [a.replace("0.0.0.0:50051", "127.0.0.1:0")
                  .replace("0.0.0.0:9464", "127.0.0.1:0")
+                 .replace("0.0.0.0:8080", "127.0.0.1:0")
                 for a in entrypoint[1:]]
         (health,) = instructions(self.runtime, "HEALTHCHECK")
         command = exec_form(health.partition("CMD")[2].strip())
@@ -343,6 +345,10 @@ class DockerfileStructureTest(unittest.TestCase):
             status, body = ecoutil.http_get(ikd.metrics_address, "/metrics")
             self.assertEqual(status, 200)
             self.assertIn("ik_rpc_requests_total", body)
+            # The HTTP gateway of --http-listen answers too.
+            self.assertTrue(ikd.http_address, ikd.stderr())
+            self.assertEqual(ecoutil.http_get(ikd.http_address, "/healthz"),
+                             (200, '{"status":"SERVING"}\n'))
             # Draining (docker stop sends SIGTERM): the health check fails.
             ikd.process.send_signal(signal.SIGTERM)
             self.assertEqual(ikd.process.wait(20), 0)

@@ -89,6 +89,7 @@ class Ikd:
     """A live ikd on ephemeral loopback ports (like tests/process_util.h)."""
 
     _LINE = re.compile(r"ikd listening grpc=(\S+) metrics=(\S+)")
+    _HTTP = re.compile(r" http=(\S+)")
 
     def __init__(self, extra_args=(), startup_timeout=20):
         self.stderr_lines = []
@@ -96,6 +97,7 @@ class Ikd:
         self._ready = threading.Event()
         self.grpc_address = ""
         self.metrics_address = ""
+        self.http_address = ""  # "" when ikd serves no HTTP
         argv = [IKD, *extra_args]
         if "--listen" not in extra_args:
             argv += ["--listen", "127.0.0.1:0"]
@@ -120,6 +122,9 @@ class Ikd:
             if match and not self._ready.is_set():
                 self.grpc_address = match.group(1)
                 self.metrics_address = match.group(2)
+                http = self._HTTP.search(line)
+                if http and http.group(1) != "off":
+                    self.http_address = http.group(1)
                 self._ready.set()
         self._ready.set()
 
