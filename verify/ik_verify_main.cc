@@ -99,15 +99,17 @@ int main(int argc, char** argv) {
                                        "check the analytic library directly");
   server_flag->excludes(in_process_flag);
   app.add_option("--random", random,
-                 "add N random cases (inside, outside, both boundaries of "
-                 "the annulus, near the root)");
+                 "add N random cases: N - 2 * (N / 4) planar ones (inside, "
+                 "outside, both boundaries of the annulus, near the root), "
+                 "N / 4 planar with limits, stretch or soften, N / 4 3D");
   app.add_option("--seed", seed, "seed of the random cases")
       ->capture_default_str();
   app.add_option("--cases", cases_file,
                  "add the cases of a CSV or JSONL file (see verify/cases.h)")
       ->check(CLI::ExistingFile);
   app.add_flag("--no-catalogue", no_catalogue,
-               "leave out the built-in catalogue of edge cases");
+               "leave out the built-in catalogues of edge cases (planar, "
+               "limits/stretch/soften, 3D)");
   app.add_option("--json", json_file, "write every case to this JSON file");
   app.add_option("--svg", svg_file, "draw the workspace to this SVG file");
   app.add_option("--worst", worst, "failing cases shown in full")
@@ -147,18 +149,35 @@ int main(int argc, char** argv) {
   ik::verify::RunInfo info;
   const auto add = [&results](std::vector<ik::verify::NamedCase> cases) {
     for (ik::verify::NamedCase& c : cases) {
-      results.push_back({std::move(c), {}, {}});
+      ik::verify::CaseResult result;
+      result.named = std::move(c);
+      results.push_back(std::move(result));
+    }
+  };
+  const auto add3 = [&results](std::vector<ik::verify::NamedCase3> cases) {
+    for (ik::verify::NamedCase3& c : cases) {
+      results.push_back(ik::verify::SpatialResult(std::move(c)));
     }
   };
   if (!no_catalogue) {
     std::vector<ik::verify::NamedCase> catalogue = ik::verify::Catalogue();
-    info.catalogue_cases = catalogue.size();
+    std::vector<ik::verify::NamedCase> features =
+        ik::verify::FeatureCatalogue();
+    std::vector<ik::verify::NamedCase3> spatial = ik::verify::Catalogue3();
+    info.catalogue_cases = catalogue.size() + features.size() + spatial.size();
     add(std::move(catalogue));
+    add(std::move(features));
+    add3(std::move(spatial));
   }
   if (random > 0) {
+    // A quarter each with limits/stretch/soften and in 3D, the rest planar.
+    const std::size_t features = random / 4;
+    const std::size_t spatial = random / 4;
     info.random_cases = random;
     info.seed = seed;
-    add(ik::verify::RandomCases(random, seed));
+    add(ik::verify::RandomCases(random - features - spatial, seed));
+    add(ik::verify::RandomFeatureCases(features, seed));
+    add3(ik::verify::RandomCases3(spatial, seed));
   }
   if (!cases_file.empty()) {
     absl::StatusOr<std::vector<ik::verify::NamedCase>> loaded =

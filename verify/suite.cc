@@ -13,10 +13,12 @@
 
 #include "grpcpp/grpcpp.h"
 #include "ik/v1/ik.grpc.pb.h"
+#include "solver/two_bone_3d.h"
 #include "solver/two_bone_solver.h"
 #include "verify/geometry.h"
 #include "verify/proto_convert.h"
 #include "verify/text.h"
+#include "verify/verifier3.h"
 
 namespace ik::verify {
 namespace {
@@ -38,11 +40,20 @@ std::map<BatchKey, std::vector<std::size_t>> GroupForBatch(
     const std::vector<CaseResult>& results) {
   std::map<BatchKey, std::vector<std::size_t>> groups;
   for (std::size_t i = 0; i < results.size(); ++i) {
-    if (BatchCompatible(results[i].named.c)) {
+    if (!results[i].spatial && BatchCompatible(results[i].named.c)) {
       groups[KeyOf(results[i].named.c)].push_back(i);
     }
   }
   return groups;
+}
+
+// Records SolveBatch as skipped for the planar cases it cannot carry.
+void MarkBatchSkipped(std::vector<CaseResult>& results) {
+  for (CaseResult& r : results) {
+    if (!r.spatial && !BatchCompatible(r.named.c)) {
+      r.skipped.push_back(Path::kBatch);
+    }
+  }
 }
 
 // --- in process --------------------------------------------------------------
@@ -75,8 +86,18 @@ ik::SolveOptions SolverOptions(const Case& c) {
       c.bend == Bend::kNegative ? ik::Bend::kNegative : ik::Bend::kPositive;
   o.tolerance = c.tolerance;
   o.reference_direction = {c.reference_direction.x, c.reference_direction.y};
+  if (c.limits) {
+    o.limits =
+        ik::JointLimits{c.limits->shoulder_min_rad, c.limits->shoulder_max_rad,
+                        c.limits->elbow_min_rad, c.limits->elbow_max_rad};
+  }
+  o.stretch = {c.stretch.enabled, c.stretch.max_ratio};
+  o.soften = c.soften;
   return o;
 }
+
+ik::Vec3 ToSolver(const Vec3& v) { return {v.x, v.y, v.z}; }
+Vec3 FromSolver(const ik::Vec3& v) { return {v.x, v.y, v.z}; }
 
 Pose FromSolver(const ik::Pose2& p) {
   Pose pose;
@@ -93,11 +114,17 @@ class InProcess : public AnswerSource {
 
   absl::Status Answer(std::vector<CaseResult>& results,
                       const ProgressFn& progress) override {
+    MarkBatchSkipped(results);
     for (std::size_t i = 0; i < results.size(); ++i) {
       PathResult r;
-      r.path = Path::kSolve;
       r.answered = true;
-      r.claim = AnalyticClaim(results[i].named.c);
+      if (results[i].spatial) {
+        r.path = Path::kSolve3;
+        r.claim3 = AnalyticClaim3(*results[i].spatial);
+      } else {
+        r.path = Path::kSolve;
+        r.claim = AnalyticClaim(results[i].named.c);
+      }
       results[i].paths.push_back(r);
       if (progress && i % kProgressEvery == 0) {
         progress("Solve", i, results.size());
@@ -151,12 +178,19 @@ class Server : public AnswerSource {
 
   absl::Status Answer(std::vector<CaseResult>& results,
                       const ProgressFn& progress) override {
+    std::vector<std::size_t> planar, spatial;
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      (results[i].spatial ? spatial : planar).push_back(i);
+    }
+    MarkBatchSkipped(results);
     std::vector<PathResult> solve(results.size()), batch(results.size()),
         stream(results.size());
     std::vector<bool> in_batch(results.size(), false);
-    AnswerSolve(results, solve, progress);
+    AnswerUnary(results, planar, solve, progress);
     AnswerBatch(results, batch, in_batch, progress);
-    AnswerStream(results, stream, progress);
+    AnswerStream(results, planar, stream, progress);
+    AnswerUnary(results, spatial, solve, progress);
+    AnswerStream(results, spatial, stream, progress);
     for (std::size_t i = 0; i < results.size(); ++i) {
       results[i].paths.push_back(std::move(solve[i]));
       if (in_batch[i]) results[i].paths.push_back(std::move(batch[i]));
@@ -170,30 +204,47 @@ class Server : public AnswerSource {
     return std::chrono::system_clock::now() + options_.rpc_deadline;
   }
 
-  void AnswerSolve(const std::vector<CaseResult>& results,
+  // Solve (planar) or Solve3 (spatial) for results[indices[k]], into
+  // out[indices[k]]; all indices of one kind.
+  void AnswerUnary(const std::vector<CaseResult>& results,
+                   const std::vector<std::size_t>& indices,
                    std::vector<PathResult>& out, const ProgressFn& progress) {
+    if (indices.empty()) return;
+    const bool spatial = results[indices[0]].spatial.has_value();
+    const std::string_view stage =
+        PathName(spatial ? Path::kSolve3 : Path::kSolve);
     std::atomic<std::size_t> next{0};
     std::atomic<std::size_t> done{0};
     std::mutex progress_mutex;
     const auto work = [&] {
-      for (std::size_t i = next++; i < results.size(); i = next++) {
+      for (std::size_t k = next++; k < indices.size(); k = next++) {
+        const std::size_t i = indices[k];
         grpc::ClientContext context;
         context.set_deadline(Deadline());
-        v1::SolveResponse response;
-        const grpc::Status status = stub_->Solve(
-            &context, ToSolveRequest(results[i].named.c), &response);
         PathResult& r = out[i];
-        r.path = Path::kSolve;
+        grpc::Status status;
+        if (spatial) {
+          r.path = Path::kSolve3;
+          v1::Solve3Response response;
+          status = stub_->Solve3(&context, ToSolve3Request(*results[i].spatial),
+                                 &response);
+          if (status.ok()) r.claim3 = Claim3FromResponse(response);
+        } else {
+          r.path = Path::kSolve;
+          v1::SolveResponse response;
+          status = stub_->Solve(&context, ToSolveRequest(results[i].named.c),
+                                &response);
+          if (status.ok()) r.claim = ClaimFromResponse(response);
+        }
         if (status.ok()) {
           r.answered = true;
-          r.claim = ClaimFromResponse(response);
         } else {
           r.error = StatusText(status);
         }
         const std::size_t d = ++done;
         if (progress && d % kProgressEvery == 0) {
           std::lock_guard<std::mutex> lock(progress_mutex);
-          progress("Solve", d, results.size());
+          progress(stage, d, indices.size());
         }
       }
     };
@@ -247,27 +298,63 @@ class Server : public AnswerSource {
     }
   }
 
+  // One SolveStream (planar) or Solve3Stream (spatial) call for all of
+  // `indices`, answered in order.
   void AnswerStream(const std::vector<CaseResult>& results,
+                    const std::vector<std::size_t>& indices,
                     std::vector<PathResult>& out, const ProgressFn& progress) {
+    if (indices.empty()) return;
+    if (results[indices[0]].spatial) {
+      RunStream<v1::Solve3Request, v1::Solve3Response>(
+          Path::kStream3,
+          [&](grpc::ClientContext* context) {
+            return stub_->Solve3Stream(context);
+          },
+          [&](std::size_t i) { return ToSolve3Request(*results[i].spatial); },
+          [](const v1::Solve3Response& response, PathResult& r) {
+            r.claim3 = Claim3FromResponse(response);
+          },
+          indices, out, progress);
+    } else {
+      RunStream<v1::SolveRequest, v1::SolveResponse>(
+          Path::kStream,
+          [&](grpc::ClientContext* context) {
+            return stub_->SolveStream(context);
+          },
+          [&](std::size_t i) { return ToSolveRequest(results[i].named.c); },
+          [](const v1::SolveResponse& response, PathResult& r) {
+            r.claim = ClaimFromResponse(response);
+          },
+          indices, out, progress);
+    }
+  }
+
+  template <typename Request, typename Response, typename Open,
+            typename MakeRequest, typename TakeResponse>
+  void RunStream(Path path, const Open& open, const MakeRequest& make_request,
+                 const TakeResponse& take_response,
+                 const std::vector<std::size_t>& indices,
+                 std::vector<PathResult>& out, const ProgressFn& progress) {
     grpc::ClientContext context;
     context.set_deadline(Deadline());
-    auto stream = stub_->SolveStream(&context);
+    auto stream = open(&context);
     // Writing and reading at once keeps the pipe full without unbounded
     // buffering on either side.
     std::thread writer([&] {
-      for (const CaseResult& r : results) {
-        if (!stream->Write(ToSolveRequest(r.named.c))) break;
+      for (std::size_t i : indices) {
+        if (!stream->Write(make_request(i))) break;
       }
       stream->WritesDone();
     });
-    std::size_t i = 0;
-    v1::SolveResponse response;
-    for (; i < results.size() && stream->Read(&response); ++i) {
-      out[i].path = Path::kStream;
-      out[i].answered = true;
-      out[i].claim = ClaimFromResponse(response);
-      if (progress && i % kProgressEvery == 0) {
-        progress("SolveStream", i, results.size());
+    std::size_t k = 0;
+    Response response;
+    for (; k < indices.size() && stream->Read(&response); ++k) {
+      PathResult& r = out[indices[k]];
+      r.path = path;
+      r.answered = true;
+      take_response(response, r);
+      if (progress && k % kProgressEvery == 0) {
+        progress(PathName(path), k, indices.size());
       }
     }
     // Drain anything unexpected so Finish() can complete.
@@ -275,10 +362,12 @@ class Server : public AnswerSource {
     }
     writer.join();
     const grpc::Status status = stream->Finish();
-    for (std::size_t k = i; k < results.size(); ++k) {
-      out[k].path = Path::kStream;
-      out[k].error = status.ok() ? "SolveStream ended before answering"
-                                 : StatusText(status);
+    for (; k < indices.size(); ++k) {
+      PathResult& r = out[indices[k]];
+      r.path = path;
+      r.error = status.ok()
+                    ? text::Cat(PathName(path), " ended before answering")
+                    : StatusText(status);
     }
   }
 
@@ -332,7 +421,92 @@ std::string Disagreement(const Case& c, const SuiteOptions& options,
   return "";
 }
 
+// As Disagreement, for two answers to a spatial case: outcomes, the claimed
+// ends, elbows and misses must match to the rounding allowance.
+std::string Disagreement3(const Case3& c, const SuiteOptions& options,
+                          const PathResult& a, const PathResult& b) {
+  const double eps = std::numeric_limits<double>::epsilon();
+  const Vec3& root = c.limb.root;
+  const double d =
+      std::hypot(c.target.x - root.x, c.target.y - root.y, c.target.z - root.z);
+  const double scale = std::abs(root.x) + std::abs(root.y) + std::abs(root.z) +
+                       c.limb.upper_length + c.limb.lower_length + d;
+  // Stretch scales positions by up to max_ratio.
+  const double slack =
+      options.verifier.rounding_factor * eps * scale *
+      (c.stretch.enabled ? std::max(1.0, c.stretch.max_ratio) : 1.0);
+  const std::string prefix =
+      text::Cat(PathName(b.path), " vs ", PathName(a.path), ": ");
+  if (a.claim3.outcome != b.claim3.outcome) {
+    return text::Cat(prefix, "outcome ", OutcomeName(b.claim3.outcome), " vs ",
+                     OutcomeName(a.claim3.outcome));
+  }
+  const auto apart = [](const Vec3& p, const Vec3& q) {
+    return std::hypot(p.x - q.x, p.y - q.y, p.z - q.z);
+  };
+  const double end = apart(a.claim3.end, b.claim3.end);
+  const double elbow = apart(a.claim3.elbow, b.claim3.elbow);
+  const double miss = std::abs(a.claim3.miss_distance - b.claim3.miss_distance);
+  // Non-finite answers fail the check "finite" on their own.
+  if (!std::isfinite(end + elbow + miss)) return "";
+  if (!(end <= slack) || !(elbow <= slack) || !(miss <= slack)) {
+    return text::Cat(prefix, "ends ", end, " apart, elbows ", elbow,
+                     " apart, misses ", miss, " apart (allowed ", slack, ")");
+  }
+  return "";
+}
+
 }  // namespace
+
+std::string_view FeatureName(Feature feature) {
+  switch (feature) {
+    case Feature::kPlanar:
+      return "planar";
+    case Feature::kLimits:
+      return "limits";
+    case Feature::kStretch:
+      return "stretch";
+    case Feature::kSoften:
+      return "soften";
+    case Feature::kSpatial:
+      return "3d";
+    case Feature::kSpatialStretch:
+      return "3d_stretch";
+    case Feature::kSpatialSoften:
+      return "3d_soften";
+  }
+  return "unknown";
+}
+
+Feature CaseResult::feature() const {
+  if (spatial) {
+    if (spatial->stretch.enabled) return Feature::kSpatialStretch;
+    if (spatial->soften != 0.0) return Feature::kSpatialSoften;
+    return Feature::kSpatial;
+  }
+  if (named.c.limits) return Feature::kLimits;
+  if (named.c.stretch.enabled) return Feature::kStretch;
+  if (named.c.soften != 0.0) return Feature::kSoften;
+  return Feature::kPlanar;
+}
+
+CaseResult SpatialResult(NamedCase3 named) {
+  CaseResult result;
+  const Case3& c = named.c;
+  const Vec3& root = c.limb.root;
+  Case planar;
+  planar.limb = {{0.0, 0.0}, c.limb.upper_length, c.limb.lower_length};
+  planar.target = {
+      std::hypot(c.target.x - root.x, c.target.y - root.y, c.target.z - root.z),
+      0.0};
+  planar.bend = Bend::kNegative;
+  planar.tolerance = c.tolerance;
+  planar.stretch = c.stretch;
+  planar.soften = c.soften;
+  result.named = {std::move(named.name), planar};
+  result.spatial = c;
+  return result;
+}
 
 std::string_view PathName(Path path) {
   switch (path) {
@@ -342,6 +516,10 @@ std::string_view PathName(Path path) {
       return "SolveBatch";
     case Path::kStream:
       return "SolveStream";
+    case Path::kSolve3:
+      return "Solve3";
+    case Path::kStream3:
+      return "Solve3Stream";
   }
   return "unknown";
 }
@@ -399,6 +577,26 @@ Claim AnalyticClaim(const Case& c) {
   return claim;
 }
 
+Claim3 AnalyticClaim3(const Case3& c) {
+  ik::Solve3Options options;
+  options.tolerance = c.tolerance;
+  options.stretch = {c.stretch.enabled, c.stretch.max_ratio};
+  options.soften = c.soften;
+  const ik::Solution3 s = ik::SolveTwoBone3(
+      {ToSolver(c.limb.root), c.limb.upper_length, c.limb.lower_length},
+      ToSolver(c.target), ToSolver(c.pole), options);
+  Claim3 claim;
+  claim.outcome = FromSolver(s.outcome);
+  claim.elbow = FromSolver(s.elbow);
+  claim.end = FromSolver(s.end);
+  claim.elbow_angle_rad = s.elbow_angle_rad;
+  claim.bend_normal = FromSolver(s.bend_normal);
+  claim.miss_distance = s.miss_distance;
+  claim.stretch_factor = s.stretch_factor;
+  claim.soften_distance = s.soften_distance;
+  return claim;
+}
+
 std::unique_ptr<AnswerSource> InProcessSource() {
   return std::make_unique<InProcess>();
 }
@@ -427,12 +625,17 @@ void VerifyResults(const SuiteOptions& options,
     const PathResult* reference = nullptr;
     for (PathResult& p : result.paths) {
       if (!p.answered) continue;
-      p.report = Verify(options.verifier, result.named.c, p.claim);
+      p.report = result.spatial
+                     ? Verify3(options.verifier, *result.spatial, p.claim3)
+                     : Verify(options.verifier, result.named.c, p.claim);
       if (reference == nullptr) {
         reference = &p;
         continue;
       }
-      std::string d = Disagreement(result.named.c, options, *reference, p);
+      std::string d =
+          result.spatial
+              ? Disagreement3(*result.spatial, options, *reference, p)
+              : Disagreement(result.named.c, options, *reference, p);
       if (!d.empty()) result.disagreements.push_back(std::move(d));
     }
     if (progress && i % kProgressEvery == 0) {

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,23 +23,48 @@
 
 namespace ik::verify {
 
-// The path an answer came by: the API's three RPCs, or in process the
-// library's SolveTwoBone (kSolve) and SolveTwoBoneBatch (kBatch).
-enum class Path { kSolve, kBatch, kStream };
-std::string_view PathName(Path path);  // "Solve", "SolveBatch", "SolveStream"
+// The path an answer came by: the API's RPCs, or in process the library's
+// SolveTwoBone (kSolve), SolveTwoBoneBatch (kBatch) and SolveTwoBone3
+// (kSolve3). Solve3Batch is not a path: its answer carries no bend_normal.
+enum class Path { kSolve, kBatch, kStream, kSolve3, kStream3 };
+// "Solve", "SolveBatch", "SolveStream", "Solve3", "Solve3Stream".
+std::string_view PathName(Path path);
+
+// What a case exercises, for the report's feature table.
+enum class Feature {
+  kPlanar,          // 2D, no limits, stretch or soften
+  kLimits,          // 2D with joint limits
+  kStretch,         // 2D with stretch enabled
+  kSoften,          // 2D with soften > 0
+  kSpatial,         // 3D (Solve3), no stretch or soften
+  kSpatialStretch,  // 3D with stretch enabled
+  kSpatialSoften,   // 3D with soften > 0
+};
+inline constexpr int kNumFeatures = 7;
+// "planar", "limits", "stretch", "soften", "3d", "3d_stretch", "3d_soften".
+std::string_view FeatureName(Feature feature);
 
 struct PathResult {
   Path path = Path::kSolve;
   // False when the path gave no answer: `error` says why (an RPC status).
   bool answered = false;
   std::string error;
-  Claim claim;
+  Claim claim;    // planar cases
+  Claim3 claim3;  // spatial cases (CaseResult::spatial set)
   Report report;  // valid when answered
 };
 
 struct CaseResult {
+  // For a spatial case: its name, and as `c` the planar stand-in the reports
+  // draw and classify (root at the origin, target at (d, 0), same lengths,
+  // tolerance, stretch and soften).
   NamedCase named;
+  // The Solve3 case, for a spatial case.
+  std::optional<Case3> spatial;
   std::vector<PathResult> paths;
+  // Paths that could not carry the case and were not asked (SolveBatch for a
+  // reference direction other than +x or with limits/stretch/soften).
+  std::vector<Path> skipped;
   // Disagreements between paths ("SolveBatch vs Solve: ...").
   std::vector<std::string> disagreements;
 
@@ -51,7 +77,11 @@ struct CaseResult {
   double relative_position_error() const;
   double relative_miss_gap() const;
   double ceres_seconds() const;
+  Feature feature() const;
 };
+
+// A spatial case as a result to answer (named = its planar stand-in).
+CaseResult SpatialResult(NamedCase3 named);
 
 // Called now and then during long runs with (stage, done, total).
 using ProgressFn = std::function<void(std::string_view stage, std::size_t done,
@@ -71,10 +101,13 @@ class AnswerSource {
                               const ProgressFn& progress) = 0;
 };
 
-// The analytic library, called directly: Solve and SolveBatch paths.
+// The analytic library, called directly: Solve and SolveBatch paths for
+// planar cases (SolveBatch without limits/stretch/soften), Solve3 for spatial.
 std::unique_ptr<AnswerSource> InProcessSource();
 // The analytic library's answer to `c` (SolveTwoBone), as a claim.
 Claim AnalyticClaim(const Case& c);
+// The analytic library's answer to a spatial case (SolveTwoBone3).
+Claim3 AnalyticClaim3(const Case3& c);
 
 struct ServerOptions {
   std::string address;  // host:port
@@ -87,7 +120,9 @@ struct ServerOptions {
   // Concurrent unary Solve calls.
   int solve_threads = 4;
 };
-// A live server over gRPC: Solve, SolveBatch and SolveStream paths.
+// A live server over gRPC: Solve, SolveBatch and SolveStream paths for planar
+// cases (SolveBatch without limits/stretch/soften), Solve3 and Solve3Stream
+// for spatial ones.
 // UNAVAILABLE when it cannot connect within options.connect_timeout.
 absl::StatusOr<std::unique_ptr<AnswerSource>> ConnectToServer(
     const ServerOptions& options);
