@@ -49,6 +49,25 @@ json Finite(double v) {
   return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
 }
 
+json Vec3ToJson(const Vec3& v) {
+  return {{"x", Finite(v.x)}, {"y", Finite(v.y)}, {"z", Finite(v.z)}};
+}
+
+json Claim3ToJson(const Claim3& claim) {
+  json out = {{"outcome", OutcomeName(claim.outcome)},
+              {"elbow", Vec3ToJson(claim.elbow)},
+              {"end", Vec3ToJson(claim.end)},
+              {"elbow_angle", Finite(claim.elbow_angle_rad)},
+              {"bend_normal", Vec3ToJson(claim.bend_normal)},
+              {"miss_distance", Finite(claim.miss_distance)}};
+  if (claim.stretch_factor)
+    out["stretch_factor"] = Finite(*claim.stretch_factor);
+  if (claim.soften_distance) {
+    out["soften_distance"] = Finite(*claim.soften_distance);
+  }
+  return out;
+}
+
 json PathToJson(const PathResult& p) {
   json out = {{"rpc", PathName(p.path)}, {"answered", p.answered}};
   if (!p.answered) {
@@ -58,7 +77,9 @@ json PathToJson(const PathResult& p) {
   }
   const Report& r = p.report;
   out["passed"] = r.passed();
-  out["claim"] = ClaimToJson(p.claim);
+  out["claim"] = p.path == Path::kSolve3 || p.path == Path::kStream3
+                     ? Claim3ToJson(p.claim3)
+                     : ClaimToJson(p.claim);
   json failures = json::array();
   for (const Failure& f : r.failures) {
     failures.push_back({{"check", CheckName(f.check)}, {"message", f.message}});
@@ -83,8 +104,37 @@ json PathToJson(const PathResult& p) {
   return out;
 }
 
+// The case's fields beyond the case-file ones: limits, stretch, soften, and
+// for a spatial case the Solve3 request.
+void AddFeatureFields(const CaseResult& result, json& out) {
+  out["feature"] = FeatureName(result.feature());
+  const Case& c = result.named.c;
+  if (result.spatial) {
+    const Case3& s = *result.spatial;
+    out["case3"] = {
+        {"root", Vec3ToJson(s.limb.root)}, {"upper", s.limb.upper_length},
+        {"lower", s.limb.lower_length},    {"target", Vec3ToJson(s.target)},
+        {"pole", Vec3ToJson(s.pole)},      {"tolerance", s.tolerance}};
+  }
+  if (c.limits) {
+    out["limits"] = {{"shoulder_min", c.limits->shoulder_min_rad},
+                     {"shoulder_max", c.limits->shoulder_max_rad},
+                     {"elbow_min", c.limits->elbow_min_rad},
+                     {"elbow_max", c.limits->elbow_max_rad}};
+  }
+  if (c.stretch.enabled || c.stretch.max_ratio != 1.0) {
+    out["stretch"] = {{"enabled", c.stretch.enabled},
+                      {"max_ratio", Finite(c.stretch.max_ratio)}};
+  }
+  if (c.soften != 0.0) out["soften"] = Finite(c.soften);
+  json skipped = json::array();
+  for (Path p : result.skipped) skipped.push_back(PathName(p));
+  out["skipped_paths"] = std::move(skipped);
+}
+
 json CaseResultToJson(const CaseResult& result) {
   json out = CaseToJson(result.named);
+  AddFeatureFields(result, out);
   out["passed"] = result.passed();
   out["edge_class"] = EdgeClassName(result.edge_class());
   for (const PathResult& p : result.paths) {
@@ -135,7 +185,10 @@ void WriteFailureDetail(std::ostream& out, const CaseResult& r) {
   for (const std::string& d : r.disagreements) {
     out << "    agreement: " << d << "\n";
   }
-  out << "    case: " << CaseToJson(r.named).dump() << "\n";
+  json c = CaseToJson(r.named);
+  AddFeatureFields(r, c);
+  out << "    case: " << c.dump(-1, ' ', false, json::error_handler_t::replace)
+      << "\n";
 }
 
 // --- SVG ---------------------------------------------------------------------
@@ -322,6 +375,86 @@ std::vector<ClassSummary> Summarize(const std::vector<CaseResult>& results) {
   return rows;
 }
 
+std::vector<FeatureSummary> SummarizeFeatures(
+    const std::vector<CaseResult>& results) {
+  std::vector<FeatureSummary> rows(kNumFeatures + 1);
+  for (int k = 0; k < kNumFeatures; ++k) {
+    rows[k].feature = static_cast<Feature>(k);
+  }
+  for (const CaseResult& r : results) {
+    const int k = static_cast<int>(r.feature());
+    bool limited = false;
+    std::size_t answers = 0;
+    for (const PathResult& p : r.paths) {
+      if (!p.answered) continue;
+      ++answers;
+      limited = limited || p.report.expected_outcome == Outcome::kLimited;
+    }
+    for (int row : {k, kNumFeatures}) {
+      FeatureSummary& s = rows[row];
+      ++s.cases;
+      (r.passed() ? s.passed : s.failed) += 1;
+      s.answers += answers;
+      s.skipped_paths += r.skipped.size();
+      s.expected_limited += limited ? 1 : 0;
+    }
+  }
+  return rows;
+}
+
+namespace {
+
+// Failed paths per check, over the run.
+std::vector<std::size_t> FailedChecks(const std::vector<CaseResult>& results) {
+  std::vector<std::size_t> counts(kNumChecks, 0);
+  for (const CaseResult& r : results) {
+    for (const PathResult& p : r.paths) {
+      if (!p.answered) continue;
+      for (int k = 0; k < kNumChecks; ++k) {
+        if (p.report.Failed(static_cast<Check>(k))) ++counts[k];
+      }
+    }
+  }
+  return counts;
+}
+
+void WriteFeatureTable(std::ostream& out,
+                       const std::vector<CaseResult>& results) {
+  out << "\n"
+      << Pad("feature", 20, false) << Pad("cases", 8) << Pad("pass", 8)
+      << Pad("fail", 6) << Pad("answers", 10) << Pad("skipped paths", 15)
+      << Pad("limited", 9) << "\n";
+  const std::vector<FeatureSummary> rows = SummarizeFeatures(results);
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const FeatureSummary& s = rows[k];
+    const bool total = k == rows.size() - 1;
+    if (total) out << std::string(76, '-') << "\n";
+    out << Pad(total ? "total" : std::string(FeatureName(s.feature)), 20, false)
+        << Pad(std::to_string(s.cases), 8) << Pad(std::to_string(s.passed), 8)
+        << Pad(std::to_string(s.failed), 6)
+        << Pad(std::to_string(s.answers), 10)
+        << Pad(std::to_string(s.skipped_paths), 15)
+        << Pad(std::to_string(s.expected_limited), 9) << "\n";
+  }
+  out << "(answers: paths answered and verified; skipped: SolveBatch cannot "
+         "carry limits, stretch, soften or a reference direction other than "
+         "+x, and Solve3Batch (no bend_normal) is not a path; limited: cases "
+         "expected LIMITED)\n";
+  const std::vector<std::size_t> failed = FailedChecks(results);
+  std::vector<std::string> parts;
+  for (int k = 0; k < kNumChecks; ++k) {
+    if (failed[k] > 0) {
+      parts.push_back(
+          text::Cat(CheckName(static_cast<Check>(k)), " ", failed[k]));
+    }
+  }
+  if (!parts.empty()) {
+    out << "failed checks (answers): " << text::Join(parts, ", ") << "\n";
+  }
+}
+
+}  // namespace
+
 void WriteText(std::ostream& out, const RunInfo& info,
                const std::vector<CaseResult>& results, std::size_t worst) {
   std::vector<std::string> parts;
@@ -364,7 +497,9 @@ void WriteText(std::ostream& out, const RunInfo& info,
         << "\n";
   }
   out << "(errors relative: positions to |root|_1 + upper + lower, miss gaps "
-         "(claimed - numerical optimum) to upper + lower)\n";
+         "(claimed - numerical optimum) to upper + lower; 3D cases are "
+         "classified in their bend plane)\n";
+  WriteFeatureTable(out, results);
 
   std::vector<std::size_t> failing;
   for (std::size_t i = 0; i < results.size(); ++i) {
@@ -433,6 +568,22 @@ absl::Status WriteJson(const std::string& path, const RunInfo& info,
          {"median_ceres_seconds", s.median_ceres_seconds}});
   }
   summary.back()["edge_class"] = "total";
+  json features = json::array();
+  for (const FeatureSummary& s : SummarizeFeatures(results)) {
+    features.push_back({{"feature", FeatureName(s.feature)},
+                        {"cases", s.cases},
+                        {"passed", s.passed},
+                        {"failed", s.failed},
+                        {"answers", s.answers},
+                        {"skipped_paths", s.skipped_paths},
+                        {"expected_limited", s.expected_limited}});
+  }
+  features.back()["feature"] = "total";
+  json checks = json::object();
+  const std::vector<std::size_t> failed_checks = FailedChecks(results);
+  for (int k = 0; k < kNumChecks; ++k) {
+    checks[std::string(CheckName(static_cast<Check>(k)))] = failed_checks[k];
+  }
   std::size_t failed = 0;
   for (const CaseResult& r : results) failed += r.passed() ? 0 : 1;
   const auto dump = [](const json& j) {
@@ -440,7 +591,9 @@ absl::Status WriteJson(const std::string& path, const RunInfo& info,
   };
   out << "{\"tool\":\"ik-verify\",\"run\":" << dump(InfoToJson(info))
       << ",\"cases_total\":" << results.size() << ",\"cases_failed\":" << failed
-      << ",\"summary\":" << dump(summary) << ",\"cases\":[";
+      << ",\"summary\":" << dump(summary)
+      << ",\"feature_summary\":" << dump(features)
+      << ",\"failed_checks\":" << dump(checks) << ",\"cases\":[";
   for (std::size_t i = 0; i < results.size(); ++i) {
     out << (i ? ",\n" : "\n") << dump(CaseResultToJson(results[i]));
   }

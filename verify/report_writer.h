@@ -18,6 +18,7 @@ namespace ik::verify {
 // What was run, for the headers of every output.
 struct RunInfo {
   std::string source;  // AnswerSource::Describe()
+  // All built-in catalogues: planar, FeatureCatalogue(), Catalogue3().
   std::size_t catalogue_cases = 0;
   std::size_t random_cases = 0;
   std::uint64_t seed = 0;
@@ -43,9 +44,27 @@ struct ClassSummary {
 // (its edge_class is meaningless).
 std::vector<ClassSummary> Summarize(const std::vector<CaseResult>& results);
 
-// The summary table, then up to `worst` failing cases in full (and the names
-// of up to 100 more), then the largest position errors and miss gaps among
-// the passing cases.
+// One row of the feature table (what the cases exercise).
+struct FeatureSummary {
+  Feature feature = Feature::kPlanar;
+  std::size_t cases = 0;
+  std::size_t passed = 0;
+  std::size_t failed = 0;
+  // Answers checked (paths answered), and paths left out because they cannot
+  // carry the case (SolveBatch with limits/stretch/soften or a reference
+  // direction other than +x).
+  std::size_t answers = 0;
+  std::size_t skipped_paths = 0;
+  // Cases whose expected outcome is LIMITED (limits only).
+  std::size_t expected_limited = 0;
+};
+// One row per feature (in Feature order, all seven), then the total row.
+std::vector<FeatureSummary> SummarizeFeatures(
+    const std::vector<CaseResult>& results);
+
+// The summary tables (by edge class, by feature, failed checks), then up to
+// `worst` failing cases in full (and the names of up to 100 more), then the
+// largest position errors and miss gaps among the passing cases.
 void WriteText(std::ostream& out, const RunInfo& info,
                const std::vector<CaseResult>& results, std::size_t worst);
 
