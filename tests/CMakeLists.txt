@@ -72,7 +72,7 @@ endforeach()
 # deliberately wrong IkService), in process and with case files; and ikd's
 # live shadow verification (--verify-sample).
 add_executable(faulty_ikd faulty_ikd.cc)
-target_link_libraries(faulty_ikd PRIVATE ik::proto ik::solver gRPC::grpc++)
+target_link_libraries(faulty_ikd PRIVATE ik::service ik::proto ik::solver gRPC::grpc++)
 ik_test(ik_verify_test SOURCES ik_verify_test.cc
         LIBS ik_test_support ik::proto nlohmann_json::nlohmann_json)
 add_dependencies(ik_verify_test ik-verify faulty_ikd ikd)

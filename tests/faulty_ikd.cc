@@ -1,6 +1,10 @@
 // A deliberately wrong ik.v1.IkService for testing ik-verify: answers like
 // ikd (the analytic solver) but corrupts one class of answer, chosen with
 // --fault, on every RPC (or only on SolveBatch with --fault batch_only).
+// Requests with limits, stretch or soften are solved with them (ikd's own
+// conversion), except that --fault ignore_limits drops the limits; Solve3 and
+// Solve3Stream answer as ikd does (server/solve3_handlers.h), except that
+// --fault spatial_elbow_angle adds 0.1 rad to every elbow_angle.
 //
 //   faulty_ikd --listen 127.0.0.1:0 --fault opposite_bend
 // prints "faulty_ikd listening grpc=HOST:PORT fault=NAME" on stderr once
@@ -15,6 +19,8 @@
 
 #include "grpcpp/grpcpp.h"
 #include "ik/v1/ik.grpc.pb.h"
+#include "server/proto_convert.h"
+#include "server/solve3_handlers.h"
 #include "solver/forward_kinematics.h"
 #include "solver/two_bone_solver.h"
 
@@ -28,7 +34,9 @@ const std::set<std::string> kFaults = {"none",
                                        "miss_distance",
                                        "positions",
                                        "nan",
-                                       "batch_only"};
+                                       "batch_only",
+                                       "ignore_limits",
+                                       "spatial_elbow_angle"};
 
 ik::Limb2 LimbOf(const ik::v1::Limb2& l) {
   return {{l.root().x(), l.root().y()}, l.upper_length(), l.lower_length()};
@@ -124,21 +132,49 @@ class FaultyService final : public ik::v1::IkService::Service {
     return grpc::Status::OK;
   }
 
+  grpc::Status Solve3(grpc::ServerContext*,
+                      const ik::v1::Solve3Request* request,
+                      ik::v1::Solve3Response* response) override {
+    return Answer3(*request, response);
+  }
+
+  grpc::Status Solve3Stream(
+      grpc::ServerContext*,
+      grpc::ServerReaderWriter<ik::v1::Solve3Response, ik::v1::Solve3Request>*
+          stream) override {
+    ik::v1::Solve3Request request;
+    while (stream->Read(&request)) {
+      ik::v1::Solve3Response response;
+      if (grpc::Status s = Answer3(request, &response); !s.ok()) return s;
+      if (!stream->Write(response)) break;
+    }
+    return grpc::Status::OK;
+  }
+
  private:
   void Answer(const ik::v1::SolveRequest& request,
               ik::v1::SolveResponse* response) const {
     const ik::Limb2 limb = LimbOf(request.limb());
     const ik::Vec2 target{request.target().x(), request.target().y()};
-    ik::Solution2 s =
-        ik::SolveTwoBone(limb, target,
-                         OptionsOf(request.bend(), request.tolerance(),
-                                   {request.reference_direction().x(),
-                                    request.reference_direction().y()}));
+    ik::SolveOptions options = ik::server::ToSolveOptions(request);
+    if (fault_ == "ignore_limits") options.limits.reset();
+    ik::Solution2 s = ik::SolveTwoBone(limb, target, options);
     if (fault_ != "batch_only") Corrupt(fault_, limb, target, s);
     response->set_outcome(static_cast<ik::v1::Outcome>(s.outcome));
     ToProto(s.pose, response->mutable_pose());
     response->set_miss_distance(s.miss_distance);
     if (s.has_other_pose) ToProto(s.other_pose, response->mutable_other_pose());
+    response->set_stretch_factor(s.stretch_factor);
+    response->set_soften_distance(s.soften_distance);
+  }
+
+  grpc::Status Answer3(const ik::v1::Solve3Request& request,
+                       ik::v1::Solve3Response* response) const {
+    grpc::Status status = ik::server::HandleSolve3(request, response);
+    if (status.ok() && fault_ == "spatial_elbow_angle") {
+      response->set_elbow_angle(response->elbow_angle() + 0.1);
+    }
+    return status;
   }
 
   std::string fault_;

@@ -116,6 +116,38 @@ void ExpectOutputs(const std::string& json_path, const std::string& svg_path,
   }
 }
 
+// Every feature row (limits, stretch, soften, 3D...) of a passing run has
+// cases, all passed; 3D and feature cases are part of the default run.
+void ExpectEveryFeatureCoveredAndPassing(const json& j) {
+  ASSERT_TRUE(j.contains("feature_summary")) << "no feature_summary";
+  std::set<std::string> seen;
+  for (const json& row : j["feature_summary"]) {
+    const std::string feature = row["feature"];
+    seen.insert(feature);
+    EXPECT_GT(row["cases"].get<std::size_t>(), 0u) << feature;
+    EXPECT_EQ(row["passed"], row["cases"]) << feature;
+    EXPECT_EQ(row["failed"], 0u) << feature;
+  }
+  EXPECT_EQ(seen,
+            (std::set<std::string>{"planar", "limits", "stretch", "soften",
+                                   "3d", "3d_stretch", "3d_soften", "total"}));
+  std::size_t spatial = 0, limited = 0, features = 0;
+  for (const json& c : j["cases"]) {
+    const std::string feature = c["feature"];
+    if (feature != "planar") ++features;
+    if (c.contains("case3")) ++spatial;
+    if (c["expected"] == "limited") ++limited;
+    // SolveBatch cannot carry limits, stretch or soften: recorded, not
+    // silently left out.
+    if (feature == "limits" || feature == "stretch" || feature == "soften") {
+      EXPECT_EQ(c["skipped_paths"], json::array({"SolveBatch"})) << c.dump();
+    }
+  }
+  EXPECT_GT(spatial, 0u);
+  EXPECT_GT(limited, 0u);
+  EXPECT_GT(features, spatial);
+}
+
 // The names of the checks that failed anywhere in the run, per path.
 std::map<std::string, std::set<std::string>> FailedChecks(const json& j) {
   std::map<std::string, std::set<std::string>> checks;
@@ -198,6 +230,8 @@ TEST(IkVerifyTest, InProcessCatalogueAndRandomPass) {
   const std::size_t total = j["cases_total"];
   EXPECT_GT(total, 3000u);
   ExpectOutputs(json_path, svg_path, total, 0);
+  ExpectEveryFeatureCoveredAndPassing(j);
+  EXPECT_NE(r.stdout_text.find("3d_stretch"), std::string::npos);
 }
 
 TEST(IkVerifyTest, RealIkdPassesThroughAllThreeRpcs) {
@@ -218,9 +252,10 @@ TEST(IkVerifyTest, RealIkdPassesThroughAllThreeRpcs) {
       EXPECT_TRUE(p["answered"].get<bool>()) << c.dump();
     }
   }
-  EXPECT_EQ(rpcs,
-            (std::set<std::string>{"Solve", "SolveBatch", "SolveStream"}));
+  EXPECT_EQ(rpcs, (std::set<std::string>{"Solve", "SolveBatch", "SolveStream",
+                                         "Solve3", "Solve3Stream"}));
   ExpectOutputs(json_path, svg_path, j["cases_total"], 0);
+  ExpectEveryFeatureCoveredAndPassing(j);
 }
 
 TEST(IkVerifyTest, FaultlessFaultyServerPasses) {
@@ -276,6 +311,8 @@ INSTANTIATE_TEST_SUITE_P(
         FaultCase{"miss_distance", "SolveStream", "miss_distance"},
         FaultCase{"positions", "SolveBatch", "forward_kinematics"},
         FaultCase{"nan", "Solve", "finite"},
+        FaultCase{"ignore_limits", "Solve", "limits"},
+        FaultCase{"spatial_elbow_angle", "Solve3Stream", "elbow_angle"},
         // Only SolveBatch is wrong: the paths disagree, and it alone fails.
         FaultCase{"batch_only", "agreement", "agreement"}),
     [](const ::testing::TestParamInfo<FaultCase>& info) {
