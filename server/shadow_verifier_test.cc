@@ -42,6 +42,8 @@ v1::SolveResponse RightAnswer(const v1::SolveRequest& request) {
   fill(claim.pose, response.mutable_pose());
   response.set_miss_distance(claim.miss_distance);
   if (claim.other_pose) fill(*claim.other_pose, response.mutable_other_pose());
+  response.set_stretch_factor(claim.stretch_factor.value_or(1.0));
+  response.set_soften_distance(claim.soften_distance.value_or(0.0));
   return response;
 }
 
@@ -118,6 +120,44 @@ TEST_F(ShadowVerifierTest, RightAnswersPass) {
   EXPECT_EQ(Sample(registry_, "ik_verification_duration_seconds"),
             static_cast<double>(verifier.passed()));
   EXPECT_TRUE(Lines().empty());
+}
+
+// Requests with limits, stretch or soften are verified by their own rules:
+// right answers pass (no false failures), and a wrong stretch factor or a
+// pose outside the limits fails.
+TEST_F(ShadowVerifierTest, LimitsStretchAndSoftenAreVerified) {
+  ShadowVerifier verifier(Logging(1.0), registry_);
+  const std::vector<verify::NamedCase> cases = verify::FeatureCatalogue();
+  ASSERT_FALSE(cases.empty());
+  for (const verify::NamedCase& c : cases) {
+    const v1::SolveRequest request = verify::ToSolveRequest(c.c);
+    verifier.MaybeVerify(request, RightAnswer(request));
+  }
+  verifier.Flush();
+  EXPECT_EQ(verifier.passed(), cases.size());
+  EXPECT_EQ(verifier.failed(), 0u) << (Lines().empty() ? "" : Lines()[0]);
+
+  verify::Case stretched;
+  stretched.limb = {{0, 0}, 104, 185};
+  stretched.target = {400, 0};
+  stretched.stretch = {true, 1.5};
+  const v1::SolveRequest stretch_request = verify::ToSolveRequest(stretched);
+  v1::SolveResponse wrong_factor = RightAnswer(stretch_request);
+  wrong_factor.set_stretch_factor(1.0);
+  verifier.MaybeVerify(stretch_request, wrong_factor);
+
+  verify::Case limited;
+  limited.limb = {{0, 0}, 104, 185};
+  limited.target = {150, 160};
+  limited.limits = verify::JointLimits{-3.14, 3.14, -0.3, 0.3};
+  const v1::SolveRequest limits_request = verify::ToSolveRequest(limited);
+  verify::Case unlimited = limited;
+  unlimited.limits.reset();
+  // The unlimited answer bends by ~1.49 rad, outside [-0.3, 0.3].
+  verifier.MaybeVerify(limits_request,
+                       RightAnswer(verify::ToSolveRequest(unlimited)));
+  verifier.Flush();
+  EXPECT_EQ(verifier.failed(), 2u);
 }
 
 TEST_F(ShadowVerifierTest, WrongAnswerFailsAndLogsAReplayableLine) {
