@@ -5,6 +5,15 @@
 //   ik-verify --server 127.0.0.1:50051 --json run.json --svg run.svg
 //   ik-verify --server 127.0.0.1:50051 --cases failures.jsonl --no-catalogue
 //
+// By default every run checks the planar catalogue, FeatureCatalogue() (joint
+// limits, stretch, soften) and Catalogue3() (3D limbs with a pole); --random N
+// adds N - 2 * (N / 4) planar cases, N / 4 with limits/stretch/soften and
+// N / 4 in 3D. Planar cases go through Solve, SolveBatch (only those it can
+// carry: no limits/stretch/soften, reference direction +x; the others are
+// reported as skipped) and SolveStream; 3D cases through Solve3 and
+// Solve3Stream (in process: SolveTwoBone / SolveTwoBoneBatch /
+// SolveTwoBone3).
+//
 // Exit codes: 0 every case passed; 1 some case failed; 2 could not run (bad
 // flags, unreadable case file, server unreachable, output not writable).
 #include <unistd.h>

@@ -663,7 +663,21 @@ absl::Status WriteSvg(const std::string& path, const RunInfo& info,
   svg << "<circle cx=\"" << F(lx + 4)
       << "\" cy=\"38\" r=\"4\" fill=\"none\" stroke=\"#555555\"/><text x=\""
       << F(lx + 12) << "\" y=\"42\" font-size=\"11\">beyond the view, on its "
-      << "ray</text>\n</g>\n";
+      << "ray</text>\n";
+  // What the cases exercise; 3D cases are drawn in their bend plane (root at
+  // the panel's centre, target on +x).
+  std::vector<FeatureSummary> feature_rows = SummarizeFeatures(results);
+  feature_rows.pop_back();  // the total row
+  std::vector<std::string> features;
+  for (const FeatureSummary& s : feature_rows) {
+    if (s.cases == 0) continue;
+    features.push_back(text::Cat(FeatureName(s.feature), " ", s.cases, " (",
+                                 s.failed, " failed)"));
+  }
+  svg << "<text class=\"features\" x=\"8\" y=\"54\" font-size=\"10\">"
+      << Escape(text::Cat("features: ", text::Join(features, ", "),
+                          "; 3D targets drawn in their bend plane"))
+      << "</text>\n</g>\n";
 
   std::size_t panel = 0;
   const auto origin = [&](std::size_t p) {
