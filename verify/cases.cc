@@ -147,6 +147,33 @@ absl::StatusOr<NamedCase> Assemble(
       return absl::InvalidArgumentError(text::Cat("bad bend '", *bend, "'"));
     c.bend = *b;
   }
+  // Optional features: all four limits or none; stretch_max_ratio enables
+  // stretch; soften.
+  constexpr const char* kLimitFields[] = {"shoulder_min", "shoulder_max",
+                                          "elbow_min", "elbow_max"};
+  double limits[4];
+  int present = 0;
+  for (int i = 0; i < 4; ++i) {
+    absl::StatusOr<std::optional<double>> v = number(kLimitFields[i]);
+    if (!v.ok()) return v.status();
+    if (v->has_value()) {
+      limits[i] = **v;
+      ++present;
+    }
+  }
+  if (present != 0 && present != 4) {
+    return absl::InvalidArgumentError(
+        "limits need all of shoulder_min, shoulder_max, elbow_min, elbow_max");
+  }
+  if (present == 4) {
+    c.limits = JointLimits{limits[0], limits[1], limits[2], limits[3]};
+  }
+  absl::StatusOr<std::optional<double>> ratio = number("stretch_max_ratio");
+  if (!ratio.ok()) return ratio.status();
+  if (ratio->has_value()) c.stretch = {true, **ratio};
+  absl::StatusOr<std::optional<double>> soften = number("soften");
+  if (!soften.ok()) return soften.status();
+  c.soften = soften->value_or(0.0);
   if (name) named.name = *name;
   if (absl::Status valid = ValidateCase(c); !valid.ok()) return valid;
   return named;
@@ -606,17 +633,26 @@ absl::StatusOr<std::vector<NamedCase>> LoadCases(const std::string& path) {
 
 json CaseToJson(const NamedCase& named) {
   const Case& c = named.c;
-  return json{{"name", named.name},
-              {"root_x", c.limb.root.x},
-              {"root_y", c.limb.root.y},
-              {"upper", c.limb.upper_length},
-              {"lower", c.limb.lower_length},
-              {"target_x", c.target.x},
-              {"target_y", c.target.y},
-              {"bend", BendName(c.bend)},
-              {"tolerance", c.tolerance},
-              {"ref_x", c.reference_direction.x},
-              {"ref_y", c.reference_direction.y}};
+  json out{{"name", named.name},
+           {"root_x", c.limb.root.x},
+           {"root_y", c.limb.root.y},
+           {"upper", c.limb.upper_length},
+           {"lower", c.limb.lower_length},
+           {"target_x", c.target.x},
+           {"target_y", c.target.y},
+           {"bend", BendName(c.bend)},
+           {"tolerance", c.tolerance},
+           {"ref_x", c.reference_direction.x},
+           {"ref_y", c.reference_direction.y}};
+  if (c.limits) {
+    out["shoulder_min"] = c.limits->shoulder_min_rad;
+    out["shoulder_max"] = c.limits->shoulder_max_rad;
+    out["elbow_min"] = c.limits->elbow_min_rad;
+    out["elbow_max"] = c.limits->elbow_max_rad;
+  }
+  if (c.stretch.enabled) out["stretch_max_ratio"] = c.stretch.max_ratio;
+  if (c.soften != 0.0) out["soften"] = c.soften;
+  return out;
 }
 
 absl::StatusOr<NamedCase> CaseFromJson(const json& object) {

@@ -11,6 +11,10 @@
 //   bend       positive | negative             default positive
 //   tolerance  >= 0, 0 = 1e-9 * (upper+lower)  default 0
 //   ref_x      ref_y   reference direction     default 1 0
+//   shoulder_min shoulder_max elbow_min elbow_max
+//              joint limits, radians (all four or none)   default none
+//   stretch_max_ratio  enables stretch, >= 1              default off
+//   soften     in [0, 1]                                  default 0
 // Numbers are decimal (JSONL: as JSON; CSV: anything strtod reads, including
 // hex floats such as 0x1.21p+8 for exact boundary values). Blank lines and
 // lines starting with '#' are skipped; unknown JSON fields are ignored, so a

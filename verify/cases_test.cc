@@ -2,6 +2,7 @@
 #include "verify/cases.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <set>
 #include <string>
@@ -42,6 +43,65 @@ TEST(CaseJsonTest, EveryCatalogueCaseRoundTripsBitForBit) {
     EXPECT_EQ((*parsed)[i].name, catalogue[i].name);
     ExpectSameCase((*parsed)[i].c, catalogue[i].c);
   }
+}
+
+// Limits, stretch and soften survive a case file (JSONL and CSV), so a
+// shadow-verifier failure line of such a request replays as it was asked.
+TEST(CaseJsonTest, FeatureCasesRoundTripInBothFormats) {
+  const std::vector<NamedCase> features = FeatureCatalogue();
+  std::string jsonl;
+  std::string csv =
+      "name,bend,upper,lower,target_x,target_y,shoulder_min,shoulder_max,"
+      "elbow_min,elbow_max,stretch_max_ratio,soften\n";
+  const auto number = [](bool present, double v) {
+    char buffer[40];
+    std::snprintf(buffer, sizeof buffer, "%a", v);
+    return present ? std::string(buffer) : std::string();
+  };
+  for (const NamedCase& named : features) {
+    jsonl += CaseToJson(named).dump() + "\n";
+    const Case& c = named.c;
+    const JointLimits l = c.limits.value_or(JointLimits{});
+    csv += named.name + "," + std::string(BendName(c.bend)) + "," +
+           number(true, c.limb.upper_length) + "," +
+           number(true, c.limb.lower_length) + "," + number(true, c.target.x) +
+           "," + number(true, c.target.y) + "," +
+           number(c.limits.has_value(), l.shoulder_min_rad) + "," +
+           number(c.limits.has_value(), l.shoulder_max_rad) + "," +
+           number(c.limits.has_value(), l.elbow_min_rad) + "," +
+           number(c.limits.has_value(), l.elbow_max_rad) + "," +
+           number(c.stretch.enabled, c.stretch.max_ratio) + "," +
+           number(c.soften != 0.0, c.soften) + "\n";
+  }
+  for (const std::string& text : {jsonl, csv}) {
+    absl::StatusOr<std::vector<NamedCase>> parsed =
+        ParseCases(text, CaseFormat::kAuto);
+    ASSERT_TRUE(parsed.ok()) << parsed.status();
+    ASSERT_EQ(parsed->size(), features.size());
+    for (std::size_t i = 0; i < features.size(); ++i) {
+      const Case& a = (*parsed)[i].c;
+      const Case& b = features[i].c;
+      SCOPED_TRACE(features[i].name);
+      ExpectSameCase(a, b);
+      ASSERT_EQ(a.limits.has_value(), b.limits.has_value());
+      if (a.limits) {
+        EXPECT_EQ(a.limits->shoulder_min_rad, b.limits->shoulder_min_rad);
+        EXPECT_EQ(a.limits->shoulder_max_rad, b.limits->shoulder_max_rad);
+        EXPECT_EQ(a.limits->elbow_min_rad, b.limits->elbow_min_rad);
+        EXPECT_EQ(a.limits->elbow_max_rad, b.limits->elbow_max_rad);
+      }
+      // A disabled stretch is written as none.
+      EXPECT_EQ(a.stretch.enabled, b.stretch.enabled);
+      if (b.stretch.enabled) {
+        EXPECT_EQ(a.stretch.max_ratio, b.stretch.max_ratio);
+      }
+      EXPECT_EQ(a.soften, b.soften);
+    }
+  }
+  EXPECT_FALSE(ParseCases(R"({"upper":1,"lower":1,"target_x":1,)"
+                          R"("target_y":0,"shoulder_min":0})",
+                          CaseFormat::kJsonl)
+                   .ok());
 }
 
 TEST(CaseJsonTest, NegativeZeroSurvives) {

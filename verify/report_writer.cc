@@ -104,11 +104,10 @@ json PathToJson(const PathResult& p) {
   return out;
 }
 
-// The case's fields beyond the case-file ones: limits, stretch, soften, and
-// for a spatial case the Solve3 request.
+// The case's fields beyond the case-file ones: its feature, the skipped
+// paths, and for a spatial case the Solve3 request.
 void AddFeatureFields(const CaseResult& result, json& out) {
   out["feature"] = FeatureName(result.feature());
-  const Case& c = result.named.c;
   if (result.spatial) {
     const Case3& s = *result.spatial;
     out["case3"] = {
@@ -116,17 +115,6 @@ void AddFeatureFields(const CaseResult& result, json& out) {
         {"lower", s.limb.lower_length},    {"target", Vec3ToJson(s.target)},
         {"pole", Vec3ToJson(s.pole)},      {"tolerance", s.tolerance}};
   }
-  if (c.limits) {
-    out["limits"] = {{"shoulder_min", c.limits->shoulder_min_rad},
-                     {"shoulder_max", c.limits->shoulder_max_rad},
-                     {"elbow_min", c.limits->elbow_min_rad},
-                     {"elbow_max", c.limits->elbow_max_rad}};
-  }
-  if (c.stretch.enabled || c.stretch.max_ratio != 1.0) {
-    out["stretch"] = {{"enabled", c.stretch.enabled},
-                      {"max_ratio", Finite(c.stretch.max_ratio)}};
-  }
-  if (c.soften != 0.0) out["soften"] = Finite(c.soften);
   json skipped = json::array();
   for (Path p : result.skipped) skipped.push_back(PathName(p));
   out["skipped_paths"] = std::move(skipped);
