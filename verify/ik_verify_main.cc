@@ -5,6 +5,15 @@
 //   ik-verify --server 127.0.0.1:50051 --json run.json --svg run.svg
 //   ik-verify --server 127.0.0.1:50051 --cases failures.jsonl --no-catalogue
 //
+// By default every run checks the planar catalogue, FeatureCatalogue() (joint
+// limits, stretch, soften) and Catalogue3() (3D limbs with a pole); --random N
+// adds N - 2 * (N / 4) planar cases, N / 4 with limits/stretch/soften and
+// N / 4 in 3D. Planar cases go through Solve, SolveBatch (only those it can
+// carry: no limits/stretch/soften, reference direction +x; the others are
+// reported as skipped) and SolveStream; 3D cases through Solve3 and
+// Solve3Stream (in process: SolveTwoBone / SolveTwoBoneBatch /
+// SolveTwoBone3).
+//
 // Exit codes: 0 every case passed; 1 some case failed; 2 could not run (bad
 // flags, unreadable case file, server unreachable, output not writable).
 #include <unistd.h>
@@ -99,15 +108,17 @@ int main(int argc, char** argv) {
                                        "check the analytic library directly");
   server_flag->excludes(in_process_flag);
   app.add_option("--random", random,
-                 "add N random cases (inside, outside, both boundaries of "
-                 "the annulus, near the root)");
+                 "add N random cases: N - 2 * (N / 4) planar ones (inside, "
+                 "outside, both boundaries of the annulus, near the root), "
+                 "N / 4 planar with limits, stretch or soften, N / 4 3D");
   app.add_option("--seed", seed, "seed of the random cases")
       ->capture_default_str();
   app.add_option("--cases", cases_file,
                  "add the cases of a CSV or JSONL file (see verify/cases.h)")
       ->check(CLI::ExistingFile);
   app.add_flag("--no-catalogue", no_catalogue,
-               "leave out the built-in catalogue of edge cases");
+               "leave out the built-in catalogues of edge cases (planar, "
+               "limits/stretch/soften, 3D)");
   app.add_option("--json", json_file, "write every case to this JSON file");
   app.add_option("--svg", svg_file, "draw the workspace to this SVG file");
   app.add_option("--worst", worst, "failing cases shown in full")
@@ -147,18 +158,35 @@ int main(int argc, char** argv) {
   ik::verify::RunInfo info;
   const auto add = [&results](std::vector<ik::verify::NamedCase> cases) {
     for (ik::verify::NamedCase& c : cases) {
-      results.push_back({std::move(c), {}, {}});
+      ik::verify::CaseResult result;
+      result.named = std::move(c);
+      results.push_back(std::move(result));
+    }
+  };
+  const auto add3 = [&results](std::vector<ik::verify::NamedCase3> cases) {
+    for (ik::verify::NamedCase3& c : cases) {
+      results.push_back(ik::verify::SpatialResult(std::move(c)));
     }
   };
   if (!no_catalogue) {
     std::vector<ik::verify::NamedCase> catalogue = ik::verify::Catalogue();
-    info.catalogue_cases = catalogue.size();
+    std::vector<ik::verify::NamedCase> features =
+        ik::verify::FeatureCatalogue();
+    std::vector<ik::verify::NamedCase3> spatial = ik::verify::Catalogue3();
+    info.catalogue_cases = catalogue.size() + features.size() + spatial.size();
     add(std::move(catalogue));
+    add(std::move(features));
+    add3(std::move(spatial));
   }
   if (random > 0) {
+    // A quarter each with limits/stretch/soften and in 3D, the rest planar.
+    const std::size_t features = random / 4;
+    const std::size_t spatial = random / 4;
     info.random_cases = random;
     info.seed = seed;
-    add(ik::verify::RandomCases(random, seed));
+    add(ik::verify::RandomCases(random - features - spatial, seed));
+    add(ik::verify::RandomFeatureCases(features, seed));
+    add3(ik::verify::RandomCases3(spatial, seed));
   }
   if (!cases_file.empty()) {
     absl::StatusOr<std::vector<ik::verify::NamedCase>> loaded =
