@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstddef>
 #include <numbers>
 
@@ -26,6 +27,8 @@ double cos(double) noexcept __attribute__((simd("notinbranch")));
 
 namespace ik::internal {
 namespace {
+
+constexpr double kSmallestNormal = std::numeric_limits<double>::min();
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kHalfPi = std::numbers::pi / 2;
@@ -120,7 +123,9 @@ constexpr std::size_t kChunk = 256;
       const double dx = tx[i] - c.root_x;
       const double dy = ty[i] - c.root_y;
       const double distance = d[i];
-      const double di = distance * c.scale_a * c.scale_b;
+      // As SolveTwoBone: a distance that underflows when scaled stays > 0.
+      const double di =
+          std::max(distance * c.scale_a * c.scale_b, kSmallestNormal);
       const double across = 0.5 * std::sqrt((c.sum - di) * (c.sum + di)) *
                             std::sqrt((di - c.difference) / di) *
                             std::sqrt((di + c.difference) / di);

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "solver/batch_kernel.h"
@@ -61,6 +62,8 @@ struct ScaledGeometry {
   double sin_target;
 };
 
+constexpr double kSmallestNormal = std::numeric_limits<double>::min();
+
 ScaledGeometry Scale(const Limb2& limb, Vec2 target, double tolerance) {
   // Multiplying by 2^-k is exact (and cheaper than ldexp per value); as two
   // factors 2^-(k/2) and 2^-(k - k/2), so that neither overflows even for a
@@ -80,7 +83,11 @@ ScaledGeometry Scale(const Limb2& limb, Vec2 target, double tolerance) {
   g.sum = g.upper + g.lower;
   g.difference = std::abs(g.upper - g.lower);
   const double distance = internal::RobustDistance(dx, dy);
-  g.distance = scaled(distance);
+  // Used only where f < d < s (reached). A distance that underflows when
+  // scaled (a subnormal target beside a unit limb with equal bones, f = 0)
+  // must stay > 0, or the law of cosines divides by zero; the smallest
+  // normal double is far below the pose's rounding.
+  g.distance = std::max(scaled(distance), kSmallestNormal);
   g.unscaled_distance = distance;
   g.unscaled_sum = limb.upper_length + limb.lower_length;
   g.unscaled_difference = std::abs(limb.upper_length - limb.lower_length);

@@ -559,3 +559,30 @@ TEST(TwoBoneSolverTest, BatchAgreesWithSingleSolves) {
 
 }  // namespace
 }  // namespace ik
+
+namespace ik {
+namespace {
+
+// Found by the fuzzer: a subnormal target beside a unit-scale limb with equal
+// bones (f = 0) is REACHED, and its scaled distance underflowed to 0, so the
+// law of cosines divided by zero (NaN). The answer must be finite, reached,
+// and on the target to rounding.
+TEST(TwoBoneSolverTest, SubnormalTargetBesideEqualBonesIsFiniteAndReached) {
+  const Limb2 limb{.root = {0, 0}, .upper_length = 104, .lower_length = 104};
+  for (double y : {4.44659081257122e-323, 4.9406564584124654e-324 * 3}) {
+    SolveOptions options;
+    options.tolerance = 4.9406564584124654e-324;
+    for (Bend bend : {Bend::kPositive, Bend::kNegative}) {
+      options.bend = bend;
+      const Solution2 s = SolveTwoBone(limb, {0, y}, options);
+      EXPECT_EQ(s.outcome, Outcome::kReached) << y;
+      EXPECT_TRUE(std::isfinite(s.pose.shoulder_angle_rad) &&
+                  std::isfinite(s.pose.elbow_angle_rad))
+          << y;
+      EXPECT_LE(s.miss_distance, 1e-12) << y;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ik
