@@ -85,4 +85,15 @@ void ToProto(const Solution2& solution, v1::SolveResponse* out) {
   out->set_soften_distance(solution.soften_distance);
 }
 
+std::span<double> Packed(google::protobuf::RepeatedField<double>* field,
+                         std::size_t n) {
+  field->Resize(static_cast<int>(n), 0.0);
+  return {field->mutable_data(), n};
+}
+
+std::span<const double> View(
+    const google::protobuf::RepeatedField<double>& field) {
+  return {field.data(), static_cast<std::size_t>(field.size())};
+}
+
 }  // namespace ik::server

@@ -5,6 +5,9 @@
 #ifndef IK_SERVER_PROTO_CONVERT_H_
 #define IK_SERVER_PROTO_CONVERT_H_
 
+#include <cstddef>
+#include <span>
+
 #include "ik/v1/ik.pb.h"
 #include "solver/two_bone_solver.h"
 #include "solver/types.h"
@@ -29,6 +32,14 @@ v1::Outcome ToProto(Outcome outcome);
 // Fills `out` from a solution; other_pose is set only when the solution has
 // one.
 void ToProto(const Solution2& solution, v1::SolveResponse* out);
+
+// Packed repeated doubles as spans, so the batch solvers read requests and
+// write answers in place: Packed resizes `field` to `n` (zeros) and returns
+// its storage; View returns a read-only view of `field`.
+std::span<double> Packed(google::protobuf::RepeatedField<double>* field,
+                         std::size_t n);
+std::span<const double> View(
+    const google::protobuf::RepeatedField<double>& field);
 
 }  // namespace ik::server
 

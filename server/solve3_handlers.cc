@@ -12,20 +12,7 @@
 #include "solver/two_bone_3d.h"
 
 namespace ik::server {
-namespace {
-
-// Resizes a packed repeated field to `n` and returns its storage.
-std::span<double> Packed(google::protobuf::RepeatedField<double>* field,
-                         std::size_t n) {
-  field->Resize(static_cast<int>(n), 0.0);
-  return {field->mutable_data(), n};
-}
-
-std::span<const double> View(const google::protobuf::RepeatedField<double>& f) {
-  return {f.data(), static_cast<std::size_t>(f.size())};
-}
-
-}  // namespace
+namespace {}  // namespace
 
 grpc::Status HandleSolve3(const v1::Solve3Request& request,
                           v1::Solve3Response* response) {

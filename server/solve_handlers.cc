@@ -12,13 +12,6 @@
 namespace ik::server {
 namespace {
 
-// Resizes a packed repeated field to `n` and returns its storage.
-std::span<double> Packed(google::protobuf::RepeatedField<double>* field,
-                         std::size_t n) {
-  field->Resize(static_cast<int>(n), 0.0);
-  return {field->mutable_data(), n};
-}
-
 // The chunk [begin, begin + size) of an optional output; empty stays empty.
 std::span<double> Chunk(std::span<double> values, std::size_t begin,
                         std::size_t size) {
@@ -64,8 +57,8 @@ grpc::Status HandleSolveBatch(const v1::SolveBatchRequest& request,
                               : std::span<double>(),
       options.soften > 0.0 ? Packed(response->mutable_soften_distance(), n)
                            : std::span<double>()};
-  const std::span<const double> xs(request.target_x().data(), n);
-  const std::span<const double> ys(request.target_y().data(), n);
+  const std::span<const double> xs = View(request.target_x());
+  const std::span<const double> ys = View(request.target_y());
   for (std::size_t begin = 0; begin < n; begin += kBatchChunk) {
     if (cancelled && cancelled()) {
       response->Clear();
