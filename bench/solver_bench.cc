@@ -1,12 +1,16 @@
 // Solver benchmarks: the scalar analytic solve, the batch kernel on each
 // instruction set, and Orocos KDL's numerical LMA solver on the same planar
-// chain (when KDL is installed), each with its accuracy as a counter.
+// chain (when KDL is installed), each with its accuracy as a counter: the
+// worst distance from a reachable target to the forward kinematics of the
+// returned angles (not the reported end, which for the analytic solver is the
+// target itself).
 #include <cmath>
 #include <random>
 #include <vector>
 
 #include "benchmark/benchmark.h"
 #include "solver/batch_kernel.h"
+#include "solver/forward_kinematics.h"
 #include "solver/two_bone_solver.h"
 
 #ifdef IK_HAVE_KDL
@@ -49,7 +53,18 @@ void BM_SolveScalar(benchmark::State& state) {
     benchmark::DoNotOptimize(s);
     i = (i + 1) & 1023;
   }
+  double worst_reached_miss = 0;
+  for (std::size_t k = 0; k < t.x.size(); ++k) {
+    const Solution2 s = SolveTwoBone(kLimb, {t.x[k], t.y[k]}, {});
+    if (!IsReached(s.outcome)) continue;
+    const Pose2 pose = ForwardKinematics(kLimb, s.pose.shoulder_angle_rad,
+                                         s.pose.elbow_angle_rad);
+    worst_reached_miss =
+        std::max(worst_reached_miss,
+                 std::hypot(pose.end.x - t.x[k], pose.end.y - t.y[k]));
+  }
   state.SetItemsProcessed(state.iterations());
+  state.counters["worst_miss"] = worst_reached_miss;
 }
 BENCHMARK(BM_SolveScalar);
 
@@ -72,7 +87,10 @@ void BM_BatchKernel(benchmark::State& state) {
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (IsReached(outcome[i])) {
-      worst_reached_miss = std::max(worst_reached_miss, miss[i]);
+      const Pose2 pose = ForwardKinematics(kLimb, shoulder[i], elbow[i]);
+      worst_reached_miss =
+          std::max(worst_reached_miss,
+                   std::hypot(pose.end.x - t.x[i], pose.end.y - t.y[i]));
     }
   }
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(n));

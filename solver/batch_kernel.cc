@@ -16,13 +16,11 @@
 #include <cstddef>
 #include <numbers>
 
-// libmvec (glibc >= 2.35) has vector variants of these; declaring them simd
-// lets GCC call _ZGV{b,d,e}N*_* from a vectorised loop. glibc only declares
-// them itself under -ffast-math.
+// libmvec (glibc >= 2.35) has a vector variant of atan2; declaring it simd
+// lets GCC call _ZGV{b,d,e}N2vv_atan2 from a vectorised loop. glibc only
+// declares it itself under -ffast-math.
 extern "C" {
 double atan2(double, double) noexcept __attribute__((simd("notinbranch")));
-double hypot(double, double) noexcept __attribute__((simd("notinbranch")));
-double cos(double) noexcept __attribute__((simd("notinbranch")));
 }
 
 namespace ik::internal {
@@ -31,7 +29,6 @@ namespace {
 constexpr double kSmallestNormal = std::numeric_limits<double>::min();
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kHalfPi = std::numbers::pi / 2;
 
 // Everything about the limb and options that is the same for every target,
 // in the scaled units of SolveTwoBone (longer bone in [1, 2)).
@@ -45,6 +42,9 @@ struct BatchConstants {
   double unscaled_sum, unscaled_difference, unscaled_tolerance;
   double sign;           // +1 or -1: the bend
   double reference_rad;  // shoulder angle when the target is at the root
+  // The end of the target-at-root pose (upper bone along the reference
+  // direction, folded), relative to the root.
+  double at_root_end_dx, at_root_end_dy;
   bool upper_is_longer;
 };
 
@@ -71,6 +71,9 @@ BatchConstants Prepare(const Limb2& limb, const SolveOptions& options) {
   c.reference_rad =
       (ref.x == 0.0 && ref.y == 0.0) ? 0.0 : std::atan2(ref.y, ref.x);
   c.upper_is_longer = limb.upper_length >= limb.lower_length;
+  const double reach_when_folded = limb.upper_length - limb.lower_length;
+  c.at_root_end_dx = reach_when_folded * std::cos(c.reference_rad);
+  c.at_root_end_dy = reach_when_folded * std::sin(c.reference_rad);
   return c;
 }
 
@@ -87,12 +90,20 @@ inline double Wrap(double angle_rad) {
 constexpr std::size_t kChunk = 256;
 
 // The kernel, inlined into one function per instruction set. GCC 12 will not
-// if-convert a loop that also calls functions, so each chunk runs as three
-// loops: (1) the libmvec calls of the geometry, no selects; (2) the outcome
-// table as branch-free selects, no calls; (3) forward kinematics and the
-// miss distance, calls only. Every outcome's pose is formed and the outcome
-// selects among them; lanes of other outcomes may compute NaN or inf, which
-// the selects discard.
+// if-convert a loop that also calls functions, so each chunk runs as separate
+// loops: (0) the distance; (1) the libmvec calls of the geometry, no selects;
+// (2) the outcome table, the angles and the end position as branch-free
+// selects, no calls. Every outcome's pose is formed and the outcome selects
+// among them; lanes of other outcomes may compute NaN or inf, which the
+// selects discard.
+//
+// End positions are the closed form of each pose, not forward kinematics of
+// its angles (which would cost four vector cos per target, more than half
+// the kernel): the reached end is the target itself; a stretched end lies at
+// s along the target ray, a folded one at f; the target-at-root end at
+// upper - lower along the reference direction. Each equals the forward
+// kinematics of the returned angles to rounding (~1e-16 of the limb's size,
+// tested against SolveTwoBone to 1e-12).
 [[gnu::always_inline]] inline void Kernel(
     const BatchConstants& c, std::size_t count,
     const double* __restrict target_x, const double* __restrict target_y,
@@ -147,6 +158,8 @@ constexpr std::size_t kChunk = 256;
     // stores and would stay in the loop.
     const double tolerance = c.unscaled_tolerance, sum = c.unscaled_sum,
                  difference = c.unscaled_difference, sign = c.sign;
+    const double root_x = c.root_x, root_y = c.root_y;
+    const double at_root_dx = c.at_root_end_dx, at_root_dy = c.at_root_end_dy;
     Outcome* __restrict kinds = outcome + begin;
     for (std::size_t i = 0; i < n; ++i) {
       const double di = d[i];
@@ -190,20 +203,22 @@ constexpr std::size_t kChunk = 256;
       shoulder[i] = s;
       elbow[i] = e;
       kinds[i] = static_cast<Outcome>(kind);
-    }
 
-    // (3) Forward kinematics of the chosen angles, as ForwardKinematics does.
-    for (std::size_t i = 0; i < n; ++i) {
-      const double lower_angle = shoulder[i] + elbow[i];
-      const double upper_dx = c.upper_length * cos(shoulder[i]);
-      const double upper_dy = c.upper_length * cos(shoulder[i] - kHalfPi);
-      const double lower_dx = c.lower_length * cos(lower_angle);
-      const double lower_dy = c.lower_length * cos(lower_angle - kHalfPi);
-      const double end_x = c.root_x + (upper_dx + lower_dx);
-      const double end_y = c.root_y + (upper_dy + lower_dy);
+      // The end: the target when reached, else on the target ray (stretched:
+      // at s, folded: at f) or along the reference direction (at the root).
+      // At the root unit_x/unit_y are NaN (0/0); the select discards them.
+      const double dx = tx[i] - root_x, dy = ty[i] - root_y;
+      const double unit_x = dx / di, unit_y = dy / di;
+      double reach = stretched ? sum : difference;
+      double end_dx = reach * unit_x, end_dy = reach * unit_y;
+      end_dx = at_root ? at_root_dx : end_dx;
+      end_dy = at_root ? at_root_dy : end_dy;
+      const bool unreached = stretched | folded | at_root;
+      const double end_x = unreached ? root_x + end_dx : tx[i];
+      const double end_y = unreached ? root_y + end_dy : ty[i];
       end_x_out[begin + i] = end_x;
       end_y_out[begin + i] = end_y;
-      miss_out[begin + i] = hypot(end_x - tx[i], end_y - ty[i]);
+      miss_out[begin + i] = RobustDistance(end_x - tx[i], end_y - ty[i]);
     }
   }
 }

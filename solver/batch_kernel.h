@@ -35,10 +35,10 @@ Isa BestIsa();
 
 // SolveTwoBoneBatch's contract, computed with `isa`'s vector width. The loop
 // is branch-free (every outcome's pose is formed, then selected), with
-// libmvec's vector atan2, hypot and cos; sin(x) is cos(x - pi/2), because
-// GCC fuses sin and cos of one argument into sincos, which has no vector
-// variant. Agrees with SolveTwoBone to ~1e-15 relative (tested to 1e-12):
-// outcomes are equal, angles and positions differ by a few ulps of libmvec.
+// libmvec's vector atan2 for the angles; end positions are each outcome's
+// closed form (the target itself when reached), not forward kinematics of
+// the angles. Agrees with SolveTwoBone to ~1e-15 relative (tested to 1e-12):
+// outcomes are equal, angles and positions differ by a few ulps.
 // Requires IsaSupported(isa).
 void SolveBatchKernel(Isa isa, const Limb2& limb,
                       std::span<const double> target_x,

@@ -60,6 +60,9 @@ struct ScaledGeometry {
   // Unit vector along root->target; (1, 0) when the target is at the root.
   double cos_target;
   double sin_target;
+  // 2^k as two factors (scaled * unscale_a * unscale_b is unscaled).
+  double unscale_a;
+  double unscale_b;
 };
 
 constexpr double kSmallestNormal = std::numeric_limits<double>::min();
@@ -96,6 +99,8 @@ ScaledGeometry Scale(const Limb2& limb, Vec2 target, double tolerance) {
   g.dy = dy;
   g.cos_target = distance > 0.0 ? dx / distance : 1.0;
   g.sin_target = distance > 0.0 ? dy / distance : 0.0;
+  g.unscale_a = 1.0 / scale_a;
+  g.unscale_b = 1.0 / scale_b;
   return g;
 }
 
@@ -114,8 +119,12 @@ double FoldedShoulder(const ScaledGeometry& g, double direction_rad) {
 // angle at the root, cos = along/u, sin = across/u), the elbow of
 //   tan(elbow) = across * d / (along * remaining - across^2),
 // the tangent-sum of the angles the two bones make with the target line.
-void ReachedPoses(const Limb2& limb, const ScaledGeometry& g, Bend bend,
-                  Pose2* pose, Pose2* other_pose) {
+// Positions are closed-form rather than forward kinematics of the angles
+// (which would cost four sincos): the elbow lies `along` the target line and
+// `across` off it, the end is the target. They agree with the forward
+// kinematics of the returned angles to rounding.
+void ReachedPoses(const Limb2& limb, Vec2 target, const ScaledGeometry& g,
+                  Bend bend, Pose2* pose, Pose2* other_pose) {
   const double d = g.distance;
   // In ratio form, so that nothing underflows for a target very close to the
   // root of a limb with (nearly) equal bones, where d^2 would: the factors
@@ -133,18 +142,24 @@ void ReachedPoses(const Limb2& limb, const ScaledGeometry& g, Bend bend,
   const double elbow_rad =
       std::atan2(across * d, along * remaining - across * across);
   const double c = g.cos_target, s = g.sin_target;
-  // A positive bend puts the elbow clockwise of the target line.
-  const double positive_shoulder_rad =
-      std::atan2(s * along - c * across, c * along + s * across);
-  const double negative_shoulder_rad =
-      std::atan2(s * along + c * across, c * along - s * across);
+  // The upper bone (scaled) for each bend: a positive bend puts the elbow
+  // clockwise of the target line.
+  const Vec2 positive_upper{c * along + s * across, s * along - c * across};
+  const Vec2 negative_upper{c * along - s * across, s * along + c * across};
+  const auto make_pose = [&](Vec2 upper, double signed_elbow_rad) {
+    Pose2 p;
+    p.shoulder_angle_rad = WrapAngle(std::atan2(upper.y, upper.x));
+    p.elbow_angle_rad = signed_elbow_rad;
+    p.elbow = {limb.root.x + upper.x * g.unscale_a * g.unscale_b,
+               limb.root.y + upper.y * g.unscale_a * g.unscale_b};
+    p.end = target;
+    return p;
+  };
   const bool positive = bend == Bend::kPositive;
-  *pose = ForwardKinematics(
-      limb, WrapAngle(positive ? positive_shoulder_rad : negative_shoulder_rad),
-      positive ? elbow_rad : -elbow_rad);
-  *other_pose = ForwardKinematics(
-      limb, WrapAngle(positive ? negative_shoulder_rad : positive_shoulder_rad),
-      positive ? -elbow_rad : elbow_rad);
+  *pose = make_pose(positive ? positive_upper : negative_upper,
+                    positive ? elbow_rad : -elbow_rad);
+  *other_pose = make_pose(positive ? negative_upper : positive_upper,
+                          positive ? -elbow_rad : elbow_rad);
 }
 
 Solution2 Answer(Outcome outcome, const Pose2& pose, Vec2 target) {
@@ -227,7 +242,7 @@ Solution2 SolveTable(const Limb2& limb, Vec2 target,
     return Answer(Outcome::kReachedSingular, pose, target);
   }
   Pose2 pose, other_pose;
-  ReachedPoses(limb, g, bend, &pose, &other_pose);
+  ReachedPoses(limb, target, g, bend, &pose, &other_pose);
   Solution2 solution = Answer(Outcome::kReached, pose, target);
   solution.has_other_pose = true;
   solution.other_pose = other_pose;

@@ -36,14 +36,19 @@ void ExpectAnglesInRange(const Pose2& pose) {
   EXPECT_LE(pose.elbow_angle_rad, kPi);
 }
 
-// The pose's positions are the forward kinematics of its angles.
+// The pose's positions agree with the forward kinematics of its angles to
+// rounding (reached poses place elbow and end in closed form, not by forward
+// kinematics): a few ulps of the limb's size.
 void ExpectConsistent(const Limb2& limb, const Pose2& pose) {
   const Pose2 fk =
       ForwardKinematics(limb, pose.shoulder_angle_rad, pose.elbow_angle_rad);
-  EXPECT_EQ(fk.elbow.x, pose.elbow.x);
-  EXPECT_EQ(fk.elbow.y, pose.elbow.y);
-  EXPECT_EQ(fk.end.x, pose.end.x);
-  EXPECT_EQ(fk.end.y, pose.end.y);
+  const double size = std::abs(limb.root.x) + std::abs(limb.root.y) +
+                      limb.upper_length + limb.lower_length;
+  const double allowance = 8 * std::numeric_limits<double>::epsilon() * size;
+  EXPECT_NEAR(fk.elbow.x, pose.elbow.x, allowance);
+  EXPECT_NEAR(fk.elbow.y, pose.elbow.y, allowance);
+  EXPECT_NEAR(fk.end.x, pose.end.x, allowance);
+  EXPECT_NEAR(fk.end.y, pose.end.y, allowance);
 }
 
 // Golden values of the classic tutorial triangle (sides 104, 185, 225): 0.9502
