@@ -12,8 +12,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <cstddef>
+#include <limits>
 #include <numbers>
 
 // libmvec (glibc >= 2.35) has a vector variant of atan2; declaring it simd
@@ -85,17 +85,57 @@ inline double Wrap(double angle_rad) {
   return wrapped;
 }
 
-// Targets per pass of the kernel: the three loops below share scratch arrays
-// this long, which stay in L1 (9 arrays x 8 bytes x 256 = 18 KiB).
+// Targets per pass of the kernel: the loops below share scratch arrays this
+// long, which stay in L1 (7 arrays x 8 bytes x 256 = 14 KiB).
 constexpr std::size_t kChunk = 256;
 
+// The outcome table for an unscaled distance; first matching row wins.
+// Bitwise & and | (not && and ||) keep the masks branch-free; the outcome
+// masks (at_root, too_far, too_close, singular, else reached) are exclusive.
+// Filled through a reference: returned by value, GCC 12 keeps the struct in
+// memory and the loop that uses it no longer vectorises.
+struct Classified {
+  bool at_root, too_far, too_close, singular;
+  bool stretched;  // too far, or singular nearer the stretched boundary
+  bool folded;     // too close, or singular nearer the folded boundary
+  bool reached;    // none of the above
+};
+[[gnu::always_inline]] inline void Classify(double distance, double tolerance,
+                                            double sum, double difference,
+                                            Classified& k) {
+  const bool at_root = distance <= tolerance;
+  // Gaps against the tolerance, exactly as SolveTwoBone classifies.
+  const bool too_far = (distance - sum > tolerance) & !at_root;
+  const bool too_close =
+      (difference - distance > tolerance) & !at_root & !too_far;
+  const double stretch_gap = std::abs(distance - sum);
+  const double fold_gap = std::abs(distance - difference);
+  const double nearest_gap = stretch_gap < fold_gap ? stretch_gap : fold_gap;
+  const bool singular =
+      (nearest_gap <= tolerance) & !at_root & !too_far & !too_close;
+  const bool singular_stretched = singular & (stretch_gap <= fold_gap);
+  k.at_root = at_root;
+  k.too_far = too_far;
+  k.too_close = too_close;
+  k.singular = singular;
+  k.stretched = too_far | singular_stretched;
+  k.folded = too_close | (singular & !singular_stretched);
+  k.reached = !(at_root | too_far | too_close | singular);
+}
+
 // The kernel, inlined into one function per instruction set. GCC 12 will not
-// if-convert a loop that also calls functions, so each chunk runs as separate
-// loops: (0) the distance; (1) the libmvec calls of the geometry, no selects;
-// (2) the outcome table, the angles and the end position as branch-free
-// selects, no calls. Every outcome's pose is formed and the outcome selects
-// among them; lanes of other outcomes may compute NaN or inf, which the
-// selects discard.
+// if-convert a loop that also calls functions, so each chunk runs as three
+// loops: (1) geometry and outcome table, branch-free selects, no calls,
+// ending in the arguments of the two atan2 calls; (2) the two libmvec atan2
+// calls, nothing else; (3) the angles, outcome and end position as
+// branch-free selects, no calls. Every outcome's pose is formed and the
+// outcome selects among them; lanes of other outcomes may compute NaN or inf,
+// which the selects discard.
+//
+// Two atan2 per target: the shoulder's is the reached pose's upper-bone
+// direction, or for every other outcome the target direction (stretched and
+// folded poses lie on the target ray), selected before the call; the elbow's
+// is the reached interior angle.
 //
 // End positions are the closed form of each pose, not forward kinematics of
 // its angles (which would cost four vector cos per target, more than half
@@ -110,96 +150,87 @@ constexpr std::size_t kChunk = 256;
     Outcome* __restrict outcome, double* __restrict shoulder_out,
     double* __restrict elbow_out, double* __restrict miss_out,
     double* __restrict end_x_out, double* __restrict end_y_out) {
-  const double folded_elbow = c.sign * kPi;
+  // The constants as locals: loads through `c` could alias the stores and
+  // would stay in the loops.
+  const double root_x = c.root_x, root_y = c.root_y;
+  const double scale_a = c.scale_a, scale_b = c.scale_b;
+  const double scaled_sum = c.sum, scaled_difference = c.difference;
+  const double sq_difference = c.sq_difference;
+  const double tolerance = c.unscaled_tolerance, sum = c.unscaled_sum,
+               difference = c.unscaled_difference, sign = c.sign;
+  const double at_root_dx = c.at_root_end_dx, at_root_dy = c.at_root_end_dy;
+  const double folded_elbow = sign * kPi;
   const double wrapped_reference = Wrap(c.reference_rad);
   // The longer bone points along the target ray in a folded pose.
   const double folded_offset = c.upper_is_longer ? 0.0 : kPi;
-  alignas(64) double d[kChunk], theta[kChunk], reached_shoulder_raw[kChunk],
-      reached_elbow_mag[kChunk];
+  alignas(64) double d[kChunk], shoulder_y[kChunk], shoulder_x[kChunk],
+      elbow_y[kChunk], elbow_x[kChunk], shoulder_raw[kChunk], elbow_mag[kChunk];
   for (std::size_t begin = 0; begin < count; begin += kChunk) {
     const std::size_t n = std::min(kChunk, count - begin);
     const double* __restrict tx = target_x + begin;
     const double* __restrict ty = target_y + begin;
-    double* __restrict shoulder = shoulder_out + begin;
-    double* __restrict elbow = elbow_out + begin;
 
-    // (0) The distance, exactly as SolveTwoBone computes it (selects, no
-    // calls, so this loop vectorises on its own).
+    // (1) The distance exactly as SolveTwoBone computes it, the ratio-form
+    // Heron of its reached pose, and the atan2 arguments.
     for (std::size_t i = 0; i < n; ++i) {
-      d[i] = RobustDistance(tx[i] - c.root_x, ty[i] - c.root_y);
-    }
-
-    // (1) Geometry: the ratio-form Heron and the two atan2s of SolveTwoBone.
-    for (std::size_t i = 0; i < n; ++i) {
-      const double dx = tx[i] - c.root_x;
-      const double dy = ty[i] - c.root_y;
-      const double distance = d[i];
+      const double dx = tx[i] - root_x;
+      const double dy = ty[i] - root_y;
+      const double distance = RobustDistance(dx, dy);
+      d[i] = distance;
       // As SolveTwoBone: a distance that underflows when scaled stays > 0.
-      const double di =
-          std::max(distance * c.scale_a * c.scale_b, kSmallestNormal);
-      const double across = 0.5 * std::sqrt((c.sum - di) * (c.sum + di)) *
-                            std::sqrt((di - c.difference) / di) *
-                            std::sqrt((di + c.difference) / di);
-      const double offset = c.sq_difference / (2.0 * di);
+      const double scaled = distance * scale_a * scale_b;
+      const double di = scaled > kSmallestNormal ? scaled : kSmallestNormal;
+      const double across =
+          0.5 * __builtin_sqrt((scaled_sum - di) * (scaled_sum + di)) *
+          __builtin_sqrt((di - scaled_difference) / di) *
+          __builtin_sqrt((di + scaled_difference) / di);
+      const double offset = sq_difference / (2.0 * di);
       const double along = offset + 0.5 * di;
       const double remaining = 0.5 * di - offset;
       const double cos_t = dx / distance, sin_t = dy / distance;
-      const double signed_across = c.sign * across;
-      theta[i] = atan2(dy, dx);
-      reached_shoulder_raw[i] = atan2(sin_t * along - cos_t * signed_across,
-                                      cos_t * along + sin_t * signed_across);
-      reached_elbow_mag[i] =
-          atan2(across * di, along * remaining - across * across);
+      const double signed_across = sign * across;
+      Classified k;
+      Classify(distance, tolerance, sum, difference, k);
+      const bool reached = k.reached;
+      shoulder_y[i] = reached ? sin_t * along - cos_t * signed_across : dy;
+      shoulder_x[i] = reached ? cos_t * along + sin_t * signed_across : dx;
+      elbow_y[i] = across * di;
+      elbow_x[i] = along * remaining - across * across;
     }
 
-    // (2) The outcome table; first matching row wins. Bitwise & and | (not
-    // && and ||) keep the masks branch-free; the masks are exclusive. The
-    // constants are copied to locals: loads through `c` could alias the
-    // stores and would stay in the loop.
-    const double tolerance = c.unscaled_tolerance, sum = c.unscaled_sum,
-                 difference = c.unscaled_difference, sign = c.sign;
-    const double root_x = c.root_x, root_y = c.root_y;
-    const double at_root_dx = c.at_root_end_dx, at_root_dy = c.at_root_end_dy;
+    // (2) The vector atan2 calls.
+    for (std::size_t i = 0; i < n; ++i) {
+      shoulder_raw[i] = atan2(shoulder_y[i], shoulder_x[i]);
+      elbow_mag[i] = atan2(elbow_y[i], elbow_x[i]);
+    }
+
+    // (3) Angles, outcome and end position of the selected pose.
+    double* __restrict shoulder = shoulder_out + begin;
+    double* __restrict elbow = elbow_out + begin;
     Outcome* __restrict kinds = outcome + begin;
+    double* __restrict end_x_at = end_x_out + begin;
+    double* __restrict end_y_at = end_y_out + begin;
+    double* __restrict miss = miss_out + begin;
     for (std::size_t i = 0; i < n; ++i) {
       const double di = d[i];
-      const bool at_root = di <= tolerance;
-      // Gaps against the tolerance, exactly as SolveTwoBone classifies.
-      const bool too_far = (di - sum > tolerance) & !at_root;
-      const bool too_close =
-          (difference - di > tolerance) & !at_root & !too_far;
-      const double stretch_gap = std::abs(di - sum);
-      const double fold_gap = std::abs(di - difference);
-      const double nearest_gap =
-          stretch_gap < fold_gap ? stretch_gap : fold_gap;
-      const bool singular =
-          (nearest_gap <= tolerance) & !at_root & !too_far & !too_close;
-      const bool singular_stretched = singular & (stretch_gap <= fold_gap);
-      const bool stretched = too_far | singular_stretched;
-      const bool folded = too_close | (singular & !singular_stretched);
+      Classified k;
+      Classify(di, tolerance, sum, difference, k);
 
-      const double reached_elbow = sign * reached_elbow_mag[i];
-      const double reached_shoulder = Wrap(reached_shoulder_raw[i]);
-      const double stretched_shoulder = Wrap(theta[i]);
-      const double folded_shoulder = Wrap(theta[i] + folded_offset);
-
-      double s = reached_shoulder;
-      s = folded ? folded_shoulder : s;
-      s = stretched ? stretched_shoulder : s;
-      s = at_root ? wrapped_reference : s;
-      double e = reached_elbow;
-      e = (folded | at_root) ? folded_elbow : e;
-      e = stretched ? 0.0 : e;
+      double s = Wrap(shoulder_raw[i] + (k.folded ? folded_offset : 0.0));
+      s = k.at_root ? wrapped_reference : s;
+      double e = sign * elbow_mag[i];
+      e = (k.folded | k.at_root) ? folded_elbow : e;
+      e = k.stretched ? 0.0 : e;
       // A chain of int selects here defeats GCC 12's if-conversion; with
       // exclusive masks, a sum of offsets from kReached is the same value.
       constexpr int kBase = static_cast<int>(Outcome::kReached);
       const int kind =
           kBase +
-          int(singular) *
+          int(k.singular) *
               (static_cast<int>(Outcome::kReachedSingular) - kBase) +
-          int(too_close) * (static_cast<int>(Outcome::kTooClose) - kBase) +
-          int(too_far) * (static_cast<int>(Outcome::kTooFar) - kBase) +
-          int(at_root) * (static_cast<int>(Outcome::kTargetAtRoot) - kBase);
+          int(k.too_close) * (static_cast<int>(Outcome::kTooClose) - kBase) +
+          int(k.too_far) * (static_cast<int>(Outcome::kTooFar) - kBase) +
+          int(k.at_root) * (static_cast<int>(Outcome::kTargetAtRoot) - kBase);
       shoulder[i] = s;
       elbow[i] = e;
       kinds[i] = static_cast<Outcome>(kind);
@@ -209,16 +240,15 @@ constexpr std::size_t kChunk = 256;
       // At the root unit_x/unit_y are NaN (0/0); the select discards them.
       const double dx = tx[i] - root_x, dy = ty[i] - root_y;
       const double unit_x = dx / di, unit_y = dy / di;
-      double reach = stretched ? sum : difference;
+      const double reach = k.stretched ? sum : difference;
       double end_dx = reach * unit_x, end_dy = reach * unit_y;
-      end_dx = at_root ? at_root_dx : end_dx;
-      end_dy = at_root ? at_root_dy : end_dy;
-      const bool unreached = stretched | folded | at_root;
-      const double end_x = unreached ? root_x + end_dx : tx[i];
-      const double end_y = unreached ? root_y + end_dy : ty[i];
-      end_x_out[begin + i] = end_x;
-      end_y_out[begin + i] = end_y;
-      miss_out[begin + i] = RobustDistance(end_x - tx[i], end_y - ty[i]);
+      end_dx = k.at_root ? at_root_dx : end_dx;
+      end_dy = k.at_root ? at_root_dy : end_dy;
+      const double end_x = k.reached ? tx[i] : root_x + end_dx;
+      const double end_y = k.reached ? ty[i] : root_y + end_dy;
+      end_x_at[i] = end_x;
+      end_y_at[i] = end_y;
+      miss[i] = RobustDistance(end_x - tx[i], end_y - ty[i]);
     }
   }
 }
