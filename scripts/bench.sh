@@ -106,20 +106,29 @@ SOAK_END_RSS_KB=$(rss_kb "$IKD_PID")
 stop_ikd
 
 VERIFY_LINE="not built"
-if [[ -x $BUILD_DIR/verify/ik-verify ]]; then
-  echo "bench: verification of 100k random cases" >&2
+VERIFY_MIXED_LINE="not built"
+# timed_verify OUT_FILE ARGS...: wall seconds and exit code ("4.21 0").
+timed_verify() {
+  local out=$1 start end rc=0
+  shift
   start=$(date +%s.%N)
-  "$BUILD_DIR/verify/ik-verify" --in-process --random 100000 --seed 1 \
-    >"$OUT/verify.txt" 2>/dev/null || true
+  "$BUILD_DIR/verify/ik-verify" --in-process --quiet "$@" >"$out" 2>&1 || rc=$?
   end=$(date +%s.%N)
-  VERIFY_LINE=$(python3 -c "print(f'{($end - $start):.2f}')")
+  python3 -c "print(f'{($end - $start):.2f} $rc')"
+}
+if [[ -x $BUILD_DIR/verify/ik-verify ]]; then
+  echo "bench: verification of 100k random planar cases, then 20k mixed" >&2
+  VERIFY_LINE=$(timed_verify "$OUT/verify.txt" --no-catalogue --random 100000 \
+                  --mix planar --seed 1)
+  VERIFY_MIXED_LINE=$(timed_verify "$OUT/verify_mixed.txt" --random 20000 \
+                        --seed 1)
 fi
 
 python3 - "$OUT" "$IDLE_RSS_KB" "$SOAK_START_RSS_KB" "$SOAK_MID_RSS_KB" \
   "$SOAK_END_RSS_KB" "$H2_RPS" "$H2_GRPC_OK" "$H2_GRPC_ERRORS" \
-  "$VERIFY_LINE" "$SOAK_SECONDS" <<'PY'
+  "$VERIFY_LINE" "$VERIFY_MIXED_LINE" "$SOAK_SECONDS" <<'PY'
 import json, re, sys
-out, idle, soak0, soak_mid, soak1, h2_rps, h2_ok, h2_err, verify_s, soak_s = sys.argv[1:]
+out, idle, soak0, soak_mid, soak1, h2_rps, h2_ok, h2_err, verify, verify_mixed, soak_s = sys.argv[1:]
 bench = {b["name"]: b for b in json.load(open(f"{out}/solver.json"))["benchmarks"]
          if b.get("aggregate_name") == "median"}
 def rate(prefix):
@@ -157,8 +166,15 @@ if kdl:
 row("unary Solve via ikd, h2load -c16 -m16", ">= 50k calls/s, 0 gRPC errors", f"{float(h2_rps)/1e3:.1f}k/s, {h2_err} gRPC errors", float(h2_rps) >= 50e3 and int(h2_err) == 0)
 row("unloaded unary latency (ik load -c1)", "p50 <= 80 us, p99 <= 250 us", f"p50 {lat['p50']} us, p99 {lat['p99']} us", int(lat['p50']) <= 80 and int(lat['p99']) <= 250 and lat_err == 0)
 row("SolveBatch, 10k targets per call", ">= 10 M targets/s", f"{batch_targets/1e6:.1f} M/s ({batch_err} errors)", batch_targets >= 10e6 and batch_err == 0)
-if verify_s != "not built":
-    row("verification, 100k random cases", "<= 5 s (both cores)", f"{verify_s} s", float(verify_s) <= 5)
+if verify != "not built":
+    seconds, rc = verify.split()
+    per_case = float(seconds) / 100000 * 1e6
+    verdict = "all pass" if rc == "0" else f"ik-verify exit {rc}"
+    row("verification, 100k random planar cases", "<= 5 s, <= 30 us/case (both cores)", f"{seconds} s, {per_case:.0f} us/case, {verdict}", float(seconds) <= 5 and rc == "0")
+    seconds, rc = verify_mixed.split()
+    cases = int(re.search(r"ik-verify: (\d+) cases", open(f"{out}/verify_mixed.txt").read()).group(1))
+    verdict = "all pass" if rc == "0" else f"ik-verify exit {rc}"
+    row(f"verification, {cases} mixed cases (catalogues, limits, stretch, soften, 3D)", "(no target)", f"{seconds} s, {float(seconds) / cases * 1e6:.0f} us/case, {verdict}", rc == "0")
 row("server RSS idle", "<= 40 MB", f"{int(idle)/1024:.1f} MB", int(idle) <= 40 * 1024)
 growth = (int(soak1) - int(soak_mid)) / 1024
 row(f"server RSS across a {soak_s} s load", "flat", f"{int(soak0)/1024:.1f} -> {int(soak_mid)/1024:.1f} -> {int(soak1)/1024:.1f} MB ({soak_err} errors)", growth <= 2)

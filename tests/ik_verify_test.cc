@@ -333,6 +333,63 @@ TEST(IkVerifyTest, BatchOnlyFaultFailsOnlyTheBatchPath) {
   EXPECT_TRUE(checks.contains("SolveBatch"));
 }
 
+// Drops what depends on timing (keys ending in "seconds") or on the thread
+// count, so that two runs of the same cases compare equal.
+json WithoutTimings(json j) {
+  if (j.is_object()) {
+    json out = json::object();
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      const std::string& key = it.key();
+      const bool timing =
+          key.size() >= 7 && key.compare(key.size() - 7, 7, "seconds") == 0;
+      if (!timing && key != "verify_threads") {
+        out[key] = WithoutTimings(it.value());
+      }
+    }
+    return out;
+  }
+  if (j.is_array()) {
+    json out = json::array();
+    for (json& e : j) out.push_back(WithoutTimings(std::move(e)));
+    return out;
+  }
+  return j;
+}
+
+TEST(IkVerifyTest, ThreadCountDoesNotChangeAnyVerdict) {
+  // More threads than cores, so blocks interleave; every feature is in the
+  // mix (limits and 3D cost more than planar cases, so blocks finish out of
+  // order).
+  const std::string one = TempPath("threads_1.json");
+  const std::string many = TempPath("threads_5.json");
+  const ProcessResult r1 =
+      RunVerify({"--in-process", "--random", "1500", "--seed", "5", "--threads",
+                 "1", "--json", one});
+  const ProcessResult r5 =
+      RunVerify({"--in-process", "--random", "1500", "--seed", "5", "--threads",
+                 "5", "--json", many});
+  ASSERT_EQ(r1.exit_code, 0) << r1.stdout_text << r1.stderr_text;
+  ASSERT_EQ(r5.exit_code, 0) << r5.stdout_text << r5.stderr_text;
+  EXPECT_NE(r5.stdout_text.find("on 5 threads"), std::string::npos)
+      << r5.stdout_text;
+  const json a = ReadJson(one);
+  const json b = ReadJson(many);
+  EXPECT_EQ(a["run"]["verify_threads"], 1);
+  EXPECT_EQ(b["run"]["verify_threads"], 5);
+  EXPECT_EQ(WithoutTimings(a), WithoutTimings(b));
+}
+
+TEST(IkVerifyTest, PlanarMixAddsOnlyPlanarRandomCases) {
+  const std::string path = TempPath("mix_planar.json");
+  const ProcessResult r =
+      RunVerify({"--in-process", "--no-catalogue", "--random", "400", "--mix",
+                 "planar", "--json", path});
+  ASSERT_EQ(r.exit_code, 0) << r.stdout_text << r.stderr_text;
+  const json j = ReadJson(path);
+  ASSERT_EQ(j["cases"].size(), 400u);
+  for (const json& c : j["cases"]) EXPECT_EQ(c["feature"], "planar") << c;
+}
+
 TEST(IkVerifyTest, NoServerCouldNotRun) {
   // Port 1 on loopback: nothing listens there.
   const ProcessResult r = RunVerify(
@@ -348,6 +405,8 @@ TEST(IkVerifyTest, BadFlagsCouldNotRun) {
            {},
            {"--in-process", "--server", "127.0.0.1:1"},
            {"--in-process", "--engine", "bogus"},
+           {"--in-process", "--mix", "spatial"},
+           {"--in-process", "--threads", "-1"},
            {"--in-process", "--random", "minus-one"},
            {"--in-process", "--cases", "/nonexistent/cases.csv"},
            {"--in-process", "--no-catalogue"},

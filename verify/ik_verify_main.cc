@@ -8,9 +8,10 @@
 // By default every run checks the planar catalogue, FeatureCatalogue() (joint
 // limits, stretch, soften) and Catalogue3() (3D limbs with a pole); --random N
 // adds N - 2 * (N / 4) planar cases, N / 4 with limits/stretch/soften and
-// N / 4 in 3D. Planar cases go through Solve, SolveBatch (only those it can
-// carry: no limits/stretch/soften, reference direction +x; the others are
-// reported as skipped) and SolveStream; 3D cases through Solve3 and
+// N / 4 in 3D (--mix planar: all N planar). Verification runs on every
+// hardware thread (--threads). Planar cases go through Solve, SolveBatch (only
+// those it can carry: no limits/stretch/soften, reference direction +x; the
+// others are reported as skipped) and SolveStream; 3D cases through Solve3 and
 // Solve3Stream (in process: SolveTwoBone / SolveTwoBoneBatch /
 // SolveTwoBone3).
 //
@@ -18,10 +19,12 @@
 // flags, unreadable case file, server unreachable, output not writable).
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "CLI/CLI.hpp"
@@ -101,6 +104,8 @@ int main(int argc, char** argv) {
   int deadline_seconds = 120;
   bool quiet = false;
   bool verbose = false;
+  int verify_threads = 0;
+  std::string mix = "all";
 
   auto* server_flag =
       app.add_option("--server", server, "check a live ikd at HOST:PORT");
@@ -110,7 +115,11 @@ int main(int argc, char** argv) {
   app.add_option("--random", random,
                  "add N random cases: N - 2 * (N / 4) planar ones (inside, "
                  "outside, both boundaries of the annulus, near the root), "
-                 "N / 4 planar with limits, stretch or soften, N / 4 3D");
+                 "N / 4 planar with limits, stretch or soften, N / 4 3D "
+                 "(--mix all), or N planar ones (--mix planar)");
+  app.add_option("--mix", mix, "which random cases --random adds")
+      ->check(CLI::IsMember({"all", "planar"}))
+      ->capture_default_str();
   app.add_option("--seed", seed, "seed of the random cases")
       ->capture_default_str();
   app.add_option("--cases", cases_file,
@@ -140,6 +149,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--deadline", deadline_seconds, "seconds per RPC")
       ->check(CLI::Range(1, 86400))
+      ->capture_default_str();
+  app.add_option("--threads", verify_threads,
+                 "threads that verify answers (0 = one per hardware thread; "
+                 "1 with --verbose)")
+      ->check(CLI::Range(0, 256))
       ->capture_default_str();
   app.add_flag("--quiet", quiet, "no progress line on stderr");
   app.add_flag("--verbose", verbose, "let Ceres log (to stderr)");
@@ -180,8 +194,9 @@ int main(int argc, char** argv) {
   }
   if (random > 0) {
     // A quarter each with limits/stretch/soften and in 3D, the rest planar.
-    const std::size_t features = random / 4;
-    const std::size_t spatial = random / 4;
+    const bool all = mix == "all";
+    const std::size_t features = all ? random / 4 : 0;
+    const std::size_t spatial = all ? random / 4 : 0;
     info.random_cases = random;
     info.seed = seed;
     add(ik::verify::RandomCases(random - features - spatial, seed));
@@ -227,6 +242,13 @@ int main(int argc, char** argv) {
                                        ? ik::verify::Engine::kCeresSolver
                                        : ik::verify::Engine::kTinySolver;
   suite.verifier.minimize.verbose = verbose;
+  // --verbose keeps to one thread so that Ceres' iteration logs stay readable.
+  suite.threads =
+      verbose ? 1
+      : verify_threads > 0
+          ? verify_threads
+          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  info.verify_threads = suite.threads;
   Progress progress(!quiet && results.size() >= 2000);
   const auto report = [&progress](std::string_view stage, std::size_t done,
                                   std::size_t total) {

@@ -152,7 +152,8 @@ json InfoToJson(const RunInfo& info) {
           {"seed", info.seed},
           {"file_cases", info.file_cases},
           {"answer_seconds", info.answer_seconds},
-          {"verify_seconds", info.verify_seconds}};
+          {"verify_seconds", info.verify_seconds},
+          {"verify_threads", info.verify_threads}};
 }
 
 // Failing paths of a result, one line each, with every failure's numbers.
@@ -463,7 +464,11 @@ void WriteText(std::ostream& out, const RunInfo& info,
       << Fixed(info.verify_seconds, 2) << " s";
   if (!results.empty()) {
     out << " (" << Fixed(info.verify_seconds / results.size() * 1e6, 1)
-        << " us per case)";
+        << " us per case wall";
+    if (info.verify_threads > 1) {
+      out << " on " << info.verify_threads << " threads";
+    }
+    out << ")";
   }
   out << "\n\n";
   out << Pad("outcome class", 20, false) << Pad("cases", 8) << Pad("pass", 8)

@@ -25,7 +25,8 @@ struct RunInfo {
   std::size_t file_cases = 0;
   std::string engine;
   double answer_seconds = 0.0;  // getting the answers
-  double verify_seconds = 0.0;  // verifying them
+  double verify_seconds = 0.0;  // verifying them (wall time)
+  int verify_threads = 1;       // threads that verified
 };
 
 // One row of the summary table.

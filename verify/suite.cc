@@ -620,8 +620,7 @@ absl::StatusOr<std::unique_ptr<AnswerSource>> ConnectToServer(
 void VerifyResults(const SuiteOptions& options,
                    std::vector<CaseResult>& results,
                    const ProgressFn& progress) {
-  for (std::size_t i = 0; i < results.size(); ++i) {
-    CaseResult& result = results[i];
+  const auto verify_one = [&options](CaseResult& result) {
     const PathResult* reference = nullptr;
     for (PathResult& p : result.paths) {
       if (!p.answered) continue;
@@ -638,10 +637,34 @@ void VerifyResults(const SuiteOptions& options,
               : Disagreement(result.named.c, options, *reference, p);
       if (!d.empty()) result.disagreements.push_back(std::move(d));
     }
-    if (progress && i % kProgressEvery == 0) {
-      progress("verified", i, results.size());
+  };
+  // Blocks small enough to balance the costlier cases (limits, 3D) across
+  // threads, large enough that the shared counter is not contended.
+  constexpr std::size_t kBlock = 64;
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  const auto work = [&] {
+    for (std::size_t begin = next.fetch_add(kBlock); begin < results.size();
+         begin = next.fetch_add(kBlock)) {
+      const std::size_t end = std::min(results.size(), begin + kBlock);
+      for (std::size_t i = begin; i < end; ++i) verify_one(results[i]);
+      const std::size_t before = done.fetch_add(end - begin);
+      if (progress &&
+          before / kProgressEvery != (before + end - begin) / kProgressEvery) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress("verified", before + end - begin, results.size());
+      }
     }
-  }
+  };
+  const int threads =
+      options.threads > 0
+          ? options.threads
+          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> workers;
+  for (int t = 1; t < threads; ++t) workers.emplace_back(work);
+  work();
+  for (std::thread& t : workers) t.join();
   if (progress) progress("verified", results.size(), results.size());
 }
 
