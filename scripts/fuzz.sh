@@ -49,16 +49,21 @@ mkdir -p "$artifacts"
 
 # -max_len lets a batch grow past the kernel's 256-target chunks;
 # -rss_limit_mb bounds ASan's appetite on a shared 2-core machine.
+# libFuzzer's own log (a line per new input, then a long recommended
+# dictionary) goes to a file; only its milestones are echoed, and the whole
+# tail on a finding, so that CI logs keep what matters.
 status=0
 "$build_dir/tests/fuzz/solve_request_fuzzer" \
   -max_total_time="$seconds" -rss_limit_mb=2048 -max_len=8192 -timeout=25 \
   -dict=tests/fuzz/solve_request.dict -artifact_prefix="$artifacts/" \
-  -print_final_stats=1 "$@" "$corpus" 2>&1 | tee "$log" ||
-  status=$?
+  -print_final_stats=1 "$@" "$corpus" >"$log" 2>&1 || status=$?
+grep -E '^(#[0-9]+[[:space:]]+(INITED|DONE)|stat::|INFO: (Seed|Loaded|-max_len))' \
+  "$log" || true
 
 runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
 rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log")
 if ((status != 0)); then
+  tail -n 150 "$log" >&2
   echo "fuzz: FOUND A BUG (exit $status); input saved as:" >&2
   grep -E '^(artifact_prefix|Test unit written)' "$log" >&2 || true
   exit "$status"

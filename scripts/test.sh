@@ -52,6 +52,7 @@ export TSAN_OPTIONS="suppressions=$root/tests/tsan.supp:print_suppressions=0:ign
 total_passed=0
 total_failed=0
 summary=()
+failed_tests=()
 log=$(mktemp "${TMPDIR:-/tmp}/ik-test.XXXXXX")
 trap 'rm -f "$log"' EXIT
 
@@ -83,6 +84,13 @@ run_ctest() {
   failed=$(sed -E 's/.* ([0-9]+) tests? failed.*/\1/' <<<"$line")
   total=$(sed -E 's/.* out of ([0-9]+).*/\1/' <<<"$line")
   record "$name" "$start" $((total - failed)) "$failed"
+  # ctest's closing list ("  37 - Suite.Test (Failed)"), repeated in the
+  # summary so that the names survive when only the end of a long log is kept.
+  local test
+  while IFS= read -r test; do
+    failed_tests+=("$name: $test")
+  done < <(sed -n '/^The following tests FAILED:/,$p' "$log" |
+           grep -E '^[[:space:]]+[0-9]+ - ' | sed -E 's/^[[:space:]]+//')
 }
 
 # build_sanitized NAME DIR SANITIZER [TARGET...]
@@ -132,5 +140,9 @@ fi
 
 echo "=== test.sh: summary (phase, wall time, counts) ==="
 printf '%s\n' "${summary[@]}"
+if ((${#failed_tests[@]})); then
+  echo "failed tests:"
+  printf '  %s\n' "${failed_tests[@]}"
+fi
 echo "$total_passed passed, $total_failed failed"
 ((total_failed == 0))
