@@ -376,13 +376,15 @@ TEST(DeadlineTest, MillionTargetBatchStopsEarlyAtTheClientsDeadline) {
   // The deadline should fall while the server is between chunks. Upload
   // time varies on a busy machine, so steer by what the server reports:
   // "ok" = the deadline came after the batch was done (earlier next time),
-  // "deadline_exceeded" = before it started (later next time).
+  // "deadline_exceeded" = before it started (later next time); once both
+  // sides are known, bisect between them (the window is ~0.1 s here).
   double deadline = (window.start_seconds + window.end_seconds) / 2;
   const double step =
       std::max(0.01, (window.end_seconds - window.start_seconds) / 3);
+  double too_early = -1.0, too_late = -1.0;
   std::string code;
   double cut_seconds = 0.0;
-  for (int attempt = 0; attempt < 12 && code != "cancelled"; ++attempt) {
+  for (int attempt = 0; attempt < 30 && code != "cancelled"; ++attempt) {
     before = after;
     grpc::ClientContext context;
     context.set_deadline(
@@ -402,10 +404,13 @@ TEST(DeadlineTest, MillionTargetBatchStopsEarlyAtTheClientsDeadline) {
     if (code == "cancelled") {
       EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
     } else if (code == "ok") {
-      deadline = std::max(0.005, deadline - step);
+      too_late = deadline;
+      deadline = too_early >= 0.0 ? (too_early + too_late) / 2
+                                  : std::max(0.005, deadline - step);
     } else {
       ASSERT_EQ(code, "deadline_exceeded");
-      deadline += step;
+      too_early = deadline;
+      deadline = too_late >= 0.0 ? (too_early + too_late) / 2 : deadline + step;
     }
   }
   // CANCELLED comes only from the check between chunks: a call whose

@@ -29,8 +29,10 @@ using testing::ProcessResult;
 using testing::RunProcess;
 
 constexpr int kConcurrency = 16;
-// ikd's RSS may grow by at most this over all the runs (allocator caches,
-// gRPC buffers), in MiB.
+// ikd's RSS may grow by at most this over all the measured runs, in MiB,
+// counted from after a warm-up pass of every mode: the warm-up pays for what
+// a first load costs once (gRPC's threads and buffers, allocator caches, and
+// under ASan each new thread's fake stack), so what is left is growth.
 constexpr long kMaxRssGrowthMib = 50;
 
 // "name: <number>" from `ik load`'s report, or -1.
@@ -89,26 +91,38 @@ TEST(LoadTest, ManyClientsForAFixedTimeWithoutErrorsOrGrowth) {
   // call should be refused as busy.
   IkdProcess ikd({"--threads", "4", "--metrics-listen", ""});
   ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
-  const long rss_before = testing::VmRssKib(ikd.pid());
-  ASSERT_GT(rss_before, 0);
+  const long rss_idle = testing::VmRssKib(ikd.pid());
+  ASSERT_GT(rss_idle, 0);
 
   struct Run {
     std::string rpc;
     std::string duration;
     std::string batch_size;
   };
+  const auto load = [&ikd](const Run& run) {
+    return RunProcess(
+        {BinaryPath("client/ik"), "load", "--rpc", run.rpc, "--concurrency",
+         std::to_string(kConcurrency), "--duration", run.duration,
+         "--batch-size", run.batch_size, "--max-calls", "2000000", "--timeout",
+         "10", "--server", ikd.grpc_address()},
+        "", seconds(60));
+  };
+  for (const Run& warm_up :
+       {Run{"solve", "500ms", "1"}, Run{"batch", "500ms", "10000"},
+        Run{"stream", "500ms", "1"}}) {
+    const ProcessResult result = load(warm_up);
+    ASSERT_EQ(result.exit_code, 0) << result.stdout_text << result.stderr_text;
+  }
+  const long rss_before = testing::VmRssKib(ikd.pid());
+  ASSERT_GT(rss_before, 0);
+
   const Run runs[] = {
       {"solve", "3s", "1"}, {"batch", "3s", "10000"}, {"stream", "2s", "1"}};
   for (const Run& run : runs) {
     SpotChecker checker;
     std::atomic<bool> stop{false};
     std::thread checking([&] { checker.Run(ikd.grpc_address(), stop); });
-    const ProcessResult result = RunProcess(
-        {BinaryPath("client/ik"), "load", "--rpc", run.rpc, "--concurrency",
-         std::to_string(kConcurrency), "--duration", run.duration,
-         "--batch-size", run.batch_size, "--max-calls", "2000000", "--timeout",
-         "10", "--server", ikd.grpc_address()},
-        "", seconds(60));
+    const ProcessResult result = load(run);
     stop = true;
     checking.join();
     EXPECT_EQ(result.exit_code, 0) << result.stdout_text << result.stderr_text;
@@ -128,8 +142,10 @@ TEST(LoadTest, ManyClientsForAFixedTimeWithoutErrorsOrGrowth) {
         testing::VmRssKib(ikd.pid()) / 1024);
   }
   const long rss_after = testing::VmRssKib(ikd.pid());
-  std::printf("ikd RSS: %ld MiB before, %ld MiB after\n", rss_before / 1024,
-              rss_after / 1024);
+  std::printf(
+      "ikd RSS: %ld MiB idle, %ld MiB after the warm-up, %ld MiB "
+      "after\n",
+      rss_idle / 1024, rss_before / 1024, rss_after / 1024);
   EXPECT_LT((rss_after - rss_before) / 1024,
             kMaxRssGrowthMib + testing::kSanitizerRssAllowanceMib);
   EXPECT_EQ(ikd.Stop(SIGTERM), 0);
