@@ -1,16 +1,10 @@
 #include "client/batch.h"
 
-#include <algorithm>
-#include <cerrno>
-#include <cstring>
-#include <fstream>
-
+#include "client/batch_driver.h"
 #include "ik/v1/ik.grpc.pb.h"
 
 namespace ik::client {
 namespace {
-
-std::string ErrnoText() { return std::strerror(errno); }
 
 // Sends targets[begin, end) and writes their rows; Ok or Failure.
 CommandResult SolveChunk(ik::v1::IkService::Stub& stub,
@@ -73,57 +67,19 @@ CommandResult SolveChunk(ik::v1::IkService::Stub& stub,
 CommandResult RunBatch(const ConnectionOptions& connection,
                        const BatchOptions& options, std::istream& stdin_stream,
                        std::ostream& stdout_stream) {
-  const bool from_stdin = options.in_path == "-";
-  std::ifstream in_file;
-  if (!from_stdin) {
-    in_file.open(options.in_path);
-    if (!in_file) {
-      return CommandResult::Usage("--in: cannot open '" + options.in_path +
-                                  "': " + ErrnoText());
-    }
-  }
-  const ParseResult<std::vector<Point2>> targets =
-      ReadTargets(from_stdin ? stdin_stream : in_file, options.format);
-  if (!targets.ok()) {
-    return CommandResult::Usage((from_stdin ? "stdin" : options.in_path) +
-                                ": " + targets.error);
-  }
-
-  const bool to_stdout = options.out_path == "-";
-  std::ofstream out_file;
-  if (!to_stdout) {
-    out_file.open(options.out_path, std::ios::out | std::ios::trunc);
-    if (!out_file) {
-      return CommandResult::Usage("--out: cannot open '" + options.out_path +
-                                  "': " + ErrnoText());
-    }
-  }
-  std::ostream& out = to_stdout ? stdout_stream : out_file;
+  BatchFiles files{options.in_path, options.out_path, options.chunk_size, ""};
   if (options.format == BatchFormat::kCsv) {
-    out << CsvResultHeader(options.reach.stretch, options.reach.soften != 0.0);
+    files.header =
+        CsvResultHeader(options.reach.stretch, options.reach.soften != 0.0);
   }
-
   const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
-  const std::size_t total = targets.value.size();
-  const auto chunk =
-      static_cast<std::size_t>(std::max<std::int64_t>(options.chunk_size, 1));
-  for (std::size_t begin = 0; begin < total; begin += chunk) {
-    const std::size_t end = std::min(total, begin + chunk);
-    const CommandResult result =
-        SolveChunk(*stub, connection, options, targets.value, begin, end, out);
-    if (result.code != ExitCode::kOk) {
-      out.flush();
-      return result;
-    }
-    if (!out) break;
-  }
-  out.flush();
-  if (!out) {
-    return CommandResult::Failure(
-        "writing '" + (to_stdout ? std::string("stdout") : options.out_path) +
-        "' failed");
-  }
-  return CommandResult::Ok();
+  return RunBatchFiles(
+      files, stdin_stream, stdout_stream,
+      [&options](std::istream& in) { return ReadTargets(in, options.format); },
+      [&](const std::vector<Point2>& targets, std::size_t begin,
+          std::size_t end, std::ostream& out) {
+        return SolveChunk(*stub, connection, options, targets, begin, end, out);
+      });
 }
 
 }  // namespace ik::client

@@ -3,13 +3,10 @@
 
 #include <google/protobuf/util/json_util.h>
 
-#include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "client/batch_driver.h"
 #include "client/format.h"
 #include "client/options.h"
 #include "ik/v1/ik.grpc.pb.h"
@@ -334,57 +331,20 @@ CommandResult RunBatch3(const ConnectionOptions& connection,
                         const Batch3Options& options,
                         std::istream& stdin_stream,
                         std::ostream& stdout_stream) {
-  const bool from_stdin = options.in_path == "-";
-  std::ifstream in_file;
-  if (!from_stdin) {
-    in_file.open(options.in_path);
-    if (!in_file) {
-      return CommandResult::Usage("--in: cannot open '" + options.in_path +
-                                  "': " + std::strerror(errno));
-    }
-  }
-  const ParseResult<std::vector<Point3>> targets =
-      ReadTargets3(from_stdin ? stdin_stream : in_file, options.format);
-  if (!targets.ok()) {
-    return CommandResult::Usage((from_stdin ? "stdin" : options.in_path) +
-                                ": " + targets.error);
-  }
-  const bool to_stdout = options.out_path == "-";
-  std::ofstream out_file;
-  if (!to_stdout) {
-    out_file.open(options.out_path, std::ios::out | std::ios::trunc);
-    if (!out_file) {
-      return CommandResult::Usage("--out: cannot open '" + options.out_path +
-                                  "': " + std::strerror(errno));
-    }
-  }
-  std::ostream& out = to_stdout ? stdout_stream : out_file;
+  BatchFiles files{options.in_path, options.out_path, options.chunk_size, ""};
   if (options.format == BatchFormat::kCsv) {
-    out << CsvResult3Header(options.limb.stretch_max_ratio.has_value(),
-                            options.limb.soften != 0.0);
+    files.header = CsvResult3Header(options.limb.stretch_max_ratio.has_value(),
+                                    options.limb.soften != 0.0);
   }
-
   const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
-  const std::size_t total = targets.value.size();
-  const auto chunk =
-      static_cast<std::size_t>(std::max<std::int64_t>(options.chunk_size, 1));
-  for (std::size_t begin = 0; begin < total; begin += chunk) {
-    const std::size_t end = std::min(total, begin + chunk);
-    const CommandResult result =
-        SolveChunk3(*stub, connection, options, targets.value, begin, end, out);
-    if (result.code != ExitCode::kOk) {
-      out.flush();
-      return result;
-    }
-    if (!out) break;
-  }
-  out.flush();
-  if (!out) {
-    return CommandResult::Failure(
-        "writing '" + (to_stdout ? std::string("stdout") : options.out_path) +
-        "' failed");
-  }
-  return CommandResult::Ok();
+  return RunBatchFiles(
+      files, stdin_stream, stdout_stream,
+      [&options](std::istream& in) { return ReadTargets3(in, options.format); },
+      [&](const std::vector<Point3>& targets, std::size_t begin,
+          std::size_t end, std::ostream& out) {
+        return SolveChunk3(*stub, connection, options, targets, begin, end,
+                           out);
+      });
 }
 
 }  // namespace ik::client
