@@ -86,7 +86,7 @@ inline double Wrap(double angle_rad) {
 }
 
 // Targets per pass of the kernel: the loops below share scratch arrays this
-// long, which stay in L1 (7 arrays x 8 bytes x 256 = 14 KiB).
+// long, which stay in L1 (9 arrays x 8 bytes x 256 = 18 KiB).
 constexpr std::size_t kChunk = 256;
 
 // The outcome table for an unscaled distance; first matching row wins.
@@ -163,8 +163,9 @@ struct Classified {
   const double wrapped_reference = Wrap(c.reference_rad);
   // The longer bone points along the target ray in a folded pose.
   const double folded_offset = c.upper_is_longer ? 0.0 : kPi;
-  alignas(64) double d[kChunk], shoulder_y[kChunk], shoulder_x[kChunk],
-      elbow_y[kChunk], elbow_x[kChunk], shoulder_raw[kChunk], elbow_mag[kChunk];
+  alignas(64) double d[kChunk], unit_x[kChunk], unit_y[kChunk],
+      shoulder_y[kChunk], shoulder_x[kChunk], elbow_y[kChunk], elbow_x[kChunk],
+      shoulder_raw[kChunk], elbow_mag[kChunk];
   for (std::size_t begin = 0; begin < count; begin += kChunk) {
     const std::size_t n = std::min(kChunk, count - begin);
     const double* __restrict tx = target_x + begin;
@@ -180,14 +181,36 @@ struct Classified {
       // As SolveTwoBone: a distance that underflows when scaled stays > 0.
       const double scaled = distance * scale_a * scale_b;
       const double di = scaled > kSmallestNormal ? scaled : kSmallestNormal;
+      // Division and square root are the kernel's bottleneck (not atan2), so
+      // each is taken once: SolveTwoBone's three square roots of the
+      // ratio-form Heron become one of their product, which in a reached
+      // lane (f < d < s) is below 32 (no overflow) and, in ratio form, does
+      // not underflow; other lanes are discarded. Rounding differs from
+      // SolveTwoBone by an ulp or two.
+      const double inverse_di = 1.0 / di;
       const double across =
-          0.5 * __builtin_sqrt((scaled_sum - di) * (scaled_sum + di)) *
-          __builtin_sqrt((di - scaled_difference) / di) *
-          __builtin_sqrt((di + scaled_difference) / di);
-      const double offset = sq_difference / (2.0 * di);
+          0.5 * __builtin_sqrt((scaled_sum - di) * (scaled_sum + di) *
+                               ((di - scaled_difference) * inverse_di) *
+                               ((di + scaled_difference) * inverse_di));
+      const double offset = sq_difference * (0.5 * inverse_di);
       const double along = offset + 0.5 * di;
       const double remaining = 0.5 * di - offset;
-      const double cos_t = dx / distance, sin_t = dy / distance;
+      // The unit vector root->target without dividing by the distance,
+      // whose inverse overflows when it is subnormal: from RobustDistance's
+      // own ratio and root (the compiler shares them), one division by a
+      // number in [1, sqrt(2)].
+      const double ax = dx < 0 ? -dx : dx, ay = dy < 0 ? -dy : dy;
+      const bool x_larger = ax > ay;
+      const double larger = x_larger ? ax : ay;
+      const double smaller = x_larger ? ay : ax;
+      const double ratio = larger > 0.0 ? smaller / larger : 0.0;
+      const double inverse_root = 1.0 / __builtin_sqrt(1.0 + ratio * ratio);
+      const double cos_t =
+          __builtin_copysign(x_larger ? 1.0 : ratio, dx) * inverse_root;
+      const double sin_t =
+          __builtin_copysign(x_larger ? ratio : 1.0, dy) * inverse_root;
+      unit_x[i] = cos_t;
+      unit_y[i] = sin_t;
       const double signed_across = sign * across;
       Classified k;
       Classify(distance, tolerance, sum, difference, k);
@@ -237,11 +260,8 @@ struct Classified {
 
       // The end: the target when reached, else on the target ray (stretched:
       // at s, folded: at f) or along the reference direction (at the root).
-      // At the root unit_x/unit_y are NaN (0/0); the select discards them.
-      const double dx = tx[i] - root_x, dy = ty[i] - root_y;
-      const double unit_x = dx / di, unit_y = dy / di;
       const double reach = k.stretched ? sum : difference;
-      double end_dx = reach * unit_x, end_dy = reach * unit_y;
+      double end_dx = reach * unit_x[i], end_dy = reach * unit_y[i];
       end_dx = k.at_root ? at_root_dx : end_dx;
       end_dy = k.at_root ? at_root_dy : end_dy;
       const double end_x = k.reached ? tx[i] : root_x + end_dx;

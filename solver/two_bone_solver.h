@@ -53,9 +53,13 @@ struct SolveOptions {
 
 struct Solution2 {
   Outcome outcome = Outcome::kReached;
-  // The pose for the requested bend, or the closest reachable pose.
+  // The pose for the requested bend, or the closest reachable pose. A
+  // kReached pose's elbow and end are in closed form (the end is the target
+  // itself), other poses' are ForwardKinematics of their angles; either way
+  // they equal ForwardKinematics to rounding (~1e-16 of |root| + upper +
+  // lower).
   Pose2 pose;
-  // |pose.end - target| in limb units; rounding error only when reached.
+  // |pose.end - target| in limb units; 0 when kReached.
   double miss_distance = 0.0;
   // Only for kReached: the mirror-image pose with the opposite bend.
   bool has_other_pose = false;
