@@ -115,6 +115,7 @@ endfunction()
 
 include_directories(${PROJECT_SOURCE_DIR})
 
+add_subdirectory(common)
 add_subdirectory(proto)
 add_subdirectory(solver)
 add_subdirectory(server)

@@ -13,6 +13,7 @@
 #include "client/reach_options.h"
 #include "client/solve.h"
 #include "client/solve3.h"
+#include "common/allocator_tuning.h"
 
 namespace {
 
@@ -194,6 +195,7 @@ int UsageError(const std::string& message) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  ik::TuneAllocatorForLargeMessages();
   CLI::App app{
       "ik: command-line client of ikd, the two-bone inverse kinematics gRPC "
       "service.\nLengths and positions share one unit of your choosing; "

@@ -38,7 +38,7 @@ add_custom_command(
   VERBATIM)
 
 add_executable(ikd ikd_main.cc)
-target_link_libraries(ikd PRIVATE ik::service CLI11::CLI11)
+target_link_libraries(ikd PRIVATE ik::service ik::common CLI11::CLI11)
 
 if(IK_BUILD_TESTS)
   ik_test(request_validation_test SOURCES request_validation_test.cc

@@ -8,10 +8,12 @@
 #include <string>
 
 #include "CLI/CLI.hpp"
+#include "common/allocator_tuning.h"
 #include "server/ikd_server.h"
 #include "server/stop_signal.h"
 
 int main(int argc, char** argv) {
+  ik::TuneAllocatorForLargeMessages();
   ik::server::ServerOptions options;
   options.http_listen = "127.0.0.1:8080";
   CLI::App app{

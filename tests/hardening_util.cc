@@ -65,6 +65,22 @@ long VmRssKib(pid_t pid) {
   return -1;
 }
 
+long MinorFaults(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text;
+  if (!std::getline(stat, text)) return -1;
+  // The command name (field 2) is parenthesised and may hold spaces; count
+  // from the closing parenthesis: state is field 3, minflt field 10.
+  const std::size_t close = text.rfind(')');
+  if (close == std::string::npos) return -1;
+  std::istringstream fields(text.substr(close + 1));
+  std::string field;
+  for (int i = 3; i < 10; ++i) fields >> field;
+  long minor_faults = -1;
+  fields >> minor_faults;
+  return minor_faults;
+}
+
 std::shared_ptr<grpc::Channel> OwnChannel(const std::string& address) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(-1);

@@ -31,6 +31,10 @@ inline constexpr long kSanitizerRssAllowanceMib = 64;
 inline constexpr long kSanitizerRssAllowanceMib = 0;
 #endif
 
+// Minor page faults of `pid` so far (field 10 of /proc/PID/stat), -1 when
+// the process is gone.
+long MinorFaults(pid_t pid);
+
 // Resident set size of `pid` in KiB (VmRSS of /proc/PID/status), -1 when
 // unreadable.
 long VmRssKib(pid_t pid);

@@ -3,6 +3,7 @@
 // measured before and after.
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <regex>
@@ -34,6 +35,9 @@ constexpr int kConcurrency = 16;
 // a first load costs once (gRPC's threads and buffers, allocator caches, and
 // under ASan each new thread's fake stack), so what is left is growth.
 constexpr long kMaxRssGrowthMib = 50;
+// Minor page faults ikd may take per 10k-target SolveBatch call after the
+// warm-up (glibc's default thresholds cost ~190).
+constexpr double kMaxBatchPageFaultsPerCall = 20;
 
 // "name: <number>" from `ik load`'s report, or -1.
 double ReportValue(const std::string& report, const std::string& name) {
@@ -119,6 +123,7 @@ TEST(LoadTest, ManyClientsForAFixedTimeWithoutErrorsOrGrowth) {
   const Run runs[] = {
       {"solve", "3s", "1"}, {"batch", "3s", "10000"}, {"stream", "2s", "1"}};
   for (const Run& run : runs) {
+    const long faults_before = testing::MinorFaults(ikd.pid());
     SpotChecker checker;
     std::atomic<bool> stop{false};
     std::thread checking([&] { checker.Run(ikd.grpc_address(), stop); });
@@ -130,16 +135,29 @@ TEST(LoadTest, ManyClientsForAFixedTimeWithoutErrorsOrGrowth) {
         << result.stdout_text;
     const double calls_per_second = ReportValue(result.stdout_text, "calls/s");
     EXPECT_GT(calls_per_second, 0) << result.stdout_text;
+    const double faults_per_call =
+        (testing::MinorFaults(ikd.pid()) - faults_before) /
+        std::max(1.0, ReportValue(result.stdout_text, "calls"));
+#if !defined(__SANITIZE_ADDRESS__)
+    // ikd keeps large message buffers for reuse (common/allocator_tuning.h);
+    // with glibc's defaults a 10k-target batch call costs ~190 page faults.
+    // ASan brings its own allocator, which the tuning does not reach.
+    if (run.rpc == "batch") {
+      EXPECT_LT(faults_per_call, kMaxBatchPageFaultsPerCall)
+          << "the allocator hands large buffers back to the kernel";
+    }
+#endif
     EXPECT_GT(checker.checked, 0);
     EXPECT_EQ(checker.wrong, 0);
     EXPECT_EQ(checker.failed, 0);
     std::printf(
         "load %s: concurrency %d, %.0f calls/s, %.0f targets/s, "
-        "latency us %s; %d answers spot-checked; ikd RSS %ld MiB\n",
+        "latency us %s; %d answers spot-checked; ikd RSS %ld MiB, %.1f page "
+        "faults per call\n",
         run.rpc.c_str(), kConcurrency, calls_per_second,
         ReportValue(result.stdout_text, "targets/s"),
         LatencyText(result.stdout_text).c_str(), checker.checked.load(),
-        testing::VmRssKib(ikd.pid()) / 1024);
+        testing::VmRssKib(ikd.pid()) / 1024, faults_per_call);
   }
   const long rss_after = testing::VmRssKib(ikd.pid());
   std::printf(
