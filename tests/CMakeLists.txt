@@ -27,14 +27,10 @@ add_dependencies(ikd_process_test ikd)
 # The HTTP/JSON gateway and the playground's files, in process and through
 # the ikd binary (server/http_gateway.h).
 ik_test(http_gateway_test SOURCES http_gateway_test.cc
-        LIBS ik::service ik_test_support)
+        LIBS ik::service ik_test_support nlohmann_json::nlohmann_json)
 target_compile_definitions(http_gateway_test
   PRIVATE IK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(http_gateway_test ikd)
-# Not in the TSan phase's "concurrency" label: under TSan the gateway's JSON
-# parsing crashed (SEGV inside protobuf's map code, in the uninstrumented
-# libprotobuf) on the first clean-clone run; not yet understood. The test
-# runs in the normal and ASan phases.
 # --- client (client/) tests --------------------------------------------------
 # The `ik` binary as a child process against a live ikd, plus library checks.
 ik_test(ik_client_test SOURCES ik_client_test.cc
@@ -120,7 +116,8 @@ ik_ecosystem_test(round_robin round_robin_test.py)
 # processes, the worker pool) that scripts/test.sh runs under TSan.
 ik_label_tests(concurrency ik_service_test reflection_test metrics_test
                ikd_process_test ik_client_test worker_pool_test
-               ik_service_3d_test ik_service_limits_test wire_input_test)
+               ik_service_3d_test ik_service_limits_test wire_input_test
+               http_gateway_test)
 # --- fuzzing: the libFuzzer target (IK_FUZZ=ON), else its corpus replay ------
 add_subdirectory(fuzz)
 

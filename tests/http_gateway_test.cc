@@ -19,12 +19,12 @@
 #include <vector>
 
 #include "gmock/gmock.h"
-#include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
 #include "google/protobuf/util/message_differencer.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "ik/v1/ik.grpc.pb.h"
+#include "nlohmann/json.hpp"
 #include "server/ikd_server.h"
 #include "tests/process_util.h"
 
@@ -49,17 +49,20 @@ struct ErrorBody {
   std::string code;
   std::string message;
 };
+// Parsed with nlohmann-json, not protobuf's google.protobuf.Struct: an
+// independent parser, and Struct's inline Map code crashes a ThreadSanitizer
+// build linked against Debian's uninstrumented libprotobuf.
 ErrorBody ParseError(const std::string& body) {
-  google::protobuf::Struct error;
-  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(body, &error).ok())
-      << body;
-  EXPECT_EQ(error.fields_size(), 2) << body;
-  return {error.fields().contains("code")
-              ? error.fields().at("code").string_value()
-              : "",
-          error.fields().contains("message")
-              ? error.fields().at("message").string_value()
-              : ""};
+  const nlohmann::json error = nlohmann::json::parse(body, nullptr, false);
+  EXPECT_TRUE(error.is_object()) << body;
+  if (!error.is_object()) return {};
+  EXPECT_EQ(error.size(), 2u) << body;
+  const auto text = [&error](const char* key) {
+    const auto it = error.find(key);
+    return it != error.end() && it->is_string() ? it->get<std::string>()
+                                                : std::string();
+  };
+  return {text("code"), text("message")};
 }
 
 std::string ReadSourceFile(const std::string& relative) {
