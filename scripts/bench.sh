@@ -66,6 +66,10 @@ start_ikd
 sleep 1
 IDLE_RSS_KB=$(rss_kb "$IKD_PID")
 
+# Latency first, while ikd has seen no load at all.
+echo "bench: unloaded unary latency" >&2
+"$IK" load --server "$GRPC" --rpc solve --concurrency 1 --duration 5s \
+  >"$OUT/latency.txt"
 echo "bench: unary Solve with h2load -c16 -m16" >&2
 printf 'limb { upper_length: 104 lower_length: 185 }\ntarget { x: 150 y: 160 }\n' |
   protoc --encode=ik.v1.SolveRequest -I proto proto/ik/v1/ik.proto \
@@ -87,9 +91,6 @@ H2_RPS=$(awk '/finished in/ {print $4}' "$OUT/h2load.txt")
 H2_GRPC_OK=$((ok_after - ok_before))
 H2_GRPC_ERRORS=$((H2_REQUESTS - H2_GRPC_OK))
 
-echo "bench: unloaded unary latency" >&2
-"$IK" load --server "$GRPC" --rpc solve --concurrency 1 --duration 5s \
-  >"$OUT/latency.txt"
 echo "bench: SolveBatch, 10k targets per call" >&2
 "$IK" load --server "$GRPC" --rpc batch --batch-size 10000 --concurrency 2 \
   --duration 5s >"$OUT/batch.txt"

@@ -44,6 +44,16 @@ constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
 // without hiding a real mistake, which is at least ~1e-9 of the size.
 constexpr double kSlackUlps = 64;
 
+// The rounding allowance for positions of a problem of `size` (|root| +
+// bone lengths): kSlackUlps epsilons of it, and as many steps of the double
+// grid below the smallest normal, whose spacing is denorm_min whatever the
+// size (a subnormal limb's closed-form end and its forward kinematics differ
+// by such a step).
+double PoseSlack(double size) {
+  return kSlackUlps *
+         (kEpsilon * size + std::numeric_limits<double>::denorm_min());
+}
+
 // The request being checked, printed when a check fails.
 const google::protobuf::Message* g_request = nullptr;
 
@@ -230,7 +240,7 @@ void CheckAnswer(const Problem& p, const Answer& a) {
   // The end is forward kinematics of the angles.
   const double root_size = std::abs(p.root_x) + std::abs(p.root_y);
   const double s = p.upper + p.lower;
-  const double pose_slack = kSlackUlps * kEpsilon * (root_size + s);
+  const double pose_slack = PoseSlack(root_size + s);
   const double fk_x = p.root_x + p.upper * std::cos(a.shoulder) +
                       p.lower * std::cos(a.shoulder + a.elbow);
   const double fk_y = p.root_y + p.upper * std::sin(a.shoulder) +
@@ -244,9 +254,8 @@ void CheckAnswer(const Problem& p, const Answer& a) {
   const double tol =
       p.tolerance > 0 ? p.tolerance : kDefaultRelativeTolerance * s;
   const double d = std::hypot(p.target_x - p.root_x, p.target_y - p.root_y);
-  const double slack =
-      kSlackUlps * kEpsilon *
-      (root_size + std::abs(p.target_x) + std::abs(p.target_y) + s + tol);
+  const double slack = PoseSlack(root_size + std::abs(p.target_x) +
+                                 std::abs(p.target_y) + s + tol);
   IK_FUZZ_CHECK(OutcomeFits(a.outcome, d, s, f, tol, slack),
                 {"outcome", a.outcome}, {"d", d}, {"s", s}, {"f", f},
                 {"tol", tol}, {"slack", slack});
@@ -310,7 +319,7 @@ void CheckShapedAnswer(const Problem& p, const Answer& a) {
   const double root_size = std::abs(p.root_x) + std::abs(p.root_y);
   const double s = p.upper + p.lower;
   const double f = std::abs(p.upper - p.lower);
-  const double pose_slack = kSlackUlps * kEpsilon * (root_size + k * s);
+  const double pose_slack = PoseSlack(root_size + k * s);
   const double fk_x = p.root_x + k * p.upper * std::cos(a.shoulder) +
                       k * p.lower * std::cos(a.shoulder + a.elbow);
   const double fk_y = p.root_y + k * p.upper * std::sin(a.shoulder) +
@@ -321,9 +330,8 @@ void CheckShapedAnswer(const Problem& p, const Answer& a) {
   const double tol =
       p.tolerance > 0 ? p.tolerance : kDefaultRelativeTolerance * s;
   const double d = std::hypot(p.target_x - p.root_x, p.target_y - p.root_y);
-  const double slack =
-      kSlackUlps * kEpsilon *
-      (root_size + std::abs(p.target_x) + std::abs(p.target_y) + k * s + tol);
+  const double slack = PoseSlack(root_size + std::abs(p.target_x) +
+                                 std::abs(p.target_y) + k * s + tol);
   if (k > 1) {
     IK_FUZZ_CHECK(a.elbow == 0 && (a.outcome == v1::REACHED_SINGULAR ||
                                    a.outcome == v1::TOO_FAR),
@@ -409,9 +417,8 @@ void FuzzSolve(const v1::SolveRequest& request) {
 
   // The elbow position is the upper bone's end.
   const double k = response.stretch_factor();
-  const double pose_slack =
-      kSlackUlps * kEpsilon *
-      (std::abs(p.root_x) + std::abs(p.root_y) + k * (p.upper + p.lower));
+  const double pose_slack = PoseSlack(std::abs(p.root_x) + std::abs(p.root_y) +
+                                      k * (p.upper + p.lower));
   for (const v1::Pose2* q : {&pose, &response.other_pose()}) {
     IK_FUZZ_CHECK(
         std::isfinite(q->elbow().x()) && std::isfinite(q->elbow().y()),
