@@ -217,8 +217,12 @@ struct Classified {
       const bool reached = k.reached;
       shoulder_y[i] = reached ? sin_t * along - cos_t * signed_across : dy;
       shoulder_x[i] = reached ? cos_t * along + sin_t * signed_across : dx;
-      elbow_y[i] = across * di;
-      elbow_x[i] = along * remaining - across * across;
+      // Unreached lanes compute NaN here (the square root of a negative);
+      // libmvec's atan2 sends a vector with a NaN lane to its scalar
+      // fallback, so those lanes get (0, 1) instead (their elbow is
+      // selected from the outcome below).
+      elbow_y[i] = reached ? across * di : 0.0;
+      elbow_x[i] = reached ? along * remaining - across * across : 1.0;
     }
 
     // (2) The vector atan2 calls.
