@@ -171,7 +171,7 @@ if verify != "not built":
     seconds, rc = verify.split()
     per_case = float(seconds) / 100000 * 1e6
     verdict = "all pass" if rc == "0" else f"ik-verify exit {rc}"
-    row("verification, 100k random planar cases", "<= 5 s, <= 30 us/case (both cores)", f"{seconds} s, {per_case:.0f} us/case, {verdict}", float(seconds) <= 5 and rc == "0")
+    row("verification, 100k random planar cases", "<= 5 s, <= 30 us/case (both cores)", f"{seconds} s, {per_case:.0f} us/case, {verdict}", float(seconds) <= 5 and per_case <= 30 and rc == "0")
     seconds, rc = verify_mixed.split()
     cases = int(re.search(r"ik-verify: (\d+) cases", open(f"{out}/verify_mixed.txt").read()).group(1))
     verdict = "all pass" if rc == "0" else f"ik-verify exit {rc}"
