@@ -7,6 +7,7 @@ add_library(ik_service
   service_metrics.cc
   worker_pool.cc
   wire_codec.cc
+  answered_calls.cc
   ik_service.cc
   ikd_server.cc
   stop_signal.cc

@@ -13,7 +13,6 @@
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
 #include "server/listener_waker.h"
-#include "server/shadow_verifier.h"
 #include "server/solve3_handlers.h"
 #include "server/solve_handlers.h"
 #include "server/web_assets.h"
@@ -204,7 +203,7 @@ HttpGateway::HttpGateway(const Options& options, ServiceMetrics& metrics,
                          ShadowVerifier* verifier)
     : options_(options),
       metrics_(metrics),
-      verifier_(verifier),
+      answered_(metrics, verifier),
       pool_(std::make_unique<WorkerPool>(
           static_cast<std::size_t>(std::max(1, options.threads)),
           static_cast<std::size_t>(std::max(1, options.threads)))) {}
@@ -368,10 +367,7 @@ int HttpGateway::HandleSolve(mg_connection* connection) {
       connection, Method::kHttpSolve, MaxHttpBodyBytes(options_.max_batch),
       [this](const v1::SolveRequest& request, v1::SolveResponse* response) {
         const Status status = server::HandleSolve(request, response);
-        if (status.ok()) {
-          metrics_.RecordSolves(static_cast<Outcome>(response->outcome()));
-          if (verifier_ != nullptr) verifier_->MaybeVerify(request, *response);
-        }
+        if (status.ok()) answered_.Record(request, *response);
         return status;
       });
 }
@@ -387,28 +383,18 @@ int HttpGateway::HandleSolveBatch(mg_connection* connection) {
         const Status status = server::HandleSolveBatch(
             request, options_.max_batch, [] { return false; }, response,
             &counts);
-        if (status.ok()) {
-          metrics_.RecordSolves(counts);
-          metrics_.RecordBatchSize(
-              static_cast<std::size_t>(request.target_x_size()));
-          if (verifier_ != nullptr) {
-            verifier_->MaybeVerifyBatch(request, *response);
-          }
-        }
+        if (status.ok()) answered_.RecordBatch(request, *response, counts);
         return status;
       });
 }
 
-// As the gRPC Solve3 and Solve3Batch (server/ik_service.cc); the shadow
-// verifier checks planar answers only.
+// As the gRPC Solve3 and Solve3Batch (server/ik_service.cc).
 int HttpGateway::HandleSolve3(mg_connection* connection) {
   return ServeJsonCall<v1::Solve3Request, v1::Solve3Response>(
       connection, Method::kHttpSolve3, MaxHttp3BodyBytes(options_.max_batch),
       [this](const v1::Solve3Request& request, v1::Solve3Response* response) {
         const Status status = server::HandleSolve3(request, response);
-        if (status.ok()) {
-          metrics_.RecordSolves(static_cast<Outcome>(response->outcome()));
-        }
+        if (status.ok()) answered_.Record(request, *response);
         return status;
       });
 }
@@ -423,11 +409,7 @@ int HttpGateway::HandleSolve3Batch(mg_connection* connection) {
         const Status status = server::HandleSolve3Batch(
             request, options_.max_batch, [] { return false; }, response,
             &counts);
-        if (status.ok()) {
-          metrics_.RecordSolves(counts);
-          metrics_.RecordBatchSize(
-              static_cast<std::size_t>(request.target_x_size()));
-        }
+        if (status.ok()) answered_.RecordBatch(request, *response, counts);
         return status;
       });
 }

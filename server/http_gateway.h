@@ -28,6 +28,7 @@
 #include <string_view>
 
 #include "grpcpp/support/status.h"
+#include "server/answered_calls.h"
 #include "server/service_metrics.h"
 #include "server/worker_pool.h"
 
@@ -124,7 +125,7 @@ class HttpGateway {
 
   const Options options_;
   ServiceMetrics& metrics_;
-  ShadowVerifier* const verifier_;
+  const AnsweredCalls answered_;
   std::atomic<bool> serving_{true};
   std::atomic<bool> draining_{false};
   // One thread per civetweb worker, so a submission never waits for room.

@@ -5,7 +5,6 @@
 #include <memory>
 #include <string>
 
-#include "server/shadow_verifier.h"
 #include "server/solve3_handlers.h"
 #include "server/solve_handlers.h"
 #include "server/wire_codec.h"
@@ -63,7 +62,7 @@ class StreamReactor final
                                              "]: " + status.error_message()));
       return;
     }
-    service_.Answered(request_, response_);
+    service_.answered_.Record(request_, response_);
     StartWrite(&response_bytes_);
   }
 
@@ -96,26 +95,10 @@ class StreamReactor final
 
 IkService::IkService(const Options& options, ServiceMetrics& metrics,
                      WorkerPool& pool, ShadowVerifier* verifier)
-    : options_(options), metrics_(metrics), pool_(pool), verifier_(verifier) {}
-
-void IkService::Answered(const v1::SolveRequest& request,
-                         const v1::SolveResponse& response) {
-  metrics_.RecordSolves(static_cast<Outcome>(response.outcome()));
-  if (verifier_ != nullptr) verifier_->MaybeVerify(request, response);
-}
-
-void IkService::Answered(const v1::Solve3Request& /*request*/,
-                         const v1::Solve3Response& response) {
-  metrics_.RecordSolves(static_cast<Outcome>(response.outcome()));
-}
-
-void IkService::AnsweredBatch(const v1::SolveBatchRequest& request,
-                              const v1::SolveBatchResponse& response) {
-  if (verifier_ != nullptr) verifier_->MaybeVerifyBatch(request, response);
-}
-
-void IkService::AnsweredBatch(const v1::Solve3BatchRequest& /*request*/,
-                              const v1::Solve3BatchResponse& /*response*/) {}
+    : options_(options),
+      metrics_(metrics),
+      pool_(pool),
+      answered_(metrics, verifier) {}
 
 template <typename Request, typename Response>
 grpc::ServerUnaryReactor* IkService::ServeUnary(
@@ -132,7 +115,7 @@ grpc::ServerUnaryReactor* IkService::ServeUnary(
                       : ParseRequest(*request_bytes, &request);
   if (status.ok()) status = handle(request, &response);
   if (status.ok()) status = SerializeAnswer(response, response_bytes);
-  if (status.ok()) Answered(request, response);
+  if (status.ok()) answered_.Record(request, response);
   recorder.Finish(status.error_code());
   reactor->Finish(status);
   return reactor;
@@ -177,12 +160,7 @@ grpc::ServerUnaryReactor* IkService::ServeBatch(
                               [context] { return context->IsCancelled(); },
                               &response, &counts);
     if (status.ok()) status = SerializeAnswer(response, response_bytes);
-    if (status.ok()) {
-      metrics_.RecordSolves(counts);
-      metrics_.RecordBatchSize(
-          static_cast<std::size_t>(request.target_x_size()));
-      AnsweredBatch(request, response);
-    }
+    if (status.ok()) answered_.RecordBatch(request, response, counts);
     recorder->Finish(status.error_code());
     reactor->Finish(status);
   };

@@ -11,6 +11,7 @@
 
 #include "grpcpp/grpcpp.h"
 #include "ik/v1/ik.grpc.pb.h"
+#include "server/answered_calls.h"
 #include "server/service_metrics.h"
 #include "server/worker_pool.h"
 
@@ -90,23 +91,13 @@ class IkService final : public IkServiceBase {
       grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
       grpc::ByteBuffer* response);
 
-  // After a successful answer: outcome metrics and shadow verification.
-  void Answered(const v1::SolveRequest& request,
-                const v1::SolveResponse& response);
-  void Answered(const v1::Solve3Request& request,
-                const v1::Solve3Response& response);
-  void AnsweredBatch(const v1::SolveBatchRequest& request,
-                     const v1::SolveBatchResponse& response);
-  void AnsweredBatch(const v1::Solve3BatchRequest& request,
-                     const v1::Solve3BatchResponse& response);
-
   template <typename Request, typename Response>
   friend class StreamReactor;
 
   const Options options_;
   ServiceMetrics& metrics_;
   WorkerPool& pool_;
-  ShadowVerifier* verifier_;
+  const AnsweredCalls answered_;
   std::atomic<bool> draining_{false};
 };
 
