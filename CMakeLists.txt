@@ -10,6 +10,19 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
+# Compiler cache: every configuration (scripts, presets, the image's build
+# stage) compiles through ccache when it is installed. Paths are rewritten
+# relative to the source tree and the working directory is not hashed, so a
+# fresh clone in another folder (as CI makes) hits the same cache entries.
+option(IK_CCACHE "Compile through ccache when it is installed" ON)
+find_program(IK_CCACHE_PROGRAM ccache)
+if(IK_CCACHE AND IK_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER
+      ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR}
+      CCACHE_NOHASHDIR=1 CCACHE_SLOPPINESS=pch_defines,time_macros
+      ${IK_CCACHE_PROGRAM})
+endif()
+
 option(IK_BUILD_TESTS "Build the test suite" ON)
 option(IK_BUILD_BENCHMARKS "Build the benchmarks (bench/)" ON)
 
