@@ -16,16 +16,7 @@ SOAK_SECONDS=${BENCH_SOAK_SECONDS:-60}
 BUILD_DIR=${BENCH_BUILD_DIR:-build-release}
 OUT=${BENCH_OUT:-$BUILD_DIR/bench-results}
 
-scripts/setup.sh
-# The peers and load tools are needed only here.
-extra=()
-for package in liborocos-kdl-dev nghttp2-client curl; do
-  dpkg-query -W -f='${Status}' "$package" 2>/dev/null |
-    grep -q "install ok installed" || extra+=("$package")
-done
-if ((${#extra[@]})); then
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${extra[@]}"
-fi
+scripts/setup.sh build bench
 
 BUILD_DIR=$BUILD_DIR BUILD_TYPE=${BENCH_BUILD_TYPE:-Release} scripts/build.sh -DIK_BUILD_TESTS=OFF \
   >/dev/null

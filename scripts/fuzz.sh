@@ -29,7 +29,7 @@ fi
 build_dir=${FUZZ_BUILD_DIR:-build-fuzz}
 artifacts=${FUZZ_ARTIFACTS:-$build_dir/artifacts}
 
-scripts/setup.sh
+scripts/setup.sh build fuzz
 cmake -S . -B "$build_dir" -DCMAKE_CXX_COMPILER=clang++-14 -DIK_FUZZ=ON \
       -DIK_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$build_dir" --target solve_request_fuzzer --parallel "$(nproc)"

@@ -1,44 +1,41 @@
 #!/usr/bin/env bash
-# Installs what ikd needs to build and test, from Debian bookworm packages.
-# Safe to re-run: installs only what is missing. Must run as root (or with
-# sudo) when something is missing.
+# Installs the Debian bookworm packages of the named groups of
+# scripts/packages.txt (default: build test fuzz browser), and for the
+# browser group the test's npm modules. Safe to re-run: installs only what is
+# missing. Must run as root (or with sudo) when something is missing.
+#
+# Usage: scripts/setup.sh [GROUP...]     e.g. scripts/setup.sh build
 set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+list="$root/scripts/packages.txt"
 
-PACKAGES=(
-  # Toolchain
-  g++ cmake make pkg-config
-  # Libraries (find_package in CMakeLists.txt)
-  libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
-  libcivetweb-dev
-  libceres-dev prometheus-cpp-dev libcli11-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
-  # Test tools: promtool (lints /metrics), python3 (parses the SVG report)
-  prometheus python3
-  # Fuzzing (scripts/fuzz.sh): clang with libFuzzer and its sanitizer runtimes
-  clang-14 libclang-rt-14-dev
-  # TLS tests: tests/make_test_certs.sh makes throwaway certificates
-  openssl
-  # Ecosystem tests (tests/ecosystem/): `docker-compose config` validates
-  # docker/compose.yaml offline; the Python example client and reflection
-  # tests use Debian's gRPC and protobuf for /usr/bin/python3 (stubs come
-  # from protoc + grpc_python_plugin, already above; python3-grpc-tools is
-  # 1.14 in bookworm, too old to match); PyYAML reads the compose, Grafana
-  # provisioning and Kubernetes files
-  docker-compose python3-grpcio python3-protobuf python3-yaml
-  # Browser test (tests/browser/): the playground in Debian's Chromium
-  chromium
-)
-# ... driven by playwright-core from npm (Debian's nodejs + npm, unless a
-# node with npm is installed already).
-if ! command -v npm >/dev/null; then
+groups=("$@")
+((${#groups[@]})) || groups=(build test fuzz browser)
+known=$(awk '!/^#/ && NF {print $1}' "$list" | sort -u | tr '\n' ' ')
+for group in "${groups[@]}"; do
+  if ! grep -qw -- "$group" <<<"$known"; then
+    echo "setup: unknown group '$group' (scripts/packages.txt has: $known)" >&2
+    exit 2
+  fi
+done
+
+PACKAGES=()
+for group in "${groups[@]}"; do
+  while read -r package; do
+    PACKAGES+=("$package")
+  done < <(awk -v g="$group" '$1 == g {print $2}' "$list")
+done
+browser=0
+for group in "${groups[@]}"; do [[ $group == browser ]] && browser=1; done
+if ((browser)) && ! command -v npm >/dev/null; then
   PACKAGES+=(nodejs npm)
 fi
 
 # playwright-core at the version of tests/browser/package-lock.json; it never
 # downloads a browser (the test uses /usr/bin/chromium).
 install_browser_test_modules() {
-  local dir
-  dir="$(cd "$(dirname "$0")/.." && pwd)/tests/browser"
+  ((browser)) || return 0
+  local dir="$root/tests/browser"
   if [[ ! -f "$dir/node_modules/playwright-core/package.json" ]]; then
     echo "setup: npm ci in tests/browser"
     (cd "$dir" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 \
@@ -55,7 +52,7 @@ for package in "${PACKAGES[@]}"; do
 done
 
 if ((${#missing[@]} == 0)); then
-  echo "setup: all ${#PACKAGES[@]} packages present"
+  echo "setup: all ${#PACKAGES[@]} packages of ${groups[*]} present"
   install_browser_test_modules
   exit 0
 fi
