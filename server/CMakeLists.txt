@@ -13,6 +13,7 @@ add_library(ik_service
   stop_signal.cc
   http_gateway.cc
   listener_waker.cc
+  connection_limiter.cc
   ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 add_library(ik::service ALIAS ik_service)
 target_link_libraries(ik_service
@@ -45,4 +46,6 @@ if(IK_BUILD_TESTS)
   ik_test(request_validation_test SOURCES request_validation_test.cc
           LIBS ik::service)
   ik_test(worker_pool_test SOURCES worker_pool_test.cc LIBS ik::service)
+  ik_test(connection_limiter_test SOURCES connection_limiter_test.cc
+          LIBS ik::service)
 endif()
