@@ -1,25 +1,33 @@
-# ikd container image: a build stage with Debian's -dev packages (the same
-# scripts/setup.sh list as a developer machine) and a slim runtime stage with
-# only the shared libraries the binaries load. Build from the repository root:
+# ikd container image: a build stage with Debian's -dev packages (the "build"
+# group of scripts/packages.txt, nothing the tests or the browser test need)
+# and a slim runtime stage with only the shared libraries the binaries load.
+# Build from the repository root (.dockerignore keeps the context small):
 #   docker build -f docker/Dockerfile -t ikd .
 #   docker run --rm -p 127.0.0.1:50051:50051 -p 127.0.0.1:9464:9464 ikd
 # The image holds ikd (the entrypoint), the ik client (used by the
 # HEALTHCHECK, and for `docker exec ... ik load`) and the ik-verify runner.
-# tests/ecosystem/dockerfile_test.py checks that the runtime package list
-# below covers every library ldd finds for those binaries.
+# tests/container/ builds this image, runs it and checks it (label container).
 
 # --- build -------------------------------------------------------------------
 FROM debian:bookworm AS build
-COPY scripts/setup.sh /src/scripts/setup.sh
-RUN /src/scripts/setup.sh && rm -rf /var/lib/apt/lists/*
+COPY scripts/setup.sh scripts/packages.txt /src/scripts/
+RUN /src/scripts/setup.sh build && rm -rf /var/lib/apt/lists/*
 COPY . /src
+# No compiler cache here: the classic builder has no cache mounts, and a
+# cache inside the layer would only grow it.
 RUN cmake -S /src -B /build -DCMAKE_BUILD_TYPE=Release -DIK_BUILD_TESTS=OFF \
-      -DIK_BUILD_BENCHMARKS=OFF \
+      -DIK_BUILD_BENCHMARKS=OFF -DIK_CCACHE=OFF \
  && cmake --build /build --parallel "$(nproc)" --target ikd ik ik-verify \
  && strip /build/server/ikd /build/client/ik /build/verify/ik-verify
 
 # --- runtime -----------------------------------------------------------------
 FROM debian:bookworm-slim AS runtime
+# The project's version (project() in CMakeLists.txt; a test checks that
+# they agree and that `ikd --version` in the image says the same).
+ARG IKD_VERSION=0.1.0
+LABEL org.opencontainers.image.title="ikd" \
+      org.opencontainers.image.description="Analytic two-bone inverse kinematics over gRPC" \
+      org.opencontainers.image.version="${IKD_VERSION}"
 # Shared libraries only (no -dev packages, no compiler). gRPC pulls in absl,
 # c-ares, re2, OpenSSL and zlib; prometheus-cpp-pull pulls in civetweb.
 # Debian's Ceres CMake package links libceres.a statically into ikd (shadow

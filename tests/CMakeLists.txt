@@ -99,17 +99,28 @@ ik_ecosystem_test(prometheus_config deploy_config_test.py PrometheusConfigTest)
 ik_ecosystem_test(compose deploy_config_test.py ComposeTest)
 ik_ecosystem_test(k8s_manifests deploy_config_test.py KubernetesTest)
 ik_ecosystem_test(dockerfile dockerfile_test.py DockerfileStructureTest)
-# The runtime image ships release binaries: a sanitizer build links runtime
-# libraries the image rightly lacks, so the check runs on plain builds only.
-if(IK_SANITIZE STREQUAL "")
-  ik_ecosystem_test(docker_runtime_packages dockerfile_test.py
-                    RuntimePackagesTest)
-endif()
 ik_ecosystem_test(dashboard dashboard_test.py)
 ik_ecosystem_test(prometheus_scrape prometheus_test.py)
 ik_ecosystem_test(python_client python_client_test.py)
 ik_ecosystem_test(round_robin round_robin_test.py)
 # --- end of ecosystem tests --------------------------------------------------
+
+# --- container tests: the image built and run, compose replicas -------------
+# ctest -L container. They build docker/Dockerfile (minutes) and start a
+# Docker engine when none runs (tests/ecosystem/docker_engine.py), so they
+# run alone, and only in the normal phase: the image holds its own Release
+# build, which a sanitizer or fuzz configuration of this tree would not
+# change. The compose test uses the image the image test built.
+if(IK_SANITIZE STREQUAL "" AND NOT IK_FUZZ)
+  ik_ecosystem_test(container_image container_image_test.py)
+  ik_ecosystem_test(container_compose container_compose_test.py)
+  set_tests_properties(ecosystem.container_image ecosystem.container_compose
+    PROPERTIES LABELS "ecosystem;container" RUN_SERIAL TRUE TIMEOUT 2400)
+  set_tests_properties(ecosystem.container_image PROPERTIES
+    FIXTURES_SETUP ik_container_image)
+  set_tests_properties(ecosystem.container_compose PROPERTIES
+    FIXTURES_REQUIRED ik_container_image TIMEOUT 900)
+endif()
 
 # --- labels ------------------------------------------------------------------
 # "concurrency": the multi-threaded tests (in-process servers, ikd and ik
