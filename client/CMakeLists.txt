@@ -15,7 +15,7 @@ target_link_libraries(ik_client_lib
   PUBLIC ik::proto gRPC::grpc++ protobuf::libprotobuf Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)
 
-# The spatial limb commands (issue 7).
+# The spatial limb commands (ik solve3, ik batch --3d).
 target_sources(ik_client_lib PRIVATE solve3.cc)
 
 add_executable(ik ik_main.cc)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Builds ikd in Release and measures it against the targets of the
-# performance issue, in one run on this machine: the solver benchmarks
+# Builds ikd in Release and measures it against its performance targets
+# (BENCHMARKS.md), in one run on this machine: the solver benchmarks
 # (scalar, batch kernel per instruction set, Orocos KDL's LMA solver on the
 # same chain), unary Solve through ikd under h2load, unloaded latency and
 # SolveBatch throughput with `ik load`, verification speed, and server memory

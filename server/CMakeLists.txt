@@ -20,7 +20,7 @@ target_link_libraries(ik_service
   PUBLIC ik::solver ik::proto gRPC::grpc++ prometheus-cpp::core Threads::Threads
   PRIVATE prometheus-cpp::pull gRPC::grpc++_reflection ik_shadow_verifier
           civetweb::civetweb)
-# The spatial limb's methods (issue 7).
+# The spatial limb's methods (Solve3, Solve3Batch, Solve3Stream).
 target_sources(ik_service PRIVATE proto_convert_3d.cc solve3_handlers.cc)
 
 # The playground (client/web/) compiled into ikd, so it needs no files at run

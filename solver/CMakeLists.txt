@@ -13,7 +13,7 @@ set_source_files_properties(batch_kernel.cc PROPERTIES
 # when built with -march flags that allow it.
 set_source_files_properties(two_bone_solver.cc PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off")
-# The spatial limb (issue 7): its own file, same rounding rules.
+# The spatial limb with a pole: its own file, same rounding rules.
 target_sources(ik_solver PRIVATE two_bone_3d.cc)
 set_source_files_properties(two_bone_3d.cc PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off")

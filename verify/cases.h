@@ -46,7 +46,7 @@ struct NamedCase {
 // and far from the origin, every quadrant and -0.0 coordinates.
 std::vector<NamedCase> Catalogue();
 
-// The named edge cases of joint limits, stretch and soften (issue 7): limits
+// The named edge cases of joint limits, stretch and soften: limits
 // that exclude both bends, allow only the mirror, touch the solution exactly
 // (elbow and shoulder), with the target at the root, too far and too close
 // with the closest pose excluded, a single-pose box, a shoulder bound at -pi;

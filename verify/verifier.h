@@ -59,7 +59,7 @@ enum class Check {
   kClosestPose,        // unreached/singular/at-root pose is the documented one
   kOtherPose,          // other_pose set exactly for REACHED, mirror-image
   kDerivation,         // numerical and geometric derivations agree
-  // Issue 7 (verifier_extensions.h, verifier3.h):
+  // Limits, stretch, soften, 3D (verifier_extensions.h, verifier3.h):
   kLimits,       // pose within the joint limits; the limits rule's choice
   kStretch,      // stretch_factor and the stretched limb's answer
   kSoften,       // soften_distance and the softened target's answer

@@ -1,4 +1,4 @@
-// The checks of issue 7: joint limits, stretch, soften (planar) and spatial
+// The checks of joint limits, stretch, soften (planar) and spatial
 // limbs with a pole. Right answers are built here, independently of the
 // verifier (brute-force edge scans for limits, the law of cosines in the pole
 // plane for 3D, the soft-IK formula written again for soften) or by the

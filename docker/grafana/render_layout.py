@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Draws the ikd Grafana dashboard's layout (panels at their gridPos, with
-titles and queries) as an SVG, for the README: no Grafana runs here.
+titles and queries) as an SVG, for docs/operations.md: no Grafana runs here.
 
     python3 docker/grafana/render_layout.py > docs/dashboard-layout.svg
 """

@@ -1,4 +1,4 @@
-# The request fuzzer (README "Fuzzing and sanitizers").
+# The request fuzzer (docs/testing.md, "Fuzzing").
 #
 # With IK_FUZZ=ON (clang), solve_request_fuzzer is a libFuzzer binary; the
 # libraries it links carry -fsanitize=fuzzer-no-link, ASan and UBSan from the

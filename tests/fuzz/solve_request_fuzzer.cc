@@ -1,7 +1,8 @@
 // libFuzzer target: arbitrary bytes as ik.v1 requests through HandleSolve and
 // HandleSolveBatch, the validate -> solve -> respond path every gRPC call
-// takes, checking each answer against the API's promises (README "Outcomes"
-// and "Bad input") rather than against the solver's own arithmetic.
+// takes, checking each answer against the API's promises (docs/api.md,
+// "Outcomes" and "Bad input") rather than against the solver's own
+// arithmetic.
 //
 // Input: byte 0 selects the method and, for a batch, the server's limit;
 // the rest is the serialized request.
@@ -88,7 +89,7 @@ bool IsBounded(double value) {
   return std::isfinite(value) && std::abs(value) <= kMaxMagnitude;
 }
 
-// Validity as README "Bad input" states it, written independently of
+// Validity as docs/api.md "Bad input" states it, written independently of
 // request_validation.cc so the two can disagree.
 bool IsValidLimb(const v1::Limb2& limb) {
   return IsBounded(limb.root().x()) && IsBounded(limb.root().y()) &&
@@ -128,7 +129,7 @@ bool IsValidShaping(const Request& request) {
   return int(limited) + int(stretched) + int(softened) <= 1;
 }
 
-// The outcome table of README "Outcomes" in unscaled units; the first
+// The outcome table of docs/api.md "Outcomes" in unscaled units; the first
 // matching row wins.
 v1::Outcome Rule(double d, double s, double f, double tol) {
   if (d <= tol) return v1::TARGET_AT_ROOT;
