@@ -31,6 +31,9 @@ ik_test(http_gateway_test SOURCES http_gateway_test.cc
 target_compile_definitions(http_gateway_test
   PRIVATE IK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(http_gateway_test ikd)
+# Malformed HTTP requests, sent raw to an in-process gateway.
+ik_test(http_wire_input_test SOURCES http_wire_input_test.cc
+        LIBS ik::service ik_test_support)
 # --- client (client/) tests --------------------------------------------------
 # The `ik` binary as a child process against a live ikd, plus library checks.
 ik_test(ik_client_test SOURCES ik_client_test.cc
@@ -118,6 +121,9 @@ ik_label_tests(concurrency ik_service_test reflection_test metrics_test
                ikd_process_test ik_client_test worker_pool_test
                ik_service_3d_test ik_service_limits_test wire_input_test
                http_gateway_test)
+# "reliability": hostile HTTP input and connection abuse (slow, stalled and
+# non-reading clients) against the HTTP gateway, /metrics and gRPC.
+ik_label_tests(reliability http_wire_input_test)
 # --- fuzzing: the libFuzzer target (IK_FUZZ=ON), else its corpus replay ------
 add_subdirectory(fuzz)
 
