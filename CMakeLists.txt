@@ -31,9 +31,10 @@ find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 find_package(prometheus-cpp CONFIG REQUIRED)
-# civetweb (libcivetweb-dev), the HTTP server inside prometheus-cpp, also
-# serves ikd's HTTP/JSON gateway.
-find_package(civetweb CONFIG REQUIRED)
+# Boost.Beast and Asio (libboost-dev, header-only): the event-driven HTTP
+# server of the gateway and /metrics (server/http_server.h). prometheus-cpp
+# is used for its core (registry, text format) only.
+find_package(Boost 1.74 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 

@@ -21,7 +21,8 @@ RUN cmake -S /src -B /build -DCMAKE_BUILD_TYPE=Release -DIK_BUILD_TESTS=OFF \
 # --- runtime -----------------------------------------------------------------
 FROM debian:bookworm-slim AS runtime
 # Shared libraries only (no -dev packages, no compiler). gRPC pulls in absl,
-# c-ares, re2, OpenSSL and zlib; prometheus-cpp-pull pulls in civetweb.
+# c-ares, re2, OpenSSL and zlib. The HTTP server (Boost.Beast) is
+# header-only: no library of its own.
 # Debian's Ceres CMake package links libceres.a statically into ikd (shadow
 # verification) and ik-verify, so libceres3 itself is not needed, but the
 # libraries Ceres uses are: glog (with gflags, libunwind), SuiteSparse
@@ -32,7 +33,6 @@ RUN apt-get update \
       libgrpc++1.51 \
       libprotobuf32 \
       libprometheus-cpp-core1.0 \
-      libprometheus-cpp-pull1.0 \
       libgoogle-glog0v6 \
       libcholmod3 \
       libcxsparse3 \

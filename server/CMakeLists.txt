@@ -12,14 +12,14 @@ add_library(ik_service
   ikd_server.cc
   stop_signal.cc
   http_gateway.cc
-  listener_waker.cc
+  http_server.cc
+  metrics_endpoint.cc
   connection_limiter.cc
   ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 add_library(ik::service ALIAS ik_service)
 target_link_libraries(ik_service
   PUBLIC ik::solver ik::proto gRPC::grpc++ prometheus-cpp::core Threads::Threads
-  PRIVATE prometheus-cpp::pull gRPC::grpc++_reflection ik_shadow_verifier
-          civetweb::civetweb)
+  PRIVATE gRPC::grpc++_reflection ik_shadow_verifier Boost::headers)
 # The spatial limb's methods (issue 7).
 target_sources(ik_service PRIVATE proto_convert_3d.cc solve3_handlers.cc)
 

@@ -1,18 +1,12 @@
-// ikd's HTTP/JSON gateway on civetweb; see http_gateway.h.
+// ikd's HTTP/JSON gateway on ikd's HTTP server; see http_gateway.h.
 #include "server/http_gateway.h"
 
 #include <algorithm>
-#include <array>
-#include <cstring>
-#include <functional>
-#include <future>
 #include <string>
-#include <vector>
+#include <utility>
 
-#include "civetweb.h"
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
-#include "server/listener_waker.h"
 #include "server/solve3_handlers.h"
 #include "server/solve_handlers.h"
 #include "server/web_assets.h"
@@ -29,12 +23,6 @@ constexpr std::size_t kBodyHeadroomBytes = 64 * 1024;
 
 const Status kShuttingDown(StatusCode::UNAVAILABLE,
                            "ikd is shutting down; retry on another replica");
-
-// "host" part of "host:port" (IPv6 hosts keep their brackets).
-std::string HostOf(const std::string& address) {
-  const std::size_t colon = address.rfind(':');
-  return colon == std::string::npos ? address : address.substr(0, colon);
-}
 
 // Canonical JSON of `message`, every field printed (zeros included) so that
 // clients need no defaults; messages that are unset (other_pose) stay out.
@@ -63,64 +51,53 @@ std::string ErrorJson(const Status& status) {
          ",\"message\":" + JsonString(status.error_message()) + "}\n";
 }
 
-void Send(mg_connection* connection, int http_status,
-          std::string_view content_type, std::string_view body,
-          const char* allow = nullptr) {
-  mg_response_header_start(connection, http_status);
-  mg_response_header_add(connection, "Content-Type", content_type.data(),
-                         static_cast<int>(content_type.size()));
-  const std::string length = std::to_string(body.size());
-  mg_response_header_add(connection, "Content-Length", length.c_str(), -1);
-  mg_response_header_add(connection, "Cache-Control", "no-store", -1);
-  mg_response_header_add(connection, "X-Content-Type-Options", "nosniff", -1);
-  if (allow != nullptr) mg_response_header_add(connection, "Allow", allow, -1);
-  mg_response_header_send(connection);
-  const mg_request_info* request = mg_get_request_info(connection);
-  if (std::strcmp(request->request_method, "HEAD") != 0 && !body.empty()) {
-    mg_write(connection, body.data(), body.size());
-  }
+HttpServerAnswer Answer(int http_status, std::string_view content_type,
+                        std::string body, const char* allow = nullptr) {
+  HttpServerAnswer answer;
+  answer.status = http_status;
+  answer.content_type = std::string(content_type);
+  answer.body = std::move(body);
+  answer.headers = {{"Cache-Control", "no-store"},
+                    {"X-Content-Type-Options", "nosniff"}};
+  if (allow != nullptr) answer.headers.emplace_back("Allow", allow);
+  return answer;
 }
 
 // Answers `status` (not OK) with its JSON error body `error_json`.
-int SendErrorJson(mg_connection* connection, const Status& status,
-                  const std::string& error_json, const char* allow = nullptr) {
-  const int http_status = HttpStatusFor(status.error_code());
-  Send(connection, http_status, "application/json", error_json, allow);
-  return http_status;
+HttpServerAnswer ErrorAnswer(const Status& status, std::string error_json,
+                             const char* allow = nullptr) {
+  return Answer(HttpStatusFor(status.error_code()), "application/json",
+                std::move(error_json), allow);
 }
 
-// Said when the pool cannot take the work (it never should: it has a thread
-// per civetweb worker); a constant, so that no JSON printing is needed.
+HttpServerAnswer ErrorAnswer(const Status& status,
+                             const char* allow = nullptr) {
+  return ErrorAnswer(status, ErrorJson(status), allow);
+}
+
+// Said when the pool's queue is full (one slot per connection, so only
+// with no connection cap); a constant, so that no JSON printing is needed.
 constexpr char kBusyJson[] =
     "{\"code\":\"UNAVAILABLE\",\"message\":\"HTTP gateway busy, retry "
     "later\"}\n";
+// Answered, with Connection: close, to a connection over a cap.
+constexpr char kOverloadedJson[] =
+    "{\"code\":\"UNAVAILABLE\",\"message\":\"too many connections to the "
+    "HTTP gateway, retry later\"}\n";
+// Queue slots of the pool when the gateway has no connection cap.
+constexpr std::size_t kUncappedQueue = 1024;
 
-// Reads the request body, at most `limit` bytes: RESOURCE_EXHAUSTED when the
-// body (declared or actual) is larger.
-Status ReadBody(mg_connection* connection, std::size_t limit,
-                std::size_t max_batch, std::string* body) {
-  const mg_request_info* request = mg_get_request_info(connection);
-  const auto too_large = [&](const std::string& size) {
-    return Status(StatusCode::RESOURCE_EXHAUSTED,
-                  "request body of " + size + " exceeds the limit of " +
-                      std::to_string(limit) +
-                      " bytes (set by the server's --max-batch of " +
-                      std::to_string(max_batch) + ")");
-  };
-  if (request->content_length > 0 &&
-      static_cast<unsigned long long>(request->content_length) > limit) {
-    return too_large(std::to_string(request->content_length) + " bytes");
-  }
-  body->clear();
-  // On the heap: civetweb's worker threads have small stacks.
-  std::vector<char> buffer(16384);
-  while (true) {
-    const int n = mg_read(connection, buffer.data(), buffer.size());
-    if (n <= 0) break;
-    body->append(buffer.data(), static_cast<std::size_t>(n));
-    if (body->size() > limit) return too_large("more than that");
-  }
-  return Status::OK;
+// RESOURCE_EXHAUSTED for a body over `limit` (declared or actual).
+Status BodyTooLarge(const HttpServerRequest& request, std::size_t limit,
+                    std::size_t max_batch) {
+  const std::string size = request.declared_length.empty()
+                               ? std::string("more than that")
+                               : request.declared_length + " bytes";
+  return Status(StatusCode::RESOURCE_EXHAUSTED,
+                "request body of " + size + " exceeds the limit of " +
+                    std::to_string(limit) +
+                    " bytes (set by the server's --max-batch of " +
+                    std::to_string(max_batch) + ")");
 }
 
 // Parses `body` as canonical (or proto-name) JSON of `message`.
@@ -206,86 +183,71 @@ HttpGateway::HttpGateway(const Options& options, ServiceMetrics& metrics,
       answered_(metrics, verifier),
       pool_(std::make_unique<WorkerPool>(
           static_cast<std::size_t>(std::max(1, options.threads)),
-          static_cast<std::size_t>(std::max(1, options.threads)))) {}
+          options.limits.connections.max_connections > 0
+              ? options.limits.connections.max_connections
+              : kUncappedQueue)) {}
 
 HttpGateway::~HttpGateway() { Stop(); }
 
 grpc::Status HttpGateway::Start(const Options& options, ServiceMetrics& metrics,
                                 ShadowVerifier* verifier,
+                                ConnectionMetrics* connections,
                                 std::unique_ptr<HttpGateway>* gateway) {
   gateway->reset();
-  mg_init_library(0);
   std::unique_ptr<HttpGateway> created(
       new HttpGateway(options, metrics, verifier));
-  const std::string threads = std::to_string(std::max(1, options.threads));
-  // No document_root: civetweb serves no files of its own, only the
-  // handler's answers.
-  const char* configuration[] = {"listening_ports",
-                                 options.listen.c_str(),
-                                 "num_threads",
-                                 threads.c_str(),
-                                 "request_timeout_ms",
-                                 "30000",
-                                 "enable_keep_alive",
-                                 "yes",
-                                 nullptr};
-  mg_callbacks callbacks{};
-  // civetweb would print its errors on stderr; they are in `error` instead.
-  callbacks.log_message = [](const mg_connection*, const char*) { return 1; };
-  mg_init_data init{};
-  init.callbacks = &callbacks;
-  init.user_data = created.get();
-  init.configuration_options = configuration;
-  char error_text[256] = "";
-  unsigned error_code = 0;
-  mg_error_data error{&error_code, error_text, sizeof error_text};
-  created->context_ = mg_start2(&init, &error);
-  if (created->context_ == nullptr) {
-    mg_exit_library();
-    return Status(
-        StatusCode::UNAVAILABLE,
-        "cannot serve HTTP on " + options.listen + ": " +
-            (error_text[0] != '\0' ? error_text : "address in use or invalid"));
+  HttpServer::Options server_options;
+  server_options.listen = options.listen;
+  server_options.frontend = Frontend::kHttp;
+  server_options.limits = options.limits;
+  const std::size_t max_batch = options.max_batch;
+  server_options.body_limit = [max_batch](std::string_view path) {
+    return path.rfind("/v1/solve3", 0) == 0 ? MaxHttp3BodyBytes(max_batch)
+                                            : MaxHttpBodyBytes(max_batch);
+  };
+  server_options.overloaded = Answer(503, "application/json", kOverloadedJson);
+  HttpGateway* self = created.get();
+  if (Status status = HttpServer::Start(
+          std::move(server_options),
+          [self](HttpServerRequest request, HttpServer::Respond respond) {
+            self->OnRequest(std::move(request), std::move(respond));
+          },
+          connections, &created->server_);
+      !status.ok()) {
+    return status;
   }
-  mg_set_request_handler(created->context_, "/", &HttpGateway::HandleRequest,
-                         created.get());
-  mg_server_port ports[4];
-  const int count = mg_get_server_ports(created->context_, 4, ports);
-  created->address_ = HostOf(options.listen) + ":" +
-                      std::to_string(count > 0 ? ports[0].port : 0);
+  created->address_ = created->server_->address();
   *gateway = std::move(created);
   return Status::OK;
 }
 
 void HttpGateway::Stop() {
-  if (context_ == nullptr) return;
-  mg_context* context = context_;
-  context_ = nullptr;
-  RunWhileWakingListener(address_, [context] { mg_stop(context); });
-  mg_exit_library();
+  if (server_ == nullptr || pool_ == nullptr) return;
+  server_->Stop();
+  pool_.reset();  // finishes the calls queued or running
 }
 
-int HttpGateway::HandleRequest(mg_connection* connection, void* gateway) {
-  auto* self = static_cast<HttpGateway*>(gateway);
-  int http_status = 0;
-  // The whole request, reading and writing included, runs on the pool (the
-  // connection is not touched by civetweb meanwhile: this thread waits).
-  if (!self->RunOnPool([&] { http_status = self->Handle(connection); })) {
-    mg_send_http_error(connection, 503, "%s", kBusyJson);
-    return 503;
+void HttpGateway::OnRequest(HttpServerRequest request,
+                            HttpServer::Respond respond) {
+  if (request.path.rfind("/v1/", 0) != 0 || request.method != "POST") {
+    respond(Handle(request));
+    return;
   }
-  return http_status;
+  auto shared =
+      std::make_shared<std::pair<HttpServerRequest, HttpServer::Respond>>(
+          std::move(request), std::move(respond));
+  if (!pool_->TrySubmit(
+          [this, shared] { shared->second(Handle(shared->first)); })) {
+    shared->second(Answer(503, "application/json", kBusyJson));
+  }
 }
 
-int HttpGateway::Handle(mg_connection* connection) {
-  const mg_request_info* request = mg_get_request_info(connection);
-  const std::string_view method = request->request_method;
-  const std::string_view path =
-      request->local_uri != nullptr ? request->local_uri : "";
+HttpServerAnswer HttpGateway::Handle(const HttpServerRequest& request) {
+  const std::string_view method = request.method;
+  const std::string_view path = request.path;
   const bool is_get = method == "GET" || method == "HEAD";
   const auto wrong_method = [&](const char* allow) {
-    return SendError(
-        connection,
+    return ErrorAnswer(
         Status(StatusCode::UNIMPLEMENTED,
                "method " + std::string(method) + " is not " + "allowed on " +
                    std::string(path) + "; use " + allow),
@@ -294,77 +256,57 @@ int HttpGateway::Handle(mg_connection* connection) {
   if (path == "/v1/solve" || path == "/v1/solve:batch" ||
       path == "/v1/solve3" || path == "/v1/solve3:batch") {
     if (method != "POST") return wrong_method("POST");
-    if (path == "/v1/solve") return HandleSolve(connection);
-    if (path == "/v1/solve:batch") return HandleSolveBatch(connection);
-    if (path == "/v1/solve3") return HandleSolve3(connection);
-    return HandleSolve3Batch(connection);
+    if (path == "/v1/solve") return HandleSolve(request);
+    if (path == "/v1/solve:batch") return HandleSolveBatch(request);
+    if (path == "/v1/solve3") return HandleSolve3(request);
+    return HandleSolve3Batch(request);
   }
   if (path == "/healthz") {
     if (!is_get) return wrong_method("GET, HEAD");
     const bool serving = serving_.load(std::memory_order_acquire);
-    Send(connection, serving ? 200 : 503, "application/json",
-         serving ? "{\"status\":\"SERVING\"}\n"
-                 : "{\"status\":\"NOT_SERVING\"}\n");
-    return serving ? 200 : 503;
+    return Answer(serving ? 200 : 503, "application/json",
+                  serving ? "{\"status\":\"SERVING\"}\n"
+                          : "{\"status\":\"NOT_SERVING\"}\n");
   }
   if (const WebAsset* asset = FindAsset(path); asset != nullptr) {
     if (!is_get) return wrong_method("GET, HEAD");
-    Send(connection, 200, ContentTypeFor(asset->path), asset->body);
-    return 200;
+    return Answer(200, ContentTypeFor(asset->path), std::string(asset->body));
   }
-  return SendError(
-      connection,
+  return ErrorAnswer(
       Status(StatusCode::NOT_FOUND,
              "no such path: " + std::string(path) +
                  " (the API is POST /v1/solve, /v1/solve:batch, /v1/solve3 "
                  "and /v1/solve3:batch)"));
 }
 
-bool HttpGateway::RunOnPool(const std::function<void()>& work) {
-  std::promise<void> done;
-  if (!pool_->TrySubmit([&work, &done] {
-        work();
-        done.set_value();
-      })) {
-    return false;
-  }
-  done.get_future().wait();
-  return true;
-}
-
-int HttpGateway::SendError(mg_connection* connection, const Status& status,
-                           const char* allow) {
-  return SendErrorJson(connection, status, ErrorJson(status), allow);
-}
-
 template <typename Request, typename Response, typename Solve>
-int HttpGateway::ServeJsonCall(mg_connection* connection, Method method,
-                               std::size_t body_limit, Solve solve) {
+HttpServerAnswer HttpGateway::ServeJsonCall(const HttpServerRequest& http,
+                                            Method method,
+                                            std::size_t body_limit,
+                                            Solve solve) {
   CallRecorder recorder(metrics_, method);
-  std::string body;
   Status status =
       draining_.load(std::memory_order_acquire) ? kShuttingDown : Status::OK;
-  if (status.ok()) {
-    status = ReadBody(connection, body_limit, options_.max_batch, &body);
+  if (status.ok() && http.body_too_large) {
+    status = BodyTooLarge(http, body_limit, options_.max_batch);
   }
   std::string answer;
   if (status.ok()) {
     Request request;
     Response response;
-    status = ParseJson(body, &request);
+    status = ParseJson(http.body, &request);
     if (status.ok()) status = solve(request, &response);
     if (status.ok()) answer = ToJson(response);
   }
   if (!status.ok()) answer = ErrorJson(status);
   recorder.Finish(status.error_code());
-  if (!status.ok()) return SendErrorJson(connection, status, answer);
-  Send(connection, 200, "application/json", answer);
-  return 200;
+  if (!status.ok()) return ErrorAnswer(status, std::move(answer));
+  return Answer(200, "application/json", std::move(answer));
 }
 
-int HttpGateway::HandleSolve(mg_connection* connection) {
+HttpServerAnswer HttpGateway::HandleSolve(const HttpServerRequest& request) {
   return ServeJsonCall<v1::SolveRequest, v1::SolveResponse>(
-      connection, Method::kHttpSolve, MaxHttpBodyBytes(options_.max_batch),
+      request, Method::kHttpSolve, MaxHttpBodyBytes(options_.max_batch),
       [this](const v1::SolveRequest& request, v1::SolveResponse* response) {
         const Status status = server::HandleSolve(request, response);
         if (status.ok()) answered_.Record(request, *response);
@@ -372,13 +314,14 @@ int HttpGateway::HandleSolve(mg_connection* connection) {
       });
 }
 
-int HttpGateway::HandleSolveBatch(mg_connection* connection) {
+HttpServerAnswer HttpGateway::HandleSolveBatch(
+    const HttpServerRequest& request) {
   return ServeJsonCall<v1::SolveBatchRequest, v1::SolveBatchResponse>(
-      connection, Method::kHttpSolveBatch, MaxHttpBodyBytes(options_.max_batch),
+      request, Method::kHttpSolveBatch, MaxHttpBodyBytes(options_.max_batch),
       [this](const v1::SolveBatchRequest& request,
              v1::SolveBatchResponse* response) {
         OutcomeCounts counts{};
-        // The batch runs on this civetweb thread; nothing cancels it
+        // The batch runs on the gateway's pool; nothing cancels it
         // (HTTP/1.1 gives no cancellation signal before the answer).
         const Status status = server::HandleSolveBatch(
             request, options_.max_batch, [] { return false; }, response,
@@ -389,9 +332,9 @@ int HttpGateway::HandleSolveBatch(mg_connection* connection) {
 }
 
 // As the gRPC Solve3 and Solve3Batch (server/ik_service.cc).
-int HttpGateway::HandleSolve3(mg_connection* connection) {
+HttpServerAnswer HttpGateway::HandleSolve3(const HttpServerRequest& request) {
   return ServeJsonCall<v1::Solve3Request, v1::Solve3Response>(
-      connection, Method::kHttpSolve3, MaxHttp3BodyBytes(options_.max_batch),
+      request, Method::kHttpSolve3, MaxHttp3BodyBytes(options_.max_batch),
       [this](const v1::Solve3Request& request, v1::Solve3Response* response) {
         const Status status = server::HandleSolve3(request, response);
         if (status.ok()) answered_.Record(request, *response);
@@ -399,10 +342,10 @@ int HttpGateway::HandleSolve3(mg_connection* connection) {
       });
 }
 
-int HttpGateway::HandleSolve3Batch(mg_connection* connection) {
+HttpServerAnswer HttpGateway::HandleSolve3Batch(
+    const HttpServerRequest& request) {
   return ServeJsonCall<v1::Solve3BatchRequest, v1::Solve3BatchResponse>(
-      connection, Method::kHttpSolve3Batch,
-      MaxHttp3BodyBytes(options_.max_batch),
+      request, Method::kHttpSolve3Batch, MaxHttp3BodyBytes(options_.max_batch),
       [this](const v1::Solve3BatchRequest& request,
              v1::Solve3BatchResponse* response) {
         OutcomeCounts counts{};

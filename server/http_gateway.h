@@ -29,11 +29,10 @@
 
 #include "grpcpp/support/status.h"
 #include "server/answered_calls.h"
+#include "server/connection_limiter.h"
+#include "server/http_server.h"
 #include "server/service_metrics.h"
 #include "server/worker_pool.h"
-
-struct mg_connection;
-struct mg_context;
 
 namespace ik::server {
 
@@ -69,17 +68,21 @@ class HttpGateway {
     // The server's --max-batch: the batch limit and (via MaxHttpBodyBytes)
     // the body limit.
     std::size_t max_batch = 1'000'000;
-    // civetweb worker threads: connections served at once (civetweb gives
-    // each connection a thread; an idle keep-alive one is closed after
-    // civetweb's 500 ms keep_alive_timeout_ms).
+    // Threads that parse, solve and print API calls: calls handled at once
+    // (more wait in the queue, one per open connection at most). GET
+    // routes are answered on the event loop.
     int threads = 8;
+    // Deadlines and connection caps of the port (--http-* flags).
+    HttpLimits limits;
   };
 
-  // Starts listening. Borrows `metrics` and `verifier` (may be null), which
-  // must outlive the gateway. On failure (address in use or invalid) returns
-  // UNAVAILABLE naming the address and leaves `gateway` empty.
+  // Starts listening. Borrows `metrics`, `verifier` and `connections` (the
+  // last two may be null), which must outlive the gateway. On failure
+  // (address in use or invalid) returns UNAVAILABLE naming the address and
+  // leaves `gateway` empty.
   static grpc::Status Start(const Options& options, ServiceMetrics& metrics,
                             ShadowVerifier* verifier,
+                            ConnectionMetrics* connections,
                             std::unique_ptr<HttpGateway>* gateway);
   ~HttpGateway();
   HttpGateway(const HttpGateway&) = delete;
@@ -93,44 +96,40 @@ class HttpGateway {
   // API calls get 503 UNAVAILABLE from now on (static files and /healthz
   // are still served). Thread-safe.
   void StartDraining() { draining_.store(true, std::memory_order_release); }
-  // Closes the listener and waits for requests being handled. Idempotent.
+  // Closes the listener and every connection, and waits for calls being
+  // handled. Idempotent.
   void Stop();
 
  private:
   HttpGateway(const Options& options, ServiceMetrics& metrics,
               ShadowVerifier* verifier);
-  static int HandleRequest(mg_connection* connection, void* gateway);
-  // Runs `work` on pool_ and waits for it; false when the pool is full.
-  // civetweb's worker threads have small fixed stacks (a compile-time
-  // setting of the library), too small for protobuf's JSON code, the solver
-  // and civetweb's own printf under sanitizers, so every request is handled
-  // on pool_'s ordinary threads while the civetweb thread waits.
-  bool RunOnPool(const std::function<void()>& work);
-  // Answers `status` (not OK) with its JSON error body.
-  int SendError(mg_connection* connection, const grpc::Status& status,
-                const char* allow = nullptr);
-  int Handle(mg_connection* connection);
-  // One JSON call of `method`: refuses it while draining, reads and parses
-  // the body (at most `body_limit` bytes) as Request, runs `solve(request,
-  // &response)` (which validates, solves and records outcomes) and answers;
-  // records the call's status. A new route (e.g. POST /v1/solve3) is one
-  // Handle* calling this.
+  // Called on the event loop: API calls go to pool_, the rest is answered
+  // at once.
+  void OnRequest(HttpServerRequest request, HttpServer::Respond respond);
+  HttpServerAnswer Handle(const HttpServerRequest& request);
+  // One JSON call of `method`: refuses it while draining, refuses a body
+  // over `body_limit` bytes, parses the body as Request, runs
+  // `solve(request, &response)` (which validates, solves and records
+  // outcomes) and answers; records the call's status. A new route (e.g.
+  // POST /v1/solve3) is one Handle* calling this.
   template <typename Request, typename Response, typename Solve>
-  int ServeJsonCall(mg_connection* connection, Method method,
-                    std::size_t body_limit, Solve solve);
-  int HandleSolve(mg_connection* connection);
-  int HandleSolveBatch(mg_connection* connection);
-  int HandleSolve3(mg_connection* connection);
-  int HandleSolve3Batch(mg_connection* connection);
+  HttpServerAnswer ServeJsonCall(const HttpServerRequest& request,
+                                 Method method, std::size_t body_limit,
+                                 Solve solve);
+  HttpServerAnswer HandleSolve(const HttpServerRequest& request);
+  HttpServerAnswer HandleSolveBatch(const HttpServerRequest& request);
+  HttpServerAnswer HandleSolve3(const HttpServerRequest& request);
+  HttpServerAnswer HandleSolve3Batch(const HttpServerRequest& request);
 
   const Options options_;
   ServiceMetrics& metrics_;
   const AnsweredCalls answered_;
   std::atomic<bool> serving_{true};
   std::atomic<bool> draining_{false};
-  // One thread per civetweb worker, so a submission never waits for room.
+  std::unique_ptr<HttpServer> server_;
+  // After server_: destroyed (its queued calls answered into the stopped
+  // server) before it.
   std::unique_ptr<WorkerPool> pool_;
-  mg_context* context_ = nullptr;
   std::string address_;
 };
 

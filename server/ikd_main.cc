@@ -12,6 +12,48 @@
 #include "server/ikd_server.h"
 #include "server/stop_signal.h"
 
+namespace {
+
+// --PREFIX-max-connections ... --PREFIX-write-timeout for one HTTP port.
+void AddHttpLimitFlags(CLI::App& app, const std::string& prefix,
+                       const std::string& port,
+                       ik::server::HttpLimits& limits) {
+  app.add_option("--" + prefix + "-max-connections",
+                 limits.connections.max_connections,
+                 "open connections allowed on the " + port +
+                     " port; more are closed at accept (answered 503 when "
+                     "their request head arrives at once); 0 = no cap")
+      ->capture_default_str();
+  app.add_option("--" + prefix + "-max-connections-per-client",
+                 limits.connections.max_connections_per_client,
+                 "the same per client IP address; 0 = no cap")
+      ->capture_default_str();
+  app.add_option("--" + prefix + "-header-timeout",
+                 limits.header_timeout_seconds,
+                 "seconds from accept (or a later request's first byte) to "
+                 "the end of the request line and headers; slower "
+                 "connections are closed")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--" + prefix + "-body-timeout", limits.body_timeout_seconds,
+                 "seconds from the end of the headers to the end of the "
+                 "request body")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--" + prefix + "-idle-timeout", limits.idle_timeout_seconds,
+                 "seconds a keep-alive connection may wait for its next "
+                 "request")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--" + prefix + "-write-timeout", limits.write_timeout_seconds,
+                 "seconds to write one answer to a client that reads slowly "
+                 "or not at all")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   ik::TuneAllocatorForLargeMessages();
   ik::server::ServerOptions options;
@@ -88,6 +130,8 @@ int main(int argc, char** argv) {
                  "--grace-period later are cancelled; 0 = never")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  AddHttpLimitFlags(app, "http", "HTTP gateway", options.http_limits);
+  AddHttpLimitFlags(app, "metrics", "/metrics", options.metrics_limits);
   app.add_option("--tls-cert", options.tls_cert,
                  "PEM certificate chain: serve TLS instead of plaintext "
                  "(needs --tls-key)")

@@ -27,11 +27,11 @@
 #include "grpcpp/resource_quota.h"
 #include "grpcpp/security/server_credentials.h"
 #include "grpcpp/support/server_interceptor.h"
-#include "prometheus/exposer.h"
 #include "prometheus/registry.h"
+#include "server/connection_limiter.h"
 #include "server/http_gateway.h"
 #include "server/ik_service.h"
-#include "server/listener_waker.h"
+#include "server/metrics_endpoint.h"
 #include "server/service_metrics.h"
 #include "server/shadow_verifier.h"
 #include "server/worker_pool.h"
@@ -415,13 +415,6 @@ class HealthService final : public grpc::health::v1::Health::CallbackService {
   bool ended_ = false;
 };
 
-// Destroys the Exposer quickly (see listener_waker.h).
-void StopExposer(std::unique_ptr<prometheus::Exposer> exposer,
-                 const std::string& address) {
-  if (exposer == nullptr) return;
-  RunWhileWakingListener(address, [&exposer] { exposer.reset(); });
-}
-
 }  // namespace
 
 std::size_t MaxMemoryMbLimit() {
@@ -454,7 +447,10 @@ struct IkdServer::State {
   CallTracker calls;
   grpc::ResourceQuota quota{"ikd"};
   std::unique_ptr<grpc::Server> server;
-  std::unique_ptr<prometheus::Exposer> exposer;
+  // ik_connections{frontend} and ik_connections_closed_total.
+  std::unique_ptr<ConnectionMetrics> connections;
+  // Null when --metrics-listen is empty.
+  std::unique_ptr<MetricsEndpoint> metrics_endpoint;
   // Null when --http-listen is empty; borrows metrics and verifier.
   std::unique_ptr<HttpGateway> gateway;
   std::chrono::duration<double> grace_period{0};
@@ -476,6 +472,14 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
                       std::to_string(options.max_batch));
   }
   if (Status status = CheckLimits(options); !status.ok()) return status;
+  if (Status status = CheckHttpLimits("--http-", options.http_limits);
+      !status.ok()) {
+    return status;
+  }
+  if (Status status = CheckHttpLimits("--metrics-", options.metrics_limits);
+      !status.ok()) {
+    return status;
+  }
   if (!(options.verify_sample >= 0.0 && options.verify_sample <= 1.0)) {
     return Status(StatusCode::INVALID_ARGUMENT,
                   "--verify-sample must be in [0, 1], got " +
@@ -490,20 +494,19 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
   auto state = std::make_unique<State>();
   state->grace_period =
       std::chrono::duration<double>(options.grace_period_seconds);
+  state->connections = std::make_unique<ConnectionMetrics>(*state->registry);
   std::string metrics_address;
   if (!options.metrics_listen.empty()) {
-    try {
-      state->exposer =
-          std::make_unique<prometheus::Exposer>(options.metrics_listen);
-    } catch (const std::exception& e) {
-      return Status(StatusCode::UNAVAILABLE, "cannot serve metrics on " +
-                                                 options.metrics_listen + ": " +
-                                                 e.what());
+    MetricsEndpoint::Options endpoint_options;
+    endpoint_options.listen = options.metrics_listen;
+    endpoint_options.limits = options.metrics_limits;
+    if (Status status = MetricsEndpoint::Start(
+            endpoint_options, *state->registry, state->connections.get(),
+            &state->metrics_endpoint);
+        !status.ok()) {
+      return status;
     }
-    state->exposer->RegisterCollectable(state->registry);
-    const auto ports = state->exposer->GetListeningPorts();
-    metrics_address = HostOf(options.metrics_listen) + ":" +
-                      std::to_string(ports.empty() ? 0 : ports.front());
+    metrics_address = state->metrics_endpoint->address();
   }
   state->metrics = std::make_unique<ServiceMetrics>(*state->registry);
   const std::size_t threads =
@@ -600,9 +603,10 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
     HttpGateway::Options gateway_options;
     gateway_options.listen = options.http_listen;
     gateway_options.max_batch = options.max_batch;
-    if (Status status =
-            HttpGateway::Start(gateway_options, *state->metrics,
-                               state->verifier.get(), &state->gateway);
+    gateway_options.limits = options.http_limits;
+    if (Status status = HttpGateway::Start(
+            gateway_options, *state->metrics, state->verifier.get(),
+            state->connections.get(), &state->gateway);
         !status.ok()) {
       state->server->Shutdown(std::chrono::system_clock::now());
       return status;
@@ -663,7 +667,7 @@ void IkdServer::Shutdown() {
   state_->server->Shutdown(std::chrono::system_clock::now());
   state_->server->Wait();
   state_->pool.reset();  // runs any batch still queued, then joins
-  StopExposer(std::move(state_->exposer), metrics_address_);
+  if (state_->metrics_endpoint != nullptr) state_->metrics_endpoint->Stop();
 }
 
 }  // namespace ik::server

@@ -10,8 +10,28 @@
 #include <string>
 
 #include "grpcpp/grpcpp.h"
+#include "server/http_server.h"
 
 namespace ik::server {
+
+// Deadlines and caps of the HTTP/JSON gateway's port (--http-* flags): room
+// for browsers (6 connections each) and scripts behind one NAT address,
+// while a few hundred connections stay far below the usual 1024 file
+// descriptors.
+inline constexpr HttpLimits kDefaultHttpLimits{
+    .connections = {.max_connections = 256, .max_connections_per_client = 32},
+    .header_timeout_seconds = 10.0,
+    .body_timeout_seconds = 60.0,
+    .idle_timeout_seconds = 15.0,
+    .write_timeout_seconds = 60.0};
+// The same for /metrics (--metrics-* flags): a scrape is one small GET from
+// a few Prometheus servers, each keeping its connection between scrapes.
+inline constexpr HttpLimits kDefaultMetricsLimits{
+    .connections = {.max_connections = 32, .max_connections_per_client = 8},
+    .header_timeout_seconds = 10.0,
+    .body_timeout_seconds = 10.0,
+    .idle_timeout_seconds = 120.0,
+    .write_timeout_seconds = 30.0};
 
 struct ServerOptions {
   // gRPC listen address; port 0 picks a free port (see
@@ -23,6 +43,10 @@ struct ServerOptions {
   // disables it. Off here so that in-process servers never collide on a
   // fixed port; ikd's --http-listen defaults to 127.0.0.1:8080.
   std::string http_listen;
+  // Deadlines and connection caps of the HTTP gateway's and /metrics' ports
+  // (server/http_server.h).
+  HttpLimits http_limits = kDefaultHttpLimits;
+  HttpLimits metrics_limits = kDefaultMetricsLimits;
   // Largest SolveBatch, in targets; also sizes both message limits.
   std::size_t max_batch = 1'000'000;
   // Worker threads for large batches; 0 = one per core.

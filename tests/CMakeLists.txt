@@ -68,6 +68,18 @@ foreach(name shutdown_test load_test)
                RUN_SERIAL TRUE)
   add_dependencies(${name} ikd ik)
 endforeach()
+# Hundreds of stalled, trickling and non-reading connections on every port
+# of one ikd: too heavy for the sanitizer phases, so plain builds only.
+if(IK_SANITIZE STREQUAL "" AND NOT IK_FUZZ)
+  add_executable(slow_client_test slow_client_test.cc)
+  target_link_libraries(slow_client_test
+    PRIVATE ik_hardening_test_support GTest::gmock GTest::gtest_main)
+  gtest_discover_tests(slow_client_test DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "IK_BINARY_DIR=${PROJECT_BINARY_DIR}"
+               RUN_SERIAL TRUE)
+  add_dependencies(slow_client_test ikd)
+  ik_label_tests(reliability slow_client_test)
+endif()
 # --- end of hardening tests --------------------------------------------------
 # --- verification (verify/) tests --------------------------------------------
 # ik-verify as a process against a real ikd, against tests/faulty_ikd (a

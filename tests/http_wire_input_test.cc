@@ -174,14 +174,17 @@ INSTANTIATE_TEST_SUITE_P(
                      "GET /" + std::string(100'000, 'a') +
                          " HTTP/1.1\r\nHost: ikd\r\n\r\n",
                      400},
+        // A Content-Length that is not one number of at most 64 bits is a
+        // malformed request: 400 (civetweb answered 411, and 413 when too
+        // large for 64 bits).
         BadInputCase{"negative_content_length",
-                     Post("Content-Length: -5\r\n", kSolveBody), 411},
+                     Post("Content-Length: -5\r\n", kSolveBody), 400},
         BadInputCase{"non_numeric_content_length",
-                     Post("Content-Length: abc\r\n", kSolveBody), 411},
+                     Post("Content-Length: abc\r\n", kSolveBody), 400},
         BadInputCase{
             "huge_content_length",
             Post("Content-Length: 99999999999999999999999\r\n", kSolveBody),
-            413},
+            400},
         BadInputCase{"content_length_over_the_body_limit",
                      Post("Content-Length: 999999999999\r\n", kSolveBody), 413},
         BadInputCase{"duplicate_content_length",

@@ -1,0 +1,73 @@
+// GET /metrics on ikd's HTTP server; see metrics_endpoint.h.
+#include "server/metrics_endpoint.h"
+
+#include <utility>
+
+#include "prometheus/text_serializer.h"
+
+namespace ik::server {
+namespace {
+
+// The Prometheus text exposition format, version 0.0.4.
+constexpr char kTextFormat[] = "text/plain; version=0.0.4; charset=utf-8";
+// A scrape has no body.
+constexpr std::size_t kMaxBodyBytes = 0;
+
+HttpServerAnswer TextAnswer(int status, std::string body) {
+  HttpServerAnswer answer;
+  answer.status = status;
+  answer.content_type = "text/plain; charset=utf-8";
+  answer.body = std::move(body);
+  return answer;
+}
+
+}  // namespace
+
+grpc::Status MetricsEndpoint::Start(
+    const Options& options, prometheus::Registry& registry,
+    ConnectionMetrics* connections,
+    std::unique_ptr<MetricsEndpoint>* endpoint) {
+  endpoint->reset();
+  std::unique_ptr<MetricsEndpoint> created(new MetricsEndpoint());
+  HttpServer::Options server_options;
+  server_options.listen = options.listen;
+  server_options.frontend = Frontend::kMetrics;
+  server_options.limits = options.limits;
+  server_options.body_limit = [](std::string_view) { return kMaxBodyBytes; };
+  server_options.overloaded =
+      TextAnswer(503, "too many connections to /metrics, retry later\n");
+  // Serialising the registry takes well under a millisecond: it runs on the
+  // event loop.
+  auto handler = [&registry](HttpServerRequest request,
+                             HttpServer::Respond respond) {
+    if (request.path != "/metrics") {
+      respond(TextAnswer(404, "no such path: " + request.path +
+                                  " (metrics are at /metrics)\n"));
+      return;
+    }
+    if (request.method != "GET" && request.method != "HEAD") {
+      HttpServerAnswer answer = TextAnswer(405, "use GET /metrics\n");
+      answer.headers.emplace_back("Allow", "GET, HEAD");
+      respond(std::move(answer));
+      return;
+    }
+    if (request.body_too_large) {
+      respond(TextAnswer(413, "a scrape has no body\n"));
+      return;
+    }
+    HttpServerAnswer answer;
+    answer.content_type = kTextFormat;
+    answer.body = prometheus::TextSerializer().Serialize(registry.Collect());
+    respond(std::move(answer));
+  };
+  if (grpc::Status status =
+          HttpServer::Start(std::move(server_options), std::move(handler),
+                            connections, &created->server_);
+      !status.ok()) {
+    return status;
+  }
+  *endpoint = std::move(created);
+  return grpc::Status::OK;
+}
+
+}  // namespace ik::server
