@@ -18,11 +18,12 @@ namespace {
 void AddHttpLimitFlags(CLI::App& app, const std::string& prefix,
                        const std::string& port,
                        ik::server::HttpLimits& limits) {
-  app.add_option("--" + prefix + "-max-connections",
-                 limits.connections.max_connections,
-                 "open connections allowed on the " + port +
-                     " port; more are closed at accept (answered 503 when "
-                     "their request head arrives at once); 0 = no cap")
+  app.add_option(
+         "--" + prefix + "-max-connections", limits.connections.max_connections,
+         "open connections allowed on the " + port +
+             " port; more are closed at accept (answered 503 with "
+             "Connection: close when their request head comes within 1 s); "
+             "0 = no cap")
       ->capture_default_str();
   app.add_option("--" + prefix + "-max-connections-per-client",
                  limits.connections.max_connections_per_client,

@@ -25,9 +25,10 @@ inline constexpr HttpLimits kDefaultHttpLimits{
     .idle_timeout_seconds = 15.0,
     .write_timeout_seconds = 60.0};
 // The same for /metrics (--metrics-* flags): a scrape is one small GET from
-// a few Prometheus servers, each keeping its connection between scrapes.
+// a few Prometheus servers, each keeping its connection between scrapes;
+// the total leaves room for many idle connections from many addresses.
 inline constexpr HttpLimits kDefaultMetricsLimits{
-    .connections = {.max_connections = 32, .max_connections_per_client = 8},
+    .connections = {.max_connections = 128, .max_connections_per_client = 8},
     .header_timeout_seconds = 10.0,
     .body_timeout_seconds = 10.0,
     .idle_timeout_seconds = 120.0,

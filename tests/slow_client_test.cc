@@ -411,5 +411,27 @@ TEST(SlowClientTest, OverTheCapsConnectionsGet503AndConnectionClose) {
       << "per client, total, metrics total, http open: " << counts();
 }
 
+TEST(SlowClientTest, LimitFlagsAreListedAndBadValuesAreStartupErrors) {
+  const auto help =
+      testing::RunProcess({testing::BinaryPath("server/ikd"), "--help"});
+  for (const char* flag :
+       {"--http-max-connections UINT=256", "--http-max-connections-per-client",
+        "--http-header-timeout FLOAT:POSITIVE=10", "--http-body-timeout",
+        "--http-idle-timeout", "--http-write-timeout",
+        "--metrics-max-connections UINT=128",
+        "--metrics-max-connections-per-client", "--metrics-header-timeout",
+        "--metrics-body-timeout", "--metrics-idle-timeout",
+        "--metrics-write-timeout"}) {
+    EXPECT_THAT(help.stdout_text, ::testing::HasSubstr(flag));
+  }
+  for (const char* flag : {"--http-header-timeout", "--metrics-idle-timeout"}) {
+    const auto bad =
+        testing::RunProcess({testing::BinaryPath("server/ikd"), "--listen",
+                             "127.0.0.1:0", flag, "0"});
+    EXPECT_NE(bad.exit_code, 0) << flag;
+    EXPECT_THAT(bad.stderr_text, ::testing::HasSubstr(flag));
+  }
+}
+
 }  // namespace
 }  // namespace ik
