@@ -29,7 +29,8 @@ LABEL org.opencontainers.image.title="ikd" \
       org.opencontainers.image.description="Analytic two-bone inverse kinematics over gRPC" \
       org.opencontainers.image.version="${IKD_VERSION}"
 # Shared libraries only (no -dev packages, no compiler). gRPC pulls in absl,
-# c-ares, re2, OpenSSL and zlib; prometheus-cpp-pull pulls in civetweb.
+# c-ares, re2, OpenSSL and zlib. The HTTP server (Boost.Beast) is
+# header-only: no library of its own.
 # Debian's Ceres CMake package links libceres.a statically into ikd (shadow
 # verification) and ik-verify, so libceres3 itself is not needed, but the
 # libraries Ceres uses are: glog (with gflags, libunwind), SuiteSparse
@@ -40,7 +41,6 @@ RUN apt-get update \
       libgrpc++1.51 \
       libprotobuf32 \
       libprometheus-cpp-core1.0 \
-      libprometheus-cpp-pull1.0 \
       libgoogle-glog0v6 \
       libcholmod3 \
       libcxsparse3 \

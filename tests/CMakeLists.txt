@@ -31,6 +31,9 @@ ik_test(http_gateway_test SOURCES http_gateway_test.cc
 target_compile_definitions(http_gateway_test
   PRIVATE IK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(http_gateway_test ikd)
+# Malformed HTTP requests, sent raw to an in-process gateway.
+ik_test(http_wire_input_test SOURCES http_wire_input_test.cc
+        LIBS ik::service ik_test_support)
 # --- client (client/) tests --------------------------------------------------
 # The `ik` binary as a child process against a live ikd, plus library checks.
 ik_test(ik_client_test SOURCES ik_client_test.cc
@@ -65,6 +68,18 @@ foreach(name shutdown_test load_test)
                RUN_SERIAL TRUE)
   add_dependencies(${name} ikd ik)
 endforeach()
+# Hundreds of stalled, trickling and non-reading connections on every port
+# of one ikd: too heavy for the sanitizer phases, so plain builds only.
+if(IK_SANITIZE STREQUAL "" AND NOT IK_FUZZ)
+  add_executable(slow_client_test slow_client_test.cc)
+  target_link_libraries(slow_client_test
+    PRIVATE ik_hardening_test_support GTest::gmock GTest::gtest_main)
+  gtest_discover_tests(slow_client_test DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "IK_BINARY_DIR=${PROJECT_BINARY_DIR}"
+               RUN_SERIAL TRUE)
+  add_dependencies(slow_client_test ikd)
+  ik_label_tests(reliability slow_client_test)
+endif()
 # --- end of hardening tests --------------------------------------------------
 # --- verification (verify/) tests --------------------------------------------
 # ik-verify as a process against a real ikd, against tests/faulty_ikd (a
@@ -129,6 +144,9 @@ ik_label_tests(concurrency ik_service_test reflection_test metrics_test
                ikd_process_test ik_client_test worker_pool_test
                ik_service_3d_test ik_service_limits_test wire_input_test
                http_gateway_test)
+# "reliability": hostile HTTP input and connection abuse (slow, stalled and
+# non-reading clients) against the HTTP gateway, /metrics and gRPC.
+ik_label_tests(reliability http_wire_input_test)
 # --- fuzzing: the libFuzzer target (IK_FUZZ=ON), else its corpus replay ------
 add_subdirectory(fuzz)
 
