@@ -1,6 +1,7 @@
 // ik.v1.IkService on the callback API.
 #include "server/ik_service.h"
 
+#include <atomic>
 #include <chrono>
 #include <memory>
 #include <string>
@@ -19,10 +20,84 @@ bool DeadlinePassed(const grpc::CallbackServerContext* context) {
   return context->deadline() < std::chrono::system_clock::now();
 }
 
+// A client's deadline usually ends its call from the client's side (gRPC
+// sends a cancellation) a little before ikd's copy of the deadline passes:
+// gRPC rounds the timeout it sends up (by up to 1%), and ikd counts it from
+// when it read the call's headers. A call that ends this close to its
+// deadline is counted as ended by it.
+constexpr std::chrono::milliseconds kDeadlineSlack{100};
+
+// What ended a call that has ended: DEADLINE_EXCEEDED when that happened at
+// its deadline (see kDeadlineSlack), else CANCELLED (the client cancelled,
+// or its connection went).
+StatusCode EndedCode(std::chrono::system_clock::time_point deadline) {
+  return deadline < std::chrono::system_clock::now() + kDeadlineSlack
+             ? StatusCode::DEADLINE_EXCEEDED
+             : StatusCode::CANCELLED;
+}
+
 const Status kDeadlineExceeded(StatusCode::DEADLINE_EXCEEDED,
                                "deadline passed before the call was computed");
+const Status kCancelled(StatusCode::CANCELLED,
+                        "call cancelled before it was computed");
 const Status kShuttingDown(StatusCode::UNAVAILABLE,
                            "ikd is shutting down; retry on another replica");
+
+// Why a call that reached its handler should not be computed: its deadline
+// has passed, or it has ended (as far as gRPC has reported yet). OK
+// otherwise.
+Status EndedBeforeComputed(const grpc::CallbackServerContext* context) {
+  if (DeadlinePassed(context)) return kDeadlineExceeded;
+  if (!context->IsCancelled()) return Status::OK;
+  return EndedCode(context->deadline()) == StatusCode::DEADLINE_EXCEEDED
+             ? kDeadlineExceeded
+             : kCancelled;
+}
+
+// gRPC 1.51 runs a unary handler with no request bytes when the call ended
+// before its request arrived (deadline, cancellation), and may report the
+// cancellation only after the handler has started. So such a call is
+// recorded once gRPC is done with it, by what ended it; a client that
+// closed its side without sending a request gets INVALID_ARGUMENT.
+class NoRequestReactor final : public grpc::ServerUnaryReactor {
+ public:
+  NoRequestReactor(ServiceMetrics& metrics, Method method,
+                   const grpc::CallbackServerContext* context)
+      : recorder_(metrics, method), deadline_(context->deadline()) {
+    Status status = EndedBeforeComputed(context);
+    if (status.ok()) {
+      status = Status(StatusCode::INVALID_ARGUMENT,
+                      "the call ended without a request message");
+    }
+    Finish(status);
+  }
+
+  void OnCancel() override { cancelled_ = true; }
+
+  // After OnCancel when the call was cancelled.
+  void OnDone() override {
+    recorder_.Finish(cancelled_ ? EndedCode(deadline_)
+                                : StatusCode::INVALID_ARGUMENT);
+    delete this;
+  }
+
+ private:
+  CallRecorder recorder_;
+  const std::chrono::system_clock::time_point deadline_;
+  std::atomic<bool> cancelled_{false};
+};
+
+// A batch its handler stopped between chunks (CANCELLED) because its call
+// had ended: DEADLINE_EXCEEDED when its deadline ended it.
+Status WithDeadlineCause(const grpc::CallbackServerContext* context,
+                         const Status& status) {
+  if (status.error_code() != StatusCode::CANCELLED ||
+      EndedCode(context->deadline()) != StatusCode::DEADLINE_EXCEEDED) {
+    return status;
+  }
+  return Status(StatusCode::DEADLINE_EXCEEDED,
+                "deadline passed; " + status.error_message());
+}
 
 }  // namespace
 
@@ -105,14 +180,15 @@ grpc::ServerUnaryReactor* IkService::ServeUnary(
     Method method, Status (*handle)(const Request&, Response*),
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
+  if (!request_bytes->Valid() && !draining()) {
+    return new NoRequestReactor(metrics_, method, context);
+  }
   CallRecorder recorder(metrics_, method);
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   Request request;
   Response response;
-  Status status = draining() ? kShuttingDown
-                  : DeadlinePassed(context)
-                      ? kDeadlineExceeded
-                      : ParseRequest(*request_bytes, &request);
+  Status status = draining() ? kShuttingDown : EndedBeforeComputed(context);
+  if (status.ok()) status = ParseRequest(*request_bytes, &request);
   if (status.ok()) status = handle(request, &response);
   if (status.ok()) status = SerializeAnswer(response, response_bytes);
   if (status.ok()) answered_.Record(request, response);
@@ -128,6 +204,9 @@ grpc::ServerUnaryReactor* IkService::ServeBatch(
                      Response*, OutcomeCounts*),
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
+  if (!request_bytes->Valid() && !draining()) {
+    return new NoRequestReactor(metrics_, method, context);
+  }
   auto recorder = std::make_shared<CallRecorder>(metrics_, method);
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   if (draining()) {
@@ -141,8 +220,9 @@ grpc::ServerUnaryReactor* IkService::ServeBatch(
     Response response;
   };
   auto messages = std::make_shared<Messages>();
-  if (Status parsed = ParseRequest(*request_bytes, &messages->request);
-      !parsed.ok()) {
+  Status parsed = EndedBeforeComputed(context);
+  if (parsed.ok()) parsed = ParseRequest(*request_bytes, &messages->request);
+  if (!parsed.ok()) {
     recorder->Finish(parsed.error_code());
     reactor->Finish(parsed);
     return reactor;
@@ -153,12 +233,16 @@ grpc::ServerUnaryReactor* IkService::ServeBatch(
     const Request& request = messages->request;
     Response& response = messages->response;
     OutcomeCounts counts{};
-    Status status = DeadlinePassed(context)
-                        ? kDeadlineExceeded
-                        : handle(
-                              request, options_.max_batch,
-                              [context] { return context->IsCancelled(); },
-                              &response, &counts);
+    Status status = EndedBeforeComputed(context);
+    if (status.ok()) {
+      status = handle(
+          request, options_.max_batch,
+          [context] { return context->IsCancelled(); }, &response, &counts);
+      if (status.error_code() == StatusCode::CANCELLED) {
+        status = WithDeadlineCause(context, status);
+        metrics_.RecordBatchStopped(status.error_code());
+      }
+    }
     if (status.ok()) status = SerializeAnswer(response, response_bytes);
     if (status.ok()) answered_.RecordBatch(request, response, counts);
     recorder->Finish(status.error_code());

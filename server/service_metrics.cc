@@ -125,6 +125,17 @@ ServiceMetrics::ServiceMetrics(prometheus::Registry& registry) {
                         .Help("Targets per SolveBatch call.")
                         .Register(registry)
                         .Add({}, kBatchBuckets);
+  auto& stopped =
+      prometheus::BuildCounter()
+          .Name("ik_batches_stopped_total")
+          .Help(
+              "Batches stopped between chunks because their call ended, by "
+              "gRPC status code (deadline_exceeded, cancelled).")
+          .Register(registry);
+  batches_stopped_deadline_ = &stopped.Add(
+      {{"code", std::string(CodeLabel(grpc::StatusCode::DEADLINE_EXCEEDED))}});
+  batches_stopped_cancelled_ = &stopped.Add(
+      {{"code", std::string(CodeLabel(grpc::StatusCode::CANCELLED))}});
 }
 
 void ServiceMetrics::RecordCall(Method method, grpc::StatusCode code,
@@ -153,6 +164,14 @@ void ServiceMetrics::RecordSolves(
 
 void ServiceMetrics::RecordBatchSize(std::size_t targets) {
   batch_targets_->Observe(static_cast<double>(targets));
+}
+
+void ServiceMetrics::RecordBatchStopped(grpc::StatusCode code) {
+  if (code == grpc::StatusCode::DEADLINE_EXCEEDED) {
+    batches_stopped_deadline_->Increment();
+  } else if (code == grpc::StatusCode::CANCELLED) {
+    batches_stopped_cancelled_->Increment();
+  }
 }
 
 CallRecorder::CallRecorder(ServiceMetrics& metrics, Method method)

@@ -11,6 +11,9 @@
 //   ik_solves_total{outcome}             targets solved (each batch target)
 //   ik_batch_targets                     histogram of SolveBatch and
 //                                        Solve3Batch sizes
+//   ik_batches_stopped_total{code}       batches stopped between chunks
+//                                        because their call ended
+//                                        (deadline_exceeded, cancelled)
 #ifndef IK_SERVER_SERVICE_METRICS_H_
 #define IK_SERVER_SERVICE_METRICS_H_
 
@@ -61,6 +64,9 @@ class ServiceMetrics {
   // Outcome counts indexed by Outcome value (see kOutcomeSlots).
   void RecordSolves(const std::array<std::uint64_t, kOutcomeSlots>& counts);
   void RecordBatchSize(std::size_t targets);
+  // A batch that stopped between chunks because its call ended: `code` is
+  // DEADLINE_EXCEEDED or CANCELLED (anything else is ignored).
+  void RecordBatchStopped(grpc::StatusCode code);
   prometheus::Gauge& in_flight(Method method) {
     return *in_flight_[static_cast<std::size_t>(method)];
   }
@@ -79,6 +85,8 @@ class ServiceMetrics {
   std::array<prometheus::Gauge*, kMethodCount> in_flight_{};
   std::array<prometheus::Counter*, kOutcomeSlots> solves_{};
   prometheus::Histogram* batch_targets_ = nullptr;
+  prometheus::Counter* batches_stopped_deadline_ = nullptr;
+  prometheus::Counter* batches_stopped_cancelled_ = nullptr;
   std::atomic<std::int64_t> calls_in_flight_{0};
 
   friend class CallRecorder;

@@ -66,9 +66,8 @@ grpc::Status HandleSolve3Batch(const v1::Solve3BatchRequest& request,
     if (cancelled && cancelled()) {
       response->Clear();
       return grpc::Status(grpc::StatusCode::CANCELLED,
-                          "batch cancelled by the client after " +
-                              std::to_string(begin) + " of " +
-                              std::to_string(n) + " targets");
+                          "batch cancelled after " + std::to_string(begin) +
+                              " of " + std::to_string(n) + " targets");
     }
     const std::size_t size = std::min(kBatchChunk, n - begin);
     const Batch3Points chunk_targets{targets.x.subspan(begin, size),

@@ -63,9 +63,8 @@ grpc::Status HandleSolveBatch(const v1::SolveBatchRequest& request,
     if (cancelled && cancelled()) {
       response->Clear();
       return grpc::Status(grpc::StatusCode::CANCELLED,
-                          "batch cancelled by the client after " +
-                              std::to_string(begin) + " of " +
-                              std::to_string(n) + " targets");
+                          "batch cancelled after " + std::to_string(begin) +
+                              " of " + std::to_string(n) + " targets");
     }
     const std::size_t size = std::min(kBatchChunk, n - begin);
     SolveTwoBoneBatch(

@@ -1,14 +1,18 @@
 // ikd's limits, against a live ikd process: message sizes both ways, calls
 // per connection, the memory quota under a flood, and a long batch that
 // stops when its client gives up.
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <climits>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "gmock/gmock.h"
+#include "grpcpp/generic/generic_stub.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "ik/v1/ik.grpc.pb.h"
@@ -280,80 +284,55 @@ TEST(HardeningFlagsTest, BadLimitValuesAreStartupErrorsNamingTheFlag) {
   }
 }
 
-// Calls of SolveBatch the server has finished, by any code.
-double SolveBatchCalls(const testing::Samples& samples) {
+// Calls of `method` the server has finished, by any code.
+double CallsRecorded(const testing::Samples& samples,
+                     const std::string& method) {
   double total = 0.0;
   for (const auto& [key, value] : samples) {
     if (key.rfind("ik_rpc_requests_total{", 0) == 0 &&
-        key.find("method=\"solve_batch\"") != std::string::npos) {
+        key.find("method=\"" + method + "\"") != std::string::npos) {
       total += value;
     }
   }
   return total;
 }
 
-constexpr char kBatchSecondsKey[] =
-    "ik_rpc_duration_seconds_sum{method=\"solve_batch\"}";
-
-// When, after the client started a call, ikd's solve_batch in-flight gauge
-// first read 1 and then 0 again: the server's compute window, as seen from
-// the client's clock.
-struct ComputeWindow {
-  double start_seconds = -1.0;
-  double end_seconds = -1.0;
-};
-
-ComputeWindow MeasureComputeWindow(v1::IkService::Stub& stub,
-                                   const std::string& metrics,
-                                   const v1::SolveBatchRequest& batch) {
-  const std::string in_flight = "ik_rpc_in_flight{method=\"solve_batch\"}";
-  ComputeWindow window;
-  std::atomic<bool> done{false};
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto since = [t0] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-        .count();
-  };
-  std::thread poller([&] {
-    while (!done) {
-      const double value = SampleValue(ScrapeMetrics(metrics), in_flight);
-      if (window.start_seconds < 0 && value >= 1) {
-        window.start_seconds = since();
-      } else if (window.start_seconds >= 0 && window.end_seconds < 0 &&
-                 value < 1) {
-        window.end_seconds = since();
-      }
-      std::this_thread::sleep_for(milliseconds(1));
-    }
-  });
-  grpc::ClientContext context;
-  context.set_deadline(DeadlineIn(seconds(60)));
-  v1::SolveBatchResponse response;
-  const grpc::Status status = stub.SolveBatch(&context, batch, &response);
-  done = true;
-  poller.join();
-  EXPECT_TRUE(status.ok()) << status.error_message();
-  return window;
-}
-
-// The code ikd recorded for the one SolveBatch finished since `before`
-// ("" when none landed within 10 s).
-std::string NextSolveBatchCode(const std::string& metrics,
-                               const testing::Samples& before,
-                               testing::Samples* after) {
+// The code label ikd recorded for the one call of `method` finished since
+// `before` ("" when none landed within `timeout`).
+std::string NextCode(const std::string& metrics, const std::string& method,
+                     const testing::Samples& before, testing::Samples* after,
+                     std::chrono::milliseconds timeout = seconds(10)) {
   if (!WaitUntil(
           [&] {
             *after = ScrapeMetrics(metrics);
-            return SolveBatchCalls(*after) >= SolveBatchCalls(before) + 1;
+            return CallsRecorded(*after, method) >=
+                   CallsRecorded(before, method) + 1;
           },
-          seconds(10))) {
+          timeout)) {
     return "";
   }
-  for (const char* code : {"ok", "cancelled", "deadline_exceeded"}) {
-    const std::string key = RequestsKey("solve_batch", code);
-    if (SampleValue(*after, key) > SampleValue(before, key)) return code;
+  const std::string prefix = "ik_rpc_requests_total{code=\"";
+  const std::string suffix = "\",method=\"" + method + "\"}";
+  for (const auto& [key, value] : *after) {
+    if (key.rfind(prefix, 0) == 0 &&
+        key.size() > prefix.size() + suffix.size() &&
+        key.compare(key.size() - suffix.size(), suffix.size(), suffix) == 0 &&
+        value > SampleValue(before, key)) {
+      return key.substr(prefix.size(),
+                        key.size() - prefix.size() - suffix.size());
+    }
   }
-  return "other";
+  return "?";
+}
+
+constexpr char kBatchSecondsKey[] =
+    "ik_rpc_duration_seconds_sum{method=\"solve_batch\"}";
+
+// `seconds` from now, as a deadline.
+std::chrono::system_clock::time_point DeadlineInSeconds(double seconds) {
+  return std::chrono::system_clock::now() +
+         std::chrono::duration_cast<std::chrono::system_clock::duration>(
+             std::chrono::duration<double>(seconds));
 }
 
 TEST(DeadlineTest, MillionTargetBatchStopsEarlyAtTheClientsDeadline) {
@@ -361,65 +340,140 @@ TEST(DeadlineTest, MillionTargetBatchStopsEarlyAtTheClientsDeadline) {
   ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
   const std::string metrics = ikd.metrics_address();
   auto stub = v1::IkService::NewStub(OwnChannel(ikd.grpc_address()));
-  const v1::SolveBatchRequest batch = TestBatchRequest(1'000'000);
+  v1::SolveBatchRequest batch = TestBatchRequest(1'000'000);
+  // Joint limits take the solver's slower path: without them parsing the
+  // 16 MB request takes longer than solving it, and the deadline would have
+  // to hit a window of a few tens of milliseconds.
+  batch.mutable_limits()->set_shoulder_min(-1.0);
+  batch.mutable_limits()->set_shoulder_max(1.0);
+  batch.mutable_limits()->set_elbow_min(-2.0);
+  batch.mutable_limits()->set_elbow_max(2.0);
 
-  // A full run gives the compute window, as seen from the client's clock.
+  // A full run gives this machine's times: the whole call as the client
+  // sees it, and ikd's time on the batch.
   testing::Samples before = ScrapeMetrics(metrics);
-  const ComputeWindow window = MeasureComputeWindow(*stub, metrics, batch);
   testing::Samples after;
-  ASSERT_EQ(NextSolveBatchCode(metrics, before, &after), "ok");
+  double call_seconds = 0.0;
+  {
+    grpc::ClientContext context;
+    context.set_deadline(DeadlineIn(seconds(60)));
+    v1::SolveBatchResponse response;
+    const auto start = std::chrono::steady_clock::now();
+    ASSERT_TRUE(stub->SolveBatch(&context, batch, &response).ok());
+    call_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
+  }
+  ASSERT_EQ(NextCode(metrics, "solve_batch", before, &after), "ok");
   const double full_seconds = SampleValue(after, kBatchSecondsKey) -
                               SampleValue(before, kBatchSecondsKey);
-  ASSERT_GE(window.start_seconds, 0.0);
-  ASSERT_GE(window.end_seconds, window.start_seconds);
 
-  // The deadline should fall while the server is between chunks. Upload
-  // time varies on a busy machine, so steer by what the server reports:
-  // "ok" = the deadline came after the batch was done (earlier next time),
-  // "deadline_exceeded" = before it started (later next time); once both
-  // sides are known, bisect between them (the window is ~0.1 s here).
-  double deadline = (window.start_seconds + window.end_seconds) / 2;
-  const double step =
-      std::max(0.01, (window.end_seconds - window.start_seconds) / 3);
-  double too_early = -1.0, too_late = -1.0;
-  std::string code;
+  // The deadline must fall while ikd computes, after an upload and a parse
+  // whose times vary. Bisect between deadlines known to be too early (0)
+  // and too late (a full call), steered by what ikd reports for each try:
+  // "ok" = the deadline came after the batch was done; DEADLINE_EXCEEDED
+  // without a stopped batch, or no call at all = it came before the
+  // computation began.
+  const std::string stopped_key =
+      "ik_batches_stopped_total{code=\"deadline_exceeded\"}";
+  double too_early = 0.0;
+  double too_late = call_seconds;
+  bool stopped_mid_batch = false;
   double cut_seconds = 0.0;
-  for (int attempt = 0; attempt < 30 && code != "cancelled"; ++attempt) {
+  for (int attempt = 0; attempt < 40 && !stopped_mid_batch; ++attempt) {
+    const double deadline = (too_early + too_late) / 2;
     before = after;
     grpc::ClientContext context;
-    context.set_deadline(
-        std::chrono::system_clock::now() +
-        std::chrono::duration_cast<std::chrono::system_clock::duration>(
-            std::chrono::duration<double>(deadline)));
+    context.set_deadline(DeadlineInSeconds(deadline));
     v1::SolveBatchResponse response;
     const grpc::Status status = stub->SolveBatch(&context, batch, &response);
-    code = NextSolveBatchCode(metrics, before, &after);
+    const std::string code =
+        NextCode(metrics, "solve_batch", before, &after, seconds(3));
+    if (code.empty()) after = ScrapeMetrics(metrics);
     cut_seconds = SampleValue(after, kBatchSecondsKey) -
                   SampleValue(before, kBatchSecondsKey);
+    const double stopped =
+        SampleValue(after, stopped_key) - SampleValue(before, stopped_key);
     std::printf(
-        "deadline %.3f s (computed in [%.3f, %.3f] s): client %s, "
-        "server %s after %.3f s\n",
-        deadline, window.start_seconds, window.end_seconds,
-        status.ok() ? "OK" : "DEADLINE_EXCEEDED", code.c_str(), cut_seconds);
-    if (code == "cancelled") {
-      EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
-    } else if (code == "ok") {
+        "deadline %.3f s (full call %.3f s, %.3f s on ikd): client %s, "
+        "ikd %s after %.3f s%s\n",
+        deadline, call_seconds, full_seconds,
+        status.ok() ? "OK" : "DEADLINE_EXCEEDED",
+        code.empty() ? "(no call)" : code.c_str(), cut_seconds,
+        stopped > 0 ? ", batch stopped between chunks" : "");
+    if (code == "ok") {
+      EXPECT_EQ(stopped, 0);
       too_late = deadline;
-      deadline = too_early >= 0.0 ? (too_early + too_late) / 2
-                                  : std::max(0.005, deadline - step);
-    } else {
-      ASSERT_EQ(code, "deadline_exceeded");
+    } else if (code.empty() || (code == "deadline_exceeded" && stopped == 0)) {
       too_early = deadline;
-      deadline = too_late >= 0.0 ? (too_early + too_late) / 2 : deadline + step;
+    } else {
+      // The only other outcome: the batch noticed the deadline between
+      // chunks, stopped, and the call is DEADLINE_EXCEEDED (not CANCELLED).
+      ASSERT_EQ(code, "deadline_exceeded");
+      EXPECT_EQ(stopped, 1);
+      EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+      stopped_mid_batch = true;
+    }
+    // A busy machine's noise can leave both bounds on one side of the
+    // computation: open the interval again around its middle.
+    if (too_late - too_early < call_seconds / 16) {
+      too_early = std::max(0.0, too_early - call_seconds / 4);
+      too_late += call_seconds / 4;
     }
   }
-  // CANCELLED comes only from the check between chunks: a call whose
-  // deadline passed before it was computed is DEADLINE_EXCEEDED.
-  EXPECT_EQ(code, "cancelled") << "the deadline never fell mid-batch";
+  EXPECT_TRUE(stopped_mid_batch) << "the deadline never fell mid-batch";
   std::printf(
-      "1M-target batch: %.3f s on the server in full, %.3f s when the "
-      "deadline cut it\n",
+      "1M-target batch: %.3f s on ikd in full, %.3f s when the deadline cut "
+      "it\n",
       full_seconds, cut_seconds);
+}
+
+// A call that ends before its request arrives (here the client sends only
+// its headers) still reaches ikd's handler, with no request bytes: ikd
+// records it by what ended it, not as a request that does not parse.
+TEST(DeadlineTest, CallEndedBeforeItsRequestArrivedIsRecordedByWhatEndedIt) {
+  IkdProcess ikd;
+  ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
+  const std::string metrics = ikd.metrics_address();
+  grpc::GenericStub stub(OwnChannel(ikd.grpc_address()));
+  const struct {
+    const char* path;
+    const char* method;
+  } methods[] = {{"/ik.v1.IkService/Solve", "solve"},
+                 {"/ik.v1.IkService/SolveBatch", "solve_batch"}};
+  for (const auto& m : methods) {
+    for (const bool cancel : {false, true}) {
+      SCOPED_TRACE(std::string(m.method) +
+                   (cancel ? ", cancelled" : ", deadline"));
+      const testing::Samples before = ScrapeMetrics(metrics);
+      grpc::CompletionQueue queue;
+      grpc::ClientContext context;
+      context.set_deadline(
+          DeadlineIn(cancel ? seconds(30) : milliseconds(300)));
+      auto call = stub.PrepareCall(&context, m.path, &queue);
+      void* tag = nullptr;
+      bool ok = false;
+      call->StartCall(reinterpret_cast<void*>(1));
+      ASSERT_TRUE(queue.Next(&tag, &ok));
+      ASSERT_TRUE(ok) << "the call's headers were not sent";
+      if (cancel) {
+        std::this_thread::sleep_for(milliseconds(300));
+        context.TryCancel();
+      }
+      grpc::Status status;
+      call->Finish(&status, reinterpret_cast<void*>(2));
+      ASSERT_TRUE(queue.Next(&tag, &ok));
+      EXPECT_EQ(status.error_code(), cancel
+                                         ? grpc::StatusCode::CANCELLED
+                                         : grpc::StatusCode::DEADLINE_EXCEEDED);
+      testing::Samples after;
+      EXPECT_EQ(NextCode(metrics, m.method, before, &after),
+                cancel ? "cancelled" : "deadline_exceeded");
+      queue.Shutdown();
+      while (queue.Next(&tag, &ok)) {
+      }
+    }
+  }
 }
 
 TEST(DeadlineTest, MillionTargetBatchStopsEarlyWhenTheClientCancels) {
@@ -446,7 +500,7 @@ TEST(DeadlineTest, MillionTargetBatchStopsEarlyWhenTheClientCancels) {
   canceller.join();
   EXPECT_EQ(status.error_code(), grpc::StatusCode::CANCELLED);
   testing::Samples after;
-  EXPECT_EQ(NextSolveBatchCode(metrics, before, &after), "cancelled");
+  EXPECT_EQ(NextCode(metrics, "solve_batch", before, &after), "cancelled");
 }
 
 }  // namespace
