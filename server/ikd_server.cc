@@ -309,11 +309,9 @@ class HealthService final : public grpc::health::v1::Health::CallbackService {
     auto* watch = new WatchReactor(this, request->service());
     std::lock_guard<std::mutex> lock(mutex_);
     watches_.insert(watch);
-    if (ended_) {
-      watch->End();
-    } else {
-      watch->Send(StatusLocked(request->service()));
-    }
+    // A watch opened once the drain is over still gets NOT_SERVING first.
+    watch->Send(StatusLocked(request->service()));
+    if (ended_) watch->End();
     return watch;
   }
 
@@ -330,7 +328,7 @@ class HealthService final : public grpc::health::v1::Health::CallbackService {
 
     void Send(HealthCheckResponse::ServingStatus status) {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (finished_ || ending_) return;
+      if (finished_) return;
       if (writing_) {
         pending_ = status;
         return;
@@ -338,6 +336,9 @@ class HealthService final : public grpc::health::v1::Health::CallbackService {
       StartWriteLocked(status);
     }
 
+    // Finishes the watch once every status it was sent has been written,
+    // so that a drain's NOT_SERVING always reaches the watcher before the
+    // stream ends.
     void End() {
       std::lock_guard<std::mutex> lock(mutex_);
       ending_ = true;
@@ -350,7 +351,7 @@ class HealthService final : public grpc::health::v1::Health::CallbackService {
       if (!ok) {
         FinishLocked(grpc::Status(grpc::StatusCode::CANCELLED,
                                   "health watch closed by the client"));
-      } else if (pending_.has_value() && !ending_) {
+      } else if (pending_.has_value()) {
         const auto status = *pending_;
         pending_.reset();
         StartWriteLocked(status);

@@ -8,6 +8,7 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "gmock/gmock.h"
@@ -302,22 +303,29 @@ TEST_F(IkServiceTest, HealthIsServingForBothNames) {
 }
 
 TEST_F(IkServiceTest, ShutdownFlipsHealthAndRefusesNewCalls) {
+  using grpc::health::v1::HealthCheckResponse;
   auto health = grpc::health::v1::Health::NewStub(channel_);
   grpc::health::v1::HealthCheckRequest request;
   request.set_service("ik.v1.IkService");
   auto watch_context = Context();
   auto watch = health->Watch(watch_context.get(), request);
-  grpc::health::v1::HealthCheckResponse status;
+  HealthCheckResponse status;
   ASSERT_TRUE(watch->Read(&status));
-  EXPECT_EQ(status.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+  EXPECT_EQ(status.status(), HealthCheckResponse::SERVING);
+  // A watcher reads as the statuses come, as health checkers do, until ikd
+  // ends the stream.
+  std::vector<HealthCheckResponse::ServingStatus> seen;
+  std::thread watcher([&] {
+    HealthCheckResponse next;
+    while (watch->Read(&next)) seen.push_back(next.status());
+  });
   server_->Shutdown();
-  // The watcher sees NOT_SERVING before its stream ends.
-  bool saw_not_serving = false;
-  while (watch->Read(&status)) {
-    saw_not_serving |=
-        status.status() == grpc::health::v1::HealthCheckResponse::NOT_SERVING;
-  }
-  EXPECT_TRUE(saw_not_serving);
+  watcher.join();
+  // It was told NOT_SERVING (last) before ikd ended the stream itself.
+  EXPECT_THAT(seen, ::testing::ElementsAre(HealthCheckResponse::NOT_SERVING));
+  const grpc::Status end = watch->Finish();
+  EXPECT_EQ(end.error_code(), grpc::StatusCode::UNAVAILABLE)
+      << end.error_message();
   v1::SolveResponse response;
   EXPECT_EQ(Solve(MakeRequest(1, 1, v1::BEND_POSITIVE), &response).error_code(),
             grpc::StatusCode::UNAVAILABLE);
