@@ -21,11 +21,12 @@ bool DeadlinePassed(const grpc::CallbackServerContext* context) {
 }
 
 // A client's deadline usually ends its call from the client's side (gRPC
-// sends a cancellation) a little before ikd's copy of the deadline passes:
-// gRPC rounds the timeout it sends up (by up to 1%), and ikd counts it from
-// when it read the call's headers. A call that ends this close to its
-// deadline is counted as ended by it.
-constexpr std::chrono::milliseconds kDeadlineSlack{100};
+// sends a cancellation) before ikd's copy of the deadline passes: gRPC
+// rounds the timeout it sends up (by up to 1%), and ikd counts it from when
+// it read the call's headers, which on a busy machine was seen to be more
+// than 100 ms after the client wrote them. A call that ends this close to
+// its deadline is counted as ended by it.
+constexpr std::chrono::milliseconds kDeadlineSlack{500};
 
 // What ended a call that has ended: DEADLINE_EXCEEDED when that happened at
 // its deadline (see kDeadlineSlack), else CANCELLED (the client cancelled,
