@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "benchmark/benchmark.h"
+#include "ik/forward_kinematics.h"
+#include "ik/two_bone_solver.h"
 #include "solver/batch_kernel.h"
-#include "solver/forward_kinematics.h"
-#include "solver/two_bone_solver.h"
 
 #ifdef IK_HAVE_KDL
 #include "kdl/chain.hpp"

@@ -8,9 +8,9 @@
 #include <cstddef>
 #include <span>
 
+#include "ik/two_bone_solver.h"
+#include "ik/types.h"
 #include "ik/v1/ik.pb.h"
-#include "solver/two_bone_solver.h"
-#include "solver/types.h"
 
 namespace ik::server {
 

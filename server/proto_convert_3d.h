@@ -6,10 +6,10 @@
 #ifndef IK_SERVER_PROTO_CONVERT_3D_H_
 #define IK_SERVER_PROTO_CONVERT_3D_H_
 
+#include "ik/reach_shaping.h"
+#include "ik/two_bone_3d.h"
 #include "ik/v1/ik.pb.h"
 #include "server/proto_convert.h"
-#include "solver/reach_shaping.h"
-#include "solver/two_bone_3d.h"
 
 namespace ik::server {
 

@@ -7,7 +7,7 @@
 #include <optional>
 #include <string_view>
 
-#include "solver/two_bone_solver.h"
+#include "ik/two_bone_solver.h"
 
 namespace ik::server {
 namespace {

@@ -21,11 +21,11 @@
 #include <string_view>
 
 #include "grpcpp/support/status.h"
+#include "ik/types.h"
 #include "prometheus/counter.h"
 #include "prometheus/gauge.h"
 #include "prometheus/histogram.h"
 #include "prometheus/registry.h"
-#include "solver/types.h"
 
 namespace ik::server {
 

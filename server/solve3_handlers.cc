@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
+#include "ik/two_bone_3d.h"
 #include "server/proto_convert.h"
 #include "server/proto_convert_3d.h"
 #include "server/request_validation.h"
-#include "solver/two_bone_3d.h"
 
 namespace ik::server {
 namespace {}  // namespace

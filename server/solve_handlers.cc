@@ -5,9 +5,9 @@
 #include <span>
 #include <vector>
 
+#include "ik/two_bone_solver.h"
 #include "server/proto_convert.h"
 #include "server/request_validation.h"
-#include "solver/two_bone_solver.h"
 
 namespace ik::server {
 namespace {

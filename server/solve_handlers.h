@@ -9,8 +9,8 @@
 #include <functional>
 
 #include "grpcpp/support/status.h"
+#include "ik/types.h"
 #include "ik/v1/ik.pb.h"
-#include "solver/types.h"
 
 namespace ik::server {
 

@@ -4,7 +4,21 @@ add_library(ik_solver
   types.cc forward_kinematics.cc two_bone_solver.cc batch_kernel.cc joint_limits.cc
   reach_shaping.cc)
 add_library(ik::solver ALIAS ik_solver)
-target_include_directories(ik_solver PUBLIC ${PROJECT_SOURCE_DIR})
+# The public surface, installed as <prefix>/include/ik/*.h and included as
+# "ik/....h" in the tree too; the other headers here (batch_kernel.h) are
+# internal. Installed and exported as ikd::solver (packaging/CMakeLists.txt):
+# a static library, position-independent so that it links into plugins and
+# shared libraries as well as programs.
+target_sources(ik_solver PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
+  include/ik/types.h
+  include/ik/forward_kinematics.h
+  include/ik/joint_limits.h
+  include/ik/reach_shaping.h
+  include/ik/two_bone_solver.h
+  include/ik/two_bone_3d.h)
+target_compile_features(ik_solver PUBLIC cxx_std_20)
+set_target_properties(ik_solver PROPERTIES
+  EXPORT_NAME solver OUTPUT_NAME ikd_solver POSITION_INDEPENDENT_CODE ON)
 # The batch kernel vectorises with libmvec's atan2/hypot/cos; see
 # batch_kernel.cc for why these two flags and no -ffast-math.
 set_source_files_properties(batch_kernel.cc PROPERTIES

@@ -1,5 +1,5 @@
 // Forward kinematics of the planar two-bone limb.
-#include "solver/forward_kinematics.h"
+#include "ik/forward_kinematics.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "solver/forward_kinematics.h"
+#include "ik/forward_kinematics.h"
 
 #include <cmath>
 #include <numbers>

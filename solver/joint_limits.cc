@@ -1,11 +1,11 @@
 // Joint limits and the closest limit-respecting pose; see joint_limits.h.
-#include "solver/joint_limits.h"
+#include "ik/joint_limits.h"
 
 #include <array>
 #include <cmath>
 #include <numbers>
 
-#include "solver/forward_kinematics.h"
+#include "ik/forward_kinematics.h"
 
 namespace ik {
 namespace {

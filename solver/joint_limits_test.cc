@@ -1,12 +1,12 @@
-#include "solver/joint_limits.h"
+#include "ik/joint_limits.h"
 
 #include <cmath>
 #include <numbers>
 #include <random>
 
 #include "gtest/gtest.h"
-#include "solver/forward_kinematics.h"
-#include "solver/two_bone_solver.h"
+#include "ik/forward_kinematics.h"
+#include "ik/two_bone_solver.h"
 
 namespace ik {
 namespace {

@@ -1,5 +1,5 @@
 // Stretch and soft IK reach functions; see reach_shaping.h.
-#include "solver/reach_shaping.h"
+#include "ik/reach_shaping.h"
 
 #include <algorithm>
 #include <cmath>

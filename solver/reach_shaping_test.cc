@@ -1,4 +1,4 @@
-#include "solver/reach_shaping.h"
+#include "ik/reach_shaping.h"
 
 #include <cmath>
 #include <limits>

@@ -1,6 +1,6 @@
 // Spatial two-bone IK: the bend plane from the pole (or the fallback axis),
 // then the planar solver in that plane; see two_bone_3d.h for the rules.
-#include "solver/two_bone_3d.h"
+#include "ik/two_bone_3d.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "solver/two_bone_3d.h"
+#include "ik/two_bone_3d.h"
 
 #include <cmath>
 #include <limits>
@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "solver/reach_shaping.h"
-#include "solver/two_bone_solver.h"
+#include "ik/reach_shaping.h"
+#include "ik/two_bone_solver.h"
 
 namespace ik {
 namespace {

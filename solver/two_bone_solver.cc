@@ -8,15 +8,15 @@
 //   across = sqrt((s - d)(s + d)(d - f)(d + f)) / (2 d)
 // whose factors are each computed to full relative precision, and the angles
 // come from atan2, which is well conditioned everywhere.
-#include "solver/two_bone_solver.h"
+#include "ik/two_bone_solver.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
 
+#include "ik/forward_kinematics.h"
 #include "solver/batch_kernel.h"
-#include "solver/forward_kinematics.h"
 
 namespace ik {
 namespace {

@@ -7,10 +7,10 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "solver/forward_kinematics.h"
-#include "solver/joint_limits.h"
-#include "solver/reach_shaping.h"
-#include "solver/two_bone_solver.h"
+#include "ik/forward_kinematics.h"
+#include "ik/joint_limits.h"
+#include "ik/reach_shaping.h"
+#include "ik/two_bone_solver.h"
 
 namespace ik {
 namespace {

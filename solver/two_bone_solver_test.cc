@@ -1,4 +1,4 @@
-#include "solver/two_bone_solver.h"
+#include "ik/two_bone_solver.h"
 
 #include <cmath>
 #include <limits>
@@ -7,7 +7,7 @@
 #include <string>
 
 #include "gtest/gtest.h"
-#include "solver/forward_kinematics.h"
+#include "ik/forward_kinematics.h"
 
 namespace ik {
 namespace {

@@ -1,5 +1,5 @@
 // Names of the domain enums.
-#include "solver/types.h"
+#include "ik/types.h"
 
 namespace ik {
 

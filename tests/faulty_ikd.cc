@@ -18,11 +18,11 @@
 #include <string>
 
 #include "grpcpp/grpcpp.h"
+#include "ik/forward_kinematics.h"
+#include "ik/two_bone_solver.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/proto_convert.h"
 #include "server/solve3_handlers.h"
-#include "solver/forward_kinematics.h"
-#include "solver/two_bone_solver.h"
 
 namespace {
 

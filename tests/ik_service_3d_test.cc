@@ -10,9 +10,9 @@
 
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
+#include "ik/two_bone_3d.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/ikd_server.h"
-#include "solver/two_bone_3d.h"
 #include "tests/in_process_service.h"
 
 namespace ik::server {

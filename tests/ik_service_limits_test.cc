@@ -13,10 +13,10 @@
 
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
+#include "ik/two_bone_solver.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/ikd_server.h"
 #include "server/proto_convert.h"
-#include "solver/two_bone_solver.h"
 #include "tests/in_process_service.h"
 #include "tests/process_util.h"
 

@@ -12,9 +12,9 @@
 #include <tuple>
 
 #include "grpcpp/grpcpp.h"
+#include "ik/two_bone_3d.h"
+#include "ik/two_bone_solver.h"
 #include "ik/v1/ik.grpc.pb.h"
-#include "solver/two_bone_3d.h"
-#include "solver/two_bone_solver.h"
 #include "verify/geometry.h"
 #include "verify/proto_convert.h"
 #include "verify/text.h"

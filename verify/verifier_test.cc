@@ -227,7 +227,8 @@ TEST(QuietTest, NoOutputFromEitherEngine) {
 }
 
 // The verifier library must not reuse the solver: no source of it includes
-// a solver header (the build links only Ceres, Abseil and nlohmann-json).
+// a solver header, public (ik/) or internal (solver/); the build links only
+// Ceres, Abseil and nlohmann-json.
 TEST(IndependenceTest, VerifierLibraryIncludesNoSolverCode) {
   for (const char* file :
        {"types.h", "types.cc", "geometry.h", "geometry.cc", "numerical_ik.h",
@@ -239,6 +240,7 @@ TEST(IndependenceTest, VerifierLibraryIncludesNoSolverCode) {
     std::stringstream text;
     text << in.rdbuf();
     EXPECT_EQ(text.str().find("#include \"solver/"), std::string::npos) << file;
+    EXPECT_EQ(text.str().find("#include \"ik/"), std::string::npos) << file;
     EXPECT_EQ(text.str().find("#include \"server/"), std::string::npos) << file;
     EXPECT_EQ(text.str().find("grpc"), std::string::npos) << file;
   }

@@ -25,9 +25,9 @@
 #include <utility>
 
 #include "grpcpp/support/status.h"
+#include "ik/two_bone_solver.h"
 #include "ik/v1/ik.pb.h"
 #include "server/solve_handlers.h"
-#include "solver/two_bone_solver.h"
 
 namespace ik::fuzz {
 namespace {

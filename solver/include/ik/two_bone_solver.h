@@ -15,9 +15,9 @@
 #include <optional>
 #include <span>
 
-#include "solver/joint_limits.h"
-#include "solver/reach_shaping.h"
-#include "solver/types.h"
+#include "ik/joint_limits.h"
+#include "ik/reach_shaping.h"
+#include "ik/types.h"
 
 namespace ik {
 

@@ -46,9 +46,9 @@
 
 #include <span>
 
-#include "solver/reach_shaping.h"
-#include "solver/two_bone_solver.h"
-#include "solver/types.h"
+#include "ik/reach_shaping.h"
+#include "ik/two_bone_solver.h"
+#include "ik/types.h"
 
 namespace ik {
 

@@ -2,7 +2,7 @@
 #ifndef IK_SOLVER_FORWARD_KINEMATICS_H_
 #define IK_SOLVER_FORWARD_KINEMATICS_H_
 
-#include "solver/types.h"
+#include "ik/types.h"
 
 namespace ik {
 

@@ -6,7 +6,7 @@
 #ifndef IK_SOLVER_JOINT_LIMITS_H_
 #define IK_SOLVER_JOINT_LIMITS_H_
 
-#include "solver/types.h"
+#include "ik/types.h"
 
 namespace ik {
 
