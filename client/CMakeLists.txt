@@ -19,4 +19,4 @@ target_link_libraries(ik_client_lib
 target_sources(ik_client_lib PRIVATE solve3.cc)
 
 add_executable(ik ik_main.cc)
-target_link_libraries(ik PRIVATE ik::client ik::common CLI11::CLI11)
+target_link_libraries(ik PRIVATE ik::client ik::common ik::version CLI11::CLI11)

@@ -14,6 +14,7 @@
 #include "client/solve.h"
 #include "client/solve3.h"
 #include "common/allocator_tuning.h"
+#include "common/version.h"
 
 namespace {
 
@@ -202,6 +203,7 @@ int main(int argc, char** argv) {
       "angles are radians,\ncounter-clockwise positive (solve --degrees "
       "prints degrees).",
       "ik"};
+  app.set_version_flag("--version", std::string("ik ") + ik::kVersion);
   app.require_subcommand(1);
   app.footer(kFooter);
   app.get_formatter()->column_width(30);

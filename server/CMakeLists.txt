@@ -19,7 +19,7 @@ add_library(ik::service ALIAS ik_service)
 target_link_libraries(ik_service
   PUBLIC ik::solver ik::proto gRPC::grpc++ prometheus-cpp::core Threads::Threads
   PRIVATE prometheus-cpp::pull gRPC::grpc++_reflection ik_shadow_verifier
-          civetweb::civetweb)
+          civetweb::civetweb ik::version)
 # The spatial limb's methods (issue 7).
 target_sources(ik_service PRIVATE proto_convert_3d.cc solve3_handlers.cc)
 
@@ -40,7 +40,7 @@ add_custom_command(
   VERBATIM)
 
 add_executable(ikd ikd_main.cc)
-target_link_libraries(ikd PRIVATE ik::service ik::common CLI11::CLI11)
+target_link_libraries(ikd PRIVATE ik::service ik::common ik::version CLI11::CLI11)
 
 if(IK_BUILD_TESTS)
   ik_test(request_validation_test SOURCES request_validation_test.cc

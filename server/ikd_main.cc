@@ -9,6 +9,7 @@
 
 #include "CLI/CLI.hpp"
 #include "common/allocator_tuning.h"
+#include "common/version.h"
 #include "server/ikd_server.h"
 #include "server/stop_signal.h"
 
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
       "ikd: analytic two-bone inverse kinematics over gRPC (ik.v1.IkService), "
       "with grpc.health.v1 health checks, server reflection and Prometheus "
       "metrics.\nStops gracefully on SIGINT or SIGTERM (exit 0)."};
+  app.set_version_flag("--version", std::string("ikd ") + ik::kVersion);
   app.add_option("--listen", options.listen,
                  "gRPC address host:port; port 0 picks a free port")
       ->capture_default_str();

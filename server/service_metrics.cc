@@ -4,6 +4,8 @@
 #include <chrono>
 #include <string>
 
+#include "common/version.h"
+
 namespace ik::server {
 namespace {
 
@@ -125,6 +127,14 @@ ServiceMetrics::ServiceMetrics(prometheus::Registry& registry) {
                         .Help("Targets per SolveBatch call.")
                         .Register(registry)
                         .Add({}, kBatchBuckets);
+  // The "info" idiom: a constant 1 whose labels carry the facts, so queries
+  // can join on it (e.g. which version each instance runs).
+  prometheus::BuildGauge()
+      .Name("ik_build_info")
+      .Help("Always 1; the version label is the ikd release that serves.")
+      .Register(registry)
+      .Add({{"version", kVersion}})
+      .Set(1);
 }
 
 void ServiceMetrics::RecordCall(Method method, grpc::StatusCode code,

@@ -11,6 +11,7 @@
 //   ik_solves_total{outcome}             targets solved (each batch target)
 //   ik_batch_targets                     histogram of SolveBatch and
 //                                        Solve3Batch sizes
+//   ik_build_info{version}               1; version = ikd's release
 #ifndef IK_SERVER_SERVICE_METRICS_H_
 #define IK_SERVER_SERVICE_METRICS_H_
 

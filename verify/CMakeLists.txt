@@ -30,7 +30,7 @@ add_library(ik_verify_suite suite.cc report_writer.cc)
 target_link_libraries(ik_verify_suite
   PUBLIC ik_verify_proto ik::solver gRPC::grpc++ Threads::Threads)
 add_executable(ik-verify ik_verify_main.cc)
-target_link_libraries(ik-verify PRIVATE ik_verify_suite CLI11::CLI11)
+target_link_libraries(ik-verify PRIVATE ik_verify_suite ik::version CLI11::CLI11)
 
 if(IK_BUILD_TESTS)
   ik_test(verifier_test SOURCES verifier_test.cc LIBS ik_verify_suite)

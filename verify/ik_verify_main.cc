@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "CLI/CLI.hpp"
+#include "common/version.h"
 #include "verify/cases.h"
 #include "verify/logging.h"
 #include "verify/report_writer.h"
@@ -89,6 +90,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Checks two-bone IK answers against an independent numerical "
       "(Ceres) verifier. Exit 0: all pass; 1: failures; 2: could not run."};
+  app.set_version_flag("--version", std::string("ik-verify ") + ik::kVersion);
   std::string server;
   bool in_process = false;
   std::size_t random = 0;
