@@ -134,6 +134,8 @@ add_subdirectory(solver)
 add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(verify)
+# cmake --install and cpack (the Debian packages); docs/install.md.
+add_subdirectory(packaging)
 if(IK_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -111,6 +111,36 @@ ik_ecosystem_test(python_client python_client_test.py)
 ik_ecosystem_test(round_robin round_robin_test.py)
 # --- end of ecosystem tests --------------------------------------------------
 
+# --- install and package tests: cmake --install, the embed example, cpack ---
+# tests/install/*_test.py (Debian's /usr/bin/python3): the build installed
+# into a temporary prefix and examples/embed built against it (label
+# install); the .deb installed into a fresh mmdebstrap bookworm and run there
+# (label package, as root; minutes, mostly mmdebstrap and apt); one version
+# everywhere (label install). They read the normal build, so they run in the
+# normal phase only, not again under the sanitizers or the fuzzer.
+if(IK_SANITIZE STREQUAL "" AND NOT IK_FUZZ)
+  set(IK_INSTALL_TEST_ENV
+      "IK_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+      "IK_BINARY_DIR=${PROJECT_BINARY_DIR}"
+      "IK_PROJECT_VERSION=${PROJECT_VERSION}"
+      "IK_CMAKE=${CMAKE_COMMAND}" "IK_CPACK=${CMAKE_CPACK_COMMAND}"
+      "IK_IKD=$<TARGET_FILE:ikd>" "IK_IK=$<TARGET_FILE:ik>"
+      "IK_VERIFY=$<TARGET_FILE:ik-verify>" "PYTHONDONTWRITEBYTECODE=1")
+  # ik_install_test(NAME LABEL TIMEOUT_SECONDS SCRIPT [PROPERTY VALUE...])
+  function(ik_install_test name label timeout script)
+    add_test(NAME ${label}.${name}
+             COMMAND /usr/bin/python3
+                     ${CMAKE_CURRENT_SOURCE_DIR}/install/${script})
+    set_tests_properties(${label}.${name} PROPERTIES
+      SKIP_RETURN_CODE 77 TIMEOUT ${timeout} LABELS ${label}
+      ENVIRONMENT "${IK_INSTALL_TEST_ENV}" ${ARGN})
+  endfunction()
+  ik_install_test(prefix install 300 install_test.py)
+  ik_install_test(versions install 300 version_test.py)
+  ik_install_test(deb package 900 package_test.py RUN_SERIAL TRUE)
+endif()
+# --- end of install and package tests ---------------------------------------
+
 # --- labels ------------------------------------------------------------------
 # "concurrency": the multi-threaded tests (in-process servers, ikd and ik
 # processes, the worker pool) that scripts/test.sh runs under TSan.
