@@ -58,8 +58,6 @@ install(FILES ikd.default DESTINATION /etc/default RENAME ikd
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME ikd)
 set(CPACK_PACKAGE_CONTACT "ikd maintainers <ikd@localhost>")
-set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
-    "analytic two-bone inverse kinematics as a gRPC service")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_STRIP_FILES ON)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
@@ -73,12 +71,13 @@ set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
 set(CPACK_DEBIAN_SERVER_PACKAGE_NAME ikd)
 set(CPACK_DEBIAN_SERVER_PACKAGE_SECTION net)
 set(CPACK_DEBIAN_SERVER_PACKAGE_DEPENDS adduser)
-set(CPACK_COMPONENT_GROUP_SERVER_DESCRIPTION
+# Descriptions: the summary line, then the long description.
+set(CPACK_DEBIAN_SERVER_DESCRIPTION
     "analytic two-bone inverse kinematics as a gRPC service
- ikd solves two-bone limbs (planar and spatial, with joint limits, stretch
- and soft IK) in closed form over gRPC and HTTP/JSON, with health checks and
- Prometheus metrics. Includes the ik client and the ik-verify checker, and
- a systemd unit (ikd.service) configured in /etc/default/ikd.")
+ikd solves two-bone limbs (planar and spatial, with joint limits, stretch
+and soft IK) in closed form over gRPC and HTTP/JSON, with health checks and
+Prometheus metrics. Includes the ik client and the ik-verify checker, and
+a systemd unit (ikd.service) configured in /etc/default/ikd.")
 set(CPACK_DEBIAN_SERVER_PACKAGE_CONTROL_EXTRA
     ${CMAKE_CURRENT_SOURCE_DIR}/debian/postinst
     ${CMAKE_CURRENT_SOURCE_DIR}/debian/prerm
@@ -87,9 +86,9 @@ set(CPACK_DEBIAN_SERVER_PACKAGE_CONTROL_EXTRA
 
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_NAME ikd-dev)
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_SECTION libdevel)
-set(CPACK_COMPONENT_DEVELOPMENT_DESCRIPTION
+set(CPACK_DEBIAN_DEVELOPMENT_DESCRIPTION
     "the ikd solver library for programs that embed it
- A static library (ikd::solver in CMake, ikd-solver in pkg-config) and its
- headers (<ik/two_bone_solver.h>, <ik/two_bone_3d.h>, ...): the analytic
- two-bone IK solver of ikd, in process, without gRPC.")
+A static library (ikd::solver in CMake, ikd-solver in pkg-config) and its
+headers (<ik/two_bone_solver.h>, <ik/two_bone_3d.h>, ...): the analytic
+two-bone IK solver of ikd, in process, without gRPC.")
 include(CPack)

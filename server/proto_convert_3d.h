@@ -1,5 +1,5 @@
 // Conversion between the spatial ik.v1 messages (Vec3, Limb3, Solve3*) and
-// the solver's domain types (solver/two_bone_3d.h).
+// the solver's domain types (ik/two_bone_3d.h).
 //
 // Conversions are total and do not validate: validate first
 // (request_validation.h), then convert.

@@ -1,7 +1,7 @@
 // How Verify (verifier.h) judges the optional features of a planar case:
 // joint limits, stretch and soft IK. Each reduces to the rigid verification of
 // a derived case, plus its own named check. Written from the API's contract
-// (proto/ik/v1/ik.proto), sharing no code with solver/reach_shaping.h.
+// (proto/ik/v1/ik.proto), sharing no code with ik/reach_shaping.h.
 //
 // Limits (check "limits"). The API's rule: the unlimited answer if its pose
 // satisfies the limits; else, for a REACHED target, the mirror pose (other

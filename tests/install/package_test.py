@@ -103,7 +103,7 @@ def reexec_in_mount_namespace():
 
 def make_work_dir():
     """A new work directory that names its owner (OWNER_FILE: our PID)."""
-    work = make_work_dir()
+    work = tempfile.mkdtemp(prefix=WORK_PREFIX, dir=WORK_PARENT)
     with open(os.path.join(work, OWNER_FILE), "w", encoding="utf-8") as f:
         f.write(str(os.getpid()))
     return work
