@@ -1,15 +1,15 @@
 // Conversion between the spatial ik.v1 messages (Vec3, Limb3, Solve3*) and
-// the solver's domain types (solver/two_bone_3d.h).
+// the solver's domain types (ik/two_bone_3d.h).
 //
 // Conversions are total and do not validate: validate first
 // (request_validation.h), then convert.
 #ifndef IK_SERVER_PROTO_CONVERT_3D_H_
 #define IK_SERVER_PROTO_CONVERT_3D_H_
 
+#include "ik/reach_shaping.h"
+#include "ik/two_bone_3d.h"
 #include "ik/v1/ik.pb.h"
 #include "server/proto_convert.h"
-#include "solver/reach_shaping.h"
-#include "solver/two_bone_3d.h"
 
 namespace ik::server {
 

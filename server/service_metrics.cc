@@ -4,6 +4,8 @@
 #include <chrono>
 #include <string>
 
+#include "common/version.h"
+
 namespace ik::server {
 namespace {
 
@@ -136,6 +138,14 @@ ServiceMetrics::ServiceMetrics(prometheus::Registry& registry) {
       {{"code", std::string(CodeLabel(grpc::StatusCode::DEADLINE_EXCEEDED))}});
   batches_stopped_cancelled_ = &stopped.Add(
       {{"code", std::string(CodeLabel(grpc::StatusCode::CANCELLED))}});
+  // The "info" idiom: a constant 1 whose labels carry the facts, so queries
+  // can join on it (e.g. which version each instance runs).
+  prometheus::BuildGauge()
+      .Name("ik_build_info")
+      .Help("Always 1; the version label is the ikd release that serves.")
+      .Register(registry)
+      .Add({{"version", kVersion}})
+      .Set(1);
 }
 
 void ServiceMetrics::RecordCall(Method method, grpc::StatusCode code,

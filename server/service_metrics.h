@@ -14,6 +14,7 @@
 //   ik_batches_stopped_total{code}       batches stopped between chunks
 //                                        because their call ended
 //                                        (deadline_exceeded, cancelled)
+//   ik_build_info{version}               1; version = ikd's release
 #ifndef IK_SERVER_SERVICE_METRICS_H_
 #define IK_SERVER_SERVICE_METRICS_H_
 
@@ -24,11 +25,11 @@
 #include <string_view>
 
 #include "grpcpp/support/status.h"
+#include "ik/types.h"
 #include "prometheus/counter.h"
 #include "prometheus/gauge.h"
 #include "prometheus/histogram.h"
 #include "prometheus/registry.h"
-#include "solver/types.h"
 
 namespace ik::server {
 
