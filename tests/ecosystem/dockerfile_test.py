@@ -112,6 +112,14 @@ class DockerfileStructureTest(unittest.TestCase):
         for needed in ("CMakeLists.txt", "scripts/setup.sh",
                        "scripts/packages.txt"):
             self.assertIn("!" + needed, rules)
+        # Every folder the top-level CMakeLists.txt adds unconditionally.
+        with open(ecoutil.source("CMakeLists.txt"), encoding="utf-8") as f:
+            top = f.read()
+        always = re.sub(r"if\(IK_BUILD_(TESTS|BENCHMARKS)\).*?endif\(\)", "",
+                        top, flags=re.S)
+        for folder in re.findall(r"^add_subdirectory\((\w+)\)", always,
+                                 re.M):
+            self.assertIn(f"!{folder}/", rules, "the image build needs it")
         self.assertIn("**/build*/", rules)
         self.assertIn("**/node_modules/", rules)
 
