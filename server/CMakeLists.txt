@@ -14,6 +14,8 @@ add_library(ik_service
   http_gateway.cc
   listener_waker.cc
   connection_limiter.cc
+  grpc_listener.cc
+  fd_limit.cc
   ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 add_library(ik::service ALIAS ik_service)
 target_link_libraries(ik_service

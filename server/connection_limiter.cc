@@ -16,7 +16,7 @@ constexpr std::array<CloseReason, kCloseReasonCount> kCloseReasons = {
     CloseReason::kMaxConnections,   CloseReason::kMaxConnectionsPerClient,
     CloseReason::kHandshakeTimeout, CloseReason::kHeaderTimeout,
     CloseReason::kBodyTimeout,      CloseReason::kIdleTimeout,
-    CloseReason::kWriteTimeout};
+    CloseReason::kWriteTimeout,     CloseReason::kMemoryPressure};
 static_assert(static_cast<std::size_t>(kCloseReasons.back()) + 1 ==
               kCloseReasonCount);
 
@@ -50,6 +50,8 @@ std::string_view CloseReasonLabel(CloseReason reason) {
       return "idle_timeout";
     case CloseReason::kWriteTimeout:
       return "write_timeout";
+    case CloseReason::kMemoryPressure:
+      return "memory_pressure";
   }
   return "unknown";
 }

@@ -33,14 +33,16 @@ enum class CloseReason {
   kMaxConnections,           // over the total cap at accept
   kMaxConnectionsPerClient,  // over the per-client-address cap at accept
   kHandshakeTimeout,         // gRPC: no HTTP/2 preface and SETTINGS in time
-  kHeaderTimeout,  // HTTP: request line and headers not complete in time
-  kBodyTimeout,    // HTTP: request body not complete in time
-  kIdleTimeout,    // HTTP: keep-alive connection idle too long
-  kWriteTimeout,   // a client that does not read its answer in time
+  kHeaderTimeout,   // HTTP: request line and headers not complete in time
+  kBodyTimeout,     // HTTP: request body not complete in time
+  kIdleTimeout,     // HTTP: keep-alive connection idle too long
+  kWriteTimeout,    // a client that does not read its answer in time
+  kMemoryPressure,  // gRPC: shed while ikd's memory is over its bound
 };
-inline constexpr std::size_t kCloseReasonCount = 7;
+inline constexpr std::size_t kCloseReasonCount = 8;
 // "max_connections", "max_connections_per_client", "handshake_timeout",
-// "header_timeout", "body_timeout", "idle_timeout", "write_timeout".
+// "header_timeout", "body_timeout", "idle_timeout", "write_timeout",
+// "memory_pressure".
 std::string_view CloseReasonLabel(CloseReason reason);
 
 // The connection families, with every (frontend, reason) child built once.

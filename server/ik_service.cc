@@ -23,6 +23,21 @@ const Status kDeadlineExceeded(StatusCode::DEADLINE_EXCEEDED,
                                "deadline passed before the call was computed");
 const Status kShuttingDown(StatusCode::UNAVAILABLE,
                            "ikd is shutting down; retry on another replica");
+const Status kCancelledEarly(StatusCode::CANCELLED,
+                             "the call was cancelled before its request "
+                             "arrived");
+
+// A unary call whose client reset the stream before (or while) sending its
+// request reaches the handler with no request bytes at all (gRPC 1.51 hands
+// an invalid ByteBuffer); a request of zero bytes is a valid, empty buffer.
+// Such calls are answered CANCELLED at once, without parsing, so that a
+// rapid-reset client costs as little as possible and is counted as what it
+// is (code "cancelled", not "invalid_argument").
+bool CancelledBeforeRequest(const grpc::CallbackServerContext* context,
+                            const grpc::ByteBuffer* request_bytes) {
+  return request_bytes == nullptr || !request_bytes->Valid() ||
+         context->IsCancelled();
+}
 
 }  // namespace
 
@@ -107,6 +122,11 @@ grpc::ServerUnaryReactor* IkService::ServeUnary(
     grpc::ByteBuffer* response_bytes) {
   CallRecorder recorder(metrics_, method);
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (CancelledBeforeRequest(context, request_bytes)) {
+    recorder.Finish(kCancelledEarly.error_code());
+    reactor->Finish(kCancelledEarly);
+    return reactor;
+  }
   Request request;
   Response response;
   Status status = draining() ? kShuttingDown
@@ -130,6 +150,11 @@ grpc::ServerUnaryReactor* IkService::ServeBatch(
     grpc::ByteBuffer* response_bytes) {
   auto recorder = std::make_shared<CallRecorder>(metrics_, method);
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (CancelledBeforeRequest(context, request_bytes)) {
+    recorder->Finish(kCancelledEarly.error_code());
+    reactor->Finish(kCancelledEarly);
+    return reactor;
+  }
   if (draining()) {
     recorder->Finish(kShuttingDown.error_code());
     reactor->Finish(kShuttingDown);

@@ -9,13 +9,18 @@
 
 #include "CLI/CLI.hpp"
 #include "common/allocator_tuning.h"
+#include "server/fd_limit.h"
+#include "server/grpc_listener.h"
 #include "server/ikd_server.h"
 #include "server/stop_signal.h"
 
 int main(int argc, char** argv) {
   ik::TuneAllocatorForLargeMessages();
+  // Before any descriptor is opened; the caps' defaults follow from it.
+  const std::size_t open_file_limit = ik::server::RaiseOpenFileLimit();
   ik::server::ServerOptions options;
   options.http_listen = "127.0.0.1:8080";
+  options.max_connections = ik::server::DefaultMaxConnections(open_file_limit);
   CLI::App app{
       "ikd: analytic two-bone inverse kinematics over gRPC (ik.v1.IkService), "
       "with grpc.health.v1 health checks, server reflection and Prometheus "
@@ -64,6 +69,25 @@ int main(int argc, char** argv) {
                  "must hold one --max-batch request; 0 = no quota")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{0}, ik::server::MaxMemoryMbLimit()));
+  app.add_option("--max-connections", options.max_connections,
+                 "plaintext gRPC connections open at once; more are closed at "
+                 "accept; the default is (open-file limit - max(64, limit/4)) "
+                 "/ 2, at most 4096 (each connection holds two descriptors); "
+                 "0 = no cap; not applied with TLS")
+      ->capture_default_str();
+  app.add_option("--max-connections-per-client",
+                 options.max_connections_per_client,
+                 "plaintext gRPC connections open at once from one client IP "
+                 "address (a gRPC client needs one per channel; a proxy or "
+                 "NAT in front concentrates many clients on one address); "
+                 "0 = no cap")
+      ->capture_default_str();
+  app.add_option("--handshake-timeout-seconds",
+                 options.handshake_timeout_seconds,
+                 "close a connection that has not sent its HTTP/2 preface "
+                 "and SETTINGS (and finished TLS) within this")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--keepalive-seconds", options.keepalive_seconds,
                  "ping a connection after this many seconds without activity; "
                  "0 = never")
@@ -101,6 +125,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   ik::server::InstallStopSignalHandlers();
+  // gRPC 1.51 never accepts again on a listener whose accept4 failed (only
+  // the TLS listener is gRPC's): stop, so that the supervisor restarts ikd.
+  ik::server::WatchGrpcAcceptFailures(ik::server::RequestFailureStop);
 
   std::unique_ptr<ik::server::IkdServer> server;
   const grpc::Status status = ik::server::IkdServer::Start(options, &server);
@@ -109,15 +136,23 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::fprintf(
-      stderr, "ikd listening grpc=%s metrics=%s tls=%s http=%s\n",
+      stderr, "ikd listening grpc=%s metrics=%s tls=%s http=%s nofile=%zu\n",
       server->grpc_address().c_str(),
       server->metrics_address().empty() ? "off"
                                         : server->metrics_address().c_str(),
       server->transport_security().c_str(),
-      server->http_address().empty() ? "off" : server->http_address().c_str());
+      server->http_address().empty() ? "off" : server->http_address().c_str(),
+      open_file_limit);
   std::fflush(stderr);
 
   const int signal_number = ik::server::WaitForStopSignal();
+  if (signal_number == ik::server::kFailureStop) {
+    std::fprintf(stderr,
+                 "ikd: the gRPC listener stopped accepting connections; "
+                 "serving NOT_SERVING and exiting 1 for a restart\n");
+    server->Shutdown();
+    return 1;
+  }
   std::fprintf(stderr, "ikd: %s received, draining (grace period %gs)\n",
                signal_number == SIGINT ? "SIGINT" : "SIGTERM",
                options.grace_period_seconds);

@@ -29,6 +29,8 @@
 #include "grpcpp/support/server_interceptor.h"
 #include "prometheus/exposer.h"
 #include "prometheus/registry.h"
+#include "server/connection_limiter.h"
+#include "server/grpc_listener.h"
 #include "server/http_gateway.h"
 #include "server/ik_service.h"
 #include "server/listener_waker.h"
@@ -62,8 +64,6 @@ constexpr int kMaxSyncThreads = 8;
 // strikes; past kMaxPingStrikes the connection gets GOAWAY too_many_pings.
 constexpr int kMinClientPingIntervalMs = 10'000;
 constexpr int kMaxPingStrikes = 2;
-// A connection must finish its HTTP/2 (and TLS) handshake within this.
-constexpr int kHandshakeTimeoutMs = 10'000;
 
 // "host" part of "host:port" (IPv6 hosts keep their brackets).
 std::string HostOf(const std::string& address) {
@@ -204,6 +204,7 @@ grpc::Status CheckLimits(const ServerOptions& options) {
       {"--max-connection-age-seconds", options.max_connection_age_seconds,
        true},
       {"--grace-period", options.grace_period_seconds, true},
+      {"--handshake-timeout-seconds", options.handshake_timeout_seconds, false},
   };
   for (const auto& t : times) {
     if (auto s = CheckSeconds(t.flag, t.seconds, t.zero_ok); !s.ok()) return s;
@@ -436,6 +437,15 @@ std::size_t MaxSendMessageBytes(std::size_t max_batch) {
   return max_batch * kResponseBytesPerTarget + kMessageHeadroomBytes;
 }
 
+std::size_t MemoryGuardBytes(std::size_t max_memory_mb, std::size_t max_batch,
+                             std::size_t threads) {
+  if (max_memory_mb == 0) return 0;
+  const std::size_t batch_bytes =
+      MaxReceiveMessageBytes(max_batch) + MaxSendMessageBytes(max_batch);
+  return ((max_memory_mb + kMemoryGuardAllowanceMb) << 20) +
+         threads * (kQueuedBatchesPerWorker + 1) * batch_bytes;
+}
+
 std::size_t MaxBatchLimit() {
   return (static_cast<std::size_t>(INT_MAX) - kMessageHeadroomBytes) /
          std::max(kBytesPerTarget, kResponseBytesPerTarget);
@@ -453,7 +463,10 @@ struct IkdServer::State {
   std::unique_ptr<HealthService> health;
   CallTracker calls;
   grpc::ResourceQuota quota{"ikd"};
+  std::unique_ptr<ConnectionMetrics> connection_metrics;
   std::unique_ptr<grpc::Server> server;
+  // Plaintext only (null with TLS); after `server`, so it stops first.
+  std::unique_ptr<GrpcListener> grpc_listener;
   std::unique_ptr<prometheus::Exposer> exposer;
   // Null when --http-listen is empty; borrows metrics and verifier.
   std::unique_ptr<HttpGateway> gateway;
@@ -506,6 +519,8 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
                       std::to_string(ports.empty() ? 0 : ports.front());
   }
   state->metrics = std::make_unique<ServiceMetrics>(*state->registry);
+  state->connection_metrics =
+      std::make_unique<ConnectionMetrics>(*state->registry);
   const std::size_t threads =
       options.threads > 0
           ? options.threads
@@ -529,7 +544,26 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int selected_port = 0;
-  builder.AddListeningPort(options.listen, credentials, &selected_port);
+  if (security == "off") {
+    // ikd's own listener (server/grpc_listener.h) hands connections over.
+    GrpcListener::Options listener_options;
+    listener_options.listen = options.listen;
+    listener_options.limits = {options.max_connections,
+                               options.max_connections_per_client};
+    listener_options.handshake_timeout = std::chrono::milliseconds(
+        ArgMilliseconds(options.handshake_timeout_seconds, INT_MAX));
+    listener_options.shed_above_rss_bytes =
+        MemoryGuardBytes(options.max_memory_mb, options.max_batch, threads);
+    if (Status status = GrpcListener::Bind(listener_options,
+                                           state->connection_metrics.get(),
+                                           &state->grpc_listener);
+        !status.ok()) {
+      return status;
+    }
+    selected_port = state->grpc_listener->port();
+  } else {
+    builder.AddListeningPort(options.listen, credentials, &selected_port);
+  }
   // gRPC sets SO_REUSEPORT by default, which would let a second ikd bind the
   // same port and silently split the traffic; a taken port must be an error.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
@@ -564,8 +598,9 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
       GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
       kMinClientPingIntervalMs);
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, kMaxPingStrikes);
-  builder.AddChannelArgument(GRPC_ARG_SERVER_HANDSHAKE_TIMEOUT_MS,
-                             kHandshakeTimeoutMs);
+  builder.AddChannelArgument(
+      GRPC_ARG_SERVER_HANDSHAKE_TIMEOUT_MS,
+      ArgMilliseconds(options.handshake_timeout_seconds, INT_MAX));
   if (options.max_connection_idle_seconds > 0) {
     builder.AddChannelArgument(
         GRPC_ARG_MAX_CONNECTION_IDLE_MS,
@@ -595,6 +630,9 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
                            : " (address in use or invalid, or the --tls-cert "
                              "/ --tls-key pair is not usable)"));
   }
+  if (state->grpc_listener != nullptr) {
+    state->grpc_listener->Start(state->server.get());
+  }
 
   if (!options.http_listen.empty()) {
     HttpGateway::Options gateway_options;
@@ -604,6 +642,7 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
             HttpGateway::Start(gateway_options, *state->metrics,
                                state->verifier.get(), &state->gateway);
         !status.ok()) {
+      if (state->grpc_listener != nullptr) state->grpc_listener->Stop();
       state->server->Shutdown(std::chrono::system_clock::now());
       return status;
     }
@@ -660,6 +699,7 @@ void IkdServer::Shutdown() {
   while (state_->calls.live.load() > 0 && Clock::now() < give_up) {
     std::this_thread::sleep_for(kDrainPollInterval);
   }
+  if (state_->grpc_listener != nullptr) state_->grpc_listener->Stop();
   state_->server->Shutdown(std::chrono::system_clock::now());
   state_->server->Wait();
   state_->pool.reset();  // runs any batch still queued, then joins

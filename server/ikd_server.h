@@ -42,12 +42,24 @@ struct ServerOptions {
   // Bytes gRPC may hold for connection and incoming-message buffers, in MiB
   // (gRPC's resource quota); 0 = no quota. Under pressure gRPC cancels
   // streams (RESOURCE_EXHAUSTED) and sends connections GOAWAY (UNAVAILABLE).
-  // Must hold one max_batch request.
+  // Must hold one max_batch request. With plaintext, ikd also sheds the
+  // busiest gRPC connection while its resident memory is above
+  // MemoryGuardBytes (server/grpc_listener.h, memory guard).
   std::size_t max_memory_mb = 1024;
   // Ping a connection after this long without activity ...
   double keepalive_seconds = 30.0;
   // ... and close it if the ping is not answered within this.
   double keepalive_timeout_seconds = 10.0;
+  // Plaintext gRPC connections open at once, in total and per client IP
+  // address (server/grpc_listener.h); further ones are closed at accept
+  // (ik_connections_closed_total{frontend="grpc"}). 0 = no cap. ikd's flag
+  // default for the total is DefaultMaxConnections (server/fd_limit.h). With
+  // TLS gRPC owns the listener and these do not apply.
+  std::size_t max_connections = 0;
+  std::size_t max_connections_per_client = 256;
+  // A connection must complete its handshake within this: the HTTP/2 preface
+  // and first frame header (plaintext), or TLS and HTTP/2 (TLS).
+  double handshake_timeout_seconds = 10.0;
   // Close (GOAWAY) a connection that has had no call for this long.
   double max_connection_idle_seconds = 300.0;
   // Close (GOAWAY) every connection after this long, then cancel what is
@@ -60,6 +72,19 @@ struct ServerOptions {
   std::string tls_key;
   std::string tls_client_ca;
 };
+
+// What ikd's resident memory may exceed --max-memory-mb by before the memory
+// guard sheds connections, in MiB, besides the worker pool's batches: ikd's
+// code, stacks, metrics and allocator slack.
+inline constexpr std::size_t kMemoryGuardAllowanceMb = 48;
+
+// The memory guard's bound in bytes: --max-memory-mb (gRPC's quota), plus
+// kMemoryGuardAllowanceMb, plus the largest batches the worker pool may hold
+// legitimately (`threads` workers, each running one and queueing
+// kQueuedBatchesPerWorker, each a max_batch request and answer). 0 when
+// max_memory_mb is 0 (no quota, no guard).
+std::size_t MemoryGuardBytes(std::size_t max_memory_mb, std::size_t max_batch,
+                             std::size_t threads);
 
 // Bytes of a SolveBatch request with `max_batch` targets, plus headroom for
 // the limb and framing: the receive-message limit ikd sets.

@@ -51,6 +51,8 @@ void InstallStopSignalHandlers() {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 }
 
+void RequestFailureStop() { OnStopSignal(kFailureStop); }
+
 int WaitForStopSignal() {
   // A signal that arrived while blocked is pending and is delivered here.
   const sigset_t signals = StopSignals();

@@ -10,8 +10,17 @@ namespace ik::server {
 void InstallStopSignalHandlers();
 
 // Blocks until SIGINT or SIGTERM arrives (on any thread) and returns its
-// number. A signal that arrived before the call is not lost.
+// number, or kFailureStop after RequestFailureStop. A signal that arrived
+// before the call is not lost.
 int WaitForStopSignal();
+
+// What WaitForStopSignal returns after RequestFailureStop (no signal is 0).
+inline constexpr int kFailureStop = 0;
+
+// Wakes WaitForStopSignal for a failure ikd cannot recover from in process
+// (it then stops and exits non-zero, for its supervisor to restart it).
+// Async-signal-safe; callable from any thread.
+void RequestFailureStop();
 
 }  // namespace ik::server
 

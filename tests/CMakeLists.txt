@@ -111,6 +111,26 @@ ik_ecosystem_test(python_client python_client_test.py)
 ik_ecosystem_test(round_robin round_robin_test.py)
 # --- end of ecosystem tests --------------------------------------------------
 
+# --- attack tests: known HTTP/2 and TCP attacks on the gRPC port -------------
+# tests/attack/*_test.py (python3-h2 clients from 127.0.0.2 and up, a probe
+# from 127.0.0.1) against the built ikd: connection floods under lowered
+# descriptor limits, rapid reset, header bombs, half-open floods. They judge
+# memory and timing of a whole ikd, so they run alone (RUN_SERIAL) and only
+# in plain builds (sanitizers change both): label "attack".
+if(IK_SANITIZE STREQUAL "")
+  function(ik_attack_test name script)
+    add_test(NAME attack.${name}
+             COMMAND /usr/bin/python3 -W ignore::ResourceWarning
+                     ${CMAKE_CURRENT_SOURCE_DIR}/attack/${script})
+    set_tests_properties(attack.${name} PROPERTIES
+      SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS attack RUN_SERIAL TRUE
+      ENVIRONMENT "IK_SOURCE_DIR=${PROJECT_SOURCE_DIR};IK_IKD=$<TARGET_FILE:ikd>;IK_IK=$<TARGET_FILE:ik>;PYTHONDONTWRITEBYTECODE=1")
+  endfunction()
+  ik_attack_test(connection_flood connection_flood_test.py)
+  ik_attack_test(rapid_reset rapid_reset_test.py)
+endif()
+# --- end of attack tests -----------------------------------------------------
+
 # --- labels ------------------------------------------------------------------
 # "concurrency": the multi-threaded tests (in-process servers, ikd and ik
 # processes, the worker pool) that scripts/test.sh runs under TSan.

@@ -91,14 +91,15 @@ class Ikd:
     _LINE = re.compile(r"ikd listening grpc=(\S+) metrics=(\S+)")
     _HTTP = re.compile(r" http=(\S+)")
 
-    def __init__(self, extra_args=(), startup_timeout=20):
+    def __init__(self, extra_args=(), startup_timeout=20, command_prefix=()):
+        """command_prefix runs ikd under another program (e.g. prlimit)."""
         self.stderr_lines = []
         self._lock = threading.Lock()
         self._ready = threading.Event()
         self.grpc_address = ""
         self.metrics_address = ""
         self.http_address = ""  # "" when ikd serves no HTTP
-        argv = [IKD, *extra_args]
+        argv = [*command_prefix, IKD, *extra_args]
         if "--listen" not in extra_args:
             argv += ["--listen", "127.0.0.1:0"]
         if "--metrics-listen" not in extra_args:
