@@ -128,6 +128,7 @@ if(IK_SANITIZE STREQUAL "")
   endfunction()
   ik_attack_test(connection_flood connection_flood_test.py)
   ik_attack_test(rapid_reset rapid_reset_test.py)
+  ik_attack_test(header_bomb header_bomb_test.py)
 endif()
 # --- end of attack tests -----------------------------------------------------
 
