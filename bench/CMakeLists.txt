@@ -16,3 +16,9 @@ if(orocos_kdl_FOUND)
 else()
   message(STATUS "orocos_kdl not found: solver_bench runs without the KDL peer")
 endif()
+
+# A bare gRPC peer of ikd (bench/bare_ikd.cc): the same solver behind the
+# generated callback service with nothing else, to compare ikd's memory and
+# throughput against.
+add_executable(bare_ikd bare_ikd.cc)
+target_link_libraries(bare_ikd PRIVATE ik::service CLI11::CLI11)
