@@ -10,6 +10,7 @@
 // Prints "bare_ikd listening grpc=HOST:PORT" on stderr; stops on SIGINT or
 // SIGTERM.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -84,6 +85,6 @@ int main(int argc, char** argv) {
                listen.substr(0, listen.rfind(':')).c_str(), port);
   std::fflush(stderr);
   ik::server::WaitForStopSignal();
-  server->Shutdown();
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(1));
   return 0;
 }

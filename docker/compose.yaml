@@ -27,6 +27,12 @@ services:
       - "127.0.0.1:8080-8089:8080"
     # Shadow-verify 1% of answers (ik_verifications_total on the dashboard).
     command: ["--verify-sample", "0.01"]
+    # ikd raises its soft descriptor limit to this hard one and caps gRPC
+    # connections below it (--max-connections defaults to 4096 here).
+    ulimits:
+      nofile: 65536
+    # Also a restart when ikd exits 1 because gRPC's own (TLS) listener
+    # stopped accepting.
     restart: unless-stopped
     # docker stop sends SIGTERM; ikd drains within its --grace-period (5 s).
     stop_grace_period: 10s

@@ -66,7 +66,10 @@ int main(int argc, char** argv) {
                  "MiB gRPC may hold for connection and incoming-message "
                  "buffers (resource quota); under pressure it cancels calls "
                  "(RESOURCE_EXHAUSTED) and closes connections (UNAVAILABLE); "
-                 "must hold one --max-batch request; 0 = no quota")
+                 "must hold one --max-batch request; 0 = no quota; with "
+                 "plaintext ikd also disconnects the busiest gRPC clients "
+                 "while its RSS is above this + 48 MiB + the worker pool's "
+                 "batches")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{0}, ik::server::MaxMemoryMbLimit()));
   app.add_option("--max-connections", options.max_connections,

@@ -71,6 +71,10 @@ spec:
           imagePullPolicy: IfNotPresent
           # The image's entrypoint listens on 0.0.0.0:50051, :9464 and :8080
           # (the HTTP/JSON gateway and playground).
+          # Descriptors: ikd raises its soft RLIMIT_NOFILE to the hard limit
+          # the container runtime gives (containerd and Docker: 1048576) and
+          # caps gRPC connections below it (--max-connections, at most 4096;
+          # `nofile=` on the startup line shows the limit it got).
           args: ["--verify-sample", "0.01", "--grace-period", "5"]
           ports:
             - name: grpc
