@@ -19,6 +19,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <list>
 #include <mutex>
 #include <string_view>
 #include <unordered_map>
@@ -114,6 +115,8 @@ struct Connection {
   Clock::time_point deadline;
   bool handed_off = false;
   bool shed = false;
+  // Its place in Loop::handshaking while not handed off.
+  std::list<Connection*>::iterator in_handshake;
   // tcpi_bytes_received at the memory guard's previous look.
   std::uint64_t bytes_received = 0;
 };
@@ -126,6 +129,8 @@ struct GrpcListener::Loop {
   std::atomic<bool> stopping{false};
   grpc::Server* server = nullptr;
   std::unordered_map<Connection*, std::unique_ptr<Connection>> connections;
+  // Connections in their handshake, oldest first (so also by deadline).
+  std::list<Connection*> handshaking;
   // Client addresses shed by the memory guard -> refused until then.
   std::unordered_map<std::string, Clock::time_point> penalized;
   Clock::time_point accept_paused_until{};
@@ -305,6 +310,7 @@ void GrpcListener::Start(grpc::Server* server) {
         close(c->watch_fd);  // drops the epoll registration too
       } else {
         close(c->fd);
+        loop.handshaking.erase(c->in_handshake);
       }
       if (timed_out && metrics_ != nullptr) {
         metrics_->RecordClosed(Frontend::kGrpc, CloseReason::kHandshakeTimeout);
@@ -321,6 +327,7 @@ void GrpcListener::Start(grpc::Server* server) {
       }
       c->inode = InodeOf(c->fd);
       c->handed_off = true;
+      loop.handshaking.erase(c->in_handshake);
       epoll_event event{};
       event.events = EPOLLRDHUP;  // EPOLLHUP and EPOLLERR always
       event.data.ptr = c;
@@ -347,8 +354,8 @@ void GrpcListener::Start(grpc::Server* server) {
       if (!preface_ok || got == kHandshakeBytes) hand_off(c);
     };
     enum class Accepted { kMore, kDrained, kPause };
-    const auto accept_one = [this, &loop,
-                             &check_handshake](int listen_fd) -> Accepted {
+    const auto accept_one = [this, &loop, &check_handshake,
+                             &release](int listen_fd) -> Accepted {
       sockaddr_storage peer{};
       socklen_t length = sizeof peer;
       const int fd = accept4(listen_fd, reinterpret_cast<sockaddr*>(&peer),
@@ -392,7 +399,16 @@ void GrpcListener::Start(grpc::Server* server) {
         }
         if (it != loop.penalized.end()) loop.penalized.erase(it);
       }
-      if (limiter_.TryAdmit(ip) != ConnectionLimiter::Admission::kAdmitted) {
+      ConnectionLimiter::Admission admission = limiter_.TryAdmit(ip);
+      if (admission == ConnectionLimiter::Admission::kOverTotal &&
+          !loop.handshaking.empty()) {
+        // Full: the oldest connection still in its handshake makes room (the
+        // refusal just counted is its), so connections that never finish
+        // one cannot lock out clients that do.
+        release(loop.handshaking.front(), false);
+        admission = limiter_.TryAdmit(ip);
+      }
+      if (admission != ConnectionLimiter::Admission::kAdmitted) {
         close(fd);  // counted by the limiter
         return Accepted::kMore;
       }
@@ -403,6 +419,7 @@ void GrpcListener::Start(grpc::Server* server) {
       c->fd = fd;
       c->peer_ip = ip;
       c->deadline = Clock::now() + options_.handshake_timeout;
+      c->in_handshake = loop.handshaking.insert(loop.handshaking.end(), c);
       loop.connections.emplace(c, std::move(owned));
       epoll_event event{};
       event.events = EPOLLIN | EPOLLRDHUP | EPOLLET;
@@ -422,8 +439,8 @@ void GrpcListener::Start(grpc::Server* server) {
       }
       if (loop.accept_paused)
         wake_at = std::min(wake_at, loop.accept_paused_until);
-      for (const auto& [key, c] : loop.connections) {
-        if (!c->handed_off) wake_at = std::min(wake_at, c->deadline);
+      if (!loop.handshaking.empty()) {
+        wake_at = std::min(wake_at, loop.handshaking.front()->deadline);
       }
       const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(
           wake_at - Clock::now());
@@ -462,11 +479,10 @@ void GrpcListener::Start(grpc::Server* server) {
         loop.accept_paused = false;
         set_listening(true);
       }
-      std::vector<Connection*> expired;
-      for (const auto& [key, c] : loop.connections) {
-        if (!c->handed_off && now >= c->deadline) expired.push_back(c.get());
+      while (!loop.handshaking.empty() &&
+             now >= loop.handshaking.front()->deadline) {
+        release(loop.handshaking.front(), true);
       }
-      for (Connection* c : expired) release(c, true);
       if (options_.shed_above_rss_bytes > 0 && now >= loop.next_memory_check) {
         loop.next_memory_check = now + kMemoryCheckInterval;
         const std::size_t resident = ResidentBytes();

@@ -3,7 +3,9 @@
 // gRPC 1.51's TCP server stops accepting for good after one accept4 error
 // such as EMFILE (CVE-2023-4785, fixed upstream after 1.53), and it has no
 // connection caps. So for plaintext ikd binds the port itself, accepts on one
-// thread, applies the caps (ConnectionLimiter, frontend "grpc"), waits for
+// thread, applies the caps (ConnectionLimiter, frontend "grpc"; when the
+// total is reached, the oldest connection still in its handshake is closed to
+// make room, so silent connections cannot lock clients out), waits for
 // each connection's HTTP/2 preface and first frame header, then hands the
 // socket to gRPC (grpc::AddInsecureChannelFromFd), which serves it with the
 // server's channel arguments and resource quota.

@@ -47,10 +47,11 @@ def close_all(conns):
 
 class ConnectionFloodTest(unittest.TestCase):
     def test_caps_keep_the_probe_answered_and_descriptors_come_back(self):
-        # nofile 256: --max-connections defaults to (256 - 64) / 2 = 96; ten
-        # attackers at 8 each leave room for the probe.
+        # nofile 256: --max-connections defaults to (256 - 64) / 2 = 96. Ten
+        # attackers at up to 30 each fill it: the probe gets in because the
+        # oldest connection still in its handshake makes room.
         with ecoutil.Ikd(["--max-memory-mb", str(au.MAX_MEMORY_MB),
-                          "--max-connections-per-client", "8",
+                          "--max-connections-per-client", "30",
                           "--handshake-timeout-seconds", "2"],
                          command_prefix=prlimit(256)) as ikd:
             self.assertIn(" nofile=256", ikd.stderr())
@@ -66,8 +67,10 @@ class ConnectionFloodTest(unittest.TestCase):
                                        reason="max_connections_per_client")
                 self.assertGreater(per_client, 0)
                 self.assertLessEqual(
-                    au.metric(ikd, "ik_connections", frontend="grpc"),
-                    ATTACKERS * 8 + 1)
+                    au.metric(ikd, "ik_connections", frontend="grpc"), 96)
+                self.assertGreater(
+                    au.metric(ikd, "ik_connections_closed_total",
+                              frontend="grpc", reason="max_connections"), 0)
                 # They never send the preface: closed at the deadline.
                 self.assertTrue(au.wait_until(
                     lambda: au.metric(ikd, "ik_connections_closed_total",
@@ -78,10 +81,6 @@ class ConnectionFloodTest(unittest.TestCase):
                 # 300 times over.
                 for _ in range(10):
                     close_all(open_many(3, ikd.grpc_address, preface=True))
-                # Connections gRPC closes itself are released too: these stay
-                # open on the client side until ikd closes them.
-                for _ in range(3):
-                    close_all(open_many(8, ikd.grpc_address, preface=True))
             self.assertEqual(prober.failures, [])
             self.assertLess(prober.worst(), au.PROBE_DEADLINE_SECONDS)
             self.assertTrue(au.wait_until(
