@@ -52,11 +52,11 @@ namespace ik::server {
 // left even to refuse a connection).
 inline constexpr std::chrono::milliseconds kAcceptBackoff{100};
 // How often the memory guard looks at ikd's resident memory.
-inline constexpr std::chrono::milliseconds kMemoryCheckInterval{50};
+inline constexpr std::chrono::milliseconds kMemoryCheckInterval{20};
 // A connection that received less than this in one kMemoryCheckInterval
-// (about 1.3 MB/s) is never shed: an idle or lightly used client is not the
-// cause.
-inline constexpr std::uint64_t kMinShedBytes = 64 * 1024;
+// (about 100 KB/s; a rapid-reset stream is ~100 bytes) is never shed: an idle
+// or lightly used client is not the cause.
+inline constexpr std::uint64_t kMinShedBytes = 2 * 1024;
 // How long a shed connection's client address is refused.
 inline constexpr std::chrono::seconds kSheddingPenalty{10};
 

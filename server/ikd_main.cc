@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
                  "(RESOURCE_EXHAUSTED) and closes connections (UNAVAILABLE); "
                  "must hold one --max-batch request; 0 = no quota; with "
                  "plaintext ikd also disconnects the busiest gRPC clients "
-                 "while its RSS is above this + 48 MiB + the worker pool's "
+                 "while its RSS is above this + 32 MiB + the worker pool's "
                  "batches")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{0}, ik::server::MaxMemoryMbLimit()));

@@ -76,7 +76,7 @@ struct ServerOptions {
 // What ikd's resident memory may exceed --max-memory-mb by before the memory
 // guard sheds connections, in MiB, besides the worker pool's batches: ikd's
 // code, stacks, metrics and allocator slack.
-inline constexpr std::size_t kMemoryGuardAllowanceMb = 48;
+inline constexpr std::size_t kMemoryGuardAllowanceMb = 32;
 
 // The memory guard's bound in bytes: --max-memory-mb (gRPC's quota), plus
 // kMemoryGuardAllowanceMb, plus the largest batches the worker pool may hold
