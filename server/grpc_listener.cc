@@ -131,8 +131,6 @@ struct GrpcListener::Loop {
   std::unordered_map<Connection*, std::unique_ptr<Connection>> connections;
   // Connections in their handshake, oldest first (so also by deadline).
   std::list<Connection*> handshaking;
-  // Client addresses shed by the memory guard -> refused until then.
-  std::unordered_map<std::string, Clock::time_point> penalized;
   Clock::time_point accept_paused_until{};
   bool accept_paused = false;
   Clock::time_point next_check{};
@@ -298,7 +296,6 @@ void GrpcListener::Start(grpc::Server* server) {
         sockaddr unspecified{};
         unspecified.sa_family = AF_UNSPEC;
         connect(c->watch_fd, &unspecified, sizeof unspecified);
-        loop.penalized[c->peer_ip] = Clock::now() + kSheddingPenalty;
         if (metrics_ != nullptr) {
           metrics_->RecordClosed(Frontend::kGrpc, CloseReason::kMemoryPressure);
         }
@@ -387,18 +384,6 @@ void GrpcListener::Start(grpc::Server* server) {
         return error == EAGAIN ? Accepted::kDrained : Accepted::kMore;
       }
       const std::string ip = PeerIp(peer);
-      if (!loop.penalized.empty()) {
-        const auto it = loop.penalized.find(ip);
-        if (it != loop.penalized.end() && Clock::now() < it->second) {
-          close(fd);
-          if (metrics_ != nullptr) {
-            metrics_->RecordClosed(Frontend::kGrpc,
-                                   CloseReason::kMemoryPressure);
-          }
-          return Accepted::kMore;
-        }
-        if (it != loop.penalized.end()) loop.penalized.erase(it);
-      }
       ConnectionLimiter::Admission admission = limiter_.TryAdmit(ip);
       if (admission == ConnectionLimiter::Admission::kOverTotal &&
           !loop.handshaking.empty()) {

@@ -57,8 +57,6 @@ inline constexpr std::chrono::milliseconds kMemoryCheckInterval{20};
 // (about 100 KB/s; a rapid-reset stream is ~100 bytes) is never shed: an idle
 // or lightly used client is not the cause.
 inline constexpr std::uint64_t kMinShedBytes = 2 * 1024;
-// How long a shed connection's client address is refused.
-inline constexpr std::chrono::seconds kSheddingPenalty{10};
 
 class GrpcListener {
  public:
