@@ -106,13 +106,14 @@ class RapidResetTest(unittest.TestCase):
                     streams_per_second=3000)
 
     @unittest.skipUnless(os.environ.get("IK_ATTACK_HEAVY") == "1",
-                         "IK_ATTACK_HEAVY=1: peaks overshoot the guard by up "
-                         "to ~60 MiB on two cores (docs/reliability.md)")
+                         "IK_ATTACK_HEAVY=1: on two cores the peaks overshoot "
+                         "the guard's bound (docs/reliability.md)")
     def test_memory_guard_bounds_a_faster_attack(self):
         # Two processes, three connections each: on two cores gRPC falls
         # behind and its queue of reset calls grows until the memory guard
-        # sheds connections. The attackers then hold both cores, so only the
-        # probes after the attack are asserted.
+        # sheds connections; they reconnect at once. The attackers then hold
+        # both cores, so only the probes after the attack are asserted. Known
+        # to fail the RSS bound here (peaks up to ~350 MiB).
         self.attack(processes=2, connections_each=3, probe_during=False)
 
 
