@@ -15,6 +15,8 @@ add_library(ik_service
   http_server.cc
   metrics_endpoint.cc
   connection_limiter.cc
+  grpc_listener.cc
+  fd_limit.cc
   ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 add_library(ik::service ALIAS ik_service)
 target_link_libraries(ik_service

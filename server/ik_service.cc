@@ -43,6 +43,21 @@ const Status kCancelled(StatusCode::CANCELLED,
                         "call cancelled before it was computed");
 const Status kShuttingDown(StatusCode::UNAVAILABLE,
                            "ikd is shutting down; retry on another replica");
+const Status kCancelledEarly(StatusCode::CANCELLED,
+                             "the call was cancelled before its request "
+                             "arrived");
+
+// A unary call whose client reset the stream before (or while) sending its
+// request reaches the handler with no request bytes at all (gRPC 1.51 hands
+// an invalid ByteBuffer); a request of zero bytes is a valid, empty buffer.
+// Such calls are answered CANCELLED at once, without parsing, so that a
+// rapid-reset client costs as little as possible and is counted as what it
+// is (code "cancelled", not "invalid_argument").
+bool CancelledBeforeRequest(const grpc::CallbackServerContext* context,
+                            const grpc::ByteBuffer* request_bytes) {
+  return request_bytes == nullptr || !request_bytes->Valid() ||
+         context->IsCancelled();
+}
 
 // Why a call that reached its handler should not be computed: its deadline
 // has passed, or it has ended (as far as gRPC has reported yet). OK
@@ -186,6 +201,11 @@ grpc::ServerUnaryReactor* IkService::ServeUnary(
   }
   CallRecorder recorder(metrics_, method);
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (CancelledBeforeRequest(context, request_bytes)) {
+    recorder.Finish(kCancelledEarly.error_code());
+    reactor->Finish(kCancelledEarly);
+    return reactor;
+  }
   Request request;
   Response response;
   Status status = draining() ? kShuttingDown : EndedBeforeComputed(context);
@@ -210,6 +230,11 @@ grpc::ServerUnaryReactor* IkService::ServeBatch(
   }
   auto recorder = std::make_shared<CallRecorder>(metrics_, method);
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (CancelledBeforeRequest(context, request_bytes)) {
+    recorder->Finish(kCancelledEarly.error_code());
+    reactor->Finish(kCancelledEarly);
+    return reactor;
+  }
   if (draining()) {
     recorder->Finish(kShuttingDown.error_code());
     reactor->Finish(kShuttingDown);
