@@ -17,10 +17,10 @@
 
 #include "CLI/CLI.hpp"
 #include "grpcpp/grpcpp.h"
+#include "ik/two_bone_solver.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/proto_convert.h"
 #include "server/stop_signal.h"
-#include "solver/two_bone_solver.h"
 
 namespace {
 
