@@ -1,6 +1,6 @@
 // ikd's HTTP/JSON gateway: ik.v1 over HTTP/1.1 with protobuf's canonical JSON
-// mapping, plus GET /healthz and the playground's static files, served by an
-// embedded civetweb (Debian's libcivetweb).
+// mapping, plus GET /healthz and the playground's static files, served by
+// ikd's event-driven HTTP server (server/http_server.h, Boost.Beast).
 //
 // Routes (everything else is 404, a known path with the wrong method 405):
 //   POST /v1/solve         body: JSON ik.v1.SolveRequest -> SolveResponse
