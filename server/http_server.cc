@@ -74,15 +74,15 @@ int StatusForBadHead(const beast::error_code& ec) {
   return ec == http::error::bad_version ? 505 : 400;
 }
 
-HttpServerAnswer PlainAnswer(int status, std::string body) {
+}  // namespace
+
+HttpServerAnswer PlainTextAnswer(int status, std::string body) {
   HttpServerAnswer answer;
   answer.status = status;
   answer.content_type = "text/plain; charset=utf-8";
   answer.body = std::move(body);
   return answer;
 }
-
-}  // namespace
 
 struct HttpServer::Loop {
   class Connection;
@@ -247,8 +247,8 @@ class HttpServer::Loop::Connection
       const int status = StatusForBadHead(ec);
       version_ = 11;
       close_after_write_ = true;
-      Write(PlainAnswer(status,
-                        "malformed HTTP request: " + ec.message() + "\n"));
+      Write(PlainTextAnswer(status,
+                            "malformed HTTP request: " + ec.message() + "\n"));
       return;
     }
     const auto& request = parser_->get();
@@ -258,7 +258,7 @@ class HttpServer::Loop::Connection
     if (version_ != 10 && version_ != 11) {
       version_ = 11;
       close_after_write_ = true;
-      Write(PlainAnswer(505, "HTTP version not supported\n"));
+      Write(PlainTextAnswer(505, "HTTP version not supported\n"));
       return;
     }
     if (!admitted_) {
@@ -328,8 +328,8 @@ class HttpServer::Loop::Connection
         return;
       }
       close_after_write_ = true;
-      Write(PlainAnswer(400,
-                        "malformed HTTP request body: " + ec.message() + "\n"));
+      Write(PlainTextAnswer(
+          400, "malformed HTTP request body: " + ec.message() + "\n"));
       return;
     }
     request_.body = std::move(parser_->get().body());

@@ -92,6 +92,9 @@ struct HttpServerAnswer {
   std::vector<std::pair<std::string, std::string>> headers;
 };
 
+// A text/plain (UTF-8) answer: the server's own errors, /metrics' refusals.
+HttpServerAnswer PlainTextAnswer(int status, std::string body);
+
 class HttpServer {
  public:
   // Hands the answer back; callable once, from any thread.

@@ -13,14 +13,6 @@ constexpr char kTextFormat[] = "text/plain; version=0.0.4; charset=utf-8";
 // A scrape has no body.
 constexpr std::size_t kMaxBodyBytes = 0;
 
-HttpServerAnswer TextAnswer(int status, std::string body) {
-  HttpServerAnswer answer;
-  answer.status = status;
-  answer.content_type = "text/plain; charset=utf-8";
-  answer.body = std::move(body);
-  return answer;
-}
-
 }  // namespace
 
 grpc::Status MetricsEndpoint::Start(
@@ -35,24 +27,24 @@ grpc::Status MetricsEndpoint::Start(
   server_options.limits = options.limits;
   server_options.body_limit = [](std::string_view) { return kMaxBodyBytes; };
   server_options.overloaded =
-      TextAnswer(503, "too many connections to /metrics, retry later\n");
+      PlainTextAnswer(503, "too many connections to /metrics, retry later\n");
   // Serialising the registry takes well under a millisecond: it runs on the
   // event loop.
   auto handler = [&registry](HttpServerRequest request,
                              HttpServer::Respond respond) {
     if (request.path != "/metrics") {
-      respond(TextAnswer(404, "no such path: " + request.path +
-                                  " (metrics are at /metrics)\n"));
+      respond(PlainTextAnswer(404, "no such path: " + request.path +
+                                       " (metrics are at /metrics)\n"));
       return;
     }
     if (request.method != "GET" && request.method != "HEAD") {
-      HttpServerAnswer answer = TextAnswer(405, "use GET /metrics\n");
+      HttpServerAnswer answer = PlainTextAnswer(405, "use GET /metrics\n");
       answer.headers.emplace_back("Allow", "GET, HEAD");
       respond(std::move(answer));
       return;
     }
     if (request.body_too_large) {
-      respond(TextAnswer(413, "a scrape has no body\n"));
+      respond(PlainTextAnswer(413, "a scrape has no body\n"));
       return;
     }
     HttpServerAnswer answer;

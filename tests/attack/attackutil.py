@@ -206,13 +206,8 @@ def open_fds(pid):
 
 
 def wait_until(predicate, timeout, interval=0.1):
-    """Polls `predicate` until true or `timeout` seconds; its last result."""
-    give_up = time.monotonic() + timeout
-    while True:
-        result = predicate()
-        if result or time.monotonic() >= give_up:
-            return result
-        time.sleep(interval)
+    """ecoutil.wait_until, polling faster: attacks change state quickly."""
+    return ecoutil.wait_until(predicate, timeout, interval)
 
 
 def metric(ikd, name, **labels):
