@@ -27,10 +27,11 @@ services:
       - "127.0.0.1:8080-8089:8080"
     # Shadow-verify 1% of answers (ik_verifications_total on the dashboard).
     command: ["--verify-sample", "0.01"]
-    # ikd raises its soft descriptor limit to this hard one and caps gRPC
-    # connections below it (--max-connections defaults to 4096 here).
-    ulimits:
-      nofile: 65536
+    # Descriptors: a container gets the engine's limits (dockerd's own hard
+    # limit, commonly 1048576); ikd raises its soft limit to the hard one at
+    # start and caps gRPC connections below it (--max-connections, at most
+    # 4096). A `ulimits: nofile:` here must not exceed what the engine may
+    # grant, or the containers do not start.
     # Also a restart when ikd exits 1 because gRPC's own (TLS) listener
     # stopped accepting.
     restart: unless-stopped

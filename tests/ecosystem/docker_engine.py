@@ -14,6 +14,7 @@ Users elsewhere pull the real images; the Dockerfile is the same.
 """
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -55,7 +56,6 @@ def docker(*args, timeout=120, check=True, input_text=None):
 
 def project_version():
     """VERSION of project(ikd VERSION x.y.z) in CMakeLists.txt."""
-    import re
     with open(ecoutil.source("CMakeLists.txt"), encoding="utf-8") as f:
         match = re.search(r"project\(ikd\s+VERSION\s+([0-9.]+)", f.read())
     if not match:
@@ -214,7 +214,7 @@ def scrape_inside(container, port=9464):
     raw = docker("exec", container, "bash", "-c", script).stdout
     # Text mode has turned the header's CRLFs into newlines.
     head, _, body = raw.partition("\n\n")
-    if not head.startswith("HTTP/1.1 200"):
+    if not re.match(r"HTTP/1\.[01] 200 ", head):
         raise AssertionError(f"/metrics in {container}: {head!r}")
     return ecoutil.parse_metrics(body)
 
