@@ -10,7 +10,7 @@
 namespace ik::internal {
 namespace {
 
-// Agreement the issue demands between the batch and scalar paths, relative
+// Agreement required between the batch and scalar paths, relative
 // to the limb's size (|root| + upper + lower) for positions and miss, and to
 // pi for angles.
 constexpr double kRelativeAgreement = 1e-12;

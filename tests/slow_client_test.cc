@@ -40,7 +40,7 @@ constexpr int kAttackers = 200;
 constexpr int kAttackerAddresses = 10;
 // The short deadlines the tests run ikd with, in seconds.
 constexpr int kDeadlineSeconds = 2;
-// What the issue asks of a normal request while the attack is held.
+// How soon a normal request must be answered while the attack is held.
 constexpr milliseconds kProbeBound{1000};
 // Slack for a deadline to fire and the close to be seen, beyond the deadline.
 constexpr milliseconds kCloseSlack{3000};
