@@ -435,7 +435,9 @@ std::size_t MemoryGuardBytes(std::size_t max_memory_mb, std::size_t max_batch,
   if (max_memory_mb == 0) return 0;
   const std::size_t batch_bytes =
       MaxReceiveMessageBytes(max_batch) + MaxSendMessageBytes(max_batch);
-  return ((max_memory_mb + kMemoryGuardAllowanceMb) << 20) +
+  return ((max_memory_mb + kMemoryGuardAllowanceMb +
+           kMemoryGuardSanitizerAllowanceMb)
+          << 20) +
          threads * (kQueuedBatchesPerWorker + 1) * batch_bytes;
 }
 
@@ -554,9 +556,8 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
         ArgMilliseconds(options.handshake_timeout_seconds, INT_MAX));
     listener_options.shed_above_rss_bytes =
         MemoryGuardBytes(options.max_memory_mb, options.max_batch, threads);
-    if (Status status = GrpcListener::Bind(listener_options,
-                                           state->connections.get(),
-                                           &state->grpc_listener);
+    if (Status status = GrpcListener::Bind(
+            listener_options, state->connections.get(), &state->grpc_listener);
         !status.ok()) {
       return status;
     }

@@ -103,8 +103,25 @@ struct ServerOptions {
 // code, stacks, metrics and allocator slack.
 inline constexpr std::size_t kMemoryGuardAllowanceMb = 32;
 
+// Sanitizer builds keep shadow memory, quarantined blocks and fake stacks
+// that count in RSS but are not ikd's data (ASan's quarantine alone holds
+// 16-256 MiB); the guard leaves them this much more, in MiB, so that it
+// sheds no client for memory the sanitizer holds.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+inline constexpr std::size_t kMemoryGuardSanitizerAllowanceMb = 512;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+inline constexpr std::size_t kMemoryGuardSanitizerAllowanceMb = 512;
+#else
+inline constexpr std::size_t kMemoryGuardSanitizerAllowanceMb = 0;
+#endif
+#else
+inline constexpr std::size_t kMemoryGuardSanitizerAllowanceMb = 0;
+#endif
+
 // The memory guard's bound in bytes: --max-memory-mb (gRPC's quota), plus
-// kMemoryGuardAllowanceMb, plus the largest batches the worker pool may hold
+// kMemoryGuardAllowanceMb (and kMemoryGuardSanitizerAllowanceMb), plus the
+// largest batches the worker pool may hold
 // legitimately (`threads` workers, each running one and queueing
 // kQueuedBatchesPerWorker, each a max_batch request and answer). 0 when
 // max_memory_mb is 0 (no quota, no guard).
