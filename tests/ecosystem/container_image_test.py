@@ -155,7 +155,7 @@ class ContainerImageTest(unittest.TestCase):
                           " ".join(sorted(used)))
 
     def test_version_label_is_the_project_version(self):
-        version = docker_engine.project_version()
+        version = ecoutil.project_version()
         self.assertEqual(
             self.inspect('{{index .Config.Labels '
                          '"org.opencontainers.image.version"}}', IMAGE),

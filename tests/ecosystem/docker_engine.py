@@ -54,15 +54,6 @@ def docker(*args, timeout=120, check=True, input_text=None):
                        input_text=input_text)
 
 
-def project_version():
-    """VERSION of project(ikd VERSION x.y.z) in CMakeLists.txt."""
-    with open(ecoutil.source("CMakeLists.txt"), encoding="utf-8") as f:
-        match = re.search(r"project\(ikd\s+VERSION\s+([0-9.]+)", f.read())
-    if not match:
-        raise AssertionError("no project(ikd VERSION ...) in CMakeLists.txt")
-    return match.group(1)
-
-
 class Engine:
     """The Docker engine for one test program; start() and stop()."""
 
@@ -167,7 +158,7 @@ def build_image():
     done = ecoutil.run(
         ["docker", "build", "--network", "host", "-f",
          ecoutil.source("docker", "Dockerfile"), "-t", IMAGE,
-         "--build-arg", f"IKD_VERSION={project_version()}",
+         "--build-arg", f"IKD_VERSION={ecoutil.project_version()}",
          ecoutil.source()], timeout=BUILD_TIMEOUT_SECONDS)
     if done.returncode != 0:
         raise AssertionError(f"docker build failed:\n{done.stdout[-6000:]}\n"

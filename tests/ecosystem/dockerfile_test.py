@@ -94,9 +94,7 @@ class DockerfileStructureTest(unittest.TestCase):
         self.assertIn("-DCMAKE_BUILD_TYPE=Release", runs)
 
     def test_version_label_is_the_project_version(self):
-        with open(ecoutil.source("CMakeLists.txt"), encoding="utf-8") as f:
-            version = re.search(r"project\(ikd\s+VERSION\s+([0-9.]+)",
-                                f.read()).group(1)
+        version = ecoutil.project_version()
         args = dict(a.split("=", 1) for a in instructions(self.runtime, "ARG"))
         self.assertEqual(args.get("IKD_VERSION"), version,
                          "ARG IKD_VERSION must default to project(VERSION)")

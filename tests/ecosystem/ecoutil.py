@@ -44,6 +44,15 @@ def run(argv, timeout=60, input_text=None, check=False):
     return done
 
 
+def project_version():
+    """project(ikd VERSION ...) of CMakeLists.txt, as
+    cmake/print_version.cmake (the one reader of it for scripts) prints it."""
+    done = run([os.environ.get("IK_CMAKE", "cmake"), "-P",
+                source("cmake", "print_version.cmake")], timeout=30,
+               check=True)
+    return done.stdout.strip()
+
+
 def free_port():
     """A port that was free on 127.0.0.1 a moment ago (bind :0, close)."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:

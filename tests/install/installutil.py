@@ -67,14 +67,6 @@ class Steps:
             f"{name} {seconds:.1f} s" for name, seconds in self.times))
 
 
-def source_version():
-    """What cmake/print_version.cmake reads from project(ikd VERSION ...)."""
-    done = ecoutil.run([CMAKE, "-P", ecoutil.source("cmake",
-                                                   "print_version.cmake")],
-                       timeout=30, check=True)
-    return done.stdout.strip()
-
-
 def version_of(argv):
     """The version `argv --version` prints ("NAME X.Y.Z" -> "X.Y.Z")."""
     done = ecoutil.run([*argv, "--version"], timeout=30, check=True)

@@ -27,7 +27,7 @@ message(STATUS "found ikd_VERSION=${{ikd_VERSION}}")
 class VersionTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.expected = installutil.source_version()
+        cls.expected = ecoutil.project_version()
         print(f"project(VERSION) = {cls.expected}")
 
     def test_source_reader_agrees_with_cmake(self):
