@@ -36,13 +36,9 @@ def log(message):
     print(f"[container] {message}", flush=True)
 
 
-def in_ci():
-    return os.environ.get("CI", "").lower() in ("1", "true", "yes")
-
-
 def unavailable(reason):
     """Fails in CI, skips elsewhere; either way says why."""
-    if in_ci():
+    if ecoutil.in_ci():
         raise AssertionError(f"container tests cannot run (CI=true): "
                              f"{reason}")
     raise unittest.SkipTest(reason)

@@ -44,6 +44,11 @@ def run(argv, timeout=60, input_text=None, check=False):
     return done
 
 
+def in_ci():
+    """Whether CI=true (or 1, yes): a missing tool is then a failure."""
+    return os.environ.get("CI", "").lower() in ("1", "true", "yes")
+
+
 def project_version():
     """project(ikd VERSION ...) of CMakeLists.txt, as
     cmake/print_version.cmake (the one reader of it for scripts) prints it."""

@@ -24,7 +24,7 @@ BINARY_DIR = os.environ.get("IK_BINARY_DIR", ecoutil.source("build"))
 PROJECT_VERSION = os.environ.get("IK_PROJECT_VERSION", "")
 CMAKE = os.environ.get("IK_CMAKE", "cmake")
 CPACK = os.environ.get("IK_CPACK", "cpack")
-IN_CI = os.environ.get("CI", "").lower() == "true"
+IN_CI = ecoutil.in_ci()
 
 
 def require_tools(tools):
