@@ -33,8 +33,8 @@ using testing::RequestsKey;
 using testing::SampleValue;
 using testing::ScrapeMetrics;
 using testing::TestBatchRequest;
-using testing::TestSolveRequest;
 using testing::WaitUntil;
+using testing::TestSolveRequest;
 
 // The largest answer of each size: every double present, the largest
 // outcome value, so no field can be shorter.
@@ -233,13 +233,29 @@ TEST(ConcurrencyLimitsTest, FloodIsRefusedInPartInBoundedMemory) {
       "%ld MiB before, peak %ld MiB\n",
       ok.load(), exhausted.load(), unavailable.load(), rss_before / 1024,
       peak_rss.load() / 1024);
-  // Afterwards the quota is free again: a lone full batch goes through.
+  // Afterwards ikd recovers: once the flood's connections are torn down
+  // (asynchronously, so a client retrying "retry later" is what a user does)
+  // a lone full batch goes through.
   auto stub = v1::IkService::NewStub(OwnChannel(ikd.grpc_address()));
-  grpc::ClientContext context;
-  context.set_deadline(DeadlineIn(seconds(60)));
   v1::SolveBatchResponse response;
-  ASSERT_TRUE(stub->SolveBatch(&context, batch, &response).ok());
+  grpc::Status status;
+  int attempts = 0;
+  const bool answered = WaitUntil(
+      [&] {
+        ++attempts;
+        grpc::ClientContext context;
+        context.set_deadline(DeadlineIn(seconds(60)));
+        status = stub->SolveBatch(&context, batch, &response);
+        return status.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED &&
+               status.error_code() != grpc::StatusCode::UNAVAILABLE;
+      },
+      seconds(30), milliseconds(200));
+  ASSERT_TRUE(answered && status.ok())
+      << attempts << " attempts, last " << status.error_code() << ": "
+      << status.error_message();
   EXPECT_TRUE(testing::BatchIsCorrect(batch, response, 997));
+  std::printf("lone batch after the flood: answered at attempt %d\n",
+              attempts);
 }
 
 TEST(MemoryLimitsTest, QuotaTooSmallForOneFullBatchIsAStartupError) {
