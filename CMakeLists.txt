@@ -38,7 +38,14 @@ find_package(Boost 1.74 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Warnings on the project's own targets (ik_project_warnings below), errors
+# with IK_WERROR: the presets and scripts turn it on; a distribution build of
+# the sources keeps it off, since a newer compiler may add warnings.
+option(IK_WERROR "Treat warnings as errors on the project's own targets" OFF)
+set(IK_WARNING_FLAGS -Wall -Wextra -Wno-unused-parameter)
+if(IK_WERROR)
+  list(APPEND IK_WARNING_FLAGS -Werror)
+endif()
 
 # --- Sanitizers and fuzzing ---------------------------------------------------
 # Whole-build instrumentation, so every library, test and the ikd/ik children
@@ -118,16 +125,25 @@ if(IK_BUILD_TESTS)
   enable_testing()
 endif()
 
-# A unit test beside the code it tests: ik_test(NAME SOURCES... LIBS ...).
+# A GoogleTest binary beside the code it tests:
+#   ik_test(NAME SOURCES... LIBS... [LABELS label...] [RUN_SERIAL])
+# LABELS go on every test discovered in it (ik_label_tests); RUN_SERIAL for
+# tests that judge a whole process's throughput, memory or timing.
 function(ik_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "RUN_SERIAL" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gmock GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "IK_BINARY_DIR=${PROJECT_BINARY_DIR}")
+  # Tests include what they test by its project-rooted path.
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  set(properties ENVIRONMENT "IK_BINARY_DIR=${PROJECT_BINARY_DIR}")
+  if(ARG_RUN_SERIAL)
+    list(APPEND properties RUN_SERIAL TRUE)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
+  foreach(label ${ARG_LABELS})
+    ik_label_tests(${label} ${name})
+  endforeach()
 endfunction()
-
-include_directories(${PROJECT_SOURCE_DIR})
 
 add_subdirectory(common)
 add_subdirectory(proto)
@@ -143,3 +159,24 @@ endif()
 if(IK_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# ik_project_warnings(DIR): IK_WARNING_FLAGS on every target built in DIR and
+# below, except generated code (targets with the IK_GENERATED_CODE property,
+# see ik_proto_library). Walking the tree, rather than a call per target,
+# means a new target cannot be left out.
+function(ik_project_warnings dir)
+  get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(target ${targets})
+    get_target_property(type ${target} TYPE)
+    get_target_property(generated ${target} IK_GENERATED_CODE)
+    if(type MATCHES "^(EXECUTABLE|STATIC_LIBRARY|SHARED_LIBRARY|OBJECT_LIBRARY)$"
+       AND NOT generated)
+      target_compile_options(${target} PRIVATE ${IK_WARNING_FLAGS})
+    endif()
+  endforeach()
+  get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+  foreach(subdir ${subdirs})
+    ik_project_warnings(${subdir})
+  endforeach()
+endfunction()
+ik_project_warnings(${PROJECT_SOURCE_DIR})

@@ -5,6 +5,8 @@ find_package(orocos_kdl QUIET)
 
 add_executable(solver_bench solver_bench.cc)
 target_link_libraries(solver_bench PRIVATE ik::solver benchmark::benchmark)
+# The kernel benchmark includes the internal solver/batch_kernel.h.
+target_include_directories(solver_bench PRIVATE ${PROJECT_SOURCE_DIR})
 if(orocos_kdl_FOUND)
   # KDL's package sets variables only.
   target_include_directories(solver_bench SYSTEM PRIVATE

@@ -11,6 +11,7 @@ add_library(ik_client_lib
   reach_options.cc
   solve.cc)
 add_library(ik::client ALIAS ik_client_lib)
+target_include_directories(ik_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ik_client_lib
   PUBLIC ik::proto gRPC::grpc++ protobuf::libprotobuf Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)

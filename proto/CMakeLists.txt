@@ -23,6 +23,8 @@ function(ik_proto_library target root)
     DEPENDS ${sources} protobuf::protoc gRPC::grpc_cpp_plugin
     COMMENT "Generating C++ and gRPC code for ${target}")
   add_library(${target} ${generated})
+  # protoc's output is not ours to warn about (ik_project_warnings).
+  set_target_properties(${target} PROPERTIES IK_GENERATED_CODE TRUE)
   target_include_directories(${target} PUBLIC ${out})
   target_link_libraries(${target} PUBLIC protobuf::libprotobuf gRPC::grpc++)
 endfunction()

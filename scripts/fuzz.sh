@@ -30,8 +30,7 @@ build_dir=${FUZZ_BUILD_DIR:-build-fuzz}
 artifacts=${FUZZ_ARTIFACTS:-$build_dir/artifacts}
 
 scripts/setup.sh build fuzz
-cmake -S . -B "$build_dir" -DCMAKE_CXX_COMPILER=clang++-14 -DIK_FUZZ=ON \
-      -DIK_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake --preset fuzz -B "$build_dir" >/dev/null
 cmake --build "$build_dir" --target solve_request_fuzzer --parallel "$(nproc)"
 
 corpus=$(mktemp -d "${TMPDIR:-/tmp}/ik-fuzz-corpus.XXXXXX")

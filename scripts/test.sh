@@ -3,8 +3,9 @@
 #
 # Usage: scripts/test.sh [--quick]
 #
-# Phases, each in its own build directory:
-#   normal  build/       the whole suite (unit, service, process, metrics)
+# Phases, each a CMake preset (CMakePresets.json) in its own build directory:
+#   normal  build/       the whole suite (unit, service, process, metrics,
+#                        and lint.clang_format: scripts/check_format.sh)
 #   asan    build-asan/  the whole suite again under ASan + UBSan
 #   tsan    build-tsan/  the tests labelled "concurrency" under TSan
 #   fuzz    build-fuzz/  a bounded run of the request fuzzer (scripts/fuzz.sh)
@@ -14,7 +15,7 @@
 # phase's wall time and counts, then "N passed, N failed" over all phases
 # (a phase that fails to build counts as one failure). Exit 0 only when
 # nothing failed. The sanitizer phases read tests/lsan.supp and
-# tests/tsan.supp (see README "Fuzzing and sanitizers").
+# tests/tsan.supp (see docs/testing.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -23,7 +24,6 @@ quick=0
 for arg in "$@"; do
   case $arg in
     --quick) quick=1 ;;
-    --full) quick=0 ;;  # the default; kept for scripts that pass it
     *) echo "usage: scripts/test.sh [--quick]" >&2; exit 2 ;;
   esac
 done
@@ -93,14 +93,15 @@ run_ctest() {
            grep -E '^[[:space:]]+[0-9]+ - ' | sed -E 's/^[[:space:]]+//')
 }
 
-# build_sanitized NAME DIR SANITIZER [TARGET...]
+# build_sanitized PRESET DIR [TARGET...]: configures DIR with the CMake
+# preset (CMakePresets.json) and builds TARGETs (default all).
 build_sanitized() {
-  local dir=$2 sanitizer=$3
-  shift 3
+  local preset=$1 dir=$2
+  shift 2
   local targets=()
   for target in "$@"; do targets+=(--target "$target"); done
-  cmake -S . -B "$dir" -DIK_SANITIZE="$sanitizer" -DIK_BUILD_BENCHMARKS=OFF \
-        -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-RelWithDebInfo}" >/dev/null &&
+  cmake --preset "$preset" -B "$dir" \
+        ${BUILD_TYPE:+-DCMAKE_BUILD_TYPE="$BUILD_TYPE"} >/dev/null &&
     cmake --build "$dir" --parallel "$(nproc)" "${targets[@]}"
 }
 
@@ -114,7 +115,7 @@ fi
 
 echo "=== test.sh: ASan + UBSan build and suite (${ASAN_BUILD_DIR:-build-asan}) ==="
 start=$SECONDS
-if build_sanitized asan "${ASAN_BUILD_DIR:-build-asan}" address; then
+if build_sanitized asan "${ASAN_BUILD_DIR:-build-asan}"; then
   run_ctest asan "$start" "${ASAN_BUILD_DIR:-build-asan}"
 else
   record asan "$start" 0 1
@@ -122,8 +123,7 @@ fi
 
 echo "=== test.sh: TSan build and concurrency tests (${TSAN_BUILD_DIR:-build-tsan}) ==="
 start=$SECONDS
-if build_sanitized tsan "${TSAN_BUILD_DIR:-build-tsan}" thread \
-     ik_concurrency_tests; then
+if build_sanitized tsan "${TSAN_BUILD_DIR:-build-tsan}" ik_concurrency_tests; then
   run_ctest tsan "$start" "${TSAN_BUILD_DIR:-build-tsan}" -L concurrency
 else
   record tsan "$start" 0 1

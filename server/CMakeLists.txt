@@ -19,6 +19,7 @@ add_library(ik_service
   fd_limit.cc
   ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 add_library(ik::service ALIAS ik_service)
+target_include_directories(ik_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ik_service
   PUBLIC ik::solver ik::proto gRPC::grpc++ prometheus-cpp::core Threads::Threads
   PRIVATE gRPC::grpc++_reflection ik_shadow_verifier Boost::headers
@@ -48,7 +49,8 @@ target_link_libraries(ikd PRIVATE ik::service ik::common ik::version CLI11::CLI1
 if(IK_BUILD_TESTS)
   ik_test(request_validation_test SOURCES request_validation_test.cc
           LIBS ik::service)
-  ik_test(worker_pool_test SOURCES worker_pool_test.cc LIBS ik::service)
+  ik_test(worker_pool_test SOURCES worker_pool_test.cc LIBS ik::service
+          LABELS concurrency)
   ik_test(connection_limiter_test SOURCES connection_limiter_test.cc
           LIBS ik::service)
 endif()

@@ -1,5 +1,6 @@
 // Waiting for SIGINT/SIGTERM in a process whose libraries start threads of
-// their own (gRPC, the HTTP server), possibly before main() could block signals.
+// their own (gRPC, the HTTP server), possibly before main() could block
+// signals.
 #ifndef IK_SERVER_STOP_SIGNAL_H_
 #define IK_SERVER_STOP_SIGNAL_H_
 

@@ -4,6 +4,9 @@ add_library(ik_solver
   types.cc forward_kinematics.cc two_bone_solver.cc batch_kernel.cc joint_limits.cc
   reach_shaping.cc)
 add_library(ik::solver ALIAS ik_solver)
+# Internal headers (solver/batch_kernel.h) by their project-rooted path; not
+# exported: embedders see only include/ (below).
+target_include_directories(ik_solver PRIVATE ${PROJECT_SOURCE_DIR})
 # The public surface, installed as <prefix>/include/ik/*.h and included as
 # "ik/....h" in the tree too; the other headers here (batch_kernel.h) are
 # internal. Installed and exported as ikd::solver (packaging/CMakeLists.txt):

@@ -1,13 +1,20 @@
 # Integration tests: real ikd servers on ephemeral loopback ports, real HTTP
 # scrapes, real client processes.
+# Labels (set where each test is declared): "concurrency" marks the
+# multi-threaded tests (in-process servers, ikd and ik processes, the worker
+# pool) that scripts/test.sh runs under TSan; "reliability" marks hostile
+# HTTP input and connection abuse (slow, stalled and non-reading clients).
 add_library(ik_test_support process_util.cc)
+target_include_directories(ik_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ik_test_support PUBLIC Threads::Threads)
 
 # --- service (server/) tests -------------------------------------------------
-ik_test(ik_service_test SOURCES ik_service_test.cc LIBS ik::service)
+ik_test(ik_service_test SOURCES ik_service_test.cc LIBS ik::service
+        LABELS concurrency)
 ik_test(ik_service_limits_test SOURCES ik_service_limits_test.cc
-        LIBS ik::service ik_test_support)
-ik_test(ik_service_3d_test SOURCES ik_service_3d_test.cc LIBS ik::service)
+        LIBS ik::service ik_test_support LABELS concurrency)
+ik_test(ik_service_3d_test SOURCES ik_service_3d_test.cc LIBS ik::service
+        LABELS concurrency)
 
 # Reflection client stubs for tests only; this binary talks to an ikd process
 # and links no server code, so its generated classes cannot clash with the
@@ -15,10 +22,11 @@ ik_test(ik_service_3d_test SOURCES ik_service_3d_test.cc LIBS ik::service)
 ik_proto_library(ik_reflection_proto ${CMAKE_CURRENT_SOURCE_DIR}/protos
                  grpc/reflection/v1alpha/reflection.proto)
 ik_test(reflection_test SOURCES reflection_test.cc
-        LIBS ik_reflection_proto ik::proto ik_test_support)
-ik_test(metrics_test SOURCES metrics_test.cc LIBS ik::proto ik_test_support)
+        LIBS ik_reflection_proto ik::proto ik_test_support LABELS concurrency)
+ik_test(metrics_test SOURCES metrics_test.cc LIBS ik::proto ik_test_support
+        LABELS concurrency)
 ik_test(ikd_process_test SOURCES ikd_process_test.cc
-        LIBS ik::proto ik_test_support)
+        LIBS ik::proto ik_test_support LABELS concurrency)
 add_dependencies(reflection_test ikd)
 add_dependencies(metrics_test ikd)
 ik_test(metrics_3d_test SOURCES metrics_3d_test.cc LIBS ik::proto ik_test_support)
@@ -27,17 +35,19 @@ add_dependencies(ikd_process_test ikd)
 # The HTTP/JSON gateway and the playground's files, in process and through
 # the ikd binary (server/http_gateway.h).
 ik_test(http_gateway_test SOURCES http_gateway_test.cc
-        LIBS ik::service ik_test_support nlohmann_json::nlohmann_json)
+        LIBS ik::service ik_test_support nlohmann_json::nlohmann_json
+        LABELS concurrency)
 target_compile_definitions(http_gateway_test
   PRIVATE IK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(http_gateway_test ikd)
 # Malformed HTTP requests, sent raw to an in-process gateway.
 ik_test(http_wire_input_test SOURCES http_wire_input_test.cc
-        LIBS ik::service ik_test_support)
+        LIBS ik::service ik_test_support LABELS reliability)
 # --- client (client/) tests --------------------------------------------------
 # The `ik` binary as a child process against a live ikd, plus library checks.
 ik_test(ik_client_test SOURCES ik_client_test.cc
-        LIBS ik_test_support ik::proto ik::client nlohmann_json::nlohmann_json)
+        LIBS ik_test_support ik::proto ik::client nlohmann_json::nlohmann_json
+        LABELS concurrency)
 add_dependencies(ik_client_test ik ikd)
 ik_test(ik_client_limits_test SOURCES ik_client_limits_test.cc
         LIBS ik_test_support ik::proto ik::client nlohmann_json::nlohmann_json)
@@ -53,32 +63,25 @@ target_link_libraries(ik_hardening_test_support
   PUBLIC ik_test_support ik::service GTest::gtest)
 target_compile_definitions(ik_hardening_test_support
   PRIVATE IK_CERT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/make_test_certs.sh")
-foreach(name limits_test keepalive_test tls_test wire_input_test)
+foreach(name limits_test keepalive_test tls_test)
   ik_test(${name} SOURCES ${name}.cc LIBS ik_hardening_test_support)
   add_dependencies(${name} ikd ik)
 endforeach()
+ik_test(wire_input_test SOURCES wire_input_test.cc
+        LIBS ik_hardening_test_support LABELS concurrency)
+add_dependencies(wire_input_test ikd ik)
 # These measure a whole ikd's throughput, memory and shutdown timing, so they
 # run alone (RUN_SERIAL) rather than beside other tests on shared cores.
 foreach(name shutdown_test load_test)
-  add_executable(${name} ${name}.cc)
-  target_link_libraries(${name}
-    PRIVATE ik_hardening_test_support GTest::gmock GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "IK_BINARY_DIR=${PROJECT_BINARY_DIR}"
-               RUN_SERIAL TRUE)
+  ik_test(${name} SOURCES ${name}.cc LIBS ik_hardening_test_support RUN_SERIAL)
   add_dependencies(${name} ikd ik)
 endforeach()
 # Hundreds of stalled, trickling and non-reading connections on every port
 # of one ikd: too heavy for the sanitizer phases, so plain builds only.
 if(IK_SANITIZE STREQUAL "" AND NOT IK_FUZZ)
-  add_executable(slow_client_test slow_client_test.cc)
-  target_link_libraries(slow_client_test
-    PRIVATE ik_hardening_test_support GTest::gmock GTest::gtest_main)
-  gtest_discover_tests(slow_client_test DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "IK_BINARY_DIR=${PROJECT_BINARY_DIR}"
-               RUN_SERIAL TRUE)
+  ik_test(slow_client_test SOURCES slow_client_test.cc
+          LIBS ik_hardening_test_support LABELS reliability RUN_SERIAL)
   add_dependencies(slow_client_test ikd)
-  ik_label_tests(reliability slow_client_test)
 endif()
 # --- end of hardening tests --------------------------------------------------
 # --- verification (verify/) tests --------------------------------------------
@@ -188,16 +191,14 @@ if(IK_SANITIZE STREQUAL "")
 endif()
 # --- end of attack tests -----------------------------------------------------
 
-# --- labels ------------------------------------------------------------------
-# "concurrency": the multi-threaded tests (in-process servers, ikd and ik
-# processes, the worker pool) that scripts/test.sh runs under TSan.
-ik_label_tests(concurrency ik_service_test reflection_test metrics_test
-               ikd_process_test ik_client_test worker_pool_test
-               ik_service_3d_test ik_service_limits_test wire_input_test
-               http_gateway_test)
-# "reliability": hostile HTTP input and connection abuse (slow, stalled and
-# non-reading clients) against the HTTP gateway, /metrics and gRPC.
-ik_label_tests(reliability http_wire_input_test)
+# --- lint: every tracked C++ source formatted as .clang-format says ----------
+# Once, in the normal phase (the sources do not change with the build).
+if(IK_SANITIZE STREQUAL "" AND NOT IK_FUZZ)
+  add_test(NAME lint.clang_format
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
+  set_tests_properties(lint.clang_format PROPERTIES LABELS lint TIMEOUT 120)
+endif()
+
 # --- fuzzing: the libFuzzer target (IK_FUZZ=ON), else its corpus replay ------
 add_subdirectory(fuzz)
 

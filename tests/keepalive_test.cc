@@ -176,7 +176,6 @@ class PlayDeadClient {
   int goaways_ = 0;
 };
 
-
 TEST(KeepaliveTest, ClientThatStopsAnsweringPingsIsDroppedWithItsStream) {
   IkdProcess ikd(
       {"--keepalive-seconds", "0.5", "--keepalive-timeout-seconds", "0.5"});

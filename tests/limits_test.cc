@@ -33,8 +33,8 @@ using testing::RequestsKey;
 using testing::SampleValue;
 using testing::ScrapeMetrics;
 using testing::TestBatchRequest;
-using testing::WaitUntil;
 using testing::TestSolveRequest;
+using testing::WaitUntil;
 
 // The largest answer of each size: every double present, the largest
 // outcome value, so no field can be shorter.
@@ -254,8 +254,7 @@ TEST(ConcurrencyLimitsTest, FloodIsRefusedInPartInBoundedMemory) {
       << attempts << " attempts, last " << status.error_code() << ": "
       << status.error_message();
   EXPECT_TRUE(testing::BatchIsCorrect(batch, response, 997));
-  std::printf("lone batch after the flood: answered at attempt %d\n",
-              attempts);
+  std::printf("lone batch after the flood: answered at attempt %d\n", attempts);
 }
 
 TEST(MemoryLimitsTest, QuotaTooSmallForOneFullBatchIsAStartupError) {

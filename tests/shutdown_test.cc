@@ -138,7 +138,6 @@ void RunLoad(const std::string& address, int thread, int max_calls,
   }
 }
 
-
 TEST(GracefulShutdownTest, SigtermUnderLoadLosesNoAnsweredCall) {
   constexpr int kThreads = 6;
   constexpr int kMaxCallsEach = 20'000;

@@ -43,14 +43,11 @@ if(IK_BUILD_TESTS)
           LIBS ik_verify_suite)
   ik_test(verifier3_test SOURCES verifier3_test.cc LIBS ik_verify_suite)
   ik_test(cases_test SOURCES cases_test.cc LIBS ik::verify)
+  # Its producers and worker race by design: the concurrency label puts it
+  # under TSan.
   ik_test(shadow_verifier_test
           SOURCES ${PROJECT_SOURCE_DIR}/server/shadow_verifier_test.cc
-          LIBS ik_shadow_verifier ik_verify_suite)
-  # Its producers and worker race by design: scripts/test.sh runs it under
-  # TSan with the other concurrency tests.
-  if(COMMAND ik_label_tests)
-    ik_label_tests(concurrency shadow_verifier_test)
-  endif()
+          LIBS ik_shadow_verifier ik_verify_suite LABELS concurrency)
 endif()
 
 # Per-case cost of the verifier; a benchmark, not a test (run it by hand).
