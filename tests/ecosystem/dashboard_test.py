@@ -77,7 +77,7 @@ class DashboardMetricsTest(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        cls.ikd = ecoutil.Ikd(ecoutil.verify_sample_args())
+        cls.ikd = ecoutil.Ikd(["--verify-sample", "1"])
         try:
             server = ["--server", cls.ikd.grpc_address]
             ecoutil.run([ecoutil.IK, "solve", "--upper", "104", "--lower",
@@ -99,18 +99,6 @@ class DashboardMetricsTest(unittest.TestCase):
     def tearDownClass(cls):
         cls.ikd.stop()
 
-    def pending(self):
-        """Pending metric names the scrape lacks (noted), as a set."""
-        names = {n for n, _, _ in self.samples}
-        pending = ecoutil.pending_names("metric")
-        if "--verify-sample" in ecoutil.ikd_flags():
-            return set()  # ikd verifies: every name must be real
-        missing = pending - names
-        for name in sorted(missing):
-            print(f"NOTE: {name} accepted from pending_names.txt (ikd does "
-                  "not export it yet)")
-        return missing
-
     def test_the_calls_were_counted(self):
         self.assertGreaterEqual(ecoutil.metric_sum(
             self.samples, "ik_rpc_requests_total", method="solve_stream",
@@ -124,12 +112,10 @@ class DashboardMetricsTest(unittest.TestCase):
     def test_every_queried_name_is_exported(self):
         problems = dashboard_util.problems(
             dashboard_util.expressions(dashboard_util.load(DASHBOARD)),
-            self.samples, self.pending())
+            self.samples)
         self.assertEqual(problems, [], "\n".join(problems))
 
     def test_verification_metrics_when_ikd_verifies(self):
-        if "--verify-sample" not in ecoutil.ikd_flags():
-            self.skipTest("ikd has no --verify-sample yet (pending_names.txt)")
         names = {n for n, _, _ in self.samples}
         self.assertIn("ik_verifications_total", names)
         self.assertIn("ik_verification_dropped_total", names)

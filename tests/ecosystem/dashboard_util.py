@@ -92,11 +92,11 @@ def load(path):
         return json.load(f)
 
 
-def problems(exprs, samples, pending_metrics=()):
+def problems(exprs, samples):
     """What `exprs` [(title, expr)] query that `samples` (a parsed /metrics
     scrape) do not have: unknown metric names, labels a metric lacks, label
     values no series has, grouping labels none of the expression's metrics
-    has. Names in pending_metrics are accepted without a check."""
+    has."""
     labels_of = {}
     for name, labels, _ in samples:
         entry = labels_of.setdefault(name, {})
@@ -113,7 +113,7 @@ def problems(exprs, samples, pending_metrics=()):
             found.append(f"{title}: no metric in {expr}")
         available = set(TARGET_LABELS)
         for name, matchers in selectors:
-            if name in PROMETHEUS_SERIES or name in pending_metrics:
+            if name in PROMETHEUS_SERIES:
                 available |= {l for l, _, _ in matchers}
                 continue
             if name not in labels_of:

@@ -234,18 +234,6 @@ def temp_dir(prefix):
     return tempfile.TemporaryDirectory(prefix=prefix)
 
 
-def pending_names(kind):
-    """Names of `kind` ("metric" or "flag") in pending_names.txt."""
-    names = set()
-    with open(os.path.join(os.path.dirname(os.path.abspath(__file__)),
-                           "pending_names.txt"), encoding="utf-8") as f:
-        for line in f:
-            line = line.split("#", 1)[0].split()
-            if len(line) == 2 and line[0] == kind:
-                names.add(line[1])
-    return names
-
-
 def ikd_flags():
     """The --flags `ikd --help` lists."""
     return set(re.findall(r"(--[a-z][a-z0-9-]*)", ikd_help()))
@@ -257,23 +245,6 @@ def ik_flags(command):
                           run([IK, command, "--help"], timeout=20).stdout))
 
 
-def verify_sample_args():
-    """["--verify-sample", "1"] when ikd has the flag, else [] (and a NOTE)."""
-    if "--verify-sample" in ikd_flags():
-        return ["--verify-sample", "1"]
-    print("NOTE: ikd has no --verify-sample yet; the shadow-verification "
-          "names are accepted from tests/ecosystem/pending_names.txt")
-    return []
-
-
 def check_flags(flags, known, what):
-    """Flags in `flags` missing from `known`, less pending ones (noted)."""
-    missing = set(flags) - known
-    pending = pending_names("flag")
-    for flag in sorted(missing & pending):
-        print(f"NOTE: {what} uses {flag}, which ikd does not have yet "
-              "(pending_names.txt)")
-    for flag in sorted(set(flags) & known & pending):
-        print(f"NOTE: pending_names.txt entry 'flag {flag}' is stale: ikd "
-              "has it now")
-    return sorted(missing - pending)
+    """The flags in `flags` that `known` lacks, each as "WHAT: --flag"."""
+    return [f"{what}: {flag}" for flag in sorted(set(flags) - known)]

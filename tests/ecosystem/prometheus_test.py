@@ -101,7 +101,7 @@ class RealPrometheusTest(unittest.TestCase):
                 "/usr/bin/prometheus missing: install the Debian package "
                 "prometheus (scripts/setup.sh)")
         cls.tmp = ecoutil.temp_dir("ik-prometheus-")
-        cls.ikd = ecoutil.Ikd(ecoutil.verify_sample_args())
+        cls.ikd = ecoutil.Ikd(["--verify-sample", "1"])
         try:
             cls.prometheus = Prometheus(cls.tmp.name, cls.ikd.metrics_address)
         except BaseException:
