@@ -175,8 +175,8 @@ INSTANTIATE_TEST_SUITE_P(
                          " HTTP/1.1\r\nHost: ikd\r\n\r\n",
                      400},
         // A Content-Length that is not one number of at most 64 bits is a
-        // malformed request: 400 (civetweb answered 411, and 413 when too
-        // large for 64 bits).
+        // framing error, which RFC 9112 section 6.3 answers with 400 and a
+        // closed connection (not 411, which means "no length at all").
         BadInputCase{"negative_content_length",
                      Post("Content-Length: -5\r\n", kSolveBody), 400},
         BadInputCase{"non_numeric_content_length",
