@@ -174,11 +174,11 @@ struct Answer {
 };
 
 struct Problem {
-  double root_x, root_y, upper, lower;
-  double target_x, target_y;
-  double tolerance;  // as requested; 0 = default
-  double bend_sign;
-  double reference_rad;  // shoulder of TARGET_AT_ROOT
+  double root_x = 0, root_y = 0, upper = 0, lower = 0;
+  double target_x = 0, target_y = 0;  // per target in a batch
+  double tolerance = 0;               // as requested; 0 = default
+  double bend_sign = 1;
+  double reference_rad = 0;  // shoulder of TARGET_AT_ROOT
   // Reach shaping (validated: at most one in effect).
   const v1::JointLimits* limits = nullptr;  // null = none
   double max_ratio = 0;                     // 0 = stretch off
