@@ -1,5 +1,8 @@
 # The service layer (validation, proto <-> domain conversion, the callback
 # service, metrics) and the ikd executable, which only parses flags and wires.
+# Off the RPC path (options, listeners, Start) errors are absl::Status.
+find_package(absl CONFIG REQUIRED)
+
 add_library(ik_service
   request_validation.cc
   proto_convert.cc
@@ -9,6 +12,10 @@ add_library(ik_service
   wire_codec.cc
   answered_calls.cc
   ik_service.cc
+  health_service.cc
+  server_limits.cc
+  tls_credentials.cc
+  transport_config.cc
   ikd_server.cc
   stop_signal.cc
   http_gateway.cc
@@ -21,10 +28,11 @@ add_library(ik_service
 add_library(ik::service ALIAS ik_service)
 target_link_libraries(ik_service
   PUBLIC ik::solver ik::proto gRPC::grpc++ prometheus-cpp::core Threads::Threads
+         absl::status absl::statusor
   PRIVATE gRPC::grpc++_reflection ik_shadow_verifier Boost::headers
           ik::version)
 # The spatial limb's methods (Solve3, Solve3Batch, Solve3Stream).
-target_sources(ik_service PRIVATE proto_convert_3d.cc solve3_handlers.cc)
+target_sources(ik_service PRIVATE proto_convert_3d.cc solve_3d_handlers.cc)
 
 # The playground (client/web/) compiled into ikd, so it needs no files at run
 # time: web_assets.cc holds every file's bytes (server/web_assets.h).
@@ -51,4 +59,11 @@ if(IK_BUILD_TESTS)
   ik_test(worker_pool_test SOURCES worker_pool_test.cc LIBS ik::service)
   ik_test(connection_limiter_test SOURCES connection_limiter_test.cc
           LIBS ik::service)
+  ik_test(tls_credentials_test SOURCES tls_credentials_test.cc
+          LIBS ik::service)
+  ik_test(server_limits_test SOURCES server_limits_test.cc LIBS ik::service)
+  # A real gRPC server on a loopback port with watchers on other threads.
+  ik_test(health_service_test SOURCES health_service_test.cc
+          LIBS ik::service)
+  ik_label_tests(concurrency health_service_test)
 endif()

@@ -159,13 +159,11 @@ GrpcListener::GrpcListener(const Options& options, ConnectionMetrics* metrics)
 
 GrpcListener::~GrpcListener() { Stop(); }
 
-grpc::Status GrpcListener::Bind(const Options& options,
-                                ConnectionMetrics* metrics,
-                                std::unique_ptr<GrpcListener>* listener) {
+absl::StatusOr<std::unique_ptr<GrpcListener>> GrpcListener::Bind(
+    const Options& options, ConnectionMetrics* metrics) {
   const auto fail = [&options](const std::string& why) {
-    return grpc::Status(
-        grpc::StatusCode::UNAVAILABLE,
-        "cannot listen for gRPC on " + options.listen + " (" + why + ")");
+    return absl::UnavailableError("cannot listen for gRPC on " +
+                                  options.listen + " (" + why + ")");
   };
   std::string host, port;
   if (!SplitHostPort(options.listen, &host, &port)) {
@@ -245,8 +243,7 @@ grpc::Status GrpcListener::Bind(const Options& options,
   wake.events = EPOLLIN;
   wake.data.ptr = nullptr;
   epoll_ctl(loop.epoll_fd, EPOLL_CTL_ADD, loop.wake_fd, &wake);
-  *listener = std::move(made);
-  return grpc::Status::OK;
+  return made;
 }
 
 namespace {

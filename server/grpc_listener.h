@@ -43,6 +43,7 @@
 #include <string>
 #include <thread>
 
+#include "absl/status/statusor.h"
 #include "grpcpp/grpcpp.h"
 #include "server/connection_limiter.h"
 
@@ -78,8 +79,8 @@ class GrpcListener {
   // Binds and listens (no accepting yet). UNAVAILABLE naming the address and
   // the error when the address is taken or invalid. `metrics` (may be null)
   // must outlive the listener.
-  static grpc::Status Bind(const Options& options, ConnectionMetrics* metrics,
-                           std::unique_ptr<GrpcListener>* listener);
+  static absl::StatusOr<std::unique_ptr<GrpcListener>> Bind(
+      const Options& options, ConnectionMetrics* metrics);
   ~GrpcListener();
   GrpcListener(const GrpcListener&) = delete;
   GrpcListener& operator=(const GrpcListener&) = delete;

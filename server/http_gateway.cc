@@ -7,7 +7,7 @@
 
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
-#include "server/solve3_handlers.h"
+#include "server/solve_3d_handlers.h"
 #include "server/solve_handlers.h"
 #include "server/web_assets.h"
 
@@ -18,7 +18,7 @@ using grpc::Status;
 using grpc::StatusCode;
 
 constexpr std::size_t kBodyBytesPerTarget = 64;
-constexpr std::size_t kBody3BytesPerTarget = 192;
+constexpr std::size_t kBody3dBytesPerTarget = 192;
 constexpr std::size_t kBodyHeadroomBytes = 64 * 1024;
 
 const Status kShuttingDown(StatusCode::UNAVAILABLE,
@@ -130,8 +130,8 @@ std::size_t MaxHttpBodyBytes(std::size_t max_batch) {
   return max_batch * kBodyBytesPerTarget + kBodyHeadroomBytes;
 }
 
-std::size_t MaxHttp3BodyBytes(std::size_t max_batch) {
-  return max_batch * kBody3BytesPerTarget + kBodyHeadroomBytes;
+std::size_t MaxHttp3dBodyBytes(std::size_t max_batch) {
+  return max_batch * kBody3dBytesPerTarget + kBodyHeadroomBytes;
 }
 
 int HttpStatusFor(grpc::StatusCode code) {
@@ -189,11 +189,9 @@ HttpGateway::HttpGateway(const Options& options, ServiceMetrics& metrics,
 
 HttpGateway::~HttpGateway() { Stop(); }
 
-grpc::Status HttpGateway::Start(const Options& options, ServiceMetrics& metrics,
-                                ShadowVerifier* verifier,
-                                ConnectionMetrics* connections,
-                                std::unique_ptr<HttpGateway>* gateway) {
-  gateway->reset();
+absl::StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(
+    const Options& options, ServiceMetrics& metrics, ShadowVerifier* verifier,
+    ConnectionMetrics* connections) {
   std::unique_ptr<HttpGateway> created(
       new HttpGateway(options, metrics, verifier));
   HttpServer::Options server_options;
@@ -202,23 +200,21 @@ grpc::Status HttpGateway::Start(const Options& options, ServiceMetrics& metrics,
   server_options.limits = options.limits;
   const std::size_t max_batch = options.max_batch;
   server_options.body_limit = [max_batch](std::string_view path) {
-    return path.rfind("/v1/solve3", 0) == 0 ? MaxHttp3BodyBytes(max_batch)
+    return path.rfind("/v1/solve3", 0) == 0 ? MaxHttp3dBodyBytes(max_batch)
                                             : MaxHttpBodyBytes(max_batch);
   };
   server_options.overloaded = Answer(503, "application/json", kOverloadedJson);
   HttpGateway* self = created.get();
-  if (Status status = HttpServer::Start(
-          std::move(server_options),
-          [self](HttpServerRequest request, HttpServer::Respond respond) {
-            self->OnRequest(std::move(request), std::move(respond));
-          },
-          connections, &created->server_);
-      !status.ok()) {
-    return status;
-  }
+  absl::StatusOr<std::unique_ptr<HttpServer>> server = HttpServer::Start(
+      std::move(server_options),
+      [self](HttpServerRequest request, HttpServer::Respond respond) {
+        self->OnRequest(std::move(request), std::move(respond));
+      },
+      connections);
+  if (!server.ok()) return server.status();
+  created->server_ = *std::move(server);
   created->address_ = created->server_->address();
-  *gateway = std::move(created);
-  return Status::OK;
+  return created;
 }
 
 void HttpGateway::Stop() {
@@ -258,8 +254,8 @@ HttpServerAnswer HttpGateway::Handle(const HttpServerRequest& request) {
     if (method != "POST") return wrong_method("POST");
     if (path == "/v1/solve") return HandleSolve(request);
     if (path == "/v1/solve:batch") return HandleSolveBatch(request);
-    if (path == "/v1/solve3") return HandleSolve3(request);
-    return HandleSolve3Batch(request);
+    if (path == "/v1/solve3") return HandleSolve3d(request);
+    return HandleSolve3dBatch(request);
   }
   if (path == "/healthz") {
     if (!is_get) return wrong_method("GET, HEAD");
@@ -332,24 +328,25 @@ HttpServerAnswer HttpGateway::HandleSolveBatch(
 }
 
 // As the gRPC Solve3 and Solve3Batch (server/ik_service.cc).
-HttpServerAnswer HttpGateway::HandleSolve3(const HttpServerRequest& request) {
+HttpServerAnswer HttpGateway::HandleSolve3d(const HttpServerRequest& request) {
   return ServeJsonCall<v1::Solve3Request, v1::Solve3Response>(
-      request, Method::kHttpSolve3, MaxHttp3BodyBytes(options_.max_batch),
+      request, Method::kHttpSolve3d, MaxHttp3dBodyBytes(options_.max_batch),
       [this](const v1::Solve3Request& request, v1::Solve3Response* response) {
-        const Status status = server::HandleSolve3(request, response);
+        const Status status = server::HandleSolve3d(request, response);
         if (status.ok()) answered_.Record(request, *response);
         return status;
       });
 }
 
-HttpServerAnswer HttpGateway::HandleSolve3Batch(
+HttpServerAnswer HttpGateway::HandleSolve3dBatch(
     const HttpServerRequest& request) {
   return ServeJsonCall<v1::Solve3BatchRequest, v1::Solve3BatchResponse>(
-      request, Method::kHttpSolve3Batch, MaxHttp3BodyBytes(options_.max_batch),
+      request, Method::kHttpSolve3dBatch,
+      MaxHttp3dBodyBytes(options_.max_batch),
       [this](const v1::Solve3BatchRequest& request,
              v1::Solve3BatchResponse* response) {
         OutcomeCounts counts{};
-        const Status status = server::HandleSolve3Batch(
+        const Status status = server::HandleSolve3dBatch(
             request, options_.max_batch, [] { return false; }, response,
             &counts);
         if (status.ok()) answered_.RecordBatch(request, *response, counts);

@@ -11,7 +11,7 @@
 //   GET  / and /<file>     the files of client/web/, embedded at build time
 //
 // The API routes run the same validation and handlers as the gRPC service
-// (server/solve_handlers.h, server/solve3_handlers.h), so answers and error
+// (server/solve_handlers.h, server/solve_3d_handlers.h), so answers and error
 // messages are identical, and record the same metrics under the method labels
 // http_solve, http_solve_batch, http_solve3 and http_solve3_batch. Errors carry
 // a JSON body {"code":"INVALID_ARGUMENT", "message":"..."} (gRPC code name and
@@ -27,6 +27,7 @@
 #include <string>
 #include <string_view>
 
+#include "absl/status/statusor.h"
 #include "grpcpp/support/status.h"
 #include "server/answered_calls.h"
 #include "server/connection_limiter.h"
@@ -44,7 +45,7 @@ class ShadowVerifier;
 std::size_t MaxHttpBodyBytes(std::size_t max_batch);
 // The same for the 3D routes: 192 bytes of JSON per target (a target and a
 // per-target pole, six doubles) plus the same 64 KiB.
-std::size_t MaxHttp3BodyBytes(std::size_t max_batch);
+std::size_t MaxHttp3dBodyBytes(std::size_t max_batch);
 
 // HTTP status for a gRPC status code: OK 200, INVALID_ARGUMENT 400,
 // RESOURCE_EXHAUSTED 413, UNAVAILABLE 503, NOT_FOUND 404, UNIMPLEMENTED
@@ -78,12 +79,10 @@ class HttpGateway {
 
   // Starts listening. Borrows `metrics`, `verifier` and `connections` (the
   // last two may be null), which must outlive the gateway. On failure
-  // (address in use or invalid) returns UNAVAILABLE naming the address and
-  // leaves `gateway` empty.
-  static grpc::Status Start(const Options& options, ServiceMetrics& metrics,
-                            ShadowVerifier* verifier,
-                            ConnectionMetrics* connections,
-                            std::unique_ptr<HttpGateway>* gateway);
+  // (address in use or invalid) returns UNAVAILABLE naming the address.
+  static absl::StatusOr<std::unique_ptr<HttpGateway>> Start(
+      const Options& options, ServiceMetrics& metrics, ShadowVerifier* verifier,
+      ConnectionMetrics* connections);
   ~HttpGateway();
   HttpGateway(const HttpGateway&) = delete;
   HttpGateway& operator=(const HttpGateway&) = delete;
@@ -118,8 +117,8 @@ class HttpGateway {
                                  Solve solve);
   HttpServerAnswer HandleSolve(const HttpServerRequest& request);
   HttpServerAnswer HandleSolveBatch(const HttpServerRequest& request);
-  HttpServerAnswer HandleSolve3(const HttpServerRequest& request);
-  HttpServerAnswer HandleSolve3Batch(const HttpServerRequest& request);
+  HttpServerAnswer HandleSolve3d(const HttpServerRequest& request);
+  HttpServerAnswer HandleSolve3dBatch(const HttpServerRequest& request);
 
   const Options options_;
   ServiceMetrics& metrics_;

@@ -454,7 +454,7 @@ void HttpServer::Loop::OnAccepted(tcp::socket socket) {
       ->Start();
 }
 
-grpc::Status CheckHttpLimits(const std::string& flag_prefix,
+absl::Status CheckHttpLimits(const std::string& flag_prefix,
                              const HttpLimits& limits) {
   const struct {
     const char* name;
@@ -469,23 +469,20 @@ grpc::Status CheckHttpLimits(const std::string& flag_prefix,
       std::ostringstream message;
       message << flag_prefix << t.name << " must be > 0 and at most "
               << kMaxTimeoutSeconds << " seconds, got " << t.seconds;
-      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message.str());
+      return absl::InvalidArgumentError(message.str());
     }
   }
-  return grpc::Status::OK;
+  return absl::OkStatus();
 }
 
-grpc::Status HttpServer::Start(Options options, Handler handler,
-                               ConnectionMetrics* metrics,
-                               std::unique_ptr<HttpServer>* server) {
-  server->reset();
+absl::StatusOr<std::unique_ptr<HttpServer>> HttpServer::Start(
+    Options options, Handler handler, ConnectionMetrics* metrics) {
   const std::string listen = options.listen;
   const char* what =
       options.frontend == Frontend::kMetrics ? "metrics" : "HTTP";
   const auto unavailable = [&listen, what](const std::string& reason) {
-    return grpc::Status(
-        grpc::StatusCode::UNAVAILABLE,
-        std::string("cannot serve ") + what + " on " + listen + ": " + reason);
+    return absl::UnavailableError(std::string("cannot serve ") + what + " on " +
+                                  listen + ": " + reason);
   };
   const std::size_t colon = listen.rfind(':');
   if (colon == std::string::npos) return unavailable("no :port");
@@ -515,8 +512,7 @@ grpc::Status HttpServer::Start(Options options, Handler handler,
                       std::to_string(loop.acceptor.local_endpoint().port());
   loop.Accept();
   loop.thread = std::thread([&loop] { loop.io.run(); });
-  *server = std::move(created);
-  return grpc::Status::OK;
+  return created;
 }
 
 HttpServer::~HttpServer() { Stop(); }

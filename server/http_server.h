@@ -39,7 +39,8 @@
 #include <utility>
 #include <vector>
 
-#include "grpcpp/support/status.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "server/connection_limiter.h"
 
 namespace ik::server {
@@ -62,7 +63,7 @@ struct HttpLimits {
 // OK when every time in `limits` is finite and > 0 (and fits a deadline),
 // else INVALID_ARGUMENT naming the flag: `flag_prefix` + "header-timeout"
 // etc. ("--http-header-timeout must be > 0 seconds, got 0").
-grpc::Status CheckHttpLimits(const std::string& flag_prefix,
+absl::Status CheckHttpLimits(const std::string& flag_prefix,
                              const HttpLimits& limits);
 
 // Over-cap connections given the chance to be answered 503 at once; past
@@ -118,11 +119,9 @@ class HttpServer {
   // Binds and starts the event loop. Borrows `metrics` (may be null), which
   // must outlive the server. On failure (address in use or invalid) returns
   // UNAVAILABLE "cannot serve HTTP on <listen>: <reason>" ("metrics" for
-  // Frontend::kMetrics) and leaves
-  // `server` empty.
-  static grpc::Status Start(Options options, Handler handler,
-                            ConnectionMetrics* metrics,
-                            std::unique_ptr<HttpServer>* server);
+  // Frontend::kMetrics).
+  static absl::StatusOr<std::unique_ptr<HttpServer>> Start(
+      Options options, Handler handler, ConnectionMetrics* metrics);
   ~HttpServer();
   HttpServer(const HttpServer&) = delete;
   HttpServer& operator=(const HttpServer&) = delete;

@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-#include "server/solve3_handlers.h"
+#include "server/solve_3d_handlers.h"
 #include "server/solve_handlers.h"
 #include "server/wire_codec.h"
 
@@ -309,20 +309,21 @@ IkService::SolveStream(grpc::CallbackServerContext* /*context*/) {
 grpc::ServerUnaryReactor* IkService::Solve3(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
     grpc::ByteBuffer* response) {
-  return ServeUnary(Method::kSolve3, &HandleSolve3, context, request, response);
+  return ServeUnary(Method::kSolve3d, &HandleSolve3d, context, request,
+                    response);
 }
 
 grpc::ServerUnaryReactor* IkService::Solve3Batch(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
     grpc::ByteBuffer* response) {
-  return ServeBatch(Method::kSolve3Batch, &HandleSolve3Batch, context, request,
-                    response);
+  return ServeBatch(Method::kSolve3dBatch, &HandleSolve3dBatch, context,
+                    request, response);
 }
 
 grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>*
 IkService::Solve3Stream(grpc::CallbackServerContext* /*context*/) {
   return new StreamReactor<v1::Solve3Request, v1::Solve3Response>(
-      *this, Method::kSolve3Stream, &HandleSolve3, draining());
+      *this, Method::kSolve3dStream, &HandleSolve3d, draining());
 }
 
 }  // namespace ik::server

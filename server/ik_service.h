@@ -76,7 +76,7 @@ class IkService final : public IkServiceBase {
   bool draining() const { return draining_.load(std::memory_order_acquire); }
 
   // The one implementation of each call shape; `handle` is the method's
-  // handler (solve_handlers.h, solve3_handlers.h).
+  // handler (solve_handlers.h, solve_3d_handlers.h).
   template <typename Request, typename Response>
   grpc::ServerUnaryReactor* ServeUnary(
       Method method, grpc::Status (*handle)(const Request&, Response*),

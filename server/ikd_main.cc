@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "CLI/CLI.hpp"
 #include "common/allocator_tuning.h"
@@ -13,6 +14,7 @@
 #include "server/fd_limit.h"
 #include "server/grpc_listener.h"
 #include "server/ikd_server.h"
+#include "server/server_limits.h"
 #include "server/stop_signal.h"
 
 namespace {
@@ -101,7 +103,8 @@ int main(int argc, char** argv) {
                  "ik_verifications_total, failures logged with the whole case")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
-  // Limits and hardening: README "Limits and hardening" has the details.
+  // Limits and hardening: docs/operations.md "Limits and hardening" has the
+  // details.
   app.add_option("--max-concurrent-streams", options.max_concurrent_streams,
                  "calls one client connection may have open at once (HTTP/2 "
                  "streams); gRPC clients queue the rest")
@@ -179,18 +182,20 @@ int main(int argc, char** argv) {
   // the TLS listener is gRPC's): stop, so that the supervisor restarts ikd.
   ik::server::WatchGrpcAcceptFailures(ik::server::RequestFailureStop);
 
-  std::unique_ptr<ik::server::IkdServer> server;
-  const grpc::Status status = ik::server::IkdServer::Start(options, &server);
-  if (!status.ok()) {
-    std::fprintf(stderr, "ikd: %s\n", status.error_message().c_str());
+  absl::StatusOr<std::unique_ptr<ik::server::IkdServer>> started =
+      ik::server::IkdServer::Start(options);
+  if (!started.ok()) {
+    std::fprintf(stderr, "ikd: %s\n",
+                 std::string(started.status().message()).c_str());
     return 1;
   }
+  const std::unique_ptr<ik::server::IkdServer> server = *std::move(started);
   std::fprintf(
       stderr, "ikd listening grpc=%s metrics=%s tls=%s http=%s nofile=%zu\n",
       server->grpc_address().c_str(),
       server->metrics_address().empty() ? "off"
                                         : server->metrics_address().c_str(),
-      server->transport_security().c_str(),
+      std::string(ik::server::TlsModeName(server->tls_mode())).c_str(),
       server->http_address().empty() ? "off" : server->http_address().c_str(),
       open_file_limit);
   std::fflush(stderr);

@@ -15,11 +15,9 @@ constexpr std::size_t kMaxBodyBytes = 0;
 
 }  // namespace
 
-grpc::Status MetricsEndpoint::Start(
+absl::StatusOr<std::unique_ptr<MetricsEndpoint>> MetricsEndpoint::Start(
     const Options& options, prometheus::Registry& registry,
-    ConnectionMetrics* connections,
-    std::unique_ptr<MetricsEndpoint>* endpoint) {
-  endpoint->reset();
+    ConnectionMetrics* connections) {
   std::unique_ptr<MetricsEndpoint> created(new MetricsEndpoint());
   HttpServer::Options server_options;
   server_options.listen = options.listen;
@@ -52,14 +50,11 @@ grpc::Status MetricsEndpoint::Start(
     answer.body = prometheus::TextSerializer().Serialize(registry.Collect());
     respond(std::move(answer));
   };
-  if (grpc::Status status =
-          HttpServer::Start(std::move(server_options), std::move(handler),
-                            connections, &created->server_);
-      !status.ok()) {
-    return status;
-  }
-  *endpoint = std::move(created);
-  return grpc::Status::OK;
+  absl::StatusOr<std::unique_ptr<HttpServer>> server = HttpServer::Start(
+      std::move(server_options), std::move(handler), connections);
+  if (!server.ok()) return server.status();
+  created->server_ = *std::move(server);
+  return created;
 }
 
 }  // namespace ik::server

@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "grpcpp/support/status.h"
+#include "absl/status/statusor.h"
 #include "prometheus/registry.h"
 #include "server/connection_limiter.h"
 #include "server/http_server.h"
@@ -26,12 +26,10 @@ class MetricsEndpoint {
 
   // Starts listening. Borrows `registry` and `connections` (may be null),
   // which must outlive the endpoint. On failure (address in use or invalid)
-  // returns UNAVAILABLE "cannot serve metrics on <listen>: <reason>" and leaves
-  // `endpoint` empty.
-  static grpc::Status Start(const Options& options,
-                            prometheus::Registry& registry,
-                            ConnectionMetrics* connections,
-                            std::unique_ptr<MetricsEndpoint>* endpoint);
+  // returns UNAVAILABLE "cannot serve metrics on <listen>: <reason>".
+  static absl::StatusOr<std::unique_ptr<MetricsEndpoint>> Start(
+      const Options& options, prometheus::Registry& registry,
+      ConnectionMetrics* connections);
 
   // "host:port" actually bound.
   const std::string& address() const { return server_->address(); }

@@ -34,18 +34,20 @@
 namespace ik::server {
 
 // The RPC methods, as they appear in the `method` label; the kHttp* ones are
-// the HTTP/JSON gateway's routes (server/http_gateway.h).
+// the HTTP/JSON gateway's routes (server/http_gateway.h). The spatial ones
+// (k*3d*) keep the API's spelling in their labels (MethodLabel: "solve3",
+// "solve3_batch", "http_solve3", ...), which are part of the metrics.
 enum class Method {
   kSolve,
   kSolveBatch,
   kSolveStream,
-  kSolve3,
-  kSolve3Batch,
-  kSolve3Stream,
+  kSolve3d,
+  kSolve3dBatch,
+  kSolve3dStream,
   kHttpSolve,
   kHttpSolveBatch,
-  kHttpSolve3,
-  kHttpSolve3Batch,
+  kHttpSolve3d,
+  kHttpSolve3dBatch,
 };
 inline constexpr std::size_t kMethodCount = 10;
 std::string_view MethodLabel(Method method);

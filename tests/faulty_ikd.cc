@@ -3,7 +3,7 @@
 // --fault, on every RPC (or only on SolveBatch with --fault batch_only).
 // Requests with limits, stretch or soften are solved with them (ikd's own
 // conversion), except that --fault ignore_limits drops the limits; Solve3 and
-// Solve3Stream answer as ikd does (server/solve3_handlers.h), except that
+// Solve3Stream answer as ikd does (server/solve_3d_handlers.h), except that
 // --fault spatial_elbow_angle adds 0.1 rad to every elbow_angle.
 //
 //   faulty_ikd --listen 127.0.0.1:0 --fault opposite_bend
@@ -22,7 +22,7 @@
 #include "ik/two_bone_solver.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/proto_convert.h"
-#include "server/solve3_handlers.h"
+#include "server/solve_3d_handlers.h"
 
 namespace {
 
@@ -135,7 +135,7 @@ class FaultyService final : public ik::v1::IkService::Service {
   grpc::Status Solve3(grpc::ServerContext*,
                       const ik::v1::Solve3Request* request,
                       ik::v1::Solve3Response* response) override {
-    return Answer3(*request, response);
+    return Answer3d(*request, response);
   }
 
   grpc::Status Solve3Stream(
@@ -145,7 +145,7 @@ class FaultyService final : public ik::v1::IkService::Service {
     ik::v1::Solve3Request request;
     while (stream->Read(&request)) {
       ik::v1::Solve3Response response;
-      if (grpc::Status s = Answer3(request, &response); !s.ok()) return s;
+      if (grpc::Status s = Answer3d(request, &response); !s.ok()) return s;
       if (!stream->Write(response)) break;
     }
     return grpc::Status::OK;
@@ -168,9 +168,9 @@ class FaultyService final : public ik::v1::IkService::Service {
     response->set_soften_distance(s.soften_distance);
   }
 
-  grpc::Status Answer3(const ik::v1::Solve3Request& request,
-                       ik::v1::Solve3Response* response) const {
-    grpc::Status status = ik::server::HandleSolve3(request, response);
+  grpc::Status Answer3d(const ik::v1::Solve3Request& request,
+                        ik::v1::Solve3Response* response) const {
+    grpc::Status status = ik::server::HandleSolve3d(request, response);
     if (status.ok() && fault_ == "spatial_elbow_angle") {
       response->set_elbow_angle(response->elbow_angle() + 0.1);
     }

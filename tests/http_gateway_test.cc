@@ -103,7 +103,7 @@ void SetVec3(v1::Vec3* out, double x, double y, double z) {
   out->set_z(z);
 }
 
-v1::Solve3Request MakeRequest3(double x, double y, double z) {
+v1::Solve3Request MakeRequest3d(double x, double y, double z) {
   v1::Solve3Request request;
   SetVec3(request.mutable_limb()->mutable_root(), 1.5, -2, 0.5);
   request.mutable_limb()->set_upper_length(104);
@@ -113,7 +113,7 @@ v1::Solve3Request MakeRequest3(double x, double y, double z) {
   return request;
 }
 
-v1::Solve3BatchRequest MakeBatch3(int targets, bool per_target_poles) {
+v1::Solve3BatchRequest MakeBatch3d(int targets, bool per_target_poles) {
   v1::Solve3BatchRequest batch;
   SetVec3(batch.mutable_limb()->mutable_root(), 1.5, -2, 0.5);
   batch.mutable_limb()->set_upper_length(104);
@@ -166,7 +166,10 @@ class HttpGatewayTest : public ::testing::Test {
     options.http_listen = "127.0.0.1:0";
     options.grace_period_seconds = 10;
     server_.reset();
-    ASSERT_TRUE(IkdServer::Start(options, &server_).ok());
+    absl::StatusOr<std::unique_ptr<IkdServer>> started =
+        IkdServer::Start(options);
+    ASSERT_TRUE(started.ok()) << started.status();
+    server_ = *std::move(started);
     ASSERT_THAT(server_->http_address(), StartsWith("127.0.0.1:"));
     ASSERT_NE(server_->http_address(), "127.0.0.1:0");
     channel_ = grpc::CreateChannel(server_->grpc_address(),
@@ -388,7 +391,7 @@ TEST_F(HttpGatewayTest, Solve3JsonEqualsTheGrpcAnswer) {
   std::set<int> outcomes;
   for (const auto& [x, y, z] : targets) {
     for (int variant = 0; variant < 4; ++variant) {
-      v1::Solve3Request request = MakeRequest3(x, y, z);
+      v1::Solve3Request request = MakeRequest3d(x, y, z);
       if (variant == 1) {
         request.mutable_stretch()->set_enabled(true);
         request.mutable_stretch()->set_max_ratio(1.3);
@@ -419,7 +422,7 @@ TEST_F(HttpGatewayTest, Solve3JsonEqualsTheGrpcAnswer) {
 TEST_F(HttpGatewayTest, Solve3BatchJsonEqualsTheGrpcAnswer) {
   for (int size : {0, 1, 97}) {
     for (int variant = 0; variant < 4; ++variant) {
-      v1::Solve3BatchRequest batch = MakeBatch3(size, variant % 2 == 1);
+      v1::Solve3BatchRequest batch = MakeBatch3d(size, variant % 2 == 1);
       if (variant == 2) {
         batch.mutable_stretch()->set_enabled(true);
         batch.mutable_stretch()->set_max_ratio(1.2);
@@ -476,7 +479,7 @@ TEST_F(HttpGatewayTest, BadSolve3InputGetsTheGrpcCodeAndMessage) {
        "stretch cannot be combined with soften, got soften 0.5"},
   };
   for (const Case& c : cases) {
-    v1::Solve3Request request = MakeRequest3(100, 50, 20);
+    v1::Solve3Request request = MakeRequest3d(100, 50, 20);
     c.mutate(&request);
     v1::Solve3Response response;
     const grpc::Status grpc_status =
@@ -511,7 +514,7 @@ TEST_F(HttpGatewayTest, BadSolve3BatchInputGetsTheGrpcCodeAndMessage) {
        "soften must be in [0, 1], got 1.5"},
   };
   for (const Case& c : cases) {
-    v1::Solve3BatchRequest batch = MakeBatch3(10, true);
+    v1::Solve3BatchRequest batch = MakeBatch3d(10, true);
     c.mutate(&batch);
     v1::Solve3BatchResponse response;
     const grpc::Status grpc_status =
@@ -528,25 +531,25 @@ TEST_F(HttpGatewayTest, Solve3BatchOverTheLimitIs413) {
   StartServer(options);
   v1::Solve3BatchResponse response;
   const grpc::Status grpc_status =
-      stub_->Solve3Batch(Context().get(), MakeBatch3(101, false), &response);
+      stub_->Solve3Batch(Context().get(), MakeBatch3d(101, false), &response);
   EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(grpc_status.error_message(),
             "batch of 101 targets exceeds the server's --max-batch of 100");
-  ExpectSameError(Post("/v1/solve3:batch", ToJson(MakeBatch3(101, false))),
+  ExpectSameError(Post("/v1/solve3:batch", ToJson(MakeBatch3d(101, false))),
                   grpc_status, 413);
   // A full batch with per-target poles of long doubles fits the 3D body
   // limit (larger than the planar one) ...
-  v1::Solve3BatchRequest full = MakeBatch3(100, true);
+  v1::Solve3BatchRequest full = MakeBatch3d(100, true);
   for (int i = 0; i < 100; ++i) {
     full.set_target_x(i, -123.45678901234567 + i * 1e-13);
     full.set_pole_z(i, -98.765432109876543 - i * 1e-13);
   }
   const std::string full_json = ToJson(full);
   EXPECT_GT(full_json.size(), MaxHttpBodyBytes(100) - 64 * 1024);
-  EXPECT_LE(full_json.size(), MaxHttp3BodyBytes(100));
+  EXPECT_LE(full_json.size(), MaxHttp3dBodyBytes(100));
   EXPECT_EQ(Post("/v1/solve3:batch", full_json).status, 200);
-  // ... and a body over MaxHttp3BodyBytes(100) is refused unparsed.
-  const std::string huge(MaxHttp3BodyBytes(100) + 1, ' ');
+  // ... and a body over MaxHttp3dBodyBytes(100) is refused unparsed.
+  const std::string huge(MaxHttp3dBodyBytes(100) + 1, ' ');
   const testing::HttpResponse http = Post("/v1/solve3:batch", huge);
   EXPECT_EQ(http.status, 413);
   const ErrorBody error = ParseError(http.body);
@@ -554,10 +557,11 @@ TEST_F(HttpGatewayTest, Solve3BatchOverTheLimitIs413) {
   EXPECT_EQ(error.message,
             "request body of " + std::to_string(huge.size()) +
                 " bytes exceeds the limit of " +
-                std::to_string(MaxHttp3BodyBytes(100)) +
+                std::to_string(MaxHttp3dBodyBytes(100)) +
                 " bytes (set by the server's --max-batch of 100)");
-  EXPECT_EQ(Post("/v1/solve3", std::string(MaxHttp3BodyBytes(100), ' ')).status,
-            400);
+  EXPECT_EQ(
+      Post("/v1/solve3", std::string(MaxHttp3dBodyBytes(100), ' ')).status,
+      400);
 }
 
 TEST_F(HttpGatewayTest, BadJsonIs400NamingTheParseError) {
@@ -712,11 +716,11 @@ TEST_F(HttpGatewayTest, DrainingAnswers503ThenTheGatewayStops) {
                   503);
   v1::Solve3Response response3;
   const grpc::Status grpc_status3 =
-      stub_->Solve3(Context().get(), MakeRequest3(1, 1, 1), &response3);
+      stub_->Solve3(Context().get(), MakeRequest3d(1, 1, 1), &response3);
   EXPECT_EQ(grpc_status3.error_code(), grpc::StatusCode::UNAVAILABLE);
-  ExpectSameError(Post("/v1/solve3", ToJson(MakeRequest3(1, 1, 1))),
+  ExpectSameError(Post("/v1/solve3", ToJson(MakeRequest3d(1, 1, 1))),
                   grpc_status3, 503);
-  ExpectSameError(Post("/v1/solve3:batch", ToJson(MakeBatch3(3, true))),
+  ExpectSameError(Post("/v1/solve3:batch", ToJson(MakeBatch3d(3, true))),
                   grpc_status3, 503);
   // The page itself is still served while draining.
   EXPECT_EQ(testing::HttpRequest(address, "GET", "/").status, 200);
@@ -738,14 +742,14 @@ TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   ASSERT_EQ(Post("/v1/solve", ToJson(bad)).status, 400);
   ASSERT_EQ(Post("/v1/solve:batch", ToJson(MakeBatch(5))).status, 200);
   for (int i = 0; i < 2; ++i) {
-    ASSERT_EQ(Post("/v1/solve3", ToJson(MakeRequest3(100, 20 * i, 5))).status,
+    ASSERT_EQ(Post("/v1/solve3", ToJson(MakeRequest3d(100, 20 * i, 5))).status,
               200);
   }
-  v1::Solve3Request bad3 = MakeRequest3(1, 1, 1);
+  v1::Solve3Request bad3 = MakeRequest3d(1, 1, 1);
   bad3.set_soften(1.5);
   ASSERT_EQ(Post("/v1/solve3", ToJson(bad3)).status, 400);
-  ASSERT_EQ(Post("/v1/solve3:batch", ToJson(MakeBatch3(7, true))).status, 200);
-  v1::Solve3BatchRequest bad_batch3 = MakeBatch3(7, true);
+  ASSERT_EQ(Post("/v1/solve3:batch", ToJson(MakeBatch3d(7, true))).status, 200);
+  v1::Solve3BatchRequest bad_batch3 = MakeBatch3d(7, true);
   bad_batch3.add_target_z(1);
   ASSERT_EQ(Post("/v1/solve3:batch", ToJson(bad_batch3)).status, 400);
   int status = 0;
@@ -830,18 +834,17 @@ TEST(HttpGatewayStartTest, TakenAddressIsAnErrorAndEmptyDisables) {
   options.listen = "127.0.0.1:0";
   options.metrics_listen = "";
   options.http_listen = "127.0.0.1:0";
-  std::unique_ptr<IkdServer> first;
-  ASSERT_TRUE(IkdServer::Start(options, &first).ok());
-  options.http_listen = first->http_address();
-  std::unique_ptr<IkdServer> second;
-  const grpc::Status status = IkdServer::Start(options, &second);
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
-  EXPECT_THAT(status.error_message(),
-              HasSubstr("cannot serve HTTP on " + first->http_address()));
-  EXPECT_EQ(second, nullptr);
+  absl::StatusOr<std::unique_ptr<IkdServer>> first = IkdServer::Start(options);
+  ASSERT_TRUE(first.ok()) << first.status();
+  options.http_listen = (*first)->http_address();
+  absl::StatusOr<std::unique_ptr<IkdServer>> second = IkdServer::Start(options);
+  EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_THAT(std::string(second.status().message()),
+              HasSubstr("cannot serve HTTP on " + (*first)->http_address()));
   options.http_listen = "";
-  ASSERT_TRUE(IkdServer::Start(options, &second).ok());
-  EXPECT_EQ(second->http_address(), "");
+  second = IkdServer::Start(options);
+  ASSERT_TRUE(second.ok()) << second.status();
+  EXPECT_EQ((*second)->http_address(), "");
 }
 
 TEST(IkdHttpFlagTest, StartupLineNamesTheHttpAddress) {

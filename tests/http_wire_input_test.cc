@@ -132,7 +132,10 @@ class HttpBadInputTest : public ::testing::TestWithParam<BadInputCase> {
     options.listen = "127.0.0.1:0";
     options.metrics_listen = "";
     options.http_listen = "127.0.0.1:0";
-    ASSERT_TRUE(IkdServer::Start(options, &server_).ok());
+    absl::StatusOr<std::unique_ptr<IkdServer>> started =
+        IkdServer::Start(options);
+    ASSERT_TRUE(started.ok()) << started.status();
+    server_ = *std::move(started);
   }
   static void TearDownTestSuite() { server_.reset(); }
 

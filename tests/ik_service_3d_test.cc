@@ -20,7 +20,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-class IkService3Test : public testing::InProcessServiceTest {
+class IkService3dTest : public testing::InProcessServiceTest {
  protected:
   grpc::Status Solve3(const v1::Solve3Request& request,
                       v1::Solve3Response* response) {
@@ -91,7 +91,7 @@ void ExpectSame(const v1::Solve3Response& got, const Solution3& want) {
   EXPECT_EQ(got.soften_distance(), want.soften_distance);
 }
 
-TEST_F(IkService3Test, Solve3AgreesWithSolver) {
+TEST_F(IkService3dTest, Solve3AgreesWithSolver) {
   for (auto [target, pole] : Cases()) {
     for (int variant = 0; variant < 3; ++variant) {
       v1::Solve3Request request = MakeRequest(target, pole);
@@ -107,7 +107,7 @@ TEST_F(IkService3Test, Solve3AgreesWithSolver) {
   }
 }
 
-TEST_F(IkService3Test, ClassicTriangleOverTheWire) {
+TEST_F(IkService3dTest, ClassicTriangleOverTheWire) {
   v1::Solve3Request request = MakeRequest({1.5, -2, 225.5}, {1.5, 100, 0.5});
   v1::Solve3Response response;
   ASSERT_TRUE(Solve3(request, &response).ok());
@@ -182,7 +182,7 @@ void ExpectBatchAgrees(const v1::Solve3BatchRequest& batch,
   }
 }
 
-TEST_F(IkService3Test, Solve3BatchAgreesWithSolver) {
+TEST_F(IkService3dTest, Solve3BatchAgreesWithSolver) {
   for (bool per_target : {false, true}) {
     for (int variant = 0; variant < 3; ++variant) {
       v1::Solve3BatchRequest batch = MakeBatch(500, per_target);
@@ -198,21 +198,21 @@ TEST_F(IkService3Test, Solve3BatchAgreesWithSolver) {
   }
 }
 
-TEST_F(IkService3Test, LargeSolve3BatchRunsOnWorkersAndAgrees) {
+TEST_F(IkService3dTest, LargeSolve3BatchRunsOnWorkersAndAgrees) {
   const v1::Solve3BatchRequest batch = MakeBatch(40000, true);
   v1::Solve3BatchResponse response;
   ASSERT_TRUE(stub_->Solve3Batch(Context().get(), batch, &response).ok());
   ExpectBatchAgrees(batch, response);
 }
 
-TEST_F(IkService3Test, EmptyBatchIsAnEmptyAnswer) {
+TEST_F(IkService3dTest, EmptyBatchIsAnEmptyAnswer) {
   v1::Solve3BatchResponse response;
   ASSERT_TRUE(
       stub_->Solve3Batch(Context().get(), MakeBatch(0, false), &response).ok());
   EXPECT_EQ(response.outcome_size(), 0);
 }
 
-TEST_F(IkService3Test, Solve3StreamAnswersEachRequestInOrder) {
+TEST_F(IkService3dTest, Solve3StreamAnswersEachRequestInOrder) {
   auto context = Context();
   auto stream = stub_->Solve3Stream(context.get());
   for (auto [target, pole] : Cases()) {
@@ -228,7 +228,7 @@ TEST_F(IkService3Test, Solve3StreamAnswersEachRequestInOrder) {
   EXPECT_TRUE(stream->Finish().ok());
 }
 
-TEST_F(IkService3Test, BadStreamMessageEndsStreamNamingItsIndex) {
+TEST_F(IkService3dTest, BadStreamMessageEndsStreamNamingItsIndex) {
   auto context = Context();
   auto stream = stub_->Solve3Stream(context.get());
   for (int i = 0; i < 3; ++i) {
@@ -250,7 +250,7 @@ TEST_F(IkService3Test, BadStreamMessageEndsStreamNamingItsIndex) {
   EXPECT_TRUE(Solve3(MakeRequest({100, 100, 0}, {0, 0, 1}), &after).ok());
 }
 
-TEST_F(IkService3Test, BadSolve3FieldsAreInvalidArgument) {
+TEST_F(IkService3dTest, BadSolve3FieldsAreInvalidArgument) {
   struct Case {
     void (*mutate)(v1::Solve3Request*);
     std::string message;
@@ -313,7 +313,7 @@ TEST_F(IkService3Test, BadSolve3FieldsAreInvalidArgument) {
   EXPECT_TRUE(Solve3(ignored, &response).ok());
 }
 
-TEST_F(IkService3Test, BadBatchFieldsNameTheIndex) {
+TEST_F(IkService3dTest, BadBatchFieldsNameTheIndex) {
   struct Case {
     void (*mutate)(v1::Solve3BatchRequest*);
     std::string message;
@@ -368,7 +368,7 @@ TEST_F(IkService3Test, BadBatchFieldsNameTheIndex) {
   }
 }
 
-TEST_F(IkService3Test, OverLimitBatchIsResourceExhausted) {
+TEST_F(IkService3dTest, OverLimitBatchIsResourceExhausted) {
   ServerOptions options;
   options.max_batch = 100;
   StartServer(options);
@@ -383,7 +383,7 @@ TEST_F(IkService3Test, OverLimitBatchIsResourceExhausted) {
           .ok());
 }
 
-TEST_F(IkService3Test, ExpiredDeadlineIsNotComputed) {
+TEST_F(IkService3dTest, ExpiredDeadlineIsNotComputed) {
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() -
                        std::chrono::seconds(1));

@@ -335,14 +335,13 @@ TEST(IkdServerTest, AddressInUseIsAnError) {
   ServerOptions options;
   options.listen = "127.0.0.1:0";
   options.metrics_listen = "";
-  std::unique_ptr<IkdServer> first;
-  ASSERT_TRUE(IkdServer::Start(options, &first).ok());
-  options.listen = first->grpc_address();
-  std::unique_ptr<IkdServer> second;
-  const grpc::Status status = IkdServer::Start(options, &second);
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
-  EXPECT_THAT(status.error_message(), HasSubstr(first->grpc_address()));
-  EXPECT_EQ(second, nullptr);
+  absl::StatusOr<std::unique_ptr<IkdServer>> first = IkdServer::Start(options);
+  ASSERT_TRUE(first.ok()) << first.status();
+  options.listen = (*first)->grpc_address();
+  absl::StatusOr<std::unique_ptr<IkdServer>> second = IkdServer::Start(options);
+  EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_THAT(std::string(second.status().message()),
+              HasSubstr((*first)->grpc_address()));
 }
 
 }  // namespace

@@ -24,7 +24,10 @@ class InProcessServiceTest : public ::testing::Test {
     options.metrics_listen = metrics ? "127.0.0.1:0" : "";
     options.grace_period_seconds = 1;
     server_.reset();
-    ASSERT_TRUE(server::IkdServer::Start(options, &server_).ok());
+    absl::StatusOr<std::unique_ptr<server::IkdServer>> started =
+        server::IkdServer::Start(options);
+    ASSERT_TRUE(started.ok()) << started.status();
+    server_ = *std::move(started);
     grpc::ChannelArguments args;
     args.SetMaxReceiveMessageSize(-1);
     channel_ = grpc::CreateCustomChannel(

@@ -16,7 +16,7 @@
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "ik/v1/ik.grpc.pb.h"
-#include "server/ikd_server.h"
+#include "server/server_limits.h"
 #include "tests/hardening_util.h"
 #include "tests/process_util.h"
 

@@ -6,7 +6,7 @@ gRPC 1.51 turns every opened stream into a call (about 12 KiB of arena) and
 queues it until a handler takes it, reset or not; a client faster than the
 server grows that queue without bound. ikd answers such calls CANCELLED at
 once and its memory guard sheds the busiest connection while ikd's RSS is
-over its bound (MemoryGuardBytes in server/ikd_server.h: here 128 + 32 MiB
+over its bound (MemoryGuardBytes in server/server_limits.h: here 128 + 32 MiB
 plus two 10,000-target batches per worker). Asserted: a probe
 from 127.0.0.1 keeps getting a normal Solve within 1 s, RSS stays within
 --max-memory-mb 128 plus 64 MiB, and the calls count as cancelled.

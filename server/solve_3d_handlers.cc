@@ -1,5 +1,5 @@
 // The spatial request path shared by the gRPC service and its tests.
-#include "server/solve3_handlers.h"
+#include "server/solve_3d_handlers.h"
 
 #include <algorithm>
 #include <span>
@@ -12,11 +12,10 @@
 #include "server/request_validation.h"
 
 namespace ik::server {
-namespace {}  // namespace
 
-grpc::Status HandleSolve3(const v1::Solve3Request& request,
-                          v1::Solve3Response* response) {
-  if (grpc::Status status = ValidateSolve3Request(request); !status.ok()) {
+grpc::Status HandleSolve3d(const v1::Solve3Request& request,
+                           v1::Solve3Response* response) {
+  if (grpc::Status status = ValidateSolve3dRequest(request); !status.ok()) {
     return status;
   }
   const Solution3 solution =
@@ -26,12 +25,12 @@ grpc::Status HandleSolve3(const v1::Solve3Request& request,
   return grpc::Status::OK;
 }
 
-grpc::Status HandleSolve3Batch(const v1::Solve3BatchRequest& request,
-                               std::size_t max_batch,
-                               const std::function<bool()>& cancelled,
-                               v1::Solve3BatchResponse* response,
-                               OutcomeCounts* counts) {
-  if (grpc::Status status = ValidateSolve3BatchRequest(request, max_batch);
+grpc::Status HandleSolve3dBatch(const v1::Solve3BatchRequest& request,
+                                std::size_t max_batch,
+                                const std::function<bool()>& cancelled,
+                                v1::Solve3BatchResponse* response,
+                                OutcomeCounts* counts) {
+  if (grpc::Status status = ValidateSolve3dBatchRequest(request, max_batch);
       !status.ok()) {
     return status;
   }

@@ -1,0 +1,132 @@
+// Message sizes, the memory guard's bound and the limit-flag checks; see
+// server_limits.h.
+#include "server/server_limits.h"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include "server/http_server.h"
+#include "server/transport_config.h"
+
+namespace ik::server {
+namespace {
+
+// Two packed doubles per target.
+constexpr std::size_t kBytesPerTarget = 2 * sizeof(double);
+// Five packed doubles and one packed outcome enum (values < 128, so one byte).
+constexpr std::size_t kResponseBytesPerTarget = 5 * sizeof(double) + 1;
+// Limb, bend, tolerance, field tags and gRPC framing.
+constexpr std::size_t kMessageHeadroomBytes = 64 * 1024;
+
+absl::Status CheckSeconds(const char* flag, double seconds, bool zero_ok) {
+  if (std::isfinite(seconds) && seconds <= kMaxChannelArgSeconds &&
+      (seconds > 0.0 || (zero_ok && seconds == 0.0))) {
+    return absl::OkStatus();
+  }
+  std::ostringstream message;
+  message << flag << " must be " << (zero_ok ? ">= 0" : "> 0")
+          << " and at most " << kMaxChannelArgSeconds << " seconds, got "
+          << seconds;
+  return absl::InvalidArgumentError(message.str());
+}
+
+}  // namespace
+
+std::size_t MaxMemoryMbLimit() {
+  return std::numeric_limits<std::size_t>::max() >> 20;
+}
+
+std::size_t MaxReceiveMessageBytes(std::size_t max_batch) {
+  return max_batch * kBytesPerTarget + kMessageHeadroomBytes;
+}
+
+std::size_t MaxSendMessageBytes(std::size_t max_batch) {
+  return max_batch * kResponseBytesPerTarget + kMessageHeadroomBytes;
+}
+
+std::size_t MemoryGuardBytes(std::size_t max_memory_mb, std::size_t max_batch,
+                             std::size_t threads) {
+  if (max_memory_mb == 0) return 0;
+  const std::size_t batch_bytes =
+      MaxReceiveMessageBytes(max_batch) + MaxSendMessageBytes(max_batch);
+  return ((max_memory_mb + kMemoryGuardAllowanceMb +
+           kMemoryGuardSanitizerAllowanceMb)
+          << 20) +
+         threads * (kQueuedBatchesPerWorker + 1) * batch_bytes;
+}
+
+std::size_t MaxBatchLimit() {
+  return (static_cast<std::size_t>(INT_MAX) - kMessageHeadroomBytes) /
+         std::max(kBytesPerTarget, kResponseBytesPerTarget);
+}
+
+absl::Status CheckServerLimits(const ServerOptions& options) {
+  if (options.max_batch < 1 || options.max_batch > MaxBatchLimit()) {
+    return absl::InvalidArgumentError(
+        "--max-batch must be in [1, " + std::to_string(MaxBatchLimit()) +
+        "], got " + std::to_string(options.max_batch));
+  }
+  if (options.max_concurrent_streams < 1 ||
+      options.max_concurrent_streams > static_cast<std::uint32_t>(INT_MAX)) {
+    return absl::InvalidArgumentError(
+        "--max-concurrent-streams must be in [1, " + std::to_string(INT_MAX) +
+        "], got " + std::to_string(options.max_concurrent_streams));
+  }
+  if (options.max_memory_mb > MaxMemoryMbLimit()) {
+    return absl::InvalidArgumentError("--max-memory-mb must be at most " +
+                                      std::to_string(MaxMemoryMbLimit()) +
+                                      ", got " +
+                                      std::to_string(options.max_memory_mb));
+  }
+  // gRPC cancels a stream whose message does not fit the quota, so a smaller
+  // quota would refuse every full-size batch.
+  const std::size_t request_mb =
+      (MaxReceiveMessageBytes(options.max_batch) + (1 << 20) - 1) >> 20;
+  if (options.max_memory_mb > 0 && options.max_memory_mb < request_mb) {
+    return absl::InvalidArgumentError(
+        "--max-memory-mb " + std::to_string(options.max_memory_mb) +
+        " cannot hold one --max-batch request of " +
+        std::to_string(options.max_batch) + " targets (" +
+        std::to_string(request_mb) + " MiB); raise it or lower --max-batch");
+  }
+  const struct {
+    const char* flag;
+    double seconds;
+    bool zero_ok;
+  } times[] = {
+      {"--keepalive-seconds", options.keepalive_seconds, true},
+      {"--keepalive-timeout-seconds", options.keepalive_timeout_seconds, false},
+      {"--max-connection-idle-seconds", options.max_connection_idle_seconds,
+       true},
+      {"--max-connection-age-seconds", options.max_connection_age_seconds,
+       true},
+      {"--grace-period", options.grace_period_seconds, true},
+      {"--handshake-timeout-seconds", options.handshake_timeout_seconds, false},
+  };
+  for (const auto& t : times) {
+    if (absl::Status s = CheckSeconds(t.flag, t.seconds, t.zero_ok); !s.ok()) {
+      return s;
+    }
+  }
+  if (absl::Status s = CheckHttpLimits("--http-", options.http_limits);
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = CheckHttpLimits("--metrics-", options.metrics_limits);
+      !s.ok()) {
+    return s;
+  }
+  if (!(options.verify_sample >= 0.0 && options.verify_sample <= 1.0)) {
+    return absl::InvalidArgumentError(
+        "--verify-sample must be in [0, 1], got " +
+        std::to_string(options.verify_sample));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace ik::server

@@ -1,0 +1,74 @@
+// ikd's size limits and the checks of its limit flags: message sizes that
+// follow from --max-batch, the memory guard's bound that follows from
+// --max-memory-mb, and the ranges every limit, time and fraction flag must
+// fall in before IkdServer::Start() wires anything.
+#ifndef IK_SERVER_SERVER_LIMITS_H_
+#define IK_SERVER_SERVER_LIMITS_H_
+
+#include <cstddef>
+
+#include "absl/status/status.h"
+#include "server/server_options.h"
+
+namespace ik::server {
+
+// Large batches each worker may queue before further ones get
+// RESOURCE_EXHAUSTED (the worker pool's queue is threads * this).
+inline constexpr std::size_t kQueuedBatchesPerWorker = 4;
+
+// What ikd's resident memory may exceed --max-memory-mb by before the memory
+// guard sheds connections, in MiB, besides the worker pool's batches: ikd's
+// code, stacks, metrics and allocator slack.
+inline constexpr std::size_t kMemoryGuardAllowanceMb = 32;
+
+// Sanitizer builds keep shadow memory, quarantined blocks and fake stacks
+// that count in RSS but are not ikd's data (ASan's quarantine alone holds
+// 16-256 MiB); the guard leaves them this much more, in MiB, so that it
+// sheds no client for memory the sanitizer holds.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+inline constexpr std::size_t kMemoryGuardSanitizerAllowanceMb = 512;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+inline constexpr std::size_t kMemoryGuardSanitizerAllowanceMb = 512;
+#else
+inline constexpr std::size_t kMemoryGuardSanitizerAllowanceMb = 0;
+#endif
+#else
+inline constexpr std::size_t kMemoryGuardSanitizerAllowanceMb = 0;
+#endif
+
+// The memory guard's bound in bytes: --max-memory-mb (gRPC's quota), plus
+// kMemoryGuardAllowanceMb (and kMemoryGuardSanitizerAllowanceMb), plus the
+// largest batches the worker pool may hold legitimately (`threads` workers,
+// each running one and queueing kQueuedBatchesPerWorker, each a max_batch
+// request and answer). 0 when max_memory_mb is 0 (no quota, no guard).
+std::size_t MemoryGuardBytes(std::size_t max_memory_mb, std::size_t max_batch,
+                             std::size_t threads);
+
+// Bytes of a SolveBatch request with `max_batch` targets, plus headroom for
+// the limb and framing: the receive-message limit ikd sets.
+std::size_t MaxReceiveMessageBytes(std::size_t max_batch);
+
+// Bytes of a SolveBatch response with `max_batch` targets (five doubles and
+// one outcome varint each), plus headroom: the send-message limit ikd sets.
+std::size_t MaxSendMessageBytes(std::size_t max_batch);
+
+// Largest --max-batch whose message limits still fit gRPC's int sizes.
+std::size_t MaxBatchLimit();
+
+// Largest --max-memory-mb whose byte count fits a size_t.
+std::size_t MaxMemoryMbLimit();
+
+// OK when every limit in `options` is usable, else INVALID_ARGUMENT naming
+// the flag and the value ("--max-batch must be in [1, N], got 0"): the
+// batch size, streams per connection, the memory quota (which must hold one
+// --max-batch request), every keepalive, connection, grace and handshake
+// time (finite, within what a millisecond channel argument holds, > 0 or
+// also 0 where 0 means off), both HTTP ports' limits (CheckHttpLimits) and
+// --verify-sample in [0, 1]. The TLS flags are checked by TlsModeFor
+// (server/tls_credentials.h).
+absl::Status CheckServerLimits(const ServerOptions& options);
+
+}  // namespace ik::server
+
+#endif  // IK_SERVER_SERVER_LIMITS_H_
