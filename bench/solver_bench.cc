@@ -4,6 +4,7 @@
 // worst distance from a reachable target to the forward kinematics of the
 // returned angles (not the reported end, which for the analytic solver is the
 // target itself).
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -67,6 +68,53 @@ void BM_SolveScalar(benchmark::State& state) {
   state.counters["worst_miss"] = worst_reached_miss;
 }
 BENCHMARK(BM_SolveScalar);
+
+// The peer of BM_SolveScalar: the textbook single-pose solve, clamped
+// law-of-cosines acos for the elbow, the shoulder as the target's direction
+// minus the angle the lower bone makes, then forward kinematics for the end
+// (the textbook has no closed-form end). One pose, no classification, no
+// scaling, no tolerance; the same limb and the same targets.
+struct PlainPose {
+  double shoulder_angle_rad, elbow_angle_rad, end_x, end_y;
+};
+PlainPose PlainLawOfCosines(const Limb2& limb, double target_x,
+                            double target_y) {
+  const double u = limb.upper_length, l = limb.lower_length;
+  const double dx = target_x - limb.root.x, dy = target_y - limb.root.y;
+  const double cos_elbow = std::clamp(
+      (dx * dx + dy * dy - u * u - l * l) / (2.0 * u * l), -1.0, 1.0);
+  PlainPose p;
+  p.elbow_angle_rad = std::acos(cos_elbow);
+  p.shoulder_angle_rad =
+      std::atan2(dy, dx) -
+      std::atan2(l * std::sin(p.elbow_angle_rad), u + l * cos_elbow);
+  const double forearm_rad = p.shoulder_angle_rad + p.elbow_angle_rad;
+  p.end_x = limb.root.x + u * std::cos(p.shoulder_angle_rad) +
+            l * std::cos(forearm_rad);
+  p.end_y = limb.root.y + u * std::sin(p.shoulder_angle_rad) +
+            l * std::sin(forearm_rad);
+  return p;
+}
+
+void BM_PlainLawOfCosines(benchmark::State& state) {
+  const Targets t = MakeTargets(1024, false);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const PlainPose p = PlainLawOfCosines(kLimb, t.x[i], t.y[i]);
+    benchmark::DoNotOptimize(p);
+    i = (i + 1) & 1023;
+  }
+  double worst_reached_miss = 0;
+  for (std::size_t k = 0; k < t.x.size(); ++k) {
+    if (!IsReached(SolveTwoBone(kLimb, {t.x[k], t.y[k]}, {}).outcome)) continue;
+    const PlainPose p = PlainLawOfCosines(kLimb, t.x[k], t.y[k]);
+    worst_reached_miss = std::max(
+        worst_reached_miss, std::hypot(p.end_x - t.x[k], p.end_y - t.y[k]));
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["worst_miss"] = worst_reached_miss;
+}
+BENCHMARK(BM_PlainLawOfCosines);
 
 void BM_BatchKernel(benchmark::State& state) {
   const auto isa = static_cast<internal::Isa>(state.range(0));

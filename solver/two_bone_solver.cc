@@ -11,7 +11,9 @@
 #include "ik/two_bone_solver.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 
@@ -67,14 +69,34 @@ struct ScaledGeometry {
 
 constexpr double kSmallestNormal = std::numeric_limits<double>::min();
 
+// Bits of a double: the exponent field and where it starts.
+constexpr int kExponentBias = 1023;
+constexpr int kMantissaBits = 52;
+constexpr std::uint64_t kExponentMask = 0x7ff;
+
+// std::ilogb for a positive finite `value`, from its bits when it is normal
+// (libm's ilogb and ldexp are calls that cost as much as a square root each).
+int BinaryExponent(double value) {
+  const int field = static_cast<int>(
+      (std::bit_cast<std::uint64_t>(value) >> kMantissaBits) & kExponentMask);
+  return field == 0 ? std::ilogb(value) : field - kExponentBias;
+}
+
+// 2^exponent for an exponent of a normal double ([-1022, 1023]).
+double PowerOfTwo(int exponent) {
+  return std::bit_cast<double>(
+      static_cast<std::uint64_t>(exponent + kExponentBias) << kMantissaBits);
+}
+
 ScaledGeometry Scale(const Limb2& limb, Vec2 target, double tolerance) {
   // Multiplying by 2^-k is exact (and cheaper than ldexp per value); as two
   // factors 2^-(k/2) and 2^-(k - k/2), so that neither overflows even for a
-  // subnormal limb (k down to -1074).
+  // subnormal limb (k down to -1074, so each factor's exponent is within
+  // [-537, 537]).
   const int exponent =
-      std::ilogb(std::max(limb.upper_length, limb.lower_length));
-  const double scale_a = std::ldexp(1.0, -(exponent / 2));
-  const double scale_b = std::ldexp(1.0, -(exponent - exponent / 2));
+      BinaryExponent(std::max(limb.upper_length, limb.lower_length));
+  const double scale_a = PowerOfTwo(-(exponent / 2));
+  const double scale_b = PowerOfTwo(-(exponent - exponent / 2));
   const auto scaled = [scale_a, scale_b](double value) {
     return value * scale_a * scale_b;
   };
@@ -99,8 +121,8 @@ ScaledGeometry Scale(const Limb2& limb, Vec2 target, double tolerance) {
   g.dy = dy;
   g.cos_target = distance > 0.0 ? dx / distance : 1.0;
   g.sin_target = distance > 0.0 ? dy / distance : 0.0;
-  g.unscale_a = 1.0 / scale_a;
-  g.unscale_b = 1.0 / scale_b;
+  g.unscale_a = PowerOfTwo(exponent / 2);
+  g.unscale_b = PowerOfTwo(exponent - exponent / 2);
   return g;
 }
 
@@ -132,11 +154,15 @@ void ReachedPoses(const Limb2& limb, Vec2 target, const ScaledGeometry& g,
   // the caller.
   const double upper_sq_minus_lower_sq =
       (g.upper - g.lower) * (g.upper + g.lower);
-  const double across = 0.5 *
-                        std::sqrt(std::max(0.0, (g.sum - d) * (g.sum + d))) *
-                        std::sqrt(std::max(0.0, (d - g.difference) / d)) *
-                        std::sqrt((d + g.difference) / d);
-  const double offset = upper_sq_minus_lower_sq / (2.0 * d);
+  // One division for the three ratios: d >= the smallest normal double, so
+  // 1 / d is finite; (d + f) / d is in [1, 2), so the product under the
+  // second root underflows no sooner than (d - f) / d alone.
+  const double inverse_d = 1.0 / d;
+  const double across =
+      0.5 * std::sqrt(std::max(0.0, (g.sum - d) * (g.sum + d))) *
+      std::sqrt(std::max(0.0, (d - g.difference) * inverse_d) *
+                ((d + g.difference) * inverse_d));
+  const double offset = upper_sq_minus_lower_sq * (0.5 * inverse_d);
   const double along = offset + 0.5 * d;
   const double remaining = 0.5 * d - offset;
   const double elbow_rad =
@@ -243,7 +269,11 @@ Solution2 SolveTable(const Limb2& limb, Vec2 target,
   }
   Pose2 pose, other_pose;
   ReachedPoses(limb, target, g, bend, &pose, &other_pose);
-  Solution2 solution = Answer(Outcome::kReached, pose, target);
+  // The end is the target itself: the miss is exactly 0 (no hypot needed).
+  Solution2 solution;
+  solution.outcome = Outcome::kReached;
+  solution.pose = pose;
+  solution.miss_distance = 0.0;
   solution.has_other_pose = true;
   solution.other_pose = other_pose;
   return solution;
