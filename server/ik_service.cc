@@ -78,8 +78,11 @@ Status EndedBeforeComputed(const grpc::CallbackServerContext* context) {
 class NoRequestReactor final : public grpc::ServerUnaryReactor {
  public:
   NoRequestReactor(ServiceMetrics& metrics, Method method,
-                   const grpc::CallbackServerContext* context)
-      : recorder_(metrics, method), deadline_(context->deadline()) {
+                   const grpc::CallbackServerContext* context,
+                   CallTracker* calls)
+      : tracked_(calls),
+        recorder_(metrics, method),
+        deadline_(context->deadline()) {
     Status status = EndedBeforeComputed(context);
     if (status.ok()) {
       status = Status(StatusCode::INVALID_ARGUMENT,
@@ -98,6 +101,7 @@ class NoRequestReactor final : public grpc::ServerUnaryReactor {
   }
 
  private:
+  const CallTracker::Scope tracked_;
   CallRecorder recorder_;
   const std::chrono::system_clock::time_point deadline_;
   std::atomic<bool> cancelled_{false};
@@ -127,7 +131,8 @@ class StreamReactor final
 
   // A stream opened while draining is refused at once.
   StreamReactor(IkService& service, Method method, Handler handle, bool refuse)
-      : service_(service),
+      : tracked_(service.options_.calls),
+        service_(service),
         handle_(handle),
         recorder_(service.metrics_, method) {
     if (refuse) {
@@ -174,6 +179,7 @@ class StreamReactor final
     grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>::Finish(status);
   }
 
+  const CallTracker::Scope tracked_;
   IkService& service_;
   const Handler handle_;
   CallRecorder recorder_;
@@ -197,10 +203,10 @@ grpc::ServerUnaryReactor* IkService::ServeUnary(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
   if (!request_bytes->Valid() && !draining()) {
-    return new NoRequestReactor(metrics_, method, context);
+    return new NoRequestReactor(metrics_, method, context, options_.calls);
   }
   CallRecorder recorder(metrics_, method);
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  grpc::ServerUnaryReactor* reactor = new TrackedUnaryReactor(options_.calls);
   if (CancelledBeforeRequest(context, request_bytes)) {
     recorder.Finish(kCancelledEarly.error_code());
     reactor->Finish(kCancelledEarly);
@@ -226,10 +232,10 @@ grpc::ServerUnaryReactor* IkService::ServeBatch(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
   if (!request_bytes->Valid() && !draining()) {
-    return new NoRequestReactor(metrics_, method, context);
+    return new NoRequestReactor(metrics_, method, context, options_.calls);
   }
   auto recorder = std::make_shared<CallRecorder>(metrics_, method);
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  grpc::ServerUnaryReactor* reactor = new TrackedUnaryReactor(options_.calls);
   if (CancelledBeforeRequest(context, request_bytes)) {
     recorder->Finish(kCancelledEarly.error_code());
     reactor->Finish(kCancelledEarly);

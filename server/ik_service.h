@@ -12,6 +12,7 @@
 #include "grpcpp/grpcpp.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/answered_calls.h"
+#include "server/call_tracker.h"
 #include "server/service_metrics.h"
 #include "server/worker_pool.h"
 
@@ -38,6 +39,10 @@ class IkService final : public IkServiceBase {
   struct Options {
     // Largest SolveBatch accepted; larger ones get RESOURCE_EXHAUSTED.
     std::size_t max_batch = 1'000'000;
+    // Where every call's reactor is counted from the handler until gRPC is
+    // done with the call (the drain of a graceful shutdown waits on it);
+    // borrowed, must outlive the service. Null = not counted.
+    CallTracker* calls = nullptr;
   };
 
   // Borrows `metrics`, `pool` and `verifier` (may be null), which must

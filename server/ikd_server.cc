@@ -26,8 +26,8 @@
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/resource_quota.h"
 #include "grpcpp/security/server_credentials.h"
-#include "grpcpp/support/server_interceptor.h"
 #include "prometheus/registry.h"
+#include "server/call_tracker.h"
 #include "server/connection_limiter.h"
 #include "server/grpc_listener.h"
 #include "server/http_gateway.h"
@@ -211,47 +211,6 @@ grpc::Status CheckLimits(const ServerOptions& options) {
   return grpc::Status::OK;
 }
 
-// Counts the calls gRPC has handed to ikd, of every service, and those not
-// yet done: a call is done once its status has been handed to the transport,
-// which is later than ikd's handlers finishing it.
-struct CallTracker {
-  std::atomic<std::uint64_t> started{0};
-  std::atomic<std::int64_t> live{0};
-};
-
-// Exists exactly as long as its call: gRPC creates one per call and deletes
-// it with the call.
-class CallTrackingInterceptor final : public grpc::experimental::Interceptor {
- public:
-  explicit CallTrackingInterceptor(CallTracker* tracker) : tracker_(tracker) {
-    tracker_->started.fetch_add(1, std::memory_order_relaxed);
-    tracker_->live.fetch_add(1, std::memory_order_acq_rel);
-  }
-  ~CallTrackingInterceptor() override {
-    tracker_->live.fetch_sub(1, std::memory_order_acq_rel);
-  }
-  void Intercept(
-      grpc::experimental::InterceptorBatchMethods* methods) override {
-    methods->Proceed();
-  }
-
- private:
-  CallTracker* const tracker_;
-};
-
-class CallTrackingFactory final
-    : public grpc::experimental::ServerInterceptorFactoryInterface {
- public:
-  explicit CallTrackingFactory(CallTracker* tracker) : tracker_(tracker) {}
-  grpc::experimental::Interceptor* CreateServerInterceptor(
-      grpc::experimental::ServerRpcInfo* info) override {
-    return new CallTrackingInterceptor(tracker_);
-  }
-
- private:
-  CallTracker* const tracker_;
-};
-
 using grpc::health::v1::HealthCheckRequest;
 using grpc::health::v1::HealthCheckResponse;
 
@@ -261,8 +220,10 @@ using grpc::health::v1::HealthCheckResponse;
 // shutdown wait only for real calls (answers still being written included).
 class HealthService final : public grpc::health::v1::Health::CallbackService {
  public:
-  // `services` are known and SERVING; any other name is unknown.
-  explicit HealthService(const std::vector<std::string>& services) {
+  // `services` are known and SERVING; any other name is unknown. Every call
+  // is counted in `calls` (borrowed) until gRPC is done with it.
+  HealthService(const std::vector<std::string>& services, CallTracker* calls)
+      : calls_(calls) {
     for (const std::string& name : services) {
       statuses_[name] = HealthCheckResponse::SERVING;
     }
@@ -290,7 +251,7 @@ class HealthService final : public grpc::health::v1::Health::CallbackService {
   grpc::ServerUnaryReactor* Check(grpc::CallbackServerContext* context,
                                   const HealthCheckRequest* request,
                                   HealthCheckResponse* response) override {
-    grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+    grpc::ServerUnaryReactor* reactor = new TrackedUnaryReactor(calls_);
     std::lock_guard<std::mutex> lock(mutex_);
     const auto it = statuses_.find(request->service());
     if (it == statuses_.end()) {
@@ -306,7 +267,7 @@ class HealthService final : public grpc::health::v1::Health::CallbackService {
   grpc::ServerWriteReactor<HealthCheckResponse>* Watch(
       grpc::CallbackServerContext* context,
       const HealthCheckRequest* request) override {
-    auto* watch = new WatchReactor(this, request->service());
+    auto* watch = new WatchReactor(this, request->service(), calls_);
     std::lock_guard<std::mutex> lock(mutex_);
     watches_.insert(watch);
     // A watch opened once the drain is over still gets NOT_SERVING first.
@@ -321,8 +282,8 @@ class HealthService final : public grpc::health::v1::Health::CallbackService {
   class WatchReactor final
       : public grpc::ServerWriteReactor<HealthCheckResponse> {
    public:
-    WatchReactor(HealthService* service, std::string name)
-        : service_(service), name_(std::move(name)) {}
+    WatchReactor(HealthService* service, std::string name, CallTracker* calls)
+        : tracked_(calls), service_(service), name_(std::move(name)) {}
 
     const std::string& name() const { return name_; }
 
@@ -389,6 +350,7 @@ class HealthService final : public grpc::health::v1::Health::CallbackService {
       Finish(status);
     }
 
+    const CallTracker::Scope tracked_;
     HealthService* const service_;
     const std::string name_;
     std::mutex mutex_;
@@ -410,6 +372,7 @@ class HealthService final : public grpc::health::v1::Health::CallbackService {
     watches_.erase(watch);
   }
 
+  CallTracker* const calls_;
   std::mutex mutex_;
   std::map<std::string, HealthCheckResponse::ServingStatus> statuses_;
   std::set<WatchReactor*> watches_;
@@ -456,6 +419,7 @@ struct IkdServer::State {
   std::unique_ptr<IkService> service;
   // Before `server`, so that they outlive the server's last call.
   std::unique_ptr<HealthService> health;
+  // Counted by the reactors of `service` and `health`; the drain waits on it.
   CallTracker calls;
   grpc::ResourceQuota quota{"ikd"};
   std::unique_ptr<grpc::Server> server;
@@ -536,13 +500,14 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
         std::make_unique<ShadowVerifier>(verifier_options, *state->registry);
   }
   state->service = std::make_unique<IkService>(
-      IkService::Options{.max_batch = options.max_batch}, *state->metrics,
-      *state->pool, state->verifier.get());
+      IkService::Options{.max_batch = options.max_batch,
+                         .calls = &state->calls},
+      *state->metrics, *state->pool, state->verifier.get());
 
   // ikd's own health service (see HealthService), under the standard name.
   grpc::EnableDefaultHealthCheckService(false);
   state->health = std::make_unique<HealthService>(
-      std::vector<std::string>{"", kServiceName});
+      std::vector<std::string>{"", kServiceName}, &state->calls);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int selected_port = 0;
@@ -617,11 +582,6 @@ grpc::Status IkdServer::Start(const ServerOptions& options,
   }
   builder.RegisterService(state->service.get());
   builder.RegisterService(state->health.get());
-  std::vector<
-      std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>>
-      interceptors;
-  interceptors.push_back(std::make_unique<CallTrackingFactory>(&state->calls));
-  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   state->server = builder.BuildAndStart();
   if (state->server == nullptr || selected_port == 0) {
     return Status(StatusCode::UNAVAILABLE,
@@ -678,10 +638,10 @@ void IkdServer::Shutdown() {
   // the client has seen the GOAWAY) with CANCELLED, which clients do not
   // retry. So the drain lasts until no ik.v1 call is in flight and none has
   // arrived for a while (clients were told UNAVAILABLE), or the deadline.
-  std::uint64_t started = state_->calls.started.load();
+  std::uint64_t started = state_->calls.started();
   auto quiet_since = Clock::now();
   while (Clock::now() < give_up) {
-    const std::uint64_t now_started = state_->calls.started.load();
+    const std::uint64_t now_started = state_->calls.started();
     if (now_started != started || state_->metrics->calls_in_flight() > 0) {
       started = now_started;
       quiet_since = Clock::now();
@@ -698,7 +658,7 @@ void IkdServer::Shutdown() {
   // HTTP calls are answered by now (the drain waited for calls_in_flight);
   // close the gateway's listener and its keep-alive connections.
   if (state_->gateway != nullptr) state_->gateway->Stop();
-  while (state_->calls.live.load() > 0 && Clock::now() < give_up) {
+  while (state_->calls.live() > 0 && Clock::now() < give_up) {
     std::this_thread::sleep_for(kDrainPollInterval);
   }
   if (state_->grpc_listener != nullptr) state_->grpc_listener->Stop();
