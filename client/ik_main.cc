@@ -373,7 +373,7 @@ whichever comes first; calls in flight then finish (each within --timeout).
 Targets are a fixed spread over the disc of radius 1.25*(upper+lower) around
 the root: too close, reachable and too far.
 Prints rpc, concurrency, elapsed_s, calls, calls/s, targets, targets/s,
-latency_us (p50, p90, p99 and max of successful calls, microseconds) and
+latency_us (p50, p90, p99, p99.9 and max of successful calls, microseconds) and
 errors (the count, and by status code name, e.g. UNAVAILABLE=3).
 
 Exit codes:

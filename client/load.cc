@@ -256,6 +256,7 @@ LoadReport RunLoad(const ConnectionOptions& connection,
   report.p50_us = Percentile(latencies, 0.50);
   report.p90_us = Percentile(latencies, 0.90);
   report.p99_us = Percentile(latencies, 0.99);
+  report.p999_us = Percentile(latencies, 0.999);
   report.max_us = latencies.empty() ? 0 : latencies.back();
   return report;
 }
@@ -278,6 +279,7 @@ std::string FormatLoadReport(const LoadReport& report) {
   out += "latency_us:   p50=" + std::to_string(report.p50_us) +
          " p90=" + std::to_string(report.p90_us) +
          " p99=" + std::to_string(report.p99_us) +
+         " p99.9=" + std::to_string(report.p999_us) +
          " max=" + std::to_string(report.max_us) + " (successful calls)\n";
   out += "errors:       " + std::to_string(report.error_count);
   if (!report.errors.empty()) {

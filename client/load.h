@@ -69,6 +69,7 @@ struct LoadReport {
   std::int64_t p50_us = 0;
   std::int64_t p90_us = 0;
   std::int64_t p99_us = 0;
+  std::int64_t p999_us = 0;  // 99.9th percentile.
   std::int64_t max_us = 0;
 };
 

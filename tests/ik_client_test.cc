@@ -715,12 +715,14 @@ TEST_P(IkLoadTest, ShortRunReportsThroughputAndNoErrors) {
   std::smatch m;
   ASSERT_TRUE(std::regex_search(
       out, m,
-      std::regex(R"(latency_us: +p50=(\d+) p90=(\d+) p99=(\d+) max=(\d+))")))
+      std::regex(
+          R"(latency_us: +p50=(\d+) p90=(\d+) p99=(\d+) p99.9=(\d+) max=(\d+))")))
       << out;
   EXPECT_LE(std::stol(m[1]), std::stol(m[2]));
   EXPECT_LE(std::stol(m[2]), std::stol(m[3]));
   EXPECT_LE(std::stol(m[3]), std::stol(m[4]));
-  EXPECT_GT(std::stol(m[4]), 0);
+  EXPECT_LE(std::stol(m[4]), std::stol(m[5]));
+  EXPECT_GT(std::stol(m[5]), 0);
   EXPECT_NE(out.find("errors:       0\n"), std::string::npos) << out;
 }
 

@@ -46,9 +46,10 @@ double ReportValue(const std::string& report, const std::string& name) {
   return std::regex_search(report, match, line) ? std::stod(match[1]) : -1.0;
 }
 
-// The "p50=... p90=... p99=... max=..." of `ik load`'s latency line (us).
+// The "p50=... p90=... p99=... p99.9=... max=..." of `ik load`'s latency
+// line (us).
 std::string LatencyText(const std::string& report) {
-  const std::regex line(R"(latency_us:\s+(\S+ \S+ \S+ \S+))");
+  const std::regex line(R"(latency_us:\s+(\S+ \S+ \S+ \S+ \S+))");
   std::smatch match;
   return std::regex_search(report, match, line) ? match[1].str() : "?";
 }
