@@ -24,9 +24,10 @@ set_target_properties(ik_solver PROPERTIES
 set_source_files_properties(batch_kernel.cc PROPERTIES
   COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
 # Both paths must round alike (see batch_kernel.cc): no FMA contraction even
-# when built with -march flags that allow it.
+# when built with -march flags that allow it. No errno from libm (the solver
+# never reads it), so square roots are one instruction with no error branch.
 set_source_files_properties(two_bone_solver.cc PROPERTIES
-  COMPILE_OPTIONS "-ffp-contract=off")
+  COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
 # The spatial limb with a pole: its own file, same rounding rules.
 target_sources(ik_solver PRIVATE two_bone_3d.cc)
 set_source_files_properties(two_bone_3d.cc PROPERTIES

@@ -126,6 +126,26 @@ ScaledGeometry Scale(const Limb2& limb, Vec2 target, double tolerance) {
   return g;
 }
 
+// ForwardKinematics(limb, shoulder_angle_rad, 0): both bones along one
+// angle, so one sine and cosine serve both (forward kinematics takes them
+// again for shoulder + 0). Bit-identical to it: cos(a + 0) == cos(a), and
+// sin(a + 0) differs from sin(a) only in the sign of a zero, which the sums
+// below cannot show for the angles the solver passes (atan2 of a difference
+// from the root).
+Pose2 StretchedPose(const Limb2& limb, double shoulder_angle_rad) {
+  const double c = std::cos(shoulder_angle_rad);
+  const double s = std::sin(shoulder_angle_rad);
+  const double upper_dx = limb.upper_length * c;
+  const double upper_dy = limb.upper_length * s;
+  Pose2 pose;
+  pose.shoulder_angle_rad = shoulder_angle_rad;
+  pose.elbow_angle_rad = 0.0;
+  pose.elbow = {limb.root.x + upper_dx, limb.root.y + upper_dy};
+  pose.end = {limb.root.x + (upper_dx + limb.lower_length * c),
+              limb.root.y + (upper_dy + limb.lower_length * s)};
+  return pose;
+}
+
 // Elbow angle of a folded pose for the requested bend: +pi or -pi.
 double FoldedElbow(Bend bend) { return BendSign(bend) * kPi; }
 
@@ -246,12 +266,12 @@ Solution2 SolveTable(const Limb2& limb, Vec2 target,
       Solution2 solution =
           Answer(d - factor * sum <= tolerance ? Outcome::kReachedSingular
                                                : Outcome::kTooFar,
-                 ForwardKinematics(scaled, stretched_rad(), 0.0), target);
+                 StretchedPose(scaled, stretched_rad()), target);
       solution.stretch_factor = factor;
       return solution;
     }
-    return Answer(Outcome::kTooFar,
-                  ForwardKinematics(limb, stretched_rad(), 0.0), target);
+    return Answer(Outcome::kTooFar, StretchedPose(limb, stretched_rad()),
+                  target);
   }
   if (difference - d > tolerance) {
     return Answer(Outcome::kTooClose,
@@ -263,7 +283,7 @@ Solution2 SolveTable(const Limb2& limb, Vec2 target,
   if (std::min(stretch_gap, fold_gap) <= tolerance) {
     const Pose2 pose =
         stretch_gap <= fold_gap
-            ? ForwardKinematics(limb, stretched_rad(), 0.0)
+            ? StretchedPose(limb, stretched_rad())
             : ForwardKinematics(limb, folded_rad(), FoldedElbow(bend));
     return Answer(Outcome::kReachedSingular, pose, target);
   }
