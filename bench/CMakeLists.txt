@@ -17,8 +17,11 @@ else()
   message(STATUS "orocos_kdl not found: solver_bench runs without the KDL peer")
 endif()
 
-# A bare gRPC peer of ikd (bench/bare_ikd.cc): the same solver behind the
-# generated callback service with nothing else, to compare ikd's memory and
-# throughput against.
+# gRPC peers of ikd, doing the same maths (peer_maths.h) with nothing else:
+# bare_ikd on the generated callback service (also, with
+# --precomputed-batch, the transport's limit for SolveBatch) and sync_ikd on
+# the synchronous API; scripts/bench.sh measures ikd against them.
 add_executable(bare_ikd bare_ikd.cc)
-target_link_libraries(bare_ikd PRIVATE ik::service CLI11::CLI11)
+target_link_libraries(bare_ikd PRIVATE ik::service ik::client CLI11::CLI11)
+add_executable(sync_ikd sync_ikd.cc)
+target_link_libraries(sync_ikd PRIVATE ik::service CLI11::CLI11)

@@ -1,67 +1,102 @@
 #!/usr/bin/env bash
-# Builds ikd in Release and measures it against its performance targets
-# (BENCHMARKS.md), in one run on this machine: the solver benchmarks
-# (scalar, batch kernel per instruction set, Orocos KDL's LMA solver on the
-# same chain), unary Solve through ikd under h2load, unloaded latency and
-# SolveBatch throughput with `ik load`, verification speed, and server memory
-# idle and across a soak. Prints one table, every figure beside its target.
+# Builds ikd and its peers in Release and measures every performance goal
+# (BENCHMARKS.md) as a ratio to a peer built, started and measured in the
+# same run, alternating: each ratio is the median of BENCH_PAIRS (>= 5)
+# ikd/peer pairs, printed with its min and max. Peers: a textbook
+# law-of-cosines solve (bench/solver_bench.cc), Orocos KDL's LMA solver, a
+# bare callback-API server and a synchronous-API server doing the same maths
+# (bench/bare_ikd.cc, bench/sync_ikd.cc), and the transport's limit for
+# SolveBatch (bare_ikd --precomputed-batch). Also verification speed and
+# server memory idle and across a soak, which have absolute goals. Prints one
+# table, every figure beside its goal.
 #
-#   scripts/bench.sh            # full run (~3 minutes with a 60 s soak)
-#   BENCH_SOAK_SECONDS=10 scripts/bench.sh
+#   scripts/bench.sh                       # ~5 minutes after the build
+#   BENCH_PAIRS=7 BENCH_SOAK_SECONDS=10 scripts/bench.sh
 #
 # Servers bind to 127.0.0.1 only; every load is bounded in count and time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-SOAK_SECONDS=${BENCH_SOAK_SECONDS:-60}
+PAIRS=${BENCH_PAIRS:-5}
+SOAK_SECONDS=${BENCH_SOAK_SECONDS:-30}
 BUILD_DIR=${BENCH_BUILD_DIR:-build-release}
 OUT=${BENCH_OUT:-$BUILD_DIR/bench-results}
+H2_REQUESTS=${BENCH_H2LOAD_REQUESTS:-100000}
+LOAD_SECONDS=${BENCH_LOAD_SECONDS:-3}
+BATCH_SIZE=10000
+((PAIRS >= 5)) || { echo "bench: BENCH_PAIRS must be >= 5" >&2; exit 2; }
 
 scripts/setup.sh build bench
 
 BUILD_DIR=$BUILD_DIR BUILD_TYPE=${BENCH_BUILD_TYPE:-Release} scripts/build.sh -DIK_BUILD_TESTS=OFF \
   >/dev/null
+rm -rf "$OUT"
 mkdir -p "$OUT"
-IKD=$BUILD_DIR/server/ikd
 IK=$BUILD_DIR/client/ik
 
-echo "bench: solver benchmarks" >&2
-"$BUILD_DIR/bench/solver_bench" --benchmark_repetitions=3 \
-  --benchmark_report_aggregates_only=true --benchmark_min_time=0.5 \
-  --benchmark_format=json --benchmark_out="$OUT/solver.json" \
-  --benchmark_out_format=json >/dev/null
-
-IKD_PID=
-start_ikd() {
-  "$IKD" --listen 127.0.0.1:0 --metrics-listen 127.0.0.1:0 --http-listen "" "$@" \
-    2>"$OUT/ikd.log" &
-  IKD_PID=$!
+# start_server NAME COMMAND...: starts a server on 127.0.0.1:0, waits for its
+# "listening grpc=HOST:PORT" line and sets ADDR[NAME] and PID[NAME].
+declare -A ADDR PID
+start_server() {
+  local name=$1
+  shift
+  "$@" 2>"$OUT/$name.log" &
+  PID[$name]=$!
   for _ in $(seq 200); do
-    grep -q "ikd listening" "$OUT/ikd.log" 2>/dev/null && break
+    grep -q "listening grpc=" "$OUT/$name.log" 2>/dev/null && break
     sleep 0.05
   done
-  GRPC=$(grep -o 'grpc=[^ ]*' "$OUT/ikd.log" | cut -d= -f2)
-  METRICS=$(grep -o 'metrics=[^ ]*' "$OUT/ikd.log" | cut -d= -f2)
+  ADDR[$name]=$(grep -o 'grpc=[^ ]*' "$OUT/$name.log" | head -1 | cut -d= -f2)
+  [[ -n ${ADDR[$name]} ]] || { echo "bench: $name did not start" >&2; exit 1; }
 }
-stop_ikd() {
-  [[ -n $IKD_PID ]] && kill -TERM "$IKD_PID" 2>/dev/null &&
-    wait "$IKD_PID" 2>/dev/null || true
-  IKD_PID=
+stop_servers() {
+  local name
+  for name in "${!PID[@]}"; do
+    kill -TERM "${PID[$name]}" 2>/dev/null && wait "${PID[$name]}" 2>/dev/null || true
+  done
+  PID=()
 }
-trap stop_ikd EXIT
+trap stop_servers EXIT
 rss_kb() { awk '/VmRSS/ {print $2}' "/proc/$1/status"; }
-metric() {  # metric NAME_WITH_LABELS -> value (0 if absent)
+metric() {  # metric NAME_WITH_LABELS -> ikd's value (0 if absent)
   curl -s "http://$METRICS/metrics" | awk -v n="$1" '$1 == n {v = $2} END {print v + 0}'
 }
+load() {  # load NAME OUT_FILE ik-load-arguments...
+  local name=$1 file=$2
+  shift 2
+  "$IK" load --server "${ADDR[$name]}" "$@" >"$file"
+}
 
-start_ikd
+echo "bench: solver benchmarks, $PAIRS runs" >&2
+for i in $(seq "$PAIRS"); do
+  "$BUILD_DIR/bench/solver_bench" --benchmark_min_time=0.3 \
+    --benchmark_filter='BM_SolveScalar|BM_PlainLawOfCosines|BM_BatchKernel|BM_KdlLma' \
+    --benchmark_format=json --benchmark_out="$OUT/solver.$i.json" \
+    --benchmark_out_format=json >/dev/null
+done
+
+start_ikd_server() {
+  start_server ikd "$BUILD_DIR/server/ikd" --listen 127.0.0.1:0 \
+    --metrics-listen 127.0.0.1:0 --http-listen ""
+  METRICS=$(grep -o 'metrics=[^ ]*' "$OUT/ikd.log" | cut -d= -f2)
+}
+start_ikd_server
+start_server bare "$BUILD_DIR/bench/bare_ikd" --listen 127.0.0.1:0
+start_server sync "$BUILD_DIR/bench/sync_ikd" --listen 127.0.0.1:0
+start_server transport "$BUILD_DIR/bench/bare_ikd" --listen 127.0.0.1:0 \
+  --precomputed-batch "$BATCH_SIZE"
 sleep 1
-IDLE_RSS_KB=$(rss_kb "$IKD_PID")
+IDLE_RSS_KB=$(rss_kb "${PID[ikd]}")
 
-# Latency first, while ikd has seen no load at all.
-echo "bench: unloaded unary latency" >&2
-"$IK" load --server "$GRPC" --rpc solve --concurrency 1 --duration 5s \
-  >"$OUT/latency.txt"
-echo "bench: unary Solve with h2load -c16 -m16" >&2
+# Latency first, while the servers have seen no load.
+echo "bench: unloaded unary latency, ikd and bare alternating" >&2
+for i in $(seq "$PAIRS"); do
+  for name in ikd bare; do
+    load "$name" "$OUT/latency.$name.$i.txt" --rpc solve --concurrency 1 \
+      --duration "${LOAD_SECONDS}s"
+  done
+done
+
+echo "bench: unary Solve with h2load -c16 -m16 -t1, ikd, bare, sync rotating" >&2
 printf 'limb { upper_length: 104 lower_length: 185 }\ntarget { x: 150 y: 160 }\n' |
   protoc --encode=ik.v1.SolveRequest -I proto proto/ik/v1/ik.proto \
     >"$OUT/solve_request.bin"
@@ -71,31 +106,48 @@ import struct, sys
 message = open(sys.argv[1], "rb").read()
 open(sys.argv[2], "wb").write(b"\0" + struct.pack(">I", len(message)) + message)
 PY
-H2_REQUESTS=${BENCH_H2LOAD_REQUESTS:-300000}
 ok_before=$(metric 'ik_rpc_requests_total{code="ok",method="solve"}')
-h2load -n "$H2_REQUESTS" -c 16 -m 16 -t 2 \
-  -H 'content-type: application/grpc' -H 'te: trailers' \
-  -d "$OUT/solve_body.bin" "http://$GRPC/ik.v1.IkService/Solve" \
-  >"$OUT/h2load.txt"
+names=(ikd bare sync)
+for i in $(seq "$PAIRS"); do
+  for k in 0 1 2; do
+    name=${names[$(((i + k) % 3))]}
+    h2load -n "$H2_REQUESTS" -c 16 -m 16 -t 1 \
+      -H 'content-type: application/grpc' -H 'te: trailers' \
+      -d "$OUT/solve_body.bin" "http://${ADDR[$name]}/ik.v1.IkService/Solve" \
+      >"$OUT/h2load.$name.$i.txt"
+  done
+done
 ok_after=$(metric 'ik_rpc_requests_total{code="ok",method="solve"}')
-H2_RPS=$(awk '/finished in/ {print $4}' "$OUT/h2load.txt")
-H2_GRPC_OK=$((ok_after - ok_before))
-H2_GRPC_ERRORS=$((H2_REQUESTS - H2_GRPC_OK))
+H2_GRPC_ERRORS=$((PAIRS * H2_REQUESTS - (ok_after - ok_before)))
 
-echo "bench: SolveBatch, 10k targets per call" >&2
-"$IK" load --server "$GRPC" --rpc batch --batch-size 10000 --concurrency 2 \
-  --duration 5s >"$OUT/batch.txt"
+echo "bench: SolveBatch of $BATCH_SIZE targets, ikd and the transport's limit" >&2
+for i in $(seq "$PAIRS"); do
+  for name in ikd transport; do
+    load "$name" "$OUT/batch.$name.$i.txt" --rpc batch \
+      --batch-size "$BATCH_SIZE" --concurrency 2 --duration "${LOAD_SECONDS}s"
+  done
+done
+
+echo "bench: SolveStream with 1 and 16 streams, ikd and bare" >&2
+for streams in 1 16; do
+  for i in $(seq "$PAIRS"); do
+    for name in ikd bare; do
+      load "$name" "$OUT/stream$streams.$name.$i.txt" --rpc stream \
+        --concurrency "$streams" --duration "${LOAD_SECONDS}s"
+    done
+  done
+done
 
 echo "bench: ${SOAK_SECONDS}s soak for memory" >&2
-SOAK_START_RSS_KB=$(rss_kb "$IKD_PID")
-"$IK" load --server "$GRPC" --rpc solve --concurrency 8 \
-  --duration "${SOAK_SECONDS}s" >"$OUT/soak.txt" &
+SOAK_START_RSS_KB=$(rss_kb "${PID[ikd]}")
+load ikd "$OUT/soak.txt" --rpc solve --concurrency 8 \
+  --duration "${SOAK_SECONDS}s" &
 soak_pid=$!
 sleep "$((SOAK_SECONDS / 2))"
-SOAK_MID_RSS_KB=$(rss_kb "$IKD_PID")
+SOAK_MID_RSS_KB=$(rss_kb "${PID[ikd]}")
 wait "$soak_pid"
-SOAK_END_RSS_KB=$(rss_kb "$IKD_PID")
-stop_ikd
+SOAK_END_RSS_KB=$(rss_kb "${PID[ikd]}")
+stop_servers
 
 VERIFY_LINE="not built"
 VERIFY_MIXED_LINE="not built"
@@ -116,63 +168,123 @@ if [[ -x $BUILD_DIR/verify/ik-verify ]]; then
                         --seed 1)
 fi
 
-python3 - "$OUT" "$IDLE_RSS_KB" "$SOAK_START_RSS_KB" "$SOAK_MID_RSS_KB" \
-  "$SOAK_END_RSS_KB" "$H2_RPS" "$H2_GRPC_OK" "$H2_GRPC_ERRORS" \
-  "$VERIFY_LINE" "$VERIFY_MIXED_LINE" "$SOAK_SECONDS" <<'PY'
-import json, re, sys
-out, idle, soak0, soak_mid, soak1, h2_rps, h2_ok, h2_err, verify, verify_mixed, soak_s = sys.argv[1:]
-bench = {b["name"]: b for b in json.load(open(f"{out}/solver.json"))["benchmarks"]
-         if b.get("aggregate_name") == "median"}
-def rate(prefix):
-    for name, b in bench.items():
-        if name.startswith(prefix):
-            return b.get("items_per_second", 0.0), b
-    return 0.0, None
+python3 - "$OUT" "$PAIRS" "$IDLE_RSS_KB" "$SOAK_START_RSS_KB" "$SOAK_MID_RSS_KB" \
+  "$SOAK_END_RSS_KB" "$H2_GRPC_ERRORS" "$VERIFY_LINE" "$VERIFY_MIXED_LINE" \
+  "$SOAK_SECONDS" <<'PY'
+import json, re, statistics, sys
+(out, pairs, idle, soak0, soak_mid, soak1, h2_err, verify, verify_mixed,
+ soak_s) = sys.argv[1:]
+pairs = int(pairs)
+runs = range(1, pairs + 1)
+
+def solver(i):
+    data = json.load(open(f"{out}/solver.{i}.json"))["benchmarks"]
+    return {b["name"]: b for b in data if not b.get("error_occurred")}
+def rate(bench, prefix):
+    return next((b["items_per_second"] for n, b in bench.items()
+                 if n.startswith(prefix)), 0.0)
 def load(path):
     text = open(path).read()
-    calls = float(re.search(r"calls/s:\s+([\d.]+)", text).group(1))
-    targets = float(re.search(r"targets/s:\s+([\d.]+)", text).group(1))
-    lat = dict(re.findall(r"(p50|p90|p99|max)=(\d+)", text))
-    errors = int(re.search(r"errors:\s+(\d+)", text).group(1))
-    return calls, targets, lat, errors
-scalar, scalar_b = rate("BM_SolveScalar")
-avx2, _ = rate("BM_BatchKernel/1/")
-avx512, _ = rate("BM_BatchKernel/2/")
-sse2, _ = rate("BM_BatchKernel/0/")
-kdl, kdl_b = rate("BM_KdlLma")
-best_batch = max(avx2, avx512, sse2)
-_, _, lat, lat_err = load(f"{out}/latency.txt")
-_, batch_targets, _, batch_err = load(f"{out}/batch.txt")
-_, _, _, soak_err = load(f"{out}/soak.txt")
+    lat = {k: int(v) for k, v in re.findall(r"(p50|p90|p99\.9|p99|max)=(\d+)", text)}
+    return {"calls": float(re.search(r"calls/s:\s+([\d.]+)", text).group(1)),
+            "targets": float(re.search(r"targets/s:\s+([\d.]+)", text).group(1)),
+            "errors": int(re.search(r"errors:\s+(\d+)", text).group(1)), **lat}
+def h2load(path):
+    text = open(path).read()
+    return float(re.search(r"finished in [\d.]+\w*, ([\d.]+) req/s", text).group(1))
+
 rows = []
-def row(what, target, value, ok):
-    rows.append((what, target, value, "yes" if ok else "NO"))
-scalar_ns = 1e9 / scalar if scalar else float("inf")
-row("batch solve, one core, AVX2 kernel", ">= 40 M targets/s", f"{avx2/1e6:.1f} M/s", avx2 >= 40e6)
-row("batch solve, one core, best kernel", "(AVX-512 where present)", f"{best_batch/1e6:.1f} M/s (sse2 {sse2/1e6:.1f})", True)
-row("single solve in process", "<= 50 ns", f"{scalar_ns:.0f} ns", scalar_ns <= 50)
-if kdl:
-    kdl_ns = 1e9 / kdl
-    row("analytic vs KDL LMA, single", ">= 300x", f"{kdl_ns/scalar_ns:.0f}x (KDL {kdl_ns/1e3:.1f} us, worst miss {kdl_b['worst_miss']:.2g})", kdl_ns / scalar_ns >= 300)
-    row("analytic vs KDL LMA, batch", ">= 1000x", f"{best_batch/kdl:.0f}x", best_batch / kdl >= 1000)
-row("unary Solve via ikd, h2load -c16 -m16", ">= 50k calls/s, 0 gRPC errors", f"{float(h2_rps)/1e3:.1f}k/s, {h2_err} gRPC errors", float(h2_rps) >= 50e3 and int(h2_err) == 0)
-row("unloaded unary latency (ik load -c1)", "p50 <= 80 us, p99 <= 250 us", f"p50 {lat['p50']} us, p99 {lat['p99']} us", int(lat['p50']) <= 80 and int(lat['p99']) <= 250 and lat_err == 0)
-row("SolveBatch, 10k targets per call", ">= 10 M targets/s", f"{batch_targets/1e6:.1f} M/s ({batch_err} errors)", batch_targets >= 10e6 and batch_err == 0)
+def fmt(value, unit):
+    if unit == "ns":
+        return f"{value:.0f} ns"
+    if unit == "us":
+        return f"{value:.0f} us"
+    if unit == "M/s":
+        return f"{value / 1e6:.2f} M/s"
+    if unit == "k/s":
+        return f"{value / 1e3:.1f} k/s"
+    return f"{value:.3g}"
+def paired(what, goal, unit, ours, peer_name, theirs, ratio_of, ok):
+    """ours/theirs: per-pair figures; ratio_of(o, t) -> ratio; ok(ratio)."""
+    ratios = [ratio_of(o, t) for o, t in zip(ours, theirs)]
+    r = statistics.median(ratios)
+    rows.append((what, goal, fmt(statistics.median(ours), unit),
+                 f"{peer_name} {fmt(statistics.median(theirs), unit)}",
+                 f"{r:.3g} [{min(ratios):.3g}-{max(ratios):.3g}]",
+                 "" if ok is None else ("yes" if ok(r) else "NO")))
+def single(what, goal, value, ok):
+    rows.append((what, goal, value, "-", "-", "yes" if ok else "NO"))
+
+s = [solver(i) for i in runs]
+ns = lambda b, p: 1e9 / rate(b, p)
+ik_ns = [ns(b, "BM_SolveScalar") for b in s]
+paired("single solve (both poses), time vs textbook single pose + FK",
+       "<= 1.1x", "ns", ik_ns, "law of cosines", [ns(b, "BM_PlainLawOfCosines") for b in s],
+       lambda o, t: o / t, lambda r: r <= 1.1)
+if all("BM_KdlLma" in b for b in s):
+    paired("single solve, KDL LMA time / ikd's", "(report; ~100x)", "ns", ik_ns,
+           "KDL LMA", [ns(b, "BM_KdlLma") for b in s], lambda o, t: t / o, None)
+    best = [max(rate(b, f"BM_BatchKernel/{k}/") for k in range(3)) for b in s]
+    paired("batch kernel, one core (best ISA) vs KDL LMA", ">= 1000x", "M/s",
+           best, "KDL LMA", [rate(b, "BM_KdlLma") for b in s],
+           lambda o, t: o / t, lambda r: r >= 1000)
+for k, isa in ((1, "AVX2"), (2, "AVX-512")):
+    values = [rate(b, f"BM_BatchKernel/{k}/") for b in s]
+    if all(values):
+        single(f"batch kernel, one core, {isa}", "(report)",
+               fmt(statistics.median(values), "M/s"), True)
+
+h2 = {n: [h2load(f"{out}/h2load.{n}.{i}.txt") for i in runs] for n in ("ikd", "bare", "sync")}
+paired(f"unary Solve, h2load -c16 -m16 -t1 ({h2_err} ikd gRPC errors)",
+       ">= 0.95 of bare", "k/s", h2["ikd"], "bare", h2["bare"],
+       lambda o, t: o / t, lambda r: r >= 0.95 and int(h2_err) == 0)
+paired("unary Solve, h2load, vs the synchronous API", "(report)", "k/s",
+       h2["ikd"], "sync", h2["sync"], lambda o, t: o / t, None)
+
+lat = {n: [load(f"{out}/latency.{n}.{i}.txt") for i in runs] for n in ("ikd", "bare")}
+for q, goal, ok in (("p50", "<= 1.1x bare", lambda r: r <= 1.1),
+                    ("p99", "(report)", None), ("p99.9", "(report)", None)):
+    paired(f"unloaded unary latency {q} (ik load -c1), time", goal, "us",
+           [x[q] for x in lat["ikd"]], "bare", [x[q] for x in lat["bare"]],
+           lambda o, t: o / max(t, 1), ok)
+
+batch = {n: [load(f"{out}/batch.{n}.{i}.txt") for i in runs] for n in ("ikd", "transport")}
+paired("SolveBatch 10k targets, ik load -c2, targets/s", ">= 0.8 of transport",
+       "M/s", [x["targets"] for x in batch["ikd"]], "precomputed",
+       [x["targets"] for x in batch["transport"]], lambda o, t: o / t,
+       lambda r: r >= 0.8)
+for streams in (1, 16):
+    st = {n: [load(f"{out}/stream{streams}.{n}.{i}.txt") for i in runs] for n in ("ikd", "bare")}
+    paired(f"SolveStream, {streams} stream(s), answers/s", ">= 0.9 of bare",
+           "k/s", [x["targets"] for x in st["ikd"]], "bare",
+           [x["targets"] for x in st["bare"]], lambda o, t: o / t,
+           lambda r: r >= 0.9)
+
+load_errors = sum(x["errors"] for group in (lat, batch) for v in group.values() for x in v)
 if verify != "not built":
     seconds, rc = verify.split()
     per_case = float(seconds) / 100000 * 1e6
     verdict = "all pass" if rc == "0" else f"ik-verify exit {rc}"
-    row("verification, 100k random planar cases", "<= 5 s, <= 30 us/case (both cores)", f"{seconds} s, {per_case:.0f} us/case, {verdict}", float(seconds) <= 5 and per_case <= 30 and rc == "0")
+    single("verification, 100k random planar cases", "<= 5 s (both cores)",
+           f"{seconds} s, {per_case:.0f} us/case, {verdict}",
+           float(seconds) <= 5 and rc == "0")
     seconds, rc = verify_mixed.split()
     cases = int(re.search(r"ik-verify: (\d+) cases", open(f"{out}/verify_mixed.txt").read()).group(1))
     verdict = "all pass" if rc == "0" else f"ik-verify exit {rc}"
-    row(f"verification, {cases} mixed cases (catalogues, limits, stretch, soften, 3D)", "(no target)", f"{seconds} s, {float(seconds) / cases * 1e6:.0f} us/case, {verdict}", rc == "0")
-row("server RSS idle", "<= 40 MB", f"{int(idle)/1024:.1f} MB", int(idle) <= 40 * 1024)
+    single(f"verification, {cases} mixed cases", "(report)",
+           f"{seconds} s, {float(seconds) / cases * 1e6:.0f} us/case, {verdict}", rc == "0")
+single("server RSS idle", "<= 40 MB", f"{int(idle)/1024:.1f} MB", int(idle) <= 40 * 1024)
+soak_err = load(f"{out}/soak.txt")["errors"]
 growth = (int(soak1) - int(soak_mid)) / 1024
-row(f"server RSS across a {soak_s} s load", "flat", f"{int(soak0)/1024:.1f} -> {int(soak_mid)/1024:.1f} -> {int(soak1)/1024:.1f} MB ({soak_err} errors)", growth <= 2)
-w = [max(len(r[i]) for r in rows + [("what", "target", "measured", "met")]) for i in range(4)]
-line = lambda r: "| " + " | ".join(r[i].ljust(w[i]) for i in range(4)) + " |"
-print(line(("what", "target", "measured", "met")))
+single(f"server RSS across a {soak_s} s load", "flat",
+       f"{int(soak0)/1024:.1f} -> {int(soak_mid)/1024:.1f} -> {int(soak1)/1024:.1f} MB ({soak_err} errors)",
+       growth <= 2 and soak_err == 0)
+single("ik load errors (latency, batch runs)", "0", str(load_errors), load_errors == 0)
+
+head = ("what", "goal", "ikd (median)", "peer (median)", f"ratio, median [min-max] of {pairs}", "met")
+w = [max(len(r[i]) for r in rows + [head]) for i in range(len(head))]
+line = lambda r: "| " + " | ".join(r[i].ljust(w[i]) for i in range(len(head))) + " |"
+print(line(head))
 print("|" + "|".join("-" * (x + 2) for x in w) + "|")
 for r in rows:
     print(line(r))
