@@ -10,7 +10,7 @@
 # server memory idle and across a soak, which have absolute goals. Prints one
 # table, every figure beside its goal.
 #
-#   scripts/bench.sh                       # ~5 minutes after the build
+#   scripts/bench.sh                       # ~7 minutes after the build
 #   BENCH_PAIRS=7 BENCH_SOAK_SECONDS=10 scripts/bench.sh
 #
 # Servers bind to 127.0.0.1 only; every load is bounded in count and time.
