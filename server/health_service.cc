@@ -14,8 +14,8 @@ using grpc::health::v1::HealthCheckResponse;
 class HealthService::WatchReactor final
     : public grpc::ServerWriteReactor<HealthCheckResponse> {
  public:
-  WatchReactor(HealthService* service, std::string name)
-      : service_(service), name_(std::move(name)) {}
+  WatchReactor(HealthService* service, std::string name, CallTracker* calls)
+      : tracked_(calls), service_(service), name_(std::move(name)) {}
 
   const std::string& name() const { return name_; }
 
@@ -82,6 +82,8 @@ class HealthService::WatchReactor final
     Finish(status);
   }
 
+  // First, so that the call counts as live until everything else is gone.
+  const CallTracker::Scope tracked_;
   HealthService* const service_;
   const std::string name_;
   std::mutex mutex_;
@@ -92,7 +94,9 @@ class HealthService::WatchReactor final
   bool finished_ = false;
 };
 
-HealthService::HealthService(const std::vector<std::string>& services) {
+HealthService::HealthService(const std::vector<std::string>& services,
+                             CallTracker* calls)
+    : calls_(calls) {
   for (const std::string& name : services) {
     statuses_[name] = HealthCheckResponse::SERVING;
   }
@@ -116,7 +120,7 @@ void HealthService::EndWatches() {
 grpc::ServerUnaryReactor* HealthService::Check(
     grpc::CallbackServerContext* context, const HealthCheckRequest* request,
     HealthCheckResponse* response) {
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  grpc::ServerUnaryReactor* reactor = new TrackedUnaryReactor(calls_);
   std::lock_guard<std::mutex> lock(mutex_);
   const auto it = statuses_.find(request->service());
   if (it == statuses_.end()) {
@@ -131,7 +135,7 @@ grpc::ServerUnaryReactor* HealthService::Check(
 
 grpc::ServerWriteReactor<HealthCheckResponse>* HealthService::Watch(
     grpc::CallbackServerContext* context, const HealthCheckRequest* request) {
-  auto* watch = new WatchReactor(this, request->service());
+  auto* watch = new WatchReactor(this, request->service(), calls_);
   std::lock_guard<std::mutex> lock(mutex_);
   watches_.insert(watch);
   // A watch opened once the drain is over still gets NOT_SERVING first.

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "server/call_tracker.h"
 
 namespace ik::server {
 
@@ -24,8 +25,11 @@ namespace ik::server {
 class HealthService final : public grpc::health::v1::Health::CallbackService {
  public:
   // `services` are known and SERVING; any other name is unknown (Check:
-  // NOT_FOUND "service name unknown"; Watch: SERVICE_UNKNOWN).
-  explicit HealthService(const std::vector<std::string>& services);
+  // NOT_FOUND "service name unknown"; Watch: SERVICE_UNKNOWN). Every call is
+  // counted in `calls` (borrowed; null counts nothing) until gRPC is done
+  // with it, for the drain.
+  explicit HealthService(const std::vector<std::string>& services,
+                         CallTracker* calls = nullptr);
 
   // Sets every known service's status and tells their watchers. A watcher
   // that reads slower than the status changes gets the latest status.
@@ -57,6 +61,7 @@ class HealthService final : public grpc::health::v1::Health::CallbackService {
       statuses_;
   std::set<WatchReactor*> watches_;
   bool ended_ = false;
+  CallTracker* const calls_;
 };
 
 }  // namespace ik::server

@@ -18,8 +18,8 @@
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/resource_quota.h"
 #include "grpcpp/server_builder.h"
-#include "grpcpp/support/server_interceptor.h"
 #include "prometheus/registry.h"
+#include "server/call_tracker.h"
 #include "server/connection_limiter.h"
 #include "server/grpc_listener.h"
 #include "server/health_service.h"
@@ -69,47 +69,6 @@ GrpcListener::Options ListenerOptions(const ServerOptions& options,
       MemoryGuardBytes(options.max_memory_mb, options.max_batch, threads);
   return listener;
 }
-
-// Counts the calls gRPC has handed to ikd, of every service, and those not
-// yet done: a call is done once its status has been handed to the transport,
-// which is later than ikd's handlers finishing it.
-struct CallTracker {
-  std::atomic<std::uint64_t> started{0};
-  std::atomic<std::int64_t> live{0};
-};
-
-// Exists exactly as long as its call: gRPC creates one per call and deletes
-// it with the call.
-class CallTrackingInterceptor final : public grpc::experimental::Interceptor {
- public:
-  explicit CallTrackingInterceptor(CallTracker* tracker) : tracker_(tracker) {
-    tracker_->started.fetch_add(1, std::memory_order_relaxed);
-    tracker_->live.fetch_add(1, std::memory_order_acq_rel);
-  }
-  ~CallTrackingInterceptor() override {
-    tracker_->live.fetch_sub(1, std::memory_order_acq_rel);
-  }
-  void Intercept(
-      grpc::experimental::InterceptorBatchMethods* methods) override {
-    methods->Proceed();
-  }
-
- private:
-  CallTracker* const tracker_;
-};
-
-class CallTrackingFactory final
-    : public grpc::experimental::ServerInterceptorFactoryInterface {
- public:
-  explicit CallTrackingFactory(CallTracker* tracker) : tracker_(tracker) {}
-  grpc::experimental::Interceptor* CreateServerInterceptor(
-      grpc::experimental::ServerRpcInfo* info) override {
-    return new CallTrackingInterceptor(tracker_);
-  }
-
- private:
-  CallTracker* const tracker_;
-};
 
 }  // namespace
 
@@ -177,8 +136,8 @@ void IkdServer::State::MakeService(const ServerOptions& options,
     verifier = std::make_unique<ShadowVerifier>(verifier_options, *registry);
   }
   service = std::make_unique<IkService>(
-      IkService::Options{.max_batch = options.max_batch}, *metrics, *pool,
-      verifier.get());
+      IkService::Options{.max_batch = options.max_batch, .calls = &calls},
+      *metrics, *pool, verifier.get());
 }
 
 absl::StatusOr<int> IkdServer::State::StartGrpc(
@@ -189,7 +148,7 @@ absl::StatusOr<int> IkdServer::State::StartGrpc(
   // name.
   grpc::EnableDefaultHealthCheckService(false);
   health = std::make_unique<HealthService>(
-      std::vector<std::string>{"", kServiceName});
+      std::vector<std::string>{"", kServiceName}, &calls);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int selected_port = 0;
@@ -205,11 +164,6 @@ absl::StatusOr<int> IkdServer::State::StartGrpc(
   ConfigureTransport(options, &quota, &builder);
   builder.RegisterService(service.get());
   builder.RegisterService(health.get());
-  std::vector<
-      std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>>
-      interceptors;
-  interceptors.push_back(std::make_unique<CallTrackingFactory>(&calls));
-  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   server = builder.BuildAndStart();
   if (server == nullptr || selected_port == 0) {
     return absl::UnavailableError(
@@ -299,10 +253,10 @@ void IkdServer::Shutdown() {
   // the client has seen the GOAWAY) with CANCELLED, which clients do not
   // retry. So the drain lasts until no ik.v1 call is in flight and none has
   // arrived for a while (clients were told UNAVAILABLE), or the deadline.
-  std::uint64_t started = state_->calls.started.load();
+  std::uint64_t started = state_->calls.started();
   auto quiet_since = Clock::now();
   while (Clock::now() < give_up) {
-    const std::uint64_t now_started = state_->calls.started.load();
+    const std::uint64_t now_started = state_->calls.started();
     if (now_started != started || state_->metrics->calls_in_flight() > 0) {
       started = now_started;
       quiet_since = Clock::now();
@@ -319,7 +273,7 @@ void IkdServer::Shutdown() {
   // HTTP calls are answered by now (the drain waited for calls_in_flight);
   // close the gateway's listener and its keep-alive connections.
   if (state_->gateway != nullptr) state_->gateway->Stop();
-  while (state_->calls.live.load() > 0 && Clock::now() < give_up) {
+  while (state_->calls.live() > 0 && Clock::now() < give_up) {
     std::this_thread::sleep_for(kDrainPollInterval);
   }
   if (state_->grpc_listener != nullptr) state_->grpc_listener->Stop();
