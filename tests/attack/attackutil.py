@@ -201,6 +201,42 @@ def rss_mib(pid):
     return -1.0
 
 
+class RssSampler:
+    """Peak RSS of `pid` (MiB), sampled every 50 ms on a thread; `history`
+    keeps one (seconds since start, MiB) sample a second for the output."""
+
+    def __init__(self, pid):
+        self.pid = pid
+        self.peak = rss_mib(pid)
+        self.history = []
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def _run(self):
+        start = time.monotonic()
+        next_history = start
+        while not self._stop.wait(0.05):
+            rss = rss_mib(self.pid)
+            self.peak = max(self.peak, rss)
+            now = time.monotonic()
+            if now >= next_history:
+                self.history.append((now - start, rss))
+                next_history += 1.0
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join(5)
+
+    def summary(self, every_seconds=2):
+        """"0s:21 2s:30 ..." (MiB), every `every_seconds` of history."""
+        return " ".join(f"{t:.0f}s:{rss:.0f}" for t, rss in
+                        self.history[::every_seconds])
+
+
 def open_fds(pid):
     return len(os.listdir(f"/proc/{pid}/fd"))
 
@@ -274,12 +310,15 @@ def rapid_reset(source_ips, address, seconds, max_streams=2_000_000,
     return sent, connections
 
 
-def run_attackers(target, argument_lists, **kwargs):
+def run_attackers(target, argument_lists, niceness=0, **kwargs):
     """Runs target(*arguments, **kwargs) for each of `argument_lists` in
     child processes at once (Python threads would share one core); returns
-    their results."""
+    their results. `niceness` > 0 lowers the children's CPU priority (see
+    edge_proxy_test.py)."""
     import multiprocessing
-    with multiprocessing.get_context("fork").Pool(len(argument_lists)) as pool:
+    with multiprocessing.get_context("fork").Pool(
+            len(argument_lists), initializer=os.nice,
+            initargs=(niceness,)) as pool:
         results = [pool.apply_async(target, arguments, kwargs)
                    for arguments in argument_lists]
         return [r.get(timeout=600) for r in results]

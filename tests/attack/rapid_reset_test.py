@@ -14,7 +14,6 @@ from 127.0.0.1 keeps getting a normal Solve within 1 s, RSS stays within
 
 import os
 import sys
-import threading
 import time
 import unittest
 
@@ -24,28 +23,6 @@ from attackutil import ecoutil  # noqa: E402
 
 # Seconds each attack lasts.
 ATTACK_SECONDS = float(os.environ.get("IK_ATTACK_SECONDS", "10"))
-
-
-class RssSampler:
-    """Peak RSS of `pid` (MiB), sampled every 50 ms on a thread."""
-
-    def __init__(self, pid):
-        self.pid = pid
-        self.peak = au.rss_mib(pid)
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, daemon=True)
-
-    def _run(self):
-        while not self._stop.wait(0.05):
-            self.peak = max(self.peak, au.rss_mib(self.pid))
-
-    def __enter__(self):
-        self._thread.start()
-        return self
-
-    def __exit__(self, *exc):
-        self._stop.set()
-        self._thread.join(5)
 
 
 class RapidResetTest(unittest.TestCase):
@@ -60,7 +37,7 @@ class RapidResetTest(unittest.TestCase):
             addresses = [[au.attacker_address(p * connections_each + c)
                           for c in range(connections_each)]
                          for p in range(processes)]
-            with RssSampler(pid) as rss, \
+            with au.RssSampler(pid) as rss, \
                     au.Prober(ikd.grpc_address, fresh=False) as prober:
                 results = au.run_attackers(
                     au.rapid_reset,

@@ -11,6 +11,7 @@ when a tool cannot be installed; the reason is printed).
 
 import os
 import re
+import shutil
 import signal
 import socket
 import subprocess
@@ -195,6 +196,21 @@ def generate_python_stubs(out_dir, protos, proto_root):
     ik_client.generate_stubs(out_dir, protos=protos, proto_root=proto_root)
     if out_dir not in sys.path:
         sys.path.insert(0, out_dir)
+
+
+def generate_reflection_stubs(out_dir):
+    """Python stubs of gRPC's reflection service (v1alpha, what gRPC 1.51
+    serves) into out_dir, importable as ik_test_reflection.reflection_pb2
+    and reflection_pb2_grpc. Python's `grpc` package is grpcio's own, so
+    stubs generated as grpc/reflection/... could not be imported: the
+    committed proto is compiled under that name instead (the package, and so
+    the service name on the wire, is unchanged)."""
+    src = os.path.join(out_dir, "src", "ik_test_reflection")
+    os.makedirs(src)
+    shutil.copy(source("tests", "protos", "grpc", "reflection", "v1alpha",
+                       "reflection.proto"), src)
+    generate_python_stubs(out_dir, ["ik_test_reflection/reflection.proto"],
+                          os.path.dirname(src))
 
 
 def require_module(module, package):

@@ -9,7 +9,6 @@ import csv
 import io
 import json
 import os
-import shutil
 import sys
 import unittest
 
@@ -51,17 +50,7 @@ class PythonClientTest(unittest.TestCase):
         cls.stubs = cls.tmp.name
         ecoutil.generate_python_stubs(cls.stubs, ["ik/v1/ik.proto"],
                                       ecoutil.source("proto"))
-        # Python's `grpc` package is grpcio's own, so stubs generated as
-        # grpc/reflection/... could not be imported: the committed proto is
-        # compiled as ik_test_reflection/reflection.proto instead (the
-        # package, and so the service name on the wire, is unchanged).
-        src = os.path.join(cls.stubs, "src", "ik_test_reflection")
-        os.makedirs(src)
-        shutil.copy(ecoutil.source("tests", "protos", "grpc", "reflection",
-                                   "v1alpha", "reflection.proto"), src)
-        ecoutil.generate_python_stubs(
-            cls.stubs, ["ik_test_reflection/reflection.proto"],
-            os.path.dirname(src))
+        ecoutil.generate_reflection_stubs(cls.stubs)
         cls.ikd = ecoutil.Ikd()
 
     @classmethod
