@@ -185,6 +185,9 @@ if(IK_SANITIZE STREQUAL "")
   ik_attack_test(connection_flood connection_flood_test.py)
   ik_attack_test(rapid_reset rapid_reset_test.py)
   ik_attack_test(header_bomb header_bomb_test.py)
+  # HAProxy (docker/edge/haproxy.cfg) in front of ikd, the rapid reset
+  # attack through it.
+  ik_attack_test(edge_proxy edge_proxy_test.py)
 endif()
 # --- end of attack tests -----------------------------------------------------
 
