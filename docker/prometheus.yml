@@ -15,6 +15,13 @@ scrape_configs:
         port: 9464
         refresh_interval: 5s
 
+  # The edge proxy's own counters (HAProxy's exporter: haproxy_frontend_*,
+  # haproxy_backend_*, haproxy_server_*).
+  - job_name: edge
+    metrics_path: /metrics
+    static_configs:
+      - targets: ["edge:8404"]
+
   - job_name: prometheus
     static_configs:
       - targets: ["localhost:9090"]

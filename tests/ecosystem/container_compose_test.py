@@ -1,11 +1,13 @@
-"""docker/compose.yaml's ikd service, three replicas for real (label
-container).
+"""docker/compose.yaml's ikd service, three replicas for real, behind its
+edge proxy (label container).
 
-`docker-compose up --no-build --scale ikd=3 ikd` from the locally built image
-(container_image_test.py builds it; built here when missing), then the
-compose file's own `load` service (`ik load --lb round_robin` through the
-compose DNS name dns:///ikd:50051) runs a bounded load, and each replica's
-/metrics, read from inside the replica, shows it served part of it.
+`docker-compose up --no-build --scale ikd=3 ikd edge` from the locally built
+images (container_image_test.py builds ikd's, built here when missing; the
+edge image is built here each time, from the layer cache when unchanged),
+with the edge's gRPC port published on a free host port (IKD_EDGE_PORT).
+Then `ik solve` and a bounded `ik load` from the host go through that port,
+the edge finds every replica through Docker's DNS, and each replica's
+/metrics, read from inside the replica, shows it served part of the load.
 Prometheus and Grafana images cannot be pulled here; their configuration is
 checked offline by deploy_config_test.py and dashboard_test.py.
 """
@@ -21,6 +23,8 @@ import ecoutil
 REPLICAS = 3
 LOAD_CALLS = 3000
 HEALTHY_TIMEOUT_SECONDS = 90
+# The edge re-resolves `ikd` every few seconds (haproxy.cfg's resolvers).
+EDGE_SEES_REPLICAS_TIMEOUT_SECONDS = 30
 COMPOSE_FILE = ecoutil.source("docker", "compose.yaml")
 
 
@@ -28,21 +32,24 @@ class ComposeReplicasTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.engine = docker_engine.Engine().start()
-        # A project name of our own, so a user's compose project is left
-        # alone.
+        # A project name and host port of our own, so a user's compose
+        # project (and its 127.0.0.1:50051) is left alone.
         cls.project = f"iktest{os.getpid()}"
+        cls.edge_address = f"127.0.0.1:{ecoutil.free_port()}"
         try:
             if not docker_engine.image_exists(docker_engine.IMAGE):
                 docker_engine.log(f"{docker_engine.IMAGE} missing: building")
                 docker_engine.build_image()
+            docker_engine.build_edge_image()
             cls.compose("up", "-d", "--no-build", "--scale",
-                        f"ikd={REPLICAS}", "ikd", timeout=300)
+                        f"ikd={REPLICAS}", "ikd", "edge", timeout=300)
             cls.replicas = cls.compose("ps", "-q", "ikd").stdout.split()
+            (cls.edge,) = cls.compose("ps", "-q", "edge").stdout.split()
             start = time.monotonic()
-            for replica in cls.replicas:
-                docker_engine.wait_healthy(replica, HEALTHY_TIMEOUT_SECONDS)
-            docker_engine.log(f"{len(cls.replicas)} replicas healthy in "
-                              f"{time.monotonic() - start:.1f} s")
+            for container in cls.replicas + [cls.edge]:
+                docker_engine.wait_healthy(container, HEALTHY_TIMEOUT_SECONDS)
+            docker_engine.log(f"{len(cls.replicas)} replicas and the edge "
+                              f"healthy in {time.monotonic() - start:.1f} s")
         except BaseException:
             cls.tearDownClass()
             raise
@@ -55,7 +62,9 @@ class ComposeReplicasTest(unittest.TestCase):
 
     @classmethod
     def compose(cls, *args, check=True, timeout=120):
-        return ecoutil.run(["docker-compose", "-f", COMPOSE_FILE, "-p",
+        env_port = cls.edge_address.rsplit(":", 1)[1]
+        return ecoutil.run(["env", f"IKD_EDGE_PORT={env_port}",
+                            "docker-compose", "-f", COMPOSE_FILE, "-p",
                             cls.project, *args], timeout=timeout, check=check)
 
     def solves_per_replica(self):
@@ -63,26 +72,44 @@ class ComposeReplicasTest(unittest.TestCase):
                                    "ik_rpc_requests_total", method="solve")
                 for replica in self.replicas]
 
-    def test_round_robin_load_reaches_every_replica(self):
+    def edge_servers_up(self):
+        samples = docker_engine.scrape_inside(self.edge, port=8404)
+        return ecoutil.metric_sum(samples, "haproxy_backend_active_servers",
+                                  proxy="ikd")
+
+    def test_edge_runs_as_its_image_user(self):
+        user = docker_engine.docker("inspect", "--format",
+                                    "{{.Config.User}}", self.edge)
+        self.assertEqual(user.stdout.strip(), "10002:10002")
+
+    def test_load_through_the_edge_reaches_every_replica(self):
         self.assertEqual(len(self.replicas), REPLICAS)
+        self.assertTrue(ecoutil.wait_until(
+            lambda: self.edge_servers_up() == REPLICAS,
+            EDGE_SEES_REPLICAS_TIMEOUT_SECONDS),
+            f"the edge sees {self.edge_servers_up():.0f} replicas")
+        done = ecoutil.run([ecoutil.IK, "solve", "--server",
+                            self.edge_address, "--upper", "104", "--lower",
+                            "185", "--target", "150,160"], timeout=30)
+        self.assertEqual(done.returncode, 0, done.stdout + done.stderr)
         before = self.solves_per_replica()
-        # The compose file's load service, with its --server and --lb, but a
-        # bounded unary run instead of its 60 s batch default.
-        done = self.compose(
-            "--profile", "load", "run", "--rm", "-T", "--no-deps", "load", "load",
-            "--server", "dns:///ikd:50051", "--lb", "round_robin",
-            "--rpc", "solve", "--concurrency", "3", "--max-calls",
-            str(LOAD_CALLS), "--duration", "30s", timeout=120, check=False)
+        # One client, one connection to the edge: the edge spreads its
+        # calls over the replicas.
+        done = ecoutil.run([ecoutil.IK, "load", "--server", self.edge_address,
+                            "--rpc", "solve", "--concurrency", "3",
+                            "--max-calls", str(LOAD_CALLS), "--duration",
+                            "30s"], timeout=120)
         self.assertEqual(done.returncode, 0, done.stdout + done.stderr)
         calls = re.search(r"^calls:\s+(\d+) \(ok (\d+)\)", done.stdout, re.M)
         self.assertTrue(calls, done.stdout)
         self.assertEqual(int(calls.group(2)), LOAD_CALLS, done.stdout)
         after = self.solves_per_replica()
         served = [a - b for a, b in zip(after, before)]
-        docker_engine.log(f"calls per replica: {served}")
+        docker_engine.log(f"calls per replica through the edge: {served}")
         self.assertEqual(sum(served), LOAD_CALLS)
         for count in served:
-            # round_robin spreads evenly; every replica well above zero.
+            # The edge's roundrobin spreads evenly; every replica well above
+            # zero.
             self.assertGreater(count, LOAD_CALLS / REPLICAS / 3, served)
 
 

@@ -3,9 +3,11 @@
 binaries: docker/prometheus.yml passes `promtool check config`;
 docker/compose.yaml passes `docker-compose config` and scales (no fixed
 ikd host port), its Prometheus discovers every replica and its Grafana is
-provisioned with the dashboard; docker/k8s/*.yaml are well-formed manifests
-(headless Service, gRPC health readiness, round_robin client). Every ikd or
-ik flag these files pass is one the built binary accepts.
+provisioned with the dashboard, and gRPC from the host reaches ikd only
+through the edge proxy (docker/edge); docker/k8s/*.yaml are well-formed
+manifests (headless Service, the edge as a sidecar in front of ikd's
+loopback-only gRPC port, gRPC health readiness, round_robin client). Every
+ikd or ik flag these files pass is one the built binary accepts.
 """
 
 import glob
@@ -50,6 +52,23 @@ def dockerfile_entrypoint():
     with open(os.path.join(DOCKER, "Dockerfile"), encoding="utf-8") as f:
         (line,) = [l for l in f if l.startswith("ENTRYPOINT")]
     return json.loads(line.partition(" ")[2])
+
+
+def flag_value(argv, flag):
+    return argv[argv.index(flag) + 1]
+
+
+# The Dockerfile of each image the deployment files run.
+IMAGE_DOCKERFILES = {"ikd:latest": os.path.join(DOCKER, "Dockerfile"),
+                     "ikd-edge:latest": os.path.join(DOCKER, "edge",
+                                                     "Dockerfile")}
+
+
+def image_uid(image):
+    """The numeric USER of `image`'s Dockerfile."""
+    with open(IMAGE_DOCKERFILES[image], encoding="utf-8") as f:
+        (uid,) = re.findall(r"^USER (\d+)", f.read(), re.M)
+    return uid
 
 
 class PrometheusConfigTest(unittest.TestCase):
@@ -106,7 +125,7 @@ class ComposeTest(unittest.TestCase):
     def test_docker_compose_config_passes(self):
         self.assertEqual(self.config_rc, 0, self.config_output)
         self.assertEqual(set(self.config["services"]),
-                         {"ikd", "prometheus", "grafana", "load"})
+                         {"ikd", "edge", "prometheus", "grafana", "load"})
 
     def test_docker_compose_rejects_a_broken_file(self):
         with ecoutil.temp_dir("ik-compose-") as tmp:
@@ -191,8 +210,31 @@ class ComposeTest(unittest.TestCase):
         command = load["command"]
         self.assertEqual(ecoutil.check_flags(
             flags_of(command), ecoutil.ik_flags(command[0]), "load"), [])
-        self.assertIn("dns:///ikd:50051", command)
-        self.assertEqual(command[command.index("--lb") + 1], "round_robin")
+        # Load goes in through the edge, which balances over the replicas.
+        self.assertEqual(flag_value(command, "--server"), "edge:50051")
+
+    def test_grpc_from_the_host_goes_through_the_edge(self):
+        services = self.config["services"]
+        ikd, edge = services["ikd"], services["edge"]
+        self.assertEqual(os.path.realpath(edge["build"]["context"]),
+                         os.path.realpath(os.path.join(DOCKER, "edge")))
+        self.assertEqual(edge["image"], "ikd-edge:latest")
+        # The edge publishes gRPC on the host's loopback (50051 unless
+        # IKD_EDGE_PORT says otherwise); ikd publishes no gRPC port.
+        self.assertEqual([host_port(p) for p in edge["ports"]],
+                         [("127.0.0.1", os.environ.get("IKD_EDGE_PORT",
+                                                       "50051"))])
+        grpc_port = flag_value(dockerfile_entrypoint(), "--listen")
+        grpc_port = grpc_port.rsplit(":", 1)[1]
+        for port in ikd.get("ports", []):
+            self.assertNotIn(grpc_port, str(port))
+        # ... and reaches ikd's gRPC port by the service name.
+        self.assertEqual(edge["environment"]["EDGE_IKD_ADDRESS"],
+                         f"ikd:{grpc_port}")
+        self.assertIn(grpc_port, ikd["expose"])
+        with open(os.path.join(DOCKER, "edge", "haproxy.cfg"),
+                  encoding="utf-8") as f:
+            self.assertIn('"${EDGE_IKD_ADDRESS}"', f.read())
 
     def test_ikd_runs_with_the_compose_arguments(self):
         # The container's command line (entrypoint + command), on loopback.
@@ -252,41 +294,63 @@ class KubernetesTest(unittest.TestCase):
         self.assertTrue(selector.items() <= labels.items())
         self.assertTrue(deployment["spec"]["selector"]["matchLabels"].items()
                         <= labels.items())
-        (container,) = deployment["spec"]["template"]["spec"]["containers"]
         container_ports = {p["name"]: p["containerPort"]
-                           for p in container["ports"]}
+                           for c in self.containers().values()
+                           for p in c["ports"]}
         self.assertEqual(container_ports,
-                         {"grpc": 50051, "metrics": 9464, "http": 8080})
+                         {"grpc": 50051, "metrics": 9464, "http": 8080,
+                          "edge-metrics": 8404})
+        # The Service's gRPC port is the edge's.
+        self.assertIn("grpc", [p["name"] for p in
+                               self.containers()["edge"]["ports"]])
         for port in service["spec"]["ports"]:
             self.assertIn(port["targetPort"], container_ports)
         (budget,) = self.by_kind["PodDisruptionBudget"]
         self.assertLess(budget["spec"]["minAvailable"],
                         deployment["spec"]["replicas"])
 
+    def containers(self):
+        return {c["name"]: c for c in
+                self.deployment()["spec"]["template"]["spec"]["containers"]}
+
+    def test_edge_sidecar_is_the_way_in(self):
+        ikd, edge = self.containers()["ikd"], self.containers()["edge"]
+        self.assertEqual(ikd["command"][0], "ikd")
+        # ikd's gRPC on the pod's loopback, the edge pointing at it.
+        listen = flag_value(ikd["command"], "--listen")
+        self.assertTrue(listen.startswith("127.0.0.1:"), listen)
+        env = {e["name"]: e["value"] for e in edge["env"]}
+        self.assertEqual(env["EDGE_IKD_ADDRESS"], listen)
+        self.assertEqual(env["EDGE_IKD_SERVERS"], "1")
+        self.assertEqual(edge["image"], "ikd-edge:latest")
+
     def test_probes_use_the_health_service(self):
-        (container,) = self.deployment()["spec"]["template"]["spec"][
-            "containers"]
-        readiness = container["readinessProbe"]["grpc"]
+        ikd, edge = self.containers()["ikd"], self.containers()["edge"]
+        readiness = edge["readinessProbe"]["grpc"]
         self.assertEqual(readiness["port"], 50051)
         self.assertEqual(readiness["service"], "ik.v1.IkService")
-        liveness = container["livenessProbe"]["exec"]["command"]
+        liveness = ikd["livenessProbe"]["exec"]["command"]
         self.assertEqual(liveness[:2], ["ik", "health"])
+        self.assertEqual(flag_value(liveness, "--server"),
+                         flag_value(ikd["command"], "--listen"))
         self.assertEqual(ecoutil.check_flags(
             flags_of(liveness), ecoutil.ik_flags("health"), "livenessProbe"),
             [])
         self.assertEqual(ecoutil.check_flags(
-            flags_of(container["args"]), ecoutil.ikd_flags(), "k8s args"), [])
+            flags_of(ikd["command"][1:] + ikd["args"]), ecoutil.ikd_flags(),
+            "k8s command and args"), [])
 
     def test_runs_as_the_image_user(self):
-        with open(os.path.join(DOCKER, "Dockerfile"), encoding="utf-8") as f:
-            (uid,) = re.findall(r"^USER (\d+)", f.read(), re.M)
         for _, doc in self.docs:
             spec = doc["spec"].get("template", {}).get("spec")
             if not spec:
                 continue
             self.assertTrue(spec["securityContext"]["runAsNonRoot"])
-            self.assertEqual(str(spec["securityContext"]["runAsUser"]), uid)
             for container in spec["containers"]:
+                uid = container.get("securityContext", {}).get(
+                    "runAsUser", spec["securityContext"]["runAsUser"])
+                self.assertEqual(str(uid), image_uid(container["image"]),
+                                 container["name"])
                 self.assertFalse(container["securityContext"]
                                  ["allowPrivilegeEscalation"])
 

@@ -25,6 +25,8 @@ import unittest
 import ecoutil
 
 IMAGE = "ikd:latest"
+# The edge proxy's image (docker/edge/Dockerfile), run by the compose test.
+EDGE_IMAGE = "ikd-edge:latest"
 BASE_IMAGES = ("debian:bookworm", "debian:bookworm-slim")
 DOCKERD_START_TIMEOUT_SECONDS = 60
 DOCKERD_STOP_TIMEOUT_SECONDS = 30
@@ -147,22 +149,35 @@ def ensure_base_images():
 
 def build_image():
     """docker build of docker/Dockerfile as IMAGE; seconds it took."""
+    return _build(ecoutil.source("docker", "Dockerfile"), IMAGE,
+                  ecoutil.source(),
+                  ["--build-arg", f"IKD_VERSION={ecoutil.project_version()}"])
+
+
+def build_edge_image():
+    """docker build of docker/edge/Dockerfile (context docker/edge) as
+    EDGE_IMAGE; seconds it took. Unchanged layers come from the cache, so a
+    rebuild after an edit to haproxy.cfg takes seconds."""
+    return _build(ecoutil.source("docker", "edge", "Dockerfile"), EDGE_IMAGE,
+                  ecoutil.source("docker", "edge"))
+
+
+def _build(dockerfile, tag, context, extra_args=()):
     ensure_base_images()
     start = time.monotonic()
-    log(f"docker build -f docker/Dockerfile -t {IMAGE} (--network host: apt "
-        f"in the build stage reaches the Debian mirror that way)")
+    log(f"docker build -f {os.path.relpath(dockerfile, ecoutil.SOURCE_DIR)} "
+        f"-t {tag} (--network host: apt in the build reaches the Debian "
+        f"mirror that way)")
     done = ecoutil.run(
-        ["docker", "build", "--network", "host", "-f",
-         ecoutil.source("docker", "Dockerfile"), "-t", IMAGE,
-         "--build-arg", f"IKD_VERSION={ecoutil.project_version()}",
-         ecoutil.source()], timeout=BUILD_TIMEOUT_SECONDS)
+        ["docker", "build", "--network", "host", "-f", dockerfile, "-t", tag,
+         *extra_args, context], timeout=BUILD_TIMEOUT_SECONDS)
     if done.returncode != 0:
         raise AssertionError(f"docker build failed:\n{done.stdout[-6000:]}\n"
                              f"{done.stderr[-6000:]}")
     seconds = time.monotonic() - start
     size = docker("image", "inspect", "--format", "{{.Size}}",
-                  IMAGE).stdout.strip()
-    log(f"built {IMAGE} in {seconds:.0f} s, {int(size) / 1e6:.0f} MB")
+                  tag).stdout.strip()
+    log(f"built {tag} in {seconds:.0f} s, {int(size) / 1e6:.0f} MB")
     return seconds
 
 
@@ -193,8 +208,9 @@ def wait_healthy(container, timeout):
 
 
 def scrape_inside(container, port=9464):
-    """/metrics of ikd inside `container`, read from inside it (bash's
-    /dev/tcp on the container's own loopback; the image has no curl)."""
+    """/metrics of ikd (or, on 8404, the edge) inside `container`, read from
+    inside it (bash's /dev/tcp on the container's own loopback; the images
+    have no curl)."""
     script = (f"exec 3<>/dev/tcp/127.0.0.1/{port} && "
               f"printf 'GET /metrics HTTP/1.0\\r\\nHost: x\\r\\n\\r\\n' >&3 "
               f"&& cat <&3")
@@ -203,7 +219,24 @@ def scrape_inside(container, port=9464):
     head, _, body = raw.partition("\n\n")
     if not re.match(r"HTTP/1\.[01] 200 ", head):
         raise AssertionError(f"/metrics in {container}: {head!r}")
+    if re.search(r"^transfer-encoding:\s*chunked", head, re.I | re.M):
+        body = _unchunk(body)
     return ecoutil.parse_metrics(body)
+
+
+def _unchunk(body):
+    """A chunked body (as text, CRLFs read as newlines) without its chunk
+    framing; HAProxy's exporter answers chunked even to HTTP/1.0."""
+    out = []
+    rest = body
+    while rest:
+        size_line, _, rest = rest.partition("\n")
+        size = int(size_line.split(";")[0].strip() or "0", 16)
+        if size == 0:
+            break
+        out.append(rest[:size])
+        rest = rest[size:].lstrip("\n")
+    return "".join(out)
 
 
 def main():
