@@ -13,18 +13,14 @@ LABEL org.opencontainers.image.title="ikd-edge" \
 RUN apt-get update \
  && apt-get install -y --no-install-recommends haproxy \
  && rm -rf /var/lib/apt/lists/*
-COPY haproxy.cfg /etc/haproxy/edge.cfg
+# A fixed non-root UID (ikd's image uses 10001); both ports are above 1024.
+RUN useradd --system --uid 10002 --no-create-home --shell /usr/sbin/nologin ikd-edge
 # The configuration's addresses (see the top of haproxy.cfg): clients on
 # 50051, /healthz and /metrics on 8404, ikd by its compose service name.
 ENV EDGE_GRPC_LISTEN=:50051 \
     EDGE_HEALTH_LISTEN=:8404 \
     EDGE_IKD_ADDRESS=ikd:50051 \
     EDGE_IKD_SERVERS=10
-# A fixed non-root UID (ikd's image uses 10001); both ports are above 1024.
-# The configuration is checked at build time (an unresolvable ikd name is
-# only a warning: servers come up once DNS answers).
-RUN useradd --system --uid 10002 --no-create-home --shell /usr/sbin/nologin ikd-edge \
- && haproxy -c -q -f /etc/haproxy/edge.cfg
 USER 10002:10002
 EXPOSE 50051 8404
 # Healthy while HAProxy answers and sees at least one ikd up (monitor-uri in
@@ -36,3 +32,8 @@ HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
 STOPSIGNAL SIGUSR1
 # -db: foreground, logs to stderr (docker logs).
 ENTRYPOINT ["haproxy", "-db", "-f", "/etc/haproxy/edge.cfg"]
+# Last, so that an edit to it rebuilds this one layer only (on the vfs
+# storage driver every later step would copy the whole image again). The
+# host test (tests/attack/edge_proxy_test.py) runs this file with the same
+# HAProxy.
+COPY haproxy.cfg /etc/haproxy/edge.cfg
