@@ -1,8 +1,10 @@
 #include "solver/batch_kernel.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "gtest/gtest.h"
@@ -150,8 +152,33 @@ TEST(BatchKernelTest, SubnormalLimbStaysFinite) {
   }
 }
 
+// An empty batch touches no output: spans of length 0 into sentinel-filled
+// buffers leave every sentinel in place, with every instruction set.
 TEST(BatchKernelTest, EmptyBatchWritesNothing) {
-  SolveBatchKernel(BestIsa(), {{0, 0}, 1, 1}, {}, {}, {}, {});
+  constexpr int kBuffer = 16;  // wider than any vector
+  constexpr double kSentinel = -12345.0;
+  for (Isa isa : {Isa::kSse2, Isa::kAvx2, Isa::kAvx512}) {
+    if (!IsaSupported(isa)) continue;
+    const std::vector<double> x(kBuffer, 0.5), y(kBuffer, 0.5);
+    std::vector<Outcome> outcome(kBuffer, Outcome::kLimited);
+    std::vector<double> shoulder(kBuffer, kSentinel), elbow(kBuffer, kSentinel),
+        miss(kBuffer, kSentinel), end_x(kBuffer, kSentinel),
+        end_y(kBuffer, kSentinel);
+    SolveBatchKernel(isa, {{0, 0}, 1, 1}, std::span(x).first(0),
+                     std::span(y).first(0), {},
+                     {std::span(outcome).first(0), std::span(shoulder).first(0),
+                      std::span(elbow).first(0), std::span(miss).first(0),
+                      std::span(end_x).first(0), std::span(end_y).first(0)});
+    EXPECT_EQ(std::count(outcome.begin(), outcome.end(), Outcome::kLimited),
+              kBuffer)
+        << IsaName(isa);
+    for (const std::vector<double>* written :
+         {&shoulder, &elbow, &miss, &end_x, &end_y}) {
+      EXPECT_EQ(std::count(written->begin(), written->end(), kSentinel),
+                kBuffer)
+          << IsaName(isa);
+    }
+  }
 }
 
 }  // namespace

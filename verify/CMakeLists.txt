@@ -1,62 +1,36 @@
 # The independent verifier of the analytic solver: Ceres numerical IK, its own
 # forward kinematics and geometry. ik_verify shares no code with ik_solver and
-# must never link it (nor gRPC); only the ik-verify runner's --in-process mode
-# and the tests link the solver, to produce answers to check.
+# must never link it (nor gRPC, nor the API's messages); what feeds it answers
+# lives in verify_suite/.
+#
+# The library is every non-test source of this folder (globbed, so a new file
+# cannot be left out of it), and independence_test reads the same set: a
+# solver, server, gRPC or suite include in any of them fails it.
 find_package(Ceres REQUIRED)
 find_package(absl CONFIG REQUIRED)
 
-add_library(ik_verify types.cc geometry.cc numerical_ik.cc verifier.cc
-            verifier_extensions.cc verifier3.cc
-            cases.cc logging.cc)
+file(GLOB ik_verify_sources CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+list(FILTER ik_verify_sources EXCLUDE REGEX "_test\\.cc$")
+add_library(ik_verify ${ik_verify_sources})
 add_library(ik::verify ALIAS ik_verify)
 target_include_directories(ik_verify PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ik_verify
-  PUBLIC Ceres::ceres absl::status absl::statusor absl::strings
-         nlohmann_json::nlohmann_json)
-
-# Conversions between the API's messages and the verifier's types.
-add_library(ik_verify_proto proto_convert.cc)
-target_link_libraries(ik_verify_proto PUBLIC ik::verify ik::proto)
-
-# Live shadow verification inside ikd (server/shadow_verifier.h); linked by
-# the server, defined here so server/CMakeLists.txt stays the server's.
-add_library(ik_shadow_verifier ${PROJECT_SOURCE_DIR}/server/shadow_verifier.cc)
-target_link_libraries(ik_shadow_verifier
-  PUBLIC ik_verify_proto prometheus-cpp::core Threads::Threads)
-
-# The suite runner and its parts (answer sources, outputs). The in-process
-# source links the solver: it produces the answers to check.
-add_library(ik_verify_suite suite.cc report_writer.cc)
-target_link_libraries(ik_verify_suite
-  PUBLIC ik_verify_proto ik::solver gRPC::grpc++ Threads::Threads)
-add_executable(ik-verify ik_verify_main.cc)
-target_link_libraries(ik-verify PRIVATE ik_verify_suite ik::version CLI11::CLI11)
+  PUBLIC Ceres::ceres absl::status absl::statusor absl::strings)
 
 if(IK_BUILD_TESTS)
+  # Reads this folder's sources; links nothing of the project.
+  ik_test(independence_test SOURCES independence_test.cc)
+  target_compile_definitions(independence_test
+    PRIVATE IK_VERIFY_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  # The verifier's tests check the analytic solver's answers (AnalyticClaim),
+  # so they link the suite's in-process source; the library never does.
   ik_test(verifier_test SOURCES verifier_test.cc LIBS ik_verify_suite)
-  # The independence test reads the library's sources.
-  target_compile_definitions(verifier_test
-    PRIVATE IK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   ik_test(verifier_fault_test SOURCES verifier_fault_test.cc
           LIBS ik_verify_suite)
-  ik_test(verifier_extensions_test SOURCES verifier_extensions_test.cc
+  ik_test(reach_shaping_checks_test SOURCES reach_shaping_checks_test.cc
           LIBS ik_verify_suite)
-  ik_test(verifier3_test SOURCES verifier3_test.cc LIBS ik_verify_suite)
-  ik_test(cases_test SOURCES cases_test.cc LIBS ik::verify)
-  ik_test(shadow_verifier_test
-          SOURCES ${PROJECT_SOURCE_DIR}/server/shadow_verifier_test.cc
-          LIBS ik_shadow_verifier ik_verify_suite)
-  # Its producers and worker race by design: scripts/test.sh runs it under
-  # TSan with the other concurrency tests.
-  if(COMMAND ik_label_tests)
-    ik_label_tests(concurrency shadow_verifier_test)
-  endif()
-endif()
-
-# Per-case cost of the verifier; a benchmark, not a test (run it by hand).
-find_package(benchmark CONFIG QUIET)
-if(benchmark_FOUND)
-  add_executable(verify_benchmark verify_benchmark.cc)
-  target_link_libraries(verify_benchmark PRIVATE ik_verify_suite
-                        benchmark::benchmark)
+  ik_test(verifier_3d_test SOURCES verifier_3d_test.cc LIBS ik_verify_cases)
+  ik_label_tests(verify independence_test verifier_test verifier_fault_test
+                 reach_shaping_checks_test verifier_3d_test)
 endif()

@@ -150,11 +150,11 @@ absl::Status ValidateCase(const Case& c) {
     if (!Bounded(value)) return bad(name, value);
   }
   if (c.tolerance < 0.0) return bad("tolerance", c.tolerance);
-  return ValidateExtensions(c.limits, c.stretch, c.soften);
+  return ValidateReachShaping(c.limits, c.stretch, c.soften);
 }
 
-absl::Status ValidateExtensions(const std::optional<JointLimits>& limits,
-                                const StretchSpec& stretch, double soften) {
+absl::Status ValidateReachShaping(const std::optional<JointLimits>& limits,
+                                  const StretchSpec& stretch, double soften) {
   const auto bad = [](std::string_view field, double value,
                       std::string_view why) {
     return absl::InvalidArgumentError(text::Cat(field, " = ", value, " ", why));

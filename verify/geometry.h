@@ -78,6 +78,8 @@ enum class EdgeClass {
   kTargetAtRoot,       // d <= tol
 };
 inline constexpr int kNumEdgeClasses = 6;
+static_assert(static_cast<int>(EdgeClass::kTargetAtRoot) + 1 == kNumEdgeClasses,
+              "kNumEdgeClasses counts the enumerators of EdgeClass");
 
 // The API's table (first matching row wins: at root, too far, too close,
 // singular, reached; between the two singular rows the nearer boundary wins,
@@ -96,15 +98,15 @@ std::string_view EdgeClassName(EdgeClass edge_class);
 // (0, kMaxMagnitude], finite coordinates, tolerance and reference direction of
 // magnitude <= kMaxMagnitude, tolerance >= 0); INVALID_ARGUMENT naming the
 // first offending field otherwise.
-// Also rejects invalid limits, stretch and soften (ValidateExtensions).
+// Also rejects invalid limits, stretch and soften (ValidateReachShaping).
 absl::Status ValidateCase(const Case& c);
 
 // OK when the optional features meet the API's preconditions: each limit
 // finite in [-pi, pi] with min <= max; max_ratio finite and >= 1 when stretch
 // is enabled; soften in [0, 1] (NaN fails); limits not combined with an
 // enabled stretch or a non-zero soften; stretch not combined with soften.
-absl::Status ValidateExtensions(const std::optional<JointLimits>& limits,
-                                const StretchSpec& stretch, double soften);
+absl::Status ValidateReachShaping(const std::optional<JointLimits>& limits,
+                                  const StretchSpec& stretch, double soften);
 
 }  // namespace ik::verify
 

@@ -221,7 +221,8 @@ NumericalOptimum Minimize(const MinimizeOptions& options, const Case& c,
 // counts as -pi) when given. No polish and no early exit. The returned angles
 // lie in the box (not wrapped).
 //
-// Preconditions: ValidateCase(c) is OK and `box` is valid (ValidateExtensions).
+// Preconditions: ValidateCase(c) is OK and `box` is valid
+// (ValidateReachShaping).
 NumericalOptimum MinimizeInBox(const MinimizeOptions& options, const Case& c,
                                const JointLimits& box, const Pose* claim_start);
 

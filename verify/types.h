@@ -38,7 +38,8 @@ enum class Outcome {
   kTooFar,
   kTooClose,
   kTargetAtRoot,
-  // Joint limits exclude every answer the table above gives (2D only).
+  // Joint limits exclude every answer the API's outcome table gives
+  // (ClassifyGeometry in geometry.h evaluates that table; 2D only).
   kLimited,
 };
 
@@ -112,15 +113,15 @@ struct Vec3 {
   double z = 0.0;
 };
 
-struct Limb3 {
+struct Limb3d {
   Vec3 root;
   double upper_length = 1.0;
   double lower_length = 1.0;
 };
 
 // One Solve3 request.
-struct Case3 {
-  Limb3 limb;
+struct Case3d {
+  Limb3d limb;
   Vec3 target;
   // The elbow lies in the plane through root, target and pole, on its side.
   Vec3 pole;
@@ -131,7 +132,7 @@ struct Case3 {
 };
 
 // One Solve3 answer.
-struct Claim3 {
+struct Claim3d {
   Outcome outcome = Outcome::kUnspecified;
   Vec3 elbow;
   Vec3 end;

@@ -1,6 +1,5 @@
 // Fault injection: the verifier must FAIL every kind of wrong answer, for the
 // right reason (the named check), with both Ceres engines.
-#include <cctype>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -8,11 +7,11 @@
 #include <tuple>
 
 #include "gtest/gtest.h"
-#include "verify/cases.h"
+#include "verify/fault_test_util.h"
 #include "verify/geometry.h"
 #include "verify/logging.h"
-#include "verify/suite.h"
 #include "verify/verifier.h"
+#include "verify_suite/in_process_source.h"
 
 namespace ik::verify {
 namespace {
@@ -195,42 +194,20 @@ class FaultTest : public ::testing::TestWithParam<Param> {
 
 TEST_P(FaultTest, FailsForTheRightReason) {
   const auto& [fault, engine] = GetParam();
-  VerifierOptions options;
-  options.minimize.engine = engine;
+  const VerifierOptions options = fault_test::OptionsFor(engine);
   const Claim right = AnalyticClaim(fault.c);
   // The uncorrupted answer passes, so the failure is the fault's doing.
   const Report before = Verify(options, fault.c, right);
   ASSERT_TRUE(before.passed()) << before.FullReport();
   Claim wrong = right;
   fault.corrupt(fault.c, wrong);
-  const Report after = Verify(options, fault.c, wrong);
-  EXPECT_FALSE(after.passed());
-  EXPECT_TRUE(after.Failed(fault.expected))
-      << "expected check " << CheckName(fault.expected) << ", got "
-      << after.FullReport();
-  for (const Failure& f : after.failures) {
-    EXPECT_FALSE(f.message.empty()) << CheckName(f.check);
-  }
-  // The verdict names the check.
-  EXPECT_NE(after.BriefReport().find(CheckName(fault.expected)),
-            std::string::npos)
-      << after.BriefReport();
+  fault_test::ExpectFailsFor(Verify(options, fault.c, wrong), fault.expected);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Faults, FaultTest,
-    ::testing::Combine(::testing::ValuesIn(Faults()),
-                       ::testing::Values(Engine::kTinySolver,
-                                         Engine::kCeresSolver)),
-    [](const ::testing::TestParamInfo<Param>& info) {
-      std::string name = std::get<0>(info.param).name;
-      for (char& ch : name) {
-        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-      }
-      return name + (std::get<1>(info.param) == Engine::kTinySolver
-                         ? "_tiny_solver"
-                         : "_ceres_solve");
-    });
+INSTANTIATE_TEST_SUITE_P(Faults, FaultTest,
+                         ::testing::Combine(::testing::ValuesIn(Faults()),
+                                            fault_test::BothEngines()),
+                         fault_test::FaultAndEngineName());
 
 // A batch answer carries no elbow or other pose: those checks do not apply,
 // the others do.

@@ -1,23 +1,23 @@
 // The verifier passes the analytic solver's answers for the whole catalogue
 // and for 10,000 random cases, derives outcomes and edge classes as the API
-// defines them, never throws, stays quiet, and shares no code with the
-// solver.
+// defines them, never throws and stays quiet (independence_test checks that
+// it shares no code with the solver).
 #include "verify/verifier.h"
 
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <set>
-#include <sstream>
 #include <string>
 
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
-#include "verify/cases.h"
 #include "verify/geometry.h"
 #include "verify/logging.h"
 #include "verify/numerical_ik.h"
-#include "verify/suite.h"
+#include "verify_suite/case_files.h"
+#include "verify_suite/catalogue.h"
+#include "verify_suite/in_process_source.h"
+#include "verify_suite/random_cases.h"
 
 namespace ik::verify {
 namespace {
@@ -224,26 +224,6 @@ TEST(QuietTest, NoOutputFromEitherEngine) {
   }
   EXPECT_EQ(::testing::internal::GetCapturedStdout(), "");
   EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
-}
-
-// The verifier library must not reuse the solver: no source of it includes
-// a solver header, public (ik/) or internal (solver/); the build links only
-// Ceres, Abseil and nlohmann-json.
-TEST(IndependenceTest, VerifierLibraryIncludesNoSolverCode) {
-  for (const char* file :
-       {"types.h", "types.cc", "geometry.h", "geometry.cc", "numerical_ik.h",
-        "numerical_ik.cc", "verifier.h", "verifier.cc", "cases.h", "cases.cc",
-        "logging.h", "logging.cc", "text.h"}) {
-    const std::string path = std::string(IK_SOURCE_DIR) + "/verify/" + file;
-    std::ifstream in(path);
-    ASSERT_TRUE(in) << path;
-    std::stringstream text;
-    text << in.rdbuf();
-    EXPECT_EQ(text.str().find("#include \"solver/"), std::string::npos) << file;
-    EXPECT_EQ(text.str().find("#include \"ik/"), std::string::npos) << file;
-    EXPECT_EQ(text.str().find("#include \"server/"), std::string::npos) << file;
-    EXPECT_EQ(text.str().find("grpc"), std::string::npos) << file;
-  }
 }
 
 }  // namespace

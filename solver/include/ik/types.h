@@ -28,12 +28,14 @@ enum class Bend { kPositive, kNegative };
 
 // With d = |target - root|, s = upper + lower, f = |upper - lower| and tol the
 // tolerance, the first matching row wins:
-//   kTargetAtRoot    d <= tol               folded along the reference
-//   direction kTooFar          d > s + tol            stretched toward the
-//   target kTooClose        d < f - tol            folded, end on the
-//   root->target ray kReachedSingular |d-s|<=tol, |d-f|<=tol the single
-//   (stretched/folded) pose kReached         otherwise              law of
-//   cosines, requested bend
+//
+//   outcome           condition          pose
+//   kTargetAtRoot     d <= tol           folded along the reference direction
+//   kTooFar           d > s + tol        stretched toward the target
+//   kTooClose         d < f - tol        folded, end on the root->target ray
+//   kReachedSingular  |d - s| <= tol     the single pose (stretched on the
+//                     or |d - f| <= tol  outer boundary, folded on the inner)
+//   kReached          otherwise          law of cosines, the requested bend
 //
 // The values equal those of ik.v1.Outcome, so the service converts with a
 // cast (checked by static_asserts there); 0 is deliberately unused.

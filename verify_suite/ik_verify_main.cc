@@ -5,15 +5,15 @@
 //   ik-verify --server 127.0.0.1:50051 --json run.json --svg run.svg
 //   ik-verify --server 127.0.0.1:50051 --cases failures.jsonl --no-catalogue
 //
-// By default every run checks the planar catalogue, FeatureCatalogue() (joint
-// limits, stretch, soften) and Catalogue3() (3D limbs with a pole); --random N
-// adds N - 2 * (N / 4) planar cases, N / 4 with limits/stretch/soften and
-// N / 4 in 3D (--mix planar: all N planar). Verification runs on every
-// hardware thread (--threads). Planar cases go through Solve, SolveBatch (only
-// those it can carry: no limits/stretch/soften, reference direction +x; the
-// others are reported as skipped) and SolveStream; 3D cases through Solve3 and
-// Solve3Stream (in process: SolveTwoBone / SolveTwoBoneBatch /
-// SolveTwoBone3).
+// By default every run checks the planar catalogue, ReachShapingCatalogue()
+// (joint limits, stretch, soften) and Catalogue3d() (3D limbs with a pole);
+// --random N adds N - 2 * (N / 4) planar cases, N / 4 with
+// limits/stretch/soften and N / 4 in 3D (--mix planar: all N planar).
+// Verification runs on every hardware thread (--threads). Planar cases go
+// through Solve, SolveBatch (only those it can carry: no limits/stretch/soften,
+// reference direction +x; the others are reported as skipped) and SolveStream;
+// 3D cases through Solve3 and Solve3Stream (in process: SolveTwoBone /
+// SolveTwoBoneBatch / SolveTwoBone3).
 //
 // Exit codes: 0 every case passed; 1 some case failed; 2 could not run (bad
 // flags, unreadable case file, server unreachable, output not writable).
@@ -29,10 +29,16 @@
 
 #include "CLI/CLI.hpp"
 #include "common/version.h"
-#include "verify/cases.h"
 #include "verify/logging.h"
-#include "verify/report_writer.h"
-#include "verify/suite.h"
+#include "verify_suite/case_result.h"
+#include "verify_suite/case_selection.h"
+#include "verify_suite/in_process_source.h"
+#include "verify_suite/json_report.h"
+#include "verify_suite/run_info.h"
+#include "verify_suite/server_source.h"
+#include "verify_suite/svg_report.h"
+#include "verify_suite/text_report.h"
+#include "verify_suite/verify_results.h"
 
 namespace {
 
@@ -101,7 +107,7 @@ int main(int argc, char** argv) {
   std::string svg_file;
   std::size_t worst = 10;
   std::string engine = "tiny";
-  ik::verify::ServerOptions server_options;
+  ik::verify::ServerConnection connection;
   int connect_seconds = 5;
   int deadline_seconds = 120;
   bool quiet = false;
@@ -124,8 +130,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seed", seed, "seed of the random cases")
       ->capture_default_str();
-  app.add_option("--cases", cases_file,
-                 "add the cases of a CSV or JSONL file (see verify/cases.h)")
+  app.add_option(
+         "--cases", cases_file,
+         "add the cases of a CSV or JSONL file (see verify_suite/case_files.h)")
       ->check(CLI::ExistingFile);
   app.add_flag("--no-catalogue", no_catalogue,
                "leave out the built-in catalogues of edge cases (planar, "
@@ -137,11 +144,11 @@ int main(int argc, char** argv) {
   app.add_option("--engine", engine, "Ceres minimiser: tiny or solver")
       ->check(CLI::IsMember({"tiny", "solver"}))
       ->capture_default_str();
-  app.add_option("--batch-size", server_options.batch_size,
+  app.add_option("--batch-size", connection.batch_size,
                  "targets per SolveBatch call")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--rpc-threads", server_options.solve_threads,
+  app.add_option("--rpc-threads", connection.solve_threads,
                  "concurrent Solve calls")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
@@ -170,51 +177,20 @@ int main(int argc, char** argv) {
   }
   ik::verify::InitLogging(argv[0], verbose);
 
-  std::vector<ik::verify::CaseResult> results;
   ik::verify::RunInfo info;
-  const auto add = [&results](std::vector<ik::verify::NamedCase> cases) {
-    for (ik::verify::NamedCase& c : cases) {
-      ik::verify::CaseResult result;
-      result.named = std::move(c);
-      results.push_back(std::move(result));
-    }
-  };
-  const auto add3 = [&results](std::vector<ik::verify::NamedCase3> cases) {
-    for (ik::verify::NamedCase3& c : cases) {
-      results.push_back(ik::verify::SpatialResult(std::move(c)));
-    }
-  };
-  if (!no_catalogue) {
-    std::vector<ik::verify::NamedCase> catalogue = ik::verify::Catalogue();
-    std::vector<ik::verify::NamedCase> features =
-        ik::verify::FeatureCatalogue();
-    std::vector<ik::verify::NamedCase3> spatial = ik::verify::Catalogue3();
-    info.catalogue_cases = catalogue.size() + features.size() + spatial.size();
-    add(std::move(catalogue));
-    add(std::move(features));
-    add3(std::move(spatial));
+  ik::verify::CaseSelection selection;
+  selection.catalogues = !no_catalogue;
+  selection.random = random;
+  selection.random_planar_only = mix == "planar";
+  selection.seed = seed;
+  selection.case_file = cases_file;
+  absl::StatusOr<std::vector<ik::verify::CaseResult>> selected =
+      ik::verify::SelectCases(selection, info);
+  if (!selected.ok()) {
+    std::cerr << "ik-verify: " << selected.status().message() << "\n";
+    return kExitCouldNotRun;
   }
-  if (random > 0) {
-    // A quarter each with limits/stretch/soften and in 3D, the rest planar.
-    const bool all = mix == "all";
-    const std::size_t features = all ? random / 4 : 0;
-    const std::size_t spatial = all ? random / 4 : 0;
-    info.random_cases = random;
-    info.seed = seed;
-    add(ik::verify::RandomCases(random - features - spatial, seed));
-    add(ik::verify::RandomFeatureCases(features, seed));
-    add3(ik::verify::RandomCases3(spatial, seed));
-  }
-  if (!cases_file.empty()) {
-    absl::StatusOr<std::vector<ik::verify::NamedCase>> loaded =
-        ik::verify::LoadCases(cases_file);
-    if (!loaded.ok()) {
-      std::cerr << "ik-verify: " << loaded.status().message() << "\n";
-      return kExitCouldNotRun;
-    }
-    info.file_cases = loaded->size();
-    add(*std::move(loaded));
-  }
+  std::vector<ik::verify::CaseResult> results = *std::move(selected);
   if (results.empty()) {
     std::cerr << "ik-verify: no cases (--no-catalogue without --random or "
                  "--cases)\n";
@@ -225,11 +201,11 @@ int main(int argc, char** argv) {
   if (in_process) {
     source = ik::verify::InProcessSource();
   } else {
-    server_options.address = server;
-    server_options.connect_timeout = std::chrono::seconds(connect_seconds);
-    server_options.rpc_deadline = std::chrono::seconds(deadline_seconds);
+    connection.address = server;
+    connection.connect_timeout = std::chrono::seconds(connect_seconds);
+    connection.rpc_deadline = std::chrono::seconds(deadline_seconds);
     absl::StatusOr<std::unique_ptr<ik::verify::AnswerSource>> connected =
-        ik::verify::ConnectToServer(server_options);
+        ik::verify::ConnectToServer(connection);
     if (!connected.ok()) {
       std::cerr << "ik-verify: " << connected.status().message() << "\n";
       return kExitCouldNotRun;

@@ -4,8 +4,8 @@
 // Total and non-validating: a request with a bad field converts to a case
 // that ValidateCase rejects; an answer with missing or unknown values
 // converts to a claim that fails the matching check.
-#ifndef IK_VERIFY_PROTO_CONVERT_H_
-#define IK_VERIFY_PROTO_CONVERT_H_
+#ifndef IK_VERIFY_SUITE_PROTO_CONVERT_H_
+#define IK_VERIFY_SUITE_PROTO_CONVERT_H_
 
 #include <cstddef>
 #include <optional>
@@ -52,10 +52,10 @@ bool BatchCompatible(const Case& c);
 
 // Solve3: the request for a spatial case, and back; the claim a Solve3 or
 // Solve3Stream response makes (stretch_factor 0 = not carried, as above).
-v1::Solve3Request ToSolve3Request(const Case3& c);
-Case3 Case3FromRequest(const v1::Solve3Request& request);
-Claim3 Claim3FromResponse(const v1::Solve3Response& response);
+v1::Solve3Request ToSolve3dRequest(const Case3d& c);
+Case3d Case3dFromRequest(const v1::Solve3Request& request);
+Claim3d Claim3dFromResponse(const v1::Solve3Response& response);
 
 }  // namespace ik::verify
 
-#endif  // IK_VERIFY_PROTO_CONVERT_H_
+#endif  // IK_VERIFY_SUITE_PROTO_CONVERT_H_

@@ -1,5 +1,5 @@
-// Limits, stretch and soften of a planar case (verifier_extensions.h).
-#include "verify/verifier_extensions.h"
+// Joint limits, stretch and soften of a planar case (reach_shaping_checks.h).
+#include "verify/reach_shaping_checks.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,6 +9,7 @@
 
 #include "verify/geometry.h"
 #include "verify/numerical_ik.h"
+#include "verify/rigid_verifier.h"
 #include "verify/text.h"
 
 namespace ik::verify {
@@ -168,12 +169,11 @@ void CheckReachShapingOff(const Claim& claim, Report& report) {
 }
 
 Report VerifyWithLimits(const VerifierOptions& options, const Case& rigid,
-                        const JointLimits& limits, const Claim& claim,
-                        const RigidVerifier& verify_rigid) {
+                        const JointLimits& limits, const Claim& claim) {
   // The unlimited verdict, for its derivation (the claim's pose only seeds
   // the optimiser).
   Claim probe = WithoutOtherPose(claim);
-  const Report unlimited = verify_rigid(rigid, probe);
+  const Report unlimited = VerifyRigid(options, rigid, probe);
   const Geometry& g = unlimited.geometry;
   const Outcome table_outcome = unlimited.expected_outcome;
   const Angles requested = UnlimitedAnswer(rigid, unlimited);
@@ -250,7 +250,7 @@ Report VerifyWithLimits(const VerifierOptions& options, const Case& rigid,
     chosen.bend =
         rigid.bend == Bend::kNegative ? Bend::kPositive : Bend::kNegative;
   }
-  report = claims_mirror ? verify_rigid(chosen, probe) : unlimited;
+  report = claims_mirror ? VerifyRigid(options, chosen, probe) : unlimited;
   report.failures.erase(
       std::remove_if(
           report.failures.begin(), report.failures.end(),
@@ -281,11 +281,10 @@ Report VerifyWithLimits(const VerifierOptions& options, const Case& rigid,
 }
 
 Report VerifyWithStretch(const VerifierOptions& options, const Case& rigid,
-                         const StretchSpec& stretch, const Claim& claim,
-                         const RigidVerifier& verify_rigid) {
+                         const StretchSpec& stretch, const Claim& claim) {
   const Geometry g = MeasureGeometry(rigid);
   if (!(g.beyond_reach > g.tolerance)) {
-    Report report = verify_rigid(rigid, claim);
+    Report report = VerifyRigid(options, rigid, claim);
     CheckReachShapingOff(claim, report);
     return report;
   }
@@ -294,7 +293,7 @@ Report VerifyWithStretch(const VerifierOptions& options, const Case& rigid,
   scaled.limb.upper_length *= factor;
   scaled.limb.lower_length *= factor;
   scaled.tolerance = g.tolerance;
-  Report report = verify_rigid(scaled, claim);
+  Report report = VerifyRigid(options, scaled, claim);
   report.expected_stretch_factor = factor;
   if (!claim.stretch_factor) {
     Fail(report, Check::kStretch,
@@ -323,8 +322,7 @@ Report VerifyWithStretch(const VerifierOptions& options, const Case& rigid,
 }
 
 Report VerifyWithSoften(const VerifierOptions& options, const Case& rigid,
-                        double soften, const Claim& claim,
-                        const RigidVerifier& verify_rigid) {
+                        double soften, const Claim& claim) {
   const Geometry g = MeasureGeometry(rigid);
   const double softened = SoftDistance(soften, g.distance, g.sum);
   Case aimed = rigid;
@@ -341,7 +339,7 @@ Report VerifyWithSoften(const VerifierOptions& options, const Case& rigid,
   if (end_finite) inner.miss_distance = Distance(claim.pose.end, aimed.target);
   inner.stretch_factor.reset();
   inner.soften_distance.reset();
-  Report report = verify_rigid(aimed, inner);
+  Report report = VerifyRigid(options, aimed, inner);
   report.softened_target = aimed.target;
   report.expected_soften_distance = expected;
   // miss_distance is to the real target.

@@ -1,6 +1,7 @@
-// How Verify (verifier.h) judges the optional features of a planar case:
-// joint limits, stretch and soft IK. Each reduces to the rigid verification of
-// a derived case, plus its own named check. Written from the API's contract
+// The reach-shaping checks: how Verify (verifier.h) judges the options that
+// shape a planar answer (ik/reach_shaping.h's joint limits, stretch and soft
+// IK). Each reduces to the rigid verification (rigid_verifier.h) of a derived
+// case, plus its own named check. Written from the API's contract
 // (proto/ik/v1/ik.proto), sharing no code with ik/reach_shaping.h.
 //
 // Limits (check "limits"). The API's rule: the unlimited answer if its pose
@@ -33,13 +34,12 @@
 // miss_distance = |end - target|, soften_distance = d - softened distance (to
 // rounding); an end that is not the answer for t' also fails "soften".
 // other_pose is not checked with soften. Otherwise soften_distance must be 0.
-#ifndef IK_VERIFY_VERIFIER_EXTENSIONS_H_
-#define IK_VERIFY_VERIFIER_EXTENSIONS_H_
+#ifndef IK_VERIFY_REACH_SHAPING_CHECKS_H_
+#define IK_VERIFY_REACH_SHAPING_CHECKS_H_
 
-#include <functional>
-
+#include "verify/report.h"
 #include "verify/types.h"
-#include "verify/verifier.h"
+#include "verify/verifier_options.h"
 
 namespace ik::verify {
 
@@ -57,19 +57,13 @@ double LimitViolationRad(const JointLimits& limits, double shoulder_rad,
 // distance >= 0, total_length > 0; soften == 0 returns distance.
 double SoftDistance(double soften, double distance, double total_length);
 
-// The rigid verification (Verify without limits, stretch, soften).
-using RigidVerifier = std::function<Report(const Case&, const Claim&)>;
-
 // `rigid` is the validated case without its limits/stretch/soften.
 Report VerifyWithLimits(const VerifierOptions& options, const Case& rigid,
-                        const JointLimits& limits, const Claim& claim,
-                        const RigidVerifier& verify_rigid);
+                        const JointLimits& limits, const Claim& claim);
 Report VerifyWithStretch(const VerifierOptions& options, const Case& rigid,
-                         const StretchSpec& stretch, const Claim& claim,
-                         const RigidVerifier& verify_rigid);
+                         const StretchSpec& stretch, const Claim& claim);
 Report VerifyWithSoften(const VerifierOptions& options, const Case& rigid,
-                        double soften, const Claim& claim,
-                        const RigidVerifier& verify_rigid);
+                        double soften, const Claim& claim);
 
 // stretch_factor (when carried) exactly 1 and soften_distance (when carried)
 // exactly 0: neither feature acted.
@@ -77,4 +71,4 @@ void CheckReachShapingOff(const Claim& claim, Report& report);
 
 }  // namespace ik::verify
 
-#endif  // IK_VERIFY_VERIFIER_EXTENSIONS_H_
+#endif  // IK_VERIFY_REACH_SHAPING_CHECKS_H_

@@ -4,10 +4,9 @@
 // plane for 3D, the soft-IK formula written again for soften) or by the
 // rigid analytic solver where the feature reduces to it; each passes, and
 // each planted fault fails naming its check, with both Ceres engines.
-#include "verify/verifier_extensions.h"
+#include "verify/reach_shaping_checks.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -15,12 +14,14 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "verify/cases.h"
+#include "verify/fault_test_util.h"
 #include "verify/geometry.h"
 #include "verify/logging.h"
-#include "verify/suite.h"
 #include "verify/verifier.h"
-#include "verify/verifier3.h"
+#include "verify/verifier_3d.h"
+#include "verify_suite/catalogue.h"
+#include "verify_suite/in_process_source.h"
+#include "verify_suite/random_cases.h"
 
 namespace ik::verify {
 namespace {
@@ -320,45 +321,27 @@ void PrintTo(const Fault& fault, std::ostream* out) { *out << fault.name; }
 
 using Param = std::tuple<Fault, Engine>;
 
-class ExtensionFaultTest : public ::testing::TestWithParam<Param> {
+class ReachShapingFaultTest : public ::testing::TestWithParam<Param> {
  protected:
-  static void SetUpTestSuite() { InitLogging("verifier_extensions_test"); }
+  static void SetUpTestSuite() { InitLogging("reach_shaping_checks_test"); }
 };
 
-TEST_P(ExtensionFaultTest, RightPassesFaultFailsForTheRightReason) {
+TEST_P(ReachShapingFaultTest, RightPassesFaultFailsForTheRightReason) {
   const auto& [fault, engine] = GetParam();
-  VerifierOptions options;
-  options.minimize.engine = engine;
+  const VerifierOptions options = fault_test::OptionsFor(engine);
   const Claim right = fault.right(fault.c);
   const Report before = Verify(options, fault.c, right);
   ASSERT_TRUE(before.passed()) << before.FullReport();
   if (!fault.corrupt) return;
   Claim wrong = right;
   fault.corrupt(fault.c, wrong);
-  const Report after = Verify(options, fault.c, wrong);
-  EXPECT_TRUE(after.Failed(fault.expected))
-      << "expected check " << CheckName(fault.expected) << ", got "
-      << after.FullReport();
-  EXPECT_NE(after.BriefReport().find(CheckName(fault.expected)),
-            std::string::npos);
+  fault_test::ExpectFailsFor(Verify(options, fault.c, wrong), fault.expected);
 }
 
-std::string Name(std::string name, Engine engine) {
-  for (char& ch : name) {
-    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-  }
-  return name +
-         (engine == Engine::kTinySolver ? "_tiny_solver" : "_ceres_solve");
-}
-
-INSTANTIATE_TEST_SUITE_P(
-    Faults, ExtensionFaultTest,
-    ::testing::Combine(::testing::ValuesIn(Faults()),
-                       ::testing::Values(Engine::kTinySolver,
-                                         Engine::kCeresSolver)),
-    [](const ::testing::TestParamInfo<Param>& info) {
-      return Name(std::get<0>(info.param).name, std::get<1>(info.param));
-    });
+INSTANTIATE_TEST_SUITE_P(Faults, ReachShapingFaultTest,
+                         ::testing::Combine(::testing::ValuesIn(Faults()),
+                                            fault_test::BothEngines()),
+                         fault_test::FaultAndEngineName());
 
 // The right answer by this file's own rules: the limits rule on top of the
 // rigid solver and the edge scan, stretch and soften by hand.
@@ -385,26 +368,25 @@ Claim Oracle(const Case& c) {
   return AnalyticClaim(c);
 }
 
-class FeatureCatalogueTest : public ::testing::TestWithParam<NamedCase> {};
+class ReachShapingCatalogueTest : public ::testing::TestWithParam<NamedCase> {};
 
-TEST_P(FeatureCatalogueTest, OracleAnswerPasses) {
+TEST_P(ReachShapingCatalogueTest, OracleAnswerPasses) {
   for (Engine engine : {Engine::kTinySolver, Engine::kCeresSolver}) {
-    VerifierOptions options;
-    options.minimize.engine = engine;
-    const Report r = Verify(options, GetParam().c, Oracle(GetParam().c));
+    const Report r = Verify(fault_test::OptionsFor(engine), GetParam().c,
+                            Oracle(GetParam().c));
     EXPECT_TRUE(r.passed()) << r.FullReport();
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Catalogue, FeatureCatalogueTest,
-                         ::testing::ValuesIn(FeatureCatalogue()),
+INSTANTIATE_TEST_SUITE_P(Catalogue, ReachShapingCatalogueTest,
+                         ::testing::ValuesIn(ReachShapingCatalogue()),
                          [](const ::testing::TestParamInfo<NamedCase>& info) {
                            return info.param.name;
                          });
 
-TEST(FeatureCatalogueTest, CoversEveryOutcomeOfTheRules) {
+TEST(ReachShapingCatalogueTest, CoversEveryOutcomeOfTheRules) {
   std::vector<Outcome> seen;
-  for (const NamedCase& named : FeatureCatalogue()) {
+  for (const NamedCase& named : ReachShapingCatalogue()) {
     seen.push_back(Verify({}, named.c, Oracle(named.c)).expected_outcome);
   }
   for (Outcome o :
@@ -415,8 +397,8 @@ TEST(FeatureCatalogueTest, CoversEveryOutcomeOfTheRules) {
   }
 }
 
-TEST(FeatureCatalogueTest, RandomCasesPass) {
-  for (const NamedCase& named : RandomFeatureCases(200, 7)) {
+TEST(ReachShapingCatalogueTest, RandomCasesPass) {
+  for (const NamedCase& named : RandomReachShapingCases(200, 7)) {
     const Report r = Verify({}, named.c, Oracle(named.c));
     EXPECT_TRUE(r.passed()) << named.name << ": " << r.FullReport();
   }
@@ -450,7 +432,7 @@ TEST(SoftDistanceTest, Curve) {
   EXPECT_EQ(SoftDistance(1.0, 0.0, 3.0), 0.0);
 }
 
-TEST(ValidateTest, ExtensionsNameTheField) {
+TEST(ValidateTest, ReachShapingNamesTheField) {
   Case c = At({1, 1});
   c.soften = 1.5;
   EXPECT_NE(ValidateCase(c).message().find("soften"), std::string::npos);

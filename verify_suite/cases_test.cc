@@ -1,6 +1,4 @@
 // Case files, the catalogue and the random generator.
-#include "verify/cases.h"
-
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -10,6 +8,9 @@
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
 #include "verify/geometry.h"
+#include "verify_suite/case_files.h"
+#include "verify_suite/catalogue.h"
+#include "verify_suite/random_cases.h"
 
 namespace ik::verify {
 namespace {
@@ -47,8 +48,8 @@ TEST(CaseJsonTest, EveryCatalogueCaseRoundTripsBitForBit) {
 
 // Limits, stretch and soften survive a case file (JSONL and CSV), so a
 // shadow-verifier failure line of such a request replays as it was asked.
-TEST(CaseJsonTest, FeatureCasesRoundTripInBothFormats) {
-  const std::vector<NamedCase> features = FeatureCatalogue();
+TEST(CaseJsonTest, ReachShapingCasesRoundTripInBothFormats) {
+  const std::vector<NamedCase> features = ReachShapingCatalogue();
   std::string jsonl;
   std::string csv =
       "name,bend,upper,lower,target_x,target_y,shoulder_min,shoulder_max,"

@@ -1,15 +1,15 @@
 // Cost of verifying one answer (random cases over every region of the
 // annulus, analytic claims precomputed), per engine. A benchmark, not a test:
-//   build/verify/verify_benchmark --benchmark_min_time=2
+//   build/verify_suite/verify_benchmark --benchmark_min_time=2
 // 100,000 cases take (time per case) x 1e5; see also
-//   build/verify/ik-verify --in-process --no-catalogue --random 100000
+//   build/verify_suite/ik-verify --in-process --no-catalogue --random 100000
 #include <vector>
 
 #include "benchmark/benchmark.h"
-#include "verify/cases.h"
 #include "verify/logging.h"
-#include "verify/suite.h"
 #include "verify/verifier.h"
+#include "verify_suite/in_process_source.h"
+#include "verify_suite/random_cases.h"
 
 namespace ik::verify {
 namespace {

@@ -1,6 +1,6 @@
 // The independent cross-check of a spatial (Solve3) answer.
 //
-// Verify3 checks the claim in 3D with the verifier's own vector geometry, then
+// Verify3d checks the claim in 3D with the verifier's own vector geometry, then
 // reduces it to the planar verifier in the bend plane:
 //   frame     e1 = unit(target - root); e2 = the unit component of
 //             (pole - root) perpendicular to e1 (toward the pole); e3 = e1 x
@@ -30,8 +30,8 @@
 //             loses nothing: the miss depends only on |end - root| and the
 //             end's direction, both free within the plane.
 // Outcomes are never LIMITED in 3D.
-#ifndef IK_VERIFY_VERIFIER3_H_
-#define IK_VERIFY_VERIFIER3_H_
+#ifndef IK_VERIFY_VERIFIER_3D_H_
+#define IK_VERIFY_VERIFIER_3D_H_
 
 #include "absl/status/status.h"
 #include "verify/types.h"
@@ -41,8 +41,8 @@ namespace ik::verify {
 
 // OK when the spatial case meets the API's preconditions (as ValidateCase:
 // lengths finite in (0, 1e300], coordinates and tolerance finite within
-// 1e300, tolerance >= 0, stretch and soften as ValidateExtensions).
-absl::Status ValidateCase3(const Case3& c);
+// 1e300, tolerance >= 0, stretch and soften as ValidateReachShaping).
+absl::Status ValidateCase3d(const Case3d& c);
 
 // Pole within this relative distance of the root-target line counts as
 // degenerate (see above).
@@ -50,9 +50,9 @@ inline constexpr double kDegeneratePoleRelative = 1e-6;
 
 // Verifies `claim` as an answer to `c`; never throws; same Report as Verify
 // (its geometry is the planar projection's).
-Report Verify3(const VerifierOptions& options, const Case3& c,
-               const Claim3& claim);
+Report Verify3d(const VerifierOptions& options, const Case3d& c,
+                const Claim3d& claim);
 
 }  // namespace ik::verify
 
-#endif  // IK_VERIFY_VERIFIER3_H_
+#endif  // IK_VERIFY_VERIFIER_3D_H_

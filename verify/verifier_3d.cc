@@ -1,5 +1,5 @@
-// Spatial answers, checked in 3D and reduced to the bend plane (verifier3.h).
-#include "verify/verifier3.h"
+// Spatial answers, checked in 3D and reduced to the bend plane (verifier_3d.h).
+#include "verify/verifier_3d.h"
 
 #include <algorithm>
 #include <cmath>
@@ -49,7 +49,7 @@ bool Bounded(double v) {
 
 }  // namespace
 
-absl::Status ValidateCase3(const Case3& c) {
+absl::Status ValidateCase3d(const Case3d& c) {
   const auto bad = [](std::string_view field, double value) {
     return absl::InvalidArgumentError(
         text::Cat(field, " = ", value, " is outside the API's domain"));
@@ -70,16 +70,16 @@ absl::Status ValidateCase3(const Case3& c) {
     if (!Bounded(value)) return bad(name, value);
   }
   if (c.tolerance < 0.0) return bad("tolerance", c.tolerance);
-  return ValidateExtensions(std::nullopt, c.stretch, c.soften);
+  return ValidateReachShaping(std::nullopt, c.stretch, c.soften);
 }
 
-Report Verify3(const VerifierOptions& options, const Case3& c,
-               const Claim3& claim) {
+Report Verify3d(const VerifierOptions& options, const Case3d& c,
+                const Claim3d& claim) {
   Report report;
   const auto fail = [&report](Check check, std::string message) {
     report.failures.push_back({check, std::move(message)});
   };
-  if (absl::Status valid = ValidateCase3(c); !valid.ok()) {
+  if (absl::Status valid = ValidateCase3d(c); !valid.ok()) {
     fail(Check::kCaseValid, std::string(valid.message()));
     return report;
   }

@@ -1,0 +1,68 @@
+// Shared pieces of the verifier's fault-injection tests (verifier_fault_test,
+// verifier_3d_test, reach_shaping_checks_test): each fault plants one kind of
+// error in a right answer, every fault runs with both Ceres engines, and the
+// corrupted answer must fail the fault's named check.
+#ifndef IK_VERIFY_FAULT_TEST_UTIL_H_
+#define IK_VERIFY_FAULT_TEST_UTIL_H_
+
+#include <cctype>
+#include <string>
+#include <tuple>
+
+#include "gtest/gtest.h"
+#include "verify/numerical_ik.h"
+#include "verify/report.h"
+#include "verify/verifier_options.h"
+
+namespace ik::verify::fault_test {
+
+// Both Ceres engines, for ::testing::Combine(faults, BothEngines()).
+inline auto BothEngines() {
+  return ::testing::Values(Engine::kTinySolver, Engine::kCeresSolver);
+}
+
+// Default options but the engine.
+inline VerifierOptions OptionsFor(Engine engine) {
+  VerifierOptions options;
+  options.minimize.engine = engine;
+  return options;
+}
+
+// The test name of a fault with an engine: the fault's name with every
+// character but letters and digits as '_', then "_tiny_solver" or
+// "_ceres_solve".
+inline std::string TestName(std::string fault_name, Engine engine) {
+  for (char& ch : fault_name) {
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  }
+  return fault_name +
+         (engine == Engine::kTinySolver ? "_tiny_solver" : "_ceres_solve");
+}
+
+// INSTANTIATE_TEST_SUITE_P's name generator for Combine(faults, engines),
+// where each fault has a `name`.
+struct FaultAndEngineName {
+  template <typename Fault>
+  std::string operator()(
+      const ::testing::TestParamInfo<std::tuple<Fault, Engine>>& info) const {
+    return TestName(std::get<0>(info.param).name, std::get<1>(info.param));
+  }
+};
+
+// The verdict on a corrupted answer: it fails `expected`, its brief report
+// names that check, and every failure explains itself.
+inline void ExpectFailsFor(const Report& report, Check expected) {
+  EXPECT_FALSE(report.passed());
+  EXPECT_TRUE(report.Failed(expected))
+      << "expected check " << CheckName(expected) << ", got "
+      << report.FullReport();
+  EXPECT_NE(report.BriefReport().find(CheckName(expected)), std::string::npos)
+      << report.BriefReport();
+  for (const Failure& f : report.failures) {
+    EXPECT_FALSE(f.message.empty()) << CheckName(f.check);
+  }
+}
+
+}  // namespace ik::verify::fault_test
+
+#endif  // IK_VERIFY_FAULT_TEST_UTIL_H_

@@ -1,0 +1,83 @@
+// One case of an ik-verify run and what became of it: the answers each path
+// (RPC or in-process call) gave, their verdicts and the paths' agreement.
+#ifndef IK_VERIFY_SUITE_CASE_RESULT_H_
+#define IK_VERIFY_SUITE_CASE_RESULT_H_
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "verify/geometry.h"
+#include "verify/report.h"
+#include "verify/types.h"
+#include "verify_suite/named_case.h"
+
+namespace ik::verify {
+
+// The path an answer came by: the API's RPCs, or in process the library's
+// SolveTwoBone (kSolve), SolveTwoBoneBatch (kBatch) and SolveTwoBone3
+// (kSolve3). Solve3Batch is not a path: its answer carries no bend_normal.
+enum class Path { kSolve, kBatch, kStream, kSolve3, kStream3 };
+// "Solve", "SolveBatch", "SolveStream", "Solve3", "Solve3Stream".
+std::string_view PathName(Path path);
+
+// What a case exercises: planar or 3D, and which reach shaping (the reports'
+// "feature" table and field).
+enum class CaseKind {
+  kPlanar,     // 2D, no limits, stretch or soften
+  kLimits,     // 2D with joint limits
+  kStretch,    // 2D with stretch enabled
+  kSoften,     // 2D with soften > 0
+  k3d,         // 3D (Solve3), no stretch or soften
+  k3dStretch,  // 3D with stretch enabled
+  k3dSoften,   // 3D with soften > 0
+};
+inline constexpr int kNumCaseKinds = 7;
+static_assert(static_cast<int>(CaseKind::k3dSoften) + 1 == kNumCaseKinds,
+              "kNumCaseKinds counts the enumerators of CaseKind");
+// "planar", "limits", "stretch", "soften", "3d", "3d_stretch", "3d_soften".
+std::string_view CaseKindName(CaseKind kind);
+
+struct PathResult {
+  Path path = Path::kSolve;
+  // False when the path gave no answer: `error` says why (an RPC status).
+  bool answered = false;
+  std::string error;
+  Claim claim;       // planar cases
+  Claim3d claim_3d;  // spatial cases (CaseResult::case_3d set)
+  Report report;     // valid when answered
+};
+
+struct CaseResult {
+  // For a spatial case: its name, and as `c` the planar stand-in the reports
+  // draw and classify (root at the origin, target at (d, 0), same lengths,
+  // tolerance, stretch and soften).
+  NamedCase named;
+  // The Solve3 case, for a spatial case.
+  std::optional<Case3d> case_3d;
+  std::vector<PathResult> paths;
+  // Paths that could not carry the case and were not asked (SolveBatch for a
+  // reference direction other than +x or with limits/stretch/soften).
+  std::vector<Path> skipped;
+  // Disagreements between paths ("SolveBatch vs Solve: ...").
+  std::vector<std::string> disagreements;
+
+  // Every path answered, every answer passed, all agree.
+  bool passed() const;
+  // The edge class and expected outcome (from the first answered path).
+  EdgeClass edge_class() const;
+  // Worst relative position error and miss gap over the paths; summed
+  // minimisation time.
+  double relative_position_error() const;
+  double relative_miss_gap() const;
+  double ceres_seconds() const;
+  CaseKind kind() const;
+};
+
+// A spatial case as a result to answer (named = its planar stand-in).
+CaseResult CaseResultFor3d(NamedCase3d named);
+
+}  // namespace ik::verify
+
+#endif  // IK_VERIFY_SUITE_CASE_RESULT_H_

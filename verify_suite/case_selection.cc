@@ -1,0 +1,60 @@
+// Gathers a run's cases.
+#include "verify_suite/case_selection.h"
+
+#include <utility>
+
+#include "verify_suite/case_files.h"
+#include "verify_suite/catalogue.h"
+#include "verify_suite/random_cases.h"
+
+namespace ik::verify {
+namespace {
+
+void AddPlanar(std::vector<NamedCase> cases, std::vector<CaseResult>& results) {
+  for (NamedCase& c : cases) {
+    CaseResult result;
+    result.named = std::move(c);
+    results.push_back(std::move(result));
+  }
+}
+
+void Add3d(std::vector<NamedCase3d> cases, std::vector<CaseResult>& results) {
+  for (NamedCase3d& c : cases) results.push_back(CaseResultFor3d(std::move(c)));
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<CaseResult>> SelectCases(
+    const CaseSelection& selection, RunInfo& info) {
+  std::vector<CaseResult> results;
+  if (selection.catalogues) {
+    std::vector<NamedCase> planar = Catalogue();
+    std::vector<NamedCase> reach_shaping = ReachShapingCatalogue();
+    std::vector<NamedCase3d> spatial = Catalogue3d();
+    info.catalogue_cases =
+        planar.size() + reach_shaping.size() + spatial.size();
+    AddPlanar(std::move(planar), results);
+    AddPlanar(std::move(reach_shaping), results);
+    Add3d(std::move(spatial), results);
+  }
+  if (selection.random > 0) {
+    const std::size_t quarter =
+        selection.random_planar_only ? 0 : selection.random / 4;
+    info.random_cases = selection.random;
+    info.seed = selection.seed;
+    AddPlanar(RandomCases(selection.random - 2 * quarter, selection.seed),
+              results);
+    AddPlanar(RandomReachShapingCases(quarter, selection.seed), results);
+    Add3d(RandomCases3d(quarter, selection.seed), results);
+  }
+  if (!selection.case_file.empty()) {
+    absl::StatusOr<std::vector<NamedCase>> loaded =
+        LoadCases(selection.case_file);
+    if (!loaded.ok()) return loaded.status();
+    info.file_cases = loaded->size();
+    AddPlanar(*std::move(loaded), results);
+  }
+  return results;
+}
+
+}  // namespace ik::verify

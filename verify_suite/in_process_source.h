@@ -1,0 +1,24 @@
+// The in-process answer source: the analytic library (ik::solver) called
+// directly. The only part of ik-verify besides the tests that links the
+// solver: it produces the answers to check.
+#ifndef IK_VERIFY_SUITE_IN_PROCESS_SOURCE_H_
+#define IK_VERIFY_SUITE_IN_PROCESS_SOURCE_H_
+
+#include <memory>
+
+#include "verify/types.h"
+#include "verify_suite/answer_source.h"
+
+namespace ik::verify {
+
+// The analytic library, called directly: Solve and SolveBatch paths for
+// planar cases (SolveBatch without limits/stretch/soften), Solve3 for spatial.
+std::unique_ptr<AnswerSource> InProcessSource();
+// The analytic library's answer to `c` (SolveTwoBone), as a claim.
+Claim AnalyticClaim(const Case& c);
+// The analytic library's answer to a spatial case (SolveTwoBone3).
+Claim3d AnalyticClaim3d(const Case3d& c);
+
+}  // namespace ik::verify
+
+#endif  // IK_VERIFY_SUITE_IN_PROCESS_SOURCE_H_
