@@ -135,6 +135,7 @@ add_subdirectory(solver)
 add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(verify)
+add_subdirectory(verify_suite)
 # cmake --install and cpack (the Debian packages); docs/install.md.
 add_subdirectory(packaging)
 if(IK_BUILD_TESTS)

@@ -18,7 +18,7 @@ COPY . /src
 RUN cmake -S /src -B /build -DCMAKE_BUILD_TYPE=Release -DIK_BUILD_TESTS=OFF \
       -DIK_BUILD_BENCHMARKS=OFF -DIK_CCACHE=OFF \
  && cmake --build /build --parallel "$(nproc)" --target ikd ik ik-verify \
- && strip /build/server/ikd /build/client/ik /build/verify/ik-verify
+ && strip /build/server/ikd /build/client/ik /build/verify_suite/ik-verify
 
 # --- runtime -----------------------------------------------------------------
 FROM debian:bookworm-slim AS runtime
@@ -46,7 +46,7 @@ RUN apt-get update \
       libcxsparse3 \
       libatlas3-base \
  && rm -rf /var/lib/apt/lists/*
-COPY --from=build /build/server/ikd /build/client/ik /build/verify/ik-verify \
+COPY --from=build /build/server/ikd /build/client/ik /build/verify_suite/ik-verify \
      /usr/local/bin/
 # A fixed non-root UID, so orchestrators can check runAsNonRoot.
 RUN useradd --system --uid 10001 --no-create-home --shell /usr/sbin/nologin ikd

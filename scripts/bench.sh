@@ -104,11 +104,11 @@ timed_verify() {
   local out=$1 start end rc=0
   shift
   start=$(date +%s.%N)
-  "$BUILD_DIR/verify/ik-verify" --in-process --quiet "$@" >"$out" 2>&1 || rc=$?
+  "$BUILD_DIR/verify_suite/ik-verify" --in-process --quiet "$@" >"$out" 2>&1 || rc=$?
   end=$(date +%s.%N)
   python3 -c "print(f'{($end - $start):.2f} $rc')"
 }
-if [[ -x $BUILD_DIR/verify/ik-verify ]]; then
+if [[ -x $BUILD_DIR/verify_suite/ik-verify ]]; then
   echo "bench: verification of 100k random planar cases, then 20k mixed" >&2
   VERIFY_LINE=$(timed_verify "$OUT/verify.txt" --no-catalogue --random 100000 \
                   --mix planar --seed 1)

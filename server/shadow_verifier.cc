@@ -10,8 +10,8 @@
 
 #include "nlohmann/json.hpp"
 #include "prometheus/family.h"
-#include "verify/cases.h"
-#include "verify/proto_convert.h"
+#include "verify_suite/case_files.h"
+#include "verify_suite/proto_convert.h"
 
 namespace ik::server {
 namespace {

@@ -10,10 +10,11 @@
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
 #include "prometheus/registry.h"
-#include "verify/cases.h"
 #include "verify/logging.h"
-#include "verify/proto_convert.h"
-#include "verify/suite.h"
+#include "verify_suite/case_files.h"
+#include "verify_suite/catalogue.h"
+#include "verify_suite/in_process_source.h"
+#include "verify_suite/proto_convert.h"
 
 namespace ik::server {
 namespace {
@@ -127,7 +128,7 @@ TEST_F(ShadowVerifierTest, RightAnswersPass) {
 // pose outside the limits fails.
 TEST_F(ShadowVerifierTest, LimitsStretchAndSoftenAreVerified) {
   ShadowVerifier verifier(Logging(1.0), registry_);
-  const std::vector<verify::NamedCase> cases = verify::FeatureCatalogue();
+  const std::vector<verify::NamedCase> cases = verify::ReachShapingCatalogue();
   ASSERT_FALSE(cases.empty());
   for (const verify::NamedCase& c : cases) {
     const v1::SolveRequest request = verify::ToSolveRequest(c.c);

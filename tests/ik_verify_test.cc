@@ -40,7 +40,7 @@ constexpr char kPython[] = "/usr/bin/python3";
 ProcessResult RunVerify(
     std::vector<std::string> args,
     std::chrono::seconds timeout = std::chrono::seconds(120)) {
-  args.insert(args.begin(), BinaryPath("verify/ik-verify"));
+  args.insert(args.begin(), BinaryPath("verify_suite/ik-verify"));
   args.push_back("--quiet");
   return RunProcess(args, "", timeout);
 }

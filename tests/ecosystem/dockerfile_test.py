@@ -135,7 +135,7 @@ class DockerfileStructureTest(unittest.TestCase):
         copies = " ".join(instructions(self.runtime, "COPY"))
         self.assertIn("--from=build", copies)
         for binary in ("/build/server/ikd", "/build/client/ik",
-                       "/build/verify/ik-verify"):
+                       "/build/verify_suite/ik-verify"):
             self.assertIn(binary, copies)
         # The build tree layout the paths assume.
         self.assertTrue(ecoutil.IKD.endswith("/server/ikd"), ecoutil.IKD)
