@@ -81,7 +81,7 @@ if(IK_SANITIZE STREQUAL "" AND NOT IK_FUZZ)
   ik_label_tests(reliability slow_client_test)
 endif()
 # --- end of hardening tests --------------------------------------------------
-# --- verification (verify/) tests --------------------------------------------
+# --- verification (verify/, verify_suite/) tests -----------------------------
 # ik-verify as a process against a real ikd, against tests/faulty_ikd (a
 # deliberately wrong IkService), in process and with case files; and ikd's
 # live shadow verification (--verify-sample).
