@@ -84,7 +84,7 @@ if(IK_SANITIZE STREQUAL "" AND NOT IK_FUZZ)
   add_dependencies(slow_client_test ikd)
 endif()
 # --- end of hardening tests --------------------------------------------------
-# --- verification (verify/) tests --------------------------------------------
+# --- verification (verify/, verify_suite/) tests -----------------------------
 # ik-verify as a process against a real ikd, against tests/faulty_ikd (a
 # deliberately wrong IkService), in process and with case files; and ikd's
 # live shadow verification (--verify-sample).
