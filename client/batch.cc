@@ -9,14 +9,14 @@ namespace {
 // Sends targets[begin, end) and writes their rows; Ok or Failure.
 CommandResult SolveChunk(ik::v1::IkService::Stub& stub,
                          const ConnectionOptions& connection,
-                         const BatchOptions& options,
+                         const BatchCommandOptions& options,
                          const std::vector<Point2>& targets, std::size_t begin,
                          std::size_t end, std::ostream& out) {
   ik::v1::SolveBatchRequest request;
   FillLimb(options.limb, request.mutable_limb());
   request.set_bend(options.limb.bend);
   request.set_tolerance(options.limb.tolerance);
-  FillReach(options.reach, &request);
+  FillReachShaping(options.reach_shaping, &request);
   request.mutable_target_x()->Reserve(static_cast<int>(end - begin));
   request.mutable_target_y()->Reserve(static_cast<int>(end - begin));
   for (std::size_t i = begin; i < end; ++i) {
@@ -35,8 +35,9 @@ CommandResult SolveChunk(ik::v1::IkService::Stub& stub,
   if (response.outcome_size() != n || response.shoulder_angle_size() != n ||
       response.elbow_angle_size() != n || response.miss_distance_size() != n ||
       response.end_x_size() != n || response.end_y_size() != n ||
-      (options.reach.stretch && response.stretch_factor_size() != n) ||
-      (options.reach.soften != 0.0 && response.soften_distance_size() != n)) {
+      (options.reach_shaping.stretch && response.stretch_factor_size() != n) ||
+      (options.reach_shaping.soften != 0.0 &&
+       response.soften_distance_size() != n)) {
     return CommandResult::Failure(
         "SolveBatch failed: the answer does not hold exactly " +
         std::to_string(n) + " results");
@@ -52,8 +53,9 @@ CommandResult SolveChunk(ik::v1::IkService::Stub& stub,
     row.miss_distance = response.miss_distance(i);
     row.end_x = response.end_x(i);
     row.end_y = response.end_y(i);
-    if (options.reach.stretch) row.stretch_factor = response.stretch_factor(i);
-    if (options.reach.soften != 0.0) {
+    if (options.reach_shaping.stretch)
+      row.stretch_factor = response.stretch_factor(i);
+    if (options.reach_shaping.soften != 0.0) {
       row.soften_distance = response.soften_distance(i);
     }
     text += FormatResultRow(row, options.format);
@@ -65,12 +67,13 @@ CommandResult SolveChunk(ik::v1::IkService::Stub& stub,
 }  // namespace
 
 CommandResult RunBatch(const ConnectionOptions& connection,
-                       const BatchOptions& options, std::istream& stdin_stream,
+                       const BatchCommandOptions& options,
+                       std::istream& stdin_stream,
                        std::ostream& stdout_stream) {
   BatchFiles files{options.in_path, options.out_path, options.chunk_size, ""};
   if (options.format == BatchFormat::kCsv) {
-    files.header =
-        CsvResultHeader(options.reach.stretch, options.reach.soften != 0.0);
+    files.header = CsvResultHeader(options.reach_shaping.stretch,
+                                   options.reach_shaping.soften != 0.0);
   }
   const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
   return RunBatchFiles(

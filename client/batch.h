@@ -11,13 +11,13 @@
 #include "client/channel.h"
 #include "client/command_result.h"
 #include "client/options.h"
-#include "client/reach_options.h"
+#include "client/reach_shaping_flags.h"
 
 namespace ik::client {
 
 inline constexpr std::int64_t kDefaultChunkSize = 10000;
 
-struct BatchOptions {
+struct BatchCommandOptions {
   LimbOptions limb;
   std::string in_path;                          // "-" reads `stdin_stream`.
   std::string out_path;                         // "-" writes `stdout_stream`.
@@ -25,7 +25,7 @@ struct BatchOptions {
   std::int64_t chunk_size = kDefaultChunkSize;  // Targets per call, >= 1.
   // Limits (radians), stretch, soften for every target; the output gains a
   // stretch_factor / soften_distance column when stretch / soften is on.
-  ReachOptions reach;
+  ReachShaping reach_shaping;
 };
 
 // Reads and checks every target first, then sends them in order as
@@ -36,8 +36,8 @@ struct BatchOptions {
 // fails ("SolveBatch failed: CODE: message"; the output then holds the
 // results of the chunks before it) or writing fails.
 CommandResult RunBatch(const ConnectionOptions& connection,
-                       const BatchOptions& options, std::istream& stdin_stream,
-                       std::ostream& stdout_stream);
+                       const BatchCommandOptions& options,
+                       std::istream& stdin_stream, std::ostream& stdout_stream);
 
 }  // namespace ik::client
 

@@ -27,7 +27,7 @@ struct BatchFiles {
   std::string header;           // written first ("" for none)
 };
 
-// `read(std::istream&)` returns ParseResult<std::vector<Target>>;
+// `read(std::istream&)` returns absl::StatusOr<std::vector<Target>>;
 // `solve_chunk(targets, begin, end, out)` sends targets[begin, end) and
 // writes their rows, returning Ok or the failure to stop with.
 // Usage errors (exit 2): an unopenable --in or --out, unparsable targets
@@ -50,7 +50,7 @@ CommandResult RunBatchFiles(const BatchFiles& files, std::istream& stdin_stream,
   const auto targets = read(from_stdin ? stdin_stream : in_file);
   if (!targets.ok()) {
     return CommandResult::Usage((from_stdin ? "stdin" : files.in_path) + ": " +
-                                targets.error);
+                                std::string(targets.status().message()));
   }
   const bool to_stdout = files.out_path == "-";
   std::ofstream out_file;
@@ -63,12 +63,12 @@ CommandResult RunBatchFiles(const BatchFiles& files, std::istream& stdin_stream,
   }
   std::ostream& out = to_stdout ? stdout_stream : out_file;
   out << files.header;
-  const std::size_t total = targets.value.size();
+  const std::size_t total = targets->size();
   const auto chunk =
       static_cast<std::size_t>(std::max<std::int64_t>(files.chunk_size, 1));
   for (std::size_t begin = 0; begin < total; begin += chunk) {
     const std::size_t end = std::min(total, begin + chunk);
-    const CommandResult result = solve_chunk(targets.value, begin, end, out);
+    const CommandResult result = solve_chunk(*targets, begin, end, out);
     if (result.code != ExitCode::kOk) {
       out.flush();
       return result;

@@ -1,5 +1,7 @@
+// The batch file formats; see batch_io.h.
 #include "client/batch_io.h"
 
+#include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -16,8 +18,9 @@ std::string QuotedShort(std::string_view text) {
   return Quoted(text, kMaxQuoted);
 }
 
-std::string LineError(std::size_t line, const std::string& what) {
-  return "line " + std::to_string(line) + ": " + what;
+absl::Status LineError(std::size_t line, const std::string& what) {
+  return absl::InvalidArgumentError("line " + std::to_string(line) + ": " +
+                                    what);
 }
 
 // Reads one line without its "\n" or trailing "\r"; false at end of input.
@@ -27,20 +30,35 @@ bool NextLine(std::istream& in, std::string* line) {
   return true;
 }
 
-// Parses one CSV field as a finite number; empty error when fine.
-std::string CsvNumber(std::string_view field, const char* name, double* value) {
-  const ParseResult<double> parsed = ParseFiniteNumber(name, field);
-  if (parsed.ok()) {
-    *value = parsed.value;
-    return "";
+// The coordinate names of a target of N numbers: x,y or x,y,z.
+template <std::size_t N>
+using Names = std::array<const char*, N>;
+
+template <std::size_t N>
+std::string Joined(const Names<N>& names, const char* before,
+                   const char* after) {
+  std::string text;
+  for (const char* name : names) {
+    if (!text.empty()) text += ',';
+    text += std::string(before) + name + after;
   }
+  return text;
+}
+
+// "bad x value '<field>' (expected a finite number)".
+std::string BadValue(const char* name, std::string_view field) {
   return std::string("bad ") + name + " value " + QuotedShort(field) +
          " (expected a finite number)";
 }
 
-ParseResult<std::vector<Point2>> ReadCsv(std::istream& in) {
-  using Result = ParseResult<std::vector<Point2>>;
-  std::vector<Point2> targets;
+// CSV: a header row of `names`, then rows of N finite numbers.
+template <std::size_t N>
+absl::StatusOr<std::vector<std::array<double, N>>> ReadCsvRows(
+    std::istream& in, const Names<N>& names) {
+  static_assert(N == 2 || N == 3);
+  const std::string header = Joined(names, "", "");
+  const char* count = N == 2 ? "two" : "three";
+  std::vector<std::array<double, N>> rows;
   std::string line;
   std::size_t number = 0;
   bool have_header = false;
@@ -49,54 +67,46 @@ ParseResult<std::vector<Point2>> ReadCsv(std::istream& in) {
     std::string_view text = line;
     if (number == 1 && text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
     if (Trim(text).empty()) continue;
-    const std::size_t comma = text.find(',');
-    const std::size_t second = comma == std::string_view::npos
-                                   ? std::string_view::npos
-                                   : text.find(',', comma + 1);
+    const std::vector<std::string_view> fields = SplitAtCommas(text);
     if (!have_header) {
-      if (comma == std::string_view::npos || second != std::string_view::npos ||
-          Trim(text.substr(0, comma)) != "x" ||
-          Trim(text.substr(comma + 1)) != "y") {
-        return Result::Error(LineError(
-            number, "expected the header row x,y, got " + QuotedShort(text)));
+      bool is_header = fields.size() == N;
+      for (std::size_t i = 0; is_header && i < N; ++i) {
+        is_header = Trim(fields[i]) == names[i];
+      }
+      if (!is_header) {
+        return LineError(number, "expected the header row " + header +
+                                     ", got " + QuotedShort(text));
       }
       have_header = true;
       continue;
     }
-    if (comma == std::string_view::npos || second != std::string_view::npos) {
-      return Result::Error(LineError(
-          number, "expected two values x,y, got " + QuotedShort(text)));
+    if (fields.size() != N) {
+      return LineError(number, std::string("expected ") + count + " values " +
+                                   header + ", got " + QuotedShort(text));
     }
-    Point2 target;
-    std::string error = CsvNumber(text.substr(0, comma), "x", &target.x);
-    if (error.empty())
-      error = CsvNumber(text.substr(comma + 1), "y", &target.y);
-    if (!error.empty()) return Result::Error(LineError(number, error));
-    targets.push_back(target);
+    std::array<double, N> row;
+    for (std::size_t i = 0; i < N; ++i) {
+      const absl::StatusOr<double> value =
+          ParseFiniteNumber(names[i], fields[i]);
+      if (!value.ok()) return LineError(number, BadValue(names[i], fields[i]));
+      row[i] = *value;
+    }
+    rows.push_back(row);
   }
-  if (in.bad()) return Result::Error("reading failed");
+  if (in.bad()) return absl::DataLossError("reading failed");
   if (!have_header) {
-    return Result::Error(
-        LineError(number + 1, "expected the header row x,y, got end of input"));
+    return LineError(
+        number + 1, "expected the header row " + header + ", got end of input");
   }
-  return {std::move(targets)};
+  return rows;
 }
 
-std::string JsonNumber(const nlohmann::json& object, const char* name,
-                       double* value) {
-  const auto it = object.find(name);
-  if (it == object.end()) return std::string("missing \"") + name + "\"";
-  if (!it->is_number() || !std::isfinite(it->get<double>())) {
-    return std::string("bad ") + name + " value " + QuotedShort(it->dump()) +
-           " (expected a finite number)";
-  }
-  *value = it->get<double>();
-  return "";
-}
-
-ParseResult<std::vector<Point2>> ReadJsonl(std::istream& in) {
-  using Result = ParseResult<std::vector<Point2>>;
-  std::vector<Point2> targets;
+// JSON Lines: one object per line with a finite number under each name.
+template <std::size_t N>
+absl::StatusOr<std::vector<std::array<double, N>>> ReadJsonlRows(
+    std::istream& in, const Names<N>& names) {
+  const std::string shape = "{" + Joined(names, "\"", "\":..") + "}";
+  std::vector<std::array<double, N>> rows;
   std::string line;
   std::size_t number = 0;
   while (NextLine(in, &line)) {
@@ -105,37 +115,66 @@ ParseResult<std::vector<Point2>> ReadJsonl(std::istream& in) {
     const nlohmann::json object =
         nlohmann::json::parse(line, /*cb=*/nullptr, /*allow_exceptions=*/false);
     if (!object.is_object()) {
-      return Result::Error(
-          LineError(number, "expected a JSON object {\"x\":..,\"y\":..}, got " +
-                                QuotedShort(Trim(line))));
+      return LineError(number, "expected a JSON object " + shape + ", got " +
+                                   QuotedShort(Trim(line)));
     }
-    Point2 target;
-    std::string error = JsonNumber(object, "x", &target.x);
-    if (error.empty()) error = JsonNumber(object, "y", &target.y);
-    if (!error.empty()) {
-      return Result::Error(
-          LineError(number, error + " in " + QuotedShort(line)));
+    std::array<double, N> row;
+    for (std::size_t i = 0; i < N; ++i) {
+      const auto it = object.find(names[i]);
+      std::string error;
+      if (it == object.end()) {
+        error = std::string("missing \"") + names[i] + "\"";
+      } else if (!it->is_number() ||
+                 !std::isfinite(it->template get<double>())) {
+        error = BadValue(names[i], it->dump());
+      }
+      if (!error.empty()) {
+        return LineError(number, error + " in " + QuotedShort(line));
+      }
+      row[i] = it->template get<double>();
     }
-    targets.push_back(target);
+    rows.push_back(row);
   }
-  if (in.bad()) return Result::Error("reading failed");
-  return {std::move(targets)};
+  if (in.bad()) return absl::DataLossError("reading failed");
+  return rows;
+}
+
+template <std::size_t N>
+absl::StatusOr<std::vector<std::array<double, N>>> ReadRows(
+    std::istream& in, BatchFormat format, const Names<N>& names) {
+  return format == BatchFormat::kCsv ? ReadCsvRows(in, names)
+                                     : ReadJsonlRows(in, names);
 }
 
 }  // namespace
 
-ParseResult<BatchFormat> ParseBatchFormat(std::string_view flag,
-                                          std::string_view text) {
+absl::StatusOr<BatchFormat> ParseBatchFormat(std::string_view flag,
+                                             std::string_view text) {
   const std::string_view word = Trim(text);
-  if (word == "csv") return {BatchFormat::kCsv};
-  if (word == "jsonl") return {BatchFormat::kJsonl};
-  return ParseResult<BatchFormat>::Error(
+  if (word == "csv") return BatchFormat::kCsv;
+  if (word == "jsonl") return BatchFormat::kJsonl;
+  return absl::InvalidArgumentError(
       std::string(flag) + ": expected csv or jsonl, got " + QuotedShort(text));
 }
 
-ParseResult<std::vector<Point2>> ReadTargets(std::istream& in,
-                                             BatchFormat format) {
-  return format == BatchFormat::kCsv ? ReadCsv(in) : ReadJsonl(in);
+absl::StatusOr<std::vector<Point2>> ReadTargets(std::istream& in,
+                                                BatchFormat format) {
+  auto rows = ReadRows<2>(in, format, {"x", "y"});
+  if (!rows.ok()) return rows.status();
+  std::vector<Point2> targets;
+  targets.reserve(rows->size());
+  for (const auto& [x, y] : *rows) targets.push_back({x, y});
+  return targets;
+}
+
+absl::StatusOr<std::vector<Point3>> ReadTargets3d(std::istream& in,
+                                                  BatchFormat format) {
+  auto rows = ReadRows<3>(in, format, {"x", "y", "z"});
+  if (!rows.ok()) return rows.status();
+  std::vector<Point3> targets;
+  targets.reserve(rows->size());
+  for (const auto& [x, y, z] : *rows) targets.push_back({x, y, z});
+  return targets;
 }
 
 std::string CsvResultHeader(bool stretch_factor, bool soften_distance) {
@@ -178,6 +217,51 @@ std::string FormatResultRow(const BatchResultRow& row, BatchFormat format) {
     if (!value) continue;
     out += ',';
     out += FormatNumber(*value);
+  }
+  out += '\n';
+  return out;
+}
+
+std::string CsvResult3dHeader(bool stretch, bool soften) {
+  std::string header =
+      "x,y,z,outcome,elbow_x,elbow_y,elbow_z,end_x,end_y,end_z,elbow_angle,"
+      "miss_distance";
+  if (stretch) header += ",stretch_factor";
+  if (soften) header += ",soften_distance";
+  return header + "\n";
+}
+
+std::string FormatResult3dRow(const Batch3dResultRow& row, BatchFormat format) {
+  if (format == BatchFormat::kJsonl) {
+    nlohmann::ordered_json object;
+    object["x"] = row.target.x;
+    object["y"] = row.target.y;
+    object["z"] = row.target.z;
+    object["outcome"] = OutcomeName(row.outcome);
+    object["elbow_x"] = row.elbow.x;
+    object["elbow_y"] = row.elbow.y;
+    object["elbow_z"] = row.elbow.z;
+    object["end_x"] = row.end.x;
+    object["end_y"] = row.end.y;
+    object["end_z"] = row.end.z;
+    object["elbow_angle"] = row.elbow_angle;
+    object["miss_distance"] = row.miss_distance;
+    if (row.stretch_factor) object["stretch_factor"] = *row.stretch_factor;
+    if (row.soften_distance) object["soften_distance"] = *row.soften_distance;
+    return object.dump() + "\n";
+  }
+  std::string out = FormatNumber(row.target.x) + "," +
+                    FormatNumber(row.target.y) + "," +
+                    FormatNumber(row.target.z) + "," + OutcomeName(row.outcome);
+  for (const double value :
+       {row.elbow.x, row.elbow.y, row.elbow.z, row.end.x, row.end.y, row.end.z,
+        row.elbow_angle, row.miss_distance}) {
+    out += ',';
+    out += FormatNumber(value);
+  }
+  for (const std::optional<double>& value :
+       {row.stretch_factor, row.soften_distance}) {
+    if (value) out += ',' + FormatNumber(*value);
   }
   out += '\n';
   return out;

@@ -29,14 +29,13 @@ std::string ReadPemFile(std::string_view flag, const std::string& path,
 
 }  // namespace
 
-ParseResult<TlsOptions> LoadTlsOptions(const TlsFlags& flags) {
-  using Result = ParseResult<TlsOptions>;
+absl::StatusOr<TlsOptions> LoadTlsOptions(const TlsFlags& flags) {
   TlsOptions tls;
   tls.enabled = flags.tls || !flags.ca.empty() || !flags.cert.empty() ||
                 !flags.key.empty() || !flags.server_name.empty();
   if (!tls.enabled) return tls;
   if (flags.cert.empty() != flags.key.empty()) {
-    return Result::Error(
+    return absl::InvalidArgumentError(
         flags.cert.empty()
             ? "--tls-key '" + flags.key + "' given without --tls-cert"
             : "--tls-cert '" + flags.cert + "' given without --tls-key");
@@ -52,7 +51,7 @@ ParseResult<TlsOptions> LoadTlsOptions(const TlsFlags& flags) {
     if (file.path.empty()) continue;
     if (std::string error = ReadPemFile(file.flag, file.path, file.pem);
         !error.empty()) {
-      return Result::Error(std::move(error));
+      return absl::InvalidArgumentError(std::move(error));
     }
   }
   tls.server_name = flags.server_name;

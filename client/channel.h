@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-#include "client/command_result.h"
+#include "absl/status/statusor.h"
 
 namespace ik::client {
 
@@ -38,7 +38,7 @@ struct TlsFlags {
 // TLS is on when any of the flags is given. Reads the files; the error names
 // the flag and the file (or the flag missing its partner: --tls-cert and
 // --tls-key go together).
-ParseResult<TlsOptions> LoadTlsOptions(const TlsFlags& flags);
+absl::StatusOr<TlsOptions> LoadTlsOptions(const TlsFlags& flags);
 
 // How a channel spreads calls over the addresses its target resolves to
 // (--lb): gRPC's built-in policies.

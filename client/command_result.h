@@ -1,5 +1,7 @@
-// Errors as values for the `ik` client: exit codes, command results and
-// parse results. Nothing in ik::client throws across a function boundary.
+// What an `ik` command hands back to main: its exit code and message. Parsing
+// and other steps below a command report errors as absl::Status /
+// absl::StatusOr (the message is the one-line text shown after "ik: ");
+// nothing in ik::client throws across a function boundary.
 #ifndef IK_CLIENT_COMMAND_RESULT_H_
 #define IK_CLIENT_COMMAND_RESULT_H_
 
@@ -29,25 +31,6 @@ struct CommandResult {
   }
   static CommandResult Usage(std::string message) {
     return {ExitCode::kUsage, std::move(message)};
-  }
-};
-
-// A parsed value, or a one-line error (non-empty exactly when parsing failed;
-// `value` is then value-initialised and meaningless).
-template <typename T>
-struct ParseResult {
-  T value{};
-  std::string error;
-
-  ParseResult() = default;
-  ParseResult(T parsed)
-      : value(std::move(parsed)) {}  // NOLINT(google-explicit-constructor)
-
-  bool ok() const { return error.empty(); }
-  static ParseResult Error(std::string message) {
-    ParseResult r;
-    r.error = std::move(message);
-    return r;
   }
 };
 

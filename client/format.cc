@@ -71,18 +71,18 @@ std::string FormatSolveText(const ik::v1::SolveResponse& response,
   return out;
 }
 
-ParseResult<std::string> FormatSolveJson(
-    const ik::v1::SolveResponse& response) {
+absl::StatusOr<std::string> FormatJson(
+    const google::protobuf::Message& message) {
   google::protobuf::util::JsonPrintOptions options;
   options.always_print_primitive_fields = true;
   std::string json;
   const auto status =
-      google::protobuf::util::MessageToJsonString(response, &json, options);
+      google::protobuf::util::MessageToJsonString(message, &json, options);
   if (!status.ok()) {
-    return ParseResult<std::string>::Error("JSON output failed: " +
-                                           std::string(status.message()));
+    return absl::InternalError("JSON output failed: " +
+                               std::string(status.message()));
   }
-  return {json + "\n"};
+  return json + "\n";
 }
 
 }  // namespace ik::client

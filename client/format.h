@@ -1,10 +1,12 @@
-// Output formatting for `ik`: numbers, outcomes and Solve answers.
+// Output formatting for `ik`: numbers, outcomes, Solve answers and JSON.
 #ifndef IK_CLIENT_FORMAT_H_
 #define IK_CLIENT_FORMAT_H_
 
+#include <google/protobuf/message.h>
+
 #include <string>
 
-#include "client/command_result.h"
+#include "absl/status/statusor.h"
 #include "ik/v1/ik.pb.h"
 
 namespace ik::client {
@@ -36,9 +38,11 @@ struct ShownFields {
 std::string FormatSolveText(const ik::v1::SolveResponse& response,
                             AngleUnit unit, ShownFields shown = {});
 
-// Protobuf's canonical JSON of `response`, printing primitive fields even when
-// zero, followed by '\n'. Error: the serializer's message.
-ParseResult<std::string> FormatSolveJson(const ik::v1::SolveResponse& response);
+// Protobuf's canonical JSON of `message` (e.g. a SolveResponse), printing
+// primitive fields even when zero, followed by '\n'. Error: Internal
+// "JSON output failed: <the serializer's message>".
+absl::StatusOr<std::string> FormatJson(
+    const google::protobuf::Message& message);
 
 }  // namespace ik::client
 

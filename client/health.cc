@@ -5,7 +5,8 @@
 namespace ik::client {
 
 CommandResult RunHealth(const ConnectionOptions& connection,
-                        const HealthOptions& options, std::ostream& out) {
+                        const HealthCommandOptions& options,
+                        std::ostream& out) {
   using grpc::health::v1::HealthCheckResponse;
   const auto stub = grpc::health::v1::Health::NewStub(MakeChannel(connection));
   grpc::ClientContext context;

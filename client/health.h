@@ -12,7 +12,7 @@ namespace ik::client {
 
 inline constexpr char kDefaultHealthService[] = "ik.v1.IkService";
 
-struct HealthOptions {
+struct HealthCommandOptions {
   std::string service = kDefaultHealthService;  // "" = the whole server.
 };
 
@@ -23,7 +23,7 @@ struct HealthOptions {
 // "Health.Check failed: CODE: message" when the call fails otherwise (e.g.
 // UNAVAILABLE when the server cannot be reached).
 CommandResult RunHealth(const ConnectionOptions& connection,
-                        const HealthOptions& options, std::ostream& out);
+                        const HealthCommandOptions& options, std::ostream& out);
 
 }  // namespace ik::client
 

@@ -70,8 +70,8 @@ void FillSolveRequest(const LimbOptions& limb, std::uint64_t index,
 
 void RunUnaryThread(ik::v1::IkService::Stub& stub,
                     const ConnectionOptions& connection,
-                    const LoadOptions& options, int thread, SharedRun& run,
-                    ThreadStats& stats) {
+                    const LoadCommandOptions& options, int thread,
+                    SharedRun& run, ThreadStats& stats) {
   std::uint64_t next_target =
       static_cast<std::uint64_t>(thread) * kThreadTargetOffset;
   ik::v1::SolveRequest solve;
@@ -115,8 +115,8 @@ void RunUnaryThread(ik::v1::IkService::Stub& stub,
 
 void RunStreamThread(ik::v1::IkService::Stub& stub,
                      const ConnectionOptions& connection,
-                     const LoadOptions& options, int thread, SharedRun& run,
-                     ThreadStats& stats) {
+                     const LoadCommandOptions& options, int thread,
+                     SharedRun& run, ThreadStats& stats) {
   using Stream =
       grpc::ClientReaderWriter<ik::v1::SolveRequest, ik::v1::SolveResponse>;
   std::uint64_t next_target =
@@ -176,14 +176,14 @@ std::string Fixed(double value, int digits) {
 
 }  // namespace
 
-ParseResult<LoadRpc> ParseLoadRpc(std::string_view flag,
-                                  std::string_view text) {
-  if (text == "solve") return {LoadRpc::kSolve};
-  if (text == "batch") return {LoadRpc::kBatch};
-  if (text == "stream") return {LoadRpc::kStream};
-  return ParseResult<LoadRpc>::Error(
-      std::string(flag) + ": expected solve, batch or stream, got '" +
-      std::string(text) + "'");
+absl::StatusOr<LoadRpc> ParseLoadRpc(std::string_view flag,
+                                     std::string_view text) {
+  if (text == "solve") return LoadRpc::kSolve;
+  if (text == "batch") return LoadRpc::kBatch;
+  if (text == "stream") return LoadRpc::kStream;
+  return absl::InvalidArgumentError(std::string(flag) +
+                                    ": expected solve, batch or stream, got '" +
+                                    std::string(text) + "'");
 }
 
 std::string LoadRpcName(LoadRpc rpc) {
@@ -213,7 +213,7 @@ Point2 LoadTarget(const LimbOptions& limb, std::uint64_t index) {
 }
 
 LoadReport RunLoad(const ConnectionOptions& connection,
-                   const LoadOptions& options) {
+                   const LoadCommandOptions& options) {
   const int threads = std::clamp<int>(options.concurrency, 1,
                                       static_cast<int>(kMaxLoadConcurrency));
   const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
@@ -295,7 +295,8 @@ std::string FormatLoadReport(const LoadReport& report) {
 }
 
 CommandResult RunLoadCommand(const ConnectionOptions& connection,
-                             const LoadOptions& options, std::ostream& out) {
+                             const LoadCommandOptions& options,
+                             std::ostream& out) {
   const LoadReport report = RunLoad(connection, options);
   out << FormatLoadReport(report);
   out.flush();

@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 
+#include "absl/status/statusor.h"
 #include "client/channel.h"
 #include "client/command_result.h"
 #include "client/options.h"
@@ -29,7 +30,8 @@ inline constexpr std::chrono::milliseconds kMaxLoadDuration =
     std::chrono::minutes(10);
 
 // Parses "solve", "batch" or "stream". Error names `flag` and `text`.
-ParseResult<LoadRpc> ParseLoadRpc(std::string_view flag, std::string_view text);
+absl::StatusOr<LoadRpc> ParseLoadRpc(std::string_view flag,
+                                     std::string_view text);
 
 // The name used on the command line, e.g. "stream".
 std::string LoadRpcName(LoadRpc rpc);
@@ -42,7 +44,7 @@ inline LimbOptions DefaultLoadLimb() {
   return limb;
 }
 
-struct LoadOptions {
+struct LoadCommandOptions {
   LoadRpc rpc = LoadRpc::kSolve;
   int concurrency = 1;  // Threads, in [1, kMaxLoadConcurrency].
   std::chrono::milliseconds duration = std::chrono::seconds(10);  // <= 10 min.
@@ -76,7 +78,7 @@ struct LoadReport {
 // failures are counted in the report). Bounded by options.duration plus one
 // connection.timeout_seconds.
 LoadReport RunLoad(const ConnectionOptions& connection,
-                   const LoadOptions& options);
+                   const LoadCommandOptions& options);
 
 // The report as "name: value" lines: rpc, concurrency, elapsed_s, calls,
 // calls/s, targets, targets/s, latency_us (p50/p90/p99/max), errors (with
@@ -86,7 +88,8 @@ std::string FormatLoadReport(const LoadReport& report);
 // Runs the load, writes the report to `out`. Returns Ok when no call failed,
 // otherwise Failure naming the number of errors.
 CommandResult RunLoadCommand(const ConnectionOptions& connection,
-                             const LoadOptions& options, std::ostream& out);
+                             const LoadCommandOptions& options,
+                             std::ostream& out);
 
 }  // namespace ik::client
 

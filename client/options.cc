@@ -36,56 +36,86 @@ bool ToFiniteDouble(std::string_view text, double* value) {
 
 }  // namespace
 
-ParseResult<double> ParseFiniteNumber(std::string_view flag,
-                                      std::string_view text) {
+absl::StatusOr<double> ParseFiniteNumber(std::string_view flag,
+                                         std::string_view text) {
   double value = 0.0;
   if (!ToFiniteDouble(text, &value)) {
-    return ParseResult<double>::Error(
+    return absl::InvalidArgumentError(
         std::string(flag) + ": expected a finite number, got " + Quoted(text));
   }
-  return {value};
+  return value;
 }
 
-ParseResult<Point2> ParsePoint(std::string_view flag, std::string_view text) {
+absl::StatusOr<Point2> ParsePoint(std::string_view flag,
+                                  std::string_view text) {
   const std::size_t comma = text.find(',');
   Point2 point;
   if (comma == std::string_view::npos ||
       !ToFiniteDouble(text.substr(0, comma), &point.x) ||
       !ToFiniteDouble(text.substr(comma + 1), &point.y)) {
-    return ParseResult<Point2>::Error(
+    return absl::InvalidArgumentError(
         std::string(flag) + ": expected x,y (two finite numbers), got " +
         Quoted(text));
   }
-  return {point};
+  return point;
 }
 
-ParseResult<ik::v1::Bend> ParseBend(std::string_view flag,
-                                    std::string_view text) {
+std::vector<std::string_view> SplitAtCommas(std::string_view text) {
+  std::vector<std::string_view> fields;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', begin);
+    fields.push_back(text.substr(begin, comma - begin));
+    if (comma == std::string_view::npos) break;
+    begin = comma + 1;
+  }
+  return fields;
+}
+
+absl::StatusOr<Point3> ParsePoint3(std::string_view flag,
+                                   std::string_view text) {
+  const std::vector<std::string_view> fields = SplitAtCommas(text);
+  Point3 point;
+  bool ok = fields.size() == 3;
+  double* values[] = {&point.x, &point.y, &point.z};
+  for (std::size_t i = 0; ok && i < 3; ++i) {
+    ok = ToFiniteDouble(fields[i], values[i]);
+  }
+  if (!ok) {
+    return absl::InvalidArgumentError(
+        std::string(flag) + ": expected x,y,z (three finite numbers), got " +
+        Quoted(text));
+  }
+  return point;
+}
+
+absl::StatusOr<ik::v1::Bend> ParseBend(std::string_view flag,
+                                       std::string_view text) {
   const std::string_view word = Trim(text);
-  if (word == "positive") return {ik::v1::BEND_POSITIVE};
-  if (word == "negative") return {ik::v1::BEND_NEGATIVE};
-  return ParseResult<ik::v1::Bend>::Error(
-      std::string(flag) + ": expected positive or negative, got " +
-      Quoted(text));
+  if (word == "positive") return ik::v1::BEND_POSITIVE;
+  if (word == "negative") return ik::v1::BEND_NEGATIVE;
+  return absl::InvalidArgumentError(std::string(flag) +
+                                    ": expected positive or negative, got " +
+                                    Quoted(text));
 }
 
-ParseResult<std::int64_t> ParseInteger(std::string_view flag,
-                                       std::string_view text, std::int64_t min,
-                                       std::int64_t max) {
+absl::StatusOr<std::int64_t> ParseInteger(std::string_view flag,
+                                          std::string_view text,
+                                          std::int64_t min, std::int64_t max) {
   const std::string_view digits = Trim(text);
   std::int64_t value = 0;
   const char* end = digits.data() + digits.size();
   const auto [ptr, ec] = std::from_chars(digits.data(), end, value);
   if (digits.empty() || ec != std::errc() || ptr != end || value < min ||
       value > max) {
-    return ParseResult<std::int64_t>::Error(
+    return absl::InvalidArgumentError(
         std::string(flag) + ": expected an integer in [" + std::to_string(min) +
         ", " + std::to_string(max) + "], got " + Quoted(text));
   }
-  return {value};
+  return value;
 }
 
-ParseResult<std::chrono::milliseconds> ParseDuration(
+absl::StatusOr<std::chrono::milliseconds> ParseDuration(
     std::string_view flag, std::string_view text,
     std::chrono::milliseconds max) {
   std::string_view body = Trim(text);
@@ -105,25 +135,25 @@ ParseResult<std::chrono::milliseconds> ParseDuration(
                       body.front() != '+' && ToFiniteDouble(body, &amount);
   const double ms = std::round(amount * scale_ms);
   if (!parsed || ms < 1.0 || ms > static_cast<double>(max.count())) {
-    return ParseResult<std::chrono::milliseconds>::Error(
+    return absl::InvalidArgumentError(
         std::string(flag) +
         ": expected a duration like 500ms, 10s or 1m (at most " +
         std::to_string(max.count() / 1000) + "s), got " + Quoted(text));
   }
-  return {std::chrono::milliseconds(static_cast<std::int64_t>(ms))};
+  return std::chrono::milliseconds(static_cast<std::int64_t>(ms));
 }
 
-ParseResult<std::string> ParseServerTarget(std::string_view server) {
-  using Result = ParseResult<std::string>;
+absl::StatusOr<std::string> ParseServerTarget(std::string_view server) {
   const std::string_view text = Trim(server);
   if (text.empty()) {
-    return Result::Error("--server: expected host:port, got " + Quoted(server));
+    return absl::InvalidArgumentError("--server: expected host:port, got " +
+                                      Quoted(server));
   }
   for (std::string_view scheme :
        {"dns:", "ipv4:", "ipv6:", "unix:", "unix-abstract:"}) {
-    if (text.starts_with(scheme)) return {std::string(text)};
+    if (text.starts_with(scheme)) return std::string(text);
   }
-  if (text.find(',') == std::string_view::npos) return {std::string(text)};
+  if (text.find(',') == std::string_view::npos) return std::string(text);
   // A list: each entry IP:PORT, all of one family.
   std::string addresses;
   std::string_view family;
@@ -153,7 +183,7 @@ ParseResult<std::string> ParseServerTarget(std::string_view server) {
                     port_number <= 65535 &&
                     (family.empty() || family == entry_family);
     if (!ok) {
-      return Result::Error(
+      return absl::InvalidArgumentError(
           "--server: a list of servers takes IP:PORT entries of one family "
           "(127.0.0.1:50051,127.0.0.1:50052 or [::1]:50051,[::1]:50052; for "
           "a DNS name use dns:///NAME:PORT), got " +
@@ -165,54 +195,56 @@ ParseResult<std::string> ParseServerTarget(std::string_view server) {
     if (comma == std::string_view::npos) break;
     rest = rest.substr(comma + 1);
   }
-  return {std::string(family) + ":" + addresses};
+  return std::string(family) + ":" + addresses;
 }
 
-ParseResult<LoadBalancing> ParseLoadBalancing(std::string_view flag,
-                                              std::string_view text) {
+absl::StatusOr<LoadBalancing> ParseLoadBalancing(std::string_view flag,
+                                                 std::string_view text) {
   const std::string_view word = Trim(text);
-  if (word == "pick_first") return {LoadBalancing::kPickFirst};
-  if (word == "round_robin") return {LoadBalancing::kRoundRobin};
-  return ParseResult<LoadBalancing>::Error(
+  if (word == "pick_first") return LoadBalancing::kPickFirst;
+  if (word == "round_robin") return LoadBalancing::kRoundRobin;
+  return absl::InvalidArgumentError(
       std::string(flag) + ": expected pick_first or round_robin, got " +
       Quoted(text));
 }
 
-ParseResult<ConnectionOptions> ParseConnectionOptions(
+absl::StatusOr<ConnectionOptions> ParseConnectionOptions(
     std::string_view server, std::string_view timeout_seconds) {
   ConnectionOptions options;
-  const ParseResult<std::string> target = ParseServerTarget(server);
-  if (!target.ok()) return ParseResult<ConnectionOptions>::Error(target.error);
-  options.server = target.value;
+  const absl::StatusOr<std::string> target = ParseServerTarget(server);
+  if (!target.ok()) return target.status();
+  options.server = target.value();
   if (!ToFiniteDouble(timeout_seconds, &options.timeout_seconds) ||
       options.timeout_seconds <= 0.0 ||
       options.timeout_seconds > kMaxTimeoutSeconds) {
-    return ParseResult<ConnectionOptions>::Error(
+    return absl::InvalidArgumentError(
         "--timeout: expected seconds in (0, 86400], got " +
         Quoted(timeout_seconds));
   }
-  return {options};
+  return options;
 }
 
-ParseResult<LimbOptions> ParseLimbOptions(const LimbFlags& flags) {
+absl::StatusOr<LimbOptions> ParseLimbOptions(const LimbFlags& flags) {
   LimbOptions options;
-  const ParseResult<double> upper = ParseFiniteNumber("--upper", flags.upper);
-  if (!upper.ok()) return ParseResult<LimbOptions>::Error(upper.error);
-  const ParseResult<double> lower = ParseFiniteNumber("--lower", flags.lower);
-  if (!lower.ok()) return ParseResult<LimbOptions>::Error(lower.error);
-  const ParseResult<Point2> root = ParsePoint("--root", flags.root);
-  if (!root.ok()) return ParseResult<LimbOptions>::Error(root.error);
-  const ParseResult<ik::v1::Bend> bend = ParseBend("--bend", flags.bend);
-  if (!bend.ok()) return ParseResult<LimbOptions>::Error(bend.error);
-  const ParseResult<double> tolerance =
+  const absl::StatusOr<double> upper =
+      ParseFiniteNumber("--upper", flags.upper);
+  if (!upper.ok()) return upper.status();
+  const absl::StatusOr<double> lower =
+      ParseFiniteNumber("--lower", flags.lower);
+  if (!lower.ok()) return lower.status();
+  const absl::StatusOr<Point2> root = ParsePoint("--root", flags.root);
+  if (!root.ok()) return root.status();
+  const absl::StatusOr<ik::v1::Bend> bend = ParseBend("--bend", flags.bend);
+  if (!bend.ok()) return bend.status();
+  const absl::StatusOr<double> tolerance =
       ParseFiniteNumber("--tolerance", flags.tolerance);
-  if (!tolerance.ok()) return ParseResult<LimbOptions>::Error(tolerance.error);
-  options.upper_length = upper.value;
-  options.lower_length = lower.value;
-  options.root = root.value;
-  options.bend = bend.value;
-  options.tolerance = tolerance.value;
-  return {options};
+  if (!tolerance.ok()) return tolerance.status();
+  options.upper_length = upper.value();
+  options.lower_length = lower.value();
+  options.root = root.value();
+  options.bend = bend.value();
+  options.tolerance = tolerance.value();
+  return options;
 }
 
 void FillLimb(const LimbOptions& options, ik::v1::Limb2* limb) {
@@ -220,6 +252,40 @@ void FillLimb(const LimbOptions& options, ik::v1::Limb2* limb) {
   limb->set_lower_length(options.lower_length);
   limb->mutable_root()->set_x(options.root.x);
   limb->mutable_root()->set_y(options.root.y);
+}
+
+void SetVec3(const Point3& point, ik::v1::Vec3* vec) {
+  vec->set_x(point.x);
+  vec->set_y(point.y);
+  vec->set_z(point.z);
+}
+
+namespace {
+
+template <typename Request>
+void FillSpatialRequest(const Limb3dOptions& options, Request* request) {
+  ik::v1::Limb3* limb = request->mutable_limb();
+  SetVec3(options.root, limb->mutable_root());
+  limb->set_upper_length(options.upper_length);
+  limb->set_lower_length(options.lower_length);
+  SetVec3(options.pole, request->mutable_pole());
+  request->set_tolerance(options.tolerance);
+  if (options.stretch_max_ratio) {
+    request->mutable_stretch()->set_enabled(true);
+    request->mutable_stretch()->set_max_ratio(*options.stretch_max_ratio);
+  }
+  request->set_soften(options.soften);
+}
+
+}  // namespace
+
+void FillLimb3d(const Limb3dOptions& options, ik::v1::Solve3Request* request) {
+  FillSpatialRequest(options, request);
+}
+
+void FillLimb3d(const Limb3dOptions& options,
+                ik::v1::Solve3BatchRequest* request) {
+  FillSpatialRequest(options, request);
 }
 
 }  // namespace ik::client

@@ -6,11 +6,13 @@
 
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
+#include "absl/status/statusor.h"
 #include "client/channel.h"
-#include "client/command_result.h"
 #include "ik/v1/ik.pb.h"
 
 namespace ik::client {
@@ -19,6 +21,13 @@ namespace ik::client {
 struct Point2 {
   double x = 0.0;
   double y = 0.0;
+};
+
+// A point in space, limb units.
+struct Point3 {
+  double x = 0.0;
+  double y = 0.0;
+  double z = 0.0;
 };
 
 // One limb plus the solve settings shared by solve, batch and load.
@@ -39,6 +48,18 @@ struct LimbFlags {
   std::string tolerance = "0";
 };
 
+// The spatial limb and the settings shared by solve3 and batch --3d.
+struct Limb3dOptions {
+  double upper_length = 0.0;  // Limb units; the server requires > 0.
+  double lower_length = 0.0;  // Limb units; the server requires > 0.
+  Point3 root;
+  Point3 pole;
+  double tolerance = 0.0;  // Limb units; 0 = the server's default.
+  // --stretch R: stretch enabled with max_ratio R (the server checks R >= 1).
+  std::optional<double> stretch_max_ratio;
+  double soften = 0.0;  // --soften S; the server checks S in [0, 1].
+};
+
 // `text` without leading and trailing spaces and tabs.
 std::string_view Trim(std::string_view text);
 
@@ -47,28 +68,40 @@ std::string_view Trim(std::string_view text);
 std::string Quoted(std::string_view text,
                    std::size_t max_chars = std::string_view::npos);
 
+// Every parser below returns an InvalidArgument status whose message is the
+// one line `ik` prints after "ik: ".
+
 // Parses a finite decimal number ("1", "-2.5", "1e3"; surrounding blanks
 // allowed). Error: "<flag>: expected a finite number, got '<text>'".
-ParseResult<double> ParseFiniteNumber(std::string_view flag,
-                                      std::string_view text);
+absl::StatusOr<double> ParseFiniteNumber(std::string_view flag,
+                                         std::string_view text);
 
 // Parses "x,y" into two finite numbers. Error names `flag` and `text`.
-ParseResult<Point2> ParsePoint(std::string_view flag, std::string_view text);
+absl::StatusOr<Point2> ParsePoint(std::string_view flag, std::string_view text);
+
+// Parses "x,y,z" into three finite numbers. Error:
+// "<flag>: expected x,y,z (three finite numbers), got '<text>'".
+absl::StatusOr<Point3> ParsePoint3(std::string_view flag,
+                                   std::string_view text);
+
+// `text` cut at every comma ("1,,2" gives "1", "", "2"; "" gives one empty
+// field).
+std::vector<std::string_view> SplitAtCommas(std::string_view text);
 
 // Parses "positive" or "negative". Error names `flag` and `text`.
-ParseResult<ik::v1::Bend> ParseBend(std::string_view flag,
-                                    std::string_view text);
+absl::StatusOr<ik::v1::Bend> ParseBend(std::string_view flag,
+                                       std::string_view text);
 
 // Parses a decimal integer in [min, max]. Error names `flag`, `text` and the
 // range.
-ParseResult<std::int64_t> ParseInteger(std::string_view flag,
-                                       std::string_view text, std::int64_t min,
-                                       std::int64_t max);
+absl::StatusOr<std::int64_t> ParseInteger(std::string_view flag,
+                                          std::string_view text,
+                                          std::int64_t min, std::int64_t max);
 
 // Parses a duration: a non-negative decimal number followed by "ms", "s" or
 // "m" ("500ms", "10s", "1.5m"), which must come to at least 1 ms and at most
 // `max`. Error names `flag`, `text` and the accepted forms.
-ParseResult<std::chrono::milliseconds> ParseDuration(
+absl::StatusOr<std::chrono::milliseconds> ParseDuration(
     std::string_view flag, std::string_view text,
     std::chrono::milliseconds max);
 
@@ -81,22 +114,31 @@ inline constexpr double kMaxTimeoutSeconds = 86400.0;
 // IPv6 as [::1]:50051) becomes the static target "ipv4:A:P,B:P" (or
 // "ipv6:..."), one address per server, to use with --lb round_robin. Error
 // names --server and the entry at fault.
-ParseResult<std::string> ParseServerTarget(std::string_view server);
+absl::StatusOr<std::string> ParseServerTarget(std::string_view server);
 
 // Parses --lb: "pick_first" (gRPC's default) or "round_robin".
-ParseResult<LoadBalancing> ParseLoadBalancing(std::string_view flag,
-                                              std::string_view text);
+absl::StatusOr<LoadBalancing> ParseLoadBalancing(std::string_view flag,
+                                                 std::string_view text);
 
 // Converts --server (see ParseServerTarget) and --timeout (seconds, finite,
 // in (0, 86400]).
-ParseResult<ConnectionOptions> ParseConnectionOptions(
+absl::StatusOr<ConnectionOptions> ParseConnectionOptions(
     std::string_view server, std::string_view timeout_seconds);
 
 // Converts the limb flags (--upper, --lower, --root, --bend, --tolerance).
-ParseResult<LimbOptions> ParseLimbOptions(const LimbFlags& flags);
+absl::StatusOr<LimbOptions> ParseLimbOptions(const LimbFlags& flags);
 
 // Copies the limb part of `options` into `limb`.
 void FillLimb(const LimbOptions& options, ik::v1::Limb2* limb);
+
+// Sets the limb, pole, tolerance, stretch and soften of a spatial request
+// from `options` (stretch only when options.stretch_max_ratio is set).
+void FillLimb3d(const Limb3dOptions& options, ik::v1::Solve3Request* request);
+void FillLimb3d(const Limb3dOptions& options,
+                ik::v1::Solve3BatchRequest* request);
+
+// Copies `point` into `vec`.
+void SetVec3(const Point3& point, ik::v1::Vec3* vec);
 
 }  // namespace ik::client
 

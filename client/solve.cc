@@ -1,3 +1,4 @@
+// `ik solve`; see solve.h.
 #include "client/solve.h"
 
 #include "ik/v1/ik.grpc.pb.h"
@@ -5,7 +6,7 @@
 namespace ik::client {
 
 CommandResult RunSolve(const ConnectionOptions& connection,
-                       const SolveOptions& options, std::ostream& out) {
+                       const SolveCommandOptions& options, std::ostream& out) {
   ik::v1::SolveRequest request;
   FillLimb(options.limb, request.mutable_limb());
   request.mutable_target()->set_x(options.target.x);
@@ -14,7 +15,7 @@ CommandResult RunSolve(const ConnectionOptions& connection,
   request.set_tolerance(options.limb.tolerance);
   request.mutable_reference_direction()->set_x(options.reference_direction.x);
   request.mutable_reference_direction()->set_y(options.reference_direction.y);
-  FillReach(options.reach, &request);
+  FillReachShaping(options.reach_shaping, &request);
 
   const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
   grpc::ClientContext context;
@@ -27,13 +28,16 @@ CommandResult RunSolve(const ConnectionOptions& connection,
 
   if (options.unit == AngleUnit::kDegrees) ConvertAnglesToDegrees(&response);
   if (options.json) {
-    const ParseResult<std::string> json = FormatSolveJson(response);
-    if (!json.ok()) return CommandResult::Failure(json.error);
-    out << json.value;
+    const absl::StatusOr<std::string> json = FormatJson(response);
+    if (!json.ok()) {
+      return CommandResult::Failure(std::string(json.status().message()));
+    }
+    out << *json;
   } else {
-    out << FormatSolveText(response, options.unit,
-                           {.stretch_factor = options.reach.stretch,
-                            .soften_distance = options.reach.soften != 0.0});
+    out << FormatSolveText(
+        response, options.unit,
+        {.stretch_factor = options.reach_shaping.stretch,
+         .soften_distance = options.reach_shaping.soften != 0.0});
   }
   out.flush();
   if (!out) return CommandResult::Failure("writing the answer failed");

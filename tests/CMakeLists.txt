@@ -35,16 +35,18 @@ add_dependencies(http_gateway_test ikd)
 ik_test(http_wire_input_test SOURCES http_wire_input_test.cc
         LIBS ik::service ik_test_support)
 # --- client (client/) tests --------------------------------------------------
-# The `ik` binary as a child process against a live ikd, plus library checks.
-ik_test(ik_client_test SOURCES ik_client_test.cc
-        LIBS ik_test_support ik::proto ik::client nlohmann_json::nlohmann_json)
-add_dependencies(ik_client_test ik ikd)
-ik_test(ik_client_limits_test SOURCES ik_client_limits_test.cc
-        LIBS ik_test_support ik::proto ik::client nlohmann_json::nlohmann_json)
-add_dependencies(ik_client_limits_test ik ikd)
-ik_test(ik_client_3d_test SOURCES ik_client_3d_test.cc
-        LIBS ik_test_support ik::proto ik::client nlohmann_json::nlohmann_json)
-add_dependencies(ik_client_3d_test ik ikd)
+# The `ik` binary as a child process against a live ikd, plus library checks;
+# client_fixture.h is their shared fixture (a live ikd, `ik` runs, direct
+# calls).
+add_library(ik_client_test_support client_fixture.cc)
+target_link_libraries(ik_client_test_support
+  PUBLIC ik_test_support ik::proto gRPC::grpc++ GTest::gtest
+  PRIVATE ik_hardening_test_support)
+foreach(name ik_client_test ik_client_limits_test ik_client_3d_test)
+  ik_test(${name} SOURCES ${name}.cc
+          LIBS ik_client_test_support ik::client nlohmann_json::nlohmann_json)
+  add_dependencies(${name} ik ikd)
+endforeach()
 # --- hardening tests: limits, keepalive, TLS, shutdown, load -----------------
 # Real ikd (and ik) processes; answers are checked against the solver linked
 # into the tests. make_test_certs.sh makes the throwaway TLS certificates.

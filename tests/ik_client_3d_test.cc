@@ -10,52 +10,37 @@
 #include <string>
 #include <vector>
 
+#include "client/batch_io.h"
 #include "client/format.h"
-#include "client/solve3.h"
+#include "client/options.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "nlohmann/json.hpp"
-#include "tests/process_util.h"
+#include "tests/client_fixture.h"
 
 namespace ik::client {
 namespace {
 
-using ik::testing::BinaryPath;
-using ik::testing::IkdProcess;
+using ik::testing::IkClientFixture;
+using ik::testing::Lines;
 using ik::testing::ProcessResult;
-using ik::testing::RunProcess;
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
-
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> fields;
-  std::istringstream in(line);
-  for (std::string field; std::getline(in, field, ',');) {
-    fields.push_back(field);
-  }
-  return fields;
-}
+using ik::testing::SplitCsv;
 
 // ---------------------------------------------------------------------------
 // Library checks.
 
 TEST(IkClient3dOptionsTest, ParsesPoint3AndRejectsJunk) {
   const auto ok = ParsePoint3("--pole", " 1 , -2.5e1 ,3");
-  ASSERT_TRUE(ok.ok()) << ok.error;
-  EXPECT_EQ(ok.value.x, 1.0);
-  EXPECT_EQ(ok.value.y, -25.0);
-  EXPECT_EQ(ok.value.z, 3.0);
+  ASSERT_TRUE(ok.ok()) << ok.status().message();
+  EXPECT_EQ(ok.value().x, 1.0);
+  EXPECT_EQ(ok.value().y, -25.0);
+  EXPECT_EQ(ok.value().z, 3.0);
   for (const char* bad : {"1,2", "1,2,3,4", "1,x,3", "nan,0,0", "0,0,inf", ",,",
                           "", "1e999,0,0"}) {
     const auto result = ParsePoint3("--pole", bad);
     EXPECT_FALSE(result.ok()) << bad;
-    EXPECT_EQ(result.error,
+    EXPECT_EQ(result.status().message(),
               std::string("--pole: expected x,y,z (three finite numbers), "
                           "got '") +
                   bad + "'");
@@ -84,17 +69,18 @@ TEST(IkClient3dBatchIoTest, ErrorsNameTheLineAndTheValue) {
            {"[1,2,3]\n", BatchFormat::kJsonl,
             "line 1: expected a JSON object"}}) {
     std::istringstream in(c.input);
-    const auto result = ReadTargets3(in, c.format);
+    const auto result = ReadTargets3d(in, c.format);
     EXPECT_FALSE(result.ok()) << c.input;
-    EXPECT_NE(result.error.find(c.expected), std::string::npos) << result.error;
+    EXPECT_NE(result.status().message().find(c.expected), std::string::npos)
+        << result.status().message();
   }
   std::istringstream good("x,y,z\r\n1,2,3\n\n -3.5 , 4e1 ,0\n");
-  const auto result = ReadTargets3(good, BatchFormat::kCsv);
-  ASSERT_TRUE(result.ok()) << result.error;
-  ASSERT_EQ(result.value.size(), 2u);
-  EXPECT_EQ(result.value[1].x, -3.5);
-  EXPECT_EQ(result.value[1].y, 40.0);
-  EXPECT_EQ(result.value[1].z, 0.0);
+  const auto result = ReadTargets3d(good, BatchFormat::kCsv);
+  ASSERT_TRUE(result.ok()) << result.status().message();
+  ASSERT_EQ(result.value().size(), 2u);
+  EXPECT_EQ(result.value()[1].x, -3.5);
+  EXPECT_EQ(result.value()[1].y, 40.0);
+  EXPECT_EQ(result.value()[1].z, 0.0);
 }
 
 // ---------------------------------------------------------------------------
@@ -103,24 +89,13 @@ TEST(IkClient3dBatchIoTest, ErrorsNameTheLineAndTheValue) {
 constexpr double kUpper = 104.0;
 constexpr double kLower = 185.0;
 
-class IkClient3dTest : public ::testing::Test {
+class IkClient3dTest : public IkClientFixture {
  protected:
-  void SetUp() override {
-    ASSERT_TRUE(ikd_.ok()) << ikd_.stderr_text();
-    stub_ = ik::v1::IkService::NewStub(grpc::CreateChannel(
-        ikd_.grpc_address(), grpc::InsecureChannelCredentials()));
-  }
+  using IkClientFixture::DirectSolve3d;
 
-  ProcessResult Ik(std::vector<std::string> args,
-                   const std::string& stdin_text = "") {
-    args.push_back("--server");
-    args.push_back(ikd_.grpc_address());
-    args.insert(args.begin(), BinaryPath("client/ik"));
-    return RunProcess(args, stdin_text);
-  }
-
-  ik::v1::Solve3Response DirectSolve3(Point3 target, Point3 pole,
-                                      Point3 root = {}) {
+  // A direct Solve3 for the classic limb, the reference for the client.
+  ik::v1::Solve3Response DirectSolve3d(Point3 target, Point3 pole,
+                                       Point3 root = {}) {
     ik::v1::Solve3Request request;
     request.mutable_limb()->mutable_root()->set_x(root.x);
     request.mutable_limb()->mutable_root()->set_y(root.y);
@@ -133,23 +108,8 @@ class IkClient3dTest : public ::testing::Test {
     request.mutable_pole()->set_x(pole.x);
     request.mutable_pole()->set_y(pole.y);
     request.mutable_pole()->set_z(pole.z);
-    grpc::ClientContext context;
-    context.set_deadline(std::chrono::system_clock::now() +
-                         std::chrono::seconds(10));
-    ik::v1::Solve3Response response;
-    const grpc::Status status = stub_->Solve3(&context, request, &response);
-    EXPECT_TRUE(status.ok()) << status.error_message();
-    return response;
+    return DirectSolve3d(request);
   }
-
-  std::string TempPath(const std::string& name) const {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    return ::testing::TempDir() + "ik_client_3d_test_" + info->name() + "_" +
-           std::to_string(getpid()) + "_" + name;
-  }
-
-  IkdProcess ikd_{{"--metrics-listen", ""}};
-  std::unique_ptr<ik::v1::IkService::Stub> stub_;
 };
 
 TEST_F(IkClient3dTest, Solve3TextShowsTheClassicTriangle) {
@@ -158,7 +118,7 @@ TEST_F(IkClient3dTest, Solve3TextShowsTheClassicTriangle) {
           "--target", "0,0,225", "--pole", "0,100,0"});
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
   EXPECT_EQ(r.stderr_text, "");
-  const ik::v1::Solve3Response direct = DirectSolve3({0, 0, 225}, {0, 100, 0});
+  const ik::v1::Solve3Response direct = DirectSolve3d({0, 0, 225}, {0, 100, 0});
   const std::string expected =
       "outcome:          REACHED\n"
       "elbow:            (" +
@@ -302,7 +262,7 @@ TEST_F(IkClient3dTest, BatchCsvMatchesDirectSolves) {
     const std::vector<std::string> f = SplitCsv(lines[i + 1]);
     ASSERT_EQ(f.size(), 12u) << lines[i + 1];
     const ik::v1::Solve3Response d =
-        DirectSolve3(targets[i], {0, 100, 0}, {1, 2, 3});
+        DirectSolve3d(targets[i], {0, 100, 0}, {1, 2, 3});
     EXPECT_EQ(std::stod(f[0]), targets[i].x);
     EXPECT_EQ(std::stod(f[2]), targets[i].z);
     EXPECT_EQ(f[3], ik::v1::Outcome_Name(d.outcome()));
@@ -365,7 +325,7 @@ TEST_F(IkClient3dTest, BatchJsonlOnStdinMatchesDirectSolves) {
   const Point3 targets[] = {{150, 160, 0}, {0, 0, 0}};
   for (std::size_t i = 0; i < 2; ++i) {
     const nlohmann::json row = nlohmann::json::parse(lines[i]);
-    const ik::v1::Solve3Response d = DirectSolve3(targets[i], {0, 0, -40});
+    const ik::v1::Solve3Response d = DirectSolve3d(targets[i], {0, 0, -40});
     EXPECT_EQ(row["outcome"], ik::v1::Outcome_Name(d.outcome()));
     EXPECT_EQ(row["elbow_z"].get<double>(), d.elbow().z());
     EXPECT_EQ(row["end_y"].get<double>(), d.end().y());

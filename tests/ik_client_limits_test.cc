@@ -9,27 +9,29 @@
 #include <string>
 #include <vector>
 
-#include "client/reach_options.h"
+#include "client/reach_shaping_flags.h"
 #include "google/protobuf/util/json_util.h"
 #include "google/protobuf/util/message_differencer.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "nlohmann/json.hpp"
-#include "tests/process_util.h"
+#include "tests/client_fixture.h"
 
 namespace ik::client {
 namespace {
 
-using ik::testing::BinaryPath;
-using ik::testing::IkdProcess;
+using ik::testing::IkClientFixture;
+using ik::testing::Lines;
+using ik::testing::NumberAfter;
 using ik::testing::ProcessResult;
-using ik::testing::RunProcess;
+using ik::testing::SplitCsv;
 
 constexpr double kPi = std::numbers::pi;
 
-ReachFlags Given(std::string limits, std::string stretch, std::string soften) {
-  ReachFlags flags;
+ReachShapingFlags Given(std::string limits, std::string stretch,
+                        std::string soften) {
+  ReachShapingFlags flags;
   flags.limits = limits;
   flags.stretch = stretch;
   flags.soften = soften;
@@ -41,35 +43,35 @@ ReachFlags Given(std::string limits, std::string stretch, std::string soften) {
 
 TEST(ReachOptionsTest, ParsesRadiansAndDegrees) {
   const auto rad =
-      ParseReachOptions(Given("-1, 2,-0.5,1.5", "", ""), AngleUnit::kRadians);
-  ASSERT_TRUE(rad.ok()) << rad.error;
-  EXPECT_TRUE(rad.value.has_limits);
-  EXPECT_EQ(rad.value.shoulder_min_rad, -1.0);
-  EXPECT_EQ(rad.value.shoulder_max_rad, 2.0);
-  EXPECT_EQ(rad.value.elbow_min_rad, -0.5);
-  EXPECT_EQ(rad.value.elbow_max_rad, 1.5);
-  EXPECT_FALSE(rad.value.stretch);
-  EXPECT_EQ(rad.value.soften, 0.0);
+      ParseReachShaping(Given("-1, 2,-0.5,1.5", "", ""), AngleUnit::kRadians);
+  ASSERT_TRUE(rad.ok()) << rad.status().message();
+  EXPECT_TRUE(rad.value().has_limits);
+  EXPECT_EQ(rad.value().shoulder_min_rad, -1.0);
+  EXPECT_EQ(rad.value().shoulder_max_rad, 2.0);
+  EXPECT_EQ(rad.value().elbow_min_rad, -0.5);
+  EXPECT_EQ(rad.value().elbow_max_rad, 1.5);
+  EXPECT_FALSE(rad.value().stretch);
+  EXPECT_EQ(rad.value().soften, 0.0);
   // +-180 degrees is exactly +-pi, so the server's [-pi, pi] accepts it.
   const auto deg =
-      ParseReachOptions(Given("-180,180,-90,45", "", ""), AngleUnit::kDegrees);
-  ASSERT_TRUE(deg.ok()) << deg.error;
-  EXPECT_EQ(deg.value.shoulder_min_rad, -kPi);
-  EXPECT_EQ(deg.value.shoulder_max_rad, kPi);
-  EXPECT_EQ(deg.value.elbow_min_rad, -kPi / 2);
-  EXPECT_NEAR(deg.value.elbow_max_rad, kPi / 4, 1e-16);
+      ParseReachShaping(Given("-180,180,-90,45", "", ""), AngleUnit::kDegrees);
+  ASSERT_TRUE(deg.ok()) << deg.status().message();
+  EXPECT_EQ(deg.value().shoulder_min_rad, -kPi);
+  EXPECT_EQ(deg.value().shoulder_max_rad, kPi);
+  EXPECT_EQ(deg.value().elbow_min_rad, -kPi / 2);
+  EXPECT_NEAR(deg.value().elbow_max_rad, kPi / 4, 1e-16);
   const auto shaped =
-      ParseReachOptions(Given("", "1.5", "0.25"), AngleUnit::kRadians);
-  ASSERT_TRUE(shaped.ok()) << shaped.error;
-  EXPECT_FALSE(shaped.value.has_limits);
-  EXPECT_TRUE(shaped.value.stretch);
-  EXPECT_EQ(shaped.value.stretch_max_ratio, 1.5);
-  EXPECT_EQ(shaped.value.soften, 0.25);
+      ParseReachShaping(Given("", "1.5", "0.25"), AngleUnit::kRadians);
+  ASSERT_TRUE(shaped.ok()) << shaped.status().message();
+  EXPECT_FALSE(shaped.value().has_limits);
+  EXPECT_TRUE(shaped.value().stretch);
+  EXPECT_EQ(shaped.value().stretch_max_ratio, 1.5);
+  EXPECT_EQ(shaped.value().soften, 0.25);
 }
 
 TEST(ReachOptionsTest, BadTextNamesTheFlagAndTheValue) {
   struct Case {
-    ReachFlags flags;
+    ReachShapingFlags flags;
     std::string message;
   };
   for (const Case& c : std::vector<Case>{
@@ -90,54 +92,18 @@ TEST(ReachOptionsTest, BadTextNamesTheFlagAndTheValue) {
             "--stretch: expected a finite number, got 'inf'"},
            {Given("", "", "1e999"),
             "--soften: expected a finite number, got '1e999'"}}) {
-    const auto result = ParseReachOptions(c.flags, AngleUnit::kRadians);
+    const auto result = ParseReachShaping(c.flags, AngleUnit::kRadians);
     EXPECT_FALSE(result.ok());
-    EXPECT_EQ(result.error, c.message);
+    EXPECT_EQ(result.status().message(), c.message);
   }
-  ReachFlags empty_limits;
+  ReachShapingFlags empty_limits;
   empty_limits.limits_given = true;  // --limits ''
-  EXPECT_FALSE(ParseReachOptions(empty_limits, AngleUnit::kDegrees).ok());
-}
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) lines.push_back(line);
-  return lines;
-}
-
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) fields.push_back(field);
-  return fields;
-}
-
-double NumberAfter(const std::string& text, const std::string& label) {
-  const std::size_t at = text.find(label);
-  if (at == std::string::npos) return std::nan("");
-  return std::strtod(text.c_str() + at + label.size(), nullptr);
+  EXPECT_FALSE(ParseReachShaping(empty_limits, AngleUnit::kDegrees).ok());
 }
 
 // The limb of every test: upper 104, lower 185, root at the origin.
-class IkClientLimitsTest : public ::testing::Test {
+class IkClientLimitsTest : public IkClientFixture {
  protected:
-  void SetUp() override {
-    ASSERT_TRUE(ikd_.ok()) << ikd_.stderr_text();
-    stub_ = ik::v1::IkService::NewStub(grpc::CreateChannel(
-        ikd_.grpc_address(), grpc::InsecureChannelCredentials()));
-  }
-
-  ProcessResult Ik(std::vector<std::string> args,
-                   const std::string& stdin_text = "") {
-    args.insert(args.begin(), BinaryPath("client/ik"));
-    args.push_back("--server");
-    args.push_back(ikd_.grpc_address());
-    return RunProcess(args, stdin_text);
-  }
-
   // `ik solve` of target (x, y) with `extra` flags.
   ProcessResult Solve(double x, double y, std::vector<std::string> extra) {
     std::vector<std::string> args = {"solve", "--upper",  "104",      "--lower",
@@ -164,16 +130,6 @@ class IkClientLimitsTest : public ::testing::Test {
     return request;
   }
 
-  ik::v1::SolveResponse Direct(const ik::v1::SolveRequest& request) {
-    grpc::ClientContext context;
-    context.set_deadline(std::chrono::system_clock::now() +
-                         std::chrono::seconds(10));
-    ik::v1::SolveResponse response;
-    const grpc::Status status = stub_->Solve(&context, request, &response);
-    EXPECT_TRUE(status.ok()) << status.error_message();
-    return response;
-  }
-
   static void SetLimits(ik::v1::SolveRequest* r, double a, double b, double c,
                         double d) {
     r->mutable_limits()->set_shoulder_min(a);
@@ -195,16 +151,13 @@ class IkClientLimitsTest : public ::testing::Test {
         google::protobuf::util::MessageDifferencer::Equals(parsed, expected))
         << r.stdout_text << "\nexpected " << expected.DebugString();
   }
-
-  IkdProcess ikd_{{"--metrics-listen", ""}};
-  std::unique_ptr<ik::v1::IkService::Stub> stub_;
 };
 
 TEST_F(IkClientLimitsTest, SolveLimitsTextAndJson) {
   // The elbow may bend at most 0.3 rad either way: (150, 160) is LIMITED.
   ik::v1::SolveRequest request = Request(150, 160);
   SetLimits(&request, -kPi, kPi, -0.3, 0.3);
-  const ik::v1::SolveResponse direct = Direct(request);
+  const ik::v1::SolveResponse direct = DirectSolve(request);
   ASSERT_EQ(direct.outcome(), ik::v1::LIMITED);
   const ProcessResult text = Solve(150, 160,
                                    {"--limits",
@@ -231,7 +184,7 @@ TEST_F(IkClientLimitsTest, SolveLimitsTextAndJson) {
 TEST_F(IkClientLimitsTest, SolveLimitsInDegrees) {
   ik::v1::SolveRequest request = Request(150, 160);
   SetLimits(&request, -kPi, kPi, -20.0 / 180 * kPi, 20.0 / 180 * kPi);
-  const ik::v1::SolveResponse direct = Direct(request);
+  const ik::v1::SolveResponse direct = DirectSolve(request);
   ASSERT_EQ(direct.outcome(), ik::v1::LIMITED);
   const ProcessResult r =
       Solve(150, 160, {"--limits", "-180,180,-20,20", "--degrees"});
@@ -248,7 +201,7 @@ TEST_F(IkClientLimitsTest, SolveStretchShowsTheFactor) {
   ik::v1::SolveRequest request = Request(400, 0);
   request.mutable_stretch()->set_enabled(true);
   request.mutable_stretch()->set_max_ratio(1.5);
-  const ik::v1::SolveResponse direct = Direct(request);
+  const ik::v1::SolveResponse direct = DirectSolve(request);
   ASSERT_EQ(direct.outcome(), ik::v1::REACHED_SINGULAR);
   ASSERT_GT(direct.stretch_factor(), 1.0);
   const ProcessResult text = Solve(400, 0, {"--stretch", "1.5"});
@@ -268,7 +221,7 @@ TEST_F(IkClientLimitsTest, SolveStretchShowsTheFactor) {
 TEST_F(IkClientLimitsTest, SolveSoftenShowsTheSoftenDistance) {
   ik::v1::SolveRequest request = Request(280, 0);
   request.set_soften(0.2);
-  const ik::v1::SolveResponse direct = Direct(request);
+  const ik::v1::SolveResponse direct = DirectSolve(request);
   ASSERT_GT(direct.soften_distance(), 0.0);
   const ProcessResult text = Solve(280, 0, {"--soften", "0.2"});
   ASSERT_EQ(text.exit_code, 0) << text.stderr_text;
@@ -299,7 +252,7 @@ TEST_F(IkClientLimitsTest, BatchCsvGainsTheStretchColumn) {
     request.clear_reference_direction();
     request.mutable_stretch()->set_enabled(true);
     request.mutable_stretch()->set_max_ratio(1.5);
-    const ik::v1::SolveResponse direct = Direct(request);
+    const ik::v1::SolveResponse direct = DirectSolve(request);
     const std::vector<std::string> f = SplitCsv(lines[i + 1]);
     ASSERT_EQ(f.size(), 9u) << lines[i + 1];
     EXPECT_EQ(f[2], ik::v1::Outcome_Name(direct.outcome()));
@@ -323,7 +276,7 @@ TEST_F(IkClientLimitsTest, BatchJsonlGainsTheSoftenKeyAndLimitsApply) {
   request.set_soften(0.3);
   const nlohmann::json first = nlohmann::json::parse(lines[0]);
   EXPECT_EQ(first["soften_distance"].get<double>(),
-            Direct(request).soften_distance());
+            DirectSolve(request).soften_distance());
   EXPECT_FALSE(first.contains("stretch_factor"));
   EXPECT_EQ(nlohmann::json::parse(lines[1])["soften_distance"].get<double>(),
             0.0);
@@ -339,7 +292,7 @@ TEST_F(IkClientLimitsTest, BatchJsonlGainsTheSoftenKeyAndLimitsApply) {
             "x,y,outcome,shoulder_angle,elbow_angle,miss_distance,end_x,end_y");
   ik::v1::SolveRequest limited_request = Request(150, 160);
   SetLimits(&limited_request, -3, 3, -0.3, 0.3);
-  const ik::v1::SolveResponse direct = Direct(limited_request);
+  const ik::v1::SolveResponse direct = DirectSolve(limited_request);
   const std::vector<std::string> f = SplitCsv(rows[1]);
   ASSERT_EQ(f.size(), 8u);
   EXPECT_EQ(f[2], "LIMITED");

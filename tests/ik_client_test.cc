@@ -1,11 +1,6 @@
 // The `ik` client as a user runs it: the real binary as a child process
 // against a live ikd, with answers checked against direct gRPC calls. A few
 // library-level checks of ik::client (parsing, formatting) come first.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -26,15 +21,19 @@
 #include "gtest/gtest.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "nlohmann/json.hpp"
-#include "tests/process_util.h"
+#include "tests/client_fixture.h"
 
 namespace ik::client {
 namespace {
 
-using ik::testing::BinaryPath;
-using ik::testing::IkdProcess;
+using ik::testing::DeadPort;
+using ik::testing::FileExists;
+using ik::testing::IkClientFixture;
+using ik::testing::Lines;
+using ik::testing::NumberAfter;
 using ik::testing::ProcessResult;
-using ik::testing::RunProcess;
+using ik::testing::ReadFile;
+using ik::testing::SplitCsv;
 
 // The classic triangle: upper 104, lower 185, target (225, 0).
 constexpr double kUpper = 104.0;
@@ -57,32 +56,32 @@ const std::vector<Point2>& MixedTargets() {
 
 TEST(IkClientOptionsTest, ParsesPointsAndRejectsNonFiniteOrJunk) {
   const auto ok = ParsePoint("--target", " 150 , -1.5e2 ");
-  ASSERT_TRUE(ok.ok()) << ok.error;
-  EXPECT_EQ(ok.value.x, 150.0);
-  EXPECT_EQ(ok.value.y, -150.0);
+  ASSERT_TRUE(ok.ok()) << ok.status().message();
+  EXPECT_EQ(ok.value().x, 150.0);
+  EXPECT_EQ(ok.value().y, -150.0);
   for (const char* bad :
        {"1,x", "1", "1,2,3", "nan,0", "0,inf", ",", "1e999,0", ""}) {
     const auto result = ParsePoint("--target", bad);
     EXPECT_FALSE(result.ok()) << bad;
-    EXPECT_NE(result.error.find("--target"), std::string::npos);
-    EXPECT_NE(result.error.find(std::string("'") + bad + "'"),
+    EXPECT_NE(result.status().message().find("--target"), std::string::npos);
+    EXPECT_NE(result.status().message().find(std::string("'") + bad + "'"),
               std::string::npos)
-        << result.error;
+        << result.status().message();
   }
 }
 
 TEST(IkClientOptionsTest, ParsesDurations) {
   const auto max = kMaxLoadDuration;
-  EXPECT_EQ(ParseDuration("--duration", "500ms", max).value.count(), 500);
-  EXPECT_EQ(ParseDuration("--duration", "10s", max).value.count(), 10000);
-  EXPECT_EQ(ParseDuration("--duration", "1.5s", max).value.count(), 1500);
-  EXPECT_EQ(ParseDuration("--duration", "1m", max).value.count(), 60000);
-  EXPECT_EQ(ParseDuration("--duration", "10m", max).value.count(), 600000);
+  EXPECT_EQ(ParseDuration("--duration", "500ms", max).value().count(), 500);
+  EXPECT_EQ(ParseDuration("--duration", "10s", max).value().count(), 10000);
+  EXPECT_EQ(ParseDuration("--duration", "1.5s", max).value().count(), 1500);
+  EXPECT_EQ(ParseDuration("--duration", "1m", max).value().count(), 60000);
+  EXPECT_EQ(ParseDuration("--duration", "10m", max).value().count(), 600000);
   for (const char* bad :
        {"10", "0s", "-1s", "11m", "1h", "s", "abc", "0.1ms"}) {
     const auto result = ParseDuration("--duration", bad, max);
     EXPECT_FALSE(result.ok()) << bad;
-    EXPECT_NE(result.error.find("--duration"), std::string::npos);
+    EXPECT_NE(result.status().message().find("--duration"), std::string::npos);
   }
 }
 
@@ -108,14 +107,15 @@ TEST(IkClientBatchIoTest, CsvErrorsNameTheLineAndTheValue) {
     std::istringstream in(c.input);
     const auto result = ReadTargets(in, BatchFormat::kCsv);
     EXPECT_FALSE(result.ok()) << c.input;
-    EXPECT_NE(result.error.find(c.expected), std::string::npos) << result.error;
+    EXPECT_NE(result.status().message().find(c.expected), std::string::npos)
+        << result.status().message();
   }
   std::istringstream good("x,y\r\n1,2\n\n -3.5 , 4e1\n");
   const auto result = ReadTargets(good, BatchFormat::kCsv);
-  ASSERT_TRUE(result.ok()) << result.error;
-  ASSERT_EQ(result.value.size(), 2u);
-  EXPECT_EQ(result.value[1].x, -3.5);
-  EXPECT_EQ(result.value[1].y, 40.0);
+  ASSERT_TRUE(result.ok()) << result.status().message();
+  ASSERT_EQ(result.value().size(), 2u);
+  EXPECT_EQ(result.value()[1].x, -3.5);
+  EXPECT_EQ(result.value()[1].y, 40.0);
 }
 
 TEST(IkClientLoadTest, TargetSpreadCoversEveryRegion) {
@@ -142,90 +142,12 @@ TEST(IkClientLoadTest, TargetSpreadCoversEveryRegion) {
 // ---------------------------------------------------------------------------
 // The binary against a live server.
 
-// A loopback port that refuses connections: bound but never listening.
-class DeadPort {
- public:
-  DeadPort() {
-    fd_ = socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t length = sizeof addr;
-    if (fd_ >= 0 &&
-        bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
-        getsockname(fd_, reinterpret_cast<sockaddr*>(&addr), &length) == 0) {
-      address_ = "127.0.0.1:" + std::to_string(ntohs(addr.sin_port));
-    }
-  }
-  ~DeadPort() {
-    if (fd_ >= 0) close(fd_);
-  }
-  DeadPort(const DeadPort&) = delete;
-  DeadPort& operator=(const DeadPort&) = delete;
-  const std::string& address() const { return address_; }
-
- private:
-  int fd_ = -1;
-  std::string address_;
-};
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-bool FileExists(const std::string& path) { return std::ifstream(path).good(); }
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) lines.push_back(line);
-  return lines;
-}
-
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) fields.push_back(field);
-  return fields;
-}
-
-// The first number after `label` (e.g. "shoulder_angle:") at or after `from`.
-double NumberAfter(const std::string& text, const std::string& label,
-                   std::size_t from = 0) {
-  const std::size_t at = text.find(label, from);
-  if (at == std::string::npos) return std::nan("");
-  return std::strtod(text.c_str() + at + label.size(), nullptr);
-}
-
-class IkClientTest : public ::testing::Test {
+class IkClientTest : public IkClientFixture {
  protected:
-  void SetUp() override {
-    ASSERT_TRUE(ikd_.ok()) << ikd_.stderr_text();
-    stub_ = ik::v1::IkService::NewStub(grpc::CreateChannel(
-        ikd_.grpc_address(), grpc::InsecureChannelCredentials()));
-  }
+  using IkClientFixture::DirectSolve;
 
-  // Runs `ik args... --server <live ikd>`.
-  ProcessResult Ik(std::vector<std::string> args,
-                   const std::string& stdin_text = "") {
-    args.push_back("--server");
-    args.push_back(ikd_.grpc_address());
-    return IkAt(std::move(args), stdin_text);
-  }
-
-  // Runs `ik args...` as given.
-  static ProcessResult IkAt(std::vector<std::string> args,
-                            const std::string& stdin_text = "") {
-    args.insert(args.begin(), BinaryPath("client/ik"));
-    return RunProcess(args, stdin_text);
-  }
-
-  // A direct Solve, as the reference for the client's output.
+  // A direct Solve of (x, y) for the classic limb, as the reference for the
+  // client's output.
   ik::v1::SolveResponse DirectSolve(double x, double y,
                                     ik::v1::Bend bend = ik::v1::BEND_POSITIVE) {
     ik::v1::SolveRequest request;
@@ -234,19 +156,7 @@ class IkClientTest : public ::testing::Test {
     request.mutable_target()->set_x(x);
     request.mutable_target()->set_y(y);
     request.set_bend(bend);
-    grpc::ClientContext context;
-    context.set_deadline(std::chrono::system_clock::now() +
-                         std::chrono::seconds(10));
-    ik::v1::SolveResponse response;
-    const grpc::Status status = stub_->Solve(&context, request, &response);
-    EXPECT_TRUE(status.ok()) << status.error_message();
-    return response;
-  }
-
-  std::string TempPath(const std::string& name) const {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    return ::testing::TempDir() + "ik_client_test_" + info->name() + "_" +
-           std::to_string(getpid()) + "_" + name;
+    return DirectSolve(request);
   }
 
   // Checks one batch result against a direct Solve of its target.
@@ -291,10 +201,6 @@ class IkClientTest : public ::testing::Test {
                                std::stod(f[6]), std::stod(f[7]));
     }
   }
-
-  // Metrics off: the client tests need none, and ikd stops faster.
-  IkdProcess ikd_{{"--metrics-listen", ""}};
-  std::unique_ptr<ik::v1::IkService::Stub> stub_;
 };
 
 TEST_F(IkClientTest, SolveTextShowsTheClassicTriangle) {

@@ -1,5 +1,5 @@
 // Parsing of --limits, --stretch and --soften; see reach_options.h.
-#include "client/reach_options.h"
+#include "client/reach_shaping_flags.h"
 
 #include <array>
 #include <numbers>
@@ -15,17 +15,17 @@ bool ParseFour(std::string_view text, std::array<double, 4>* values) {
   for (std::size_t i = 0; i < 4; ++i) {
     const std::size_t comma = text.find(',');
     if ((comma == std::string_view::npos) != (i == 3)) return false;
-    const ParseResult<double> value =
+    const absl::StatusOr<double> value =
         ParseFiniteNumber("", text.substr(0, comma));
     if (!value.ok()) return false;
-    (*values)[i] = value.value;
+    (*values)[i] = value.value();
     if (i < 3) text.remove_prefix(comma + 1);
   }
   return true;
 }
 
 template <typename Request>
-void Fill(const ReachOptions& options, Request* request) {
+void Fill(const ReachShaping& options, Request* request) {
   if (options.has_limits) {
     ik::v1::JointLimits* limits = request->mutable_limits();
     limits->set_shoulder_min(options.shoulder_min_rad);
@@ -42,14 +42,13 @@ void Fill(const ReachOptions& options, Request* request) {
 
 }  // namespace
 
-ParseResult<ReachOptions> ParseReachOptions(const ReachFlags& flags,
-                                            AngleUnit limits_unit) {
-  using Result = ParseResult<ReachOptions>;
-  ReachOptions options;
+absl::StatusOr<ReachShaping> ParseReachShaping(const ReachShapingFlags& flags,
+                                               AngleUnit limits_unit) {
+  ReachShaping options;
   if (flags.limits_given) {
     std::array<double, 4> values;
     if (!ParseFour(flags.limits, &values)) {
-      return Result::Error(
+      return absl::InvalidArgumentError(
           std::string("--limits: expected SMIN,SMAX,EMIN,EMAX (four finite "
                       "numbers, ") +
           (limits_unit == AngleUnit::kDegrees ? "degrees" : "radians") +
@@ -65,27 +64,28 @@ ParseResult<ReachOptions> ParseReachOptions(const ReachFlags& flags,
     options.elbow_max_rad = values[3];
   }
   if (flags.stretch_given) {
-    const ParseResult<double> ratio =
+    const absl::StatusOr<double> ratio =
         ParseFiniteNumber("--stretch", flags.stretch);
-    if (!ratio.ok()) return Result::Error(ratio.error);
+    if (!ratio.ok()) return ratio.status();
     options.stretch = true;
-    options.stretch_max_ratio = ratio.value;
+    options.stretch_max_ratio = ratio.value();
   }
   if (flags.soften_given) {
-    const ParseResult<double> soften =
+    const absl::StatusOr<double> soften =
         ParseFiniteNumber("--soften", flags.soften);
-    if (!soften.ok()) return Result::Error(soften.error);
-    options.soften = soften.value;
+    if (!soften.ok()) return soften.status();
+    options.soften = soften.value();
   }
-  return {options};
+  return options;
 }
 
-void FillReach(const ReachOptions& options, ik::v1::SolveRequest* request) {
+void FillReachShaping(const ReachShaping& options,
+                      ik::v1::SolveRequest* request) {
   Fill(options, request);
 }
 
-void FillReach(const ReachOptions& options,
-               ik::v1::SolveBatchRequest* request) {
+void FillReachShaping(const ReachShaping& options,
+                      ik::v1::SolveBatchRequest* request) {
   Fill(options, request);
 }
 

@@ -1,0 +1,88 @@
+// `ik batch --3d`; see batch_3d.h.
+#include "client/batch_3d.h"
+
+#include "client/batch_driver.h"
+#include "ik/v1/ik.grpc.pb.h"
+
+namespace ik::client {
+namespace {
+
+// Sends targets[begin, end) and writes their rows; Ok or Failure.
+CommandResult SolveChunk3d(ik::v1::IkService::Stub& stub,
+                           const ConnectionOptions& connection,
+                           const Batch3dCommandOptions& options,
+                           const std::vector<Point3>& targets,
+                           std::size_t begin, std::size_t end,
+                           std::ostream& out) {
+  ik::v1::Solve3BatchRequest request;
+  FillLimb3d(options.limb, &request);
+  for (std::size_t i = begin; i < end; ++i) {
+    request.add_target_x(targets[i].x);
+    request.add_target_y(targets[i].y);
+    request.add_target_z(targets[i].z);
+  }
+  grpc::ClientContext context;
+  SetDeadline(connection, &context);
+  ik::v1::Solve3BatchResponse response;
+  const grpc::Status status = stub.Solve3Batch(&context, request, &response);
+  if (!status.ok()) {
+    return CommandResult::Failure(RpcFailureMessage("Solve3Batch", status));
+  }
+  const int n = static_cast<int>(end - begin);
+  for (int size :
+       {response.outcome_size(), response.elbow_x_size(),
+        response.elbow_y_size(), response.elbow_z_size(), response.end_x_size(),
+        response.end_y_size(), response.end_z_size(),
+        response.elbow_angle_size(), response.miss_distance_size()}) {
+    if (size != n) {
+      return CommandResult::Failure(
+          "Solve3Batch failed: the answer does not hold exactly " +
+          std::to_string(n) + " results");
+    }
+  }
+  std::string text;
+  for (int i = 0; i < n; ++i) {
+    Batch3dResultRow row;
+    row.target = targets[begin + static_cast<std::size_t>(i)];
+    row.outcome = response.outcome(i);
+    row.elbow = {response.elbow_x(i), response.elbow_y(i), response.elbow_z(i)};
+    row.end = {response.end_x(i), response.end_y(i), response.end_z(i)};
+    row.elbow_angle = response.elbow_angle(i);
+    row.miss_distance = response.miss_distance(i);
+    if (response.stretch_factor_size() == n) {
+      row.stretch_factor = response.stretch_factor(i);
+    }
+    if (response.soften_distance_size() == n) {
+      row.soften_distance = response.soften_distance(i);
+    }
+    text += FormatResult3dRow(row, options.format);
+  }
+  out << text;
+  return CommandResult::Ok();
+}
+
+}  // namespace
+
+CommandResult RunBatch3d(const ConnectionOptions& connection,
+                         const Batch3dCommandOptions& options,
+                         std::istream& stdin_stream,
+                         std::ostream& stdout_stream) {
+  BatchFiles files{options.in_path, options.out_path, options.chunk_size, ""};
+  if (options.format == BatchFormat::kCsv) {
+    files.header = CsvResult3dHeader(options.limb.stretch_max_ratio.has_value(),
+                                     options.limb.soften != 0.0);
+  }
+  const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
+  return RunBatchFiles(
+      files, stdin_stream, stdout_stream,
+      [&options](std::istream& in) {
+        return ReadTargets3d(in, options.format);
+      },
+      [&](const std::vector<Point3>& targets, std::size_t begin,
+          std::size_t end, std::ostream& out) {
+        return SolveChunk3d(*stub, connection, options, targets, begin, end,
+                            out);
+      });
+}
+
+}  // namespace ik::client

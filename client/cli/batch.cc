@@ -1,0 +1,194 @@
+// `ik batch` (planar, or spatial with --3d): its flags, help and handler; see
+// commands.h.
+#include "client/batch.h"
+
+#include <cstdint>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "client/batch_3d.h"
+#include "client/cli/commands.h"
+#include "client/cli/shared_flags.h"
+
+namespace ik::client::cli {
+namespace {
+
+constexpr char kBatchFooter[] = R"(Input (--in):
+  csv    a header row x,y, then one row x,y per target
+  jsonl  one JSON object {"x": X, "y": Y} per line (other keys are ignored)
+  Blank lines are skipped. Every line is checked before anything is sent.
+Output (--out), one result per target in input order:
+  csv    header row x,y,outcome,shoulder_angle,elbow_angle,miss_distance,
+         end_x,end_y, then one row per target
+  jsonl  one JSON object per line with those keys
+  x,y echo the target; outcome is the enum name (e.g. REACHED); angles are
+  radians; numbers are printed so that they read back exactly. With
+  --stretch a stretch_factor column follows, with --soften a soften_distance
+  column (in jsonl: keys of those names).
+Targets are sent as SolveBatch calls of --chunk-size targets, one at a time,
+each with its own --timeout deadline.
+
+Exit codes:
+  0  every target answered
+  1  a call failed ("ik: SolveBatch failed: CODE: message"; the output then
+     holds the chunks answered before it) or writing the output failed
+  2  usage error, unreadable --in, unwritable --out, or malformed input (the
+     message names the line number and the bad value); nothing was sent)";
+
+// The flags of `ik batch` as typed; `command` tells which were given.
+struct BatchFlags {
+  CLI::App* command = nullptr;
+  ConnectionFlags connection;
+  LimbFlags limb;
+  std::string in;
+  std::string out;
+  std::string format = "csv";
+  std::string chunk = std::to_string(kDefaultChunkSize);
+  ReachShapingFlags reach_shaping;
+  ReachShapingCliOptions reach_shaping_options{};
+  bool spatial = false;  // --3d
+  std::string pole;
+
+  bool Given(const char* flag) const { return command->count(flag) > 0; }
+};
+
+absl::StatusOr<BatchCommandOptions> ParsePlanarFlags(BatchFlags& flags) {
+  BatchCommandOptions options;
+  const absl::StatusOr<LimbOptions> limb = ParseLimbOptions(flags.limb);
+  if (!limb.ok()) return limb.status();
+  options.limb = *limb;
+  const absl::StatusOr<BatchFormat> format =
+      ParseBatchFormat("--format", flags.format);
+  if (!format.ok()) return format.status();
+  options.format = *format;
+  const absl::StatusOr<std::int64_t> chunk =
+      ParseInteger("--chunk-size", flags.chunk, 1, INT32_MAX);
+  if (!chunk.ok()) return chunk.status();
+  options.chunk_size = *chunk;
+  options.in_path = flags.in;
+  options.out_path = flags.out;
+  NoteGiven(flags.reach_shaping_options, &flags.reach_shaping);
+  const absl::StatusOr<ReachShaping> reach_shaping =
+      ParseReachShaping(flags.reach_shaping, AngleUnit::kRadians);
+  if (!reach_shaping.ok()) return reach_shaping.status();
+  options.reach_shaping = *reach_shaping;
+  return options;
+}
+
+absl::StatusOr<Batch3dCommandOptions> ParseSpatialFlags(BatchFlags& flags) {
+  if (flags.Given("--bend")) {
+    return absl::InvalidArgumentError(
+        "--bend: not used with --3d (the pole chooses the side)");
+  }
+  if (!flags.Given("--pole")) {
+    return absl::InvalidArgumentError(
+        "--pole: required with --3d (see ik batch --help)");
+  }
+  NoteGiven(flags.reach_shaping_options, &flags.reach_shaping);
+  if (flags.reach_shaping.limits_given) {
+    return absl::InvalidArgumentError(
+        "--limits: planar limbs only, not with --3d");
+  }
+  const absl::StatusOr<ReachShaping> reach_shaping =
+      ParseReachShaping(flags.reach_shaping, AngleUnit::kRadians);
+  if (!reach_shaping.ok()) return reach_shaping.status();
+  Batch3dCommandOptions options;
+  if (reach_shaping->stretch) {
+    options.limb.stretch_max_ratio = reach_shaping->stretch_max_ratio;
+  }
+  options.limb.soften = reach_shaping->soften;
+  const absl::StatusOr<double> upper =
+      ParseFiniteNumber("--upper", flags.limb.upper);
+  if (!upper.ok()) return upper.status();
+  const absl::StatusOr<double> lower =
+      ParseFiniteNumber("--lower", flags.limb.lower);
+  if (!lower.ok()) return lower.status();
+  // --root defaults to the planar "0,0", which is not a spatial point.
+  const absl::StatusOr<Point3> root =
+      ParsePoint3("--root", flags.Given("--root") ? flags.limb.root : "0,0,0");
+  if (!root.ok()) return root.status();
+  const absl::StatusOr<Point3> pole = ParsePoint3("--pole", flags.pole);
+  if (!pole.ok()) return pole.status();
+  const absl::StatusOr<double> tolerance =
+      ParseFiniteNumber("--tolerance", flags.limb.tolerance);
+  if (!tolerance.ok()) return tolerance.status();
+  const absl::StatusOr<BatchFormat> format =
+      ParseBatchFormat("--format", flags.format);
+  if (!format.ok()) return format.status();
+  const absl::StatusOr<std::int64_t> chunk =
+      ParseInteger("--chunk-size", flags.chunk, 1, INT32_MAX);
+  if (!chunk.ok()) return chunk.status();
+  options.limb.upper_length = *upper;
+  options.limb.lower_length = *lower;
+  options.limb.root = *root;
+  options.limb.pole = *pole;
+  options.limb.tolerance = *tolerance;
+  options.format = *format;
+  options.chunk_size = *chunk;
+  options.in_path = flags.in;
+  options.out_path = flags.out;
+  return options;
+}
+
+CommandResult RunBatchFlags(BatchFlags& flags) {
+  if (!flags.spatial && flags.Given("--pole")) {
+    return CommandResult::Usage("--pole: only with --3d (see ik batch --help)");
+  }
+  const absl::StatusOr<ConnectionOptions> connection =
+      ParseConnectionFlags(flags.connection);
+  if (!connection.ok()) return UsageError(connection.status());
+  if (flags.spatial) {
+    const absl::StatusOr<Batch3dCommandOptions> options =
+        ParseSpatialFlags(flags);
+    if (!options.ok()) return UsageError(options.status());
+    return RunBatch3d(*connection, *options, std::cin, std::cout);
+  }
+  const absl::StatusOr<BatchCommandOptions> options = ParsePlanarFlags(flags);
+  if (!options.ok()) return UsageError(options.status());
+  return RunBatch(*connection, *options, std::cin, std::cout);
+}
+
+}  // namespace
+
+Command AddBatchCommand(CLI::App& app) {
+  auto flags = std::make_shared<BatchFlags>();
+  CLI::App* batch = app.add_subcommand(
+      "batch",
+      "Solve many targets for one limb (IkService.SolveBatch), CSV or JSONL");
+  flags->command = batch;
+  AddLimbFlags(batch, &flags->limb, /*defaults=*/false);
+  batch->add_option("--in", flags->in, "Targets file, - for stdin")
+      ->type_name("FILE|-")
+      ->required();
+  batch
+      ->add_option("--out", flags->out,
+                   "Results file (created or truncated), - for stdout")
+      ->type_name("FILE|-")
+      ->required();
+  batch
+      ->add_option("--format", flags->format,
+                   "Format of both --in and --out (default csv)")
+      ->type_name("csv|jsonl");
+  batch
+      ->add_option("--chunk-size", flags->chunk,
+                   "Targets per SolveBatch call, >= 1, at most the server's "
+                   "--max-batch (default 10000)")
+      ->type_name("N");
+  flags->reach_shaping_options =
+      AddReachShapingFlags(batch, &flags->reach_shaping, "radians");
+  AddConnectionFlags(batch, &flags->connection);
+  batch->footer(kBatchFooter);
+  // The spatial variant's flags come last in the help.
+  batch->add_flag("--3d", flags->spatial,
+                  "Spatial limb (IkService.Solve3Batch): --root X,Y,Z, "
+                  "--pole X,Y,Z, targets x,y,z");
+  batch
+      ->add_option("--pole", flags->pole,
+                   "With --3d: the pole for every target (required)")
+      ->type_name("X,Y,Z");
+
+  return {batch, [flags]() { return RunBatchFlags(*flags); }};
+}
+
+}  // namespace ik::client::cli

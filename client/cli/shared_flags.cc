@@ -1,0 +1,131 @@
+// The flags several subcommands share; see shared_flags.h.
+#include "client/cli/shared_flags.h"
+
+#include <utility>
+
+namespace ik::client::cli {
+
+void AddConnectionFlags(CLI::App* command, ConnectionFlags* flags) {
+  command
+      ->add_option("--server", flags->server,
+                   "Server address host:port, a list IP:PORT,IP:PORT,... or "
+                   "a gRPC target URI such as dns:///NAME:PORT (default "
+                   "127.0.0.1:50051)")
+      ->type_name("HOST:PORT");
+  command
+      ->add_option("--lb", flags->lb,
+                   "How calls spread over the addresses --server resolves "
+                   "to: pick_first (one at a time) or round_robin (every "
+                   "ready one in turn) (default pick_first)")
+      ->type_name("pick_first|round_robin");
+  command
+      ->add_option("--timeout", flags->timeout,
+                   "Deadline per call, seconds, (0, 86400] (default 10)")
+      ->type_name("SECONDS");
+  command->add_flag("--tls", flags->tls.tls,
+                    "Connect with TLS (implied by the other --tls-* flags); "
+                    "without --tls-ca the server must chain to gRPC's "
+                    "default roots");
+  command
+      ->add_option("--tls-ca", flags->tls.ca,
+                   "PEM CA certificates the server's certificate must chain "
+                   "to (turns TLS on)")
+      ->type_name("FILE");
+  command
+      ->add_option("--tls-cert", flags->tls.cert,
+                   "PEM client certificate chain, for a server that requires "
+                   "one (mutual TLS; needs --tls-key)")
+      ->type_name("FILE");
+  command->add_option("--tls-key", flags->tls.key, "PEM key of --tls-cert")
+      ->type_name("FILE");
+  command
+      ->add_option("--tls-server-name", flags->tls.server_name,
+                   "Name the server's certificate must hold, when it is not "
+                   "the host of --server (turns TLS on)")
+      ->type_name("NAME");
+}
+
+absl::StatusOr<ConnectionOptions> ParseConnectionFlags(
+    const ConnectionFlags& flags) {
+  absl::StatusOr<ConnectionOptions> connection =
+      ParseConnectionOptions(flags.server, flags.timeout);
+  if (!connection.ok()) return connection;
+  const absl::StatusOr<LoadBalancing> lb = ParseLoadBalancing("--lb", flags.lb);
+  if (!lb.ok()) return lb.status();
+  connection->load_balancing = *lb;
+  absl::StatusOr<TlsOptions> tls = LoadTlsOptions(flags.tls);
+  if (!tls.ok()) return tls.status();
+  connection->tls = *std::move(tls);
+  return connection;
+}
+
+void AddLimbFlags(CLI::App* command, LimbFlags* flags, bool defaults) {
+  CLI::Option* upper =
+      command->add_option("--upper", flags->upper,
+                          std::string("Upper bone length, root to elbow, > 0") +
+                              (defaults ? " (default 104)" : ""));
+  CLI::Option* lower =
+      command->add_option("--lower", flags->lower,
+                          std::string("Lower bone length, elbow to end, > 0") +
+                              (defaults ? " (default 185)" : ""));
+  upper->type_name("LENGTH");
+  lower->type_name("LENGTH");
+  if (defaults) {
+    flags->upper = "104";
+    flags->lower = "185";
+  } else {
+    upper->required();
+    lower->required();
+  }
+  command
+      ->add_option("--root", flags->root,
+                   "Shoulder (limb root) position (default 0,0)")
+      ->type_name("X,Y");
+  command
+      ->add_option("--bend", flags->bend,
+                   "Elbow angle sign; positive = lower bone turns "
+                   "counter-clockwise (default positive)")
+      ->type_name("positive|negative");
+  command
+      ->add_option("--tolerance", flags->tolerance,
+                   "Reach tolerance, >= 0; 0 = 1e-9*(upper+lower) "
+                   "(default 0)")
+      ->type_name("T");
+}
+
+ReachShapingCliOptions AddReachShapingFlags(CLI::App* command,
+                                            ReachShapingFlags* flags,
+                                            const char* limits_unit) {
+  return {
+      command
+          ->add_option("--limits", flags->limits,
+                       std::string("Joint limits: shoulder angle (from +x) "
+                                   "and elbow angle (relative) bounds, ") +
+                           limits_unit +
+                           ", each within [-pi, pi], min <= max; the answer "
+                           "respects them (LIMITED when no pose reaches)")
+          ->type_name("SMIN,SMAX,EMIN,EMAX"),
+      command
+          ->add_option("--stretch", flags->stretch,
+                       "Stretch both bones by up to MAX_RATIO (>= 1) to "
+                       "reach a target beyond reach")
+          ->type_name("MAX_RATIO"),
+      command
+          ->add_option("--soften", flags->soften,
+                       "Soft IK in [0, 1] (0 = off): near full extension the "
+                       "end approaches the target smoothly")
+          ->type_name("S")};
+}
+
+void NoteGiven(const ReachShapingCliOptions& options,
+               ReachShapingFlags* flags) {
+  flags->limits_given = options.limits->count() > 0;
+  flags->stretch_given = options.stretch->count() > 0;
+  flags->soften_given = options.soften->count() > 0;
+}
+
+CommandResult UsageError(const absl::Status& status) {
+  return CommandResult::Usage(std::string(status.message()));
+}
+
+}  // namespace ik::client::cli

@@ -1,0 +1,59 @@
+// `ik solve3`; see solve_3d.h.
+#include "client/solve_3d.h"
+
+#include "client/format.h"
+#include "ik/v1/ik.grpc.pb.h"
+
+namespace ik::client {
+namespace {
+
+std::string FormatVec3(const ik::v1::Vec3& v) {
+  return "(" + FormatNumber(v.x()) + ", " + FormatNumber(v.y()) + ", " +
+         FormatNumber(v.z()) + ")";
+}
+
+}  // namespace
+
+std::string FormatSolve3dText(const ik::v1::Solve3Response& response) {
+  std::string out =
+      "outcome:          " + OutcomeName(response.outcome()) + "\n";
+  out += "elbow:            " + FormatVec3(response.elbow()) + "\n";
+  out += "end:              " + FormatVec3(response.end()) + "\n";
+  out += "elbow_angle:      " + FormatNumber(response.elbow_angle()) + " rad\n";
+  out += "bend_normal:      " + FormatVec3(response.bend_normal()) + "\n";
+  out += "miss_distance:    " + FormatNumber(response.miss_distance()) + "\n";
+  out += "stretch_factor:   " + FormatNumber(response.stretch_factor()) + "\n";
+  out += "soften_distance:  " + FormatNumber(response.soften_distance()) + "\n";
+  return out;
+}
+
+CommandResult RunSolve3d(const ConnectionOptions& connection,
+                         const Solve3dCommandOptions& options,
+                         std::ostream& out) {
+  ik::v1::Solve3Request request;
+  FillLimb3d(options.limb, &request);
+  SetVec3(options.target, request.mutable_target());
+
+  const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
+  grpc::ClientContext context;
+  SetDeadline(connection, &context);
+  ik::v1::Solve3Response response;
+  const grpc::Status status = stub->Solve3(&context, request, &response);
+  if (!status.ok()) {
+    return CommandResult::Failure(RpcFailureMessage("Solve3", status));
+  }
+  if (options.json) {
+    const absl::StatusOr<std::string> json = FormatJson(response);
+    if (!json.ok()) {
+      return CommandResult::Failure(std::string(json.status().message()));
+    }
+    out << *json;
+  } else {
+    out << FormatSolve3dText(response);
+  }
+  out.flush();
+  if (!out) return CommandResult::Failure("writing the answer failed");
+  return CommandResult::Ok();
+}
+
+}  // namespace ik::client
