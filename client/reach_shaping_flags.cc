@@ -1,4 +1,4 @@
-// Parsing of --limits, --stretch and --soften; see reach_options.h.
+// Parsing of --limits, --stretch and --soften; see reach_shaping_flags.h.
 #include "client/reach_shaping_flags.h"
 
 #include <array>

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "client/batch_io.h"
 #include "client/format.h"
 #include "client/options.h"
@@ -39,7 +40,8 @@ TEST(IkClient3dOptionsTest, ParsesPoint3AndRejectsJunk) {
   for (const char* bad : {"1,2", "1,2,3,4", "1,x,3", "nan,0,0", "0,0,inf", ",,",
                           "", "1e999,0,0"}) {
     const auto result = ParsePoint3("--pole", bad);
-    EXPECT_FALSE(result.ok()) << bad;
+    EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument)
+        << bad;
     EXPECT_EQ(result.status().message(),
               std::string("--pole: expected x,y,z (three finite numbers), "
                           "got '") +
@@ -70,7 +72,8 @@ TEST(IkClient3dBatchIoTest, ErrorsNameTheLineAndTheValue) {
             "line 1: expected a JSON object"}}) {
     std::istringstream in(c.input);
     const auto result = ReadTargets3d(in, c.format);
-    EXPECT_FALSE(result.ok()) << c.input;
+    EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument)
+        << c.input;
     EXPECT_NE(result.status().message().find(c.expected), std::string::npos)
         << result.status().message();
   }

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "client/reach_shaping_flags.h"
 #include "google/protobuf/util/json_util.h"
 #include "google/protobuf/util/message_differencer.h"
@@ -93,7 +94,7 @@ TEST(ReachOptionsTest, BadTextNamesTheFlagAndTheValue) {
            {Given("", "", "1e999"),
             "--soften: expected a finite number, got '1e999'"}}) {
     const auto result = ParseReachShaping(c.flags, AngleUnit::kRadians);
-    EXPECT_FALSE(result.ok());
+    EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument);
     EXPECT_EQ(result.status().message(), c.message);
   }
   ReachShapingFlags empty_limits;

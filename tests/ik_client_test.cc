@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "client/batch_io.h"
 #include "client/format.h"
 #include "client/load.h"
@@ -62,7 +63,8 @@ TEST(IkClientOptionsTest, ParsesPointsAndRejectsNonFiniteOrJunk) {
   for (const char* bad :
        {"1,x", "1", "1,2,3", "nan,0", "0,inf", ",", "1e999,0", ""}) {
     const auto result = ParsePoint("--target", bad);
-    EXPECT_FALSE(result.ok()) << bad;
+    EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument)
+        << bad;
     EXPECT_NE(result.status().message().find("--target"), std::string::npos);
     EXPECT_NE(result.status().message().find(std::string("'") + bad + "'"),
               std::string::npos)
@@ -80,7 +82,8 @@ TEST(IkClientOptionsTest, ParsesDurations) {
   for (const char* bad :
        {"10", "0s", "-1s", "11m", "1h", "s", "abc", "0.1ms"}) {
     const auto result = ParseDuration("--duration", bad, max);
-    EXPECT_FALSE(result.ok()) << bad;
+    EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument)
+        << bad;
     EXPECT_NE(result.status().message().find("--duration"), std::string::npos);
   }
 }
@@ -106,7 +109,8 @@ TEST(IkClientBatchIoTest, CsvErrorsNameTheLineAndTheValue) {
            {"", "line 1: expected the header row x,y"}}) {
     std::istringstream in(c.input);
     const auto result = ReadTargets(in, BatchFormat::kCsv);
-    EXPECT_FALSE(result.ok()) << c.input;
+    EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument)
+        << c.input;
     EXPECT_NE(result.status().message().find(c.expected), std::string::npos)
         << result.status().message();
   }
