@@ -85,4 +85,20 @@ absl::StatusOr<std::string> FormatJson(
   return json + "\n";
 }
 
+CommandResult WriteAnswer(const google::protobuf::Message& response, bool json,
+                          const std::string& text, std::ostream& out) {
+  if (json) {
+    const absl::StatusOr<std::string> formatted = FormatJson(response);
+    if (!formatted.ok()) {
+      return CommandResult::Failure(std::string(formatted.status().message()));
+    }
+    out << *formatted;
+  } else {
+    out << text;
+  }
+  out.flush();
+  if (!out) return CommandResult::Failure("writing the answer failed");
+  return CommandResult::Ok();
+}
+
 }  // namespace ik::client

@@ -4,9 +4,11 @@
 
 #include <google/protobuf/message.h>
 
+#include <ostream>
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "client/command_result.h"
 #include "ik/v1/ik.pb.h"
 
 namespace ik::client {
@@ -43,6 +45,12 @@ std::string FormatSolveText(const ik::v1::SolveResponse& response,
 // "JSON output failed: <the serializer's message>".
 absl::StatusOr<std::string> FormatJson(
     const google::protobuf::Message& message);
+
+// Writes one answer to `out` and flushes: FormatJson(response) when `json`,
+// else `text`. Returns Ok, or Failure with the JSON error or "writing the
+// answer failed".
+CommandResult WriteAnswer(const google::protobuf::Message& response, bool json,
+                          const std::string& text, std::ostream& out);
 
 }  // namespace ik::client
 

@@ -46,6 +46,17 @@ absl::StatusOr<double> ParseFiniteNumber(std::string_view flag,
   return value;
 }
 
+absl::StatusOr<BoneLengths> ParseBoneLengths(std::string_view upper,
+                                             std::string_view lower) {
+  const absl::StatusOr<double> upper_length =
+      ParseFiniteNumber("--upper", upper);
+  if (!upper_length.ok()) return upper_length.status();
+  const absl::StatusOr<double> lower_length =
+      ParseFiniteNumber("--lower", lower);
+  if (!lower_length.ok()) return lower_length.status();
+  return BoneLengths{*upper_length, *lower_length};
+}
+
 absl::StatusOr<Point2> ParsePoint(std::string_view flag,
                                   std::string_view text) {
   const std::size_t comma = text.find(',');
@@ -226,12 +237,9 @@ absl::StatusOr<ConnectionOptions> ParseConnectionOptions(
 
 absl::StatusOr<LimbOptions> ParseLimbOptions(const LimbFlags& flags) {
   LimbOptions options;
-  const absl::StatusOr<double> upper =
-      ParseFiniteNumber("--upper", flags.upper);
-  if (!upper.ok()) return upper.status();
-  const absl::StatusOr<double> lower =
-      ParseFiniteNumber("--lower", flags.lower);
-  if (!lower.ok()) return lower.status();
+  const absl::StatusOr<BoneLengths> lengths =
+      ParseBoneLengths(flags.upper, flags.lower);
+  if (!lengths.ok()) return lengths.status();
   const absl::StatusOr<Point2> root = ParsePoint("--root", flags.root);
   if (!root.ok()) return root.status();
   const absl::StatusOr<ik::v1::Bend> bend = ParseBend("--bend", flags.bend);
@@ -239,11 +247,11 @@ absl::StatusOr<LimbOptions> ParseLimbOptions(const LimbFlags& flags) {
   const absl::StatusOr<double> tolerance =
       ParseFiniteNumber("--tolerance", flags.tolerance);
   if (!tolerance.ok()) return tolerance.status();
-  options.upper_length = upper.value();
-  options.lower_length = lower.value();
-  options.root = root.value();
-  options.bend = bend.value();
-  options.tolerance = tolerance.value();
+  options.upper_length = lengths->upper;
+  options.lower_length = lengths->lower;
+  options.root = *root;
+  options.bend = *bend;
+  options.tolerance = *tolerance;
   return options;
 }
 

@@ -76,6 +76,17 @@ std::string Quoted(std::string_view text,
 absl::StatusOr<double> ParseFiniteNumber(std::string_view flag,
                                          std::string_view text);
 
+// The two bone lengths of a limb, limb units (the server requires > 0).
+struct BoneLengths {
+  double upper = 0.0;
+  double lower = 0.0;
+};
+
+// Parses --upper and then --lower as finite numbers; the error names the
+// first flag at fault.
+absl::StatusOr<BoneLengths> ParseBoneLengths(std::string_view upper,
+                                             std::string_view lower);
+
 // Parses "x,y" into two finite numbers. Error names `flag` and `text`.
 absl::StatusOr<Point2> ParsePoint(std::string_view flag, std::string_view text);
 

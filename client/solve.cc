@@ -27,21 +27,14 @@ CommandResult RunSolve(const ConnectionOptions& connection,
   }
 
   if (options.unit == AngleUnit::kDegrees) ConvertAnglesToDegrees(&response);
-  if (options.json) {
-    const absl::StatusOr<std::string> json = FormatJson(response);
-    if (!json.ok()) {
-      return CommandResult::Failure(std::string(json.status().message()));
-    }
-    out << *json;
-  } else {
-    out << FormatSolveText(
-        response, options.unit,
-        {.stretch_factor = options.reach_shaping.stretch,
-         .soften_distance = options.reach_shaping.soften != 0.0});
-  }
-  out.flush();
-  if (!out) return CommandResult::Failure("writing the answer failed");
-  return CommandResult::Ok();
+  const std::string text =
+      options.json
+          ? ""
+          : FormatSolveText(
+                response, options.unit,
+                {.stretch_factor = options.reach_shaping.stretch,
+                 .soften_distance = options.reach_shaping.soften != 0.0});
+  return WriteAnswer(response, options.json, text, out);
 }
 
 }  // namespace ik::client

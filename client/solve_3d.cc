@@ -42,18 +42,8 @@ CommandResult RunSolve3d(const ConnectionOptions& connection,
   if (!status.ok()) {
     return CommandResult::Failure(RpcFailureMessage("Solve3", status));
   }
-  if (options.json) {
-    const absl::StatusOr<std::string> json = FormatJson(response);
-    if (!json.ok()) {
-      return CommandResult::Failure(std::string(json.status().message()));
-    }
-    out << *json;
-  } else {
-    out << FormatSolve3dText(response);
-  }
-  out.flush();
-  if (!out) return CommandResult::Failure("writing the answer failed");
-  return CommandResult::Ok();
+  return WriteAnswer(response, options.json,
+                     options.json ? "" : FormatSolve3dText(response), out);
 }
 
 }  // namespace ik::client

@@ -98,12 +98,9 @@ absl::StatusOr<Batch3dCommandOptions> ParseSpatialFlags(BatchFlags& flags) {
     options.limb.stretch_max_ratio = reach_shaping->stretch_max_ratio;
   }
   options.limb.soften = reach_shaping->soften;
-  const absl::StatusOr<double> upper =
-      ParseFiniteNumber("--upper", flags.limb.upper);
-  if (!upper.ok()) return upper.status();
-  const absl::StatusOr<double> lower =
-      ParseFiniteNumber("--lower", flags.limb.lower);
-  if (!lower.ok()) return lower.status();
+  const absl::StatusOr<BoneLengths> lengths =
+      ParseBoneLengths(flags.limb.upper, flags.limb.lower);
+  if (!lengths.ok()) return lengths.status();
   // --root defaults to the planar "0,0", which is not a spatial point.
   const absl::StatusOr<Point3> root =
       ParsePoint3("--root", flags.Given("--root") ? flags.limb.root : "0,0,0");
@@ -119,8 +116,8 @@ absl::StatusOr<Batch3dCommandOptions> ParseSpatialFlags(BatchFlags& flags) {
   const absl::StatusOr<std::int64_t> chunk =
       ParseInteger("--chunk-size", flags.chunk, 1, INT32_MAX);
   if (!chunk.ok()) return chunk.status();
-  options.limb.upper_length = *upper;
-  options.limb.lower_length = *lower;
+  options.limb.upper_length = lengths->upper;
+  options.limb.lower_length = lengths->lower;
   options.limb.root = *root;
   options.limb.pole = *pole;
   options.limb.tolerance = *tolerance;

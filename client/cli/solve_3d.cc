@@ -41,12 +41,9 @@ struct Solve3dFlags {
 absl::StatusOr<Solve3dCommandOptions> ParseSolve3dFlags(
     const Solve3dFlags& flags) {
   Solve3dCommandOptions options;
-  const absl::StatusOr<double> upper =
-      ParseFiniteNumber("--upper", flags.upper);
-  if (!upper.ok()) return upper.status();
-  const absl::StatusOr<double> lower =
-      ParseFiniteNumber("--lower", flags.lower);
-  if (!lower.ok()) return lower.status();
+  const absl::StatusOr<BoneLengths> lengths =
+      ParseBoneLengths(flags.upper, flags.lower);
+  if (!lengths.ok()) return lengths.status();
   const absl::StatusOr<Point3> root = ParsePoint3("--root", flags.root);
   if (!root.ok()) return root.status();
   const absl::StatusOr<Point3> target = ParsePoint3("--target", flags.target);
@@ -65,8 +62,8 @@ absl::StatusOr<Solve3dCommandOptions> ParseSolve3dFlags(
     if (!stretch.ok()) return stretch.status();
     options.limb.stretch_max_ratio = *stretch;
   }
-  options.limb.upper_length = *upper;
-  options.limb.lower_length = *lower;
+  options.limb.upper_length = lengths->upper;
+  options.limb.lower_length = lengths->lower;
   options.limb.root = *root;
   options.limb.pole = *pole;
   options.limb.tolerance = *tolerance;
