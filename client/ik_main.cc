@@ -55,7 +55,7 @@ int UsageError(const std::string& message) {
 
 bool IsCommand(const std::vector<Command>& commands, const std::string& name) {
   for (const Command& command : commands) {
-    if (command.command->get_name() == name) return true;
+    if (command.subcommand->get_name() == name) return true;
   }
   return false;
 }
@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
     return UsageError(std::string(e.what()) + " (see " + where + " --help)");
   }
   for (const Command& command : commands) {
-    if (command.command->parsed()) return Finish(command.run());
+    if (command.subcommand->parsed()) return Finish(command.run());
   }
   return UsageError("no command given (see ik --help)");
 }

@@ -13,10 +13,10 @@
 namespace ik::client::cli {
 
 // One declared subcommand. `run` is valid while `app` lives and is meant to be
-// called once, after app's parse succeeded and `command->parsed()` is true; a
-// bad flag value comes back as a usage error (exit 2) naming the flag.
+// called once, after app's parse succeeded and `subcommand->parsed()` is true;
+// a bad flag value comes back as a usage error (exit 2) naming the flag.
 struct Command {
-  CLI::App* command = nullptr;
+  CLI::App* subcommand = nullptr;
   std::function<CommandResult()> run;
 };
 
