@@ -71,18 +71,34 @@ std::string FormatSolveText(const ik::v1::SolveResponse& response,
   return out;
 }
 
-ParseResult<std::string> FormatSolveJson(
-    const ik::v1::SolveResponse& response) {
+absl::StatusOr<std::string> FormatJson(
+    const google::protobuf::Message& message) {
   google::protobuf::util::JsonPrintOptions options;
   options.always_print_primitive_fields = true;
   std::string json;
   const auto status =
-      google::protobuf::util::MessageToJsonString(response, &json, options);
+      google::protobuf::util::MessageToJsonString(message, &json, options);
   if (!status.ok()) {
-    return ParseResult<std::string>::Error("JSON output failed: " +
-                                           std::string(status.message()));
+    return absl::InternalError("JSON output failed: " +
+                               std::string(status.message()));
   }
-  return {json + "\n"};
+  return json + "\n";
+}
+
+CommandResult WriteAnswer(const google::protobuf::Message& response, bool json,
+                          const std::string& text, std::ostream& out) {
+  if (json) {
+    const absl::StatusOr<std::string> formatted = FormatJson(response);
+    if (!formatted.ok()) {
+      return CommandResult::Failure(std::string(formatted.status().message()));
+    }
+    out << *formatted;
+  } else {
+    out << text;
+  }
+  out.flush();
+  if (!out) return CommandResult::Failure("writing the answer failed");
+  return CommandResult::Ok();
 }
 
 }  // namespace ik::client
