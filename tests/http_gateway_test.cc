@@ -266,8 +266,8 @@ TEST_F(HttpGatewayTest, BatchJsonEqualsTheGrpcAnswer) {
   }
 }
 
-// Every bad-input row of the API (README "Bad input"): same code and message
-// over HTTP as over gRPC, with the code's HTTP status.
+// Every bad-input row of the API (docs/api.md, bad input): the same code
+// and message over HTTP as over gRPC, with the code's HTTP status.
 TEST_F(HttpGatewayTest, BadSolveInputGetsTheGrpcCodeAndMessage) {
   struct Case {
     void (*mutate)(v1::SolveRequest*);

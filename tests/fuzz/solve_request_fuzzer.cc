@@ -40,8 +40,8 @@ constexpr std::size_t kMaxBatch = 4096;
 constexpr double kPi = std::numbers::pi;
 constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
 // Rounding allowance in units of epsilon times the problem's size. The
-// solver's error is a few epsilon (README: reached ends land within ~1e-15
-// of the limb length); 64 leaves room for libm and libmvec differences
+// solver's error is a few epsilon (reached ends land within ~1e-15 of the
+// limb length); 64 leaves room for libm and libmvec differences
 // without hiding a real mistake, which is at least ~1e-9 of the size.
 constexpr double kSlackUlps = 64;
 
