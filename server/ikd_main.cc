@@ -34,28 +34,28 @@ void AddHttpLimitFlags(CLI::App& app, const std::string& prefix,
                  limits.connections.max_connections_per_client,
                  "the same per client IP address; 0 = no cap")
       ->capture_default_str();
-  app.add_option("--" + prefix + "-header-timeout",
-                 limits.header_timeout_seconds,
-                 "seconds from accept (or a later request's first byte) to "
-                 "the end of the request line and headers; slower "
-                 "connections are closed")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  app.add_option("--" + prefix + "-body-timeout", limits.body_timeout_seconds,
-                 "seconds from the end of the headers to the end of the "
-                 "request body")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  app.add_option("--" + prefix + "-idle-timeout", limits.idle_timeout_seconds,
-                 "seconds a keep-alive connection may wait for its next "
-                 "request")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  app.add_option("--" + prefix + "-write-timeout", limits.write_timeout_seconds,
-                 "seconds to write one answer to a client that reads slowly "
-                 "or not at all")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  const struct {
+    const char* suffix;
+    double* seconds;
+    const char* help;
+  } timeouts[] = {
+      {"-header-timeout", &limits.header_timeout_seconds,
+       "seconds from accept (or a later request's first byte) to the end of "
+       "the request line and headers; slower connections are closed"},
+      {"-body-timeout", &limits.body_timeout_seconds,
+       "seconds from the end of the headers to the end of the request body"},
+      {"-idle-timeout", &limits.idle_timeout_seconds,
+       "seconds a keep-alive connection may wait for its next request"},
+      {"-write-timeout", &limits.write_timeout_seconds,
+       "seconds to write one answer to a client that reads slowly or not at "
+       "all"},
+  };
+  for (const auto& timeout : timeouts) {
+    app.add_option("--" + prefix + timeout.suffix, *timeout.seconds,
+                   timeout.help)
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+  }
 }
 
 }  // namespace
