@@ -36,6 +36,9 @@ find_package(prometheus-cpp CONFIG REQUIRED)
 # is used for its core (registry, text format) only.
 find_package(Boost 1.74 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+# absl::Status / StatusOr: errors off the RPC path in server/, client/ and
+# verify/ (docs/architecture.md).
+find_package(absl CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 
 # Warnings on the project's own targets (ik_project_warnings below), errors

@@ -1,7 +1,6 @@
 # The `ik` command-line client: a library of commands (ik::client, no CLI11)
 # and the executable, whose cli/ files each declare one subcommand's flags
 # and help and whose main only assembles them.
-find_package(absl CONFIG REQUIRED)
 
 add_library(ik_client_lib
   batch.cc

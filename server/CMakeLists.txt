@@ -1,7 +1,6 @@
 # The service layer (validation, proto <-> domain conversion, the callback
 # service, metrics) and the ikd executable, which only parses flags and wires.
 # Off the RPC path (options, listeners, Start) errors are absl::Status.
-find_package(absl CONFIG REQUIRED)
 
 add_library(ik_service
   request_validation.cc

@@ -7,7 +7,6 @@
 # cannot be left out of it), and independence_test reads the same set: a
 # solver, server, gRPC or suite include in any of them fails it.
 find_package(Ceres REQUIRED)
-find_package(absl CONFIG REQUIRED)
 
 file(GLOB ik_verify_sources CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
