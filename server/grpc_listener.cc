@@ -48,6 +48,41 @@ constexpr std::chrono::milliseconds kTrimInterval{1000};
 
 std::string ErrnoText(int error) { return std::strerror(error); }
 
+// Whether accept4's `error` concerns only the connection being accepted, so
+// the next accept may succeed: those accept(2) says to treat like EAGAIN
+// (network errors already pending on the new socket), ECONNABORTED (the
+// client left first) and EPERM (a firewall rule refused it).
+bool ConcernsOneConnection(int error) {
+  switch (error) {
+    case EINTR:
+    case ECONNABORTED:
+    case EPERM:
+    case EPROTO:
+    case ENETDOWN:
+    case ENOPROTOOPT:
+    case EHOSTDOWN:
+    case ENONET:
+    case EHOSTUNREACH:
+    case EOPNOTSUPP:
+    case ENETUNREACH:
+    case ETIMEDOUT:
+      return true;
+    default:
+      return false;
+  }
+}
+
+std::mutex accept_failure_mutex;
+std::function<void()>* accept_failure_handler = nullptr;
+std::atomic<bool> accept_failure_reported{false};
+
+// Runs the handler of WatchAcceptFailures, once per process.
+void ReportAcceptFailure() {
+  if (accept_failure_reported.exchange(true)) return;
+  std::lock_guard<std::mutex> lock(accept_failure_mutex);
+  if (accept_failure_handler != nullptr) (*accept_failure_handler)();
+}
+
 // "1.2.3.4" or "::1" (an IPv4-mapped IPv6 address as IPv4).
 std::string PeerIp(const sockaddr_storage& address) {
   char text[INET6_ADDRSTRLEN] = {};
@@ -347,9 +382,10 @@ void GrpcListener::Start(grpc::Server* server) {
       // the protocol error itself.
       if (!preface_ok || got == kHandshakeBytes) hand_off(c);
     };
-    enum class Accepted { kMore, kDrained, kPause };
-    const auto accept_one = [this, &loop, &check_handshake,
-                             &release](int listen_fd) -> Accepted {
+    enum class Accepted { kMore, kDrained, kPause, kBroken };
+    int broken_error = 0;  // accept4's errno when it returned kBroken
+    const auto accept_one = [this, &loop, &check_handshake, &release,
+                             &broken_error](int listen_fd) -> Accepted {
       sockaddr_storage peer{};
       socklen_t length = sizeof peer;
       const int fd = accept4(listen_fd, reinterpret_cast<sockaddr*>(&peer),
@@ -376,9 +412,12 @@ void GrpcListener::Start(grpc::Server* server) {
           return Accepted::kPause;
         }
         if (error == ENOBUFS || error == ENOMEM) return Accepted::kPause;
-        // EAGAIN: drained. Anything else (ECONNABORTED, EPROTO, EPERM ...)
-        // concerns that one connection only.
-        return error == EAGAIN ? Accepted::kDrained : Accepted::kMore;
+        if (error == EAGAIN) return Accepted::kDrained;
+        if (ConcernsOneConnection(error)) return Accepted::kMore;
+        // The listening socket itself is broken (EBADF, EINVAL after a
+        // shutdown, ENOTSOCK ...): it will never accept again.
+        broken_error = error;
+        return Accepted::kBroken;
       }
       const std::string ip = PeerIp(peer);
       ConnectionLimiter::Admission admission = limiter_.TryAdmit(ip);
@@ -439,6 +478,14 @@ void GrpcListener::Start(grpc::Server* server) {
           for (int k = 0; k < kMaxEvents; ++k) {
             const Accepted accepted = accept_one(listen_fd);
             if (accepted == Accepted::kDrained) break;
+            if (accepted == Accepted::kBroken) {
+              // Logged like gRPC's own "Failed accept4" line.
+              std::fprintf(stderr, "E grpc_listener] accept on port %d: %s\n",
+                           port_, ErrnoText(broken_error).c_str());
+              epoll_ctl(loop.epoll_fd, EPOLL_CTL_DEL, listen_fd, nullptr);
+              ReportAcceptFailure();
+              break;
+            }
             if (accepted == Accepted::kPause) {
               loop.accept_paused = true;
               loop.accept_paused_until = Clock::now() + kAcceptBackoff;
@@ -508,10 +555,6 @@ void GrpcListener::Stop() {
 
 namespace {
 
-std::mutex accept_failure_mutex;
-std::function<void()>* accept_failure_handler = nullptr;
-std::atomic<bool> accept_failure_reported{false};
-
 // gRPC's default log line, then the accept-failure check.
 void LogAndWatch(gpr_log_func_args* args) {
   const char* file = std::strrchr(args->file, '/');
@@ -519,14 +562,12 @@ void LogAndWatch(gpr_log_func_args* args) {
       stderr, "%s %s:%d] %s\n", gpr_log_severity_string(args->severity),
       file != nullptr ? file + 1 : args->file, args->line, args->message);
   if (std::strncmp(args->message, "Failed accept4", 14) != 0) return;
-  if (accept_failure_reported.exchange(true)) return;
-  std::lock_guard<std::mutex> lock(accept_failure_mutex);
-  if (accept_failure_handler != nullptr) (*accept_failure_handler)();
+  ReportAcceptFailure();
 }
 
 }  // namespace
 
-void WatchGrpcAcceptFailures(std::function<void()> on_failure) {
+void WatchAcceptFailures(std::function<void()> on_failure) {
   {
     std::lock_guard<std::mutex> lock(accept_failure_mutex);
     delete accept_failure_handler;

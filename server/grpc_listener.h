@@ -10,9 +10,14 @@
 // socket to gRPC (grpc::AddInsecureChannelFromFd), which serves it with the
 // server's channel arguments and resource quota.
 //
-// Accept errors never stop the loop: on EMFILE/ENFILE a reserve descriptor is
-// released to accept and close the waiting connection (counted as
-// max_connections); on ENOBUFS/ENOMEM accepting pauses kAcceptBackoff.
+// Running out of resources never stops the loop: on EMFILE/ENFILE a reserve
+// descriptor is released to accept and close the waiting connection (counted
+// as max_connections); on ENOBUFS/ENOMEM accepting pauses kAcceptBackoff;
+// errors that concern one connection (ECONNABORTED, EPERM, the network
+// errors accept(2) lists) skip it. Any other error means the listening
+// socket itself is broken (EBADF, EINVAL, ENOTSOCK): the listener logs it,
+// stops watching that socket (rather than spin on it) and reports it to
+// WatchAcceptFailures, so that ikd can exit for a restart.
 //
 // gRPC closes a handed-off socket without telling ikd, so the listener keeps a
 // duplicate descriptor of each one in its epoll set: gRPC shuts the socket
@@ -31,8 +36,7 @@
 // memory_pressure), and returns freed heap to the system.
 //
 // TLS: AddInsecureChannelFromFd takes plaintext only, so with --tls-cert gRPC
-// keeps its own listener: no caps, and WatchGrpcAcceptFailures is the last
-// line.
+// keeps its own listener: no caps, and WatchAcceptFailures is the last line.
 #ifndef IK_SERVER_GRPC_LISTENER_H_
 #define IK_SERVER_GRPC_LISTENER_H_
 
@@ -111,12 +115,14 @@ class GrpcListener {
   std::thread thread_;
 };
 
-// Calls `on_failure` (once, from a gRPC thread) when gRPC logs that its TCP
-// server failed to accept ("Failed accept4: ..."): gRPC 1.51 then never
-// accepts on that listener again. Every gRPC log line still goes to stderr.
-// Installs gRPC's process-wide log function; call once, before starting the
-// server.
-void WatchGrpcAcceptFailures(std::function<void()> on_failure);
+// Calls `on_failure` once, from the failing listener's thread, when a gRPC
+// listener stops accepting for good: gRPC's own TCP server (TLS) logs
+// "Failed accept4: ..." (gRPC 1.51 then never accepts on it again), or a
+// GrpcListener's listening socket breaks (see above). `on_failure` must not
+// block (RequestFailureStop in server/stop_signal.h only writes a byte).
+// Installs gRPC's process-wide log function, which still writes every gRPC
+// log line to stderr; call once, before starting the server.
+void WatchAcceptFailures(std::function<void()> on_failure);
 
 }  // namespace ik::server
 

@@ -178,9 +178,10 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   ik::server::InstallStopSignalHandlers();
-  // gRPC 1.51 never accepts again on a listener whose accept4 failed (only
-  // the TLS listener is gRPC's): stop, so that the supervisor restarts ikd.
-  ik::server::WatchGrpcAcceptFailures(ik::server::RequestFailureStop);
+  // A listener that can no longer accept (gRPC 1.51's own, for TLS, after
+  // any accept4 error; ikd's, when its socket breaks): stop, so that the
+  // supervisor restarts ikd.
+  ik::server::WatchAcceptFailures(ik::server::RequestFailureStop);
 
   absl::StatusOr<std::unique_ptr<ik::server::IkdServer>> started =
       ik::server::IkdServer::Start(options);

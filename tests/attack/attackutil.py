@@ -8,6 +8,7 @@ section) with the environment of tests/ecosystem/ecoutil.py. Attackers bind
 which connects from 127.0.0.1. Every loop is bounded in count and time.
 """
 
+import ctypes
 import os
 import socket
 import struct
@@ -239,6 +240,40 @@ class RssSampler:
 
 def open_fds(pid):
     return len(os.listdir(f"/proc/{pid}/fd"))
+
+
+_SYS_PIDFD_GETFD = 438  # Linux 5.6 and later, every architecture
+
+
+def listening_socket_of(pid, port):
+    """A duplicate (pidfd_getfd(2)) of the TCP socket process `pid` listens
+    on `port` with, or None. The duplicate shares the socket: shutting it
+    down breaks the process's listener, as a kernel or descriptor bug
+    would."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    pidfd = os.pidfd_open(pid)
+    try:
+        for name in os.listdir(f"/proc/{pid}/fd"):
+            try:
+                if not os.readlink(f"/proc/{pid}/fd/{name}").startswith(
+                        "socket:"):
+                    continue
+            except OSError:
+                continue  # closed meanwhile
+            fd = libc.syscall(_SYS_PIDFD_GETFD, pidfd, int(name), 0)
+            if fd < 0:
+                raise OSError(ctypes.get_errno(), "pidfd_getfd")
+            sock = socket.socket(fileno=fd)
+            if (sock.type == socket.SOCK_STREAM
+                    and sock.getsockopt(socket.SOL_SOCKET,
+                                        socket.SO_ACCEPTCONN)
+                    and sock.getsockname()[1] == port):
+                return sock
+            sock.detach()
+            os.close(fd)
+    finally:
+        os.close(pidfd)
+    return None
 
 
 def wait_until(predicate, timeout, interval=0.1):

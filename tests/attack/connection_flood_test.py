@@ -8,6 +8,7 @@ keep getting a normal Solve answered within 1 s, during and after.
 """
 
 import os
+import socket
 import sys
 import time
 import unittest
@@ -160,6 +161,29 @@ class ConnectionFloodTest(unittest.TestCase):
         finally:
             ikd.stop()
             certs.cleanup()
+
+    def test_broken_listening_socket_exits_for_a_restart(self):
+        # A listening socket that fails every accept (here shut down through
+        # a duplicate of it: accept4 then returns EINVAL) must neither spin
+        # nor leave ikd up and deaf: ikd reports NOT_SERVING and exits 1.
+        ikd = ecoutil.Ikd(["--grace-period", "1"])
+        try:
+            au.probe(ikd.grpc_address)
+            port = int(ikd.grpc_address.rsplit(":", 1)[1])
+            listening = au.listening_socket_of(ikd.process.pid, port)
+            self.assertIsNotNone(listening, "no listening socket found")
+            listening.shutdown(socket.SHUT_RDWR)
+            listening.close()
+            try:
+                ikd.process.wait(15)
+            except Exception:  # noqa: BLE001
+                pass
+            self.assertEqual(ikd.process.poll(), 1, ikd.stderr())
+            self.assertIn(f"accept on port {port}: Invalid argument",
+                          ikd.stderr())
+            self.assertIn("stopped accepting", ikd.stderr())
+        finally:
+            ikd.stop()
 
 
 if __name__ == "__main__":
