@@ -8,6 +8,7 @@
 #include <cstddef>
 
 #include "absl/status/status.h"
+#include "server/sanitizer_build.h"
 #include "server/server_options.h"
 
 namespace ik::server {
@@ -21,21 +22,12 @@ inline constexpr std::size_t kQueuedBatchesPerWorker = 4;
 // code, stacks, metrics and allocator slack.
 inline constexpr std::size_t kMemoryGuardAllowanceMb = 32;
 
-// Sanitizer builds keep shadow memory, quarantined blocks and fake stacks
-// that count in RSS but are not ikd's data (ASan's quarantine alone holds
-// 16-256 MiB); the guard leaves them this much more, in MiB, so that it
-// sheds no client for memory the sanitizer holds.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-inline constexpr std::size_t kMemoryGuardSanitizerAllowanceMb = 512;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-inline constexpr std::size_t kMemoryGuardSanitizerAllowanceMb = 512;
-#else
-inline constexpr std::size_t kMemoryGuardSanitizerAllowanceMb = 0;
-#endif
-#else
-inline constexpr std::size_t kMemoryGuardSanitizerAllowanceMb = 0;
-#endif
+// Sanitizer builds (server/sanitizer_build.h) hold memory that counts in RSS
+// but is not ikd's data (ASan's quarantine alone holds 16-256 MiB); the guard
+// leaves them this much more, in MiB, so that it sheds no client for memory
+// the sanitizer holds.
+inline constexpr std::size_t kMemoryGuardSanitizerAllowanceMb =
+    kAddressSanitizerBuild || kThreadSanitizerBuild ? 512 : 0;
 
 // The memory guard's bound in bytes: --max-memory-mb (gRPC's quota), plus
 // kMemoryGuardAllowanceMb (and kMemoryGuardSanitizerAllowanceMb), plus the

@@ -16,6 +16,7 @@
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "ik/v1/ik.grpc.pb.h"
+#include "server/sanitizer_build.h"
 
 namespace ik::testing {
 
@@ -25,11 +26,8 @@ std::string RequestsKey(const std::string& method, const std::string& code);
 // AddressSanitizer keeps freed memory in quarantine (scripts/test.sh caps it
 // at 16 MiB per process) and larger allocator caches, so memory bounds allow
 // this much more in an ASan build, in MiB; 0 in every other build.
-#if defined(__SANITIZE_ADDRESS__)
-inline constexpr long kSanitizerRssAllowanceMib = 64;
-#else
-inline constexpr long kSanitizerRssAllowanceMib = 0;
-#endif
+inline constexpr long kSanitizerRssAllowanceMib =
+    kAddressSanitizerBuild ? 64 : 0;
 
 // Minor page faults of `pid` so far (field 10 of /proc/PID/stat), -1 when
 // the process is gone.
