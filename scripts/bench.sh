@@ -27,8 +27,7 @@ BATCH_SIZE=10000
 
 scripts/setup.sh build bench
 
-BUILD_DIR=$BUILD_DIR BUILD_TYPE=${BENCH_BUILD_TYPE:-Release} scripts/build.sh -DIK_BUILD_TESTS=OFF \
-  >/dev/null
+PRESET=release BUILD_DIR=$BUILD_DIR scripts/build.sh >/dev/null
 rm -rf "$OUT"
 mkdir -p "$OUT"
 IK=$BUILD_DIR/client/ik

@@ -34,8 +34,7 @@ scripts/setup.sh
 
 if [[ $quick == 1 ]]; then
   scripts/build.sh
-  exec ctest --test-dir "${BUILD_DIR:-build}" --output-on-failure \
-             --timeout 600 --parallel "$(nproc)"
+  exec ctest --preset normal --parallel "$(nproc)"
 fi
 
 # Sanitizer settings for the build (gtest discovery runs the test binaries)
@@ -65,14 +64,12 @@ record() {
   total_failed=$((total_failed + $4))
 }
 
-# run_ctest NAME START BUILD_DIR [CTEST_ARG...]: runs ctest and records its
-# own count ("N% tests passed, F tests failed out of T"); no test run is a
-# failure.
+# run_ctest PRESET START: runs the preset's tests (CMakePresets.json: its
+# build directory, timeout and label filter) and records ctest's own count
+# ("N% tests passed, F tests failed out of T"); no test run is a failure.
 run_ctest() {
-  local name=$1 start=$2 dir=$3
-  shift 3
-  ctest --test-dir "$dir" --output-on-failure --timeout 600 \
-        --parallel "$(nproc)" "$@" 2>&1 | tee "$log" || true
+  local name=$1 start=$2
+  ctest --preset "$name" --parallel "$(nproc)" 2>&1 | tee "$log" || true
   local line
   line=$(grep -E '^[0-9]+% tests passed, [0-9]+ tests? failed out of [0-9]+' \
          "$log" | tail -n 1)
@@ -93,46 +90,44 @@ run_ctest() {
            grep -E '^[[:space:]]+[0-9]+ - ' | sed -E 's/^[[:space:]]+//')
 }
 
-# build_sanitized PRESET DIR [TARGET...]: configures DIR with the CMake
-# preset (CMakePresets.json) and builds TARGETs (default all).
-build_sanitized() {
-  local preset=$1 dir=$2
-  shift 2
+# build_preset PRESET [TARGET...]: configures and builds the CMake preset
+# (CMakePresets.json) in its own build directory, TARGETs (default all).
+build_preset() {
+  local preset=$1
+  shift
   local targets=()
   for target in "$@"; do targets+=(--target "$target"); done
-  cmake --preset "$preset" -B "$dir" \
-        ${BUILD_TYPE:+-DCMAKE_BUILD_TYPE="$BUILD_TYPE"} >/dev/null &&
-    cmake --build "$dir" --parallel "$(nproc)" "${targets[@]}"
+  cmake --preset "$preset" >/dev/null &&
+    cmake --build --preset "$preset" --parallel "$(nproc)" "${targets[@]}"
 }
 
-echo "=== test.sh: normal build and suite (${BUILD_DIR:-build}) ==="
+echo "=== test.sh: normal build and suite (build/) ==="
 start=$SECONDS
-if scripts/build.sh; then
-  run_ctest normal "$start" "${BUILD_DIR:-build}"
+if build_preset normal; then
+  run_ctest normal "$start"
 else
   record normal "$start" 0 1
 fi
 
-echo "=== test.sh: ASan + UBSan build and suite (${ASAN_BUILD_DIR:-build-asan}) ==="
+echo "=== test.sh: ASan + UBSan build and suite (build-asan/) ==="
 start=$SECONDS
-if build_sanitized asan "${ASAN_BUILD_DIR:-build-asan}"; then
-  run_ctest asan "$start" "${ASAN_BUILD_DIR:-build-asan}"
+if build_preset asan; then
+  run_ctest asan "$start"
 else
   record asan "$start" 0 1
 fi
 
-echo "=== test.sh: TSan build and concurrency tests (${TSAN_BUILD_DIR:-build-tsan}) ==="
+echo "=== test.sh: TSan build and concurrency tests (build-tsan/) ==="
 start=$SECONDS
-if build_sanitized tsan "${TSAN_BUILD_DIR:-build-tsan}" ik_concurrency_tests; then
-  run_ctest tsan "$start" "${TSAN_BUILD_DIR:-build-tsan}" -L concurrency
+if build_preset tsan ik_concurrency_tests; then
+  run_ctest tsan "$start"
 else
   record tsan "$start" 0 1
 fi
 
-echo "=== test.sh: fuzzer build and ${fuzz_seconds}s fuzz run (${FUZZ_BUILD_DIR:-build-fuzz}) ==="
+echo "=== test.sh: fuzzer build and ${fuzz_seconds}s fuzz run (build-fuzz/) ==="
 start=$SECONDS
-if FUZZ_BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz} \
-     scripts/fuzz.sh "$fuzz_seconds"; then
+if scripts/fuzz.sh "$fuzz_seconds"; then
   record fuzz "$start" 1 0
 else
   record fuzz "$start" 0 1
