@@ -51,6 +51,16 @@ class CallTracker {
   std::atomic<std::int64_t> live_{0};
 };
 
+// Whether ikd's unary reactors let gRPC run their reactions (OnDone,
+// OnCancel) on the thread that completed the call. gRPC hands the reactions
+// of any other reactor to its executor thread: a thread switch per call,
+// which cost ikd about a quarter more CPU per unary call than a server using
+// context->DefaultReactor(). Only for reactions that never block: an atomic
+// count, a metric, a delete (as gRPC's DefaultReactor's).
+// InternalInlineable() is the hook gRPC's own reactors use, marked "not API"
+// in grpcpp/support/server_callback.h; it is there in gRPC 1.51.
+inline constexpr bool kInlineReactions = true;
+
 // A unary reactor counted in a CallTracker until gRPC is done with its call:
 // for handlers that would return context->DefaultReactor(), which has no
 // OnDone to count in. Deletes itself.
@@ -58,6 +68,8 @@ class TrackedUnaryReactor final : public grpc::ServerUnaryReactor {
  public:
   explicit TrackedUnaryReactor(CallTracker* tracker) : scope_(tracker) {}
   void OnDone() override { delete this; }
+  // See kInlineReactions.
+  bool InternalInlineable() override { return kInlineReactions; }
 
  private:
   CallTracker::Scope scope_;

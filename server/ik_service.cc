@@ -92,6 +92,7 @@ class NoRequestReactor final : public grpc::ServerUnaryReactor {
   }
 
   void OnCancel() override { cancelled_ = true; }
+  bool InternalInlineable() override { return kInlineReactions; }
 
   // After OnCancel when the call was cancelled.
   void OnDone() override {
