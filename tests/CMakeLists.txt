@@ -134,15 +134,24 @@ ik_ecosystem_test(round_robin round_robin_test.py)
 # Docker engine when none runs (tests/ecosystem/docker_engine.py), so they
 # run alone, and only in the normal phase: the image holds its own Release
 # build, which a sanitizer or fuzz configuration of this tree would not
-# change. The compose test uses the image the image test built.
+# change. The compose test uses the image the image test built, and so does
+# container_slow_clients: slow_client_test's own binary run against the image
+# (run_against_image.py sets IK_IKD_IMAGE, and tests/process_util.h then
+# starts each ikd as `docker run --network host` of it, so ikd sees the real
+# 127.0.0.x source addresses the per-address caps are about).
 if(IK_SANITIZE STREQUAL "" AND NOT IK_FUZZ)
   ik_ecosystem_test(container_image container_image_test.py)
   ik_ecosystem_test(container_compose container_compose_test.py)
-  set_tests_properties(ecosystem.container_image ecosystem.container_compose
+  ik_ecosystem_test(container_slow_clients run_against_image.py
+                    $<TARGET_FILE:slow_client_test>)
+  set(IK_CONTAINER_TESTS ecosystem.container_image
+      ecosystem.container_compose ecosystem.container_slow_clients)
+  set_tests_properties(${IK_CONTAINER_TESTS}
     PROPERTIES LABELS "ecosystem;container" RUN_SERIAL TRUE TIMEOUT 2400)
   set_tests_properties(ecosystem.container_image PROPERTIES
     FIXTURES_SETUP ik_container_image)
-  set_tests_properties(ecosystem.container_compose PROPERTIES
+  set_tests_properties(ecosystem.container_compose
+    ecosystem.container_slow_clients PROPERTIES
     FIXTURES_REQUIRED ik_container_image TIMEOUT 900)
 endif()
 

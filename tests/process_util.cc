@@ -1,4 +1,5 @@
-// Test support: child processes with bounded waits, and a tiny HTTP GET.
+// Test support: child processes with bounded waits (ikd as the binary or in
+// its container image), and a tiny HTTP GET.
 #include "tests/process_util.h"
 
 #include <arpa/inet.h>
@@ -6,11 +7,13 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <cstring>
 #include <regex>
@@ -35,7 +38,8 @@ pid_t Spawn(const std::vector<std::string>& argv, int stdin_fd, int stdout_fd,
   for (const std::string& a : argv)
     args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
-  execv(args[0], args.data());
+  // execvp: `docker` is found on the PATH; a path with a slash runs as is.
+  execvp(args[0], args.data());
   _exit(127);
 }
 
@@ -52,7 +56,88 @@ int WaitUntil(pid_t pid, Clock::time_point deadline) {
   }
 }
 
+constexpr std::chrono::seconds kBinaryStartupTimeout{20};
+constexpr std::chrono::seconds kContainerStartupTimeout{60};
+constexpr std::chrono::seconds kDockerCommandTimeout{60};
+
+// "--ulimit nofile=SOFT:HARD" of this process, so ikd in a container starts
+// with the descriptor limits it would have as a child of the test (dockerd's
+// own would otherwise apply).
+std::vector<std::string> SameOpenFileLimit() {
+  rlimit limit{};
+  if (getrlimit(RLIMIT_NOFILE, &limit) != 0 ||
+      limit.rlim_cur == RLIM_INFINITY || limit.rlim_max == RLIM_INFINITY) {
+    return {};
+  }
+  return {"--ulimit", "nofile=" + std::to_string(limit.rlim_cur) + ":" +
+                          std::to_string(limit.rlim_max)};
+}
+
+// ikd with `args` (see IkdCommand), in a container named `container_name`
+// when one is given.
+std::vector<std::string> IkdArgv(const std::vector<std::string>& args,
+                                 const std::string& container_name) {
+  const std::string image = IkdImage();
+  if (image.empty()) {
+    std::vector<std::string> argv = {BinaryPath("server/ikd")};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return argv;
+  }
+  for (const std::string& arg : args) {
+    if (arg.find("0.0.0.0") != std::string::npos ||
+        arg.find("[::]") != std::string::npos) {
+      throw std::invalid_argument(
+          "ikd in a container shares the host network here: refusing the "
+          "wildcard address in '" +
+          arg + "' (use 127.0.0.1)");
+    }
+  }
+  // --no-healthcheck: on the host network the image's HEALTHCHECK would ask
+  // whatever listens on the host's 127.0.0.1:50051.
+  std::vector<std::string> argv = {
+      "docker",           "run",     "--rm",
+      "--network",        "host",    "--read-only",
+      "--no-healthcheck", "--label", kIkdContainerLabel};
+  if (!container_name.empty()) {
+    argv.insert(argv.end(), {"--name", container_name});
+  }
+  const std::vector<std::string> limit = SameOpenFileLimit();
+  argv.insert(argv.end(), limit.begin(), limit.end());
+  argv.insert(argv.end(), {"--entrypoint", "ikd", image});
+  argv.insert(argv.end(), args.begin(), args.end());
+  return argv;
+}
+
+// A name no other IkdProcess of this or another test process uses.
+std::string NewContainerName() {
+  static std::atomic<int> next{0};
+  return "ikd-test-" + std::to_string(getpid()) + "-" + std::to_string(next++);
+}
+
+// The host's process id of `container`'s main process, -1 when unknown.
+pid_t ContainerPid(const std::string& container) {
+  const ProcessResult inspect =
+      RunProcess({"docker", "inspect", "--format", "{{.State.Pid}}", container},
+                 "", kDockerCommandTimeout);
+  const long pid = std::atol(inspect.stdout_text.c_str());
+  return inspect.exit_code == 0 && pid > 0 ? static_cast<pid_t>(pid) : -1;
+}
+
+// Kills and removes `container` (nothing when it is gone already).
+void RemoveContainer(const std::string& container) {
+  RunProcess({"docker", "rm", "--force", container}, "", kDockerCommandTimeout);
+}
+
 }  // namespace
+
+std::string IkdImage() {
+  const char* image = std::getenv("IK_IKD_IMAGE");
+  return image ? image : "";
+}
+
+std::vector<std::string> IkdCommand(const std::vector<std::string>& args) {
+  return IkdArgv(args, "");
+}
 
 std::string BinaryPath(const std::string& relative) {
   const char* dir = std::getenv("IK_BINARY_DIR");
@@ -116,19 +201,22 @@ ProcessResult RunProcess(const std::vector<std::string>& argv,
 }
 
 IkdProcess::IkdProcess(const std::vector<std::string>& extra_args) {
-  std::vector<std::string> argv = {BinaryPath("server/ikd")};
+  std::vector<std::string> args;
   const auto given = [&extra_args](const char* flag) {
     return std::find(extra_args.begin(), extra_args.end(), flag) !=
            extra_args.end();
   };
   for (const char* flag : {"--listen", "--metrics-listen", "--http-listen"}) {
-    if (!given(flag)) argv.insert(argv.end(), {flag, "127.0.0.1:0"});
+    if (!given(flag)) args.insert(args.end(), {flag, "127.0.0.1:0"});
   }
-  argv.insert(argv.end(), extra_args.begin(), extra_args.end());
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  if (!IkdImage().empty()) container_ = NewContainerName();
+  const std::vector<std::string> argv = IkdArgv(args, container_);
   int err[2];
   if (pipe(err)) throw std::runtime_error("pipe");
   const int devnull = open("/dev/null", O_RDWR);
-  pid_ = Spawn(argv, devnull, devnull, err[1]);
+  child_pid_ = Spawn(argv, devnull, devnull, err[1]);
+  if (container_.empty()) pid_ = child_pid_;
   close(devnull);
   close(err[1]);
   stderr_fd_ = err[0];
@@ -136,11 +224,19 @@ IkdProcess::IkdProcess(const std::vector<std::string>& extra_args) {
   // The startup line: "ikd listening grpc=HOST:PORT metrics=HOST:PORT|off
   // tls=... http=HOST:PORT|off".
   const std::regex line(R"(ikd listening grpc=(\S+) metrics=(\S+))");
-  const auto deadline = Clock::now() + std::chrono::seconds(20);
+  const auto deadline =
+      Clock::now() +
+      (container_.empty() ? kBinaryStartupTimeout : kContainerStartupTimeout);
   while (Clock::now() < deadline) {
     DrainStderr(false);
     std::smatch match;
     if (std::regex_search(stderr_text_, match, line)) {
+      if (!container_.empty()) pid_ = ContainerPid(container_);
+      if (pid_ < 0) {
+        stderr_text_ +=
+            "\n(no process id from docker inspect " + container_ + ")\n";
+        return;
+      }
       grpc_address_ = match[1];
       metrics_address_ = match[2] == "off" ? "" : std::string(match[2]);
       std::smatch http;
@@ -151,7 +247,8 @@ IkdProcess::IkdProcess(const std::vector<std::string>& extra_args) {
       return;
     }
     int status;
-    if (waitpid(pid_, &status, WNOHANG) == pid_) {
+    if (waitpid(child_pid_, &status, WNOHANG) == child_pid_) {
+      child_pid_ = -1;
       pid_ = -1;
       return;
     }
@@ -160,7 +257,7 @@ IkdProcess::IkdProcess(const std::vector<std::string>& extra_args) {
 }
 
 IkdProcess::~IkdProcess() {
-  if (pid_ > 0) Stop(SIGTERM);
+  Stop(SIGTERM);
   if (stderr_fd_ >= 0) close(stderr_fd_);
 }
 
@@ -181,14 +278,30 @@ void IkdProcess::DrainStderr(bool until_eof) {
 }
 
 int IkdProcess::Stop(int signal, std::chrono::seconds timeout) {
-  if (pid_ <= 0) return -1;
-  kill(pid_, signal);
-  int code = WaitUntil(pid_, Clock::now() + timeout);
+  if (child_pid_ <= 0) {
+    // Even a `docker run` that ended (or was never waited for) may leave a
+    // container that is still being created or removed.
+    if (!container_.empty()) RemoveContainer(container_);
+    container_.clear();
+    return -1;
+  }
+  // `docker run` passes every catchable signal on to ikd; SIGKILL would end
+  // only the client and leave ikd running.
+  if (!container_.empty() && signal == SIGKILL) {
+    RemoveContainer(container_);
+  } else {
+    kill(child_pid_, signal);
+  }
+  int code = WaitUntil(child_pid_, Clock::now() + timeout);
   if (code == -2) {
-    kill(pid_, SIGKILL);
-    WaitUntil(pid_, Clock::now() + std::chrono::seconds(5));
+    if (!container_.empty()) RemoveContainer(container_);
+    kill(child_pid_, SIGKILL);
+    WaitUntil(child_pid_, Clock::now() + std::chrono::seconds(5));
     code = -1;
   }
+  if (!container_.empty()) RemoveContainer(container_);
+  container_.clear();
+  child_pid_ = -1;
   pid_ = -1;
   DrainStderr(true);
   return code;

@@ -6,7 +6,8 @@
 // connection caps answer 503 with Connection: close; ikd's file descriptors
 // stay within what the caps allow. Attackers bind 127.0.0.2 and up so that
 // per-address caps never refuse the probe from 127.0.0.1. Each test is a
-// row of docs/reliability.md.
+// row of docs/reliability.md. The same binary runs against the container
+// image as container.slow_clients (IK_IKD_IMAGE, tests/process_util.h).
 #include <arpa/inet.h>
 #include <dirent.h>
 #include <fcntl.h>
@@ -16,6 +17,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <string>
 #include <thread>
 #include <vector>
@@ -247,9 +249,15 @@ TEST(SlowClientTest, EveryPortAnswersWhileHundredsOfConnectionsStall) {
             kAttackers);
   EXPECT_EQ(ClosedTotal(ikd.metrics_address(), "metrics", "header_timeout"),
             kAttackers);
+  int fds_after = 0;
   EXPECT_TRUE(testing::WaitUntil(
-      [&] { return OpenFds(ikd.pid()) <= fds_during - 2 * kAttackers + 8; },
+      [&] {
+        fds_after = OpenFds(ikd.pid());
+        return fds_after <= fds_during - 2 * kAttackers + 8;
+      },
       seconds(2)));
+  std::printf("ikd's open descriptors: %d before, %d while held, %d after\n",
+              fds_before, fds_during, fds_after);
 }
 
 TEST(SlowClientTest, TrickledHeadersAndBodiesAreCutAtTheirDeadlines) {
@@ -412,8 +420,7 @@ TEST(SlowClientTest, OverTheCapsConnectionsGet503AndConnectionClose) {
 }
 
 TEST(SlowClientTest, LimitFlagsAreListedAndBadValuesAreStartupErrors) {
-  const auto help =
-      testing::RunProcess({testing::BinaryPath("server/ikd"), "--help"});
+  const auto help = testing::RunProcess(testing::IkdCommand({"--help"}));
   for (const char* flag :
        {"--http-max-connections UINT=256", "--http-max-connections-per-client",
         "--http-header-timeout FLOAT:POSITIVE=10", "--http-body-timeout",
@@ -425,9 +432,8 @@ TEST(SlowClientTest, LimitFlagsAreListedAndBadValuesAreStartupErrors) {
     EXPECT_THAT(help.stdout_text, ::testing::HasSubstr(flag));
   }
   for (const char* flag : {"--http-header-timeout", "--metrics-idle-timeout"}) {
-    const auto bad =
-        testing::RunProcess({testing::BinaryPath("server/ikd"), "--listen",
-                             "127.0.0.1:0", flag, "0"});
+    const auto bad = testing::RunProcess(
+        testing::IkdCommand({"--listen", "127.0.0.1:0", flag, "0"}));
     EXPECT_NE(bad.exit_code, 0) << flag;
     EXPECT_THAT(bad.stderr_text, ::testing::HasSubstr(flag));
   }
