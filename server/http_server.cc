@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cmath>
 #include <limits>
+#include <list>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -108,6 +109,10 @@ struct HttpServer::Loop {
   ConnectionLimiter limiter;
   // Loop thread only.
   std::unordered_set<Connection*> connections;
+  // Admitted connections waiting for a request (its head not complete yet,
+  // or idle between keep-alive requests), the longest-waiting first: at the
+  // total cap the first one makes room for a new connection.
+  std::list<Connection*> waiting;
   std::size_t refusing = 0;
   bool stopped = false;
 
@@ -131,8 +136,9 @@ class HttpServer::Loop::Connection
         admitted_(admitted) {}
 
   ~Connection() {
+    if (waiting_at_.has_value()) loop_.waiting.erase(*waiting_at_);
     if (admitted_) {
-      loop_.limiter.Release(client_);
+      ReleaseAdmission();
     } else {
       --loop_.refusing;
     }
@@ -146,15 +152,18 @@ class HttpServer::Loop::Connection
     ReadHead(Clock::now() + window);
   }
 
+  // Closes the socket now (its descriptor and its place under the caps are
+  // free at once); the object lives until its pending operations end.
   void Close() {
     if (phase_ == Phase::kClosed) return;
-    phase_ = Phase::kClosed;
+    EnterPhase(Phase::kClosed);
     ++generation_;
     timer_.cancel();
     beast::error_code ignored;
     socket_.shutdown(tcp::socket::shutdown_both, ignored);
     socket_.close(ignored);
     loop_.connections.erase(this);
+    if (admitted_) ReleaseAdmission();
   }
 
  private:
@@ -167,6 +176,25 @@ class HttpServer::Loop::Connection
     kLinger,
     kClosed
   };
+
+  // Moves to `phase`, keeping Loop::waiting in step: an admitted connection
+  // is there, at the back (waiting since now), while it waits for a request.
+  void EnterPhase(Phase phase) {
+    if (waiting_at_.has_value()) {
+      loop_.waiting.erase(*waiting_at_);
+      waiting_at_.reset();
+    }
+    if (admitted_ && (phase == Phase::kHeader || phase == Phase::kIdle)) {
+      waiting_at_ = loop_.waiting.insert(loop_.waiting.end(), this);
+    }
+    phase_ = phase;
+  }
+
+  void ReleaseAdmission() {
+    if (released_) return;
+    released_ = true;
+    loop_.limiter.Release(client_);
+  }
 
   // Closes the connection at `deadline` unless the phase moves on first.
   void Arm(Clock::time_point deadline) {
@@ -203,7 +231,7 @@ class HttpServer::Loop::Connection
   }
 
   void ReadHead(Clock::time_point deadline) {
-    phase_ = Phase::kHeader;
+    EnterPhase(Phase::kHeader);
     Arm(deadline);
     parser_.emplace();
     parser_->header_limit(kMaxHeaderBytes);
@@ -225,7 +253,7 @@ class HttpServer::Loop::Connection
       ReadHead(Clock::now() + Seconds(limits.header_timeout_seconds));
       return;
     }
-    phase_ = Phase::kIdle;
+    EnterPhase(Phase::kIdle);
     Arm(Clock::now() + Seconds(limits.idle_timeout_seconds));
     socket_.async_wait(
         tcp::socket::wait_read,
@@ -285,7 +313,7 @@ class HttpServer::Loop::Connection
       return;
     }
     parser_->body_limit(limit);
-    phase_ = Phase::kBody;
+    EnterPhase(Phase::kBody);
     Arm(Clock::now() + Seconds(loop_.options.limits.body_timeout_seconds));
     if (beast::iequals(request[http::field::expect], "100-continue")) {
       static constexpr std::string_view kContinue =
@@ -337,7 +365,7 @@ class HttpServer::Loop::Connection
   }
 
   void Dispatch() {
-    phase_ = Phase::kHandling;
+    EnterPhase(Phase::kHandling);
     ++generation_;  // no deadline while the handler works
     timer_.cancel();
     parser_.reset();
@@ -350,7 +378,7 @@ class HttpServer::Loop::Connection
   }
 
   void Write(HttpServerAnswer answer) {
-    phase_ = Phase::kWrite;
+    EnterPhase(Phase::kWrite);
     Arm(Clock::now() + Seconds(loop_.options.limits.write_timeout_seconds));
     response_ = {};
     response_.version(version_);
@@ -385,7 +413,7 @@ class HttpServer::Loop::Connection
   // Half-closes and discards what the client still sends, for at most
   // kLingerTime, then closes.
   void Linger() {
-    phase_ = Phase::kLinger;
+    EnterPhase(Phase::kLinger);
     Arm(Clock::now() + kLingerTime);
     beast::error_code ignored;
     socket_.shutdown(tcp::socket::shutdown_send, ignored);
@@ -411,6 +439,9 @@ class HttpServer::Loop::Connection
   const std::string client_;
   const bool admitted_;
   Phase phase_ = Phase::kHeader;
+  // Its place in Loop::waiting, while there.
+  std::optional<std::list<Connection*>::iterator> waiting_at_;
+  bool released_ = false;
   std::uint64_t generation_ = 0;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
@@ -445,8 +476,16 @@ void HttpServer::Loop::OnAccepted(tcp::socket socket) {
   if (ec) return;  // already gone
   socket.set_option(tcp::no_delay(true), ec);
   std::string client = peer.address().to_string();
-  const bool admitted =
-      limiter.TryAdmit(client) == ConnectionLimiter::Admission::kAdmitted;
+  ConnectionLimiter::Admission admission = limiter.TryAdmit(client);
+  if (admission == ConnectionLimiter::Admission::kOverTotal &&
+      !waiting.empty()) {
+    // Full: the connection that has waited longest for a request makes room
+    // (the refusal just counted, max_connections, is its), so connections
+    // that never send a request cannot lock out clients that do.
+    waiting.front()->Close();
+    admission = limiter.TryAdmit(client);
+  }
+  const bool admitted = admission == ConnectionLimiter::Admission::kAdmitted;
   if (!admitted && refusing >= kMaxRefusingConnections) return;  // closes
   if (!admitted) ++refusing;
   std::make_shared<Connection>(*this, std::move(socket), std::move(client),

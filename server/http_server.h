@@ -15,8 +15,12 @@
 //   4. the answer: written within write_timeout; else closed: write_timeout
 //   5. keep-alive: the next request's first byte within idle_timeout of the
 //      answer;                                    else closed: idle_timeout
-// Caps (ConnectionLimiter): a connection over max_connections or
-// max_connections_per_client at accept is closed at once, except that up to
+// Caps (ConnectionLimiter): at max_connections, the open connection that has
+// waited longest for a request (its first head not complete, or idle between
+// keep-alive requests) is closed to make room, counted as max_connections, so
+// connections that never send a request cannot lock out clients that do.
+// A connection over max_connections_per_client, or over max_connections with
+// every open one busy with a request, is closed at once, except that up to
 // kMaxRefusingConnections of them at a time get kRefusalWindow to send their
 // request head and are answered 503 with `Connection: close`. Every close
 // ikd makes is counted in ik_connections_closed_total{frontend,reason};

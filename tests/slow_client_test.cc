@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "gmock/gmock.h"
@@ -340,6 +341,12 @@ TEST(SlowClientTest, ClientsThatNeverReadAndIdleKeepAliveAreClosed) {
   EXPECT_EQ(status, 200);
 }
 
+// A request head whose body never comes: the connection is busy with a
+// request (in its body phase) until the body deadline.
+constexpr char kStalledBody[] =
+    "POST /v1/solve HTTP/1.1\r\nHost: ikd\r\nContent-Type: "
+    "application/json\r\nContent-Length: 100\r\n\r\n";
+
 TEST(SlowClientTest, OverTheCapsConnectionsGet503AndConnectionClose) {
   testing::IkdProcess ikd({"--http-max-connections", "20",
                            "--http-max-connections-per-client", "5",
@@ -375,10 +382,23 @@ TEST(SlowClientTest, OverTheCapsConnectionsGet503AndConnectionClose) {
   int status = 0;
   testing::HttpGet(ikd.http_address(), "/healthz", &status);
   EXPECT_EQ(status, 200);
-  // Total: fill the remaining 15 from other addresses; 127.0.0.1 is refused.
-  for (int i = 0; i < 15; ++i) {
-    fds.push_back(ConnectFrom("127.0.0." + std::to_string(3 + i % 3),
-                              ikd.http_address()));
+  // Total: the five silent ones make room (see the next test), so fill the
+  // cap with connections busy with a request (a body that never comes); then
+  // 127.0.0.1 is refused.
+  for (int fd : fds) close(fd);
+  fds.clear();
+  ASSERT_TRUE(testing::WaitUntil(
+      [&] {
+        return testing::SampleValue(
+                   testing::ScrapeMetrics(ikd.metrics_address()),
+                   R"(ik_connections{frontend="http"})") == 0;
+      },
+      seconds(5), milliseconds(50)));
+  for (int i = 0; i < 20; ++i) {
+    const int fd =
+        ConnectFrom("127.0.0." + std::to_string(2 + i % 4), ikd.http_address());
+    SendAll(fd, kStalledBody);
+    fds.push_back(fd);
   }
   const int over_total = ConnectFrom("127.0.0.1", ikd.http_address());
   ASSERT_GE(over_total, 0);
@@ -389,6 +409,7 @@ TEST(SlowClientTest, OverTheCapsConnectionsGet503AndConnectionClose) {
   std::vector<int> metrics_fds;
   for (int i = 0; i < 4; ++i) {
     metrics_fds.push_back(ConnectFrom("127.0.0.2", ikd.metrics_address()));
+    SendAll(metrics_fds.back(), kStalledBody);
   }
   const int over_metrics = ConnectFrom("127.0.0.1", ikd.metrics_address());
   EXPECT_THAT(over_cap_answer(over_metrics),
@@ -417,6 +438,35 @@ TEST(SlowClientTest, OverTheCapsConnectionsGet503AndConnectionClose) {
       [&] { return counts() == "1.000000 1.000000 1 0.000000"; }, seconds(5),
       milliseconds(100)))
       << "per client, total, metrics total, http open: " << counts();
+}
+
+TEST(SlowClientTest, AtTheTotalCapTheLongestWaitingConnectionMakesRoom) {
+  constexpr int kCap = 20;
+  testing::IkdProcess ikd({"--http-max-connections", std::to_string(kCap),
+                           "--metrics-max-connections", std::to_string(kCap)});
+  ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
+  const std::pair<std::string, std::string> ports[] = {
+      {ikd.http_address(), "/healthz"}, {ikd.metrics_address(), "/metrics"}};
+  for (const auto& [address, path] : ports) {
+    SCOPED_TRACE(address + path);
+    // Fill the cap with connections that never send a request, the first
+    // one longest ago.
+    StalledConnections silent(address, "", kCap);
+    ASSERT_EQ(silent.size(), static_cast<std::size_t>(kCap));
+    std::this_thread::sleep_for(milliseconds(200));
+    ASSERT_EQ(silent.Closed(), 0);
+    // A client with a request is served, in the room the oldest made.
+    int status = 0;
+    EXPECT_LT(Timed([&] { testing::HttpGet(address, path, &status); }),
+              kProbeBound);
+    EXPECT_EQ(status, 200);
+    EXPECT_TRUE(testing::WaitUntil([&] { return PeerClosed(silent.fds()[0]); },
+                                   seconds(2), milliseconds(20)));
+    EXPECT_EQ(silent.Closed(), 1);
+  }
+  EXPECT_EQ(ClosedTotal(ikd.metrics_address(), "http", "max_connections"), 1);
+  EXPECT_GE(ClosedTotal(ikd.metrics_address(), "metrics", "max_connections"),
+            1);
 }
 
 TEST(SlowClientTest, LimitFlagsAreListedAndBadValuesAreStartupErrors) {
