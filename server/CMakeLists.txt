@@ -6,6 +6,7 @@ add_library(ik_service
   request_validation.cc
   proto_convert.cc
   solve_handlers.cc
+  batch_answer.cc
   service_metrics.cc
   worker_pool.cc
   wire_codec.cc

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <optional>
+#include <string>
 #include <string_view>
 
 #include "ik/two_bone_solver.h"
@@ -109,6 +110,35 @@ Status InvalidArgument(const Violation& v) {
   return Status(StatusCode::INVALID_ARGUMENT, std::move(message));
 }
 
+// answer_fields of a batch request: every entry a BatchAnswerField this
+// server knows other than UNSPECIFIED, ELBOW only for the spatial answer.
+// The value is shown by name when it has one ("got BATCH_ANSWER_FIELD_ELBOW
+// (4)"), else as a number.
+Status CheckAnswerFields(const google::protobuf::RepeatedField<int>& fields,
+                         bool spatial) {
+  for (int i = 0; i < fields.size(); ++i) {
+    const int field = fields.Get(i);
+    const bool allowed = v1::BatchAnswerField_IsValid(field) &&
+                         field != v1::BATCH_ANSWER_FIELD_UNSPECIFIED &&
+                         (spatial || field != v1::BATCH_ANSWER_FIELD_ELBOW);
+    if (allowed) continue;
+    std::string value = std::to_string(field);
+    if (v1::BatchAnswerField_IsValid(field)) {
+      value =
+          v1::BatchAnswerField_Name(static_cast<v1::BatchAnswerField>(field)) +
+          " (" + value + ")";
+    }
+    return Status(
+        StatusCode::INVALID_ARGUMENT,
+        "answer_fields[" + std::to_string(i) +
+            "] must be one of BATCH_ANSWER_FIELD_OUTCOME, _ANGLES, _END, " +
+            (spatial ? "_ELBOW, " : "") +
+            "_MISS_DISTANCE, _STRETCH_FACTOR or _SOFTEN_DISTANCE, got " +
+            value);
+  }
+  return Status::OK;
+}
+
 // Limits, stretch and soften, shared by Solve and SolveBatch: each field's
 // own rule first, then min <= max, then the combinations this version
 // refuses.
@@ -195,6 +225,11 @@ Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
   if (c) return InvalidArgument(*c);
   if (Status status = CheckReachOptions(request.has_limits(), request.limits(),
                                         request.stretch(), request.soften());
+      !status.ok()) {
+    return status;
+  }
+  if (Status status =
+          CheckAnswerFields(request.answer_fields(), /*spatial=*/false);
       !status.ok()) {
     return status;
   }
@@ -306,6 +341,11 @@ Status ValidateSolve3dBatchRequest(const v1::Solve3BatchRequest& request,
   if (Status status = CheckReachOptions(/*has_limits=*/false,
                                         v1::JointLimits::default_instance(),
                                         request.stretch(), request.soften());
+      !status.ok()) {
+    return status;
+  }
+  if (Status status =
+          CheckAnswerFields(request.answer_fields(), /*spatial=*/true);
       !status.ok()) {
     return status;
   }

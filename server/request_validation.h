@@ -32,7 +32,9 @@ grpc::Status ValidateSolveRequest(const v1::SolveRequest& request);
 
 // Checks a SolveBatch request: the limb, bend and tolerance as for Solve, the
 // target arrays of equal length (OK when both are empty) with every value
-// finite and bounded, limits, stretch and soften as for Solve, and at most
+// finite and bounded, limits, stretch and soften as for Solve, every
+// answer_fields entry a known BatchAnswerField other than UNSPECIFIED and
+// ELBOW ("answer_fields[1] must be one of ..., got 0"), and at most
 // `max_batch` targets (RESOURCE_EXHAUSTED).
 grpc::Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
                                        std::size_t max_batch);
@@ -49,7 +51,8 @@ grpc::Status ValidateSolve3dRequest(const v1::Solve3Request& request);
 // Checks a Solve3Batch request: the limb, pole, tolerance, stretch and soften
 // as for Solve3; target_x/y/z of equal length; pole_x/y/z all empty or all as
 // long as target_x; every value finite and bounded (the message names the
-// array and index); at most `max_batch` targets (RESOURCE_EXHAUSTED).
+// array and index); answer_fields as for SolveBatch, ELBOW allowed; at most
+// `max_batch` targets (RESOURCE_EXHAUSTED).
 grpc::Status ValidateSolve3dBatchRequest(const v1::Solve3BatchRequest& request,
                                          std::size_t max_batch);
 

@@ -10,6 +10,7 @@
 
 #include "nlohmann/json.hpp"
 #include "prometheus/family.h"
+#include "proto/batch_answer_fields.h"
 #include "verify_suite/case_files.h"
 #include "verify_suite/proto_convert.h"
 
@@ -166,6 +167,9 @@ void ShadowVerifier::MaybeVerify(const v1::SolveRequest& request,
 void ShadowVerifier::MaybeVerifyBatch(const v1::SolveBatchRequest& request,
                                       const v1::SolveBatchResponse& response) {
   if (!enabled()) return;
+  // A claim needs the pose and miss distance: an answer without them (see
+  // answer_fields) has nothing to check.
+  if (!SelectBatchAnswer(request.answer_fields()).HasPose()) return;
   const std::size_t n = static_cast<std::size_t>(
       std::min(request.target_x_size(), request.target_y_size()));
   const double f = options_.sample_fraction;

@@ -75,6 +75,8 @@ class ShadowVerifier {
   // Samples each target of a SolveBatch answer independently (cost is
   // proportional to the number sampled, not to the batch; once the queue is
   // full the batch's remaining samples are counted as dropped uncopied).
+  // A batch whose answer_fields leave out the angles, the end or the miss
+  // distance is not sampled (there is no whole claim to check).
   // Thread-safe, never blocks.
   void MaybeVerifyBatch(const v1::SolveBatchRequest& request,
                         const v1::SolveBatchResponse& response);

@@ -1,9 +1,7 @@
 // The spatial request path shared by the gRPC service and its tests.
 #include "server/solve_3d_handlers.h"
 
-#include <algorithm>
 #include <span>
-#include <string>
 #include <vector>
 
 #include "ik/two_bone_3d.h"
@@ -38,63 +36,56 @@ grpc::Status HandleSolve3dBatch(const v1::Solve3BatchRequest& request,
   const Limb3 limb = ToDomain(request.limb());
   const Vec3 pole = ToDomain(request.pole());
   const Solve3Options options = ToSolve3Options(request);
+  const BatchAnswerSelection asked = SelectBatchAnswer(request.answer_fields());
+  const auto size_if = [n](bool wanted) { return wanted ? n : 0; };
   const Batch3Points targets{View(request.target_x()), View(request.target_y()),
                              View(request.target_z())};
   const Batch3Points poles{View(request.pole_x()), View(request.pole_y()),
                            View(request.pole_z())};
   const bool per_target_poles = !poles.x.empty();
   std::vector<Outcome> outcomes(n);
-  const Batch3Output output{outcomes,
-                            Packed(response->mutable_elbow_x(), n),
-                            Packed(response->mutable_elbow_y(), n),
-                            Packed(response->mutable_elbow_z(), n),
-                            Packed(response->mutable_end_x(), n),
-                            Packed(response->mutable_end_y(), n),
-                            Packed(response->mutable_end_z(), n),
-                            Packed(response->mutable_elbow_angle(), n),
-                            Packed(response->mutable_miss_distance(), n),
-                            Packed(response->mutable_stretch_factor(),
-                                   options.stretch.enabled ? n : 0),
-                            Packed(response->mutable_soften_distance(),
-                                   options.soften > 0.0 ? n : 0)};
-  const auto part = [](std::span<double> s, std::size_t begin,
-                       std::size_t size) {
-    return s.empty() ? s : s.subspan(begin, size);
+  const Batch3Output output{
+      outcomes,
+      Packed(response->mutable_elbow_x(), size_if(asked.elbow)),
+      Packed(response->mutable_elbow_y(), size_if(asked.elbow)),
+      Packed(response->mutable_elbow_z(), size_if(asked.elbow)),
+      Packed(response->mutable_end_x(), size_if(asked.end)),
+      Packed(response->mutable_end_y(), size_if(asked.end)),
+      Packed(response->mutable_end_z(), size_if(asked.end)),
+      Packed(response->mutable_elbow_angle(), size_if(asked.angles)),
+      Packed(response->mutable_miss_distance(), size_if(asked.miss_distance)),
+      Packed(response->mutable_stretch_factor(),
+             size_if(asked.stretch_factor && options.stretch.enabled)),
+      Packed(response->mutable_soften_distance(),
+             size_if(asked.soften_distance && options.soften > 0.0))};
+  const auto points = [](const Batch3Points& p, std::size_t begin,
+                         std::size_t size) {
+    return Batch3Points{p.x.subspan(begin, size), p.y.subspan(begin, size),
+                        p.z.subspan(begin, size)};
   };
-  for (std::size_t begin = 0; begin < n; begin += kBatchChunk) {
-    if (cancelled && cancelled()) {
-      response->Clear();
-      return grpc::Status(grpc::StatusCode::CANCELLED,
-                          "batch cancelled after " + std::to_string(begin) +
-                              " of " + std::to_string(n) + " targets");
-    }
-    const std::size_t size = std::min(kBatchChunk, n - begin);
-    const Batch3Points chunk_targets{targets.x.subspan(begin, size),
-                                     targets.y.subspan(begin, size),
-                                     targets.z.subspan(begin, size)};
-    const Batch3Points chunk_poles =
-        per_target_poles ? Batch3Points{poles.x.subspan(begin, size),
-                                        poles.y.subspan(begin, size),
-                                        poles.z.subspan(begin, size)}
-                         : Batch3Points{};
-    SolveTwoBone3Batch(
-        limb, chunk_targets, pole, chunk_poles, options,
-        {output.outcome.subspan(begin, size),
-         output.elbow_x.subspan(begin, size),
-         output.elbow_y.subspan(begin, size),
-         output.elbow_z.subspan(begin, size), output.end_x.subspan(begin, size),
-         output.end_y.subspan(begin, size), output.end_z.subspan(begin, size),
-         output.elbow_angle_rad.subspan(begin, size),
-         output.miss_distance.subspan(begin, size),
-         part(output.stretch_factor, begin, size),
-         part(output.soften_distance, begin, size)});
+  const grpc::Status status =
+      SolveInChunks(n, cancelled, [&](std::size_t begin, std::size_t size) {
+        SolveTwoBone3Batch(
+            limb, points(targets, begin, size), pole,
+            per_target_poles ? points(poles, begin, size) : Batch3Points{},
+            options,
+            {output.outcome.subspan(begin, size),
+             ChunkOf(output.elbow_x, begin, size),
+             ChunkOf(output.elbow_y, begin, size),
+             ChunkOf(output.elbow_z, begin, size),
+             ChunkOf(output.end_x, begin, size),
+             ChunkOf(output.end_y, begin, size),
+             ChunkOf(output.end_z, begin, size),
+             ChunkOf(output.elbow_angle_rad, begin, size),
+             ChunkOf(output.miss_distance, begin, size),
+             ChunkOf(output.stretch_factor, begin, size),
+             ChunkOf(output.soften_distance, begin, size)});
+      });
+  if (!status.ok()) {
+    response->Clear();
+    return status;
   }
-  auto* outcome_field = response->mutable_outcome();
-  outcome_field->Resize(static_cast<int>(n), v1::OUTCOME_UNSPECIFIED);
-  for (std::size_t i = 0; i < n; ++i) {
-    outcome_field->Set(static_cast<int>(i), ToProto(outcomes[i]));
-    ++(*counts)[static_cast<std::size_t>(outcomes[i])];
-  }
+  StoreOutcomes(outcomes, response->mutable_outcome(), counts);
   return grpc::Status::OK;
 }
 

@@ -20,8 +20,9 @@ grpc::Status HandleSolve3d(const v1::Solve3Request& request,
 
 // Validates `request` (at most `max_batch` targets) and solves it into
 // `response` in request order, adding each target's outcome to `counts`.
-// stretch_factor is filled only when the request enables stretch,
-// soften_distance only when soften > 0. `cancelled` is polled every
+// Only the arrays of request.answer_fields are filled (outcome always);
+// stretch_factor only when the request enables stretch, soften_distance only
+// when soften > 0. `cancelled` is polled every
 // kBatchChunk targets; when it returns true the batch stops with CANCELLED.
 // Returns OK, INVALID_ARGUMENT, RESOURCE_EXHAUSTED or CANCELLED.
 grpc::Status HandleSolve3dBatch(const v1::Solve3BatchRequest& request,

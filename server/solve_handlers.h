@@ -3,14 +3,12 @@
 #ifndef IK_SERVER_SOLVE_HANDLERS_H_
 #define IK_SERVER_SOLVE_HANDLERS_H_
 
-#include <array>
 #include <cstddef>
-#include <cstdint>
 #include <functional>
 
 #include "grpcpp/support/status.h"
-#include "ik/types.h"
 #include "ik/v1/ik.pb.h"
+#include "server/batch_answer.h"
 
 namespace ik::server {
 
@@ -19,16 +17,11 @@ namespace ik::server {
 grpc::Status HandleSolve(const v1::SolveRequest& request,
                          v1::SolveResponse* response);
 
-// Targets solved between two checks of `cancelled` in HandleSolveBatch: small
-// enough that a cancelled million-target batch stops within ~1 ms.
-inline constexpr std::size_t kBatchChunk = 16384;
-
-// Outcome counts of a batch, indexed by Outcome value.
-using OutcomeCounts = std::array<std::uint64_t, kOutcomeSlots>;
-
 // Validates `request` (at most `max_batch` targets) and solves it into
 // `response` in request order, adding each target's outcome to `counts`.
-// `cancelled` is polled between chunks; when it returns true the batch stops
+// Only the arrays of request.answer_fields are filled (and computed, where
+// the work is separate); outcome always is. `cancelled` is polled between
+// chunks; when it returns true the batch stops
 // and CANCELLED is returned. Returns OK, INVALID_ARGUMENT, RESOURCE_EXHAUSTED
 // or CANCELLED.
 grpc::Status HandleSolveBatch(const v1::SolveBatchRequest& request,

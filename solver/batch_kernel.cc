@@ -144,6 +144,12 @@ struct Classified {
 // upper - lower along the reference direction. Each equals the forward
 // kinematics of the returned angles to rounding (~1e-16 of the limb's size,
 // tested against SolveTwoBone to 1e-12).
+//
+// kAngles and kEnds say which of the two independent parts of the answer are
+// wanted (the outcome always is): without angles there is no Heron and no
+// atan2, without ends no end position or miss distance. A null output of a
+// wanted part is written to scratch instead.
+template <bool kAngles, bool kEnds>
 [[gnu::always_inline]] inline void Kernel(
     const BatchConstants& c, std::size_t count,
     const double* __restrict target_x, const double* __restrict target_y,
@@ -166,6 +172,10 @@ struct Classified {
   alignas(64) double d[kChunk], unit_x[kChunk], unit_y[kChunk],
       shoulder_y[kChunk], shoulder_x[kChunk], elbow_y[kChunk], elbow_x[kChunk],
       shoulder_raw[kChunk], elbow_mag[kChunk];
+  // Where a null output of a wanted part goes (one array per output, so the
+  // __restrict pointers below never share storage).
+  alignas(64) double spare_shoulder[kChunk], spare_elbow[kChunk],
+      spare_end_x[kChunk], spare_end_y[kChunk], spare_miss[kChunk];
   for (std::size_t begin = 0; begin < count; begin += kChunk) {
     const std::size_t n = std::min(kChunk, count - begin);
     const double* __restrict tx = target_x + begin;
@@ -178,6 +188,7 @@ struct Classified {
       const double dy = ty[i] - root_y;
       const double distance = RobustDistance(dx, dy);
       d[i] = distance;
+      if constexpr (!kAngles && !kEnds) continue;
       // As SolveTwoBone: a distance that underflows when scaled stays > 0.
       const double scaled = distance * scale_a * scale_b;
       const double di = scaled > kSmallestNormal ? scaled : kSmallestNormal;
@@ -209,8 +220,11 @@ struct Classified {
           __builtin_copysign(x_larger ? 1.0 : ratio, dx) * inverse_root;
       const double sin_t =
           __builtin_copysign(x_larger ? ratio : 1.0, dy) * inverse_root;
-      unit_x[i] = cos_t;
-      unit_y[i] = sin_t;
+      if constexpr (kEnds) {
+        unit_x[i] = cos_t;
+        unit_y[i] = sin_t;
+      }
+      if constexpr (!kAngles) continue;
       const double signed_across = sign * across;
       Classified k;
       Classify(distance, tolerance, sum, difference, k);
@@ -226,28 +240,37 @@ struct Classified {
     }
 
     // (2) The vector atan2 calls.
-    for (std::size_t i = 0; i < n; ++i) {
-      shoulder_raw[i] = atan2(shoulder_y[i], shoulder_x[i]);
-      elbow_mag[i] = atan2(elbow_y[i], elbow_x[i]);
+    if constexpr (kAngles) {
+      for (std::size_t i = 0; i < n; ++i) {
+        shoulder_raw[i] = atan2(shoulder_y[i], shoulder_x[i]);
+        elbow_mag[i] = atan2(elbow_y[i], elbow_x[i]);
+      }
     }
 
     // (3) Angles, outcome and end position of the selected pose.
-    double* __restrict shoulder = shoulder_out + begin;
-    double* __restrict elbow = elbow_out + begin;
+    const auto at = [begin](double* out, double* spare) {
+      return out != nullptr ? out + begin : spare;
+    };
+    double* __restrict shoulder = at(shoulder_out, spare_shoulder);
+    double* __restrict elbow = at(elbow_out, spare_elbow);
     Outcome* __restrict kinds = outcome + begin;
-    double* __restrict end_x_at = end_x_out + begin;
-    double* __restrict end_y_at = end_y_out + begin;
-    double* __restrict miss = miss_out + begin;
+    double* __restrict end_x_at = at(end_x_out, spare_end_x);
+    double* __restrict end_y_at = at(end_y_out, spare_end_y);
+    double* __restrict miss = at(miss_out, spare_miss);
     for (std::size_t i = 0; i < n; ++i) {
       const double di = d[i];
       Classified k;
       Classify(di, tolerance, sum, difference, k);
 
-      double s = Wrap(shoulder_raw[i] + (k.folded ? folded_offset : 0.0));
-      s = k.at_root ? wrapped_reference : s;
-      double e = sign * elbow_mag[i];
-      e = (k.folded | k.at_root) ? folded_elbow : e;
-      e = k.stretched ? 0.0 : e;
+      if constexpr (kAngles) {
+        double s = Wrap(shoulder_raw[i] + (k.folded ? folded_offset : 0.0));
+        s = k.at_root ? wrapped_reference : s;
+        double e = sign * elbow_mag[i];
+        e = (k.folded | k.at_root) ? folded_elbow : e;
+        e = k.stretched ? 0.0 : e;
+        shoulder[i] = s;
+        elbow[i] = e;
+      }
       // A chain of int selects here defeats GCC 12's if-conversion; with
       // exclusive masks, a sum of offsets from kReached is the same value.
       constexpr int kBase = static_cast<int>(Outcome::kReached);
@@ -258,21 +281,22 @@ struct Classified {
           int(k.too_close) * (static_cast<int>(Outcome::kTooClose) - kBase) +
           int(k.too_far) * (static_cast<int>(Outcome::kTooFar) - kBase) +
           int(k.at_root) * (static_cast<int>(Outcome::kTargetAtRoot) - kBase);
-      shoulder[i] = s;
-      elbow[i] = e;
       kinds[i] = static_cast<Outcome>(kind);
 
-      // The end: the target when reached, else on the target ray (stretched:
-      // at s, folded: at f) or along the reference direction (at the root).
-      const double reach = k.stretched ? sum : difference;
-      double end_dx = reach * unit_x[i], end_dy = reach * unit_y[i];
-      end_dx = k.at_root ? at_root_dx : end_dx;
-      end_dy = k.at_root ? at_root_dy : end_dy;
-      const double end_x = k.reached ? tx[i] : root_x + end_dx;
-      const double end_y = k.reached ? ty[i] : root_y + end_dy;
-      end_x_at[i] = end_x;
-      end_y_at[i] = end_y;
-      miss[i] = RobustDistance(end_x - tx[i], end_y - ty[i]);
+      if constexpr (kEnds) {
+        // The end: the target when reached, else on the target ray
+        // (stretched: at s, folded: at f) or along the reference direction
+        // (at the root).
+        const double reach = k.stretched ? sum : difference;
+        double end_dx = reach * unit_x[i], end_dy = reach * unit_y[i];
+        end_dx = k.at_root ? at_root_dx : end_dx;
+        end_dy = k.at_root ? at_root_dy : end_dy;
+        const double end_x = k.reached ? tx[i] : root_x + end_dx;
+        const double end_y = k.reached ? ty[i] : root_y + end_dy;
+        end_x_at[i] = end_x;
+        end_y_at[i] = end_y;
+        miss[i] = RobustDistance(end_x - tx[i], end_y - ty[i]);
+      }
     }
   }
 }
@@ -281,16 +305,30 @@ struct Classified {
   const BatchConstants &c, std::size_t n, const double *x, const double *y, \
       Outcome *o, double *s, double *e, double *m, double *ex, double *ey
 
-void KernelSse2(IK_KERNEL_ARGS) { Kernel(c, n, x, y, o, s, e, m, ex, ey); }
+// One kernel per instruction set; the wanted parts are chosen here, once per
+// call, so each of the four variants is its own branch-free loop.
+#define IK_KERNEL_BODY                                              \
+  const bool angles = s != nullptr || e != nullptr;                 \
+  const bool ends = m != nullptr || ex != nullptr || ey != nullptr; \
+  if (angles && ends) {                                             \
+    Kernel<true, true>(c, n, x, y, o, s, e, m, ex, ey);             \
+  } else if (angles) {                                              \
+    Kernel<true, false>(c, n, x, y, o, s, e, m, ex, ey);            \
+  } else if (ends) {                                                \
+    Kernel<false, true>(c, n, x, y, o, s, e, m, ex, ey);            \
+  } else {                                                          \
+    Kernel<false, false>(c, n, x, y, o, s, e, m, ex, ey);           \
+  }
 
-[[gnu::target("avx2,fma")]] void KernelAvx2(IK_KERNEL_ARGS) {
-  Kernel(c, n, x, y, o, s, e, m, ex, ey);
-}
+void KernelSse2(IK_KERNEL_ARGS) { IK_KERNEL_BODY }
+
+[[gnu::target("avx2,fma")]] void KernelAvx2(IK_KERNEL_ARGS) { IK_KERNEL_BODY }
 
 [[gnu::target("avx512f,avx512dq,avx512vl")]] void KernelAvx512(IK_KERNEL_ARGS) {
-  Kernel(c, n, x, y, o, s, e, m, ex, ey);
+  IK_KERNEL_BODY
 }
 
+#undef IK_KERNEL_BODY
 #undef IK_KERNEL_ARGS
 
 }  // namespace
@@ -336,10 +374,14 @@ void SolveBatchKernel(Isa isa, const Limb2& limb,
   const auto run = isa == Isa::kAvx512 ? KernelAvx512
                    : isa == Isa::kAvx2 ? KernelAvx2
                                        : KernelSse2;
+  // An empty span's data() may be null or not: make "not wanted" null.
+  const auto wanted = [](std::span<double> values) {
+    return values.empty() ? nullptr : values.data();
+  };
   run(c, target_x.size(), target_x.data(), target_y.data(),
-      output.outcome.data(), output.shoulder_angle_rad.data(),
-      output.elbow_angle_rad.data(), output.miss_distance.data(),
-      output.end_x.data(), output.end_y.data());
+      output.outcome.data(), wanted(output.shoulder_angle_rad),
+      wanted(output.elbow_angle_rad), wanted(output.miss_distance),
+      wanted(output.end_x), wanted(output.end_y));
 }
 
 }  // namespace ik::internal

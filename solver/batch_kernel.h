@@ -4,6 +4,7 @@
 #ifndef IK_SOLVER_BATCH_KERNEL_H_
 #define IK_SOLVER_BATCH_KERNEL_H_
 
+#include <cstddef>
 #include <span>
 #include <string_view>
 
@@ -26,6 +27,13 @@ inline double RobustDistance(double dx, double dy) {
   const double smaller = ax > ay ? ay : ax;
   const double ratio = larger > 0.0 ? smaller / larger : 0.0;
   return larger * __builtin_sqrt(1.0 + ratio * ratio);
+}
+
+// values[i] = value, unless `values` is empty: an output the caller did not
+// ask for (BatchOutput, Batch3Output).
+inline void StoreIfWanted(std::span<double> values, std::size_t i,
+                          double value) {
+  if (!values.empty()) values[i] = value;
 }
 
 std::string_view IsaName(Isa isa);

@@ -121,6 +121,48 @@ TEST_P(BatchKernelTest, AgreesWithScalarSolve) {
   EXPECT_GT(compared, 40000u);
 }
 
+// Asking for part of the answer (BatchOutput's empty spans) skips the rest
+// and changes none of the bits of what is asked: every subset of the six
+// outputs equals the full answer, and an unasked output is not written.
+TEST_P(BatchKernelTest, PartialOutputsEqualTheFullAnswer) {
+  const Isa isa = GetParam();
+  if (!IsaSupported(isa)) GTEST_SKIP() << IsaName(isa) << " not on this CPU";
+  constexpr int kOutputs = 6;  // shoulder, elbow, miss, end_x, end_y, outcome
+  const std::vector<Batch> batches = Batches();
+  for (std::size_t b_index = 0; b_index < batches.size(); b_index += 7) {
+    const Batch& b = batches[b_index];
+    const std::size_t n = b.x.size();
+    std::vector<Outcome> full_outcome(n);
+    std::vector<std::vector<double>> full(kOutputs - 1, std::vector<double>(n));
+    SolveBatchKernel(
+        isa, b.limb, b.x, b.y, b.options,
+        {full_outcome, full[0], full[1], full[2], full[3], full[4]});
+    for (int mask = 0; mask < (1 << (kOutputs - 1)); ++mask) {
+      std::vector<Outcome> outcome(n);
+      std::vector<std::vector<double>> part(kOutputs - 1);
+      std::span<double> spans[kOutputs - 1];
+      for (int k = 0; k < kOutputs - 1; ++k) {
+        if ((mask >> k) & 1) {
+          part[k].assign(n, 0.0);
+          spans[k] = part[k];
+        }
+      }
+      SolveBatchKernel(
+          isa, b.limb, b.x, b.y, b.options,
+          {outcome, spans[0], spans[1], spans[2], spans[3], spans[4]});
+      ASSERT_EQ(outcome, full_outcome) << "mask " << mask;
+      for (int k = 0; k < kOutputs - 1; ++k) {
+        if (!((mask >> k) & 1)) continue;
+        for (std::size_t i = 0; i < n; ++i) {
+          // Bit-identical, NaN-free: == on the values, not a tolerance.
+          ASSERT_EQ(part[k][i], full[k][i])
+              << "mask " << mask << " output " << k << " target " << i;
+        }
+      }
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Isas, BatchKernelTest,
                          testing::Values(Isa::kSse2, Isa::kAvx2, Isa::kAvx512),
                          [](const testing::TestParamInfo<Isa>& info) {

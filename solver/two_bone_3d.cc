@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "solver/batch_kernel.h"
+
 namespace ik {
 namespace {
 
@@ -143,20 +145,16 @@ void SolveTwoBone3Batch(const Limb3& limb, const Batch3Points& targets,
     const Solution3 s = SolveTwoBone3(
         limb, {targets.x[i], targets.y[i], targets.z[i]}, pole_i, options);
     output.outcome[i] = s.outcome;
-    output.elbow_x[i] = s.elbow.x;
-    output.elbow_y[i] = s.elbow.y;
-    output.elbow_z[i] = s.elbow.z;
-    output.end_x[i] = s.end.x;
-    output.end_y[i] = s.end.y;
-    output.end_z[i] = s.end.z;
-    output.elbow_angle_rad[i] = s.elbow_angle_rad;
-    output.miss_distance[i] = s.miss_distance;
-    if (!output.stretch_factor.empty()) {
-      output.stretch_factor[i] = s.stretch_factor;
-    }
-    if (!output.soften_distance.empty()) {
-      output.soften_distance[i] = s.soften_distance;
-    }
+    internal::StoreIfWanted(output.elbow_x, i, s.elbow.x);
+    internal::StoreIfWanted(output.elbow_y, i, s.elbow.y);
+    internal::StoreIfWanted(output.elbow_z, i, s.elbow.z);
+    internal::StoreIfWanted(output.end_x, i, s.end.x);
+    internal::StoreIfWanted(output.end_y, i, s.end.y);
+    internal::StoreIfWanted(output.end_z, i, s.end.z);
+    internal::StoreIfWanted(output.elbow_angle_rad, i, s.elbow_angle_rad);
+    internal::StoreIfWanted(output.miss_distance, i, s.miss_distance);
+    internal::StoreIfWanted(output.stretch_factor, i, s.stretch_factor);
+    internal::StoreIfWanted(output.soften_distance, i, s.soften_distance);
   }
 }
 

@@ -366,17 +366,14 @@ void SolveTwoBoneBatch(const Limb2& limb, std::span<const double> target_x,
   for (std::size_t i = 0; i < target_x.size(); ++i) {
     const Solution2 s = SolveTwoBone(limb, {target_x[i], target_y[i]}, options);
     output.outcome[i] = s.outcome;
-    output.shoulder_angle_rad[i] = s.pose.shoulder_angle_rad;
-    output.elbow_angle_rad[i] = s.pose.elbow_angle_rad;
-    output.miss_distance[i] = s.miss_distance;
-    output.end_x[i] = s.pose.end.x;
-    output.end_y[i] = s.pose.end.y;
-    if (!output.stretch_factor.empty()) {
-      output.stretch_factor[i] = s.stretch_factor;
-    }
-    if (!output.soften_distance.empty()) {
-      output.soften_distance[i] = s.soften_distance;
-    }
+    internal::StoreIfWanted(output.shoulder_angle_rad, i,
+                            s.pose.shoulder_angle_rad);
+    internal::StoreIfWanted(output.elbow_angle_rad, i, s.pose.elbow_angle_rad);
+    internal::StoreIfWanted(output.miss_distance, i, s.miss_distance);
+    internal::StoreIfWanted(output.end_x, i, s.pose.end.x);
+    internal::StoreIfWanted(output.end_y, i, s.pose.end.y);
+    internal::StoreIfWanted(output.stretch_factor, i, s.stretch_factor);
+    internal::StoreIfWanted(output.soften_distance, i, s.soften_distance);
   }
 }
 

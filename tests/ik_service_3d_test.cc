@@ -5,9 +5,11 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
+#include "gmock/gmock.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "ik/two_bone_3d.h"
@@ -17,6 +19,8 @@
 
 namespace ik::server {
 namespace {
+
+using ::testing::HasSubstr;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -210,6 +214,69 @@ TEST_F(IkService3dTest, EmptyBatchIsAnEmptyAnswer) {
   ASSERT_TRUE(
       stub_->Solve3Batch(Context().get(), MakeBatch(0, false), &response).ok());
   EXPECT_EQ(response.outcome_size(), 0);
+}
+
+// answer_fields: only the asked arrays come back, each equal to the full
+// answer's; outcome always does.
+TEST_F(IkService3dTest, AnswerFieldsFillOnlyTheAskedArrays) {
+  using Fields = std::vector<v1::BatchAnswerField>;
+  const struct {
+    Fields fields;
+    std::set<std::string> arrays;
+  } cases[] = {
+      {{v1::BATCH_ANSWER_FIELD_ANGLES}, {"elbow_angle"}},
+      {{v1::BATCH_ANSWER_FIELD_OUTCOME}, {}},
+      {{v1::BATCH_ANSWER_FIELD_ELBOW, v1::BATCH_ANSWER_FIELD_ELBOW},
+       {"elbow_x", "elbow_y", "elbow_z"}},
+      {{v1::BATCH_ANSWER_FIELD_END, v1::BATCH_ANSWER_FIELD_MISS_DISTANCE},
+       {"end_x", "end_y", "end_z", "miss_distance"}},
+      {{v1::BATCH_ANSWER_FIELD_STRETCH_FACTOR}, {"stretch_factor"}},
+      {{v1::BATCH_ANSWER_FIELD_SOFTEN_DISTANCE}, {"soften_distance"}},
+  };
+  for (int variant = 0; variant < 3; ++variant) {
+    v1::Solve3BatchRequest batch = MakeBatch(20000, /*per_target=*/true);
+    if (variant == 1) {
+      batch.mutable_stretch()->set_enabled(true);
+      batch.mutable_stretch()->set_max_ratio(1.2);
+    }
+    if (variant == 2) batch.set_soften(0.1);
+    v1::Solve3BatchResponse full;
+    ASSERT_TRUE(stub_->Solve3Batch(Context().get(), batch, &full).ok());
+    for (const auto& c : cases) {
+      SCOPED_TRACE("variant " + std::to_string(variant) + " first " +
+                   v1::BatchAnswerField_Name(c.fields[0]));
+      v1::Solve3BatchRequest asked = batch;
+      for (const v1::BatchAnswerField field : c.fields) {
+        asked.add_answer_fields(field);
+      }
+      v1::Solve3BatchResponse part;
+      ASSERT_TRUE(stub_->Solve3Batch(Context().get(), asked, &part).ok());
+      std::set<std::string> arrays = c.arrays;
+      if (variant != 1) arrays.erase("stretch_factor");
+      if (variant != 2) arrays.erase("soften_distance");
+      testing::ExpectOnlyAskedArrays(full, part, arrays);
+    }
+  }
+}
+
+TEST_F(IkService3dTest, BadAnswerFieldsAreInvalidArgumentNamingTheIndex) {
+  for (const int value : {0, 8, 1000}) {
+    v1::Solve3BatchRequest batch = MakeBatch(10, false);
+    batch.add_answer_fields(v1::BATCH_ANSWER_FIELD_ELBOW);
+    batch.mutable_answer_fields()->Add(value);
+    v1::Solve3BatchResponse response;
+    const grpc::Status status =
+        stub_->Solve3Batch(Context().get(), batch, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_THAT(
+        status.error_message(),
+        HasSubstr("answer_fields[1] must be one of "
+                  "BATCH_ANSWER_FIELD_OUTCOME, _ANGLES, _END, _ELBOW,"));
+    EXPECT_THAT(
+        status.error_message(),
+        HasSubstr("got " + (value == 0 ? "BATCH_ANSWER_FIELD_UNSPECIFIED (0)"
+                                       : std::to_string(value))));
+  }
 }
 
 TEST_F(IkService3dTest, Solve3StreamAnswersEachRequestInOrder) {

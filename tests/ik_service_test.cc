@@ -25,6 +25,7 @@ namespace ik::server {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -173,6 +174,84 @@ TEST_F(IkServiceTest, EmptyBatchIsAnEmptyAnswer) {
   v1::SolveBatchResponse response;
   ASSERT_TRUE(stub_->SolveBatch(Context().get(), batch, &response).ok());
   EXPECT_EQ(response.outcome_size(), 0);
+}
+
+// answer_fields: only the asked arrays come back, each equal to the full
+// answer's; outcome always does. Inline and on the workers, with stretch and
+// soften for their own arrays.
+TEST_F(IkServiceTest, AnswerFieldsFillOnlyTheAskedArrays) {
+  using Fields = std::vector<v1::BatchAnswerField>;
+  const struct {
+    Fields fields;
+    std::set<std::string> arrays;
+  } cases[] = {
+      {{v1::BATCH_ANSWER_FIELD_ANGLES}, {"shoulder_angle", "elbow_angle"}},
+      {{v1::BATCH_ANSWER_FIELD_OUTCOME}, {}},
+      {{v1::BATCH_ANSWER_FIELD_END, v1::BATCH_ANSWER_FIELD_MISS_DISTANCE},
+       {"end_x", "end_y", "miss_distance"}},
+      {{v1::BATCH_ANSWER_FIELD_MISS_DISTANCE}, {"miss_distance"}},
+      {{v1::BATCH_ANSWER_FIELD_ANGLES, v1::BATCH_ANSWER_FIELD_OUTCOME,
+        v1::BATCH_ANSWER_FIELD_ANGLES},
+       {"shoulder_angle", "elbow_angle"}},
+      {{v1::BATCH_ANSWER_FIELD_STRETCH_FACTOR}, {"stretch_factor"}},
+      {{v1::BATCH_ANSWER_FIELD_SOFTEN_DISTANCE, v1::BATCH_ANSWER_FIELD_END},
+       {"soften_distance", "end_x", "end_y"}},
+  };
+  for (const std::size_t n : {std::size_t{200}, 3 * kInlineBatchLimit + 7}) {
+    for (int shaping = 0; shaping < 3; ++shaping) {
+      v1::SolveBatchRequest batch = MakeBatch(n, v1::BEND_NEGATIVE);
+      if (shaping == 1) {
+        batch.mutable_stretch()->set_enabled(true);
+        batch.mutable_stretch()->set_max_ratio(1.2);
+      }
+      if (shaping == 2) batch.set_soften(0.1);
+      v1::SolveBatchResponse full;
+      ASSERT_TRUE(stub_->SolveBatch(Context().get(), batch, &full).ok());
+      for (const auto& c : cases) {
+        SCOPED_TRACE("n " + std::to_string(n) + " shaping " +
+                     std::to_string(shaping) + " fields " +
+                     std::to_string(c.fields.size()) + " first " +
+                     v1::BatchAnswerField_Name(c.fields[0]));
+        v1::SolveBatchRequest asked = batch;
+        for (const v1::BatchAnswerField field : c.fields) {
+          asked.add_answer_fields(field);
+        }
+        v1::SolveBatchResponse part;
+        ASSERT_TRUE(stub_->SolveBatch(Context().get(), asked, &part).ok());
+        std::set<std::string> arrays = c.arrays;
+        // Asked for, but only there when the request enables them.
+        if (shaping != 1) arrays.erase("stretch_factor");
+        if (shaping != 2) arrays.erase("soften_distance");
+        testing::ExpectOnlyAskedArrays(full, part, arrays);
+      }
+    }
+  }
+}
+
+TEST_F(IkServiceTest, BadAnswerFieldsAreInvalidArgumentNamingTheIndex) {
+  const struct {
+    int value;
+    std::string message;
+  } cases[] = {
+      {v1::BATCH_ANSWER_FIELD_UNSPECIFIED,
+       "got BATCH_ANSWER_FIELD_UNSPECIFIED (0)"},
+      {99, "got 99"},
+      {-1, "got -1"},
+      {v1::BATCH_ANSWER_FIELD_ELBOW, "got BATCH_ANSWER_FIELD_ELBOW (4)"},
+  };
+  for (const auto& c : cases) {
+    v1::SolveBatchRequest batch = MakeBatch(10, v1::BEND_POSITIVE);
+    batch.add_answer_fields(v1::BATCH_ANSWER_FIELD_ANGLES);
+    batch.mutable_answer_fields()->Add(c.value);
+    v1::SolveBatchResponse response;
+    const grpc::Status status =
+        stub_->SolveBatch(Context().get(), batch, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+        << c.value;
+    EXPECT_THAT(status.error_message(), HasSubstr("answer_fields[1] must be"));
+    EXPECT_THAT(status.error_message(), HasSubstr(c.message));
+    EXPECT_THAT(status.error_message(), Not(HasSubstr("_ELBOW,")));
+  }
 }
 
 TEST_F(IkServiceTest, SolveStreamAnswersEachRequestInOrder) {

@@ -5,7 +5,10 @@
 
 #include <chrono>
 #include <memory>
+#include <set>
+#include <string>
 
+#include "google/protobuf/message.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "ik/v1/ik.grpc.pb.h"
@@ -47,6 +50,40 @@ class InProcessServiceTest : public ::testing::Test {
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::IkService::Stub> stub_;
 };
+
+// Checks a batch answer `part` to a request with answer_fields against the
+// `full` answer to the same request without them: the outcome array and
+// every array named in `asked` (field names of the response message) are
+// equal to full's, bit for bit; every other array is empty.
+inline void ExpectOnlyAskedArrays(const google::protobuf::Message& full,
+                                  const google::protobuf::Message& part,
+                                  std::set<std::string> asked) {
+  asked.insert("outcome");
+  const google::protobuf::Descriptor* descriptor = full.GetDescriptor();
+  const google::protobuf::Reflection* reflection = full.GetReflection();
+  for (int f = 0; f < descriptor->field_count(); ++f) {
+    const google::protobuf::FieldDescriptor* field = descriptor->field(f);
+    const int full_size = reflection->FieldSize(full, field);
+    const int part_size = reflection->FieldSize(part, field);
+    if (!asked.contains(field->name())) {
+      EXPECT_EQ(part_size, 0) << field->name() << " was not asked for";
+      continue;
+    }
+    ASSERT_EQ(part_size, full_size) << field->name();
+    for (int i = 0; i < full_size; ++i) {
+      if (field->cpp_type() ==
+          google::protobuf::FieldDescriptor::CPPTYPE_ENUM) {
+        ASSERT_EQ(reflection->GetRepeatedEnumValue(part, field, i),
+                  reflection->GetRepeatedEnumValue(full, field, i))
+            << field->name() << "[" << i << "]";
+      } else {
+        ASSERT_EQ(reflection->GetRepeatedDouble(part, field, i),
+                  reflection->GetRepeatedDouble(full, field, i))
+            << field->name() << "[" << i << "]";
+      }
+    }
+  }
+}
 
 }  // namespace ik::testing
 

@@ -132,21 +132,20 @@ struct Batch3Points {
   std::span<const double> z;
 };
 
-// Packed answers of SolveTwoBone3Batch. Every span has the batch's size,
-// except stretch_factor and soften_distance, which may be empty (not
-// written).
+// Packed answers of SolveTwoBone3Batch. outcome has the batch's size; every
+// other span is either of the batch's size or empty (not written).
 struct Batch3Output {
   std::span<Outcome> outcome;
-  std::span<double> elbow_x;
-  std::span<double> elbow_y;
-  std::span<double> elbow_z;
-  std::span<double> end_x;
-  std::span<double> end_y;
-  std::span<double> end_z;
-  std::span<double> elbow_angle_rad;
-  std::span<double> miss_distance;
-  std::span<double> stretch_factor;
-  std::span<double> soften_distance;
+  std::span<double> elbow_x = {};
+  std::span<double> elbow_y = {};
+  std::span<double> elbow_z = {};
+  std::span<double> end_x = {};
+  std::span<double> end_y = {};
+  std::span<double> end_z = {};
+  std::span<double> elbow_angle_rad = {};
+  std::span<double> miss_distance = {};
+  std::span<double> stretch_factor = {};
+  std::span<double> soften_distance = {};
 };
 
 // Solves one limb for many targets: entry i of each output is SolveTwoBone3's

@@ -114,24 +114,27 @@ double EffectiveTolerance(const Limb2& limb, double requested_tolerance);
 Solution2 SolveTwoBone(const Limb2& limb, Vec2 target,
                        const SolveOptions& options);
 
-// Packed answers of SolveTwoBoneBatch; every span has the batch's size,
-// except the optional ones, which are either empty (not written) or of the
-// batch's size.
+// Packed answers of SolveTwoBoneBatch. outcome has the batch's size; every
+// other span is either of the batch's size or empty (not written, and where
+// the work is separate, not computed: without both angle spans the kernel
+// skips its atan2 calls, without end_x, end_y and miss_distance the end
+// positions).
 struct BatchOutput {
   std::span<Outcome> outcome;
-  std::span<double> shoulder_angle_rad;
-  std::span<double> elbow_angle_rad;
-  std::span<double> miss_distance;
-  std::span<double> end_x;
-  std::span<double> end_y;
-  // Optional: Solution2::stretch_factor and Solution2::soften_distance.
+  std::span<double> shoulder_angle_rad = {};
+  std::span<double> elbow_angle_rad = {};
+  std::span<double> miss_distance = {};
+  std::span<double> end_x = {};
+  std::span<double> end_y = {};
+  // Solution2::stretch_factor and Solution2::soften_distance.
   std::span<double> stretch_factor = {};
   std::span<double> soften_distance = {};
 };
 
 // Solves one limb for many targets: entry i of each output is SolveTwoBone's
 // answer for (target_x[i], target_y[i]). Same preconditions as SolveTwoBone,
-// for every target; in addition every span has target_x.size() elements.
+// for every target; in addition outcome and every non-empty span have
+// target_x.size() elements.
 // With limits, stretch and soften off this runs the vectorised kernel
 // (batch_kernel.h, equal to SolveTwoBone within ~1e-15 relative); with any of
 // them on it calls SolveTwoBone per target (bit-identical to it).
