@@ -4,12 +4,25 @@
 #include "ik/v1/ik.grpc.pb.h"
 
 namespace ik::client {
+
+BatchAnswerSelection BatchColumns(
+    const std::vector<ik::v1::BatchAnswerField>& answer_fields, bool stretch,
+    bool soften) {
+  google::protobuf::RepeatedField<int> fields(answer_fields.begin(),
+                                              answer_fields.end());
+  BatchAnswerSelection columns = SelectBatchAnswer(fields);
+  columns.stretch_factor &= stretch;
+  columns.soften_distance &= soften;
+  return columns;
+}
+
 namespace {
 
 // Sends targets[begin, end) and writes their rows; Ok or Failure.
 CommandResult SolveChunk(ik::v1::IkService::Stub& stub,
                          const ConnectionOptions& connection,
                          const BatchCommandOptions& options,
+                         const BatchAnswerSelection& columns,
                          const std::vector<Point2>& targets, std::size_t begin,
                          std::size_t end, std::ostream& out) {
   ik::v1::SolveBatchRequest request;
@@ -17,6 +30,9 @@ CommandResult SolveChunk(ik::v1::IkService::Stub& stub,
   request.set_bend(options.limb.bend);
   request.set_tolerance(options.limb.tolerance);
   FillReachShaping(options.reach_shaping, &request);
+  for (const ik::v1::BatchAnswerField field : options.answer_fields) {
+    request.add_answer_fields(field);
+  }
   request.mutable_target_x()->Reserve(static_cast<int>(end - begin));
   request.mutable_target_y()->Reserve(static_cast<int>(end - begin));
   for (std::size_t i = begin; i < end; ++i) {
@@ -32,12 +48,15 @@ CommandResult SolveChunk(ik::v1::IkService::Stub& stub,
     return CommandResult::Failure(RpcFailureMessage("SolveBatch", status));
   }
   const int n = static_cast<int>(end - begin);
-  if (response.outcome_size() != n || response.shoulder_angle_size() != n ||
-      response.elbow_angle_size() != n || response.miss_distance_size() != n ||
-      response.end_x_size() != n || response.end_y_size() != n ||
-      (options.reach_shaping.stretch && response.stretch_factor_size() != n) ||
-      (options.reach_shaping.soften != 0.0 &&
-       response.soften_distance_size() != n)) {
+  const auto holds = [n](bool asked, int size) { return !asked || size == n; };
+  if (response.outcome_size() != n ||
+      !holds(columns.angles, response.shoulder_angle_size()) ||
+      !holds(columns.angles, response.elbow_angle_size()) ||
+      !holds(columns.miss_distance, response.miss_distance_size()) ||
+      !holds(columns.end, response.end_x_size()) ||
+      !holds(columns.end, response.end_y_size()) ||
+      !holds(columns.stretch_factor, response.stretch_factor_size()) ||
+      !holds(columns.soften_distance, response.soften_distance_size())) {
     return CommandResult::Failure(
         "SolveBatch failed: the answer does not hold exactly " +
         std::to_string(n) + " results");
@@ -48,14 +67,17 @@ CommandResult SolveChunk(ik::v1::IkService::Stub& stub,
     BatchResultRow row;
     row.target = targets[begin + static_cast<std::size_t>(i)];
     row.outcome = response.outcome(i);
-    row.shoulder_angle = response.shoulder_angle(i);
-    row.elbow_angle = response.elbow_angle(i);
-    row.miss_distance = response.miss_distance(i);
-    row.end_x = response.end_x(i);
-    row.end_y = response.end_y(i);
-    if (options.reach_shaping.stretch)
-      row.stretch_factor = response.stretch_factor(i);
-    if (options.reach_shaping.soften != 0.0) {
+    if (columns.angles) {
+      row.shoulder_angle = response.shoulder_angle(i);
+      row.elbow_angle = response.elbow_angle(i);
+    }
+    if (columns.miss_distance) row.miss_distance = response.miss_distance(i);
+    if (columns.end) {
+      row.end_x = response.end_x(i);
+      row.end_y = response.end_y(i);
+    }
+    if (columns.stretch_factor) row.stretch_factor = response.stretch_factor(i);
+    if (columns.soften_distance) {
       row.soften_distance = response.soften_distance(i);
     }
     text += FormatResultRow(row, options.format);
@@ -71,9 +93,11 @@ CommandResult RunBatch(const ConnectionOptions& connection,
                        std::istream& stdin_stream,
                        std::ostream& stdout_stream) {
   BatchFiles files{options.in_path, options.out_path, options.chunk_size, ""};
+  const BatchAnswerSelection columns =
+      BatchColumns(options.answer_fields, options.reach_shaping.stretch,
+                   options.reach_shaping.soften != 0.0);
   if (options.format == BatchFormat::kCsv) {
-    files.header = CsvResultHeader(options.reach_shaping.stretch,
-                                   options.reach_shaping.soften != 0.0);
+    files.header = CsvResultHeader(columns);
   }
   const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
   return RunBatchFiles(
@@ -81,7 +105,8 @@ CommandResult RunBatch(const ConnectionOptions& connection,
       [&options](std::istream& in) { return ReadTargets(in, options.format); },
       [&](const std::vector<Point2>& targets, std::size_t begin,
           std::size_t end, std::ostream& out) {
-        return SolveChunk(*stub, connection, options, targets, begin, end, out);
+        return SolveChunk(*stub, connection, options, columns, targets, begin,
+                          end, out);
       });
 }
 

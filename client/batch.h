@@ -6,6 +6,7 @@
 #include <istream>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "client/batch_io.h"
 #include "client/channel.h"
@@ -26,7 +27,16 @@ struct BatchCommandOptions {
   // Limits (radians), stretch, soften for every target; the output gains a
   // stretch_factor / soften_distance column when stretch / soften is on.
   ReachShaping reach_shaping;
+  // The arrays to ask for (SolveBatchRequest.answer_fields); empty = all.
+  // The output holds only their columns (CsvResultHeader).
+  std::vector<ik::v1::BatchAnswerField> answer_fields;
 };
+
+// The output columns of a batch: those of `answer_fields` (every one when
+// empty), stretch_factor / soften_distance only when stretch / soften is on.
+BatchAnswerSelection BatchColumns(
+    const std::vector<ik::v1::BatchAnswerField>& answer_fields, bool stretch,
+    bool soften);
 
 // Reads and checks every target first, then sends them in order as
 // SolveBatch calls of at most chunk_size targets (each with its own deadline)

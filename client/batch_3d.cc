@@ -11,11 +11,15 @@ namespace {
 CommandResult SolveChunk3d(ik::v1::IkService::Stub& stub,
                            const ConnectionOptions& connection,
                            const Batch3dCommandOptions& options,
+                           const BatchAnswerSelection& columns,
                            const std::vector<Point3>& targets,
                            std::size_t begin, std::size_t end,
                            std::ostream& out) {
   ik::v1::Solve3BatchRequest request;
   FillLimb3d(options.limb, &request);
+  for (const ik::v1::BatchAnswerField field : options.answer_fields) {
+    request.add_answer_fields(field);
+  }
   for (std::size_t i = begin; i < end; ++i) {
     request.add_target_x(targets[i].x);
     request.add_target_y(targets[i].y);
@@ -29,12 +33,20 @@ CommandResult SolveChunk3d(ik::v1::IkService::Stub& stub,
     return CommandResult::Failure(RpcFailureMessage("Solve3Batch", status));
   }
   const int n = static_cast<int>(end - begin);
-  for (int size :
-       {response.outcome_size(), response.elbow_x_size(),
-        response.elbow_y_size(), response.elbow_z_size(), response.end_x_size(),
-        response.end_y_size(), response.end_z_size(),
-        response.elbow_angle_size(), response.miss_distance_size()}) {
-    if (size != n) {
+  const std::pair<bool, int> arrays[] = {
+      {true, response.outcome_size()},
+      {columns.elbow, response.elbow_x_size()},
+      {columns.elbow, response.elbow_y_size()},
+      {columns.elbow, response.elbow_z_size()},
+      {columns.end, response.end_x_size()},
+      {columns.end, response.end_y_size()},
+      {columns.end, response.end_z_size()},
+      {columns.angles, response.elbow_angle_size()},
+      {columns.miss_distance, response.miss_distance_size()},
+      {columns.stretch_factor, response.stretch_factor_size()},
+      {columns.soften_distance, response.soften_distance_size()}};
+  for (const auto& [asked, size] : arrays) {
+    if (asked && size != n) {
       return CommandResult::Failure(
           "Solve3Batch failed: the answer does not hold exactly " +
           std::to_string(n) + " results");
@@ -45,14 +57,17 @@ CommandResult SolveChunk3d(ik::v1::IkService::Stub& stub,
     Batch3dResultRow row;
     row.target = targets[begin + static_cast<std::size_t>(i)];
     row.outcome = response.outcome(i);
-    row.elbow = {response.elbow_x(i), response.elbow_y(i), response.elbow_z(i)};
-    row.end = {response.end_x(i), response.end_y(i), response.end_z(i)};
-    row.elbow_angle = response.elbow_angle(i);
-    row.miss_distance = response.miss_distance(i);
-    if (response.stretch_factor_size() == n) {
-      row.stretch_factor = response.stretch_factor(i);
+    if (columns.elbow) {
+      row.elbow =
+          Point3{response.elbow_x(i), response.elbow_y(i), response.elbow_z(i)};
     }
-    if (response.soften_distance_size() == n) {
+    if (columns.end) {
+      row.end = Point3{response.end_x(i), response.end_y(i), response.end_z(i)};
+    }
+    if (columns.angles) row.elbow_angle = response.elbow_angle(i);
+    if (columns.miss_distance) row.miss_distance = response.miss_distance(i);
+    if (columns.stretch_factor) row.stretch_factor = response.stretch_factor(i);
+    if (columns.soften_distance) {
       row.soften_distance = response.soften_distance(i);
     }
     text += FormatResult3dRow(row, options.format);
@@ -68,9 +83,11 @@ CommandResult RunBatch3d(const ConnectionOptions& connection,
                          std::istream& stdin_stream,
                          std::ostream& stdout_stream) {
   BatchFiles files{options.in_path, options.out_path, options.chunk_size, ""};
+  const BatchAnswerSelection columns = BatchColumns(
+      options.answer_fields, options.limb.stretch_max_ratio.has_value(),
+      options.limb.soften != 0.0);
   if (options.format == BatchFormat::kCsv) {
-    files.header = CsvResult3dHeader(options.limb.stretch_max_ratio.has_value(),
-                                     options.limb.soften != 0.0);
+    files.header = CsvResult3dHeader(columns);
   }
   const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
   return RunBatchFiles(
@@ -80,8 +97,8 @@ CommandResult RunBatch3d(const ConnectionOptions& connection,
       },
       [&](const std::vector<Point3>& targets, std::size_t begin,
           std::size_t end, std::ostream& out) {
-        return SolveChunk3d(*stub, connection, options, targets, begin, end,
-                            out);
+        return SolveChunk3d(*stub, connection, options, columns, targets, begin,
+                            end, out);
       });
 }
 

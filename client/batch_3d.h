@@ -7,6 +7,7 @@
 #include <istream>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "client/batch.h"
 #include "client/batch_io.h"
@@ -23,6 +24,9 @@ struct Batch3dCommandOptions {
   std::string out_path;  // "-" writes `stdout_stream`.
   BatchFormat format = BatchFormat::kCsv;
   std::int64_t chunk_size = kDefaultChunkSize;  // Targets per call, >= 1.
+  // The arrays to ask for (Solve3BatchRequest.answer_fields; elbow allowed);
+  // empty = all. The output holds only their columns (CsvResult3dHeader).
+  std::vector<ik::v1::BatchAnswerField> answer_fields;
 };
 
 // As RunBatch (batch.h), with Solve3Batch calls: every target checked first,

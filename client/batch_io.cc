@@ -3,7 +3,11 @@
 
 #include <array>
 #include <cmath>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <utility>
 
 #include "client/format.h"
 
@@ -177,94 +181,112 @@ absl::StatusOr<std::vector<Point3>> ReadTargets3d(std::istream& in,
   return targets;
 }
 
-std::string CsvResultHeader(bool stretch_factor, bool soften_distance) {
-  std::string header =
-      "x,y,outcome,shoulder_angle,elbow_angle,miss_distance,end_x,end_y";
-  if (stretch_factor) header += ",stretch_factor";
-  if (soften_distance) header += ",soften_distance";
+std::string CsvResultHeader(const BatchAnswerSelection& columns) {
+  std::string header = "x,y,outcome";
+  if (columns.angles) header += ",shoulder_angle,elbow_angle";
+  if (columns.miss_distance) header += ",miss_distance";
+  if (columns.end) header += ",end_x,end_y";
+  if (columns.stretch_factor) header += ",stretch_factor";
+  if (columns.soften_distance) header += ",soften_distance";
   return header + "\n";
 }
 
+namespace {
+
+// The optional columns of a row, by name, in header order, written to
+// `object` (JSON Lines) or appended to `out` (CSV).
+void AppendColumns(
+    std::initializer_list<std::pair<const char*, std::optional<double>>>
+        columns,
+    BatchFormat format, nlohmann::ordered_json& object, std::string& out) {
+  for (const auto& [name, value] : columns) {
+    if (!value) continue;
+    if (format == BatchFormat::kJsonl) {
+      object[name] = *value;
+    } else {
+      out += ',';
+      out += FormatNumber(*value);
+    }
+  }
+}
+
+// Finishes a row: the JSON object or the CSV text, '\n'-terminated.
+std::string FinishRow(BatchFormat format, const nlohmann::ordered_json& object,
+                      std::string& out) {
+  if (format == BatchFormat::kJsonl) return object.dump() + "\n";
+  out += '\n';
+  return std::move(out);
+}
+
+std::optional<double> Coordinate(const std::optional<Point3>& point,
+                                 double Point3::*coordinate) {
+  if (!point) return std::nullopt;
+  return (*point).*coordinate;
+}
+
+}  // namespace
+
 std::string FormatResultRow(const BatchResultRow& row, BatchFormat format) {
+  nlohmann::ordered_json object;
+  std::string out;
   if (format == BatchFormat::kJsonl) {
-    nlohmann::ordered_json object;
     object["x"] = row.target.x;
     object["y"] = row.target.y;
     object["outcome"] = OutcomeName(row.outcome);
-    object["shoulder_angle"] = row.shoulder_angle;
-    object["elbow_angle"] = row.elbow_angle;
-    object["miss_distance"] = row.miss_distance;
-    object["end_x"] = row.end_x;
-    object["end_y"] = row.end_y;
-    if (row.stretch_factor) object["stretch_factor"] = *row.stretch_factor;
-    if (row.soften_distance) object["soften_distance"] = *row.soften_distance;
-    return object.dump() + "\n";
-  }
-  std::string out;
-  out.reserve(160);
-  out += FormatNumber(row.target.x);
-  out += ',';
-  out += FormatNumber(row.target.y);
-  out += ',';
-  out += OutcomeName(row.outcome);
-  for (const double value : {row.shoulder_angle, row.elbow_angle,
-                             row.miss_distance, row.end_x, row.end_y}) {
+  } else {
+    out.reserve(160);
+    out += FormatNumber(row.target.x);
     out += ',';
-    out += FormatNumber(value);
-  }
-  for (const std::optional<double>& value :
-       {row.stretch_factor, row.soften_distance}) {
-    if (!value) continue;
+    out += FormatNumber(row.target.y);
     out += ',';
-    out += FormatNumber(*value);
+    out += OutcomeName(row.outcome);
   }
-  out += '\n';
-  return out;
+  AppendColumns({{"shoulder_angle", row.shoulder_angle},
+                 {"elbow_angle", row.elbow_angle},
+                 {"miss_distance", row.miss_distance},
+                 {"end_x", row.end_x},
+                 {"end_y", row.end_y},
+                 {"stretch_factor", row.stretch_factor},
+                 {"soften_distance", row.soften_distance}},
+                format, object, out);
+  return FinishRow(format, object, out);
 }
 
-std::string CsvResult3dHeader(bool stretch, bool soften) {
-  std::string header =
-      "x,y,z,outcome,elbow_x,elbow_y,elbow_z,end_x,end_y,end_z,elbow_angle,"
-      "miss_distance";
-  if (stretch) header += ",stretch_factor";
-  if (soften) header += ",soften_distance";
+std::string CsvResult3dHeader(const BatchAnswerSelection& columns) {
+  std::string header = "x,y,z,outcome";
+  if (columns.elbow) header += ",elbow_x,elbow_y,elbow_z";
+  if (columns.end) header += ",end_x,end_y,end_z";
+  if (columns.angles) header += ",elbow_angle";
+  if (columns.miss_distance) header += ",miss_distance";
+  if (columns.stretch_factor) header += ",stretch_factor";
+  if (columns.soften_distance) header += ",soften_distance";
   return header + "\n";
 }
 
 std::string FormatResult3dRow(const Batch3dResultRow& row, BatchFormat format) {
+  nlohmann::ordered_json object;
+  std::string out;
   if (format == BatchFormat::kJsonl) {
-    nlohmann::ordered_json object;
     object["x"] = row.target.x;
     object["y"] = row.target.y;
     object["z"] = row.target.z;
     object["outcome"] = OutcomeName(row.outcome);
-    object["elbow_x"] = row.elbow.x;
-    object["elbow_y"] = row.elbow.y;
-    object["elbow_z"] = row.elbow.z;
-    object["end_x"] = row.end.x;
-    object["end_y"] = row.end.y;
-    object["end_z"] = row.end.z;
-    object["elbow_angle"] = row.elbow_angle;
-    object["miss_distance"] = row.miss_distance;
-    if (row.stretch_factor) object["stretch_factor"] = *row.stretch_factor;
-    if (row.soften_distance) object["soften_distance"] = *row.soften_distance;
-    return object.dump() + "\n";
+  } else {
+    out = FormatNumber(row.target.x) + "," + FormatNumber(row.target.y) + "," +
+          FormatNumber(row.target.z) + "," + OutcomeName(row.outcome);
   }
-  std::string out = FormatNumber(row.target.x) + "," +
-                    FormatNumber(row.target.y) + "," +
-                    FormatNumber(row.target.z) + "," + OutcomeName(row.outcome);
-  for (const double value :
-       {row.elbow.x, row.elbow.y, row.elbow.z, row.end.x, row.end.y, row.end.z,
-        row.elbow_angle, row.miss_distance}) {
-    out += ',';
-    out += FormatNumber(value);
-  }
-  for (const std::optional<double>& value :
-       {row.stretch_factor, row.soften_distance}) {
-    if (value) out += ',' + FormatNumber(*value);
-  }
-  out += '\n';
-  return out;
+  AppendColumns({{"elbow_x", Coordinate(row.elbow, &Point3::x)},
+                 {"elbow_y", Coordinate(row.elbow, &Point3::y)},
+                 {"elbow_z", Coordinate(row.elbow, &Point3::z)},
+                 {"end_x", Coordinate(row.end, &Point3::x)},
+                 {"end_y", Coordinate(row.end, &Point3::y)},
+                 {"end_z", Coordinate(row.end, &Point3::z)},
+                 {"elbow_angle", row.elbow_angle},
+                 {"miss_distance", row.miss_distance},
+                 {"stretch_factor", row.stretch_factor},
+                 {"soften_distance", row.soften_distance}},
+                format, object, out);
+  return FinishRow(format, object, out);
 }
 
 }  // namespace ik::client

@@ -11,6 +11,7 @@
 
 #include "absl/status/statusor.h"
 #include "client/options.h"
+#include "proto/batch_answer_fields.h"
 
 namespace ik::client {
 
@@ -38,48 +39,49 @@ absl::StatusOr<std::vector<Point3>> ReadTargets3d(std::istream& in,
                                                   BatchFormat format);
 
 // One answer of a batch, angles in radians, positions and distances in limb
-// units.
+// units. Every column after the outcome is optional: present when the batch
+// asked for its array (--answer-fields; stretch_factor and soften_distance
+// only when the request enabled stretch / soften).
 struct BatchResultRow {
   Point2 target;
   int outcome = 0;  // ik::v1::Outcome value.
-  double shoulder_angle = 0.0;
-  double elbow_angle = 0.0;
-  double miss_distance = 0.0;
-  double end_x = 0.0;
-  double end_y = 0.0;
-  // Optional columns, present when the request enabled stretch / soften.
+  std::optional<double> shoulder_angle;
+  std::optional<double> elbow_angle;
+  std::optional<double> miss_distance;
+  std::optional<double> end_x;
+  std::optional<double> end_y;
   std::optional<double> stretch_factor;
   std::optional<double> soften_distance;
 };
 
-// The CSV header line, '\n'-terminated:
-// "x,y,outcome,shoulder_angle,elbow_angle,miss_distance,end_x,end_y", then
-// ",stretch_factor" and ",soften_distance" when asked for.
-std::string CsvResultHeader(bool stretch_factor = false,
-                            bool soften_distance = false);
+// The CSV header line, '\n'-terminated: "x,y,outcome", then of
+// ",shoulder_angle,elbow_angle" (columns.angles), ",miss_distance",
+// ",end_x,end_y" (columns.end), ",stretch_factor" and ",soften_distance"
+// those `columns` holds, in that order.
+std::string CsvResultHeader(const BatchAnswerSelection& columns);
 
-// One output line ('\n'-terminated): a CSV row in header order, or a JSON
-// object with the header's names as keys (the optional columns when the row
-// has them). Numbers round-trip exactly; the outcome is its enum name.
+// One output line ('\n'-terminated): a CSV row in header order (the columns
+// the row has), or a JSON object with the header's names as keys. Numbers
+// round-trip exactly; the outcome is its enum name.
 std::string FormatResultRow(const BatchResultRow& row, BatchFormat format);
 
-// One answer of a spatial batch.
+// One answer of a spatial batch; optional columns as in BatchResultRow.
 struct Batch3dResultRow {
   Point3 target;
   int outcome = 0;  // ik::v1::Outcome value.
-  Point3 elbow;
-  Point3 end;
-  double elbow_angle = 0.0;  // Radians, [0, pi].
-  double miss_distance = 0.0;
-  // Present only when the batch asked for stretch / soften.
+  std::optional<Point3> elbow;
+  std::optional<Point3> end;
+  std::optional<double> elbow_angle;  // Radians, [0, pi].
+  std::optional<double> miss_distance;
   std::optional<double> stretch_factor;
   std::optional<double> soften_distance;
 };
 
-// "x,y,z,outcome,elbow_x,elbow_y,elbow_z,end_x,end_y,end_z,elbow_angle,
-// miss_distance", then ",stretch_factor" with stretch and ",soften_distance"
-// with soften, and "\n".
-std::string CsvResult3dHeader(bool stretch = false, bool soften = false);
+// "x,y,z,outcome", then of ",elbow_x,elbow_y,elbow_z" (columns.elbow),
+// ",end_x,end_y,end_z" (columns.end), ",elbow_angle" (columns.angles),
+// ",miss_distance", ",stretch_factor" and ",soften_distance" those `columns`
+// holds, in that order, and "\n".
+std::string CsvResult3dHeader(const BatchAnswerSelection& columns);
 
 // As FormatResultRow, for a spatial answer in CsvResult3dHeader's order.
 std::string FormatResult3dRow(const Batch3dResultRow& row, BatchFormat format);

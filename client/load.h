@@ -10,6 +10,7 @@
 #include <ostream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "client/channel.h"
@@ -51,6 +52,8 @@ struct LoadCommandOptions {
   int batch_size = 100;        // Targets per SolveBatch call (rpc kBatch).
   std::int64_t max_calls = 0;  // Calls started in all, 0 = no limit.
   LimbOptions limb = DefaultLoadLimb();
+  // SolveBatchRequest.answer_fields of every call (rpc kBatch); empty = all.
+  std::vector<ik::v1::BatchAnswerField> answer_fields;
 };
 
 // Target number `index` of a deterministic spread over the disc of radius

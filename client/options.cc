@@ -3,6 +3,8 @@
 #include <arpa/inet.h>
 #include <sys/socket.h>
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <system_error>
@@ -108,6 +110,46 @@ absl::StatusOr<ik::v1::Bend> ParseBend(std::string_view flag,
   return absl::InvalidArgumentError(std::string(flag) +
                                     ": expected positive or negative, got " +
                                     Quoted(text));
+}
+
+std::string AnswerFieldName(ik::v1::BatchAnswerField field) {
+  constexpr std::string_view kPrefix = "BATCH_ANSWER_FIELD_";
+  std::string name =
+      ik::v1::BatchAnswerField_Name(field).substr(kPrefix.size());
+  std::transform(name.begin(), name.end(), name.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return name;
+}
+
+absl::StatusOr<std::vector<ik::v1::BatchAnswerField>> ParseAnswerFields(
+    std::string_view flag, std::string_view text, bool spatial) {
+  std::vector<ik::v1::BatchAnswerField> known;
+  std::string accepted;
+  for (int value = ik::v1::BatchAnswerField_MIN + 1;
+       value <= ik::v1::BatchAnswerField_MAX; ++value) {
+    const auto field = static_cast<ik::v1::BatchAnswerField>(value);
+    if (!ik::v1::BatchAnswerField_IsValid(value) ||
+        (!spatial && field == ik::v1::BATCH_ANSWER_FIELD_ELBOW)) {
+      continue;
+    }
+    known.push_back(field);
+    accepted += (accepted.empty() ? "" : ", ") + AnswerFieldName(field);
+  }
+  std::vector<ik::v1::BatchAnswerField> fields;
+  for (const std::string_view word : SplitAtCommas(text)) {
+    const std::string_view name = Trim(word);
+    const auto match = std::find_if(
+        known.begin(), known.end(),
+        [name](auto field) { return AnswerFieldName(field) == name; });
+    if (match == known.end()) {
+      return absl::InvalidArgumentError(
+          std::string(flag) + ": expected a comma-separated list of " +
+          accepted + ", got " + Quoted(word) +
+          (name == "elbow" ? " (elbow only with --3d)" : ""));
+    }
+    fields.push_back(*match);
+  }
+  return fields;
 }
 
 absl::StatusOr<std::int64_t> ParseInteger(std::string_view flag,

@@ -103,6 +103,18 @@ std::vector<std::string_view> SplitAtCommas(std::string_view text);
 absl::StatusOr<ik::v1::Bend> ParseBend(std::string_view flag,
                                        std::string_view text);
 
+// Parses --answer-fields: a comma-separated list of the arrays a batch
+// answer should hold, each the lower-case name of a BatchAnswerField without
+// its prefix ("angles,miss_distance"): outcome, angles, end, miss_distance,
+// stretch_factor, soften_distance, and elbow when `spatial`. Order and
+// repeats are free; outcome is always answered. Error names `flag`, the bad
+// name and the accepted ones.
+absl::StatusOr<std::vector<ik::v1::BatchAnswerField>> ParseAnswerFields(
+    std::string_view flag, std::string_view text, bool spatial);
+
+// The command-line name of a BatchAnswerField ("miss_distance").
+std::string AnswerFieldName(ik::v1::BatchAnswerField field);
+
 // Parses a decimal integer in [min, max]. Error names `flag`, `text` and the
 // range.
 absl::StatusOr<std::int64_t> ParseInteger(std::string_view flag,

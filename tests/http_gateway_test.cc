@@ -335,6 +335,75 @@ TEST_F(HttpGatewayTest, BadSolveInputGetsTheGrpcCodeAndMessage) {
   }
 }
 
+// answerFields (or answer_fields) as enum names, as the protobuf JSON mapping
+// has them: the answer equals gRPC's for the same request, with the arrays
+// not asked for printed empty; names and values the API refuses are 400.
+TEST_F(HttpGatewayTest, BatchAnswerFieldsAreHonoured) {
+  v1::SolveBatchRequest batch = MakeBatch(50);
+  batch.add_answer_fields(v1::BATCH_ANSWER_FIELD_ANGLES);
+  v1::SolveBatchResponse expected;
+  ASSERT_TRUE(stub_->SolveBatch(Context().get(), batch, &expected).ok());
+  ASSERT_EQ(expected.shoulder_angle_size(), 50);
+  std::string body = ToJson(MakeBatch(50));
+  ASSERT_EQ(body.back(), '}');
+  body.pop_back();
+  for (const std::string key : {"answer_fields", "answerFields"}) {
+    const testing::HttpResponse http =
+        Post("/v1/solve:batch",
+             body + ",\"" + key + "\":[\"BATCH_ANSWER_FIELD_ANGLES\"]}");
+    ASSERT_EQ(http.status, 200) << http.body;
+    EXPECT_THAT(http.body, HasSubstr(R"("endX":[])"));
+    EXPECT_THAT(http.body, HasSubstr(R"("missDistance":[])"));
+    v1::SolveBatchResponse answer;
+    ASSERT_TRUE(
+        google::protobuf::util::JsonStringToMessage(http.body, &answer).ok());
+    EXPECT_TRUE(
+        google::protobuf::util::MessageDifferencer::Equals(answer, expected))
+        << key;
+  }
+
+  const testing::HttpResponse unknown =
+      Post("/v1/solve:batch",
+           body + R"(,"answerFields":["BATCH_ANSWER_FIELD_NOPE"]})");
+  EXPECT_EQ(unknown.status, 400) << unknown.body;
+  EXPECT_THAT(ParseError(unknown.body).message,
+              HasSubstr("ik.v1.SolveBatchRequest"));
+
+  v1::SolveBatchRequest planar_elbow = MakeBatch(3);
+  planar_elbow.add_answer_fields(v1::BATCH_ANSWER_FIELD_ELBOW);
+  v1::SolveBatchResponse planar_response;
+  const grpc::Status planar_status =
+      stub_->SolveBatch(Context().get(), planar_elbow, &planar_response);
+  EXPECT_THAT(planar_status.error_message(),
+              HasSubstr("got BATCH_ANSWER_FIELD_ELBOW (4)"));
+  ExpectSameError(Post("/v1/solve:batch", ToJson(planar_elbow)), planar_status,
+                  400);
+  v1::Solve3BatchRequest spatial_unspecified = MakeBatch3d(3, false);
+  spatial_unspecified.add_answer_fields(v1::BATCH_ANSWER_FIELD_UNSPECIFIED);
+  v1::Solve3BatchResponse spatial_response;
+  const grpc::Status spatial_status = stub_->Solve3Batch(
+      Context().get(), spatial_unspecified, &spatial_response);
+  EXPECT_THAT(spatial_status.error_message(),
+              HasSubstr("got BATCH_ANSWER_FIELD_UNSPECIFIED (0)"));
+  ExpectSameError(Post("/v1/solve3:batch", ToJson(spatial_unspecified)),
+                  spatial_status, 400);
+
+  v1::Solve3BatchRequest spatial = MakeBatch3d(20, true);
+  spatial.add_answer_fields(v1::BATCH_ANSWER_FIELD_ELBOW);
+  v1::Solve3BatchResponse spatial_expected;
+  ASSERT_TRUE(
+      stub_->Solve3Batch(Context().get(), spatial, &spatial_expected).ok());
+  const testing::HttpResponse http = Post("/v1/solve3:batch", ToJson(spatial));
+  ASSERT_EQ(http.status, 200) << http.body;
+  EXPECT_THAT(http.body, HasSubstr(R"("elbowAngle":[])"));
+  v1::Solve3BatchResponse answer;
+  ASSERT_TRUE(
+      google::protobuf::util::JsonStringToMessage(http.body, &answer).ok());
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(
+      answer, spatial_expected));
+  EXPECT_EQ(answer.elbow_x_size(), 20);
+}
+
 TEST_F(HttpGatewayTest, BadBatchInputGetsTheGrpcCodeAndMessage) {
   v1::SolveBatchRequest infinite = MakeBatch(10);
   infinite.set_target_x(7, kInf);

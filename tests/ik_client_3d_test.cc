@@ -316,6 +316,34 @@ TEST_F(IkClient3dTest, BatchStretchAndSoftenAddTheirColumns) {
             row["miss_distance"].get<double>());
 }
 
+// --answer-fields with --3d: elbow is allowed, the columns follow the full
+// output's order, with its values.
+TEST_F(IkClient3dTest, BatchAnswerFieldsKeepOnlyTheirColumns) {
+  const std::vector<std::string> batch = {
+      "batch",   "--3d",      "--upper", "104",  "--lower", "185",   "--pole",
+      "0,100,0", "--stretch", "1.5",     "--in", "-",       "--out", "-"};
+  const std::string input = "x,y,z\n400,0,0\n0,0,225\n10,20,30\n";
+  const ProcessResult full = Ik(batch, input);
+  ASSERT_EQ(full.exit_code, 0) << full.stderr_text;
+  std::vector<std::string> args = batch;
+  args.insert(args.end(), {"--answer-fields", "stretch_factor,elbow"});
+  const ProcessResult r = Ik(args, input);
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  const std::vector<std::string> lines = Lines(r.stdout_text);
+  const std::vector<std::string> full_lines = Lines(full.stdout_text);
+  ASSERT_EQ(lines.size(), 4u) << r.stdout_text;
+  EXPECT_EQ(lines[0], "x,y,z,outcome,elbow_x,elbow_y,elbow_z,stretch_factor");
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const std::vector<std::string> f = SplitCsv(lines[i]);
+    const std::vector<std::string> all = SplitCsv(full_lines[i]);
+    ASSERT_EQ(f.size(), 8u) << lines[i];
+    ASSERT_EQ(all.size(), 13u) << full_lines[i];
+    EXPECT_EQ(std::vector<std::string>(f.begin(), f.begin() + 7),
+              std::vector<std::string>(all.begin(), all.begin() + 7));
+    EXPECT_EQ(f[7], all[12]);
+  }
+}
+
 TEST_F(IkClient3dTest, BatchJsonlOnStdinMatchesDirectSolves) {
   const ProcessResult r =
       Ik({"batch", "--3d", "--format", "jsonl", "--upper", "104", "--lower",

@@ -1,6 +1,7 @@
 // The `ik` client as a user runs it: the real binary as a child process
 // against a live ikd, with answers checked against direct gRPC calls. A few
 // library-level checks of ik::client (parsing, formatting) come first.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -385,6 +386,70 @@ TEST_F(IkClientTest, BatchJsonlRoundTripMatchesDirectSolves) {
   std::remove(out.c_str());
 }
 
+// --answer-fields keeps x,y,outcome and the named columns, in the full
+// output's order and with its exact values; repeats and order do not matter.
+TEST_F(IkClientTest, BatchAnswerFieldsKeepOnlyTheirColumns) {
+  const std::vector<std::string> batch = {
+      "batch", "--upper", "104", "--lower",      "185", "--in",
+      "-",     "--out",   "-",   "--chunk-size", "4"};
+  const ProcessResult full = Ik(batch, CsvTargets(MixedTargets()));
+  ASSERT_EQ(full.exit_code, 0) << full.stderr_text;
+  const std::vector<std::string> full_lines = Lines(full.stdout_text);
+  const std::vector<std::string> full_header = SplitCsv(full_lines[0]);
+  const struct {
+    std::string fields;
+    std::vector<std::string> header;
+  } cases[] = {
+      {"angles,outcome",
+       {"x", "y", "outcome", "shoulder_angle", "elbow_angle"}},
+      {"outcome", {"x", "y", "outcome"}},
+      {"end,miss_distance,end",
+       {"x", "y", "outcome", "miss_distance", "end_x", "end_y"}},
+      {"soften_distance", {"x", "y", "outcome"}},  // no --soften: no column
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.fields);
+    std::vector<std::string> args = batch;
+    args.insert(args.end(), {"--answer-fields", c.fields});
+    const ProcessResult r = Ik(args, CsvTargets(MixedTargets()));
+    ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+    const std::vector<std::string> lines = Lines(r.stdout_text);
+    ASSERT_EQ(lines.size(), full_lines.size()) << r.stdout_text;
+    EXPECT_EQ(SplitCsv(lines[0]), c.header);
+    for (std::size_t i = 1; i < lines.size(); ++i) {
+      const std::vector<std::string> row = SplitCsv(lines[i]);
+      const std::vector<std::string> full_row = SplitCsv(full_lines[i]);
+      ASSERT_EQ(row.size(), c.header.size()) << lines[i];
+      for (std::size_t k = 0; k < row.size(); ++k) {
+        const auto column =
+            std::find(full_header.begin(), full_header.end(), c.header[k]);
+        ASSERT_NE(column, full_header.end());
+        EXPECT_EQ(row[k], full_row[column - full_header.begin()])
+            << c.header[k] << " of " << lines[i];
+      }
+    }
+  }
+
+  // JSON Lines: the same keys.
+  std::vector<std::string> args = batch;
+  args.insert(args.end(), {"--format", "jsonl", "--answer-fields",
+                           "miss_distance", "--soften", "0.1"});
+  std::string input;
+  for (const Point2& t : MixedTargets()) {
+    input += nlohmann::json{{"x", t.x}, {"y", t.y}}.dump() + "\n";
+  }
+  const ProcessResult r = Ik(args, input);
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  for (const std::string& line : Lines(r.stdout_text)) {
+    const auto row = nlohmann::ordered_json::parse(line);
+    std::vector<std::string> keys;
+    for (const auto& [key, value] : row.items()) keys.push_back(key);
+    EXPECT_EQ(keys,
+              (std::vector<std::string>{"x", "y", "outcome", "miss_distance"}))
+        << line;
+  }
+}
+
 TEST_F(IkClientTest, BatchReadsStdinAndWritesStdout) {
   const ProcessResult r = Ik({"batch", "--upper", "104", "--lower", "185",
                               "--in", "-", "--out", "-", "--chunk-size", "7"},
@@ -535,6 +600,16 @@ TEST_F(IkClientTest, UsageErrorsExitTwoNamingTheFlagAndValue) {
        {"--format", "'xml'"}},
       {with_limb({"batch", "--in", "/nonexistent/targets.csv", "--out", "-"}),
        {"--in", "/nonexistent/targets.csv"}},
+      {with_limb({"batch", "--in", "-", "--out", "-", "--answer-fields",
+                  "angles,angels"}),
+       {"--answer-fields", "'angels'"}},
+      {with_limb(
+           {"batch", "--in", "-", "--out", "-", "--answer-fields", "elbow"}),
+       {"--answer-fields", "'elbow'", "--3d"}},
+      {{"load", "--rpc", "batch", "--answer-fields", ""},
+       {"--answer-fields", "''"}},
+      {{"load", "--answer-fields", "angles"},
+       {"--answer-fields", "--rpc batch"}},
       {{"health", "--timeout", "-5"}, {"--timeout", "'-5'"}},
       {{"load", "--duration", "5parsecs"}, {"--duration", "'5parsecs'"}},
       {{"load", "--duration", "11m"}, {"--duration", "'11m'"}},

@@ -25,7 +25,11 @@ Output (--out), one result per target in input order:
   x,y echo the target; outcome is the enum name (e.g. REACHED); angles are
   radians; numbers are printed so that they read back exactly. With
   --stretch a stretch_factor column follows, with --soften a soften_distance
-  column (in jsonl: keys of those names).
+  column (in jsonl: keys of those names). --answer-fields keeps x,y,outcome
+  and the named columns only (the server then skips the rest): angles
+  (shoulder_angle,elbow_angle), miss_distance, end (end_x,end_y),
+  stretch_factor, soften_distance, outcome (nothing more), and with --3d
+  elbow (elbow_x,elbow_y,elbow_z).
 Targets are sent as SolveBatch calls of --chunk-size targets, one at a time,
 each with its own --timeout deadline.
 
@@ -49,6 +53,7 @@ struct BatchFlags {
   ReachShapingCliOptions reach_shaping_options{};
   bool spatial = false;  // --3d
   std::string pole;
+  std::string answer_fields;  // "" = every column
 
   bool Given(const char* flag) const { return command->count(flag) > 0; }
 };
@@ -73,6 +78,13 @@ absl::StatusOr<BatchCommandOptions> ParsePlanarFlags(BatchFlags& flags) {
       ParseReachShaping(flags.reach_shaping, AngleUnit::kRadians);
   if (!reach_shaping.ok()) return reach_shaping.status();
   options.reach_shaping = *reach_shaping;
+  if (flags.Given("--answer-fields")) {
+    const auto fields =
+        ParseAnswerFields("--answer-fields", flags.answer_fields,
+                          /*spatial=*/false);
+    if (!fields.ok()) return fields.status();
+    options.answer_fields = *fields;
+  }
   return options;
 }
 
@@ -125,6 +137,13 @@ absl::StatusOr<Batch3dCommandOptions> ParseSpatialFlags(BatchFlags& flags) {
   options.chunk_size = *chunk;
   options.in_path = flags.in;
   options.out_path = flags.out;
+  if (flags.Given("--answer-fields")) {
+    const auto fields =
+        ParseAnswerFields("--answer-fields", flags.answer_fields,
+                          /*spatial=*/true);
+    if (!fields.ok()) return fields.status();
+    options.answer_fields = *fields;
+  }
   return options;
 }
 
@@ -172,6 +191,12 @@ Command AddBatchCommand(CLI::App& app) {
                    "Targets per SolveBatch call, >= 1, at most the server's "
                    "--max-batch (default 10000)")
       ->type_name("N");
+  batch
+      ->add_option("--answer-fields", flags->answer_fields,
+                   "Only these answer columns (besides x,y,outcome): "
+                   "angles, miss_distance, end, stretch_factor, "
+                   "soften_distance, outcome, elbow (--3d); default all")
+      ->type_name("NAME,...");
   flags->reach_shaping_options =
       AddReachShapingFlags(batch, &flags->reach_shaping, "radians");
   AddConnectionFlags(batch, &flags->connection);

@@ -17,7 +17,8 @@ constexpr char kLoadFooter[] =
 finishes, until --duration has passed or --max-calls calls have started,
 whichever comes first; calls in flight then finish (each within --timeout).
   --rpc solve   one unary Solve per call
-  --rpc batch   one unary SolveBatch of --batch-size targets per call
+  --rpc batch   one unary SolveBatch of --batch-size targets per call, asking
+                for the --answer-fields arrays only when given
   --rpc stream  one request/response round trip per call on the thread's own
                 SolveStream (the stream's deadline: the run's end + --timeout)
 Targets are a fixed spread over the disc of radius 1.25*(upper+lower) around
@@ -40,6 +41,8 @@ struct LoadFlags {
   std::string duration = "10s";
   std::string batch_size = "100";
   std::string max_calls = "0";
+  std::string answer_fields;
+  CLI::Option* answer_fields_option = nullptr;
 };
 
 absl::StatusOr<LoadCommandOptions> ParseLoadFlags(const LoadFlags& flags) {
@@ -66,6 +69,17 @@ absl::StatusOr<LoadCommandOptions> ParseLoadFlags(const LoadFlags& flags) {
       ParseInteger("--max-calls", flags.max_calls, 0, INT64_MAX);
   if (!max_calls.ok()) return max_calls.status();
   options.max_calls = *max_calls;
+  if (flags.answer_fields_option->count() > 0) {
+    if (options.rpc != LoadRpc::kBatch) {
+      return absl::InvalidArgumentError(
+          "--answer-fields: only with --rpc batch, got --rpc " +
+          LoadRpcName(options.rpc));
+    }
+    const auto fields = ParseAnswerFields(
+        "--answer-fields", flags.answer_fields, /*spatial=*/false);
+    if (!fields.ok()) return fields.status();
+    options.answer_fields = *fields;
+  }
   return options;
 }
 
@@ -96,6 +110,11 @@ Command AddLoadCommand(CLI::App& app) {
                    "Stop after this many calls in all; 0 = no limit "
                    "(default 0)")
       ->type_name("M");
+  flags->answer_fields_option =
+      load->add_option("--answer-fields", flags->answer_fields,
+                       "With --rpc batch: the answer arrays to ask for, as "
+                       "ik batch --answer-fields (default all)")
+          ->type_name("NAME,...");
   AddLimbFlags(load, &flags->limb, /*defaults=*/true);
   AddConnectionFlags(load, &flags->connection);
   load->footer(kLoadFooter);
