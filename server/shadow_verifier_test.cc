@@ -3,6 +3,7 @@
 #include "server/shadow_verifier.h"
 
 #include <cmath>
+#include <cstdint>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -233,6 +234,20 @@ TEST_F(ShadowVerifierTest, BatchIsSampledPerTarget) {
   verifier.MaybeVerifyBatch(request, response);
   verifier.Flush();
   EXPECT_EQ(verifier.failed(), 1u);
+  // An answer that was asked for less than a pose is not sampled.
+  const std::uint64_t passed = verifier.passed();
+  v1::SolveBatchRequest angles_only = request;
+  angles_only.clear_answer_fields();
+  angles_only.add_answer_fields(v1::BATCH_ANSWER_FIELD_ANGLES);
+  v1::SolveBatchResponse partial;
+  partial.mutable_outcome()->CopyFrom(response.outcome());
+  partial.mutable_shoulder_angle()->CopyFrom(response.shoulder_angle());
+  partial.mutable_elbow_angle()->CopyFrom(response.elbow_angle());
+  verifier.MaybeVerifyBatch(angles_only, partial);
+  verifier.Flush();
+  EXPECT_EQ(verifier.passed(), passed);
+  EXPECT_EQ(verifier.failed(), 1u);
+  EXPECT_EQ(verifier.dropped(), 0u);
 }
 
 TEST_F(ShadowVerifierTest, BatchOverflowingTheQueueCountsEveryDrop) {

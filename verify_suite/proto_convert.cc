@@ -159,6 +159,11 @@ v1::SolveBatchRequest ToBatchRequest(const Limb& limb, Bend bend,
   LimbToProto(limb, request.mutable_limb());
   request.set_bend(ToProto(bend));
   request.set_tolerance(tolerance);
+  for (const v1::BatchAnswerField field :
+       {v1::BATCH_ANSWER_FIELD_ANGLES, v1::BATCH_ANSWER_FIELD_END,
+        v1::BATCH_ANSWER_FIELD_MISS_DISTANCE}) {
+    request.add_answer_fields(field);
+  }
   request.mutable_target_x()->Reserve(static_cast<int>(targets.size()));
   request.mutable_target_y()->Reserve(static_cast<int>(targets.size()));
   for (const Vec2& t : targets) {

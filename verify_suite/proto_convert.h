@@ -32,7 +32,8 @@ Case CaseFromRequest(const v1::SolveRequest& request);
 Claim ClaimFromResponse(const v1::SolveResponse& response);
 
 // One SolveBatch request for `targets` on one limb, bend and tolerance (the
-// API fixes the batch reference direction at +x).
+// API fixes the batch reference direction at +x), asking (answer_fields) for
+// the arrays ClaimFromBatch reads: angles, end and miss distance.
 v1::SolveBatchRequest ToBatchRequest(const Limb& limb, Bend bend,
                                      double tolerance,
                                      std::span<const Vec2> targets);
