@@ -18,7 +18,9 @@ reads "-20,310" as a flag.
 `ik solve --json` does); `batch` prints the same CSV as `ik batch`: the
 header x,y,outcome,shoulder_angle,elbow_angle,miss_distance,end_x,end_y and
 one row per target, numbers printed so they read back exactly. Angles are
-radians; lengths and positions are limb units.
+radians; lengths and positions are limb units. `batch --answer-fields
+angles,outcome` asks SolveBatch for those arrays only (answer_fields) and
+prints x,y,outcome and their columns, as `ik batch --answer-fields` does.
 
 Without --stubs DIR the stubs are generated into a temporary directory at
 start; with it, DIR must hold ik/v1/ik_pb2.py and ik/v1/ik_pb2_grpc.py
@@ -108,14 +110,54 @@ def solve(pb, stub, args, timeout):
     return stub.Solve(request, timeout=timeout)
 
 
-def solve_batch(pb, stub, args, targets, timeout):
-    """One SolveBatch call for `targets` [(x, y), ...]; returns the response."""
+# The CSV columns after x,y,outcome, in `ik batch`'s order, by the
+# --answer-fields name that asks for them (this client sends no stretch or
+# soften, so their names add no column).
+BATCH_COLUMNS = (("angles", ("shoulder_angle", "elbow_angle")),
+                 ("miss_distance", ("miss_distance",)),
+                 ("end", ("end_x", "end_y")))
+ANSWER_FIELD_PREFIX = "BATCH_ANSWER_FIELD_"
+
+
+def parse_answer_fields(pb, text):
+    """--answer-fields "angles,outcome" as BatchAnswerField values; None
+    (every array) when not given. ValueError names the flag and the name."""
+    if text is None:
+        return None
+    names = [n.lower()[len(ANSWER_FIELD_PREFIX):]
+             for n in pb.BatchAnswerField.keys()
+             if n not in (ANSWER_FIELD_PREFIX + "UNSPECIFIED",
+                          ANSWER_FIELD_PREFIX + "ELBOW")]
+    fields = []
+    for word in text.split(","):
+        name = word.strip()
+        if name not in names:
+            raise ValueError(f"--answer-fields: expected a comma-separated "
+                             f"list of {', '.join(names)}, got {word!r}")
+        fields.append(pb.BatchAnswerField.Value(ANSWER_FIELD_PREFIX +
+                                                name.upper()))
+    return fields
+
+
+def batch_columns(pb, answer_fields):
+    """The column names after x,y,outcome for `answer_fields` (None = all)."""
+    asked = None if answer_fields is None else {
+        pb.BatchAnswerField.Name(f)[len(ANSWER_FIELD_PREFIX):].lower()
+        for f in answer_fields}
+    return [column for name, columns in BATCH_COLUMNS
+            if asked is None or name in asked for column in columns]
+
+
+def solve_batch(pb, stub, args, targets, timeout, answer_fields=None):
+    """One SolveBatch call for `targets` [(x, y), ...], asking for
+    `answer_fields` (None = every array); returns the response."""
     request = pb.SolveBatchRequest()
     fill_limb(pb, request.limb, args)
     request.bend = bend_value(pb, args.bend)
     request.tolerance = args.tolerance
     request.target_x.extend(x for x, _ in targets)
     request.target_y.extend(y for _, y in targets)
+    request.answer_fields.extend(answer_fields or [])
     return stub.SolveBatch(request, timeout=timeout)
 
 
@@ -134,16 +176,15 @@ def read_targets(stream):
     return targets
 
 
-def format_batch(pb, targets, response):
-    """The `ik batch` CSV for `targets` and their answers."""
+def format_batch(pb, targets, response, answer_fields=None):
+    """The `ik batch` CSV for `targets` and their answers: x,y,outcome and
+    the columns of `answer_fields` (None = all)."""
+    columns = batch_columns(pb, answer_fields)
     out = io.StringIO()
-    out.write("x,y,outcome,shoulder_angle,elbow_angle,miss_distance,"
-              "end_x,end_y\n")
+    out.write(",".join(["x", "y", "outcome"] + columns) + "\n")
     for i, (x, y) in enumerate(targets):
-        values = (x, y, pb.Outcome.Name(response.outcome[i]),
-                  response.shoulder_angle[i], response.elbow_angle[i],
-                  response.miss_distance[i], response.end_x[i],
-                  response.end_y[i])
+        values = [x, y, pb.Outcome.Name(response.outcome[i])]
+        values += [getattr(response, column)[i] for column in columns]
         out.write(",".join(v if isinstance(v, str) else repr(v)
                            for v in values) + "\n")
     return out.getvalue()
@@ -181,6 +222,10 @@ def main(argv=None):
             command.add_argument("--in", dest="input", required=True,
                                  metavar="FILE|-",
                                  help="CSV with the header x,y")
+            command.add_argument("--answer-fields", metavar="NAME,...",
+                                 help="only these answer arrays: angles, "
+                                      "end, miss_distance, outcome... "
+                                      "(default all)")
     args = parser.parse_args(argv)
 
     if args.generate_stubs:
@@ -209,14 +254,16 @@ def main(argv=None):
                         response, including_default_value_fields=True),
                         indent=2))
                 else:
+                    answer_fields = parse_answer_fields(pb, args.answer_fields)
                     if args.input == "-":
                         targets = read_targets(sys.stdin)
                     else:
                         with open(args.input, encoding="utf-8") as stream:
                             targets = read_targets(stream)
                     response = solve_batch(pb, stub, args, targets,
-                                           args.timeout)
-                    sys.stdout.write(format_batch(pb, targets, response))
+                                           args.timeout, answer_fields)
+                    sys.stdout.write(format_batch(pb, targets, response,
+                                                  answer_fields))
             except grpc.RpcError as error:
                 rpc = "Solve" if args.command == "solve" else "SolveBatch"
                 print(f"ik_client: {rpc} failed: {error.code().name}: "

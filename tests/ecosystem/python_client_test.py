@@ -102,6 +102,33 @@ class PythonClientTest(unittest.TestCase):
             self.assertEqual([float(v) for v in p[:2] + p[3:]],
                              [float(v) for v in c[:2] + c[3:]], (p, c))
 
+    def test_batch_answer_fields_match_the_cpp_client(self):
+        for fields in ("angles,outcome", "outcome", "end,miss_distance"):
+            with self.subTest(fields=fields):
+                python = self.python_client(
+                    "batch", *LIMB, "--in", "-", "--answer-fields", fields,
+                    input_text=BATCH_INPUT)
+                cpp = self.cpp_client(
+                    "batch", *LIMB, "--in", "-", "--out", "-",
+                    "--answer-fields", fields, input_text=BATCH_INPUT)
+                python_rows = list(csv.reader(io.StringIO(python)))
+                cpp_rows = list(csv.reader(io.StringIO(cpp)))
+                self.assertEqual(python_rows[0], cpp_rows[0])
+                self.assertLess(len(python_rows[0]), 8)
+                self.assertEqual(len(python_rows), len(cpp_rows))
+                for p, c in zip(python_rows[1:], cpp_rows[1:]):
+                    self.assertEqual(p[2], c[2])  # outcome
+                    self.assertEqual([float(v) for v in p[:2] + p[3:]],
+                                     [float(v) for v in c[:2] + c[3:]])
+        bad = ecoutil.run([sys.executable, CLIENT, "--server",
+                           self.ikd.grpc_address, "--stubs", self.stubs,
+                           "batch", *LIMB, "--in", "-", "--answer-fields",
+                           "angles,elbow"], input_text=BATCH_INPUT,
+                          timeout=60)
+        self.assertEqual(bad.returncode, 2, bad.stderr)
+        self.assertIn("--answer-fields", bad.stderr)
+        self.assertIn("'elbow'", bad.stderr)
+
     def test_python_client_reports_an_rpc_error(self):
         done = ecoutil.run([sys.executable, CLIENT, "--stubs", self.stubs,
                             "--server", self.ikd.grpc_address, "solve",
