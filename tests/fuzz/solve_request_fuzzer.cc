@@ -5,7 +5,9 @@
 // arithmetic.
 //
 // Input: byte 0 selects the method and, for a batch, the server's limit;
-// the rest is the serialized request.
+// the rest is the serialized request. A batch with answer_fields is also
+// solved without them: its asked arrays must equal that full answer's and
+// the others be empty; the full answer then meets every other check.
 //   byte0 & 1 == 0: SolveRequest.
 //   byte0 & 1 == 1: SolveBatchRequest with max_batch = byte0 >> 1, or
 //                   kMaxBatch when that is 0.
@@ -19,6 +21,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <initializer_list>
 #include <limits>
 #include <numbers>
@@ -454,6 +457,67 @@ void FuzzSolve(const v1::SolveRequest& request) {
   }
 }
 
+// docs/api.md: every answer_fields entry names an array of the planar
+// answer (not UNSPECIFIED, not ELBOW, no unknown value).
+bool IsValidAnswerFields(const v1::SolveBatchRequest& request) {
+  return std::all_of(request.answer_fields().begin(),
+                     request.answer_fields().end(), [](int field) {
+                       return v1::BatchAnswerField_IsValid(field) &&
+                              field != v1::BATCH_ANSWER_FIELD_UNSPECIFIED &&
+                              field != v1::BATCH_ANSWER_FIELD_ELBOW;
+                     });
+}
+
+// The promise of answer_fields: the outcome and every asked array equal the
+// full answer's bit for bit, every other array is empty.
+void CheckAskedArrays(const v1::SolveBatchRequest& request,
+                      const v1::SolveBatchResponse& part,
+                      const v1::SolveBatchResponse& full) {
+  const auto asked = [&request](v1::BatchAnswerField field) {
+    return std::find(request.answer_fields().begin(),
+                     request.answer_fields().end(),
+                     field) != request.answer_fields().end();
+  };
+  IK_FUZZ_CHECK(std::equal(part.outcome().begin(), part.outcome().end(),
+                           full.outcome().begin(), full.outcome().end()),
+                {"outcome_size", part.outcome_size()});
+  using Array = google::protobuf::RepeatedField<double>;
+  const std::pair<v1::BatchAnswerField,
+                  const Array* (*)(const v1::SolveBatchResponse&)>
+      arrays[] = {
+          {v1::BATCH_ANSWER_FIELD_ANGLES,
+           [](const v1::SolveBatchResponse& r) { return &r.shoulder_angle(); }},
+          {v1::BATCH_ANSWER_FIELD_ANGLES,
+           [](const v1::SolveBatchResponse& r) { return &r.elbow_angle(); }},
+          {v1::BATCH_ANSWER_FIELD_MISS_DISTANCE,
+           [](const v1::SolveBatchResponse& r) { return &r.miss_distance(); }},
+          {v1::BATCH_ANSWER_FIELD_END,
+           [](const v1::SolveBatchResponse& r) { return &r.end_x(); }},
+          {v1::BATCH_ANSWER_FIELD_END,
+           [](const v1::SolveBatchResponse& r) { return &r.end_y(); }},
+          {v1::BATCH_ANSWER_FIELD_STRETCH_FACTOR,
+           [](const v1::SolveBatchResponse& r) { return &r.stretch_factor(); }},
+          {v1::BATCH_ANSWER_FIELD_SOFTEN_DISTANCE,
+           [](const v1::SolveBatchResponse& r) {
+             return &r.soften_distance();
+           }},
+      };
+  for (const auto& [field, get] : arrays) {
+    const Array& got = *get(part);
+    const Array& all = *get(full);
+    if (!asked(field)) {
+      IK_FUZZ_CHECK(got.empty(), {"field", field}, {"size", got.size()});
+      continue;
+    }
+    // Bitwise: the same computation, so the same bits (NaN never appears).
+    IK_FUZZ_CHECK(got.size() == all.size() &&
+                      std::memcmp(got.data(), all.data(),
+                                  sizeof(double) * got.size()) == 0,
+                  {"field", field}, {"size", got.size()},
+                  {"full_size", all.size()});
+  }
+}
+
 void FuzzSolveBatch(const v1::SolveBatchRequest& request,
                     std::size_t max_batch) {
   v1::SolveBatchResponse response;
@@ -463,7 +527,8 @@ void FuzzSolveBatch(const v1::SolveBatchRequest& request,
   const int n = request.target_x_size();
   bool valid =
       IsValidCommon(request.limb(), request.bend(), request.tolerance()) &&
-      request.target_y_size() == n && IsValidShaping(request);
+      request.target_y_size() == n && IsValidShaping(request) &&
+      IsValidAnswerFields(request);
   const bool over_limit = static_cast<std::size_t>(n) > max_batch;
   for (int i = 0; valid && i < n; ++i) {
     valid = IsBounded(request.target_x(i)) && IsBounded(request.target_y(i));
@@ -482,6 +547,19 @@ void FuzzSolveBatch(const v1::SolveBatchRequest& request,
         status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED || !valid,
         {"code", status.error_code()}, {"n", n});
     return;
+  }
+  if (!request.answer_fields().empty()) {
+    // Checked against the full answer, which the checks below then judge.
+    v1::SolveBatchRequest full_request = request;
+    full_request.clear_answer_fields();
+    v1::SolveBatchResponse full;
+    server::OutcomeCounts full_counts{};
+    const grpc::Status full_status = server::HandleSolveBatch(
+        full_request, max_batch, [] { return false; }, &full, &full_counts);
+    IK_FUZZ_CHECK(full_status.ok(), {"full_code", full_status.error_code()});
+    IK_FUZZ_CHECK(full_counts == counts, {"n", n});
+    CheckAskedArrays(request, response, full);
+    response = std::move(full);
   }
   for (int size : {response.outcome_size(), response.shoulder_angle_size(),
                    response.elbow_angle_size(), response.miss_distance_size(),
