@@ -6,6 +6,7 @@
 // target itself).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -116,7 +117,11 @@ void BM_PlainLawOfCosines(benchmark::State& state) {
 }
 BENCHMARK(BM_PlainLawOfCosines);
 
-void BM_BatchKernel(benchmark::State& state) {
+// The batch kernel over 10,000 targets with instruction set range(0): the
+// full answer, or (angles_only) the outcome and angles only, with empty end
+// and miss spans as SolveBatch asks with answer_fields ANGLES, so the end
+// positions and miss distances are not computed.
+void RunBatchKernel(benchmark::State& state, bool angles_only) {
   const auto isa = static_cast<internal::Isa>(state.range(0));
   if (!internal::IsaSupported(isa)) {
     state.SkipWithError("instruction set not supported on this CPU");
@@ -127,10 +132,12 @@ void BM_BatchKernel(benchmark::State& state) {
   const Targets t = MakeTargets(n, false);
   std::vector<Outcome> outcome(n);
   std::vector<double> shoulder(n), elbow(n), miss(n), end_x(n), end_y(n);
+  const BatchOutput output =
+      angles_only ? BatchOutput{outcome, shoulder, elbow}
+                  : BatchOutput{outcome, shoulder, elbow, miss, end_x, end_y};
   double worst_reached_miss = 0;
   for (auto _ : state) {
-    internal::SolveBatchKernel(isa, kLimb, t.x, t.y, {},
-                               {outcome, shoulder, elbow, miss, end_x, end_y});
+    internal::SolveBatchKernel(isa, kLimb, t.x, t.y, {}, output);
     benchmark::ClobberMemory();
   }
   for (std::size_t i = 0; i < n; ++i) {
@@ -144,11 +151,17 @@ void BM_BatchKernel(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(n));
   state.counters["worst_miss"] = worst_reached_miss;
 }
-BENCHMARK(BM_BatchKernel)
-    ->ArgsProduct({{static_cast<int>(internal::Isa::kSse2),
-                    static_cast<int>(internal::Isa::kAvx2),
-                    static_cast<int>(internal::Isa::kAvx512)},
-                   {10000}});
+
+void BM_BatchKernel(benchmark::State& state) { RunBatchKernel(state, false); }
+void BM_BatchKernelAnglesOnly(benchmark::State& state) {
+  RunBatchKernel(state, true);
+}
+const std::vector<std::int64_t> kKernelIsas = {
+    static_cast<int>(internal::Isa::kSse2),
+    static_cast<int>(internal::Isa::kAvx2),
+    static_cast<int>(internal::Isa::kAvx512)};
+BENCHMARK(BM_BatchKernel)->ArgsProduct({kKernelIsas, {10000}});
+BENCHMARK(BM_BatchKernelAnglesOnly)->ArgsProduct({kKernelIsas, {10000}});
 
 #ifdef IK_HAVE_KDL
 // The same limb as a KDL chain: two revolute joints about z, links along x.

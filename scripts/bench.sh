@@ -120,12 +120,15 @@ done
 ok_after=$(metric 'ik_rpc_requests_total{code="ok",method="solve"}')
 H2_GRPC_ERRORS=$((PAIRS * H2_REQUESTS - (ok_after - ok_before)))
 
-echo "bench: SolveBatch of $BATCH_SIZE targets, ikd and the transport's limit" >&2
+echo "bench: SolveBatch of $BATCH_SIZE targets, ikd and the transport's limit," \
+  "then ikd's angles-only answer (answer_fields)" >&2
 for i in $(seq "$PAIRS"); do
   for name in ikd transport; do
     load "$name" "$OUT/batch.$name.$i.txt" --rpc batch \
       --batch-size "$BATCH_SIZE" --concurrency 2 --duration "${LOAD_SECONDS}s"
   done
+  load ikd "$OUT/batch.ikd_angles.$i.txt" --rpc batch --answer-fields angles \
+    --batch-size "$BATCH_SIZE" --concurrency 2 --duration "${LOAD_SECONDS}s"
 done
 
 echo "bench: SolveStream with 1 and 16 streams, ikd and bare" >&2
@@ -233,6 +236,11 @@ for k, isa in ((1, "AVX2"), (2, "AVX-512")):
     if all(values):
         single(f"batch kernel, one core, {isa}", "(report)",
                fmt(statistics.median(values), "M/s"), True)
+best_full = [max(rate(b, f"BM_BatchKernel/{k}/") for k in range(3)) for b in s]
+best_angles = [max(rate(b, f"BM_BatchKernelAnglesOnly/{k}/") for k in range(3))
+               for b in s]
+paired("batch kernel, one core (best ISA), angles only vs full", "(report)",
+       "M/s", best_angles, "full", best_full, lambda o, t: o / t, None)
 
 h2 = {n: [h2load(f"{out}/h2load.{n}.{i}.txt") for i in runs] for n in ("ikd", "bare", "sync")}
 paired(f"unary Solve, h2load -c16 -m16 -t1 ({h2_err} ikd gRPC errors)",
@@ -248,11 +256,16 @@ for q, goal, ok in (("p50", "<= 1.1x bare", lambda r: r <= 1.1),
            [x[q] for x in lat["ikd"]], "bare", [x[q] for x in lat["bare"]],
            lambda o, t: o / max(t, 1), ok)
 
-batch = {n: [load(f"{out}/batch.{n}.{i}.txt") for i in runs] for n in ("ikd", "transport")}
+batch = {n: [load(f"{out}/batch.{n}.{i}.txt") for i in runs]
+         for n in ("ikd", "transport", "ikd_angles")}
 paired("SolveBatch 10k targets, ik load -c2, targets/s", ">= 0.8 of transport",
        "M/s", [x["targets"] for x in batch["ikd"]], "precomputed",
        [x["targets"] for x in batch["transport"]], lambda o, t: o / t,
        lambda r: r >= 0.8)
+paired("SolveBatch 10k targets, angles only (answer_fields), targets/s",
+       "(report)", "M/s", [x["targets"] for x in batch["ikd_angles"]],
+       "full answer", [x["targets"] for x in batch["ikd"]],
+       lambda o, t: o / t, None)
 for streams in (1, 16):
     st = {n: [load(f"{out}/stream{streams}.{n}.{i}.txt") for i in runs] for n in ("ikd", "bare")}
     paired(f"SolveStream, {streams} stream(s), answers/s", ">= 0.9 of bare",

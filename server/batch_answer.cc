@@ -24,15 +24,22 @@ grpc::Status SolveInChunks(
   return grpc::Status::OK;
 }
 
-void StoreOutcomes(std::span<const Outcome> outcomes,
-                   google::protobuf::RepeatedField<int>* outcome_field,
-                   OutcomeCounts* counts) {
+grpc::Status FinishBatch(const grpc::Status& solved,
+                         std::span<const Outcome> outcomes,
+                         google::protobuf::Message* response,
+                         google::protobuf::RepeatedField<int>* outcome_field,
+                         OutcomeCounts* counts) {
+  if (!solved.ok()) {
+    response->Clear();
+    return solved;
+  }
   outcome_field->Resize(static_cast<int>(outcomes.size()),
                         v1::OUTCOME_UNSPECIFIED);
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     outcome_field->Set(static_cast<int>(i), ToProto(outcomes[i]));
     ++(*counts)[static_cast<std::size_t>(outcomes[i])];
   }
+  return grpc::Status::OK;
 }
 
 }  // namespace ik::server

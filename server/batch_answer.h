@@ -1,6 +1,7 @@
 // What the planar and spatial batch handlers share: the chunked solve loop
 // that polls for cancellation, the chunks of the outputs a request asked for
-// (proto/batch_answer_fields.h), and the outcome array with its counts.
+// (proto/batch_answer_fields.h), and the outcome array with its counts or
+// the empty answer of a failed batch.
 #ifndef IK_SERVER_BATCH_ANSWER_H_
 #define IK_SERVER_BATCH_ANSWER_H_
 
@@ -10,6 +11,7 @@
 #include <functional>
 #include <span>
 
+#include "google/protobuf/message.h"
 #include "google/protobuf/repeated_field.h"
 #include "grpcpp/support/status.h"
 #include "ik/types.h"
@@ -40,11 +42,15 @@ inline std::span<double> ChunkOf(std::span<double> values, std::size_t begin,
   return values.empty() ? values : values.subspan(begin, size);
 }
 
-// Writes `outcomes` as the answer's outcome array (ik.v1.Outcome values) and
-// adds each to `counts`.
-void StoreOutcomes(std::span<const Outcome> outcomes,
-                   google::protobuf::RepeatedField<int>* outcome_field,
-                   OutcomeCounts* counts);
+// The end of a batch handler: when `solved` is OK, writes `outcomes` as the
+// answer's outcome array (ik.v1.Outcome values), adds each to `counts` and
+// returns OK; otherwise clears `response` (a failed batch answers nothing)
+// and returns `solved`.
+grpc::Status FinishBatch(const grpc::Status& solved,
+                         std::span<const Outcome> outcomes,
+                         google::protobuf::Message* response,
+                         google::protobuf::RepeatedField<int>* outcome_field,
+                         OutcomeCounts* counts);
 
 }  // namespace ik::server
 

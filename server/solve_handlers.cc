@@ -62,12 +62,8 @@ grpc::Status HandleSolveBatch(const v1::SolveBatchRequest& request,
                            ChunkOf(output.stretch_factor, begin, size),
                            ChunkOf(output.soften_distance, begin, size)});
       });
-  if (!status.ok()) {
-    response->Clear();
-    return status;
-  }
-  StoreOutcomes(outcomes, response->mutable_outcome(), counts);
-  return grpc::Status::OK;
+  return FinishBatch(status, outcomes, response, response->mutable_outcome(),
+                     counts);
 }
 
 }  // namespace ik::server

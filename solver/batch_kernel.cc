@@ -86,7 +86,8 @@ inline double Wrap(double angle_rad) {
 }
 
 // Targets per pass of the kernel: the loops below share scratch arrays this
-// long, which stay in L1 (9 arrays x 8 bytes x 256 = 18 KiB).
+// long, which stay in L1 (9 arrays x 8 bytes x 256 = 18 KiB; the 5 spare
+// outputs are touched only when one output of a wanted part is not asked).
 constexpr std::size_t kChunk = 256;
 
 // The outcome table for an unscaled distance; first matching row wins.
