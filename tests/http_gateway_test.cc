@@ -10,7 +10,6 @@
 #include <cmath>
 #include <fstream>
 #include <future>
-#include <limits>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -26,6 +25,7 @@
 #include "ik/v1/ik.grpc.pb.h"
 #include "nlohmann/json.hpp"
 #include "server/ikd_server.h"
+#include "tests/bad_input_cases.h"
 #include "tests/process_util.h"
 
 namespace ik::server {
@@ -34,8 +34,6 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr char kPromtool[] = "/usr/bin/promtool";
 
 std::string ToJson(const google::protobuf::Message& message) {
@@ -200,6 +198,43 @@ class HttpGatewayTest : public ::testing::Test {
     EXPECT_EQ(error.message, grpc_status.error_message());
   }
 
+  // Each row of a bad-input table: INVALID_ARGUMENT with the row's message
+  // from the gRPC `method`, and the same error as HTTP 400 from POST `path`.
+  template <typename Request, typename Response>
+  void ExpectBadInputRows(
+      const std::vector<testing::BadInputCase<Request>>& cases,
+      const std::string& path,
+      grpc::Status (v1::IkService::Stub::*method)(grpc::ClientContext*,
+                                                  const Request&, Response*)) {
+    for (const testing::BadInputCase<Request>& c : cases) {
+      SCOPED_TRACE(c.name);
+      Response response;
+      const grpc::Status grpc_status =
+          (stub_.get()->*method)(Context().get(), c.request, &response);
+      EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+      EXPECT_EQ(grpc_status.error_message(), c.message);
+      ExpectSameError(Post(path, ToJson(c.request)), grpc_status, 400);
+    }
+  }
+
+  // A body of `limit_bytes` + 1 to `path` is refused before it is parsed:
+  // 413 naming the limit and the --max-batch it follows from. One of exactly
+  // `limit_bytes` is parsed (and, all blanks, is no JSON: 400).
+  void ExpectBodyLimit(const std::string& path, std::size_t limit_bytes,
+                       int max_batch) {
+    const std::string huge(limit_bytes + 1, ' ');
+    const testing::HttpResponse http = Post(path, huge);
+    EXPECT_EQ(http.status, 413);
+    const ErrorBody error = ParseError(http.body);
+    EXPECT_EQ(error.code, "RESOURCE_EXHAUSTED");
+    EXPECT_EQ(error.message, "request body of " + std::to_string(huge.size()) +
+                                 " bytes exceeds the limit of " +
+                                 std::to_string(limit_bytes) +
+                                 " bytes (set by the server's --max-batch of " +
+                                 std::to_string(max_batch) + ")");
+    EXPECT_EQ(Post(path, std::string(limit_bytes, ' ')).status, 400);
+  }
+
   std::unique_ptr<IkdServer> server_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::IkService::Stub> stub_;
@@ -266,92 +301,17 @@ TEST_F(HttpGatewayTest, BatchJsonEqualsTheGrpcAnswer) {
   }
 }
 
-// Every bad-input row of the API (docs/api.md, bad input): the same code
-// and message over HTTP as over gRPC, with the code's HTTP status.
+// Every bad-input row of the API (tests/bad_input_cases.h, docs/api.md): the
+// same code and message over HTTP as over gRPC, with the code's HTTP status.
+// NaN and infinities travel as the JSON strings "NaN", "-Infinity".
 TEST_F(HttpGatewayTest, BadSolveInputGetsTheGrpcCodeAndMessage) {
-  struct Case {
-    void (*mutate)(v1::SolveRequest*);
-    std::string message;
-  };
-  const Case cases[] = {
-      {[](v1::SolveRequest* r) { r->mutable_limb()->set_upper_length(-1); },
-       "limb.upper_length must be finite and > 0 (at most 1e+300), got -1"},
-      {[](v1::SolveRequest* r) { r->mutable_limb()->set_lower_length(0); },
-       "limb.lower_length must be finite and > 0 (at most 1e+300), got 0"},
-      {[](v1::SolveRequest* r) { r->mutable_target()->set_y(kNaN); },
-       "target.y must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::SolveRequest* r) {
-         r->mutable_limb()->mutable_root()->set_x(-kInf);
-       },
-       "limb.root.x must be finite with magnitude <= 1e+300, got -inf"},
-      {[](v1::SolveRequest* r) { r->set_tolerance(-1e-3); },
-       "tolerance must be finite and >= 0 (0 = default, at most 1e+300), got "
-       "-0.001"},
-      {[](v1::SolveRequest* r) { r->set_bend(static_cast<v1::Bend>(7)); },
-       "bend must be BEND_UNSPECIFIED, BEND_POSITIVE or BEND_NEGATIVE, got 7"},
-      {[](v1::SolveRequest* r) {
-         r->mutable_limits()->set_shoulder_min(1);
-         r->mutable_limits()->set_shoulder_max(0.5);
-       },
-       "limits.shoulder_min must be <= limits.shoulder_max, got 1 > 0.5"},
-      {[](v1::SolveRequest* r) {
-         r->mutable_limits()->set_elbow_min(0.25);
-         r->mutable_limits()->set_elbow_max(-0.25);
-       },
-       "limits.elbow_min must be <= limits.elbow_max, got 0.25 > -0.25"},
-      {[](v1::SolveRequest* r) {
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(0.5);
-       },
-       "stretch.max_ratio must be finite and >= 1, got 0.5"},
-      {[](v1::SolveRequest* r) { r->set_soften(1.5); },
-       "soften must be in [0, 1], got 1.5"},
-      {[](v1::SolveRequest* r) { r->set_soften(kNaN); },
-       "soften must be in [0, 1], got nan"},
-      {[](v1::SolveRequest* r) {
-         r->mutable_limits()->set_shoulder_min(-1);
-         r->mutable_limits()->set_shoulder_max(1);
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(2);
-       },
-       "limits cannot be combined with stretch, got stretch.enabled true"},
-      {[](v1::SolveRequest* r) {
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(2);
-         r->set_soften(0.2);
-       },
-       "stretch cannot be combined with soften, got soften 0.2"},
-  };
-  for (const Case& c : cases) {
-    v1::SolveRequest request = MakeRequest(100, 50);
-    c.mutate(&request);
-    v1::SolveResponse response;
-    const grpc::Status grpc_status =
-        stub_->Solve(Context().get(), request, &response);
-    EXPECT_EQ(grpc_status.error_message(), c.message);
-    // NaN and infinities travel as the JSON strings "NaN", "-Infinity".
-    const testing::HttpResponse http = Post("/v1/solve", ToJson(request));
-    ExpectSameError(http, grpc_status, 400);
-  }
+  ExpectBadInputRows(testing::BadSolveCases(), "/v1/solve",
+                     &v1::IkService::Stub::Solve);
 }
 
 TEST_F(HttpGatewayTest, BadBatchInputGetsTheGrpcCodeAndMessage) {
-  v1::SolveBatchRequest infinite = MakeBatch(10);
-  infinite.set_target_x(7, kInf);
-  v1::SolveBatchRequest unequal = MakeBatch(10);
-  unequal.add_target_y(3);
-  const std::pair<v1::SolveBatchRequest, std::string> cases[] = {
-      {infinite,
-       "target_x[7] must be finite with magnitude <= 1e+300, got inf"},
-      {unequal, "target_x and target_y must have equal lengths, got 10 and 11"},
-  };
-  for (const auto& [batch, message] : cases) {
-    v1::SolveBatchResponse response;
-    const grpc::Status grpc_status =
-        stub_->SolveBatch(Context().get(), batch, &response);
-    EXPECT_EQ(grpc_status.error_message(), message);
-    ExpectSameError(Post("/v1/solve:batch", ToJson(batch)), grpc_status, 400);
-  }
+  ExpectBadInputRows(testing::BadSolveBatchCases(), "/v1/solve:batch",
+                     &v1::IkService::Stub::SolveBatch);
 }
 
 TEST_F(HttpGatewayTest, BatchOverTheLimitIs413) {
@@ -366,19 +326,7 @@ TEST_F(HttpGatewayTest, BatchOverTheLimitIs413) {
   ExpectSameError(Post("/v1/solve:batch", ToJson(MakeBatch(101))), grpc_status,
                   413);
   // A body over MaxHttpBodyBytes(100) is refused before it is parsed.
-  const std::string huge(MaxHttpBodyBytes(100) + 1, ' ');
-  const testing::HttpResponse http = Post("/v1/solve", huge);
-  EXPECT_EQ(http.status, 413);
-  const ErrorBody error = ParseError(http.body);
-  EXPECT_EQ(error.code, "RESOURCE_EXHAUSTED");
-  EXPECT_EQ(error.message,
-            "request body of " + std::to_string(huge.size()) +
-                " bytes exceeds the limit of " +
-                std::to_string(MaxHttpBodyBytes(100)) +
-                " bytes (set by the server's --max-batch of 100)");
-  // At the limit, it is parsed (and this one is not JSON).
-  EXPECT_EQ(Post("/v1/solve", std::string(MaxHttpBodyBytes(100), ' ')).status,
-            400);
+  ExpectBodyLimit("/v1/solve", MaxHttpBodyBytes(100), 100);
   EXPECT_EQ(Post("/v1/solve:batch", ToJson(MakeBatch(100))).status, 200);
 }
 
@@ -446,83 +394,13 @@ TEST_F(HttpGatewayTest, Solve3BatchJsonEqualsTheGrpcAnswer) {
 }
 
 TEST_F(HttpGatewayTest, BadSolve3InputGetsTheGrpcCodeAndMessage) {
-  struct Case {
-    void (*mutate)(v1::Solve3Request*);
-    std::string message;
-  };
-  const Case cases[] = {
-      {[](v1::Solve3Request* r) { r->mutable_pole()->set_x(kNaN); },
-       "pole.x must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3Request* r) { r->mutable_target()->set_z(-kInf); },
-       "target.z must be finite with magnitude <= 1e+300, got -inf"},
-      {[](v1::Solve3Request* r) { r->mutable_limb()->set_upper_length(-1); },
-       "limb.upper_length must be finite and > 0 (at most 1e+300), got -1"},
-      {[](v1::Solve3Request* r) { r->mutable_limb()->set_lower_length(0); },
-       "limb.lower_length must be finite and > 0 (at most 1e+300), got 0"},
-      {[](v1::Solve3Request* r) { r->set_tolerance(-1e-3); },
-       "tolerance must be finite and >= 0 (0 = default, at most 1e+300), got "
-       "-0.001"},
-      {[](v1::Solve3Request* r) {
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(0.5);
-       },
-       "stretch.max_ratio must be finite and >= 1, got 0.5"},
-      {[](v1::Solve3Request* r) { r->set_soften(1.5); },
-       "soften must be in [0, 1], got 1.5"},
-      {[](v1::Solve3Request* r) { r->set_soften(kNaN); },
-       "soften must be in [0, 1], got nan"},
-      {[](v1::Solve3Request* r) {
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(2);
-         r->set_soften(0.5);
-       },
-       "stretch cannot be combined with soften, got soften 0.5"},
-  };
-  for (const Case& c : cases) {
-    v1::Solve3Request request = MakeRequest3d(100, 50, 20);
-    c.mutate(&request);
-    v1::Solve3Response response;
-    const grpc::Status grpc_status =
-        stub_->Solve3(Context().get(), request, &response);
-    EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-    EXPECT_EQ(grpc_status.error_message(), c.message);
-    ExpectSameError(Post("/v1/solve3", ToJson(request)), grpc_status, 400);
-  }
+  ExpectBadInputRows(testing::BadSolve3Cases(), "/v1/solve3",
+                     &v1::IkService::Stub::Solve3);
 }
 
 TEST_F(HttpGatewayTest, BadSolve3BatchInputGetsTheGrpcCodeAndMessage) {
-  struct Case {
-    void (*mutate)(v1::Solve3BatchRequest*);
-    std::string message;
-  };
-  const Case cases[] = {
-      {[](v1::Solve3BatchRequest* b) { b->set_target_z(7, kNaN); },
-       "target_z[7] must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3BatchRequest* b) { b->set_pole_y(9, kNaN); },
-       "pole_y[9] must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3BatchRequest* b) { b->add_target_y(3); },
-       "target_x, target_y and target_z must have equal lengths, got 10, 11 "
-       "and 10"},
-      {[](v1::Solve3BatchRequest* b) { b->mutable_pole_z()->RemoveLast(); },
-       "pole_x, pole_y and pole_z must be empty or as long as target_x (10), "
-       "got 10, 10 and 9"},
-      {[](v1::Solve3BatchRequest* b) {
-         b->mutable_limb()->set_upper_length(-2);
-       },
-       "limb.upper_length must be finite and > 0 (at most 1e+300), got -2"},
-      {[](v1::Solve3BatchRequest* b) { b->set_soften(1.5); },
-       "soften must be in [0, 1], got 1.5"},
-  };
-  for (const Case& c : cases) {
-    v1::Solve3BatchRequest batch = MakeBatch3d(10, true);
-    c.mutate(&batch);
-    v1::Solve3BatchResponse response;
-    const grpc::Status grpc_status =
-        stub_->Solve3Batch(Context().get(), batch, &response);
-    EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-    EXPECT_EQ(grpc_status.error_message(), c.message);
-    ExpectSameError(Post("/v1/solve3:batch", ToJson(batch)), grpc_status, 400);
-  }
+  ExpectBadInputRows(testing::BadSolve3BatchCases(), "/v1/solve3:batch",
+                     &v1::IkService::Stub::Solve3Batch);
 }
 
 TEST_F(HttpGatewayTest, Solve3BatchOverTheLimitIs413) {
@@ -548,20 +426,10 @@ TEST_F(HttpGatewayTest, Solve3BatchOverTheLimitIs413) {
   EXPECT_GT(full_json.size(), MaxHttpBodyBytes(100) - 64 * 1024);
   EXPECT_LE(full_json.size(), MaxHttp3dBodyBytes(100));
   EXPECT_EQ(Post("/v1/solve3:batch", full_json).status, 200);
-  // ... and a body over MaxHttp3dBodyBytes(100) is refused unparsed.
-  const std::string huge(MaxHttp3dBodyBytes(100) + 1, ' ');
-  const testing::HttpResponse http = Post("/v1/solve3:batch", huge);
-  EXPECT_EQ(http.status, 413);
-  const ErrorBody error = ParseError(http.body);
-  EXPECT_EQ(error.code, "RESOURCE_EXHAUSTED");
-  EXPECT_EQ(error.message,
-            "request body of " + std::to_string(huge.size()) +
-                " bytes exceeds the limit of " +
-                std::to_string(MaxHttp3dBodyBytes(100)) +
-                " bytes (set by the server's --max-batch of 100)");
-  EXPECT_EQ(
-      Post("/v1/solve3", std::string(MaxHttp3dBodyBytes(100), ' ')).status,
-      400);
+  // ... and a body over MaxHttp3dBodyBytes(100) is refused unparsed, on
+  // both spatial paths.
+  ExpectBodyLimit("/v1/solve3:batch", MaxHttp3dBodyBytes(100), 100);
+  ExpectBodyLimit("/v1/solve3", MaxHttp3dBodyBytes(100), 100);
 }
 
 TEST_F(HttpGatewayTest, BadJsonIs400NamingTheParseError) {
@@ -756,53 +624,29 @@ TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   const testing::Samples samples =
       testing::ScrapeMetrics(server_->metrics_address(), &status);
   ASSERT_EQ(status, 200);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples, R"(ik_rpc_requests_total{code="ok",method="http_solve"})"),
-      3);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples,
-          R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve"})"),
-      1);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples,
-          R"(ik_rpc_requests_total{code="ok",method="http_solve_batch"})"),
-      1);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples, R"(ik_rpc_duration_seconds_count{method="http_solve"})"),
-      4);
-  EXPECT_EQ(
-      testing::SampleValue(samples, R"(ik_rpc_in_flight{method="http_solve"})"),
-      0);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples, R"(ik_rpc_requests_total{code="ok",method="http_solve3"})"),
-      2);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples,
-          R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve3"})"),
-      1);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples,
-          R"(ik_rpc_requests_total{code="ok",method="http_solve3_batch"})"),
-      1);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples,
-          R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve3_batch"})"),
-      1);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples, R"(ik_rpc_duration_seconds_count{method="http_solve3"})"),
-      3);
-  EXPECT_EQ(testing::SampleValue(
-                samples, R"(ik_rpc_in_flight{method="http_solve3_batch"})"),
-            0);
+  // Each call is counted under its http_* method, gRPC's own are untouched.
+  const std::pair<std::string, double> expected_samples[] = {
+      {R"(ik_rpc_requests_total{code="ok",method="http_solve"})", 3},
+      {R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve"})",
+       1},
+      {R"(ik_rpc_requests_total{code="ok",method="http_solve_batch"})", 1},
+      {R"(ik_rpc_duration_seconds_count{method="http_solve"})", 4},
+      {R"(ik_rpc_in_flight{method="http_solve"})", 0},
+      {R"(ik_rpc_requests_total{code="ok",method="http_solve3"})", 2},
+      {R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve3"})",
+       1},
+      {R"(ik_rpc_requests_total{code="ok",method="http_solve3_batch"})", 1},
+      {R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve3_batch"})",
+       1},
+      {R"(ik_rpc_duration_seconds_count{method="http_solve3"})", 3},
+      {R"(ik_rpc_in_flight{method="http_solve3_batch"})", 0},
+      {R"(ik_rpc_requests_total{code="ok",method="solve"})", 0},
+      {R"(ik_rpc_requests_total{code="ok",method="solve3"})", 0},
+      {R"(ik_rpc_requests_total{code="ok",method="solve3_batch"})", 0},
+  };
+  for (const auto& [series, value] : expected_samples) {
+    EXPECT_EQ(testing::SampleValue(samples, series), value) << series;
+  }
   // Targets solved: 3 + 5 planar, 2 + 7 spatial.
   double solves = 0;
   for (const char* outcome : {"reached", "reached_singular", "too_far",
@@ -813,15 +657,6 @@ TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   EXPECT_EQ(solves, 17);
   EXPECT_EQ(testing::SampleValue(samples, "ik_batch_targets_count"), 2);
   EXPECT_EQ(testing::SampleValue(samples, "ik_batch_targets_sum"), 12);
-  // gRPC's own counters are untouched.
-  for (const char* method : {"solve", "solve3", "solve3_batch"}) {
-    EXPECT_EQ(testing::SampleValue(
-                  samples,
-                  std::string(R"(ik_rpc_requests_total{code="ok",method=")") +
-                      method + "\"}"),
-              0)
-        << method;
-  }
   const std::string body =
       testing::HttpGet(server_->metrics_address(), "/metrics", &status);
   const auto lint = testing::RunProcess({kPromtool, "check", "metrics"}, body);

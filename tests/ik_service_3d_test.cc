@@ -13,6 +13,7 @@
 #include "ik/two_bone_3d.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/ikd_server.h"
+#include "tests/bad_input_cases.h"
 #include "tests/in_process_service.h"
 
 namespace ik::server {
@@ -250,60 +251,13 @@ TEST_F(IkService3dTest, BadStreamMessageEndsStreamNamingItsIndex) {
   EXPECT_TRUE(Solve3(MakeRequest({100, 100, 0}, {0, 0, 1}), &after).ok());
 }
 
+// The API's bad-input rows (tests/bad_input_cases.h), over gRPC.
 TEST_F(IkService3dTest, BadSolve3FieldsAreInvalidArgument) {
-  struct Case {
-    void (*mutate)(v1::Solve3Request*);
-    std::string message;
-  };
-  const Case cases[] = {
-      {[](v1::Solve3Request* r) { r->mutable_pole()->set_x(kNaN); },
-       "pole.x must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3Request* r) { r->mutable_target()->set_z(kNaN); },
-       "target.z must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3Request* r) { r->mutable_target()->set_y(2e300); },
-       "target.y must be finite with magnitude <= 1e+300, got 2e+300"},
-      {[](v1::Solve3Request* r) {
-         r->mutable_limb()->mutable_root()->set_z(
-             -std::numeric_limits<double>::infinity());
-       },
-       "limb.root.z must be finite with magnitude <= 1e+300, got -inf"},
-      {[](v1::Solve3Request* r) { r->mutable_limb()->set_upper_length(-1); },
-       "limb.upper_length must be finite and > 0 (at most 1e+300), got -1"},
-      {[](v1::Solve3Request* r) { r->mutable_limb()->set_lower_length(0); },
-       "limb.lower_length must be finite and > 0 (at most 1e+300), got 0"},
-      {[](v1::Solve3Request* r) { r->set_tolerance(-1e-3); },
-       "tolerance must be finite and >= 0 (0 = default, at most 1e+300), got "
-       "-0.001"},
-      {[](v1::Solve3Request* r) {
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(0.5);
-       },
-       "stretch.max_ratio must be finite and >= 1, got 0.5"},
-      {[](v1::Solve3Request* r) {
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(kNaN);
-       },
-       "stretch.max_ratio must be finite and >= 1, got nan"},
-      {[](v1::Solve3Request* r) { r->set_soften(1.5); },
-       "soften must be in [0, 1], got 1.5"},
-      {[](v1::Solve3Request* r) { r->set_soften(-0.25); },
-       "soften must be in [0, 1], got -0.25"},
-      {[](v1::Solve3Request* r) { r->set_soften(kNaN); },
-       "soften must be in [0, 1], got nan"},
-      {[](v1::Solve3Request* r) {
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(2);
-         r->set_soften(0.5);
-       },
-       "stretch cannot be combined with soften, got soften 0.5"},
-  };
-  for (const Case& c : cases) {
-    v1::Solve3Request request = MakeRequest({1, 1, 1}, {0, 0, 5});
-    c.mutate(&request);
+  for (const auto& c : testing::BadSolve3Cases()) {
+    SCOPED_TRACE(c.name);
     v1::Solve3Response response;
-    const grpc::Status status = Solve3(request, &response);
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
-        << c.message;
+    const grpc::Status status = Solve3(c.request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
     EXPECT_EQ(status.error_message(), c.message);
   }
   // A disabled Stretch is ignored, whatever its max_ratio.
@@ -314,56 +268,12 @@ TEST_F(IkService3dTest, BadSolve3FieldsAreInvalidArgument) {
 }
 
 TEST_F(IkService3dTest, BadBatchFieldsNameTheIndex) {
-  struct Case {
-    void (*mutate)(v1::Solve3BatchRequest*);
-    std::string message;
-  };
-  const Case cases[] = {
-      {[](v1::Solve3BatchRequest* b) { b->set_target_z(7, kNaN); },
-       "target_z[7] must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3BatchRequest* b) {
-         b->set_target_x(3, std::numeric_limits<double>::infinity());
-       },
-       "target_x[3] must be finite with magnitude <= 1e+300, got inf"},
-      {[](v1::Solve3BatchRequest* b) { b->set_pole_y(9, kNaN); },
-       "pole_y[9] must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3BatchRequest* b) { b->mutable_pole()->set_x(kNaN); },
-       "pole.x must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3BatchRequest* b) { b->add_target_y(3); },
-       "target_x, target_y and target_z must have equal lengths, got 10, 11 "
-       "and 10"},
-      {[](v1::Solve3BatchRequest* b) { b->mutable_target_z()->RemoveLast(); },
-       "target_x, target_y and target_z must have equal lengths, got 10, 10 "
-       "and 9"},
-      {[](v1::Solve3BatchRequest* b) { b->mutable_pole_z()->RemoveLast(); },
-       "pole_x, pole_y and pole_z must be empty or as long as target_x (10), "
-       "got 10, 10 and 9"},
-      {[](v1::Solve3BatchRequest* b) {
-         b->clear_pole_x();
-         b->clear_pole_y();
-       },
-       "pole_x, pole_y and pole_z must be empty or as long as target_x (10), "
-       "got 0, 0 and 10"},
-      {[](v1::Solve3BatchRequest* b) {
-         b->mutable_limb()->set_upper_length(-2);
-       },
-       "limb.upper_length must be finite and > 0 (at most 1e+300), got -2"},
-      {[](v1::Solve3BatchRequest* b) {
-         b->mutable_stretch()->set_enabled(true);
-         b->mutable_stretch()->set_max_ratio(0.99);
-       },
-       "stretch.max_ratio must be finite and >= 1, got 0.99"},
-      {[](v1::Solve3BatchRequest* b) { b->set_soften(2); },
-       "soften must be in [0, 1], got 2"},
-  };
-  for (const Case& c : cases) {
-    v1::Solve3BatchRequest batch = MakeBatch(10, true);
-    c.mutate(&batch);
+  for (const auto& c : testing::BadSolve3BatchCases()) {
+    SCOPED_TRACE(c.name);
     v1::Solve3BatchResponse response;
     const grpc::Status status =
-        stub_->Solve3Batch(Context().get(), batch, &response);
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
-        << c.message;
+        stub_->Solve3Batch(Context().get(), c.request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
     EXPECT_EQ(status.error_message(), c.message);
   }
 }

@@ -4,7 +4,6 @@
 #include "server/ik_service.h"
 
 #include <cmath>
-#include <limits>
 #include <memory>
 #include <set>
 #include <string>
@@ -19,14 +18,13 @@
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/ikd_server.h"
 #include "server/proto_convert.h"
+#include "tests/bad_input_cases.h"
 #include "tests/in_process_service.h"
 
 namespace ik::server {
 namespace {
 
 using ::testing::HasSubstr;
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 class IkServiceTest : public testing::InProcessServiceTest {
  protected:
@@ -215,44 +213,26 @@ TEST_F(IkServiceTest, BadStreamMessageEndsStreamNamingItsIndex) {
   EXPECT_TRUE(Solve(MakeRequest(100, 100, v1::BEND_POSITIVE), &after).ok());
 }
 
+// The API's bad-input rows (tests/bad_input_cases.h), over gRPC.
 TEST_F(IkServiceTest, BadSolveFieldsAreInvalidArgument) {
-  struct Case {
-    void (*mutate)(v1::SolveRequest*);
-    std::string message;
-  };
-  const Case cases[] = {
-      {[](v1::SolveRequest* r) { r->mutable_limb()->set_upper_length(-1); },
-       "limb.upper_length must be finite and > 0 (at most 1e+300), got -1"},
-      {[](v1::SolveRequest* r) { r->mutable_target()->set_y(kNaN); },
-       "target.y must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::SolveRequest* r) { r->set_tolerance(-1e-3); },
-       "tolerance must be finite and >= 0 (0 = default, at most 1e+300), got "
-       "-0.001"},
-  };
-  for (const Case& c : cases) {
-    v1::SolveRequest request = MakeRequest(1, 1, v1::BEND_POSITIVE);
-    c.mutate(&request);
+  for (const auto& c : testing::BadSolveCases()) {
+    SCOPED_TRACE(c.name);
     v1::SolveResponse response;
-    const grpc::Status status = Solve(request, &response);
+    const grpc::Status status = Solve(c.request, &response);
     EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
     EXPECT_EQ(status.error_message(), c.message);
   }
 }
 
 TEST_F(IkServiceTest, BadBatchFieldsNameTheIndex) {
-  v1::SolveBatchRequest batch = MakeBatch(10, v1::BEND_POSITIVE);
-  batch.set_target_x(7, std::numeric_limits<double>::infinity());
-  v1::SolveBatchResponse response;
-  grpc::Status status = stub_->SolveBatch(Context().get(), batch, &response);
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_EQ(status.error_message(),
-            "target_x[7] must be finite with magnitude <= 1e+300, got inf");
-  batch = MakeBatch(10, v1::BEND_POSITIVE);
-  batch.add_target_y(3);
-  status = stub_->SolveBatch(Context().get(), batch, &response);
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_THAT(status.error_message(),
-              HasSubstr("equal lengths, got 10 and 11"));
+  for (const auto& c : testing::BadSolveBatchCases()) {
+    SCOPED_TRACE(c.name);
+    v1::SolveBatchResponse response;
+    const grpc::Status status =
+        stub_->SolveBatch(Context().get(), c.request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(status.error_message(), c.message);
+  }
 }
 
 TEST_F(IkServiceTest, OverLimitBatchIsResourceExhausted) {
