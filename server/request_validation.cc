@@ -65,6 +65,16 @@ Check CheckTolerance(double value) {
   return Violation{"tolerance", "", kToleranceRule, value};
 }
 
+// A batch of `count` targets against the server's --max-batch: checked
+// first, so an over-limit batch is refused before any of it is read.
+Status CheckBatchSize(std::size_t count, std::size_t max_batch) {
+  if (count <= max_batch) return Status::OK;
+  return Status(StatusCode::RESOURCE_EXHAUSTED,
+                "batch of " + std::to_string(count) +
+                    " targets exceeds the server's --max-batch of " +
+                    std::to_string(max_batch));
+}
+
 Check CheckBend(int bend) {
   if (v1::Bend_IsValid(bend)) return std::nullopt;
   return Violation{"bend", "", kBendRule, static_cast<double>(bend)};
@@ -177,11 +187,8 @@ Status ValidateSolveRequest(const v1::SolveRequest& request) {
 Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
                                  std::size_t max_batch) {
   const std::size_t count = static_cast<std::size_t>(request.target_x_size());
-  if (count > max_batch) {
-    return Status(StatusCode::RESOURCE_EXHAUSTED,
-                  "batch of " + std::to_string(count) +
-                      " targets exceeds the server's --max-batch of " +
-                      std::to_string(max_batch));
+  if (Status status = CheckBatchSize(count, max_batch); !status.ok()) {
+    return status;
   }
   if (request.target_y_size() != request.target_x_size()) {
     return Status(StatusCode::INVALID_ARGUMENT,
@@ -269,11 +276,8 @@ Status ValidateSolve3dRequest(const v1::Solve3Request& request) {
 Status ValidateSolve3dBatchRequest(const v1::Solve3BatchRequest& request,
                                    std::size_t max_batch) {
   const std::size_t count = static_cast<std::size_t>(request.target_x_size());
-  if (count > max_batch) {
-    return Status(StatusCode::RESOURCE_EXHAUSTED,
-                  "batch of " + std::to_string(count) +
-                      " targets exceeds the server's --max-batch of " +
-                      std::to_string(max_batch));
+  if (Status status = CheckBatchSize(count, max_batch); !status.ok()) {
+    return status;
   }
   if (request.target_y_size() != request.target_x_size() ||
       request.target_z_size() != request.target_x_size()) {
