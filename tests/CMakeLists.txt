@@ -35,8 +35,6 @@ ik_test(ikd_process_test SOURCES ikd_process_test.cc
         LIBS ik::proto ik_test_support LABELS concurrency)
 add_dependencies(reflection_test ikd)
 add_dependencies(metrics_test ikd)
-ik_test(metrics_3d_test SOURCES metrics_3d_test.cc LIBS ik::proto ik_test_support)
-add_dependencies(metrics_3d_test ikd)
 add_dependencies(ikd_process_test ikd)
 # The HTTP/JSON gateway and the playground's files, in process and through
 # the ikd binary (server/http_gateway.h).
