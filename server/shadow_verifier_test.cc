@@ -3,6 +3,7 @@
 #include "server/shadow_verifier.h"
 
 #include <cmath>
+#include <cstdint>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -78,6 +79,22 @@ class ShadowVerifierTest : public ::testing::Test {
       lines_.push_back(line);
     };
     return options;
+  }
+
+  // Every call sampled into a queue of `queue_capacity` that nothing takes
+  // from until Resume(), so what overflows it is dropped deterministically.
+  ShadowVerifier::Options Paused(std::size_t queue_capacity) {
+    ShadowVerifier::Options options = Logging(1.0);
+    options.queue_capacity = queue_capacity;
+    options.start_paused = true;
+    return options;
+  }
+
+  // `verifier` dropped `count` checks, and the dropped counter says so.
+  void ExpectDropped(const ShadowVerifier& verifier, std::uint64_t count) {
+    EXPECT_EQ(verifier.dropped(), count);
+    EXPECT_EQ(Sample(registry_, "ik_verification_dropped_total"),
+              static_cast<double>(count));
   }
 
   std::vector<std::string> Lines() {
@@ -190,15 +207,11 @@ TEST_F(ShadowVerifierTest, WrongAnswerFailsAndLogsAReplayableLine) {
 }
 
 TEST_F(ShadowVerifierTest, FullQueueDropsAndCounts) {
-  ShadowVerifier::Options options = Logging(1.0);
-  options.queue_capacity = 2;
-  options.start_paused = true;
-  ShadowVerifier verifier(options, registry_);
+  ShadowVerifier verifier(Paused(2), registry_);
   const v1::SolveRequest request = Request(150, 160);
   const v1::SolveResponse response = RightAnswer(request);
   for (int i = 0; i < 5; ++i) verifier.MaybeVerify(request, response);
-  EXPECT_EQ(verifier.dropped(), 3u);
-  EXPECT_EQ(Sample(registry_, "ik_verification_dropped_total"), 3);
+  ExpectDropped(verifier, 3);
   verifier.Resume();
   verifier.Flush();
   EXPECT_EQ(verifier.passed(), 2u);
@@ -236,17 +249,13 @@ TEST_F(ShadowVerifierTest, BatchIsSampledPerTarget) {
 }
 
 TEST_F(ShadowVerifierTest, BatchOverflowingTheQueueCountsEveryDrop) {
-  ShadowVerifier::Options options = Logging(1.0);
-  options.queue_capacity = 4;
-  options.start_paused = true;
-  ShadowVerifier verifier(options, registry_);
+  ShadowVerifier verifier(Paused(4), registry_);
   std::vector<verify::Vec2> targets(1000, verify::Vec2{100, 100});
   const v1::SolveBatchRequest request = verify::ToBatchRequest(
       {{0, 0}, 104, 185}, verify::Bend::kPositive, 0, targets);
   v1::SolveBatchResponse response;  // empty: wrong, but never verified here
   verifier.MaybeVerifyBatch(request, response);
-  EXPECT_EQ(verifier.dropped(), 996u);
-  EXPECT_EQ(Sample(registry_, "ik_verification_dropped_total"), 996);
+  ExpectDropped(verifier, 996);
   verifier.Resume();
   verifier.Flush();
   EXPECT_EQ(verifier.failed(), 4u);
