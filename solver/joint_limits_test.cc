@@ -7,13 +7,15 @@
 #include "gtest/gtest.h"
 #include "ik/forward_kinematics.h"
 #include "ik/two_bone_solver.h"
+#include "solver/solver_test_util.h"
 
 namespace ik {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using testing::Distance;
+using testing::GridMinimum;
 
-double Distance(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
+constexpr double kPi = std::numbers::pi;
 
 Pose2 Angles(double shoulder_rad, double elbow_rad) {
   Pose2 pose;
@@ -29,7 +31,7 @@ struct SatisfiesCase {
   bool expected;
 };
 
-class SatisfiesLimitsTest : public testing::TestWithParam<SatisfiesCase> {};
+class SatisfiesLimitsTest : public ::testing::TestWithParam<SatisfiesCase> {};
 
 TEST_P(SatisfiesLimitsTest, Cases) {
   const SatisfiesCase c = GetParam();
@@ -42,7 +44,7 @@ constexpr JointLimits kFullCircle{-kPi, kPi, -kPi, kPi};
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, SatisfiesLimitsTest,
-    testing::Values(
+    ::testing::Values(
         SatisfiesCase{kBox, 0.0, 1.0, true},
         SatisfiesCase{kBox, -0.5, 0.2, true},  // both on their minimum
         SatisfiesCase{kBox, 1.0, 2.0, true},   // both on their maximum
@@ -63,25 +65,6 @@ INSTANTIATE_TEST_SUITE_P(
         SatisfiesCase{{-1.0, 1.0, -kPi, -3.0}, 0.0, -kPi, true},
         SatisfiesCase{kFullCircle, kPi, kPi, true},
         SatisfiesCase{kFullCircle, -2.0, -kPi, true}));
-
-// The smallest |end - target| over a dense grid of the box (edges included).
-double GridMinimum(const Limb2& limb, Vec2 target, const JointLimits& limits,
-                   int steps) {
-  double best = INFINITY;
-  for (int i = 0; i <= steps; ++i) {
-    const double a =
-        limits.shoulder_min_rad +
-        (limits.shoulder_max_rad - limits.shoulder_min_rad) * i / steps;
-    for (int j = 0; j <= steps; ++j) {
-      const double b =
-          limits.elbow_min_rad +
-          (limits.elbow_max_rad - limits.elbow_min_rad) * j / steps;
-      best =
-          std::min(best, Distance(ForwardKinematics(limb, a, b).end, target));
-    }
-  }
-  return best;
-}
 
 void ExpectClosest(const Limb2& limb, Vec2 target, const JointLimits& limits) {
   const Pose2 pose = ClosestPoseWithinLimits(limb, target, limits);
@@ -131,7 +114,7 @@ struct ClosestCase {
   JointLimits limits;
 };
 
-class ClosestPoseEdgeTest : public testing::TestWithParam<ClosestCase> {};
+class ClosestPoseEdgeTest : public ::testing::TestWithParam<ClosestCase> {};
 
 TEST_P(ClosestPoseEdgeTest, NoWorseThanADenseGrid) {
   const ClosestCase c = GetParam();
@@ -140,7 +123,7 @@ TEST_P(ClosestPoseEdgeTest, NoWorseThanADenseGrid) {
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, ClosestPoseEdgeTest,
-    testing::Values(
+    ::testing::Values(
         // A single allowed pose (a point box).
         ClosestCase{{{0, 0}, 1, 1}, {1, 1}, {0.3, 0.3, 0.5, 0.5}},
         // Target at the root, equal and unequal bones.

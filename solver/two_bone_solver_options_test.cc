@@ -11,13 +11,15 @@
 #include "ik/joint_limits.h"
 #include "ik/reach_shaping.h"
 #include "ik/two_bone_solver.h"
+#include "solver/solver_test_util.h"
 
 namespace ik {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using testing::Distance;
+using testing::GridMinimum;
 
-double Distance(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
+constexpr double kPi = std::numbers::pi;
 
 bool BitEqual(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
@@ -46,27 +48,9 @@ SolveOptions WithLimits(JointLimits limits, Bend bend = Bend::kPositive) {
   return options;
 }
 
-// The smallest |end - target| over a dense grid of the box.
-double GridMinimum(const Limb2& limb, Vec2 target, const JointLimits& limits) {
-  constexpr int kSteps = 400;
-  double best = INFINITY;
-  for (int i = 0; i <= kSteps; ++i) {
-    const double a =
-        limits.shoulder_min_rad +
-        (limits.shoulder_max_rad - limits.shoulder_min_rad) * i / kSteps;
-    for (int j = 0; j <= kSteps; ++j) {
-      const double b =
-          limits.elbow_min_rad +
-          (limits.elbow_max_rad - limits.elbow_min_rad) * j / kSteps;
-      best =
-          std::min(best, Distance(ForwardKinematics(limb, a, b).end, target));
-    }
-  }
-  return best;
-}
-
 // A LIMITED answer: within the limits, consistent, and at least as close as
 // every pose of a dense grid over the box.
+constexpr int kGridSteps = 400;
 void ExpectLimitedBest(const Limb2& limb, Vec2 target,
                        const JointLimits& limits, const Solution2& s) {
   EXPECT_EQ(s.outcome, Outcome::kLimited);
@@ -74,13 +58,23 @@ void ExpectLimitedBest(const Limb2& limb, Vec2 target,
   EXPECT_TRUE(SatisfiesLimits(limits, s.pose));
   EXPECT_EQ(s.miss_distance, Distance(s.pose.end, target));
   EXPECT_LE(s.miss_distance,
-            GridMinimum(limb, target, limits) +
+            GridMinimum(limb, target, limits, kGridSteps) +
                 1e-9 * (limb.upper_length + limb.lower_length));
   EXPECT_EQ(s.stretch_factor, 1.0);
   EXPECT_EQ(s.soften_distance, 0.0);
 }
 
 const Limb2 kLimb{{0.5, -0.25}, 2.0, 1.5};
+
+// Limits 0.1 rad either side of each of `pose`'s angles: that pose is inside,
+// its mirror (the other bend) is not.
+JointLimits BoxAround(const Pose2& pose) {
+  constexpr double kHalfWidthRad = 0.1;
+  return {pose.shoulder_angle_rad - kHalfWidthRad,
+          pose.shoulder_angle_rad + kHalfWidthRad,
+          pose.elbow_angle_rad - kHalfWidthRad,
+          pose.elbow_angle_rad + kHalfWidthRad};
+}
 
 // Limits around the requested pose: the answer is unchanged (no other_pose).
 TEST(JointLimitsSolveTest, LimitsAllowingTheRequestedPoseChangeNothing) {
@@ -90,10 +84,8 @@ TEST(JointLimitsSolveTest, LimitsAllowingTheRequestedPoseChangeNothing) {
     plain.bend = bend;
     const Solution2 free = SolveTwoBone(kLimb, target, plain);
     ASSERT_EQ(free.outcome, Outcome::kReached);
-    const double a = free.pose.shoulder_angle_rad;
-    const double b = free.pose.elbow_angle_rad;
-    const Solution2 s = SolveTwoBone(
-        kLimb, target, WithLimits({a - 0.1, a + 0.1, b - 0.1, b + 0.1}, bend));
+    const Solution2 s =
+        SolveTwoBone(kLimb, target, WithLimits(BoxAround(free.pose), bend));
     EXPECT_EQ(s.outcome, Outcome::kReached);
     EXPECT_TRUE(BitEqual(s.pose, free.pose));
     EXPECT_TRUE(BitEqual(s.miss_distance, free.miss_distance));
@@ -108,10 +100,8 @@ TEST(JointLimitsSolveTest, OnlyTheMirrorAllowedGivesTheMirrorAsReached) {
     plain.bend = bend;
     const Solution2 free = SolveTwoBone(kLimb, target, plain);
     ASSERT_EQ(free.outcome, Outcome::kReached);
-    const double a = free.other_pose.shoulder_angle_rad;
-    const double b = free.other_pose.elbow_angle_rad;
     const Solution2 s = SolveTwoBone(
-        kLimb, target, WithLimits({a - 0.1, a + 0.1, b - 0.1, b + 0.1}, bend));
+        kLimb, target, WithLimits(BoxAround(free.other_pose), bend));
     EXPECT_EQ(s.outcome, Outcome::kReached);
     EXPECT_TRUE(BitEqual(s.pose, free.other_pose));
     EXPECT_EQ(s.miss_distance, Distance(free.other_pose.end, target));
@@ -236,8 +226,9 @@ TEST(OptionsAtExtremeScalesTest, FiniteAndWithinLimits) {
       EXPECT_TRUE(SatisfiesLimits(limits, limited.pose)) << scale;
       EXPECT_TRUE(std::isfinite(limited.miss_distance)) << scale;
       EXPECT_TRUE(std::isfinite(limited.pose.end.x)) << scale;
-      EXPECT_LE(limited.miss_distance,
-                GridMinimum(limb, target, limits) + 1e-9 * 1.5 * scale)
+      EXPECT_LE(
+          limited.miss_distance,
+          GridMinimum(limb, target, limits, kGridSteps) + 1e-9 * 1.5 * scale)
           << scale;
       SolveOptions stretch;
       stretch.stretch = {.enabled = true, .max_ratio = 2.0};
