@@ -76,39 +76,50 @@ JointLimits BoxAround(const Pose2& pose) {
           pose.elbow_angle_rad + kHalfWidthRad};
 }
 
-// Limits around the requested pose: the answer is unchanged (no other_pose).
-TEST(JointLimitsSolveTest, LimitsAllowingTheRequestedPoseChangeNothing) {
-  for (Bend bend : {Bend::kPositive, Bend::kNegative}) {
-    const Vec2 target{2.0, 1.5};
+// For each bend: the unlimited answer to a reachable target, and limits
+// boxed around one of its two poses.
+class LimitsAroundAPoseTest : public ::testing::TestWithParam<Bend> {
+ protected:
+  static constexpr Vec2 kTarget{2.0, 1.5};
+
+  void SetUp() override {
     SolveOptions plain;
-    plain.bend = bend;
-    const Solution2 free = SolveTwoBone(kLimb, target, plain);
-    ASSERT_EQ(free.outcome, Outcome::kReached);
-    const Solution2 s =
-        SolveTwoBone(kLimb, target, WithLimits(BoxAround(free.pose), bend));
-    EXPECT_EQ(s.outcome, Outcome::kReached);
-    EXPECT_TRUE(BitEqual(s.pose, free.pose));
-    EXPECT_TRUE(BitEqual(s.miss_distance, free.miss_distance));
-    EXPECT_FALSE(s.has_other_pose);
+    plain.bend = GetParam();
+    free_ = SolveTwoBone(kLimb, kTarget, plain);
+    ASSERT_EQ(free_.outcome, Outcome::kReached);
   }
+
+  Solution2 SolveWithin(const JointLimits& limits) const {
+    return SolveTwoBone(kLimb, kTarget, WithLimits(limits, GetParam()));
+  }
+
+  Solution2 free_;
+};
+
+// Limits around the requested pose: the answer is unchanged (no other_pose).
+TEST_P(LimitsAroundAPoseTest, AllowingTheRequestedPoseChangesNothing) {
+  const Solution2 s = SolveWithin(BoxAround(free_.pose));
+  EXPECT_EQ(s.outcome, Outcome::kReached);
+  EXPECT_TRUE(BitEqual(s.pose, free_.pose));
+  EXPECT_TRUE(BitEqual(s.miss_distance, free_.miss_distance));
+  EXPECT_FALSE(s.has_other_pose);
 }
 
-TEST(JointLimitsSolveTest, OnlyTheMirrorAllowedGivesTheMirrorAsReached) {
-  for (Bend bend : {Bend::kPositive, Bend::kNegative}) {
-    const Vec2 target{2.0, 1.5};
-    SolveOptions plain;
-    plain.bend = bend;
-    const Solution2 free = SolveTwoBone(kLimb, target, plain);
-    ASSERT_EQ(free.outcome, Outcome::kReached);
-    const Solution2 s = SolveTwoBone(
-        kLimb, target, WithLimits(BoxAround(free.other_pose), bend));
-    EXPECT_EQ(s.outcome, Outcome::kReached);
-    EXPECT_TRUE(BitEqual(s.pose, free.other_pose));
-    EXPECT_EQ(s.miss_distance, Distance(free.other_pose.end, target));
-    EXPECT_LT(s.miss_distance, 1e-12);
-    EXPECT_FALSE(s.has_other_pose);
-  }
+TEST_P(LimitsAroundAPoseTest, OnlyTheMirrorAllowedGivesTheMirrorAsReached) {
+  const Solution2 s = SolveWithin(BoxAround(free_.other_pose));
+  EXPECT_EQ(s.outcome, Outcome::kReached);
+  EXPECT_TRUE(BitEqual(s.pose, free_.other_pose));
+  EXPECT_EQ(s.miss_distance, Distance(free_.other_pose.end, kTarget));
+  EXPECT_LT(s.miss_distance, 1e-12);
+  EXPECT_FALSE(s.has_other_pose);
 }
+
+INSTANTIATE_TEST_SUITE_P(Bends, LimitsAroundAPoseTest,
+                         ::testing::Values(Bend::kPositive, Bend::kNegative),
+                         [](const ::testing::TestParamInfo<Bend>& info) {
+                           return info.param == Bend::kPositive ? "positive"
+                                                                : "negative";
+                         });
 
 TEST(JointLimitsSolveTest, LimitsExactlyTouchingTheSolutionReach) {
   const Vec2 target{2.0, 1.5};
