@@ -10,8 +10,10 @@
 #include <tuple>
 
 #include "gtest/gtest.h"
+#include "verify/geometry.h"
 #include "verify/numerical_ik.h"
 #include "verify/report.h"
+#include "verify/types.h"
 #include "verify/verifier_options.h"
 
 namespace ik::verify::fault_test {
@@ -48,6 +50,29 @@ struct FaultAndEngineName {
     return TestName(std::get<0>(info.param).name, std::get<1>(info.param));
   }
 };
+
+// A consistent pose of `c`'s limb: the angles and the elbow and end their
+// forward kinematics give, so that only the angles can be wrong.
+inline void SetAngles(const Case& c, Pose& pose, double shoulder_rad,
+                      double elbow_rad) {
+  const Pose fk = ForwardKinematics(c.limb, shoulder_rad, elbow_rad);
+  pose.shoulder_angle_rad = shoulder_rad;
+  pose.elbow_angle_rad = elbow_rad;
+  pose.elbow = fk.elbow;
+  pose.end = fk.end;
+}
+
+// The claim's miss distance as its pose's end gives it for `c`'s target.
+inline void RecomputeMiss(const Case& c, Claim& claim) {
+  claim.miss_distance = Distance(claim.pose.end, c.target);
+}
+
+// The claim moved to other angles, consistently: pose and miss distance.
+inline void Repose(const Case& c, Claim& claim, double shoulder_rad,
+                   double elbow_rad) {
+  SetAngles(c, claim.pose, shoulder_rad, elbow_rad);
+  RecomputeMiss(c, claim);
+}
 
 // The verdict on a corrupted answer: it fails `expected`, its brief report
 // names that check, and every failure explains itself.

@@ -26,6 +26,10 @@
 namespace ik::verify {
 namespace {
 
+using fault_test::RecomputeMiss;
+using fault_test::Repose;
+using fault_test::SetAngles;
+
 const Limb kClassic{{0, 0}, 104, 185};
 
 Case At(Vec2 target, Bend bend = Bend::kPositive) {
@@ -49,18 +53,6 @@ Case WithStretch(Case c, double max_ratio) {
 Case WithSoften(Case c, double soften) {
   c.soften = soften;
   return c;
-}
-
-void SetAngles(const Case& c, Pose& pose, double shoulder, double elbow) {
-  const Pose fk = ForwardKinematics(c.limb, shoulder, elbow);
-  pose.shoulder_angle_rad = shoulder;
-  pose.elbow_angle_rad = elbow;
-  pose.elbow = fk.elbow;
-  pose.end = fk.end;
-}
-
-void RecomputeMiss(const Case& c, Claim& claim) {
-  claim.miss_distance = Distance(claim.pose.end, c.target);
 }
 
 Case Rigid(Case c) {
@@ -115,8 +107,7 @@ Claim LimitedByEdgeScan(const Case& c) {
   }
   Claim claim;
   claim.outcome = Outcome::kLimited;
-  SetAngles(c, claim.pose, WrapAngle(best_s), best_e);
-  RecomputeMiss(c, claim);
+  Repose(c, claim, WrapAngle(best_s), best_e);
   claim.reports_other_pose = true;
   claim.stretch_factor = 1.0;
   claim.soften_distance = 0.0;
@@ -224,22 +215,19 @@ std::vector<Fault> Faults() {
       {"mirror_within_limits", kMirrorOnly, mirror, nullptr, Check::kLimits},
       {"limited_pose_violates_limit", kBothExcluded, limited,
        [](const Case& c, Claim& claim) {
-         SetAngles(c, claim.pose, claim.pose.shoulder_angle_rad,
-                   claim.pose.elbow_angle_rad > 0 ? 0.3 + 1e-9 : -0.3 - 1e-9);
-         RecomputeMiss(c, claim);
+         Repose(c, claim, claim.pose.shoulder_angle_rad,
+                claim.pose.elbow_angle_rad > 0 ? 0.3 + 1e-9 : -0.3 - 1e-9);
        },
        Check::kLimits},
       {"limited_pose_not_optimal", kBothExcluded, limited,
        [](const Case& c, Claim& claim) {
-         SetAngles(c, claim.pose, claim.pose.shoulder_angle_rad + 0.05,
-                   claim.pose.elbow_angle_rad);
-         RecomputeMiss(c, claim);
+         Repose(c, claim, claim.pose.shoulder_angle_rad + 0.05,
+                claim.pose.elbow_angle_rad);
        },
        Check::kOptimality},
       {"limited_pose_not_optimal_at_root", kAtRootLimited, limited,
        [](const Case& c, Claim& claim) {
-         SetAngles(c, claim.pose, claim.pose.shoulder_angle_rad, 0.5);
-         RecomputeMiss(c, claim);
+         Repose(c, claim, claim.pose.shoulder_angle_rad, 0.5);
        },
        Check::kOptimality},
       {"limited_although_reachable", TouchingLimit(), rigid,

@@ -16,6 +16,9 @@
 namespace ik::verify {
 namespace {
 
+using fault_test::Repose;
+using fault_test::SetAngles;
+
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -27,20 +30,6 @@ Case At(Vec2 target, Bend bend = Bend::kPositive, Limb limb = kClassic) {
   c.target = target;
   c.bend = bend;
   return c;
-}
-
-// A consistent pose: the angles and the positions their forward kinematics
-// give, so only the angles are wrong.
-void SetAngles(const Case& c, Pose& pose, double shoulder, double elbow) {
-  const Pose fk = ForwardKinematics(c.limb, shoulder, elbow);
-  pose.shoulder_angle_rad = shoulder;
-  pose.elbow_angle_rad = elbow;
-  if (pose.elbow) pose.elbow = fk.elbow;
-  pose.end = fk.end;
-}
-
-void RecomputeMiss(const Case& c, Claim& claim) {
-  claim.miss_distance = Distance(claim.pose.end, c.target);
 }
 
 struct Fault {
@@ -64,16 +53,14 @@ std::vector<Fault> Faults() {
        Check::kBend},
       {"shoulder_off_by_1e-6_rad", kReachable,
        [](const Case& c, Claim& claim) {
-         SetAngles(c, claim.pose, claim.pose.shoulder_angle_rad + 1e-6,
-                   claim.pose.elbow_angle_rad);
-         RecomputeMiss(c, claim);
+         Repose(c, claim, claim.pose.shoulder_angle_rad + 1e-6,
+                claim.pose.elbow_angle_rad);
        },
        Check::kReachedMiss},
       {"elbow_off_by_1e-6_rad", kReachable,
        [](const Case& c, Claim& claim) {
-         SetAngles(c, claim.pose, claim.pose.shoulder_angle_rad,
-                   claim.pose.elbow_angle_rad - 1e-6);
-         RecomputeMiss(c, claim);
+         Repose(c, claim, claim.pose.shoulder_angle_rad,
+                claim.pose.elbow_angle_rad - 1e-6);
        },
        Check::kReachedMiss},
       {"angles_off_by_1e-6_rad_positions_kept", kReachable,
@@ -92,23 +79,19 @@ std::vector<Fault> Faults() {
        Check::kReachedMiss},
       {"too_far_bent", kTooFar,
        [](const Case& c, Claim& claim) {
-         SetAngles(c, claim.pose, claim.pose.shoulder_angle_rad, 0.05);
-         RecomputeMiss(c, claim);
+         Repose(c, claim, claim.pose.shoulder_angle_rad, 0.05);
        },
        Check::kClosestPose},
       // Off by 1e-6 rad the miss grows by only ~1e-10 (second order): the
       // optimality check cannot see it, the closed-form shape check must.
       {"too_far_turned_by_1e-6_rad", kTooFar,
        [](const Case& c, Claim& claim) {
-         SetAngles(c, claim.pose, claim.pose.shoulder_angle_rad + 1e-6, 0.0);
-         RecomputeMiss(c, claim);
+         Repose(c, claim, claim.pose.shoulder_angle_rad + 1e-6, 0.0);
        },
        Check::kClosestPose},
       {"too_far_stretched_away", kTooFar,
        [](const Case& c, Claim& claim) {
-         SetAngles(c, claim.pose,
-                   WrapAngle(claim.pose.shoulder_angle_rad + kPi), 0.0);
-         RecomputeMiss(c, claim);
+         Repose(c, claim, WrapAngle(claim.pose.shoulder_angle_rad + kPi), 0.0);
        },
        Check::kOptimality},
       {"too_close_reported_as_reached", kTooClose,
@@ -119,9 +102,8 @@ std::vector<Fault> Faults() {
        Check::kOutcome},
       {"too_close_folded_the_wrong_way", kTooClose,
        [](const Case& c, Claim& claim) {
-         SetAngles(c, claim.pose, claim.pose.shoulder_angle_rad,
-                   -claim.pose.elbow_angle_rad);
-         RecomputeMiss(c, claim);
+         Repose(c, claim, claim.pose.shoulder_angle_rad,
+                -claim.pose.elbow_angle_rad);
        },
        Check::kBend},
       {"singular_reported_as_too_far", At({289, 0}),
@@ -129,8 +111,7 @@ std::vector<Fault> Faults() {
        Check::kOutcome},
       {"at_root_not_along_reference", At({0, 0}),
        [](const Case& c, Claim& claim) {
-         SetAngles(c, claim.pose, 0.5, claim.pose.elbow_angle_rad);
-         RecomputeMiss(c, claim);
+         Repose(c, claim, 0.5, claim.pose.elbow_angle_rad);
        },
        Check::kClosestPose},
       {"miss_distance_disagrees_with_pose", kTooFar,
