@@ -131,6 +131,17 @@ class Runner {
   ceres::Solver::Options ceres_options_;
 };
 
+// The target's offset from the root in units of the total length s, so the
+// optimiser's tolerances mean the same for every limb size; a target farther
+// than kMaxTargetRatio s is brought in to that distance, same direction.
+Vec2 ScaledTarget(const Geometry& g) {
+  if (!(g.distance <= kMaxTargetRatio * g.sum)) {
+    return {kMaxTargetRatio * std::cos(g.target_angle_rad),
+            kMaxTargetRatio * std::sin(g.target_angle_rad)};
+  }
+  return {g.offset.x / g.sum, g.offset.y / g.sum};
+}
+
 }  // namespace
 
 ceres::CostFunction* EndEffectorResidual::Create(double upper_length,
@@ -147,13 +158,7 @@ NumericalOptimum Minimize(const MinimizeOptions& options, const Case& c,
   const double upper = c.limb.upper_length;
   const double lower = c.limb.lower_length;
   const double scale = g.sum;
-  // The optimiser works in units of the total length so its tolerances mean
-  // the same for every limb size.
-  Vec2 scaled_target = {g.offset.x / scale, g.offset.y / scale};
-  if (!(g.distance <= kMaxTargetRatio * scale)) {
-    scaled_target = {kMaxTargetRatio * std::cos(g.target_angle_rad),
-                     kMaxTargetRatio * std::sin(g.target_angle_rad)};
-  }
+  const Vec2 scaled_target = ScaledTarget(g);
   Runner<EndEffectorResidual> runner(
       options, options.max_num_iterations, options.parameter_tolerance,
       EndEffectorResidual(upper / scale, lower / scale, scaled_target));
@@ -251,11 +256,7 @@ NumericalOptimum MinimizeInBox(const MinimizeOptions& options, const Case& c,
   const double upper = c.limb.upper_length;
   const double lower = c.limb.lower_length;
   const double scale = g.sum;
-  Vec2 scaled_target = {g.offset.x / scale, g.offset.y / scale};
-  if (!(g.distance <= kMaxTargetRatio * scale)) {
-    scaled_target = {kMaxTargetRatio * std::cos(g.target_angle_rad),
-                     kMaxTargetRatio * std::sin(g.target_angle_rad)};
-  }
+  const Vec2 scaled_target = ScaledTarget(g);
   const double lo[2] = {box.shoulder_min_rad, box.elbow_min_rad};
   const double hi[2] = {box.shoulder_max_rad, box.elbow_max_rad};
   // A zero-width interval is held constant (a subset manifold): Ceres'

@@ -19,6 +19,33 @@
 
 namespace ik::verify {
 
+// The end of a limb rooted at the origin, for the residuals below (any
+// scalar type T, so Ceres can differentiate it): the end effector and the
+// lower bone's direction, which is the upper one's (angles[0], the shoulder)
+// rotated by the elbow (angles[1]). Radians; lengths in the caller's units.
+template <typename T>
+struct LimbEnd {
+  T end_x;
+  T end_y;
+  T lower_cos;
+  T lower_sin;
+};
+
+template <typename T>
+LimbEnd<T> LimbEndAt(double upper_length, double lower_length,
+                     const T* angles) {
+  using std::cos;
+  using std::sin;
+  const T cu = cos(angles[0]);
+  const T su = sin(angles[0]);
+  const T ce = cos(angles[1]);
+  const T se = sin(angles[1]);
+  const T cl = cu * ce - su * se;
+  const T sl = su * ce + cu * se;
+  return {upper_length * cu + lower_length * cl,
+          upper_length * su + lower_length * sl, cl, sl};
+}
+
 // Residual of the end effector from the target, in the root frame. Lengths
 // and target are in units chosen by the caller (Minimize uses upper + lower,
 // so residuals are O(1) whatever the limb's size). Parameters: angles[0] the
@@ -30,15 +57,9 @@ class EndEffectorResidual {
 
   template <typename T>
   bool operator()(const T* angles, T* residual) const {
-    using std::cos;
-    using std::sin;
-    // The lower bone's direction is the upper one's rotated by the elbow.
-    const T cu = cos(angles[0]);
-    const T su = sin(angles[0]);
-    const T ce = cos(angles[1]);
-    const T se = sin(angles[1]);
-    residual[0] = upper_ * cu + lower_ * (cu * ce - su * se) - target_.x;
-    residual[1] = upper_ * su + lower_ * (su * ce + cu * se) - target_.y;
+    const LimbEnd<T> limb = LimbEndAt(upper_, lower_, angles);
+    residual[0] = limb.end_x - target_.x;
+    residual[1] = limb.end_y - target_.y;
     return true;
   }
 
@@ -68,22 +89,13 @@ class StationarityResidual {
 
   template <typename T>
   bool operator()(const T* angles, T* gradient) const {
-    using std::cos;
-    using std::sin;
-    const T cu = cos(angles[0]);
-    const T su = sin(angles[0]);
-    const T ce = cos(angles[1]);
-    const T se = sin(angles[1]);
-    const T cl = cu * ce - su * se;
-    const T sl = su * ce + cu * se;
-    const T end_x = upper_ * cu + lower_ * cl;
-    const T end_y = upper_ * su + lower_ * sl;
-    const T rx = end_x - target_.x;
-    const T ry = end_y - target_.y;
+    const LimbEnd<T> limb = LimbEndAt(upper_, lower_, angles);
+    const T rx = limb.end_x - target_.x;
+    const T ry = limb.end_y - target_.y;
     // d end / d shoulder turns the whole arm: perp(end); d end / d elbow
     // turns the lower bone: perp(lower bone).
-    gradient[0] = rx * -end_y + ry * end_x;
-    gradient[1] = lower_ * (rx * -sl + ry * cl);
+    gradient[0] = rx * -limb.end_y + ry * limb.end_x;
+    gradient[1] = lower_ * (rx * -limb.lower_sin + ry * limb.lower_cos);
     return true;
   }
 
