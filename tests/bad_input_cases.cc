@@ -1,6 +1,7 @@
 // The bad-input rows: one valid request per type, one broken rule per row.
 #include "tests/bad_input_cases.h"
 
+#include <iterator>
 #include <limits>
 #include <utility>
 
@@ -81,118 +82,12 @@ v1::Solve3BatchRequest ValidSolve3Batch() {
   return batch;
 }
 
-}  // namespace
-
-std::vector<BadInputCase<v1::SolveRequest>> BadSolveCases() {
-  using R = v1::SolveRequest;
-  const R valid = ValidSolve();
+// The rows of the rules all four request types share: the limb's lengths,
+// the tolerance, stretch and soften each have one rule and one message.
+template <typename Request>
+std::vector<BadInputCase<Request>> SharedRows(const Request& valid) {
+  using R = Request;
   return {
-      Broken(
-          valid, "upper_length_negative",
-          [](R* r) { r->mutable_limb()->set_upper_length(-1); },
-          "limb.upper_length must be finite and > 0 (at most 1e+300), got -1"),
-      Broken(
-          valid, "lower_length_zero",
-          [](R* r) { r->mutable_limb()->set_lower_length(0); },
-          "limb.lower_length must be finite and > 0 (at most 1e+300), got 0"),
-      Broken(
-          valid, "target_y_nan", [](R* r) { r->mutable_target()->set_y(kNaN); },
-          "target.y must be finite with magnitude <= 1e+300, got nan"),
-      Broken(
-          valid, "root_x_minus_infinity",
-          [](R* r) { r->mutable_limb()->mutable_root()->set_x(-kInf); },
-          "limb.root.x must be finite with magnitude <= 1e+300, got -inf"),
-      Broken(
-          valid, "tolerance_negative", [](R* r) { r->set_tolerance(-1e-3); },
-          "tolerance must be finite and >= 0 (0 = default, at most 1e+300), "
-          "got -0.001"),
-      Broken(
-          valid, "bend_unknown",
-          [](R* r) { r->set_bend(static_cast<v1::Bend>(7)); },
-          "bend must be BEND_UNSPECIFIED, BEND_POSITIVE or BEND_NEGATIVE, "
-          "got 7"),
-      Broken(
-          valid, "shoulder_limits_reversed",
-          [](R* r) {
-            r->mutable_limits()->set_shoulder_min(1);
-            r->mutable_limits()->set_shoulder_max(0.5);
-          },
-          "limits.shoulder_min must be <= limits.shoulder_max, got 1 > 0.5"),
-      Broken(
-          valid, "elbow_limits_reversed",
-          [](R* r) {
-            r->mutable_limits()->set_elbow_min(0.25);
-            r->mutable_limits()->set_elbow_max(-0.25);
-          },
-          "limits.elbow_min must be <= limits.elbow_max, got 0.25 > -0.25"),
-      Broken(
-          valid, "stretch_ratio_below_one",
-          [](R* r) {
-            r->mutable_stretch()->set_enabled(true);
-            r->mutable_stretch()->set_max_ratio(0.5);
-          },
-          "stretch.max_ratio must be finite and >= 1, got 0.5"),
-      Broken(
-          valid, "soften_above_one", [](R* r) { r->set_soften(1.5); },
-          "soften must be in [0, 1], got 1.5"),
-      Broken(
-          valid, "soften_nan", [](R* r) { r->set_soften(kNaN); },
-          "soften must be in [0, 1], got nan"),
-      Broken(
-          valid, "limits_with_stretch",
-          [](R* r) {
-            r->mutable_limits()->set_shoulder_min(-1);
-            r->mutable_limits()->set_shoulder_max(1);
-            r->mutable_stretch()->set_enabled(true);
-            r->mutable_stretch()->set_max_ratio(2);
-          },
-          "limits cannot be combined with stretch, got stretch.enabled true"),
-      Broken(
-          valid, "stretch_with_soften",
-          [](R* r) {
-            r->mutable_stretch()->set_enabled(true);
-            r->mutable_stretch()->set_max_ratio(2);
-            r->set_soften(0.2);
-          },
-          "stretch cannot be combined with soften, got soften 0.2"),
-  };
-}
-
-std::vector<BadInputCase<v1::SolveBatchRequest>> BadSolveBatchCases() {
-  using R = v1::SolveBatchRequest;
-  const R valid = ValidSolveBatch();
-  return {
-      Broken(
-          valid, "target_x_infinite", [](R* b) { b->set_target_x(7, kInf); },
-          "target_x[7] must be finite with magnitude <= 1e+300, got inf"),
-      Broken(
-          valid, "target_y_longer", [](R* b) { b->add_target_y(3); },
-          "target_x and target_y must have equal lengths, got 10 and 11"),
-  };
-}
-
-std::vector<BadInputCase<v1::Solve3Request>> BadSolve3Cases() {
-  using R = v1::Solve3Request;
-  const R valid = ValidSolve3();
-  return {
-      Broken(
-          valid, "pole_x_nan", [](R* r) { r->mutable_pole()->set_x(kNaN); },
-          "pole.x must be finite with magnitude <= 1e+300, got nan"),
-      Broken(
-          valid, "target_z_nan", [](R* r) { r->mutable_target()->set_z(kNaN); },
-          "target.z must be finite with magnitude <= 1e+300, got nan"),
-      Broken(
-          valid, "target_z_minus_infinity",
-          [](R* r) { r->mutable_target()->set_z(-kInf); },
-          "target.z must be finite with magnitude <= 1e+300, got -inf"),
-      Broken(
-          valid, "target_y_too_large",
-          [](R* r) { r->mutable_target()->set_y(2e300); },
-          "target.y must be finite with magnitude <= 1e+300, got 2e+300"),
-      Broken(
-          valid, "root_z_minus_infinity",
-          [](R* r) { r->mutable_limb()->mutable_root()->set_z(-kInf); },
-          "limb.root.z must be finite with magnitude <= 1e+300, got -inf"),
       Broken(
           valid, "upper_length_negative",
           [](R* r) { r->mutable_limb()->set_upper_length(-1); },
@@ -228,74 +123,188 @@ std::vector<BadInputCase<v1::Solve3Request>> BadSolve3Cases() {
       Broken(
           valid, "soften_nan", [](R* r) { r->set_soften(kNaN); },
           "soften must be in [0, 1], got nan"),
-      Broken(
-          valid, "stretch_with_soften",
-          [](R* r) {
-            r->mutable_stretch()->set_enabled(true);
-            r->mutable_stretch()->set_max_ratio(2);
-            r->set_soften(0.5);
-          },
-          "stretch cannot be combined with soften, got soften 0.5"),
   };
+}
+
+// `shared` followed by `own`.
+template <typename Request>
+std::vector<BadInputCase<Request>> Join(
+    std::vector<BadInputCase<Request>> shared,
+    std::vector<BadInputCase<Request>> own) {
+  shared.insert(shared.end(), std::make_move_iterator(own.begin()),
+                std::make_move_iterator(own.end()));
+  return shared;
+}
+
+}  // namespace
+
+std::vector<BadInputCase<v1::SolveRequest>> BadSolveCases() {
+  using R = v1::SolveRequest;
+  const R valid = ValidSolve();
+  return Join(
+      SharedRows(valid),
+      {
+          Broken(
+              valid, "target_y_nan",
+              [](R* r) { r->mutable_target()->set_y(kNaN); },
+              "target.y must be finite with magnitude <= 1e+300, got nan"),
+          Broken(
+              valid, "root_x_minus_infinity",
+              [](R* r) { r->mutable_limb()->mutable_root()->set_x(-kInf); },
+              "limb.root.x must be finite with magnitude <= 1e+300, got -inf"),
+          Broken(
+              valid, "bend_unknown",
+              [](R* r) { r->set_bend(static_cast<v1::Bend>(7)); },
+              "bend must be BEND_UNSPECIFIED, BEND_POSITIVE or "
+              "BEND_NEGATIVE, got 7"),
+          Broken(
+              valid, "shoulder_limits_reversed",
+              [](R* r) {
+                r->mutable_limits()->set_shoulder_min(1);
+                r->mutable_limits()->set_shoulder_max(0.5);
+              },
+              "limits.shoulder_min must be <= limits.shoulder_max, got 1 > "
+              "0.5"),
+          Broken(
+              valid, "elbow_limits_reversed",
+              [](R* r) {
+                r->mutable_limits()->set_elbow_min(0.25);
+                r->mutable_limits()->set_elbow_max(-0.25);
+              },
+              "limits.elbow_min must be <= limits.elbow_max, got 0.25 > "
+              "-0.25"),
+          Broken(
+              valid, "limits_with_stretch",
+              [](R* r) {
+                r->mutable_limits()->set_shoulder_min(-1);
+                r->mutable_limits()->set_shoulder_max(1);
+                r->mutable_stretch()->set_enabled(true);
+                r->mutable_stretch()->set_max_ratio(2);
+              },
+              "limits cannot be combined with stretch, got stretch.enabled "
+              "true"),
+          Broken(
+              valid, "stretch_with_soften",
+              [](R* r) {
+                r->mutable_stretch()->set_enabled(true);
+                r->mutable_stretch()->set_max_ratio(2);
+                r->set_soften(0.2);
+              },
+              "stretch cannot be combined with soften, got soften 0.2"),
+      });
+}
+
+std::vector<BadInputCase<v1::SolveBatchRequest>> BadSolveBatchCases() {
+  using R = v1::SolveBatchRequest;
+  const R valid = ValidSolveBatch();
+  return Join(
+      SharedRows(valid),
+      {
+          Broken(
+              valid, "target_x_infinite",
+              [](R* b) { b->set_target_x(7, kInf); },
+              "target_x[7] must be finite with magnitude <= 1e+300, got inf"),
+          Broken(
+              valid, "target_y_longer", [](R* b) { b->add_target_y(3); },
+              "target_x and target_y must have equal lengths, got 10 and 11"),
+      });
+}
+
+std::vector<BadInputCase<v1::Solve3Request>> BadSolve3Cases() {
+  using R = v1::Solve3Request;
+  const R valid = ValidSolve3();
+  return Join(
+      SharedRows(valid),
+      {
+          Broken(
+              valid, "pole_x_nan", [](R* r) { r->mutable_pole()->set_x(kNaN); },
+              "pole.x must be finite with magnitude <= 1e+300, got nan"),
+          Broken(
+              valid, "target_z_nan",
+              [](R* r) { r->mutable_target()->set_z(kNaN); },
+              "target.z must be finite with magnitude <= 1e+300, got nan"),
+          Broken(
+              valid, "target_z_minus_infinity",
+              [](R* r) { r->mutable_target()->set_z(-kInf); },
+              "target.z must be finite with magnitude <= 1e+300, got -inf"),
+          Broken(
+              valid, "target_y_too_large",
+              [](R* r) { r->mutable_target()->set_y(2e300); },
+              "target.y must be finite with magnitude <= 1e+300, got 2e+300"),
+          Broken(
+              valid, "root_z_minus_infinity",
+              [](R* r) { r->mutable_limb()->mutable_root()->set_z(-kInf); },
+              "limb.root.z must be finite with magnitude <= 1e+300, got -inf"),
+          Broken(
+              valid, "stretch_with_soften",
+              [](R* r) {
+                r->mutable_stretch()->set_enabled(true);
+                r->mutable_stretch()->set_max_ratio(2);
+                r->set_soften(0.5);
+              },
+              "stretch cannot be combined with soften, got soften 0.5"),
+      });
 }
 
 std::vector<BadInputCase<v1::Solve3BatchRequest>> BadSolve3BatchCases() {
   using R = v1::Solve3BatchRequest;
   const R valid = ValidSolve3Batch();
-  return {
-      Broken(
-          valid, "target_z_nan", [](R* b) { b->set_target_z(7, kNaN); },
-          "target_z[7] must be finite with magnitude <= 1e+300, got nan"),
-      Broken(
-          valid, "target_x_infinite", [](R* b) { b->set_target_x(3, kInf); },
-          "target_x[3] must be finite with magnitude <= 1e+300, got inf"),
-      Broken(
-          valid, "pole_y_nan", [](R* b) { b->set_pole_y(9, kNaN); },
-          "pole_y[9] must be finite with magnitude <= 1e+300, got nan"),
-      Broken(
-          valid, "shared_pole_x_nan",
-          [](R* b) { b->mutable_pole()->set_x(kNaN); },
-          "pole.x must be finite with magnitude <= 1e+300, got nan"),
-      Broken(
-          valid, "target_y_longer", [](R* b) { b->add_target_y(3); },
-          "target_x, target_y and target_z must have equal lengths, got 10, "
-          "11 and 10"),
-      Broken(
-          valid, "target_z_shorter",
-          [](R* b) { b->mutable_target_z()->RemoveLast(); },
-          "target_x, target_y and target_z must have equal lengths, got 10, "
-          "10 and 9"),
-      Broken(
-          valid, "pole_z_shorter",
-          [](R* b) { b->mutable_pole_z()->RemoveLast(); },
-          "pole_x, pole_y and pole_z must be empty or as long as target_x "
-          "(10), got 10, 10 and 9"),
-      Broken(
-          valid, "only_pole_z_given",
-          [](R* b) {
-            b->clear_pole_x();
-            b->clear_pole_y();
-          },
-          "pole_x, pole_y and pole_z must be empty or as long as target_x "
-          "(10), got 0, 0 and 10"),
-      Broken(
-          valid, "upper_length_negative",
-          [](R* b) { b->mutable_limb()->set_upper_length(-2); },
-          "limb.upper_length must be finite and > 0 (at most 1e+300), got -2"),
-      Broken(
-          valid, "stretch_ratio_below_one",
-          [](R* b) {
-            b->mutable_stretch()->set_enabled(true);
-            b->mutable_stretch()->set_max_ratio(0.99);
-          },
-          "stretch.max_ratio must be finite and >= 1, got 0.99"),
-      Broken(
-          valid, "soften_above_one", [](R* b) { b->set_soften(1.5); },
-          "soften must be in [0, 1], got 1.5"),
-      Broken(
-          valid, "soften_two", [](R* b) { b->set_soften(2); },
-          "soften must be in [0, 1], got 2"),
-  };
+  return Join(
+      SharedRows(valid),
+      {
+          Broken(
+              valid, "target_z_nan", [](R* b) { b->set_target_z(7, kNaN); },
+              "target_z[7] must be finite with magnitude <= 1e+300, got nan"),
+          Broken(
+              valid, "target_x_infinite",
+              [](R* b) { b->set_target_x(3, kInf); },
+              "target_x[3] must be finite with magnitude <= 1e+300, got inf"),
+          Broken(
+              valid, "pole_y_nan", [](R* b) { b->set_pole_y(9, kNaN); },
+              "pole_y[9] must be finite with magnitude <= 1e+300, got nan"),
+          Broken(
+              valid, "shared_pole_x_nan",
+              [](R* b) { b->mutable_pole()->set_x(kNaN); },
+              "pole.x must be finite with magnitude <= 1e+300, got nan"),
+          Broken(
+              valid, "target_y_longer", [](R* b) { b->add_target_y(3); },
+              "target_x, target_y and target_z must have equal lengths, "
+              "got 10, 11 and 10"),
+          Broken(
+              valid, "target_z_shorter",
+              [](R* b) { b->mutable_target_z()->RemoveLast(); },
+              "target_x, target_y and target_z must have equal lengths, "
+              "got 10, 10 and 9"),
+          Broken(
+              valid, "pole_z_shorter",
+              [](R* b) { b->mutable_pole_z()->RemoveLast(); },
+              "pole_x, pole_y and pole_z must be empty or as long as "
+              "target_x (10), got 10, 10 and 9"),
+          Broken(
+              valid, "only_pole_z_given",
+              [](R* b) {
+                b->clear_pole_x();
+                b->clear_pole_y();
+              },
+              "pole_x, pole_y and pole_z must be empty or as long as "
+              "target_x (10), got 0, 0 and 10"),
+          // The shared rules again with other values.
+          Broken(
+              valid, "upper_length_minus_two",
+              [](R* b) { b->mutable_limb()->set_upper_length(-2); },
+              "limb.upper_length must be finite and > 0 (at most 1e+300), "
+              "got -2"),
+          Broken(
+              valid, "stretch_ratio_just_below_one",
+              [](R* b) {
+                b->mutable_stretch()->set_enabled(true);
+                b->mutable_stretch()->set_max_ratio(0.99);
+              },
+              "stretch.max_ratio must be finite and >= 1, got 0.99"),
+          Broken(
+              valid, "soften_two", [](R* b) { b->set_soften(2); },
+              "soften must be in [0, 1], got 2"),
+      });
 }
 
 }  // namespace ik::testing
