@@ -76,6 +76,22 @@ class MetricsTest : public ::testing::Test {
     return stub_->Solve(&context, request, &response);
   }
 
+  // Sends `request` twice over one new stream (`open` starts it on the
+  // context it is given), reads both answers and closes the stream cleanly.
+  template <typename Response, typename Request, typename Open>
+  static void StreamTwice(const Request& request, Open open) {
+    grpc::ClientContext context;
+    SetDeadline(&context);
+    auto stream = open(&context);
+    Response response;
+    for (int i = 0; i < 2; ++i) {
+      ASSERT_TRUE(stream->Write(request));
+      ASSERT_TRUE(stream->Read(&response));
+    }
+    stream->WritesDone();
+    ASSERT_TRUE(stream->Finish().ok());
+  }
+
   // A spatial request on a 1/1 limb at the origin, target on the z axis.
   static v1::Solve3Request Request3(double z, double upper = 1) {
     v1::Solve3Request request;
@@ -109,22 +125,13 @@ TEST_F(MetricsTest, CountersMoveByTheCallsMade) {
     v1::SolveBatchResponse response;
     ASSERT_TRUE(stub_->SolveBatch(&context, batch, &response).ok());
   }
-  {
-    grpc::ClientContext context;
-    SetDeadline(&context);
-    auto stream = stub_->SolveStream(&context);
-    v1::SolveRequest request;
-    request.mutable_limb()->set_upper_length(1);
-    request.mutable_limb()->set_lower_length(1);
-    request.mutable_target()->set_x(1);
-    v1::SolveResponse response;
-    for (int i = 0; i < 2; ++i) {
-      ASSERT_TRUE(stream->Write(request));
-      ASSERT_TRUE(stream->Read(&response));
-    }
-    stream->WritesDone();
-    ASSERT_TRUE(stream->Finish().ok());
-  }
+  v1::SolveRequest streamed;
+  streamed.mutable_limb()->set_upper_length(1);
+  streamed.mutable_limb()->set_lower_length(1);
+  streamed.mutable_target()->set_x(1);
+  StreamTwice<v1::SolveResponse>(streamed, [this](grpc::ClientContext* c) {
+    return stub_->SolveStream(c);
+  });
   const auto after = Scrape(ikd_.metrics_address());
   // Solve: reached, too_far, target_at_root. Batch (1,1 limb): 0.5 and 1.0
   // and 1.5 reached, 9 too far, 2 singular. Stream: 2 x reached.
@@ -178,18 +185,9 @@ TEST_F(MetricsTest, Solve3MethodsAreCountedUnderTheirOwnLabels) {
     v1::Solve3BatchResponse response;
     ASSERT_TRUE(stub_->Solve3Batch(&context, batch, &response).ok());
   }
-  {
-    grpc::ClientContext context;
-    SetDeadline(&context);
-    auto stream = stub_->Solve3Stream(&context);
-    v1::Solve3Response response;
-    for (int i = 0; i < 2; ++i) {
-      ASSERT_TRUE(stream->Write(Request3(1)));
-      ASSERT_TRUE(stream->Read(&response));
-    }
-    stream->WritesDone();
-    ASSERT_TRUE(stream->Finish().ok());
-  }
+  StreamTwice<v1::Solve3Response>(Request3(1), [this](grpc::ClientContext* c) {
+    return stub_->Solve3Stream(c);
+  });
   const auto after = Scrape(ikd_.metrics_address());
   // Solve3: reached, too far, invalid. Batch: at root, reached, singular.
   // Stream: 2 x reached.
