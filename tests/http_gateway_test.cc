@@ -26,6 +26,7 @@
 #include "nlohmann/json.hpp"
 #include "server/ikd_server.h"
 #include "tests/bad_input_cases.h"
+#include "tests/in_process_service.h"
 #include "tests/process_util.h"
 
 namespace ik::server {
@@ -154,32 +155,19 @@ bool FieldEqual(const google::protobuf::Message& a,
   return differencer.Compare(a, b);
 }
 
-class HttpGatewayTest : public ::testing::Test {
+class HttpGatewayTest : public testing::InProcessServiceTest {
  protected:
+  // Draining tests keep a stream open through several calls.
+  HttpGatewayTest() { grace_period_seconds_ = 10; }
+
   void SetUp() override { StartServer({}); }
 
+  // The in-process server with metrics and the gateway on ephemeral ports.
   void StartServer(ServerOptions options) {
-    options.listen = "127.0.0.1:0";
-    options.metrics_listen = "127.0.0.1:0";
     options.http_listen = "127.0.0.1:0";
-    options.grace_period_seconds = 10;
-    server_.reset();
-    absl::StatusOr<std::unique_ptr<IkdServer>> started =
-        IkdServer::Start(options);
-    ASSERT_TRUE(started.ok()) << started.status();
-    server_ = *std::move(started);
+    InProcessServiceTest::StartServer(options, /*metrics=*/true);
     ASSERT_THAT(server_->http_address(), StartsWith("127.0.0.1:"));
     ASSERT_NE(server_->http_address(), "127.0.0.1:0");
-    channel_ = grpc::CreateChannel(server_->grpc_address(),
-                                   grpc::InsecureChannelCredentials());
-    stub_ = v1::IkService::NewStub(channel_);
-  }
-
-  static std::unique_ptr<grpc::ClientContext> Context() {
-    auto context = std::make_unique<grpc::ClientContext>();
-    context->set_deadline(std::chrono::system_clock::now() +
-                          std::chrono::seconds(30));
-    return context;
   }
 
   testing::HttpResponse Post(const std::string& path, const std::string& body) {
@@ -234,10 +222,6 @@ class HttpGatewayTest : public ::testing::Test {
                                  std::to_string(max_batch) + ")");
     EXPECT_EQ(Post(path, std::string(limit_bytes, ' ')).status, 400);
   }
-
-  std::unique_ptr<IkdServer> server_;
-  std::shared_ptr<grpc::Channel> channel_;
-  std::unique_ptr<v1::IkService::Stub> stub_;
 };
 
 TEST_F(HttpGatewayTest, SolveJsonEqualsTheGrpcAnswer) {

@@ -18,11 +18,12 @@ class InProcessServiceTest : public ::testing::Test {
   void SetUp() override { StartServer({}); }
 
   // (Re)starts the server with `options`, listening on 127.0.0.1:0, with
-  // metrics on another ephemeral port when `metrics` (else none).
+  // metrics on another ephemeral port when `metrics` (else none); the HTTP
+  // gateway as options.http_listen says (off unless set).
   void StartServer(server::ServerOptions options, bool metrics = false) {
     options.listen = "127.0.0.1:0";
     options.metrics_listen = metrics ? "127.0.0.1:0" : "";
-    options.grace_period_seconds = 1;
+    options.grace_period_seconds = grace_period_seconds_;
     server_.reset();
     absl::StatusOr<std::unique_ptr<server::IkdServer>> started =
         server::IkdServer::Start(options);
@@ -43,6 +44,9 @@ class InProcessServiceTest : public ::testing::Test {
     return context;
   }
 
+  // Short, so that a test's open streams do not hold up its teardown; a test
+  // of draining sets more before it starts a server.
+  double grace_period_seconds_ = 1;
   std::unique_ptr<server::IkdServer> server_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::IkService::Stub> stub_;
