@@ -8,19 +8,20 @@ add_library(ik_test_support process_util.cc)
 target_include_directories(ik_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ik_test_support PUBLIC Threads::Threads)
 
-# The API's bad-input rows (bad_input_cases.h), one table that the gRPC and
-# HTTP tests each send through their own transport.
-add_library(ik_bad_input_cases bad_input_cases.cc)
-target_include_directories(ik_bad_input_cases PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ik_bad_input_cases PUBLIC ik::proto)
+# Requests the gRPC and HTTP service tests share (service_requests.h) and the
+# API's bad-input rows (bad_input_cases.h), one table that each of them sends
+# through its own transport.
+add_library(ik_request_test_support bad_input_cases.cc service_requests.cc)
+target_include_directories(ik_request_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ik_request_test_support PUBLIC ik::proto)
 
 # --- service (server/) tests -------------------------------------------------
 ik_test(ik_service_test SOURCES ik_service_test.cc
-        LIBS ik::service ik_bad_input_cases LABELS concurrency)
+        LIBS ik::service ik_request_test_support LABELS concurrency)
 ik_test(ik_service_limits_test SOURCES ik_service_limits_test.cc
         LIBS ik::service ik_test_support LABELS concurrency)
 ik_test(ik_service_3d_test SOURCES ik_service_3d_test.cc
-        LIBS ik::service ik_bad_input_cases LABELS concurrency)
+        LIBS ik::service ik_request_test_support LABELS concurrency)
 
 # Reflection client stubs for tests only; this binary talks to an ikd process
 # and links no server code, so its generated classes cannot clash with the
@@ -39,7 +40,7 @@ add_dependencies(ikd_process_test ikd)
 # The HTTP/JSON gateway and the playground's files, in process and through
 # the ikd binary (server/http_gateway.h).
 ik_test(http_gateway_test SOURCES http_gateway_test.cc
-        LIBS ik::service ik_test_support ik_bad_input_cases
+        LIBS ik::service ik_test_support ik_request_test_support
              nlohmann_json::nlohmann_json
         LABELS concurrency)
 target_compile_definitions(http_gateway_test

@@ -5,6 +5,8 @@
 #include <limits>
 #include <utility>
 
+#include "tests/service_requests.h"
+
 namespace ik::testing {
 namespace {
 
@@ -20,12 +22,6 @@ BadInputCase<Request> Broken(const Request& valid, std::string name,
   BadInputCase<Request> row{std::move(name), valid, std::move(message)};
   mutate(&row.request);
   return row;
-}
-
-void SetVec3(v1::Vec3* out, double x, double y, double z) {
-  out->set_x(x);
-  out->set_y(y);
-  out->set_z(z);
 }
 
 v1::SolveRequest ValidSolve() {
@@ -62,24 +58,6 @@ v1::Solve3Request ValidSolve3() {
   SetVec3(request.mutable_target(), 100, 50, 20);
   SetVec3(request.mutable_pole(), 0, 50, 80);
   return request;
-}
-
-// With per-target poles, so the pole_* rows have something to break.
-v1::Solve3BatchRequest ValidSolve3Batch() {
-  v1::Solve3BatchRequest batch;
-  SetVec3(batch.mutable_limb()->mutable_root(), 1.5, -2, 0.5);
-  batch.mutable_limb()->set_upper_length(104);
-  batch.mutable_limb()->set_lower_length(185);
-  SetVec3(batch.mutable_pole(), 0, 0, 80);
-  for (int i = 0; i < kBatchTargets; ++i) {
-    batch.add_target_x(-300 + 60 * i);
-    batch.add_target_y(40);
-    batch.add_target_z(100 - 20 * i);
-    batch.add_pole_x(5 * i);
-    batch.add_pole_y(-30);
-    batch.add_pole_z(7);
-  }
-  return batch;
 }
 
 // The rows of the rules all four request types share: the limb's lengths,
@@ -248,7 +226,8 @@ std::vector<BadInputCase<v1::Solve3Request>> BadSolve3Cases() {
 
 std::vector<BadInputCase<v1::Solve3BatchRequest>> BadSolve3BatchCases() {
   using R = v1::Solve3BatchRequest;
-  const R valid = ValidSolve3Batch();
+  // With per-target poles, so the pole_* rows have something to break.
+  const R valid = SpreadSolve3Batch(kBatchTargets, /*per_target_poles=*/true);
   return Join(
       SharedRows(valid),
       {

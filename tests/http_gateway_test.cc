@@ -28,6 +28,7 @@
 #include "tests/bad_input_cases.h"
 #include "tests/in_process_service.h"
 #include "tests/process_util.h"
+#include "tests/service_requests.h"
 
 namespace ik::server {
 namespace {
@@ -96,40 +97,14 @@ v1::SolveBatchRequest MakeBatch(int targets) {
   return batch;
 }
 
-void SetVec3(v1::Vec3* out, double x, double y, double z) {
-  out->set_x(x);
-  out->set_y(y);
-  out->set_z(z);
-}
-
 v1::Solve3Request MakeRequest3d(double x, double y, double z) {
   v1::Solve3Request request;
-  SetVec3(request.mutable_limb()->mutable_root(), 1.5, -2, 0.5);
+  testing::SetVec3(request.mutable_limb()->mutable_root(), 1.5, -2, 0.5);
   request.mutable_limb()->set_upper_length(104);
   request.mutable_limb()->set_lower_length(185);
-  SetVec3(request.mutable_target(), x, y, z);
-  SetVec3(request.mutable_pole(), 0, 50, 80);
+  testing::SetVec3(request.mutable_target(), x, y, z);
+  testing::SetVec3(request.mutable_pole(), 0, 50, 80);
   return request;
-}
-
-v1::Solve3BatchRequest MakeBatch3d(int targets, bool per_target_poles) {
-  v1::Solve3BatchRequest batch;
-  SetVec3(batch.mutable_limb()->mutable_root(), 1.5, -2, 0.5);
-  batch.mutable_limb()->set_upper_length(104);
-  batch.mutable_limb()->set_lower_length(185);
-  SetVec3(batch.mutable_pole(), 0, 0, 80);
-  for (int i = 0; i < targets; ++i) {
-    const double t = i;
-    batch.add_target_x(std::cos(t) * (i % 350));
-    batch.add_target_y(std::sin(t) * (i % 300));
-    batch.add_target_z(std::cos(3 * t) * 100);
-    if (per_target_poles) {
-      batch.add_pole_x(std::sin(t) * 50);
-      batch.add_pole_y(-30);
-      batch.add_pole_z(std::cos(t) * 50);
-    }
-  }
-  return batch;
 }
 
 // The gateway's answer format: canonical JSON with every field printed.
@@ -354,7 +329,8 @@ TEST_F(HttpGatewayTest, Solve3JsonEqualsTheGrpcAnswer) {
 TEST_F(HttpGatewayTest, Solve3BatchJsonEqualsTheGrpcAnswer) {
   for (int size : {0, 1, 97}) {
     for (int variant = 0; variant < 4; ++variant) {
-      v1::Solve3BatchRequest batch = MakeBatch3d(size, variant % 2 == 1);
+      v1::Solve3BatchRequest batch =
+          testing::SpreadSolve3Batch(size, variant % 2 == 1);
       if (variant == 2) {
         batch.mutable_stretch()->set_enabled(true);
         batch.mutable_stretch()->set_max_ratio(1.2);
@@ -392,16 +368,17 @@ TEST_F(HttpGatewayTest, Solve3BatchOverTheLimitIs413) {
   options.max_batch = 100;
   StartServer(options);
   v1::Solve3BatchResponse response;
-  const grpc::Status grpc_status =
-      stub_->Solve3Batch(Context().get(), MakeBatch3d(101, false), &response);
+  const grpc::Status grpc_status = stub_->Solve3Batch(
+      Context().get(), testing::SpreadSolve3Batch(101, false), &response);
   EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(grpc_status.error_message(),
             "batch of 101 targets exceeds the server's --max-batch of 100");
-  ExpectSameError(Post("/v1/solve3:batch", ToJson(MakeBatch3d(101, false))),
-                  grpc_status, 413);
+  ExpectSameError(
+      Post("/v1/solve3:batch", ToJson(testing::SpreadSolve3Batch(101, false))),
+      grpc_status, 413);
   // A full batch with per-target poles of long doubles fits the 3D body
   // limit (larger than the planar one) ...
-  v1::Solve3BatchRequest full = MakeBatch3d(100, true);
+  v1::Solve3BatchRequest full = testing::SpreadSolve3Batch(100, true);
   for (int i = 0; i < 100; ++i) {
     full.set_target_x(i, -123.45678901234567 + i * 1e-13);
     full.set_pole_z(i, -98.765432109876543 - i * 1e-13);
@@ -572,8 +549,9 @@ TEST_F(HttpGatewayTest, DrainingAnswers503ThenTheGatewayStops) {
   EXPECT_EQ(grpc_status3.error_code(), grpc::StatusCode::UNAVAILABLE);
   ExpectSameError(Post("/v1/solve3", ToJson(MakeRequest3d(1, 1, 1))),
                   grpc_status3, 503);
-  ExpectSameError(Post("/v1/solve3:batch", ToJson(MakeBatch3d(3, true))),
-                  grpc_status3, 503);
+  ExpectSameError(
+      Post("/v1/solve3:batch", ToJson(testing::SpreadSolve3Batch(3, true))),
+      grpc_status3, 503);
   // The page itself is still served while draining.
   EXPECT_EQ(testing::HttpRequest(address, "GET", "/").status, 200);
   stream->WritesDone();
@@ -600,8 +578,11 @@ TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   v1::Solve3Request bad3 = MakeRequest3d(1, 1, 1);
   bad3.set_soften(1.5);
   ASSERT_EQ(Post("/v1/solve3", ToJson(bad3)).status, 400);
-  ASSERT_EQ(Post("/v1/solve3:batch", ToJson(MakeBatch3d(7, true))).status, 200);
-  v1::Solve3BatchRequest bad_batch3 = MakeBatch3d(7, true);
+  ASSERT_EQ(
+      Post("/v1/solve3:batch", ToJson(testing::SpreadSolve3Batch(7, true)))
+          .status,
+      200);
+  v1::Solve3BatchRequest bad_batch3 = testing::SpreadSolve3Batch(7, true);
   bad_batch3.add_target_z(1);
   ASSERT_EQ(Post("/v1/solve3:batch", ToJson(bad_batch3)).status, 400);
   int status = 0;

@@ -15,6 +15,7 @@
 #include "server/ikd_server.h"
 #include "tests/bad_input_cases.h"
 #include "tests/in_process_service.h"
+#include "tests/service_requests.h"
 
 namespace ik::server {
 namespace {
@@ -29,12 +30,9 @@ class IkService3dTest : public testing::InProcessServiceTest {
   }
 };
 
-void SetVec3(v1::Vec3* out, Vec3 v) {
-  out->set_x(v.x);
-  out->set_y(v.y);
-  out->set_z(v.z);
-}
+void SetVec3(v1::Vec3* out, Vec3 v) { testing::SetVec3(out, v.x, v.y, v.z); }
 
+// Also the limb of testing::SpreadSolve3Batch.
 const Limb3 kLimb{{1.5, -2, 0.5}, 104, 185};
 
 v1::Solve3Request MakeRequest(Vec3 target, Vec3 pole) {
@@ -123,26 +121,6 @@ TEST_F(IkService3dTest, ClassicTriangleOverTheWire) {
   EXPECT_EQ(response.stretch_factor(), 1.0);
 }
 
-v1::Solve3BatchRequest MakeBatch(std::size_t n, bool per_target_poles) {
-  v1::Solve3BatchRequest batch;
-  SetVec3(batch.mutable_limb()->mutable_root(), kLimb.root);
-  batch.mutable_limb()->set_upper_length(kLimb.upper_length);
-  batch.mutable_limb()->set_lower_length(kLimb.lower_length);
-  SetVec3(batch.mutable_pole(), {0, 0, 80});
-  for (std::size_t i = 0; i < n; ++i) {
-    const double t = static_cast<double>(i);
-    batch.add_target_x(std::cos(t) * (i % 350));
-    batch.add_target_y(std::sin(t) * (i % 300));
-    batch.add_target_z(std::cos(3 * t) * 100);
-    if (per_target_poles) {
-      batch.add_pole_x(std::sin(t) * 50);
-      batch.add_pole_y(-30);
-      batch.add_pole_z(std::cos(t) * 50);
-    }
-  }
-  return batch;
-}
-
 void ExpectBatchAgrees(const v1::Solve3BatchRequest& batch,
                        const v1::Solve3BatchResponse& response) {
   const int n = batch.target_x_size();
@@ -186,7 +164,8 @@ void ExpectBatchAgrees(const v1::Solve3BatchRequest& batch,
 TEST_F(IkService3dTest, Solve3BatchAgreesWithSolver) {
   for (bool per_target : {false, true}) {
     for (int variant = 0; variant < 3; ++variant) {
-      v1::Solve3BatchRequest batch = MakeBatch(500, per_target);
+      v1::Solve3BatchRequest batch =
+          testing::SpreadSolve3Batch(500, per_target);
       if (variant == 1) {
         batch.mutable_stretch()->set_enabled(true);
         batch.mutable_stretch()->set_max_ratio(1.2);
@@ -200,7 +179,7 @@ TEST_F(IkService3dTest, Solve3BatchAgreesWithSolver) {
 }
 
 TEST_F(IkService3dTest, LargeSolve3BatchRunsOnWorkersAndAgrees) {
-  const v1::Solve3BatchRequest batch = MakeBatch(40000, true);
+  const v1::Solve3BatchRequest batch = testing::SpreadSolve3Batch(40000, true);
   v1::Solve3BatchResponse response;
   ASSERT_TRUE(stub_->Solve3Batch(Context().get(), batch, &response).ok());
   ExpectBatchAgrees(batch, response);
@@ -208,8 +187,10 @@ TEST_F(IkService3dTest, LargeSolve3BatchRunsOnWorkersAndAgrees) {
 
 TEST_F(IkService3dTest, EmptyBatchIsAnEmptyAnswer) {
   v1::Solve3BatchResponse response;
-  ASSERT_TRUE(
-      stub_->Solve3Batch(Context().get(), MakeBatch(0, false), &response).ok());
+  ASSERT_TRUE(stub_
+                  ->Solve3Batch(Context().get(),
+                                testing::SpreadSolve3Batch(0, false), &response)
+                  .ok());
   EXPECT_EQ(response.outcome_size(), 0);
 }
 
@@ -283,14 +264,16 @@ TEST_F(IkService3dTest, OverLimitBatchIsResourceExhausted) {
   options.max_batch = 100;
   StartServer(options);
   v1::Solve3BatchResponse response;
-  grpc::Status status =
-      stub_->Solve3Batch(Context().get(), MakeBatch(101, false), &response);
+  grpc::Status status = stub_->Solve3Batch(
+      Context().get(), testing::SpreadSolve3Batch(101, false), &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(status.error_message(),
             "batch of 101 targets exceeds the server's --max-batch of 100");
-  EXPECT_TRUE(
-      stub_->Solve3Batch(Context().get(), MakeBatch(100, false), &response)
-          .ok());
+  EXPECT_TRUE(stub_
+                  ->Solve3Batch(Context().get(),
+                                testing::SpreadSolve3Batch(100, false),
+                                &response)
+                  .ok());
 }
 
 TEST_F(IkService3dTest, ExpiredDeadlineIsNotComputed) {

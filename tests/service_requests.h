@@ -1,0 +1,23 @@
+// Test support: requests that the service tests over gRPC and over the HTTP
+// gateway both send, built in one place so both send the same ones.
+#ifndef IK_TESTS_SERVICE_REQUESTS_H_
+#define IK_TESTS_SERVICE_REQUESTS_H_
+
+#include <cstddef>
+
+#include "ik/v1/ik.pb.h"
+
+namespace ik::testing {
+
+// Sets all three coordinates of `out`.
+void SetVec3(v1::Vec3* out, double x, double y, double z);
+
+// A Solve3Batch of `n` targets for the 104/185 limb rooted at
+// (1.5, -2, 0.5): targets spread around the root on every side (reached,
+// too far and too close among them), the shared pole (0, 0, 80), and, when
+// `per_target_poles`, a pole per target as well. Deterministic.
+v1::Solve3BatchRequest SpreadSolve3Batch(std::size_t n, bool per_target_poles);
+
+}  // namespace ik::testing
+
+#endif  // IK_TESTS_SERVICE_REQUESTS_H_
