@@ -180,6 +180,29 @@ class HttpGatewayTest : public testing::InProcessServiceTest {
     }
   }
 
+  void StartServerWithMaxBatch100() {
+    ServerOptions options;
+    options.max_batch = 100;
+    StartServer(options);
+  }
+
+  // `batch` (101 targets, the server started by StartServerWithMaxBatch100)
+  // is RESOURCE_EXHAUSTED naming the limit from the gRPC `method`, and the
+  // same error as HTTP 413 from POST `path`.
+  template <typename Request, typename Response>
+  void ExpectBatchOverTheLimit(
+      const Request& batch, const std::string& path,
+      grpc::Status (v1::IkService::Stub::*method)(grpc::ClientContext*,
+                                                  const Request&, Response*)) {
+    Response response;
+    const grpc::Status grpc_status =
+        (stub_.get()->*method)(Context().get(), batch, &response);
+    EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_EQ(grpc_status.error_message(),
+              "batch of 101 targets exceeds the server's --max-batch of 100");
+    ExpectSameError(Post(path, ToJson(batch)), grpc_status, 413);
+  }
+
   // A body of `limit_bytes` + 1 to `path` is refused before it is parsed:
   // 413 naming the limit and the --max-batch it follows from. One of exactly
   // `limit_bytes` is parsed (and, all blanks, is no JSON: 400).
@@ -274,16 +297,9 @@ TEST_F(HttpGatewayTest, BadBatchInputGetsTheGrpcCodeAndMessage) {
 }
 
 TEST_F(HttpGatewayTest, BatchOverTheLimitIs413) {
-  ServerOptions options;
-  options.max_batch = 100;
-  StartServer(options);
-  v1::SolveBatchResponse response;
-  const grpc::Status grpc_status =
-      stub_->SolveBatch(Context().get(), MakeBatch(101), &response);
-  EXPECT_EQ(grpc_status.error_message(),
-            "batch of 101 targets exceeds the server's --max-batch of 100");
-  ExpectSameError(Post("/v1/solve:batch", ToJson(MakeBatch(101))), grpc_status,
-                  413);
+  StartServerWithMaxBatch100();
+  ExpectBatchOverTheLimit(MakeBatch(101), "/v1/solve:batch",
+                          &v1::IkService::Stub::SolveBatch);
   // A body over MaxHttpBodyBytes(100) is refused before it is parsed.
   ExpectBodyLimit("/v1/solve", MaxHttpBodyBytes(100), 100);
   EXPECT_EQ(Post("/v1/solve:batch", ToJson(MakeBatch(100))).status, 200);
@@ -364,18 +380,10 @@ TEST_F(HttpGatewayTest, BadSolve3BatchInputGetsTheGrpcCodeAndMessage) {
 }
 
 TEST_F(HttpGatewayTest, Solve3BatchOverTheLimitIs413) {
-  ServerOptions options;
-  options.max_batch = 100;
-  StartServer(options);
-  v1::Solve3BatchResponse response;
-  const grpc::Status grpc_status = stub_->Solve3Batch(
-      Context().get(), testing::SpreadSolve3Batch(101, false), &response);
-  EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
-  EXPECT_EQ(grpc_status.error_message(),
-            "batch of 101 targets exceeds the server's --max-batch of 100");
-  ExpectSameError(
-      Post("/v1/solve3:batch", ToJson(testing::SpreadSolve3Batch(101, false))),
-      grpc_status, 413);
+  StartServerWithMaxBatch100();
+  ExpectBatchOverTheLimit(testing::SpreadSolve3Batch(101, false),
+                          "/v1/solve3:batch",
+                          &v1::IkService::Stub::Solve3Batch);
   // A full batch with per-target poles of long doubles fits the 3D body
   // limit (larger than the planar one) ...
   v1::Solve3BatchRequest full = testing::SpreadSolve3Batch(100, true);
@@ -629,22 +637,16 @@ TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   EXPECT_EQ(lint.stdout_text + lint.stderr_text, "");
 }
 
-TEST(HttpGatewayStartTest, TakenAddressIsAnErrorAndEmptyDisables) {
+// A taken HTTP address is an error like a taken gRPC one
+// (IkdServerTest.AddressInUseIsAnError); an empty one turns the gateway off.
+TEST(HttpGatewayStartTest, EmptyAddressDisables) {
   ServerOptions options;
   options.listen = "127.0.0.1:0";
   options.metrics_listen = "";
-  options.http_listen = "127.0.0.1:0";
-  absl::StatusOr<std::unique_ptr<IkdServer>> first = IkdServer::Start(options);
-  ASSERT_TRUE(first.ok()) << first.status();
-  options.http_listen = (*first)->http_address();
-  absl::StatusOr<std::unique_ptr<IkdServer>> second = IkdServer::Start(options);
-  EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable);
-  EXPECT_THAT(std::string(second.status().message()),
-              HasSubstr("cannot serve HTTP on " + (*first)->http_address()));
   options.http_listen = "";
-  second = IkdServer::Start(options);
-  ASSERT_TRUE(second.ok()) << second.status();
-  EXPECT_EQ((*second)->http_address(), "");
+  absl::StatusOr<std::unique_ptr<IkdServer>> server = IkdServer::Start(options);
+  ASSERT_TRUE(server.ok()) << server.status();
+  EXPECT_EQ((*server)->http_address(), "");
 }
 
 TEST(IkdHttpFlagTest, StartupLineNamesTheHttpAddress) {

@@ -311,17 +311,34 @@ TEST_F(IkServiceTest, ShutdownFlipsHealthAndRefusesNewCalls) {
             grpc::StatusCode::UNAVAILABLE);
 }
 
+// A second server on a port the first holds, gRPC or HTTP: UNAVAILABLE,
+// naming the address.
 TEST(IkdServerTest, AddressInUseIsAnError) {
   ServerOptions options;
   options.listen = "127.0.0.1:0";
   options.metrics_listen = "";
+  options.http_listen = "127.0.0.1:0";
   absl::StatusOr<std::unique_ptr<IkdServer>> first = IkdServer::Start(options);
   ASSERT_TRUE(first.ok()) << first.status();
-  options.listen = (*first)->grpc_address();
-  absl::StatusOr<std::unique_ptr<IkdServer>> second = IkdServer::Start(options);
-  EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable);
-  EXPECT_THAT(std::string(second.status().message()),
-              HasSubstr((*first)->grpc_address()));
+  const struct {
+    std::string ServerOptions::*listener;
+    std::string taken;
+    std::string message;
+  } cases[] = {
+      {&ServerOptions::listen, (*first)->grpc_address(),
+       (*first)->grpc_address()},
+      {&ServerOptions::http_listen, (*first)->http_address(),
+       "cannot serve HTTP on " + (*first)->http_address()},
+  };
+  for (const auto& c : cases) {
+    ServerOptions second_options = options;
+    second_options.*c.listener = c.taken;
+    absl::StatusOr<std::unique_ptr<IkdServer>> second =
+        IkdServer::Start(second_options);
+    EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable)
+        << c.taken;
+    EXPECT_THAT(std::string(second.status().message()), HasSubstr(c.message));
+  }
 }
 
 }  // namespace
