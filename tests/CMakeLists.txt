@@ -19,7 +19,8 @@ target_link_libraries(ik_request_test_support PUBLIC ik::proto)
 ik_test(ik_service_test SOURCES ik_service_test.cc
         LIBS ik::service ik_request_test_support LABELS concurrency)
 ik_test(ik_service_limits_test SOURCES ik_service_limits_test.cc
-        LIBS ik::service ik_test_support LABELS concurrency)
+        LIBS ik::service ik_test_support ik_request_test_support
+        LABELS concurrency)
 ik_test(ik_service_3d_test SOURCES ik_service_3d_test.cc
         LIBS ik::service ik_request_test_support LABELS concurrency)
 

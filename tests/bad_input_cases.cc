@@ -24,24 +24,9 @@ BadInputCase<Request> Broken(const Request& valid, std::string name,
   return row;
 }
 
-v1::SolveRequest ValidSolve() {
-  v1::SolveRequest request;
-  request.mutable_limb()->mutable_root()->set_x(1.5);
-  request.mutable_limb()->mutable_root()->set_y(-2);
-  request.mutable_limb()->set_upper_length(104);
-  request.mutable_limb()->set_lower_length(185);
-  request.mutable_target()->set_x(100);
-  request.mutable_target()->set_y(50);
-  request.set_bend(v1::BEND_POSITIVE);
-  return request;
-}
-
 v1::SolveBatchRequest ValidSolveBatch() {
   v1::SolveBatchRequest batch;
-  batch.mutable_limb()->mutable_root()->set_x(1.5);
-  batch.mutable_limb()->mutable_root()->set_y(-2);
-  batch.mutable_limb()->set_upper_length(104);
-  batch.mutable_limb()->set_lower_length(185);
+  FillPlanarLimb(batch.mutable_limb());
   batch.set_bend(v1::BEND_POSITIVE);
   for (int i = 0; i < kBatchTargets; ++i) {
     batch.add_target_x(-320 + 7.3 * i);
@@ -118,7 +103,7 @@ std::vector<BadInputCase<Request>> Join(
 
 std::vector<BadInputCase<v1::SolveRequest>> BadSolveCases() {
   using R = v1::SolveRequest;
-  const R valid = ValidSolve();
+  const R valid = PlanarRequest(100, 50);
   return Join(
       SharedRows(valid),
       {

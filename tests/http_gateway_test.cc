@@ -73,18 +73,6 @@ std::string ReadSourceFile(const std::string& relative) {
   return text.str();
 }
 
-v1::SolveRequest MakeRequest(double x, double y) {
-  v1::SolveRequest request;
-  request.mutable_limb()->mutable_root()->set_x(1.5);
-  request.mutable_limb()->mutable_root()->set_y(-2);
-  request.mutable_limb()->set_upper_length(104);
-  request.mutable_limb()->set_lower_length(185);
-  request.mutable_target()->set_x(x);
-  request.mutable_target()->set_y(y);
-  request.set_bend(v1::BEND_POSITIVE);
-  return request;
-}
-
 v1::SolveBatchRequest MakeBatch(int targets) {
   v1::SolveBatchRequest batch;
   batch.mutable_limb()->set_upper_length(104);
@@ -232,7 +220,7 @@ TEST_F(HttpGatewayTest, SolveJsonEqualsTheGrpcAnswer) {
   std::set<int> outcomes;
   for (const auto& [x, y] : targets) {
     for (v1::Bend bend : {v1::BEND_POSITIVE, v1::BEND_NEGATIVE}) {
-      v1::SolveRequest request = MakeRequest(x, y);
+      v1::SolveRequest request = testing::PlanarRequest(x, y);
       request.set_bend(bend);
       v1::SolveResponse expected;
       ASSERT_TRUE(stub_->Solve(Context().get(), request, &expected).ok());
@@ -528,7 +516,7 @@ TEST_F(HttpGatewayTest, DrainingAnswers503ThenTheGatewayStops) {
   // An open gRPC stream keeps the drain going until it closes.
   grpc::ClientContext stream_context;
   auto stream = stub_->SolveStream(&stream_context);
-  ASSERT_TRUE(stream->Write(MakeRequest(100, 100)));
+  ASSERT_TRUE(stream->Write(testing::PlanarRequest(100, 100)));
   v1::SolveResponse streamed;
   ASSERT_TRUE(stream->Read(&streamed));
   auto shutdown =
@@ -545,10 +533,10 @@ TEST_F(HttpGatewayTest, DrainingAnswers503ThenTheGatewayStops) {
   EXPECT_EQ(health, "{\"status\":\"NOT_SERVING\"}\n");
   v1::SolveResponse response;
   const grpc::Status grpc_status =
-      stub_->Solve(Context().get(), MakeRequest(1, 1), &response);
+      stub_->Solve(Context().get(), testing::PlanarRequest(1, 1), &response);
   EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::UNAVAILABLE);
-  ExpectSameError(Post("/v1/solve", ToJson(MakeRequest(1, 1))), grpc_status,
-                  503);
+  ExpectSameError(Post("/v1/solve", ToJson(testing::PlanarRequest(1, 1))),
+                  grpc_status, 503);
   ExpectSameError(Post("/v1/solve:batch", ToJson(MakeBatch(3))), grpc_status,
                   503);
   v1::Solve3Response response3;
@@ -573,9 +561,11 @@ TEST_F(HttpGatewayTest, DrainingAnswers503ThenTheGatewayStops) {
 
 TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   for (int i = 0; i < 3; ++i) {
-    ASSERT_EQ(Post("/v1/solve", ToJson(MakeRequest(100, 20 * i))).status, 200);
+    ASSERT_EQ(
+        Post("/v1/solve", ToJson(testing::PlanarRequest(100, 20 * i))).status,
+        200);
   }
-  v1::SolveRequest bad = MakeRequest(1, 1);
+  v1::SolveRequest bad = testing::PlanarRequest(1, 1);
   bad.mutable_limb()->set_upper_length(-1);
   ASSERT_EQ(Post("/v1/solve", ToJson(bad)).status, 400);
   ASSERT_EQ(Post("/v1/solve:batch", ToJson(MakeBatch(5))).status, 200);

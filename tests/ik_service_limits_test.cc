@@ -19,6 +19,7 @@
 #include "server/proto_convert.h"
 #include "tests/in_process_service.h"
 #include "tests/process_util.h"
+#include "tests/service_requests.h"
 
 namespace ik::server {
 namespace {
@@ -40,13 +41,6 @@ class IkServiceLimitsTest : public testing::InProcessServiceTest {
     return stub_->SolveBatch(Context().get(), request, response);
   }
 };
-
-void FillLimb(v1::Limb2* limb) {
-  limb->mutable_root()->set_x(1.5);
-  limb->mutable_root()->set_y(-2);
-  limb->set_upper_length(104);
-  limb->set_lower_length(185);
-}
 
 // Targets over every outcome of the 104/185 limb rooted at (1.5, -2), and
 // beyond reach up to twice its length (for stretch and soften).
@@ -94,7 +88,7 @@ void Apply(const Shaping& shaping, Request* request) {
 
 v1::SolveRequest MakeRequest(double x, double y, const Shaping& shaping) {
   v1::SolveRequest request;
-  FillLimb(request.mutable_limb());
+  testing::FillPlanarLimb(request.mutable_limb());
   request.mutable_target()->set_x(x);
   request.mutable_target()->set_y(y);
   Apply(shaping, &request);
@@ -145,7 +139,7 @@ TEST_F(IkServiceLimitsTest, SolveAgreesWithTheSolver) {
 TEST_F(IkServiceLimitsTest, SolveBatchAgreesWithTheSolver) {
   for (const Shaping& shaping : Shapings()) {
     v1::SolveBatchRequest batch;
-    FillLimb(batch.mutable_limb());
+    testing::FillPlanarLimb(batch.mutable_limb());
     for (auto [x, y] : Targets()) {
       batch.add_target_x(x);
       batch.add_target_y(y);
@@ -180,7 +174,7 @@ TEST_F(IkServiceLimitsTest, SolveBatchAgreesWithTheSolver) {
 
 TEST_F(IkServiceLimitsTest, PlainBatchHasNoOptionalArrays) {
   v1::SolveBatchRequest batch;
-  FillLimb(batch.mutable_limb());
+  testing::FillPlanarLimb(batch.mutable_limb());
   batch.add_target_x(500);
   batch.add_target_y(0);
   batch.mutable_stretch()->set_max_ratio(3);  // disabled: ignored
@@ -337,7 +331,7 @@ TEST_P(BadShapingTest, SolveIsInvalidArgumentNamingTheField) {
 
 TEST_P(BadShapingTest, SolveBatchIsInvalidArgumentNamingTheField) {
   v1::SolveBatchRequest batch;
-  FillLimb(batch.mutable_limb());
+  testing::FillPlanarLimb(batch.mutable_limb());
   batch.add_target_x(100);
   batch.add_target_y(100);
   v1::JointLimits limits;
@@ -411,7 +405,7 @@ TEST_F(IkServiceLimitsTest, LimitedIsCountedInTheOutcomeMetric) {
   ASSERT_TRUE(Solve(MakeRequest(100, 100, straight), &response).ok());
   ASSERT_EQ(response.outcome(), v1::LIMITED);
   v1::SolveBatchRequest batch;
-  FillLimb(batch.mutable_limb());
+  testing::FillPlanarLimb(batch.mutable_limb());
   for (double x : {50.0, 60.0, 70.0}) {
     batch.add_target_x(x);
     batch.add_target_y(10);

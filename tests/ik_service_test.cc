@@ -20,6 +20,7 @@
 #include "server/proto_convert.h"
 #include "tests/bad_input_cases.h"
 #include "tests/in_process_service.h"
+#include "tests/service_requests.h"
 
 namespace ik::server {
 namespace {
@@ -33,18 +34,6 @@ class IkServiceTest : public testing::InProcessServiceTest {
     return stub_->Solve(Context().get(), request, response);
   }
 };
-
-v1::SolveRequest MakeRequest(double x, double y, v1::Bend bend) {
-  v1::SolveRequest request;
-  request.mutable_limb()->mutable_root()->set_x(1.5);
-  request.mutable_limb()->mutable_root()->set_y(-2);
-  request.mutable_limb()->set_upper_length(104);
-  request.mutable_limb()->set_lower_length(185);
-  request.mutable_target()->set_x(x);
-  request.mutable_target()->set_y(y);
-  request.set_bend(bend);
-  return request;
-}
 
 // Targets over every outcome of the 104/185 limb rooted at (1.5, -2).
 std::vector<std::pair<double, double>> Targets() {
@@ -86,7 +75,7 @@ TEST_F(IkServiceTest, SolveAgreesWithSolver) {
   std::set<int> outcomes;
   for (v1::Bend bend : {v1::BEND_UNSPECIFIED, v1::BEND_NEGATIVE}) {
     for (auto [x, y] : Targets()) {
-      const v1::SolveRequest request = MakeRequest(x, y, bend);
+      const v1::SolveRequest request = testing::PlanarRequest(x, y, bend);
       v1::SolveResponse response;
       ASSERT_TRUE(Solve(request, &response).ok());
       ExpectSameResponse(response, Expected(request));
@@ -97,7 +86,7 @@ TEST_F(IkServiceTest, SolveAgreesWithSolver) {
 }
 
 TEST_F(IkServiceTest, ClassicTriangleOverTheWire) {
-  v1::SolveRequest request = MakeRequest(225, 0, v1::BEND_POSITIVE);
+  v1::SolveRequest request = testing::PlanarRequest(225, 0, v1::BEND_POSITIVE);
   request.mutable_limb()->mutable_root()->Clear();
   v1::SolveResponse response;
   ASSERT_TRUE(Solve(request, &response).ok());
@@ -110,10 +99,7 @@ TEST_F(IkServiceTest, ClassicTriangleOverTheWire) {
 
 v1::SolveBatchRequest MakeBatch(std::size_t n, v1::Bend bend) {
   v1::SolveBatchRequest batch;
-  batch.mutable_limb()->mutable_root()->set_x(1.5);
-  batch.mutable_limb()->mutable_root()->set_y(-2);
-  batch.mutable_limb()->set_upper_length(104);
-  batch.mutable_limb()->set_lower_length(185);
+  testing::FillPlanarLimb(batch.mutable_limb());
   batch.set_bend(bend);
   const auto targets = Targets();
   for (std::size_t i = 0; i < n; ++i) {
@@ -135,8 +121,8 @@ void ExpectBatchMatchesSolve(const v1::SolveBatchRequest& batch,
   ASSERT_EQ(response.outcome_size(), batch.target_x_size());
   ASSERT_EQ(response.end_y_size(), batch.target_x_size());
   for (int i = 0; i < batch.target_x_size(); ++i) {
-    const v1::SolveResponse expected = Expected(
-        MakeRequest(batch.target_x(i), batch.target_y(i), batch.bend()));
+    const v1::SolveResponse expected = Expected(testing::PlanarRequest(
+        batch.target_x(i), batch.target_y(i), batch.bend()));
     ASSERT_EQ(response.outcome(i), expected.outcome()) << i;
     ASSERT_NEAR(response.shoulder_angle(i), expected.pose().shoulder_angle(),
                 kBatchAgreement * M_PI);
@@ -178,7 +164,8 @@ TEST_F(IkServiceTest, SolveStreamAnswersEachRequestInOrder) {
   auto stream = stub_->SolveStream(context.get());
   const auto targets = Targets();
   for (auto [x, y] : targets) {
-    const v1::SolveRequest request = MakeRequest(x, y, v1::BEND_NEGATIVE);
+    const v1::SolveRequest request =
+        testing::PlanarRequest(x, y, v1::BEND_NEGATIVE);
     ASSERT_TRUE(stream->Write(request));
     v1::SolveResponse response;
     ASSERT_TRUE(stream->Read(&response));
@@ -194,11 +181,12 @@ TEST_F(IkServiceTest, BadStreamMessageEndsStreamNamingItsIndex) {
   auto context = Context();
   auto stream = stub_->SolveStream(context.get());
   for (int i = 0; i < 2; ++i) {
-    ASSERT_TRUE(stream->Write(MakeRequest(100, 100, v1::BEND_POSITIVE)));
+    ASSERT_TRUE(
+        stream->Write(testing::PlanarRequest(100, 100, v1::BEND_POSITIVE)));
     v1::SolveResponse response;
     ASSERT_TRUE(stream->Read(&response));
   }
-  v1::SolveRequest bad = MakeRequest(100, 100, v1::BEND_POSITIVE);
+  v1::SolveRequest bad = testing::PlanarRequest(100, 100, v1::BEND_POSITIVE);
   bad.mutable_limb()->set_upper_length(-1);
   stream->Write(bad);
   v1::SolveResponse response;
@@ -210,7 +198,8 @@ TEST_F(IkServiceTest, BadStreamMessageEndsStreamNamingItsIndex) {
             "1e+300), got -1");
   // The server lives on.
   v1::SolveResponse after;
-  EXPECT_TRUE(Solve(MakeRequest(100, 100, v1::BEND_POSITIVE), &after).ok());
+  EXPECT_TRUE(
+      Solve(testing::PlanarRequest(100, 100, v1::BEND_POSITIVE), &after).ok());
 }
 
 // The API's bad-input rows (tests/bad_input_cases.h), over gRPC.
@@ -260,8 +249,8 @@ TEST_F(IkServiceTest, ExpiredDeadlineIsNotComputed) {
   context.set_deadline(std::chrono::system_clock::now() -
                        std::chrono::seconds(1));
   v1::SolveResponse response;
-  const grpc::Status status =
-      stub_->Solve(&context, MakeRequest(1, 1, v1::BEND_POSITIVE), &response);
+  const grpc::Status status = stub_->Solve(
+      &context, testing::PlanarRequest(1, 1, v1::BEND_POSITIVE), &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
 }
 
@@ -307,7 +296,8 @@ TEST_F(IkServiceTest, ShutdownFlipsHealthAndRefusesNewCalls) {
   EXPECT_EQ(end.error_code(), grpc::StatusCode::UNAVAILABLE)
       << end.error_message();
   v1::SolveResponse response;
-  EXPECT_EQ(Solve(MakeRequest(1, 1, v1::BEND_POSITIVE), &response).error_code(),
+  EXPECT_EQ(Solve(testing::PlanarRequest(1, 1, v1::BEND_POSITIVE), &response)
+                .error_code(),
             grpc::StatusCode::UNAVAILABLE);
 }
 

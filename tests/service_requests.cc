@@ -5,6 +5,22 @@
 
 namespace ik::testing {
 
+void FillPlanarLimb(v1::Limb2* limb) {
+  limb->mutable_root()->set_x(1.5);
+  limb->mutable_root()->set_y(-2);
+  limb->set_upper_length(104);
+  limb->set_lower_length(185);
+}
+
+v1::SolveRequest PlanarRequest(double x, double y, v1::Bend bend) {
+  v1::SolveRequest request;
+  FillPlanarLimb(request.mutable_limb());
+  request.mutable_target()->set_x(x);
+  request.mutable_target()->set_y(y);
+  request.set_bend(bend);
+  return request;
+}
+
 void SetVec3(v1::Vec3* out, double x, double y, double z) {
   out->set_x(x);
   out->set_y(y);

@@ -9,6 +9,14 @@
 
 namespace ik::testing {
 
+// The planar limb of the service tests: upper 104, lower 185, rooted at
+// (1.5, -2).
+void FillPlanarLimb(v1::Limb2* limb);
+
+// A Solve request for that limb: target (x, y), `bend`.
+v1::SolveRequest PlanarRequest(double x, double y,
+                               v1::Bend bend = v1::BEND_POSITIVE);
+
 // Sets all three coordinates of `out`.
 void SetVec3(v1::Vec3* out, double x, double y, double z);
 
