@@ -14,6 +14,7 @@ namespace {
 
 using testing::Distance;
 using testing::GridMinimum;
+using testing::RandomLimits;
 
 constexpr double kPi = std::numbers::pi;
 
@@ -84,17 +85,13 @@ void ExpectClosest(const Limb2& limb, Vec2 target, const JointLimits& limits) {
 
 TEST(ClosestPoseWithinLimitsTest, NoWorseThanADenseGridOverRandomBoxes) {
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> angle(-kPi, kPi);
   std::uniform_real_distribution<double> coordinate(-4.0, 4.0);
   std::uniform_real_distribution<double> length(0.2, 2.0);
   int checked = 0;
   for (int trial = 0; trial < 60; ++trial) {
     const Limb2 limb{
         {coordinate(rng) / 4, coordinate(rng) / 4}, length(rng), length(rng)};
-    double a1 = angle(rng), a2 = angle(rng), b1 = angle(rng), b2 = angle(rng);
-    if (a1 > a2) std::swap(a1, a2);
-    if (b1 > b2) std::swap(b1, b2);
-    const JointLimits limits{a1, a2, b1, b2};
+    const JointLimits limits = RandomLimits(rng);
     const Vec2 target{coordinate(rng), coordinate(rng)};
     // The precondition: no unconstrained answer inside the box.
     const Solution2 free = SolveTwoBone(limb, target, {});

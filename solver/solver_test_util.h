@@ -1,10 +1,14 @@
 // Test support for the solver's own tests (not installed): the distance of
-// two points and the brute-force reference for a joint-limited answer.
+// two points, random joint limits and the brute-force reference for a
+// joint-limited answer.
 #ifndef IK_SOLVER_SOLVER_TEST_UTIL_H_
 #define IK_SOLVER_SOLVER_TEST_UTIL_H_
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
+#include <random>
+#include <utility>
 
 #include "ik/forward_kinematics.h"
 #include "ik/joint_limits.h"
@@ -35,6 +39,18 @@ inline double GridMinimum(const Limb2& limb, Vec2 target,
     }
   }
   return best;
+}
+
+// A box of joint limits whose four bounds are drawn uniformly from
+// [-pi, pi] (shoulder min, max, then elbow min, max, each pair swapped into
+// order).
+inline JointLimits RandomLimits(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> angle(-std::numbers::pi,
+                                               std::numbers::pi);
+  double a1 = angle(rng), a2 = angle(rng), b1 = angle(rng), b2 = angle(rng);
+  if (a1 > a2) std::swap(a1, a2);
+  if (b1 > b2) std::swap(b1, b2);
+  return {a1, a2, b1, b2};
 }
 
 }  // namespace ik::testing

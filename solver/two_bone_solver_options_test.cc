@@ -18,6 +18,7 @@ namespace {
 
 using testing::Distance;
 using testing::GridMinimum;
+using testing::RandomLimits;
 
 constexpr double kPi = std::numbers::pi;
 
@@ -152,13 +153,9 @@ TEST(JointLimitsSolveTest, LimitsExcludingBothBendsGiveTheClosestPose) {
 
 TEST(JointLimitsSolveTest, RandomTargetsAndBoxes) {
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> angle(-kPi, kPi);
   std::uniform_real_distribution<double> coordinate(-5.0, 5.0);
   for (int trial = 0; trial < 40; ++trial) {
-    double a1 = angle(rng), a2 = angle(rng), b1 = angle(rng), b2 = angle(rng);
-    if (a1 > a2) std::swap(a1, a2);
-    if (b1 > b2) std::swap(b1, b2);
-    const JointLimits limits{a1, a2, b1, b2};
+    const JointLimits limits = RandomLimits(rng);
     const Vec2 target{coordinate(rng), coordinate(rng)};
     const Solution2 free = SolveTwoBone(kLimb, target, {});
     const Solution2 s = SolveTwoBone(kLimb, target, WithLimits(limits));
