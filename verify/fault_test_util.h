@@ -18,10 +18,21 @@
 
 namespace ik::verify::fault_test {
 
-// Both Ceres engines, for ::testing::Combine(faults, BothEngines()).
-inline auto BothEngines() {
-  return ::testing::Values(Engine::kTinySolver, Engine::kCeresSolver);
-}
+// Both Ceres engines, to loop over ...
+inline constexpr Engine kBothEngines[] = {Engine::kTinySolver,
+                                          Engine::kCeresSolver};
+
+// ... or for ::testing::Combine(faults, BothEngines()).
+inline auto BothEngines() { return ::testing::ValuesIn(kBothEngines); }
+
+// INSTANTIATE_TEST_SUITE_P's name generator for parameters with a `name`
+// (a catalogue's NamedCase, NamedCase3d).
+struct ParamName {
+  template <typename Param>
+  std::string operator()(const ::testing::TestParamInfo<Param>& info) const {
+    return info.param.name;
+  }
+};
 
 // Default options but the engine.
 inline VerifierOptions OptionsFor(Engine engine) {

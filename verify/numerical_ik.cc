@@ -131,15 +131,19 @@ class Runner {
   ceres::Solver::Options ceres_options_;
 };
 
-// The target's offset from the root in units of the total length s, so the
-// optimiser's tolerances mean the same for every limb size; a target farther
-// than kMaxTargetRatio s is brought in to that distance, same direction.
-Vec2 ScaledTarget(const Geometry& g) {
+// `c`'s lengths and target offset in units of the total length s (g.sum), so
+// that the optimiser's tolerances mean the same for every limb size; a target
+// farther than kMaxTargetRatio s is brought in to that distance, same
+// direction.
+LimbAndTarget Scaled(const Case& c, const Geometry& g) {
+  LimbAndTarget scaled{c.limb.upper_length / g.sum,
+                       c.limb.lower_length / g.sum,
+                       {g.offset.x / g.sum, g.offset.y / g.sum}};
   if (!(g.distance <= kMaxTargetRatio * g.sum)) {
-    return {kMaxTargetRatio * std::cos(g.target_angle_rad),
-            kMaxTargetRatio * std::sin(g.target_angle_rad)};
+    scaled.target = {kMaxTargetRatio * std::cos(g.target_angle_rad),
+                     kMaxTargetRatio * std::sin(g.target_angle_rad)};
   }
-  return {g.offset.x / g.sum, g.offset.y / g.sum};
+  return scaled;
 }
 
 }  // namespace
@@ -157,15 +161,16 @@ NumericalOptimum Minimize(const MinimizeOptions& options, const Case& c,
   const Geometry g = MeasureGeometry(c);
   const double upper = c.limb.upper_length;
   const double lower = c.limb.lower_length;
-  const double scale = g.sum;
-  const Vec2 scaled_target = ScaledTarget(g);
+  const LimbAndTarget scaled = Scaled(c, g);
   Runner<EndEffectorResidual> runner(
       options, options.max_num_iterations, options.parameter_tolerance,
-      EndEffectorResidual(upper / scale, lower / scale, scaled_target));
+      EndEffectorResidual(scaled.upper_length, scaled.lower_length,
+                          scaled.target));
   Runner<StationarityResidual> polisher(
       options, options.polish_max_iterations,
       options.polish_parameter_tolerance,
-      StationarityResidual(upper / scale, lower / scale, scaled_target));
+      StationarityResidual(scaled.upper_length, scaled.lower_length,
+                           scaled.target));
 
   NumericalOptimum best;
   best.miss_distance = std::numeric_limits<double>::infinity();
@@ -255,8 +260,7 @@ NumericalOptimum MinimizeInBox(const MinimizeOptions& options, const Case& c,
   const Geometry g = MeasureGeometry(c);
   const double upper = c.limb.upper_length;
   const double lower = c.limb.lower_length;
-  const double scale = g.sum;
-  const Vec2 scaled_target = ScaledTarget(g);
+  const LimbAndTarget scaled = Scaled(c, g);
   const double lo[2] = {box.shoulder_min_rad, box.elbow_min_rad};
   const double hi[2] = {box.shoulder_max_rad, box.elbow_max_rad};
   // A zero-width interval is held constant (a subset manifold): Ceres'
@@ -268,7 +272,8 @@ NumericalOptimum MinimizeInBox(const MinimizeOptions& options, const Case& c,
   double angles[2] = {lo[0], lo[1]};
   ceres::Problem problem;
   problem.AddResidualBlock(
-      EndEffectorResidual::Create(upper / scale, lower / scale, scaled_target),
+      EndEffectorResidual::Create(scaled.upper_length, scaled.lower_length,
+                                  scaled.target),
       nullptr, angles);
   if (fixed.size() == 2) {
     problem.SetParameterBlockConstant(angles);

@@ -46,20 +46,28 @@ LimbEnd<T> LimbEndAt(double upper_length, double lower_length,
           upper_length * su + lower_length * sl, cl, sl};
 }
 
+// What both residuals below hold: the limb's lengths and the target, in the
+// caller's units.
+struct LimbAndTarget {
+  double upper_length;
+  double lower_length;
+  Vec2 target;
+};
+
 // Residual of the end effector from the target, in the root frame. Lengths
 // and target are in units chosen by the caller (Minimize uses upper + lower,
 // so residuals are O(1) whatever the limb's size). Parameters: angles[0] the
 // shoulder angle, angles[1] the elbow angle, radians, any finite values.
-class EndEffectorResidual {
+class EndEffectorResidual : private LimbAndTarget {
  public:
   EndEffectorResidual(double upper_length, double lower_length, Vec2 target)
-      : upper_(upper_length), lower_(lower_length), target_(target) {}
+      : LimbAndTarget{upper_length, lower_length, target} {}
 
   template <typename T>
   bool operator()(const T* angles, T* residual) const {
-    const LimbEnd<T> limb = LimbEndAt(upper_, lower_, angles);
-    residual[0] = limb.end_x - target_.x;
-    residual[1] = limb.end_y - target_.y;
+    const LimbEnd<T> limb = LimbEndAt(upper_length, lower_length, angles);
+    residual[0] = limb.end_x - target.x;
+    residual[1] = limb.end_y - target.y;
     return true;
   }
 
@@ -67,11 +75,6 @@ class EndEffectorResidual {
   // copy of this functor, for ceres::Problem::AddResidualBlock.
   static ceres::CostFunction* Create(double upper_length, double lower_length,
                                      Vec2 target);
-
- private:
-  double upper_;
-  double lower_;
-  Vec2 target_;
 };
 
 // The gradient of 1/2 |EndEffectorResidual|^2 with respect to the angles, as
@@ -82,27 +85,22 @@ class EndEffectorResidual {
 // residual (its Jacobian is the true Hessian) converges quadratically there.
 // Used only to polish a Levenberg-Marquardt result, and kept only if it
 // lowers the miss, since it converges to saddles as readily as to minima.
-class StationarityResidual {
+class StationarityResidual : private LimbAndTarget {
  public:
   StationarityResidual(double upper_length, double lower_length, Vec2 target)
-      : upper_(upper_length), lower_(lower_length), target_(target) {}
+      : LimbAndTarget{upper_length, lower_length, target} {}
 
   template <typename T>
   bool operator()(const T* angles, T* gradient) const {
-    const LimbEnd<T> limb = LimbEndAt(upper_, lower_, angles);
-    const T rx = limb.end_x - target_.x;
-    const T ry = limb.end_y - target_.y;
+    const LimbEnd<T> limb = LimbEndAt(upper_length, lower_length, angles);
+    const T rx = limb.end_x - target.x;
+    const T ry = limb.end_y - target.y;
     // d end / d shoulder turns the whole arm: perp(end); d end / d elbow
     // turns the lower bone: perp(lower bone).
     gradient[0] = rx * -limb.end_y + ry * limb.end_x;
-    gradient[1] = lower_ * (rx * -limb.lower_sin + ry * limb.lower_cos);
+    gradient[1] = lower_length * (rx * -limb.lower_sin + ry * limb.lower_cos);
     return true;
   }
-
- private:
-  double upper_;
-  double lower_;
-  Vec2 target_;
 };
 
 // Which Ceres minimiser runs each start.

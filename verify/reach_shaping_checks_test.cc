@@ -359,7 +359,7 @@ Claim Oracle(const Case& c) {
 class ReachShapingCatalogueTest : public ::testing::TestWithParam<NamedCase> {};
 
 TEST_P(ReachShapingCatalogueTest, OracleAnswerPasses) {
-  for (Engine engine : {Engine::kTinySolver, Engine::kCeresSolver}) {
+  for (Engine engine : fault_test::kBothEngines) {
     const Report r = Verify(fault_test::OptionsFor(engine), GetParam().c,
                             Oracle(GetParam().c));
     EXPECT_TRUE(r.passed()) << r.FullReport();
@@ -368,9 +368,7 @@ TEST_P(ReachShapingCatalogueTest, OracleAnswerPasses) {
 
 INSTANTIATE_TEST_SUITE_P(Catalogue, ReachShapingCatalogueTest,
                          ::testing::ValuesIn(ReachShapingCatalogue()),
-                         [](const ::testing::TestParamInfo<NamedCase>& info) {
-                           return info.param.name;
-                         });
+                         fault_test::ParamName());
 
 TEST(ReachShapingCatalogueTest, CoversEveryOutcomeOfTheRules) {
   std::vector<Outcome> seen;

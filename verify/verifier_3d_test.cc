@@ -316,7 +316,7 @@ TEST(Verify3dTest, PoleJustOffTheLineDecidesTheSide) {
 class Catalogue3dTest : public ::testing::TestWithParam<NamedCase3d> {};
 
 TEST_P(Catalogue3dTest, RightAnswerPasses) {
-  for (Engine engine : {Engine::kTinySolver, Engine::kCeresSolver}) {
+  for (Engine engine : fault_test::kBothEngines) {
     const Report r = Verify3d(fault_test::OptionsFor(engine), GetParam().c,
                               Answer(GetParam().c));
     EXPECT_TRUE(r.passed()) << r.FullReport();
@@ -325,9 +325,7 @@ TEST_P(Catalogue3dTest, RightAnswerPasses) {
 
 INSTANTIATE_TEST_SUITE_P(Catalogue, Catalogue3dTest,
                          ::testing::ValuesIn(Catalogue3d()),
-                         [](const ::testing::TestParamInfo<NamedCase3d>& info) {
-                           return info.param.name;
-                         });
+                         fault_test::ParamName());
 
 TEST(Verify3dTest, RandomCasesPass) {
   for (const NamedCase3d& named : RandomCases3d(300, 7)) {
