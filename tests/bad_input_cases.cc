@@ -78,6 +78,17 @@ std::vector<BadInputCase<Request>> SharedRows(const Request& valid) {
           },
           "stretch.max_ratio must be finite and >= 1, got nan"),
       Broken(
+          valid, "stretch_ratio_infinite",
+          [](R* r) {
+            r->mutable_stretch()->set_enabled(true);
+            r->mutable_stretch()->set_max_ratio(kInf);
+          },
+          "stretch.max_ratio must be finite and >= 1, got inf"),
+      Broken(
+          valid, "stretch_ratio_unset",
+          [](R* r) { r->mutable_stretch()->set_enabled(true); },
+          "stretch.max_ratio must be finite and >= 1, got 0"),
+      Broken(
           valid, "soften_above_one", [](R* r) { r->set_soften(1.5); },
           "soften must be in [0, 1], got 1.5"),
       Broken(
@@ -86,6 +97,91 @@ std::vector<BadInputCase<Request>> SharedRows(const Request& valid) {
       Broken(
           valid, "soften_nan", [](R* r) { r->set_soften(kNaN); },
           "soften must be in [0, 1], got nan"),
+  };
+}
+
+// Joint limits that fit any pose, for the rows that break one bound.
+void SetValidLimits(v1::JointLimits* limits) {
+  limits->set_shoulder_min(-1);
+  limits->set_shoulder_max(1);
+  limits->set_elbow_min(-2);
+  limits->set_elbow_max(2);
+}
+
+// The rows of the rules only the planar requests (Solve, SolveBatch) have:
+// joint limits, and what limits, stretch and soften may not be combined with.
+template <typename Request>
+std::vector<BadInputCase<Request>> PlanarShapingRows(const Request& valid) {
+  using R = Request;
+  return {
+      Broken(
+          valid, "shoulder_min_nan",
+          [](R* r) {
+            SetValidLimits(r->mutable_limits());
+            r->mutable_limits()->set_shoulder_min(kNaN);
+          },
+          "limits.shoulder_min must be finite and within [-pi, pi], got nan"),
+      Broken(
+          valid, "shoulder_max_above_pi",
+          [](R* r) {
+            SetValidLimits(r->mutable_limits());
+            r->mutable_limits()->set_shoulder_max(4);
+          },
+          "limits.shoulder_max must be finite and within [-pi, pi], got 4"),
+      Broken(
+          valid, "elbow_min_minus_infinity",
+          [](R* r) {
+            SetValidLimits(r->mutable_limits());
+            r->mutable_limits()->set_elbow_min(-kInf);
+          },
+          "limits.elbow_min must be finite and within [-pi, pi], got -inf"),
+      Broken(
+          valid, "elbow_max_below_minus_pi",
+          [](R* r) {
+            SetValidLimits(r->mutable_limits());
+            r->mutable_limits()->set_elbow_max(-3.5);
+          },
+          "limits.elbow_max must be finite and within [-pi, pi], got -3.5"),
+      Broken(
+          valid, "shoulder_limits_reversed",
+          [](R* r) {
+            r->mutable_limits()->set_shoulder_min(1);
+            r->mutable_limits()->set_shoulder_max(0.5);
+          },
+          "limits.shoulder_min must be <= limits.shoulder_max, got 1 > 0.5"),
+      Broken(
+          valid, "elbow_limits_reversed",
+          [](R* r) {
+            r->mutable_limits()->set_elbow_min(0.25);
+            r->mutable_limits()->set_elbow_max(-0.25);
+          },
+          "limits.elbow_min must be <= limits.elbow_max, got 0.25 > -0.25"),
+      Broken(
+          valid, "soften_slightly_negative", [](R* r) { r->set_soften(-0.1); },
+          "soften must be in [0, 1], got -0.1"),
+      Broken(
+          valid, "limits_with_stretch",
+          [](R* r) {
+            SetValidLimits(r->mutable_limits());
+            r->mutable_stretch()->set_enabled(true);
+            r->mutable_stretch()->set_max_ratio(2);
+          },
+          "limits cannot be combined with stretch, got stretch.enabled true"),
+      Broken(
+          valid, "limits_with_soften",
+          [](R* r) {
+            SetValidLimits(r->mutable_limits());
+            r->set_soften(0.2);
+          },
+          "limits cannot be combined with soften, got soften 0.2"),
+      Broken(
+          valid, "stretch_with_soften",
+          [](R* r) {
+            r->mutable_stretch()->set_enabled(true);
+            r->mutable_stretch()->set_max_ratio(2);
+            r->set_soften(0.2);
+          },
+          "stretch cannot be combined with soften, got soften 0.2"),
   };
 }
 
@@ -105,7 +201,7 @@ std::vector<BadInputCase<v1::SolveRequest>> BadSolveCases() {
   using R = v1::SolveRequest;
   const R valid = PlanarRequest(100, 50);
   return Join(
-      SharedRows(valid),
+      Join(SharedRows(valid), PlanarShapingRows(valid)),
       {
           Broken(
               valid, "target_y_nan",
@@ -120,40 +216,6 @@ std::vector<BadInputCase<v1::SolveRequest>> BadSolveCases() {
               [](R* r) { r->set_bend(static_cast<v1::Bend>(7)); },
               "bend must be BEND_UNSPECIFIED, BEND_POSITIVE or "
               "BEND_NEGATIVE, got 7"),
-          Broken(
-              valid, "shoulder_limits_reversed",
-              [](R* r) {
-                r->mutable_limits()->set_shoulder_min(1);
-                r->mutable_limits()->set_shoulder_max(0.5);
-              },
-              "limits.shoulder_min must be <= limits.shoulder_max, got 1 > "
-              "0.5"),
-          Broken(
-              valid, "elbow_limits_reversed",
-              [](R* r) {
-                r->mutable_limits()->set_elbow_min(0.25);
-                r->mutable_limits()->set_elbow_max(-0.25);
-              },
-              "limits.elbow_min must be <= limits.elbow_max, got 0.25 > "
-              "-0.25"),
-          Broken(
-              valid, "limits_with_stretch",
-              [](R* r) {
-                r->mutable_limits()->set_shoulder_min(-1);
-                r->mutable_limits()->set_shoulder_max(1);
-                r->mutable_stretch()->set_enabled(true);
-                r->mutable_stretch()->set_max_ratio(2);
-              },
-              "limits cannot be combined with stretch, got stretch.enabled "
-              "true"),
-          Broken(
-              valid, "stretch_with_soften",
-              [](R* r) {
-                r->mutable_stretch()->set_enabled(true);
-                r->mutable_stretch()->set_max_ratio(2);
-                r->set_soften(0.2);
-              },
-              "stretch cannot be combined with soften, got soften 0.2"),
       });
 }
 
@@ -161,7 +223,7 @@ std::vector<BadInputCase<v1::SolveBatchRequest>> BadSolveBatchCases() {
   using R = v1::SolveBatchRequest;
   const R valid = ValidSolveBatch();
   return Join(
-      SharedRows(valid),
+      Join(SharedRows(valid), PlanarShapingRows(valid)),
       {
           Broken(
               valid, "target_x_infinite",

@@ -1,8 +1,8 @@
 // IkService with joint limits, stretch and soften, through a real gRPC server
 // on an ephemeral loopback port, in process: answers equal the solver's for
-// Solve, SolveBatch and SolveStream; every bad new field gets
-// INVALID_ARGUMENT with its exact message; LIMITED answers are counted in
-// ik_solves_total{outcome="limited"}.
+// Solve, SolveBatch and SolveStream; a bad field mid-stream names its index
+// (the bad-input rows themselves are tests/bad_input_cases.h's); LIMITED
+// answers are counted in ik_solves_total{outcome="limited"}.
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -25,7 +25,6 @@ namespace ik::server {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 class IkServiceLimitsTest : public testing::InProcessServiceTest {
  protected:
@@ -200,155 +199,6 @@ TEST_F(IkServiceLimitsTest, SolveStreamAgreesWithTheSolver) {
   stream->WritesDone();
   EXPECT_TRUE(stream->Finish().ok());
 }
-
-// A bad new field and the exact message it must produce; each applies to a
-// Solve and to a SolveBatch request alike.
-struct BadInput {
-  std::string name;
-  std::function<void(v1::JointLimits*, v1::Stretch*, double* soften,
-                     bool* set_limits)>
-      mutate;
-  std::string message;
-};
-
-void ValidLimits(v1::JointLimits* l) {
-  l->set_shoulder_min(-1);
-  l->set_shoulder_max(1);
-  l->set_elbow_min(-2);
-  l->set_elbow_max(2);
-}
-
-std::vector<BadInput> BadInputs() {
-  using L = v1::JointLimits*;
-  using S = v1::Stretch*;
-  return {
-      {"ShoulderMinNaN",
-       [](L l, S, double*, bool* set) {
-         ValidLimits(l);
-         l->set_shoulder_min(kNaN);
-         *set = true;
-       },
-       "limits.shoulder_min must be finite and within [-pi, pi], got nan"},
-      {"ShoulderMaxAbovePi",
-       [](L l, S, double*, bool* set) {
-         ValidLimits(l);
-         l->set_shoulder_max(4);
-         *set = true;
-       },
-       "limits.shoulder_max must be finite and within [-pi, pi], got 4"},
-      {"ElbowMinInf",
-       [](L l, S, double*, bool* set) {
-         ValidLimits(l);
-         l->set_elbow_min(-kInf);
-         *set = true;
-       },
-       "limits.elbow_min must be finite and within [-pi, pi], got -inf"},
-      {"ElbowMaxBelowMinusPi",
-       [](L l, S, double*, bool* set) {
-         ValidLimits(l);
-         l->set_elbow_max(-3.5);
-         *set = true;
-       },
-       "limits.elbow_max must be finite and within [-pi, pi], got -3.5"},
-      {"ShoulderInverted",
-       [](L l, S, double*, bool* set) {
-         ValidLimits(l);
-         l->set_shoulder_min(1);
-         l->set_shoulder_max(0.5);
-         *set = true;
-       },
-       "limits.shoulder_min must be <= limits.shoulder_max, got 1 > 0.5"},
-      {"ElbowInverted",
-       [](L l, S, double*, bool* set) {
-         ValidLimits(l);
-         l->set_elbow_min(0.25);
-         l->set_elbow_max(-0.25);
-         *set = true;
-       },
-       "limits.elbow_min must be <= limits.elbow_max, got 0.25 > -0.25"},
-      {"MaxRatioBelowOne",
-       [](L, S s, double*, bool*) {
-         s->set_enabled(true);
-         s->set_max_ratio(0.5);
-       },
-       "stretch.max_ratio must be finite and >= 1, got 0.5"},
-      {"MaxRatioUnsetWhenEnabled",
-       [](L, S s, double*, bool*) { s->set_enabled(true); },
-       "stretch.max_ratio must be finite and >= 1, got 0"},
-      {"MaxRatioInf",
-       [](L, S s, double*, bool*) {
-         s->set_enabled(true);
-         s->set_max_ratio(kInf);
-       },
-       "stretch.max_ratio must be finite and >= 1, got inf"},
-      {"SoftenAboveOne", [](L, S, double* soften, bool*) { *soften = 1.5; },
-       "soften must be in [0, 1], got 1.5"},
-      {"SoftenNegative", [](L, S, double* soften, bool*) { *soften = -0.1; },
-       "soften must be in [0, 1], got -0.1"},
-      {"SoftenNaN", [](L, S, double* soften, bool*) { *soften = kNaN; },
-       "soften must be in [0, 1], got nan"},
-      {"LimitsWithStretch",
-       [](L l, S s, double*, bool* set) {
-         ValidLimits(l);
-         *set = true;
-         s->set_enabled(true);
-         s->set_max_ratio(2);
-       },
-       "limits cannot be combined with stretch, got stretch.enabled true"},
-      {"LimitsWithSoften",
-       [](L l, S, double* soften, bool* set) {
-         ValidLimits(l);
-         *set = true;
-         *soften = 0.2;
-       },
-       "limits cannot be combined with soften, got soften 0.2"},
-      {"StretchWithSoften",
-       [](L, S s, double* soften, bool*) {
-         s->set_enabled(true);
-         s->set_max_ratio(2);
-         *soften = 0.2;
-       },
-       "stretch cannot be combined with soften, got soften 0.2"},
-  };
-}
-
-class BadShapingTest : public IkServiceLimitsTest,
-                       public ::testing::WithParamInterface<BadInput> {};
-
-TEST_P(BadShapingTest, SolveIsInvalidArgumentNamingTheField) {
-  v1::SolveRequest request = MakeRequest(100, 100, {});
-  v1::JointLimits limits;
-  bool set_limits = false;
-  double soften = 0;
-  GetParam().mutate(&limits, request.mutable_stretch(), &soften, &set_limits);
-  if (set_limits) *request.mutable_limits() = limits;
-  request.set_soften(soften);
-  v1::SolveResponse response;
-  const grpc::Status status = Solve(request, &response);
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_EQ(status.error_message(), GetParam().message);
-}
-
-TEST_P(BadShapingTest, SolveBatchIsInvalidArgumentNamingTheField) {
-  v1::SolveBatchRequest batch;
-  testing::FillPlanarLimb(batch.mutable_limb());
-  batch.add_target_x(100);
-  batch.add_target_y(100);
-  v1::JointLimits limits;
-  bool set_limits = false;
-  double soften = 0;
-  GetParam().mutate(&limits, batch.mutable_stretch(), &soften, &set_limits);
-  if (set_limits) *batch.mutable_limits() = limits;
-  batch.set_soften(soften);
-  v1::SolveBatchResponse response;
-  const grpc::Status status = SolveBatch(batch, &response);
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_EQ(status.error_message(), GetParam().message);
-}
-
-INSTANTIATE_TEST_SUITE_P(BadFields, BadShapingTest,
-                         ::testing::ValuesIn(BadInputs()),
-                         [](const auto& info) { return info.param.name; });
 
 TEST_F(IkServiceLimitsTest, BadStreamMessageNamesItsIndex) {
   auto context = Context();
