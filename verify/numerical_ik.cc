@@ -54,6 +54,27 @@ const char* TinyStatusName(typename Solver::Status status) {
   return "UNKNOWN";
 }
 
+// ceres::Solve's options for a 2-angle problem: dense QR, one thread, the
+// tolerances of `options` but the iteration limit and parameter tolerance
+// given, silent unless options.verbose.
+ceres::Solver::Options CeresSolveOptions(const MinimizeOptions& options,
+                                         int max_num_iterations,
+                                         double parameter_tolerance) {
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.max_num_iterations = max_num_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.gradient_tolerance = options.gradient_tolerance;
+  solver_options.parameter_tolerance = parameter_tolerance;
+  solver_options.initial_trust_region_radius =
+      options.initial_trust_region_radius;
+  solver_options.num_threads = 1;
+  solver_options.logging_type =
+      options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  solver_options.minimizer_progress_to_stdout = options.verbose;
+  return solver_options;
+}
+
 // One Ceres minimiser of `Functor`'s squared norm for one case, run from
 // several starts.
 template <typename Functor>
@@ -77,17 +98,8 @@ class Runner {
       problem_->AddResidualBlock(
           new ceres::AutoDiffCostFunction<Functor, 2, 2>(new Functor(functor)),
           nullptr, ceres_angles_);
-      ceres_options_.linear_solver_type = ceres::DENSE_QR;
-      ceres_options_.max_num_iterations = max_num_iterations;
-      ceres_options_.function_tolerance = options.function_tolerance;
-      ceres_options_.gradient_tolerance = options.gradient_tolerance;
-      ceres_options_.parameter_tolerance = parameter_tolerance;
-      ceres_options_.initial_trust_region_radius =
-          options.initial_trust_region_radius;
-      ceres_options_.num_threads = 1;
-      ceres_options_.logging_type =
-          options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
-      ceres_options_.minimizer_progress_to_stdout = options.verbose;
+      ceres_options_ =
+          CeresSolveOptions(options, max_num_iterations, parameter_tolerance);
     }
   }
 
@@ -288,18 +300,8 @@ NumericalOptimum MinimizeInBox(const MinimizeOptions& options, const Case& c,
       }
     }
   }
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
-  solver_options.max_num_iterations = options.max_num_iterations;
-  solver_options.function_tolerance = options.function_tolerance;
-  solver_options.gradient_tolerance = options.gradient_tolerance;
-  solver_options.parameter_tolerance = options.parameter_tolerance;
-  solver_options.initial_trust_region_radius =
-      options.initial_trust_region_radius;
-  solver_options.num_threads = 1;
-  solver_options.logging_type =
-      options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
-  solver_options.minimizer_progress_to_stdout = options.verbose;
+  const ceres::Solver::Options solver_options = CeresSolveOptions(
+      options, options.max_num_iterations, options.parameter_tolerance);
 
   NumericalOptimum best;
   best.miss_distance = std::numeric_limits<double>::infinity();
