@@ -22,13 +22,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-class IkService3dTest : public testing::InProcessServiceTest {
- protected:
-  grpc::Status Solve3(const v1::Solve3Request& request,
-                      v1::Solve3Response* response) {
-    return stub_->Solve3(Context().get(), request, response);
-  }
-};
+class IkService3dTest : public testing::InProcessServiceTest {};
 
 void SetVec3(v1::Vec3* out, Vec3 v) { testing::SetVec3(out, v.x, v.y, v.z); }
 

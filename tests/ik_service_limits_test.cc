@@ -29,16 +29,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 class IkServiceLimitsTest : public testing::InProcessServiceTest {
  protected:
   void SetUp() override { StartServer({}, /*metrics=*/true); }
-
-  grpc::Status Solve(const v1::SolveRequest& request,
-                     v1::SolveResponse* response) {
-    return stub_->Solve(Context().get(), request, response);
-  }
-
-  grpc::Status SolveBatch(const v1::SolveBatchRequest& request,
-                          v1::SolveBatchResponse* response) {
-    return stub_->SolveBatch(Context().get(), request, response);
-  }
 };
 
 // Targets over every outcome of the 104/185 limb rooted at (1.5, -2), and

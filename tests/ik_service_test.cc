@@ -27,13 +27,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-class IkServiceTest : public testing::InProcessServiceTest {
- protected:
-  grpc::Status Solve(const v1::SolveRequest& request,
-                     v1::SolveResponse* response) {
-    return stub_->Solve(Context().get(), request, response);
-  }
-};
+class IkServiceTest : public testing::InProcessServiceTest {};
 
 // Targets over every outcome of the 104/185 limb rooted at (1.5, -2).
 std::vector<std::pair<double, double>> Targets() {

@@ -44,6 +44,20 @@ class InProcessServiceTest : public ::testing::Test {
     return context;
   }
 
+  // Unary calls on stub_, each with a fresh Context().
+  grpc::Status Solve(const v1::SolveRequest& request,
+                     v1::SolveResponse* response) {
+    return stub_->Solve(Context().get(), request, response);
+  }
+  grpc::Status SolveBatch(const v1::SolveBatchRequest& request,
+                          v1::SolveBatchResponse* response) {
+    return stub_->SolveBatch(Context().get(), request, response);
+  }
+  grpc::Status Solve3(const v1::Solve3Request& request,
+                      v1::Solve3Response* response) {
+    return stub_->Solve3(Context().get(), request, response);
+  }
+
   // Short, so that a test's open streams do not hold up its teardown; a test
   // of draining sets more before it starts a server.
   double grace_period_seconds_ = 1;
