@@ -12,10 +12,6 @@
 namespace ik {
 namespace {
 
-using testing::Distance;
-using testing::GridMinimum;
-using testing::RandomLimits;
-
 constexpr double kPi = std::numbers::pi;
 
 Pose2 Angles(double shoulder_rad, double elbow_rad) {

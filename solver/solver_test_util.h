@@ -14,7 +14,8 @@
 #include "ik/joint_limits.h"
 #include "ik/types.h"
 
-namespace ik::testing {
+// In namespace ik, like the solver the tests are beside (test-only names).
+namespace ik {
 
 inline double Distance(Vec2 a, Vec2 b) {
   return std::hypot(a.x - b.x, a.y - b.y);
@@ -53,6 +54,6 @@ inline JointLimits RandomLimits(std::mt19937_64& rng) {
   return {a1, a2, b1, b2};
 }
 
-}  // namespace ik::testing
+}  // namespace ik
 
 #endif  // IK_SOLVER_SOLVER_TEST_UTIL_H_

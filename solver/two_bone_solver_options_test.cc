@@ -16,10 +16,6 @@
 namespace ik {
 namespace {
 
-using testing::Distance;
-using testing::GridMinimum;
-using testing::RandomLimits;
-
 constexpr double kPi = std::numbers::pi;
 
 bool BitEqual(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }

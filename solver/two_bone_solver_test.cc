@@ -8,6 +8,7 @@
 
 #include "gtest/gtest.h"
 #include "ik/forward_kinematics.h"
+#include "solver/solver_test_util.h"
 
 namespace ik {
 namespace {
@@ -18,8 +19,6 @@ constexpr double kDegPerRad = 180.0 / kPi;
 // total length (roots within kMaxRootSpan total lengths of the origin).
 constexpr double kReachAccuracy = 1e-9;
 constexpr double kAngleTolerance = 1e-12;
-
-double Distance(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
 void ExpectAllFinite(const Solution2& s) {
   for (double v :
