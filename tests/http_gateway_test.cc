@@ -149,22 +149,18 @@ class HttpGatewayTest : public testing::InProcessServiceTest {
     EXPECT_EQ(error.message, grpc_status.error_message());
   }
 
-  // Each row of a bad-input table: INVALID_ARGUMENT with the row's message
-  // from the gRPC `method`, and the same error as HTTP 400 from POST `path`.
+  // Each row of a bad-input table over gRPC (InProcessServiceTest's
+  // check), and the same error as HTTP 400 from POST `path`.
   template <typename Request, typename Response>
   void ExpectBadInputRows(
       const std::vector<testing::BadInputCase<Request>>& cases,
-      const std::string& path,
-      grpc::Status (v1::IkService::Stub::*method)(grpc::ClientContext*,
-                                                  const Request&, Response*)) {
-    for (const testing::BadInputCase<Request>& c : cases) {
-      SCOPED_TRACE(c.name);
-      Response response;
-      const grpc::Status grpc_status =
-          (stub_.get()->*method)(Context().get(), c.request, &response);
-      EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-      EXPECT_EQ(grpc_status.error_message(), c.message);
-      ExpectSameError(Post(path, ToJson(c.request)), grpc_status, 400);
+      const std::string& path, UnaryMethod<Request, Response> method) {
+    const std::vector<grpc::Status> statuses =
+        InProcessServiceTest::ExpectBadInputRows(cases, method);
+    ASSERT_EQ(statuses.size(), cases.size());
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      SCOPED_TRACE(cases[i].name);
+      ExpectSameError(Post(path, ToJson(cases[i].request)), statuses[i], 400);
     }
   }
 
@@ -178,10 +174,8 @@ class HttpGatewayTest : public testing::InProcessServiceTest {
   // is RESOURCE_EXHAUSTED naming the limit from the gRPC `method`, and the
   // same error as HTTP 413 from POST `path`.
   template <typename Request, typename Response>
-  void ExpectBatchOverTheLimit(
-      const Request& batch, const std::string& path,
-      grpc::Status (v1::IkService::Stub::*method)(grpc::ClientContext*,
-                                                  const Request&, Response*)) {
+  void ExpectBatchOverTheLimit(const Request& batch, const std::string& path,
+                               UnaryMethod<Request, Response> method) {
     Response response;
     const grpc::Status grpc_status =
         (stub_.get()->*method)(Context().get(), batch, &response);

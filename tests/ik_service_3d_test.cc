@@ -228,13 +228,7 @@ TEST_F(IkService3dTest, BadStreamMessageEndsStreamNamingItsIndex) {
 
 // The API's bad-input rows (tests/bad_input_cases.h), over gRPC.
 TEST_F(IkService3dTest, BadSolve3FieldsAreInvalidArgument) {
-  for (const auto& c : testing::BadSolve3Cases()) {
-    SCOPED_TRACE(c.name);
-    v1::Solve3Response response;
-    const grpc::Status status = Solve3(c.request, &response);
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-    EXPECT_EQ(status.error_message(), c.message);
-  }
+  ExpectBadInputRows(testing::BadSolve3Cases(), &v1::IkService::Stub::Solve3);
   // A disabled Stretch is ignored, whatever its max_ratio.
   v1::Solve3Request ignored = MakeRequest({1, 1, 1}, {0, 0, 5});
   ignored.mutable_stretch()->set_max_ratio(0.5);
@@ -243,14 +237,8 @@ TEST_F(IkService3dTest, BadSolve3FieldsAreInvalidArgument) {
 }
 
 TEST_F(IkService3dTest, BadBatchFieldsNameTheIndex) {
-  for (const auto& c : testing::BadSolve3BatchCases()) {
-    SCOPED_TRACE(c.name);
-    v1::Solve3BatchResponse response;
-    const grpc::Status status =
-        stub_->Solve3Batch(Context().get(), c.request, &response);
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-    EXPECT_EQ(status.error_message(), c.message);
-  }
+  ExpectBadInputRows(testing::BadSolve3BatchCases(),
+                     &v1::IkService::Stub::Solve3Batch);
 }
 
 TEST_F(IkService3dTest, OverLimitBatchIsResourceExhausted) {

@@ -198,24 +198,12 @@ TEST_F(IkServiceTest, BadStreamMessageEndsStreamNamingItsIndex) {
 
 // The API's bad-input rows (tests/bad_input_cases.h), over gRPC.
 TEST_F(IkServiceTest, BadSolveFieldsAreInvalidArgument) {
-  for (const auto& c : testing::BadSolveCases()) {
-    SCOPED_TRACE(c.name);
-    v1::SolveResponse response;
-    const grpc::Status status = Solve(c.request, &response);
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-    EXPECT_EQ(status.error_message(), c.message);
-  }
+  ExpectBadInputRows(testing::BadSolveCases(), &v1::IkService::Stub::Solve);
 }
 
 TEST_F(IkServiceTest, BadBatchFieldsNameTheIndex) {
-  for (const auto& c : testing::BadSolveBatchCases()) {
-    SCOPED_TRACE(c.name);
-    v1::SolveBatchResponse response;
-    const grpc::Status status =
-        stub_->SolveBatch(Context().get(), c.request, &response);
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-    EXPECT_EQ(status.error_message(), c.message);
-  }
+  ExpectBadInputRows(testing::BadSolveBatchCases(),
+                     &v1::IkService::Stub::SolveBatch);
 }
 
 TEST_F(IkServiceTest, OverLimitBatchIsResourceExhausted) {

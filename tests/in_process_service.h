@@ -5,11 +5,13 @@
 
 #include <chrono>
 #include <memory>
+#include <vector>
 
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/ikd_server.h"
+#include "tests/bad_input_cases.h"
 
 namespace ik::testing {
 
@@ -56,6 +58,31 @@ class InProcessServiceTest : public ::testing::Test {
   grpc::Status Solve3(const v1::Solve3Request& request,
                       v1::Solve3Response* response) {
     return stub_->Solve3(Context().get(), request, response);
+  }
+
+  // A unary method of the stub, e.g. &v1::IkService::Stub::Solve.
+  template <typename Request, typename Response>
+  using UnaryMethod = grpc::Status (v1::IkService::Stub::*)(
+      grpc::ClientContext*, const Request&, Response*);
+
+  // Sends each row of a bad-input table (tests/bad_input_cases.h) through
+  // `method`: INVALID_ARGUMENT with exactly the row's message. Returns each
+  // row's status, in the table's order (for transports that compare).
+  template <typename Request, typename Response>
+  std::vector<grpc::Status> ExpectBadInputRows(
+      const std::vector<BadInputCase<Request>>& cases,
+      UnaryMethod<Request, Response> method) {
+    std::vector<grpc::Status> statuses;
+    for (const BadInputCase<Request>& c : cases) {
+      SCOPED_TRACE(c.name);
+      Response response;
+      statuses.push_back(
+          (stub_.get()->*method)(Context().get(), c.request, &response));
+      EXPECT_EQ(statuses.back().error_code(),
+                grpc::StatusCode::INVALID_ARGUMENT);
+      EXPECT_EQ(statuses.back().error_message(), c.message);
+    }
+    return statuses;
   }
 
   // Short, so that a test's open streams do not hold up its teardown; a test
