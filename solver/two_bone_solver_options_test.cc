@@ -11,13 +11,12 @@
 #include "ik/joint_limits.h"
 #include "ik/reach_shaping.h"
 #include "ik/two_bone_solver.h"
+#include "solver/solver_test_util.h"
 
 namespace ik {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-double Distance(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
 bool BitEqual(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
@@ -46,27 +45,9 @@ SolveOptions WithLimits(JointLimits limits, Bend bend = Bend::kPositive) {
   return options;
 }
 
-// The smallest |end - target| over a dense grid of the box.
-double GridMinimum(const Limb2& limb, Vec2 target, const JointLimits& limits) {
-  constexpr int kSteps = 400;
-  double best = INFINITY;
-  for (int i = 0; i <= kSteps; ++i) {
-    const double a =
-        limits.shoulder_min_rad +
-        (limits.shoulder_max_rad - limits.shoulder_min_rad) * i / kSteps;
-    for (int j = 0; j <= kSteps; ++j) {
-      const double b =
-          limits.elbow_min_rad +
-          (limits.elbow_max_rad - limits.elbow_min_rad) * j / kSteps;
-      best =
-          std::min(best, Distance(ForwardKinematics(limb, a, b).end, target));
-    }
-  }
-  return best;
-}
-
 // A LIMITED answer: within the limits, consistent, and at least as close as
 // every pose of a dense grid over the box.
+constexpr int kGridSteps = 400;
 void ExpectLimitedBest(const Limb2& limb, Vec2 target,
                        const JointLimits& limits, const Solution2& s) {
   EXPECT_EQ(s.outcome, Outcome::kLimited);
@@ -74,7 +55,7 @@ void ExpectLimitedBest(const Limb2& limb, Vec2 target,
   EXPECT_TRUE(SatisfiesLimits(limits, s.pose));
   EXPECT_EQ(s.miss_distance, Distance(s.pose.end, target));
   EXPECT_LE(s.miss_distance,
-            GridMinimum(limb, target, limits) +
+            GridMinimum(limb, target, limits, kGridSteps) +
                 1e-9 * (limb.upper_length + limb.lower_length));
   EXPECT_EQ(s.stretch_factor, 1.0);
   EXPECT_EQ(s.soften_distance, 0.0);
@@ -82,43 +63,60 @@ void ExpectLimitedBest(const Limb2& limb, Vec2 target,
 
 const Limb2 kLimb{{0.5, -0.25}, 2.0, 1.5};
 
-// Limits around the requested pose: the answer is unchanged (no other_pose).
-TEST(JointLimitsSolveTest, LimitsAllowingTheRequestedPoseChangeNothing) {
-  for (Bend bend : {Bend::kPositive, Bend::kNegative}) {
-    const Vec2 target{2.0, 1.5};
-    SolveOptions plain;
-    plain.bend = bend;
-    const Solution2 free = SolveTwoBone(kLimb, target, plain);
-    ASSERT_EQ(free.outcome, Outcome::kReached);
-    const double a = free.pose.shoulder_angle_rad;
-    const double b = free.pose.elbow_angle_rad;
-    const Solution2 s = SolveTwoBone(
-        kLimb, target, WithLimits({a - 0.1, a + 0.1, b - 0.1, b + 0.1}, bend));
-    EXPECT_EQ(s.outcome, Outcome::kReached);
-    EXPECT_TRUE(BitEqual(s.pose, free.pose));
-    EXPECT_TRUE(BitEqual(s.miss_distance, free.miss_distance));
-    EXPECT_FALSE(s.has_other_pose);
-  }
+// Limits 0.1 rad either side of each of `pose`'s angles: that pose is inside,
+// its mirror (the other bend) is not.
+JointLimits BoxAround(const Pose2& pose) {
+  constexpr double kHalfWidthRad = 0.1;
+  return {pose.shoulder_angle_rad - kHalfWidthRad,
+          pose.shoulder_angle_rad + kHalfWidthRad,
+          pose.elbow_angle_rad - kHalfWidthRad,
+          pose.elbow_angle_rad + kHalfWidthRad};
 }
 
-TEST(JointLimitsSolveTest, OnlyTheMirrorAllowedGivesTheMirrorAsReached) {
-  for (Bend bend : {Bend::kPositive, Bend::kNegative}) {
-    const Vec2 target{2.0, 1.5};
+// For each bend: the unlimited answer to a reachable target, and limits
+// boxed around one of its two poses.
+class LimitsAroundAPoseTest : public ::testing::TestWithParam<Bend> {
+ protected:
+  static constexpr Vec2 kTarget{2.0, 1.5};
+
+  void SetUp() override {
     SolveOptions plain;
-    plain.bend = bend;
-    const Solution2 free = SolveTwoBone(kLimb, target, plain);
-    ASSERT_EQ(free.outcome, Outcome::kReached);
-    const double a = free.other_pose.shoulder_angle_rad;
-    const double b = free.other_pose.elbow_angle_rad;
-    const Solution2 s = SolveTwoBone(
-        kLimb, target, WithLimits({a - 0.1, a + 0.1, b - 0.1, b + 0.1}, bend));
-    EXPECT_EQ(s.outcome, Outcome::kReached);
-    EXPECT_TRUE(BitEqual(s.pose, free.other_pose));
-    EXPECT_EQ(s.miss_distance, Distance(free.other_pose.end, target));
-    EXPECT_LT(s.miss_distance, 1e-12);
-    EXPECT_FALSE(s.has_other_pose);
+    plain.bend = GetParam();
+    free_ = SolveTwoBone(kLimb, kTarget, plain);
+    ASSERT_EQ(free_.outcome, Outcome::kReached);
   }
+
+  Solution2 SolveWithin(const JointLimits& limits) const {
+    return SolveTwoBone(kLimb, kTarget, WithLimits(limits, GetParam()));
+  }
+
+  Solution2 free_;
+};
+
+// Limits around the requested pose: the answer is unchanged (no other_pose).
+TEST_P(LimitsAroundAPoseTest, AllowingTheRequestedPoseChangesNothing) {
+  const Solution2 s = SolveWithin(BoxAround(free_.pose));
+  EXPECT_EQ(s.outcome, Outcome::kReached);
+  EXPECT_TRUE(BitEqual(s.pose, free_.pose));
+  EXPECT_TRUE(BitEqual(s.miss_distance, free_.miss_distance));
+  EXPECT_FALSE(s.has_other_pose);
 }
+
+TEST_P(LimitsAroundAPoseTest, OnlyTheMirrorAllowedGivesTheMirrorAsReached) {
+  const Solution2 s = SolveWithin(BoxAround(free_.other_pose));
+  EXPECT_EQ(s.outcome, Outcome::kReached);
+  EXPECT_TRUE(BitEqual(s.pose, free_.other_pose));
+  EXPECT_EQ(s.miss_distance, Distance(free_.other_pose.end, kTarget));
+  EXPECT_LT(s.miss_distance, 1e-12);
+  EXPECT_FALSE(s.has_other_pose);
+}
+
+INSTANTIATE_TEST_SUITE_P(Bends, LimitsAroundAPoseTest,
+                         ::testing::Values(Bend::kPositive, Bend::kNegative),
+                         [](const ::testing::TestParamInfo<Bend>& info) {
+                           return info.param == Bend::kPositive ? "positive"
+                                                                : "negative";
+                         });
 
 TEST(JointLimitsSolveTest, LimitsExactlyTouchingTheSolutionReach) {
   const Vec2 target{2.0, 1.5};
@@ -151,13 +149,9 @@ TEST(JointLimitsSolveTest, LimitsExcludingBothBendsGiveTheClosestPose) {
 
 TEST(JointLimitsSolveTest, RandomTargetsAndBoxes) {
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> angle(-kPi, kPi);
   std::uniform_real_distribution<double> coordinate(-5.0, 5.0);
   for (int trial = 0; trial < 40; ++trial) {
-    double a1 = angle(rng), a2 = angle(rng), b1 = angle(rng), b2 = angle(rng);
-    if (a1 > a2) std::swap(a1, a2);
-    if (b1 > b2) std::swap(b1, b2);
-    const JointLimits limits{a1, a2, b1, b2};
+    const JointLimits limits = RandomLimits(rng);
     const Vec2 target{coordinate(rng), coordinate(rng)};
     const Solution2 free = SolveTwoBone(kLimb, target, {});
     const Solution2 s = SolveTwoBone(kLimb, target, WithLimits(limits));
@@ -236,8 +230,9 @@ TEST(OptionsAtExtremeScalesTest, FiniteAndWithinLimits) {
       EXPECT_TRUE(SatisfiesLimits(limits, limited.pose)) << scale;
       EXPECT_TRUE(std::isfinite(limited.miss_distance)) << scale;
       EXPECT_TRUE(std::isfinite(limited.pose.end.x)) << scale;
-      EXPECT_LE(limited.miss_distance,
-                GridMinimum(limb, target, limits) + 1e-9 * 1.5 * scale)
+      EXPECT_LE(
+          limited.miss_distance,
+          GridMinimum(limb, target, limits, kGridSteps) + 1e-9 * 1.5 * scale)
           << scale;
       SolveOptions stretch;
       stretch.stretch = {.enabled = true, .max_ratio = 2.0};

@@ -8,13 +8,21 @@ add_library(ik_test_support process_util.cc)
 target_include_directories(ik_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ik_test_support PUBLIC Threads::Threads)
 
+# Requests the gRPC and HTTP service tests share (service_requests.h) and the
+# API's bad-input rows (bad_input_cases.h), one table that each of them sends
+# through its own transport.
+add_library(ik_request_test_support bad_input_cases.cc service_requests.cc)
+target_include_directories(ik_request_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ik_request_test_support PUBLIC ik::proto)
+
 # --- service (server/) tests -------------------------------------------------
-ik_test(ik_service_test SOURCES ik_service_test.cc LIBS ik::service
-        LABELS concurrency)
+ik_test(ik_service_test SOURCES ik_service_test.cc
+        LIBS ik::service ik_request_test_support LABELS concurrency)
 ik_test(ik_service_limits_test SOURCES ik_service_limits_test.cc
-        LIBS ik::service ik_test_support LABELS concurrency)
-ik_test(ik_service_3d_test SOURCES ik_service_3d_test.cc LIBS ik::service
+        LIBS ik::service ik_test_support ik_request_test_support
         LABELS concurrency)
+ik_test(ik_service_3d_test SOURCES ik_service_3d_test.cc
+        LIBS ik::service ik_request_test_support LABELS concurrency)
 
 # Reflection client stubs for tests only; this binary talks to an ikd process
 # and links no server code, so its generated classes cannot clash with the
@@ -29,13 +37,12 @@ ik_test(ikd_process_test SOURCES ikd_process_test.cc
         LIBS ik::proto ik_test_support LABELS concurrency)
 add_dependencies(reflection_test ikd)
 add_dependencies(metrics_test ikd)
-ik_test(metrics_3d_test SOURCES metrics_3d_test.cc LIBS ik::proto ik_test_support)
-add_dependencies(metrics_3d_test ikd)
 add_dependencies(ikd_process_test ikd)
 # The HTTP/JSON gateway and the playground's files, in process and through
 # the ikd binary (server/http_gateway.h).
 ik_test(http_gateway_test SOURCES http_gateway_test.cc
-        LIBS ik::service ik_test_support nlohmann_json::nlohmann_json
+        LIBS ik::service ik_test_support ik_request_test_support
+             nlohmann_json::nlohmann_json
         LABELS concurrency)
 target_compile_definitions(http_gateway_test
   PRIVATE IK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

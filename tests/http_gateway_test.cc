@@ -10,7 +10,6 @@
 #include <cmath>
 #include <fstream>
 #include <future>
-#include <limits>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -26,7 +25,10 @@
 #include "ik/v1/ik.grpc.pb.h"
 #include "nlohmann/json.hpp"
 #include "server/ikd_server.h"
+#include "tests/bad_input_cases.h"
+#include "tests/in_process_service.h"
 #include "tests/process_util.h"
+#include "tests/service_requests.h"
 
 namespace ik::server {
 namespace {
@@ -34,8 +36,6 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr char kPromtool[] = "/usr/bin/promtool";
 
 std::string ToJson(const google::protobuf::Message& message) {
@@ -73,18 +73,6 @@ std::string ReadSourceFile(const std::string& relative) {
   return text.str();
 }
 
-v1::SolveRequest MakeRequest(double x, double y) {
-  v1::SolveRequest request;
-  request.mutable_limb()->mutable_root()->set_x(1.5);
-  request.mutable_limb()->mutable_root()->set_y(-2);
-  request.mutable_limb()->set_upper_length(104);
-  request.mutable_limb()->set_lower_length(185);
-  request.mutable_target()->set_x(x);
-  request.mutable_target()->set_y(y);
-  request.set_bend(v1::BEND_POSITIVE);
-  return request;
-}
-
 v1::SolveBatchRequest MakeBatch(int targets) {
   v1::SolveBatchRequest batch;
   batch.mutable_limb()->set_upper_length(104);
@@ -97,40 +85,14 @@ v1::SolveBatchRequest MakeBatch(int targets) {
   return batch;
 }
 
-void SetVec3(v1::Vec3* out, double x, double y, double z) {
-  out->set_x(x);
-  out->set_y(y);
-  out->set_z(z);
-}
-
 v1::Solve3Request MakeRequest3d(double x, double y, double z) {
   v1::Solve3Request request;
-  SetVec3(request.mutable_limb()->mutable_root(), 1.5, -2, 0.5);
+  testing::SetVec3(request.mutable_limb()->mutable_root(), 1.5, -2, 0.5);
   request.mutable_limb()->set_upper_length(104);
   request.mutable_limb()->set_lower_length(185);
-  SetVec3(request.mutable_target(), x, y, z);
-  SetVec3(request.mutable_pole(), 0, 50, 80);
+  testing::SetVec3(request.mutable_target(), x, y, z);
+  testing::SetVec3(request.mutable_pole(), 0, 50, 80);
   return request;
-}
-
-v1::Solve3BatchRequest MakeBatch3d(int targets, bool per_target_poles) {
-  v1::Solve3BatchRequest batch;
-  SetVec3(batch.mutable_limb()->mutable_root(), 1.5, -2, 0.5);
-  batch.mutable_limb()->set_upper_length(104);
-  batch.mutable_limb()->set_lower_length(185);
-  SetVec3(batch.mutable_pole(), 0, 0, 80);
-  for (int i = 0; i < targets; ++i) {
-    const double t = i;
-    batch.add_target_x(std::cos(t) * (i % 350));
-    batch.add_target_y(std::sin(t) * (i % 300));
-    batch.add_target_z(std::cos(3 * t) * 100);
-    if (per_target_poles) {
-      batch.add_pole_x(std::sin(t) * 50);
-      batch.add_pole_y(-30);
-      batch.add_pole_z(std::cos(t) * 50);
-    }
-  }
-  return batch;
 }
 
 // The gateway's answer format: canonical JSON with every field printed.
@@ -156,32 +118,19 @@ bool FieldEqual(const google::protobuf::Message& a,
   return differencer.Compare(a, b);
 }
 
-class HttpGatewayTest : public ::testing::Test {
+class HttpGatewayTest : public testing::InProcessServiceTest {
  protected:
+  // Draining tests keep a stream open through several calls.
+  HttpGatewayTest() { grace_period_seconds_ = 10; }
+
   void SetUp() override { StartServer({}); }
 
+  // The in-process server with metrics and the gateway on ephemeral ports.
   void StartServer(ServerOptions options) {
-    options.listen = "127.0.0.1:0";
-    options.metrics_listen = "127.0.0.1:0";
     options.http_listen = "127.0.0.1:0";
-    options.grace_period_seconds = 10;
-    server_.reset();
-    absl::StatusOr<std::unique_ptr<IkdServer>> started =
-        IkdServer::Start(options);
-    ASSERT_TRUE(started.ok()) << started.status();
-    server_ = *std::move(started);
+    InProcessServiceTest::StartServer(options, /*metrics=*/true);
     ASSERT_THAT(server_->http_address(), StartsWith("127.0.0.1:"));
     ASSERT_NE(server_->http_address(), "127.0.0.1:0");
-    channel_ = grpc::CreateChannel(server_->grpc_address(),
-                                   grpc::InsecureChannelCredentials());
-    stub_ = v1::IkService::NewStub(channel_);
-  }
-
-  static std::unique_ptr<grpc::ClientContext> Context() {
-    auto context = std::make_unique<grpc::ClientContext>();
-    context->set_deadline(std::chrono::system_clock::now() +
-                          std::chrono::seconds(30));
-    return context;
   }
 
   testing::HttpResponse Post(const std::string& path, const std::string& body) {
@@ -200,9 +149,59 @@ class HttpGatewayTest : public ::testing::Test {
     EXPECT_EQ(error.message, grpc_status.error_message());
   }
 
-  std::unique_ptr<IkdServer> server_;
-  std::shared_ptr<grpc::Channel> channel_;
-  std::unique_ptr<v1::IkService::Stub> stub_;
+  // Each row of a bad-input table over gRPC (InProcessServiceTest's
+  // check), and the same error as HTTP 400 from POST `path`.
+  template <typename Request, typename Response>
+  void ExpectBadInputRows(
+      const std::vector<testing::BadInputCase<Request>>& cases,
+      const std::string& path, UnaryMethod<Request, Response> method) {
+    const std::vector<grpc::Status> statuses =
+        InProcessServiceTest::ExpectBadInputRows(cases, method);
+    ASSERT_EQ(statuses.size(), cases.size());
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      SCOPED_TRACE(cases[i].name);
+      ExpectSameError(Post(path, ToJson(cases[i].request)), statuses[i], 400);
+    }
+  }
+
+  void StartServerWithMaxBatch100() {
+    ServerOptions options;
+    options.max_batch = 100;
+    StartServer(options);
+  }
+
+  // `batch` (101 targets, the server started by StartServerWithMaxBatch100)
+  // is RESOURCE_EXHAUSTED naming the limit from the gRPC `method`, and the
+  // same error as HTTP 413 from POST `path`.
+  template <typename Request, typename Response>
+  void ExpectBatchOverTheLimit(const Request& batch, const std::string& path,
+                               UnaryMethod<Request, Response> method) {
+    Response response;
+    const grpc::Status grpc_status =
+        (stub_.get()->*method)(Context().get(), batch, &response);
+    EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_EQ(grpc_status.error_message(),
+              "batch of 101 targets exceeds the server's --max-batch of 100");
+    ExpectSameError(Post(path, ToJson(batch)), grpc_status, 413);
+  }
+
+  // A body of `limit_bytes` + 1 to `path` is refused before it is parsed:
+  // 413 naming the limit and the --max-batch it follows from. One of exactly
+  // `limit_bytes` is parsed (and, all blanks, is no JSON: 400).
+  void ExpectBodyLimit(const std::string& path, std::size_t limit_bytes,
+                       int max_batch) {
+    const std::string huge(limit_bytes + 1, ' ');
+    const testing::HttpResponse http = Post(path, huge);
+    EXPECT_EQ(http.status, 413);
+    const ErrorBody error = ParseError(http.body);
+    EXPECT_EQ(error.code, "RESOURCE_EXHAUSTED");
+    EXPECT_EQ(error.message, "request body of " + std::to_string(huge.size()) +
+                                 " bytes exceeds the limit of " +
+                                 std::to_string(limit_bytes) +
+                                 " bytes (set by the server's --max-batch of " +
+                                 std::to_string(max_batch) + ")");
+    EXPECT_EQ(Post(path, std::string(limit_bytes, ' ')).status, 400);
+  }
 };
 
 TEST_F(HttpGatewayTest, SolveJsonEqualsTheGrpcAnswer) {
@@ -215,7 +214,7 @@ TEST_F(HttpGatewayTest, SolveJsonEqualsTheGrpcAnswer) {
   std::set<int> outcomes;
   for (const auto& [x, y] : targets) {
     for (v1::Bend bend : {v1::BEND_POSITIVE, v1::BEND_NEGATIVE}) {
-      v1::SolveRequest request = MakeRequest(x, y);
+      v1::SolveRequest request = testing::PlanarRequest(x, y);
       request.set_bend(bend);
       v1::SolveResponse expected;
       ASSERT_TRUE(stub_->Solve(Context().get(), request, &expected).ok());
@@ -266,73 +265,12 @@ TEST_F(HttpGatewayTest, BatchJsonEqualsTheGrpcAnswer) {
   }
 }
 
-// Every bad-input row of the API (docs/api.md, bad input): the same code
-// and message over HTTP as over gRPC, with the code's HTTP status.
+// Every bad-input row of the API (tests/bad_input_cases.h, docs/api.md): the
+// same code and message over HTTP as over gRPC, with the code's HTTP status.
+// NaN and infinities travel as the JSON strings "NaN", "-Infinity".
 TEST_F(HttpGatewayTest, BadSolveInputGetsTheGrpcCodeAndMessage) {
-  struct Case {
-    void (*mutate)(v1::SolveRequest*);
-    std::string message;
-  };
-  const Case cases[] = {
-      {[](v1::SolveRequest* r) { r->mutable_limb()->set_upper_length(-1); },
-       "limb.upper_length must be finite and > 0 (at most 1e+300), got -1"},
-      {[](v1::SolveRequest* r) { r->mutable_limb()->set_lower_length(0); },
-       "limb.lower_length must be finite and > 0 (at most 1e+300), got 0"},
-      {[](v1::SolveRequest* r) { r->mutable_target()->set_y(kNaN); },
-       "target.y must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::SolveRequest* r) {
-         r->mutable_limb()->mutable_root()->set_x(-kInf);
-       },
-       "limb.root.x must be finite with magnitude <= 1e+300, got -inf"},
-      {[](v1::SolveRequest* r) { r->set_tolerance(-1e-3); },
-       "tolerance must be finite and >= 0 (0 = default, at most 1e+300), got "
-       "-0.001"},
-      {[](v1::SolveRequest* r) { r->set_bend(static_cast<v1::Bend>(7)); },
-       "bend must be BEND_UNSPECIFIED, BEND_POSITIVE or BEND_NEGATIVE, got 7"},
-      {[](v1::SolveRequest* r) {
-         r->mutable_limits()->set_shoulder_min(1);
-         r->mutable_limits()->set_shoulder_max(0.5);
-       },
-       "limits.shoulder_min must be <= limits.shoulder_max, got 1 > 0.5"},
-      {[](v1::SolveRequest* r) {
-         r->mutable_limits()->set_elbow_min(0.25);
-         r->mutable_limits()->set_elbow_max(-0.25);
-       },
-       "limits.elbow_min must be <= limits.elbow_max, got 0.25 > -0.25"},
-      {[](v1::SolveRequest* r) {
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(0.5);
-       },
-       "stretch.max_ratio must be finite and >= 1, got 0.5"},
-      {[](v1::SolveRequest* r) { r->set_soften(1.5); },
-       "soften must be in [0, 1], got 1.5"},
-      {[](v1::SolveRequest* r) { r->set_soften(kNaN); },
-       "soften must be in [0, 1], got nan"},
-      {[](v1::SolveRequest* r) {
-         r->mutable_limits()->set_shoulder_min(-1);
-         r->mutable_limits()->set_shoulder_max(1);
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(2);
-       },
-       "limits cannot be combined with stretch, got stretch.enabled true"},
-      {[](v1::SolveRequest* r) {
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(2);
-         r->set_soften(0.2);
-       },
-       "stretch cannot be combined with soften, got soften 0.2"},
-  };
-  for (const Case& c : cases) {
-    v1::SolveRequest request = MakeRequest(100, 50);
-    c.mutate(&request);
-    v1::SolveResponse response;
-    const grpc::Status grpc_status =
-        stub_->Solve(Context().get(), request, &response);
-    EXPECT_EQ(grpc_status.error_message(), c.message);
-    // NaN and infinities travel as the JSON strings "NaN", "-Infinity".
-    const testing::HttpResponse http = Post("/v1/solve", ToJson(request));
-    ExpectSameError(http, grpc_status, 400);
-  }
+  ExpectBadInputRows(testing::BadSolveCases(), "/v1/solve",
+                     &v1::IkService::Stub::Solve);
 }
 
 // answerFields (or answer_fields) as enum names, as the protobuf JSON mapping
@@ -405,49 +343,16 @@ TEST_F(HttpGatewayTest, BatchAnswerFieldsAreHonoured) {
 }
 
 TEST_F(HttpGatewayTest, BadBatchInputGetsTheGrpcCodeAndMessage) {
-  v1::SolveBatchRequest infinite = MakeBatch(10);
-  infinite.set_target_x(7, kInf);
-  v1::SolveBatchRequest unequal = MakeBatch(10);
-  unequal.add_target_y(3);
-  const std::pair<v1::SolveBatchRequest, std::string> cases[] = {
-      {infinite,
-       "target_x[7] must be finite with magnitude <= 1e+300, got inf"},
-      {unequal, "target_x and target_y must have equal lengths, got 10 and 11"},
-  };
-  for (const auto& [batch, message] : cases) {
-    v1::SolveBatchResponse response;
-    const grpc::Status grpc_status =
-        stub_->SolveBatch(Context().get(), batch, &response);
-    EXPECT_EQ(grpc_status.error_message(), message);
-    ExpectSameError(Post("/v1/solve:batch", ToJson(batch)), grpc_status, 400);
-  }
+  ExpectBadInputRows(testing::BadSolveBatchCases(), "/v1/solve:batch",
+                     &v1::IkService::Stub::SolveBatch);
 }
 
 TEST_F(HttpGatewayTest, BatchOverTheLimitIs413) {
-  ServerOptions options;
-  options.max_batch = 100;
-  StartServer(options);
-  v1::SolveBatchResponse response;
-  const grpc::Status grpc_status =
-      stub_->SolveBatch(Context().get(), MakeBatch(101), &response);
-  EXPECT_EQ(grpc_status.error_message(),
-            "batch of 101 targets exceeds the server's --max-batch of 100");
-  ExpectSameError(Post("/v1/solve:batch", ToJson(MakeBatch(101))), grpc_status,
-                  413);
+  StartServerWithMaxBatch100();
+  ExpectBatchOverTheLimit(MakeBatch(101), "/v1/solve:batch",
+                          &v1::IkService::Stub::SolveBatch);
   // A body over MaxHttpBodyBytes(100) is refused before it is parsed.
-  const std::string huge(MaxHttpBodyBytes(100) + 1, ' ');
-  const testing::HttpResponse http = Post("/v1/solve", huge);
-  EXPECT_EQ(http.status, 413);
-  const ErrorBody error = ParseError(http.body);
-  EXPECT_EQ(error.code, "RESOURCE_EXHAUSTED");
-  EXPECT_EQ(error.message,
-            "request body of " + std::to_string(huge.size()) +
-                " bytes exceeds the limit of " +
-                std::to_string(MaxHttpBodyBytes(100)) +
-                " bytes (set by the server's --max-batch of 100)");
-  // At the limit, it is parsed (and this one is not JSON).
-  EXPECT_EQ(Post("/v1/solve", std::string(MaxHttpBodyBytes(100), ' ')).status,
-            400);
+  ExpectBodyLimit("/v1/solve", MaxHttpBodyBytes(100), 100);
   EXPECT_EQ(Post("/v1/solve:batch", ToJson(MakeBatch(100))).status, 200);
 }
 
@@ -491,7 +396,8 @@ TEST_F(HttpGatewayTest, Solve3JsonEqualsTheGrpcAnswer) {
 TEST_F(HttpGatewayTest, Solve3BatchJsonEqualsTheGrpcAnswer) {
   for (int size : {0, 1, 97}) {
     for (int variant = 0; variant < 4; ++variant) {
-      v1::Solve3BatchRequest batch = MakeBatch3d(size, variant % 2 == 1);
+      v1::Solve3BatchRequest batch =
+          testing::SpreadSolve3Batch(size, variant % 2 == 1);
       if (variant == 2) {
         batch.mutable_stretch()->set_enabled(true);
         batch.mutable_stretch()->set_max_ratio(1.2);
@@ -515,100 +421,23 @@ TEST_F(HttpGatewayTest, Solve3BatchJsonEqualsTheGrpcAnswer) {
 }
 
 TEST_F(HttpGatewayTest, BadSolve3InputGetsTheGrpcCodeAndMessage) {
-  struct Case {
-    void (*mutate)(v1::Solve3Request*);
-    std::string message;
-  };
-  const Case cases[] = {
-      {[](v1::Solve3Request* r) { r->mutable_pole()->set_x(kNaN); },
-       "pole.x must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3Request* r) { r->mutable_target()->set_z(-kInf); },
-       "target.z must be finite with magnitude <= 1e+300, got -inf"},
-      {[](v1::Solve3Request* r) { r->mutable_limb()->set_upper_length(-1); },
-       "limb.upper_length must be finite and > 0 (at most 1e+300), got -1"},
-      {[](v1::Solve3Request* r) { r->mutable_limb()->set_lower_length(0); },
-       "limb.lower_length must be finite and > 0 (at most 1e+300), got 0"},
-      {[](v1::Solve3Request* r) { r->set_tolerance(-1e-3); },
-       "tolerance must be finite and >= 0 (0 = default, at most 1e+300), got "
-       "-0.001"},
-      {[](v1::Solve3Request* r) {
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(0.5);
-       },
-       "stretch.max_ratio must be finite and >= 1, got 0.5"},
-      {[](v1::Solve3Request* r) { r->set_soften(1.5); },
-       "soften must be in [0, 1], got 1.5"},
-      {[](v1::Solve3Request* r) { r->set_soften(kNaN); },
-       "soften must be in [0, 1], got nan"},
-      {[](v1::Solve3Request* r) {
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(2);
-         r->set_soften(0.5);
-       },
-       "stretch cannot be combined with soften, got soften 0.5"},
-  };
-  for (const Case& c : cases) {
-    v1::Solve3Request request = MakeRequest3d(100, 50, 20);
-    c.mutate(&request);
-    v1::Solve3Response response;
-    const grpc::Status grpc_status =
-        stub_->Solve3(Context().get(), request, &response);
-    EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-    EXPECT_EQ(grpc_status.error_message(), c.message);
-    ExpectSameError(Post("/v1/solve3", ToJson(request)), grpc_status, 400);
-  }
+  ExpectBadInputRows(testing::BadSolve3Cases(), "/v1/solve3",
+                     &v1::IkService::Stub::Solve3);
 }
 
 TEST_F(HttpGatewayTest, BadSolve3BatchInputGetsTheGrpcCodeAndMessage) {
-  struct Case {
-    void (*mutate)(v1::Solve3BatchRequest*);
-    std::string message;
-  };
-  const Case cases[] = {
-      {[](v1::Solve3BatchRequest* b) { b->set_target_z(7, kNaN); },
-       "target_z[7] must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3BatchRequest* b) { b->set_pole_y(9, kNaN); },
-       "pole_y[9] must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3BatchRequest* b) { b->add_target_y(3); },
-       "target_x, target_y and target_z must have equal lengths, got 10, 11 "
-       "and 10"},
-      {[](v1::Solve3BatchRequest* b) { b->mutable_pole_z()->RemoveLast(); },
-       "pole_x, pole_y and pole_z must be empty or as long as target_x (10), "
-       "got 10, 10 and 9"},
-      {[](v1::Solve3BatchRequest* b) {
-         b->mutable_limb()->set_upper_length(-2);
-       },
-       "limb.upper_length must be finite and > 0 (at most 1e+300), got -2"},
-      {[](v1::Solve3BatchRequest* b) { b->set_soften(1.5); },
-       "soften must be in [0, 1], got 1.5"},
-  };
-  for (const Case& c : cases) {
-    v1::Solve3BatchRequest batch = MakeBatch3d(10, true);
-    c.mutate(&batch);
-    v1::Solve3BatchResponse response;
-    const grpc::Status grpc_status =
-        stub_->Solve3Batch(Context().get(), batch, &response);
-    EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-    EXPECT_EQ(grpc_status.error_message(), c.message);
-    ExpectSameError(Post("/v1/solve3:batch", ToJson(batch)), grpc_status, 400);
-  }
+  ExpectBadInputRows(testing::BadSolve3BatchCases(), "/v1/solve3:batch",
+                     &v1::IkService::Stub::Solve3Batch);
 }
 
 TEST_F(HttpGatewayTest, Solve3BatchOverTheLimitIs413) {
-  ServerOptions options;
-  options.max_batch = 100;
-  StartServer(options);
-  v1::Solve3BatchResponse response;
-  const grpc::Status grpc_status =
-      stub_->Solve3Batch(Context().get(), MakeBatch3d(101, false), &response);
-  EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
-  EXPECT_EQ(grpc_status.error_message(),
-            "batch of 101 targets exceeds the server's --max-batch of 100");
-  ExpectSameError(Post("/v1/solve3:batch", ToJson(MakeBatch3d(101, false))),
-                  grpc_status, 413);
+  StartServerWithMaxBatch100();
+  ExpectBatchOverTheLimit(testing::SpreadSolve3Batch(101, false),
+                          "/v1/solve3:batch",
+                          &v1::IkService::Stub::Solve3Batch);
   // A full batch with per-target poles of long doubles fits the 3D body
   // limit (larger than the planar one) ...
-  v1::Solve3BatchRequest full = MakeBatch3d(100, true);
+  v1::Solve3BatchRequest full = testing::SpreadSolve3Batch(100, true);
   for (int i = 0; i < 100; ++i) {
     full.set_target_x(i, -123.45678901234567 + i * 1e-13);
     full.set_pole_z(i, -98.765432109876543 - i * 1e-13);
@@ -617,20 +446,10 @@ TEST_F(HttpGatewayTest, Solve3BatchOverTheLimitIs413) {
   EXPECT_GT(full_json.size(), MaxHttpBodyBytes(100) - 64 * 1024);
   EXPECT_LE(full_json.size(), MaxHttp3dBodyBytes(100));
   EXPECT_EQ(Post("/v1/solve3:batch", full_json).status, 200);
-  // ... and a body over MaxHttp3dBodyBytes(100) is refused unparsed.
-  const std::string huge(MaxHttp3dBodyBytes(100) + 1, ' ');
-  const testing::HttpResponse http = Post("/v1/solve3:batch", huge);
-  EXPECT_EQ(http.status, 413);
-  const ErrorBody error = ParseError(http.body);
-  EXPECT_EQ(error.code, "RESOURCE_EXHAUSTED");
-  EXPECT_EQ(error.message,
-            "request body of " + std::to_string(huge.size()) +
-                " bytes exceeds the limit of " +
-                std::to_string(MaxHttp3dBodyBytes(100)) +
-                " bytes (set by the server's --max-batch of 100)");
-  EXPECT_EQ(
-      Post("/v1/solve3", std::string(MaxHttp3dBodyBytes(100), ' ')).status,
-      400);
+  // ... and a body over MaxHttp3dBodyBytes(100) is refused unparsed, on
+  // both spatial paths.
+  ExpectBodyLimit("/v1/solve3:batch", MaxHttp3dBodyBytes(100), 100);
+  ExpectBodyLimit("/v1/solve3", MaxHttp3dBodyBytes(100), 100);
 }
 
 TEST_F(HttpGatewayTest, BadJsonIs400NamingTheParseError) {
@@ -760,7 +579,7 @@ TEST_F(HttpGatewayTest, DrainingAnswers503ThenTheGatewayStops) {
   // An open gRPC stream keeps the drain going until it closes.
   grpc::ClientContext stream_context;
   auto stream = stub_->SolveStream(&stream_context);
-  ASSERT_TRUE(stream->Write(MakeRequest(100, 100)));
+  ASSERT_TRUE(stream->Write(testing::PlanarRequest(100, 100)));
   v1::SolveResponse streamed;
   ASSERT_TRUE(stream->Read(&streamed));
   auto shutdown =
@@ -777,10 +596,10 @@ TEST_F(HttpGatewayTest, DrainingAnswers503ThenTheGatewayStops) {
   EXPECT_EQ(health, "{\"status\":\"NOT_SERVING\"}\n");
   v1::SolveResponse response;
   const grpc::Status grpc_status =
-      stub_->Solve(Context().get(), MakeRequest(1, 1), &response);
+      stub_->Solve(Context().get(), testing::PlanarRequest(1, 1), &response);
   EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::UNAVAILABLE);
-  ExpectSameError(Post("/v1/solve", ToJson(MakeRequest(1, 1))), grpc_status,
-                  503);
+  ExpectSameError(Post("/v1/solve", ToJson(testing::PlanarRequest(1, 1))),
+                  grpc_status, 503);
   ExpectSameError(Post("/v1/solve:batch", ToJson(MakeBatch(3))), grpc_status,
                   503);
   v1::Solve3Response response3;
@@ -789,8 +608,9 @@ TEST_F(HttpGatewayTest, DrainingAnswers503ThenTheGatewayStops) {
   EXPECT_EQ(grpc_status3.error_code(), grpc::StatusCode::UNAVAILABLE);
   ExpectSameError(Post("/v1/solve3", ToJson(MakeRequest3d(1, 1, 1))),
                   grpc_status3, 503);
-  ExpectSameError(Post("/v1/solve3:batch", ToJson(MakeBatch3d(3, true))),
-                  grpc_status3, 503);
+  ExpectSameError(
+      Post("/v1/solve3:batch", ToJson(testing::SpreadSolve3Batch(3, true))),
+      grpc_status3, 503);
   // The page itself is still served while draining.
   EXPECT_EQ(testing::HttpRequest(address, "GET", "/").status, 200);
   stream->WritesDone();
@@ -804,9 +624,11 @@ TEST_F(HttpGatewayTest, DrainingAnswers503ThenTheGatewayStops) {
 
 TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   for (int i = 0; i < 3; ++i) {
-    ASSERT_EQ(Post("/v1/solve", ToJson(MakeRequest(100, 20 * i))).status, 200);
+    ASSERT_EQ(
+        Post("/v1/solve", ToJson(testing::PlanarRequest(100, 20 * i))).status,
+        200);
   }
-  v1::SolveRequest bad = MakeRequest(1, 1);
+  v1::SolveRequest bad = testing::PlanarRequest(1, 1);
   bad.mutable_limb()->set_upper_length(-1);
   ASSERT_EQ(Post("/v1/solve", ToJson(bad)).status, 400);
   ASSERT_EQ(Post("/v1/solve:batch", ToJson(MakeBatch(5))).status, 200);
@@ -817,61 +639,40 @@ TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   v1::Solve3Request bad3 = MakeRequest3d(1, 1, 1);
   bad3.set_soften(1.5);
   ASSERT_EQ(Post("/v1/solve3", ToJson(bad3)).status, 400);
-  ASSERT_EQ(Post("/v1/solve3:batch", ToJson(MakeBatch3d(7, true))).status, 200);
-  v1::Solve3BatchRequest bad_batch3 = MakeBatch3d(7, true);
+  ASSERT_EQ(
+      Post("/v1/solve3:batch", ToJson(testing::SpreadSolve3Batch(7, true)))
+          .status,
+      200);
+  v1::Solve3BatchRequest bad_batch3 = testing::SpreadSolve3Batch(7, true);
   bad_batch3.add_target_z(1);
   ASSERT_EQ(Post("/v1/solve3:batch", ToJson(bad_batch3)).status, 400);
   int status = 0;
   const testing::Samples samples =
       testing::ScrapeMetrics(server_->metrics_address(), &status);
   ASSERT_EQ(status, 200);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples, R"(ik_rpc_requests_total{code="ok",method="http_solve"})"),
-      3);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples,
-          R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve"})"),
-      1);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples,
-          R"(ik_rpc_requests_total{code="ok",method="http_solve_batch"})"),
-      1);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples, R"(ik_rpc_duration_seconds_count{method="http_solve"})"),
-      4);
-  EXPECT_EQ(
-      testing::SampleValue(samples, R"(ik_rpc_in_flight{method="http_solve"})"),
-      0);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples, R"(ik_rpc_requests_total{code="ok",method="http_solve3"})"),
-      2);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples,
-          R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve3"})"),
-      1);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples,
-          R"(ik_rpc_requests_total{code="ok",method="http_solve3_batch"})"),
-      1);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples,
-          R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve3_batch"})"),
-      1);
-  EXPECT_EQ(
-      testing::SampleValue(
-          samples, R"(ik_rpc_duration_seconds_count{method="http_solve3"})"),
-      3);
-  EXPECT_EQ(testing::SampleValue(
-                samples, R"(ik_rpc_in_flight{method="http_solve3_batch"})"),
-            0);
+  // Each call is counted under its http_* method, gRPC's own are untouched.
+  const std::pair<std::string, double> expected_samples[] = {
+      {R"(ik_rpc_requests_total{code="ok",method="http_solve"})", 3},
+      {R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve"})",
+       1},
+      {R"(ik_rpc_requests_total{code="ok",method="http_solve_batch"})", 1},
+      {R"(ik_rpc_duration_seconds_count{method="http_solve"})", 4},
+      {R"(ik_rpc_in_flight{method="http_solve"})", 0},
+      {R"(ik_rpc_requests_total{code="ok",method="http_solve3"})", 2},
+      {R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve3"})",
+       1},
+      {R"(ik_rpc_requests_total{code="ok",method="http_solve3_batch"})", 1},
+      {R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve3_batch"})",
+       1},
+      {R"(ik_rpc_duration_seconds_count{method="http_solve3"})", 3},
+      {R"(ik_rpc_in_flight{method="http_solve3_batch"})", 0},
+      {R"(ik_rpc_requests_total{code="ok",method="solve"})", 0},
+      {R"(ik_rpc_requests_total{code="ok",method="solve3"})", 0},
+      {R"(ik_rpc_requests_total{code="ok",method="solve3_batch"})", 0},
+  };
+  for (const auto& [series, value] : expected_samples) {
+    EXPECT_EQ(testing::SampleValue(samples, series), value) << series;
+  }
   // Targets solved: 3 + 5 planar, 2 + 7 spatial.
   double solves = 0;
   for (const char* outcome : {"reached", "reached_singular", "too_far",
@@ -882,15 +683,6 @@ TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   EXPECT_EQ(solves, 17);
   EXPECT_EQ(testing::SampleValue(samples, "ik_batch_targets_count"), 2);
   EXPECT_EQ(testing::SampleValue(samples, "ik_batch_targets_sum"), 12);
-  // gRPC's own counters are untouched.
-  for (const char* method : {"solve", "solve3", "solve3_batch"}) {
-    EXPECT_EQ(testing::SampleValue(
-                  samples,
-                  std::string(R"(ik_rpc_requests_total{code="ok",method=")") +
-                      method + "\"}"),
-              0)
-        << method;
-  }
   const std::string body =
       testing::HttpGet(server_->metrics_address(), "/metrics", &status);
   const auto lint = testing::RunProcess({kPromtool, "check", "metrics"}, body);
@@ -898,22 +690,16 @@ TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   EXPECT_EQ(lint.stdout_text + lint.stderr_text, "");
 }
 
-TEST(HttpGatewayStartTest, TakenAddressIsAnErrorAndEmptyDisables) {
+// A taken HTTP address is an error like a taken gRPC one
+// (IkdServerTest.AddressInUseIsAnError); an empty one turns the gateway off.
+TEST(HttpGatewayStartTest, EmptyAddressDisables) {
   ServerOptions options;
   options.listen = "127.0.0.1:0";
   options.metrics_listen = "";
-  options.http_listen = "127.0.0.1:0";
-  absl::StatusOr<std::unique_ptr<IkdServer>> first = IkdServer::Start(options);
-  ASSERT_TRUE(first.ok()) << first.status();
-  options.http_listen = (*first)->http_address();
-  absl::StatusOr<std::unique_ptr<IkdServer>> second = IkdServer::Start(options);
-  EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable);
-  EXPECT_THAT(std::string(second.status().message()),
-              HasSubstr("cannot serve HTTP on " + (*first)->http_address()));
   options.http_listen = "";
-  second = IkdServer::Start(options);
-  ASSERT_TRUE(second.ok()) << second.status();
-  EXPECT_EQ((*second)->http_address(), "");
+  absl::StatusOr<std::unique_ptr<IkdServer>> server = IkdServer::Start(options);
+  ASSERT_TRUE(server.ok()) << server.status();
+  EXPECT_EQ((*server)->http_address(), "");
 }
 
 TEST(IkdHttpFlagTest, StartupLineNamesTheHttpAddress) {

@@ -15,7 +15,9 @@
 #include "ik/two_bone_3d.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/ikd_server.h"
+#include "tests/bad_input_cases.h"
 #include "tests/in_process_service.h"
+#include "tests/service_requests.h"
 
 namespace ik::server {
 namespace {
@@ -24,20 +26,11 @@ using ::testing::HasSubstr;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-class IkService3dTest : public testing::InProcessServiceTest {
- protected:
-  grpc::Status Solve3(const v1::Solve3Request& request,
-                      v1::Solve3Response* response) {
-    return stub_->Solve3(Context().get(), request, response);
-  }
-};
+class IkService3dTest : public testing::InProcessServiceTest {};
 
-void SetVec3(v1::Vec3* out, Vec3 v) {
-  out->set_x(v.x);
-  out->set_y(v.y);
-  out->set_z(v.z);
-}
+void SetVec3(v1::Vec3* out, Vec3 v) { testing::SetVec3(out, v.x, v.y, v.z); }
 
+// Also the limb of testing::SpreadSolve3Batch.
 const Limb3 kLimb{{1.5, -2, 0.5}, 104, 185};
 
 v1::Solve3Request MakeRequest(Vec3 target, Vec3 pole) {
@@ -126,26 +119,6 @@ TEST_F(IkService3dTest, ClassicTriangleOverTheWire) {
   EXPECT_EQ(response.stretch_factor(), 1.0);
 }
 
-v1::Solve3BatchRequest MakeBatch(std::size_t n, bool per_target_poles) {
-  v1::Solve3BatchRequest batch;
-  SetVec3(batch.mutable_limb()->mutable_root(), kLimb.root);
-  batch.mutable_limb()->set_upper_length(kLimb.upper_length);
-  batch.mutable_limb()->set_lower_length(kLimb.lower_length);
-  SetVec3(batch.mutable_pole(), {0, 0, 80});
-  for (std::size_t i = 0; i < n; ++i) {
-    const double t = static_cast<double>(i);
-    batch.add_target_x(std::cos(t) * (i % 350));
-    batch.add_target_y(std::sin(t) * (i % 300));
-    batch.add_target_z(std::cos(3 * t) * 100);
-    if (per_target_poles) {
-      batch.add_pole_x(std::sin(t) * 50);
-      batch.add_pole_y(-30);
-      batch.add_pole_z(std::cos(t) * 50);
-    }
-  }
-  return batch;
-}
-
 void ExpectBatchAgrees(const v1::Solve3BatchRequest& batch,
                        const v1::Solve3BatchResponse& response) {
   const int n = batch.target_x_size();
@@ -189,7 +162,8 @@ void ExpectBatchAgrees(const v1::Solve3BatchRequest& batch,
 TEST_F(IkService3dTest, Solve3BatchAgreesWithSolver) {
   for (bool per_target : {false, true}) {
     for (int variant = 0; variant < 3; ++variant) {
-      v1::Solve3BatchRequest batch = MakeBatch(500, per_target);
+      v1::Solve3BatchRequest batch =
+          testing::SpreadSolve3Batch(500, per_target);
       if (variant == 1) {
         batch.mutable_stretch()->set_enabled(true);
         batch.mutable_stretch()->set_max_ratio(1.2);
@@ -203,7 +177,7 @@ TEST_F(IkService3dTest, Solve3BatchAgreesWithSolver) {
 }
 
 TEST_F(IkService3dTest, LargeSolve3BatchRunsOnWorkersAndAgrees) {
-  const v1::Solve3BatchRequest batch = MakeBatch(40000, true);
+  const v1::Solve3BatchRequest batch = testing::SpreadSolve3Batch(40000, true);
   v1::Solve3BatchResponse response;
   ASSERT_TRUE(stub_->Solve3Batch(Context().get(), batch, &response).ok());
   ExpectBatchAgrees(batch, response);
@@ -211,8 +185,10 @@ TEST_F(IkService3dTest, LargeSolve3BatchRunsOnWorkersAndAgrees) {
 
 TEST_F(IkService3dTest, EmptyBatchIsAnEmptyAnswer) {
   v1::Solve3BatchResponse response;
-  ASSERT_TRUE(
-      stub_->Solve3Batch(Context().get(), MakeBatch(0, false), &response).ok());
+  ASSERT_TRUE(stub_
+                  ->Solve3Batch(Context().get(),
+                                testing::SpreadSolve3Batch(0, false), &response)
+                  .ok());
   EXPECT_EQ(response.outcome_size(), 0);
 }
 
@@ -317,62 +293,9 @@ TEST_F(IkService3dTest, BadStreamMessageEndsStreamNamingItsIndex) {
   EXPECT_TRUE(Solve3(MakeRequest({100, 100, 0}, {0, 0, 1}), &after).ok());
 }
 
+// The API's bad-input rows (tests/bad_input_cases.h), over gRPC.
 TEST_F(IkService3dTest, BadSolve3FieldsAreInvalidArgument) {
-  struct Case {
-    void (*mutate)(v1::Solve3Request*);
-    std::string message;
-  };
-  const Case cases[] = {
-      {[](v1::Solve3Request* r) { r->mutable_pole()->set_x(kNaN); },
-       "pole.x must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3Request* r) { r->mutable_target()->set_z(kNaN); },
-       "target.z must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3Request* r) { r->mutable_target()->set_y(2e300); },
-       "target.y must be finite with magnitude <= 1e+300, got 2e+300"},
-      {[](v1::Solve3Request* r) {
-         r->mutable_limb()->mutable_root()->set_z(
-             -std::numeric_limits<double>::infinity());
-       },
-       "limb.root.z must be finite with magnitude <= 1e+300, got -inf"},
-      {[](v1::Solve3Request* r) { r->mutable_limb()->set_upper_length(-1); },
-       "limb.upper_length must be finite and > 0 (at most 1e+300), got -1"},
-      {[](v1::Solve3Request* r) { r->mutable_limb()->set_lower_length(0); },
-       "limb.lower_length must be finite and > 0 (at most 1e+300), got 0"},
-      {[](v1::Solve3Request* r) { r->set_tolerance(-1e-3); },
-       "tolerance must be finite and >= 0 (0 = default, at most 1e+300), got "
-       "-0.001"},
-      {[](v1::Solve3Request* r) {
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(0.5);
-       },
-       "stretch.max_ratio must be finite and >= 1, got 0.5"},
-      {[](v1::Solve3Request* r) {
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(kNaN);
-       },
-       "stretch.max_ratio must be finite and >= 1, got nan"},
-      {[](v1::Solve3Request* r) { r->set_soften(1.5); },
-       "soften must be in [0, 1], got 1.5"},
-      {[](v1::Solve3Request* r) { r->set_soften(-0.25); },
-       "soften must be in [0, 1], got -0.25"},
-      {[](v1::Solve3Request* r) { r->set_soften(kNaN); },
-       "soften must be in [0, 1], got nan"},
-      {[](v1::Solve3Request* r) {
-         r->mutable_stretch()->set_enabled(true);
-         r->mutable_stretch()->set_max_ratio(2);
-         r->set_soften(0.5);
-       },
-       "stretch cannot be combined with soften, got soften 0.5"},
-  };
-  for (const Case& c : cases) {
-    v1::Solve3Request request = MakeRequest({1, 1, 1}, {0, 0, 5});
-    c.mutate(&request);
-    v1::Solve3Response response;
-    const grpc::Status status = Solve3(request, &response);
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
-        << c.message;
-    EXPECT_EQ(status.error_message(), c.message);
-  }
+  ExpectBadInputRows(testing::BadSolve3Cases(), &v1::IkService::Stub::Solve3);
   // A disabled Stretch is ignored, whatever its max_ratio.
   v1::Solve3Request ignored = MakeRequest({1, 1, 1}, {0, 0, 5});
   ignored.mutable_stretch()->set_max_ratio(0.5);
@@ -381,58 +304,8 @@ TEST_F(IkService3dTest, BadSolve3FieldsAreInvalidArgument) {
 }
 
 TEST_F(IkService3dTest, BadBatchFieldsNameTheIndex) {
-  struct Case {
-    void (*mutate)(v1::Solve3BatchRequest*);
-    std::string message;
-  };
-  const Case cases[] = {
-      {[](v1::Solve3BatchRequest* b) { b->set_target_z(7, kNaN); },
-       "target_z[7] must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3BatchRequest* b) {
-         b->set_target_x(3, std::numeric_limits<double>::infinity());
-       },
-       "target_x[3] must be finite with magnitude <= 1e+300, got inf"},
-      {[](v1::Solve3BatchRequest* b) { b->set_pole_y(9, kNaN); },
-       "pole_y[9] must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3BatchRequest* b) { b->mutable_pole()->set_x(kNaN); },
-       "pole.x must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::Solve3BatchRequest* b) { b->add_target_y(3); },
-       "target_x, target_y and target_z must have equal lengths, got 10, 11 "
-       "and 10"},
-      {[](v1::Solve3BatchRequest* b) { b->mutable_target_z()->RemoveLast(); },
-       "target_x, target_y and target_z must have equal lengths, got 10, 10 "
-       "and 9"},
-      {[](v1::Solve3BatchRequest* b) { b->mutable_pole_z()->RemoveLast(); },
-       "pole_x, pole_y and pole_z must be empty or as long as target_x (10), "
-       "got 10, 10 and 9"},
-      {[](v1::Solve3BatchRequest* b) {
-         b->clear_pole_x();
-         b->clear_pole_y();
-       },
-       "pole_x, pole_y and pole_z must be empty or as long as target_x (10), "
-       "got 0, 0 and 10"},
-      {[](v1::Solve3BatchRequest* b) {
-         b->mutable_limb()->set_upper_length(-2);
-       },
-       "limb.upper_length must be finite and > 0 (at most 1e+300), got -2"},
-      {[](v1::Solve3BatchRequest* b) {
-         b->mutable_stretch()->set_enabled(true);
-         b->mutable_stretch()->set_max_ratio(0.99);
-       },
-       "stretch.max_ratio must be finite and >= 1, got 0.99"},
-      {[](v1::Solve3BatchRequest* b) { b->set_soften(2); },
-       "soften must be in [0, 1], got 2"},
-  };
-  for (const Case& c : cases) {
-    v1::Solve3BatchRequest batch = MakeBatch(10, true);
-    c.mutate(&batch);
-    v1::Solve3BatchResponse response;
-    const grpc::Status status =
-        stub_->Solve3Batch(Context().get(), batch, &response);
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
-        << c.message;
-    EXPECT_EQ(status.error_message(), c.message);
-  }
+  ExpectBadInputRows(testing::BadSolve3BatchCases(),
+                     &v1::IkService::Stub::Solve3Batch);
 }
 
 TEST_F(IkService3dTest, OverLimitBatchIsResourceExhausted) {
@@ -440,14 +313,16 @@ TEST_F(IkService3dTest, OverLimitBatchIsResourceExhausted) {
   options.max_batch = 100;
   StartServer(options);
   v1::Solve3BatchResponse response;
-  grpc::Status status =
-      stub_->Solve3Batch(Context().get(), MakeBatch(101, false), &response);
+  grpc::Status status = stub_->Solve3Batch(
+      Context().get(), testing::SpreadSolve3Batch(101, false), &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(status.error_message(),
             "batch of 101 targets exceeds the server's --max-batch of 100");
-  EXPECT_TRUE(
-      stub_->Solve3Batch(Context().get(), MakeBatch(100, false), &response)
-          .ok());
+  EXPECT_TRUE(stub_
+                  ->Solve3Batch(Context().get(),
+                                testing::SpreadSolve3Batch(100, false),
+                                &response)
+                  .ok());
 }
 
 TEST_F(IkService3dTest, ExpiredDeadlineIsNotComputed) {

@@ -1,8 +1,8 @@
 // IkService with joint limits, stretch and soften, through a real gRPC server
 // on an ephemeral loopback port, in process: answers equal the solver's for
-// Solve, SolveBatch and SolveStream; every bad new field gets
-// INVALID_ARGUMENT with its exact message; LIMITED answers are counted in
-// ik_solves_total{outcome="limited"}.
+// Solve, SolveBatch and SolveStream; a bad field mid-stream names its index
+// (the bad-input rows themselves are tests/bad_input_cases.h's); LIMITED
+// answers are counted in ik_solves_total{outcome="limited"}.
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -19,34 +19,17 @@
 #include "server/proto_convert.h"
 #include "tests/in_process_service.h"
 #include "tests/process_util.h"
+#include "tests/service_requests.h"
 
 namespace ik::server {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 class IkServiceLimitsTest : public testing::InProcessServiceTest {
  protected:
   void SetUp() override { StartServer({}, /*metrics=*/true); }
-
-  grpc::Status Solve(const v1::SolveRequest& request,
-                     v1::SolveResponse* response) {
-    return stub_->Solve(Context().get(), request, response);
-  }
-
-  grpc::Status SolveBatch(const v1::SolveBatchRequest& request,
-                          v1::SolveBatchResponse* response) {
-    return stub_->SolveBatch(Context().get(), request, response);
-  }
 };
-
-void FillLimb(v1::Limb2* limb) {
-  limb->mutable_root()->set_x(1.5);
-  limb->mutable_root()->set_y(-2);
-  limb->set_upper_length(104);
-  limb->set_lower_length(185);
-}
 
 // Targets over every outcome of the 104/185 limb rooted at (1.5, -2), and
 // beyond reach up to twice its length (for stretch and soften).
@@ -94,7 +77,7 @@ void Apply(const Shaping& shaping, Request* request) {
 
 v1::SolveRequest MakeRequest(double x, double y, const Shaping& shaping) {
   v1::SolveRequest request;
-  FillLimb(request.mutable_limb());
+  testing::FillPlanarLimb(request.mutable_limb());
   request.mutable_target()->set_x(x);
   request.mutable_target()->set_y(y);
   Apply(shaping, &request);
@@ -145,7 +128,7 @@ TEST_F(IkServiceLimitsTest, SolveAgreesWithTheSolver) {
 TEST_F(IkServiceLimitsTest, SolveBatchAgreesWithTheSolver) {
   for (const Shaping& shaping : Shapings()) {
     v1::SolveBatchRequest batch;
-    FillLimb(batch.mutable_limb());
+    testing::FillPlanarLimb(batch.mutable_limb());
     for (auto [x, y] : Targets()) {
       batch.add_target_x(x);
       batch.add_target_y(y);
@@ -180,7 +163,7 @@ TEST_F(IkServiceLimitsTest, SolveBatchAgreesWithTheSolver) {
 
 TEST_F(IkServiceLimitsTest, PlainBatchHasNoOptionalArrays) {
   v1::SolveBatchRequest batch;
-  FillLimb(batch.mutable_limb());
+  testing::FillPlanarLimb(batch.mutable_limb());
   batch.add_target_x(500);
   batch.add_target_y(0);
   batch.mutable_stretch()->set_max_ratio(3);  // disabled: ignored
@@ -206,155 +189,6 @@ TEST_F(IkServiceLimitsTest, SolveStreamAgreesWithTheSolver) {
   stream->WritesDone();
   EXPECT_TRUE(stream->Finish().ok());
 }
-
-// A bad new field and the exact message it must produce; each applies to a
-// Solve and to a SolveBatch request alike.
-struct BadInput {
-  std::string name;
-  std::function<void(v1::JointLimits*, v1::Stretch*, double* soften,
-                     bool* set_limits)>
-      mutate;
-  std::string message;
-};
-
-void ValidLimits(v1::JointLimits* l) {
-  l->set_shoulder_min(-1);
-  l->set_shoulder_max(1);
-  l->set_elbow_min(-2);
-  l->set_elbow_max(2);
-}
-
-std::vector<BadInput> BadInputs() {
-  using L = v1::JointLimits*;
-  using S = v1::Stretch*;
-  return {
-      {"ShoulderMinNaN",
-       [](L l, S, double*, bool* set) {
-         ValidLimits(l);
-         l->set_shoulder_min(kNaN);
-         *set = true;
-       },
-       "limits.shoulder_min must be finite and within [-pi, pi], got nan"},
-      {"ShoulderMaxAbovePi",
-       [](L l, S, double*, bool* set) {
-         ValidLimits(l);
-         l->set_shoulder_max(4);
-         *set = true;
-       },
-       "limits.shoulder_max must be finite and within [-pi, pi], got 4"},
-      {"ElbowMinInf",
-       [](L l, S, double*, bool* set) {
-         ValidLimits(l);
-         l->set_elbow_min(-kInf);
-         *set = true;
-       },
-       "limits.elbow_min must be finite and within [-pi, pi], got -inf"},
-      {"ElbowMaxBelowMinusPi",
-       [](L l, S, double*, bool* set) {
-         ValidLimits(l);
-         l->set_elbow_max(-3.5);
-         *set = true;
-       },
-       "limits.elbow_max must be finite and within [-pi, pi], got -3.5"},
-      {"ShoulderInverted",
-       [](L l, S, double*, bool* set) {
-         ValidLimits(l);
-         l->set_shoulder_min(1);
-         l->set_shoulder_max(0.5);
-         *set = true;
-       },
-       "limits.shoulder_min must be <= limits.shoulder_max, got 1 > 0.5"},
-      {"ElbowInverted",
-       [](L l, S, double*, bool* set) {
-         ValidLimits(l);
-         l->set_elbow_min(0.25);
-         l->set_elbow_max(-0.25);
-         *set = true;
-       },
-       "limits.elbow_min must be <= limits.elbow_max, got 0.25 > -0.25"},
-      {"MaxRatioBelowOne",
-       [](L, S s, double*, bool*) {
-         s->set_enabled(true);
-         s->set_max_ratio(0.5);
-       },
-       "stretch.max_ratio must be finite and >= 1, got 0.5"},
-      {"MaxRatioUnsetWhenEnabled",
-       [](L, S s, double*, bool*) { s->set_enabled(true); },
-       "stretch.max_ratio must be finite and >= 1, got 0"},
-      {"MaxRatioInf",
-       [](L, S s, double*, bool*) {
-         s->set_enabled(true);
-         s->set_max_ratio(kInf);
-       },
-       "stretch.max_ratio must be finite and >= 1, got inf"},
-      {"SoftenAboveOne", [](L, S, double* soften, bool*) { *soften = 1.5; },
-       "soften must be in [0, 1], got 1.5"},
-      {"SoftenNegative", [](L, S, double* soften, bool*) { *soften = -0.1; },
-       "soften must be in [0, 1], got -0.1"},
-      {"SoftenNaN", [](L, S, double* soften, bool*) { *soften = kNaN; },
-       "soften must be in [0, 1], got nan"},
-      {"LimitsWithStretch",
-       [](L l, S s, double*, bool* set) {
-         ValidLimits(l);
-         *set = true;
-         s->set_enabled(true);
-         s->set_max_ratio(2);
-       },
-       "limits cannot be combined with stretch, got stretch.enabled true"},
-      {"LimitsWithSoften",
-       [](L l, S, double* soften, bool* set) {
-         ValidLimits(l);
-         *set = true;
-         *soften = 0.2;
-       },
-       "limits cannot be combined with soften, got soften 0.2"},
-      {"StretchWithSoften",
-       [](L, S s, double* soften, bool*) {
-         s->set_enabled(true);
-         s->set_max_ratio(2);
-         *soften = 0.2;
-       },
-       "stretch cannot be combined with soften, got soften 0.2"},
-  };
-}
-
-class BadShapingTest : public IkServiceLimitsTest,
-                       public ::testing::WithParamInterface<BadInput> {};
-
-TEST_P(BadShapingTest, SolveIsInvalidArgumentNamingTheField) {
-  v1::SolveRequest request = MakeRequest(100, 100, {});
-  v1::JointLimits limits;
-  bool set_limits = false;
-  double soften = 0;
-  GetParam().mutate(&limits, request.mutable_stretch(), &soften, &set_limits);
-  if (set_limits) *request.mutable_limits() = limits;
-  request.set_soften(soften);
-  v1::SolveResponse response;
-  const grpc::Status status = Solve(request, &response);
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_EQ(status.error_message(), GetParam().message);
-}
-
-TEST_P(BadShapingTest, SolveBatchIsInvalidArgumentNamingTheField) {
-  v1::SolveBatchRequest batch;
-  FillLimb(batch.mutable_limb());
-  batch.add_target_x(100);
-  batch.add_target_y(100);
-  v1::JointLimits limits;
-  bool set_limits = false;
-  double soften = 0;
-  GetParam().mutate(&limits, batch.mutable_stretch(), &soften, &set_limits);
-  if (set_limits) *batch.mutable_limits() = limits;
-  batch.set_soften(soften);
-  v1::SolveBatchResponse response;
-  const grpc::Status status = SolveBatch(batch, &response);
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_EQ(status.error_message(), GetParam().message);
-}
-
-INSTANTIATE_TEST_SUITE_P(BadFields, BadShapingTest,
-                         ::testing::ValuesIn(BadInputs()),
-                         [](const auto& info) { return info.param.name; });
 
 TEST_F(IkServiceLimitsTest, BadStreamMessageNamesItsIndex) {
   auto context = Context();
@@ -411,7 +245,7 @@ TEST_F(IkServiceLimitsTest, LimitedIsCountedInTheOutcomeMetric) {
   ASSERT_TRUE(Solve(MakeRequest(100, 100, straight), &response).ok());
   ASSERT_EQ(response.outcome(), v1::LIMITED);
   v1::SolveBatchRequest batch;
-  FillLimb(batch.mutable_limb());
+  testing::FillPlanarLimb(batch.mutable_limb());
   for (double x : {50.0, 60.0, 70.0}) {
     batch.add_target_x(x);
     batch.add_target_y(10);

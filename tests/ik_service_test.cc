@@ -4,7 +4,6 @@
 #include "server/ik_service.h"
 
 #include <cmath>
-#include <limits>
 #include <memory>
 #include <set>
 #include <string>
@@ -19,7 +18,9 @@
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/ikd_server.h"
 #include "server/proto_convert.h"
+#include "tests/bad_input_cases.h"
 #include "tests/in_process_service.h"
+#include "tests/service_requests.h"
 
 namespace ik::server {
 namespace {
@@ -27,27 +28,7 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-class IkServiceTest : public testing::InProcessServiceTest {
- protected:
-  grpc::Status Solve(const v1::SolveRequest& request,
-                     v1::SolveResponse* response) {
-    return stub_->Solve(Context().get(), request, response);
-  }
-};
-
-v1::SolveRequest MakeRequest(double x, double y, v1::Bend bend) {
-  v1::SolveRequest request;
-  request.mutable_limb()->mutable_root()->set_x(1.5);
-  request.mutable_limb()->mutable_root()->set_y(-2);
-  request.mutable_limb()->set_upper_length(104);
-  request.mutable_limb()->set_lower_length(185);
-  request.mutable_target()->set_x(x);
-  request.mutable_target()->set_y(y);
-  request.set_bend(bend);
-  return request;
-}
+class IkServiceTest : public testing::InProcessServiceTest {};
 
 // Targets over every outcome of the 104/185 limb rooted at (1.5, -2).
 std::vector<std::pair<double, double>> Targets() {
@@ -89,7 +70,7 @@ TEST_F(IkServiceTest, SolveAgreesWithSolver) {
   std::set<int> outcomes;
   for (v1::Bend bend : {v1::BEND_UNSPECIFIED, v1::BEND_NEGATIVE}) {
     for (auto [x, y] : Targets()) {
-      const v1::SolveRequest request = MakeRequest(x, y, bend);
+      const v1::SolveRequest request = testing::PlanarRequest(x, y, bend);
       v1::SolveResponse response;
       ASSERT_TRUE(Solve(request, &response).ok());
       ExpectSameResponse(response, Expected(request));
@@ -100,7 +81,7 @@ TEST_F(IkServiceTest, SolveAgreesWithSolver) {
 }
 
 TEST_F(IkServiceTest, ClassicTriangleOverTheWire) {
-  v1::SolveRequest request = MakeRequest(225, 0, v1::BEND_POSITIVE);
+  v1::SolveRequest request = testing::PlanarRequest(225, 0, v1::BEND_POSITIVE);
   request.mutable_limb()->mutable_root()->Clear();
   v1::SolveResponse response;
   ASSERT_TRUE(Solve(request, &response).ok());
@@ -113,10 +94,7 @@ TEST_F(IkServiceTest, ClassicTriangleOverTheWire) {
 
 v1::SolveBatchRequest MakeBatch(std::size_t n, v1::Bend bend) {
   v1::SolveBatchRequest batch;
-  batch.mutable_limb()->mutable_root()->set_x(1.5);
-  batch.mutable_limb()->mutable_root()->set_y(-2);
-  batch.mutable_limb()->set_upper_length(104);
-  batch.mutable_limb()->set_lower_length(185);
+  testing::FillPlanarLimb(batch.mutable_limb());
   batch.set_bend(bend);
   const auto targets = Targets();
   for (std::size_t i = 0; i < n; ++i) {
@@ -138,8 +116,8 @@ void ExpectBatchMatchesSolve(const v1::SolveBatchRequest& batch,
   ASSERT_EQ(response.outcome_size(), batch.target_x_size());
   ASSERT_EQ(response.end_y_size(), batch.target_x_size());
   for (int i = 0; i < batch.target_x_size(); ++i) {
-    const v1::SolveResponse expected = Expected(
-        MakeRequest(batch.target_x(i), batch.target_y(i), batch.bend()));
+    const v1::SolveResponse expected = Expected(testing::PlanarRequest(
+        batch.target_x(i), batch.target_y(i), batch.bend()));
     ASSERT_EQ(response.outcome(i), expected.outcome()) << i;
     ASSERT_NEAR(response.shoulder_angle(i), expected.pose().shoulder_angle(),
                 kBatchAgreement * M_PI);
@@ -259,7 +237,8 @@ TEST_F(IkServiceTest, SolveStreamAnswersEachRequestInOrder) {
   auto stream = stub_->SolveStream(context.get());
   const auto targets = Targets();
   for (auto [x, y] : targets) {
-    const v1::SolveRequest request = MakeRequest(x, y, v1::BEND_NEGATIVE);
+    const v1::SolveRequest request =
+        testing::PlanarRequest(x, y, v1::BEND_NEGATIVE);
     ASSERT_TRUE(stream->Write(request));
     v1::SolveResponse response;
     ASSERT_TRUE(stream->Read(&response));
@@ -275,11 +254,12 @@ TEST_F(IkServiceTest, BadStreamMessageEndsStreamNamingItsIndex) {
   auto context = Context();
   auto stream = stub_->SolveStream(context.get());
   for (int i = 0; i < 2; ++i) {
-    ASSERT_TRUE(stream->Write(MakeRequest(100, 100, v1::BEND_POSITIVE)));
+    ASSERT_TRUE(
+        stream->Write(testing::PlanarRequest(100, 100, v1::BEND_POSITIVE)));
     v1::SolveResponse response;
     ASSERT_TRUE(stream->Read(&response));
   }
-  v1::SolveRequest bad = MakeRequest(100, 100, v1::BEND_POSITIVE);
+  v1::SolveRequest bad = testing::PlanarRequest(100, 100, v1::BEND_POSITIVE);
   bad.mutable_limb()->set_upper_length(-1);
   stream->Write(bad);
   v1::SolveResponse response;
@@ -291,47 +271,18 @@ TEST_F(IkServiceTest, BadStreamMessageEndsStreamNamingItsIndex) {
             "1e+300), got -1");
   // The server lives on.
   v1::SolveResponse after;
-  EXPECT_TRUE(Solve(MakeRequest(100, 100, v1::BEND_POSITIVE), &after).ok());
+  EXPECT_TRUE(
+      Solve(testing::PlanarRequest(100, 100, v1::BEND_POSITIVE), &after).ok());
 }
 
+// The API's bad-input rows (tests/bad_input_cases.h), over gRPC.
 TEST_F(IkServiceTest, BadSolveFieldsAreInvalidArgument) {
-  struct Case {
-    void (*mutate)(v1::SolveRequest*);
-    std::string message;
-  };
-  const Case cases[] = {
-      {[](v1::SolveRequest* r) { r->mutable_limb()->set_upper_length(-1); },
-       "limb.upper_length must be finite and > 0 (at most 1e+300), got -1"},
-      {[](v1::SolveRequest* r) { r->mutable_target()->set_y(kNaN); },
-       "target.y must be finite with magnitude <= 1e+300, got nan"},
-      {[](v1::SolveRequest* r) { r->set_tolerance(-1e-3); },
-       "tolerance must be finite and >= 0 (0 = default, at most 1e+300), got "
-       "-0.001"},
-  };
-  for (const Case& c : cases) {
-    v1::SolveRequest request = MakeRequest(1, 1, v1::BEND_POSITIVE);
-    c.mutate(&request);
-    v1::SolveResponse response;
-    const grpc::Status status = Solve(request, &response);
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-    EXPECT_EQ(status.error_message(), c.message);
-  }
+  ExpectBadInputRows(testing::BadSolveCases(), &v1::IkService::Stub::Solve);
 }
 
 TEST_F(IkServiceTest, BadBatchFieldsNameTheIndex) {
-  v1::SolveBatchRequest batch = MakeBatch(10, v1::BEND_POSITIVE);
-  batch.set_target_x(7, std::numeric_limits<double>::infinity());
-  v1::SolveBatchResponse response;
-  grpc::Status status = stub_->SolveBatch(Context().get(), batch, &response);
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_EQ(status.error_message(),
-            "target_x[7] must be finite with magnitude <= 1e+300, got inf");
-  batch = MakeBatch(10, v1::BEND_POSITIVE);
-  batch.add_target_y(3);
-  status = stub_->SolveBatch(Context().get(), batch, &response);
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_THAT(status.error_message(),
-              HasSubstr("equal lengths, got 10 and 11"));
+  ExpectBadInputRows(testing::BadSolveBatchCases(),
+                     &v1::IkService::Stub::SolveBatch);
 }
 
 TEST_F(IkServiceTest, OverLimitBatchIsResourceExhausted) {
@@ -359,8 +310,8 @@ TEST_F(IkServiceTest, ExpiredDeadlineIsNotComputed) {
   context.set_deadline(std::chrono::system_clock::now() -
                        std::chrono::seconds(1));
   v1::SolveResponse response;
-  const grpc::Status status =
-      stub_->Solve(&context, MakeRequest(1, 1, v1::BEND_POSITIVE), &response);
+  const grpc::Status status = stub_->Solve(
+      &context, testing::PlanarRequest(1, 1, v1::BEND_POSITIVE), &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
 }
 
@@ -406,21 +357,39 @@ TEST_F(IkServiceTest, ShutdownFlipsHealthAndRefusesNewCalls) {
   EXPECT_EQ(end.error_code(), grpc::StatusCode::UNAVAILABLE)
       << end.error_message();
   v1::SolveResponse response;
-  EXPECT_EQ(Solve(MakeRequest(1, 1, v1::BEND_POSITIVE), &response).error_code(),
+  EXPECT_EQ(Solve(testing::PlanarRequest(1, 1, v1::BEND_POSITIVE), &response)
+                .error_code(),
             grpc::StatusCode::UNAVAILABLE);
 }
 
+// A second server on a port the first holds, gRPC or HTTP: UNAVAILABLE,
+// naming the address.
 TEST(IkdServerTest, AddressInUseIsAnError) {
   ServerOptions options;
   options.listen = "127.0.0.1:0";
   options.metrics_listen = "";
+  options.http_listen = "127.0.0.1:0";
   absl::StatusOr<std::unique_ptr<IkdServer>> first = IkdServer::Start(options);
   ASSERT_TRUE(first.ok()) << first.status();
-  options.listen = (*first)->grpc_address();
-  absl::StatusOr<std::unique_ptr<IkdServer>> second = IkdServer::Start(options);
-  EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable);
-  EXPECT_THAT(std::string(second.status().message()),
-              HasSubstr((*first)->grpc_address()));
+  const struct {
+    std::string ServerOptions::*listener;
+    std::string taken;
+    std::string message;
+  } cases[] = {
+      {&ServerOptions::listen, (*first)->grpc_address(),
+       (*first)->grpc_address()},
+      {&ServerOptions::http_listen, (*first)->http_address(),
+       "cannot serve HTTP on " + (*first)->http_address()},
+  };
+  for (const auto& c : cases) {
+    ServerOptions second_options = options;
+    second_options.*c.listener = c.taken;
+    absl::StatusOr<std::unique_ptr<IkdServer>> second =
+        IkdServer::Start(second_options);
+    EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable)
+        << c.taken;
+    EXPECT_THAT(std::string(second.status().message()), HasSubstr(c.message));
+  }
 }
 
 }  // namespace

@@ -7,12 +7,14 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "google/protobuf/message.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/ikd_server.h"
+#include "tests/bad_input_cases.h"
 
 namespace ik::testing {
 
@@ -21,11 +23,12 @@ class InProcessServiceTest : public ::testing::Test {
   void SetUp() override { StartServer({}); }
 
   // (Re)starts the server with `options`, listening on 127.0.0.1:0, with
-  // metrics on another ephemeral port when `metrics` (else none).
+  // metrics on another ephemeral port when `metrics` (else none); the HTTP
+  // gateway as options.http_listen says (off unless set).
   void StartServer(server::ServerOptions options, bool metrics = false) {
     options.listen = "127.0.0.1:0";
     options.metrics_listen = metrics ? "127.0.0.1:0" : "";
-    options.grace_period_seconds = 1;
+    options.grace_period_seconds = grace_period_seconds_;
     server_.reset();
     absl::StatusOr<std::unique_ptr<server::IkdServer>> started =
         server::IkdServer::Start(options);
@@ -46,6 +49,48 @@ class InProcessServiceTest : public ::testing::Test {
     return context;
   }
 
+  // Unary calls on stub_, each with a fresh Context().
+  grpc::Status Solve(const v1::SolveRequest& request,
+                     v1::SolveResponse* response) {
+    return stub_->Solve(Context().get(), request, response);
+  }
+  grpc::Status SolveBatch(const v1::SolveBatchRequest& request,
+                          v1::SolveBatchResponse* response) {
+    return stub_->SolveBatch(Context().get(), request, response);
+  }
+  grpc::Status Solve3(const v1::Solve3Request& request,
+                      v1::Solve3Response* response) {
+    return stub_->Solve3(Context().get(), request, response);
+  }
+
+  // A unary method of the stub, e.g. &v1::IkService::Stub::Solve.
+  template <typename Request, typename Response>
+  using UnaryMethod = grpc::Status (v1::IkService::Stub::*)(
+      grpc::ClientContext*, const Request&, Response*);
+
+  // Sends each row of a bad-input table (tests/bad_input_cases.h) through
+  // `method`: INVALID_ARGUMENT with exactly the row's message. Returns each
+  // row's status, in the table's order (for transports that compare).
+  template <typename Request, typename Response>
+  std::vector<grpc::Status> ExpectBadInputRows(
+      const std::vector<BadInputCase<Request>>& cases,
+      UnaryMethod<Request, Response> method) {
+    std::vector<grpc::Status> statuses;
+    for (const BadInputCase<Request>& c : cases) {
+      SCOPED_TRACE(c.name);
+      Response response;
+      statuses.push_back(
+          (stub_.get()->*method)(Context().get(), c.request, &response));
+      EXPECT_EQ(statuses.back().error_code(),
+                grpc::StatusCode::INVALID_ARGUMENT);
+      EXPECT_EQ(statuses.back().error_message(), c.message);
+    }
+    return statuses;
+  }
+
+  // Short, so that a test's open streams do not hold up its teardown; a test
+  // of draining sets more before it starts a server.
+  double grace_period_seconds_ = 1;
   std::unique_ptr<server::IkdServer> server_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::IkService::Stub> stub_;

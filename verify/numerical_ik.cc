@@ -54,6 +54,27 @@ const char* TinyStatusName(typename Solver::Status status) {
   return "UNKNOWN";
 }
 
+// ceres::Solve's options for a 2-angle problem: dense QR, one thread, the
+// tolerances of `options` but the iteration limit and parameter tolerance
+// given, silent unless options.verbose.
+ceres::Solver::Options CeresSolveOptions(const MinimizeOptions& options,
+                                         int max_num_iterations,
+                                         double parameter_tolerance) {
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.max_num_iterations = max_num_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.gradient_tolerance = options.gradient_tolerance;
+  solver_options.parameter_tolerance = parameter_tolerance;
+  solver_options.initial_trust_region_radius =
+      options.initial_trust_region_radius;
+  solver_options.num_threads = 1;
+  solver_options.logging_type =
+      options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  solver_options.minimizer_progress_to_stdout = options.verbose;
+  return solver_options;
+}
+
 // One Ceres minimiser of `Functor`'s squared norm for one case, run from
 // several starts.
 template <typename Functor>
@@ -77,17 +98,8 @@ class Runner {
       problem_->AddResidualBlock(
           new ceres::AutoDiffCostFunction<Functor, 2, 2>(new Functor(functor)),
           nullptr, ceres_angles_);
-      ceres_options_.linear_solver_type = ceres::DENSE_QR;
-      ceres_options_.max_num_iterations = max_num_iterations;
-      ceres_options_.function_tolerance = options.function_tolerance;
-      ceres_options_.gradient_tolerance = options.gradient_tolerance;
-      ceres_options_.parameter_tolerance = parameter_tolerance;
-      ceres_options_.initial_trust_region_radius =
-          options.initial_trust_region_radius;
-      ceres_options_.num_threads = 1;
-      ceres_options_.logging_type =
-          options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
-      ceres_options_.minimizer_progress_to_stdout = options.verbose;
+      ceres_options_ =
+          CeresSolveOptions(options, max_num_iterations, parameter_tolerance);
     }
   }
 
@@ -131,6 +143,21 @@ class Runner {
   ceres::Solver::Options ceres_options_;
 };
 
+// `c`'s lengths and target offset in units of the total length s (g.sum), so
+// that the optimiser's tolerances mean the same for every limb size; a target
+// farther than kMaxTargetRatio s is brought in to that distance, same
+// direction.
+LimbAndTarget Scaled(const Case& c, const Geometry& g) {
+  LimbAndTarget scaled{c.limb.upper_length / g.sum,
+                       c.limb.lower_length / g.sum,
+                       {g.offset.x / g.sum, g.offset.y / g.sum}};
+  if (!(g.distance <= kMaxTargetRatio * g.sum)) {
+    scaled.target = {kMaxTargetRatio * std::cos(g.target_angle_rad),
+                     kMaxTargetRatio * std::sin(g.target_angle_rad)};
+  }
+  return scaled;
+}
+
 }  // namespace
 
 ceres::CostFunction* EndEffectorResidual::Create(double upper_length,
@@ -146,21 +173,16 @@ NumericalOptimum Minimize(const MinimizeOptions& options, const Case& c,
   const Geometry g = MeasureGeometry(c);
   const double upper = c.limb.upper_length;
   const double lower = c.limb.lower_length;
-  const double scale = g.sum;
-  // The optimiser works in units of the total length so its tolerances mean
-  // the same for every limb size.
-  Vec2 scaled_target = {g.offset.x / scale, g.offset.y / scale};
-  if (!(g.distance <= kMaxTargetRatio * scale)) {
-    scaled_target = {kMaxTargetRatio * std::cos(g.target_angle_rad),
-                     kMaxTargetRatio * std::sin(g.target_angle_rad)};
-  }
+  const LimbAndTarget scaled = Scaled(c, g);
   Runner<EndEffectorResidual> runner(
       options, options.max_num_iterations, options.parameter_tolerance,
-      EndEffectorResidual(upper / scale, lower / scale, scaled_target));
+      EndEffectorResidual(scaled.upper_length, scaled.lower_length,
+                          scaled.target));
   Runner<StationarityResidual> polisher(
       options, options.polish_max_iterations,
       options.polish_parameter_tolerance,
-      StationarityResidual(upper / scale, lower / scale, scaled_target));
+      StationarityResidual(scaled.upper_length, scaled.lower_length,
+                           scaled.target));
 
   NumericalOptimum best;
   best.miss_distance = std::numeric_limits<double>::infinity();
@@ -250,12 +272,7 @@ NumericalOptimum MinimizeInBox(const MinimizeOptions& options, const Case& c,
   const Geometry g = MeasureGeometry(c);
   const double upper = c.limb.upper_length;
   const double lower = c.limb.lower_length;
-  const double scale = g.sum;
-  Vec2 scaled_target = {g.offset.x / scale, g.offset.y / scale};
-  if (!(g.distance <= kMaxTargetRatio * scale)) {
-    scaled_target = {kMaxTargetRatio * std::cos(g.target_angle_rad),
-                     kMaxTargetRatio * std::sin(g.target_angle_rad)};
-  }
+  const LimbAndTarget scaled = Scaled(c, g);
   const double lo[2] = {box.shoulder_min_rad, box.elbow_min_rad};
   const double hi[2] = {box.shoulder_max_rad, box.elbow_max_rad};
   // A zero-width interval is held constant (a subset manifold): Ceres'
@@ -267,7 +284,8 @@ NumericalOptimum MinimizeInBox(const MinimizeOptions& options, const Case& c,
   double angles[2] = {lo[0], lo[1]};
   ceres::Problem problem;
   problem.AddResidualBlock(
-      EndEffectorResidual::Create(upper / scale, lower / scale, scaled_target),
+      EndEffectorResidual::Create(scaled.upper_length, scaled.lower_length,
+                                  scaled.target),
       nullptr, angles);
   if (fixed.size() == 2) {
     problem.SetParameterBlockConstant(angles);
@@ -282,18 +300,8 @@ NumericalOptimum MinimizeInBox(const MinimizeOptions& options, const Case& c,
       }
     }
   }
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
-  solver_options.max_num_iterations = options.max_num_iterations;
-  solver_options.function_tolerance = options.function_tolerance;
-  solver_options.gradient_tolerance = options.gradient_tolerance;
-  solver_options.parameter_tolerance = options.parameter_tolerance;
-  solver_options.initial_trust_region_radius =
-      options.initial_trust_region_radius;
-  solver_options.num_threads = 1;
-  solver_options.logging_type =
-      options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
-  solver_options.minimizer_progress_to_stdout = options.verbose;
+  const ceres::Solver::Options solver_options = CeresSolveOptions(
+      options, options.max_num_iterations, options.parameter_tolerance);
 
   NumericalOptimum best;
   best.miss_distance = std::numeric_limits<double>::infinity();
