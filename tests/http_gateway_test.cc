@@ -316,7 +316,8 @@ TEST_F(HttpGatewayTest, BatchAnswerFieldsAreHonoured) {
               HasSubstr("got BATCH_ANSWER_FIELD_ELBOW (4)"));
   ExpectSameError(Post("/v1/solve:batch", ToJson(planar_elbow)), planar_status,
                   400);
-  v1::Solve3BatchRequest spatial_unspecified = MakeBatch3d(3, false);
+  v1::Solve3BatchRequest spatial_unspecified =
+      testing::SpreadSolve3Batch(3, false);
   spatial_unspecified.add_answer_fields(v1::BATCH_ANSWER_FIELD_UNSPECIFIED);
   v1::Solve3BatchResponse spatial_response;
   const grpc::Status spatial_status = stub_->Solve3Batch(
@@ -326,7 +327,7 @@ TEST_F(HttpGatewayTest, BatchAnswerFieldsAreHonoured) {
   ExpectSameError(Post("/v1/solve3:batch", ToJson(spatial_unspecified)),
                   spatial_status, 400);
 
-  v1::Solve3BatchRequest spatial = MakeBatch3d(20, true);
+  v1::Solve3BatchRequest spatial = testing::SpreadSolve3Batch(20, true);
   spatial.add_answer_fields(v1::BATCH_ANSWER_FIELD_ELBOW);
   v1::Solve3BatchResponse spatial_expected;
   ASSERT_TRUE(

@@ -210,7 +210,8 @@ TEST_F(IkService3dTest, AnswerFieldsFillOnlyTheAskedArrays) {
       {{v1::BATCH_ANSWER_FIELD_SOFTEN_DISTANCE}, {"soften_distance"}},
   };
   for (int variant = 0; variant < 3; ++variant) {
-    v1::Solve3BatchRequest batch = MakeBatch(20000, /*per_target=*/true);
+    v1::Solve3BatchRequest batch =
+        testing::SpreadSolve3Batch(20000, /*per_target_poles=*/true);
     if (variant == 1) {
       batch.mutable_stretch()->set_enabled(true);
       batch.mutable_stretch()->set_max_ratio(1.2);
@@ -237,7 +238,7 @@ TEST_F(IkService3dTest, AnswerFieldsFillOnlyTheAskedArrays) {
 
 TEST_F(IkService3dTest, BadAnswerFieldsAreInvalidArgumentNamingTheIndex) {
   for (const int value : {0, 8, 1000}) {
-    v1::Solve3BatchRequest batch = MakeBatch(10, false);
+    v1::Solve3BatchRequest batch = testing::SpreadSolve3Batch(10, false);
     batch.add_answer_fields(v1::BATCH_ANSWER_FIELD_ELBOW);
     batch.mutable_answer_fields()->Add(value);
     v1::Solve3BatchResponse response;

@@ -108,6 +108,19 @@ absl::StatusOr<NamedCase> Assemble(
   return named;
 }
 
+// Appends the case read from line `number`, named "line N" when it has no
+// name; an error read from it names the line.
+absl::Status AddCase(int number, absl::StatusOr<NamedCase> named,
+                     std::vector<NamedCase>* cases) {
+  if (!named.ok()) {
+    return absl::InvalidArgumentError(
+        text::Cat("line ", number, ": ", named.status().message()));
+  }
+  if (named->name.empty()) named->name = text::Cat("line ", number);
+  cases->push_back(*std::move(named));
+  return absl::OkStatus();
+}
+
 absl::StatusOr<std::vector<NamedCase>> ParseJsonl(
     const std::vector<std::pair<int, std::string_view>>& lines) {
   std::vector<NamedCase> cases;
@@ -116,12 +129,8 @@ absl::StatusOr<std::vector<NamedCase>> ParseJsonl(
     absl::StatusOr<NamedCase> named =
         object.is_discarded() ? absl::InvalidArgumentError("not valid JSON")
                               : CaseFromJson(object);
-    if (!named.ok()) {
-      return absl::InvalidArgumentError(
-          text::Cat("line ", number, ": ", named.status().message()));
-    }
-    if (named->name.empty()) named->name = text::Cat("line ", number);
-    cases.push_back(*std::move(named));
+    const absl::Status added = AddCase(number, std::move(named), &cases);
+    if (!added.ok()) return added;
   }
   return cases;
 }
@@ -159,12 +168,8 @@ absl::StatusOr<std::vector<NamedCase>> ParseCsv(
           return std::optional<double>(*v);
         },
         find("name"), find("bend"));
-    if (!named.ok()) {
-      return absl::InvalidArgumentError(
-          text::Cat("line ", number, ": ", named.status().message()));
-    }
-    if (named->name.empty()) named->name = text::Cat("line ", number);
-    cases.push_back(*std::move(named));
+    const absl::Status added = AddCase(number, std::move(named), &cases);
+    if (!added.ok()) return added;
   }
   return cases;
 }

@@ -58,6 +58,19 @@ struct BatchFlags {
   bool Given(const char* flag) const { return command->count(flag) > 0; }
 };
 
+// --answer-fields into `fields` when given; left empty (every array) when
+// not.
+absl::Status ParseAnswerFieldsFlag(
+    const BatchFlags& flags, bool spatial,
+    std::vector<ik::v1::BatchAnswerField>* fields) {
+  if (!flags.Given("--answer-fields")) return absl::OkStatus();
+  absl::StatusOr<std::vector<ik::v1::BatchAnswerField>> parsed =
+      ParseAnswerFields("--answer-fields", flags.answer_fields, spatial);
+  if (!parsed.ok()) return parsed.status();
+  *fields = *std::move(parsed);
+  return absl::OkStatus();
+}
+
 absl::StatusOr<BatchCommandOptions> ParsePlanarFlags(BatchFlags& flags) {
   BatchCommandOptions options;
   const absl::StatusOr<LimbOptions> limb = ParseLimbOptions(flags.limb);
@@ -78,13 +91,9 @@ absl::StatusOr<BatchCommandOptions> ParsePlanarFlags(BatchFlags& flags) {
       ParseReachShaping(flags.reach_shaping, AngleUnit::kRadians);
   if (!reach_shaping.ok()) return reach_shaping.status();
   options.reach_shaping = *reach_shaping;
-  if (flags.Given("--answer-fields")) {
-    const auto fields =
-        ParseAnswerFields("--answer-fields", flags.answer_fields,
-                          /*spatial=*/false);
-    if (!fields.ok()) return fields.status();
-    options.answer_fields = *fields;
-  }
+  const absl::Status fields =
+      ParseAnswerFieldsFlag(flags, /*spatial=*/false, &options.answer_fields);
+  if (!fields.ok()) return fields;
   return options;
 }
 
@@ -137,13 +146,9 @@ absl::StatusOr<Batch3dCommandOptions> ParseSpatialFlags(BatchFlags& flags) {
   options.chunk_size = *chunk;
   options.in_path = flags.in;
   options.out_path = flags.out;
-  if (flags.Given("--answer-fields")) {
-    const auto fields =
-        ParseAnswerFields("--answer-fields", flags.answer_fields,
-                          /*spatial=*/true);
-    if (!fields.ok()) return fields.status();
-    options.answer_fields = *fields;
-  }
+  const absl::Status fields =
+      ParseAnswerFieldsFlag(flags, /*spatial=*/true, &options.answer_fields);
+  if (!fields.ok()) return fields;
   return options;
 }
 
