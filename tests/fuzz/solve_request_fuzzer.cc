@@ -511,12 +511,11 @@ void CheckAskedArrays(const v1::SolveBatchRequest& request,
     }
     // Bitwise: the same computation, so the same bits (NaN never appears).
     // An empty array has no data pointer, which memcmp may not be given.
-    IK_FUZZ_CHECK(got.size() == all.size() &&
-                      (got.empty() ||
-                       std::memcmp(got.data(), all.data(),
-                                   sizeof(double) * got.size()) == 0),
-                  {"field", field}, {"size", got.size()},
-                  {"full_size", all.size()});
+    IK_FUZZ_CHECK(
+        got.size() == all.size() &&
+            (got.empty() || std::memcmp(got.data(), all.data(),
+                                        sizeof(double) * got.size()) == 0),
+        {"field", field}, {"size", got.size()}, {"full_size", all.size()});
   }
 }
 
