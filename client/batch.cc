@@ -30,9 +30,8 @@ CommandResult SolveChunk(ik::v1::IkService::Stub& stub,
   request.set_bend(options.limb.bend);
   request.set_tolerance(options.limb.tolerance);
   FillReachShaping(options.reach_shaping, &request);
-  for (const ik::v1::BatchAnswerField field : options.answer_fields) {
-    request.add_answer_fields(field);
-  }
+  request.mutable_answer_fields()->Add(options.answer_fields.begin(),
+                                       options.answer_fields.end());
   request.mutable_target_x()->Reserve(static_cast<int>(end - begin));
   request.mutable_target_y()->Reserve(static_cast<int>(end - begin));
   for (std::size_t i = begin; i < end; ++i) {

@@ -17,9 +17,8 @@ CommandResult SolveChunk3d(ik::v1::IkService::Stub& stub,
                            std::ostream& out) {
   ik::v1::Solve3BatchRequest request;
   FillLimb3d(options.limb, &request);
-  for (const ik::v1::BatchAnswerField field : options.answer_fields) {
-    request.add_answer_fields(field);
-  }
+  request.mutable_answer_fields()->Add(options.answer_fields.begin(),
+                                       options.answer_fields.end());
   for (std::size_t i = begin; i < end; ++i) {
     request.add_target_x(targets[i].x);
     request.add_target_y(targets[i].y);

@@ -82,9 +82,8 @@ void RunUnaryThread(ik::v1::IkService::Stub& stub,
     FillLimb(options.limb, batch.mutable_limb());
     batch.set_bend(options.limb.bend);
     batch.set_tolerance(options.limb.tolerance);
-    for (const ik::v1::BatchAnswerField field : options.answer_fields) {
-      batch.add_answer_fields(field);
-    }
+    batch.mutable_answer_fields()->Add(options.answer_fields.begin(),
+                                       options.answer_fields.end());
   }
   while (run.Acquire()) {
     std::int64_t targets = 1;
