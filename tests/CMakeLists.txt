@@ -166,9 +166,10 @@ endif()
 # tests/install/*_test.py (Debian's /usr/bin/python3): the build installed
 # into a temporary prefix and examples/embed built against it (label
 # install); the .deb installed into a fresh mmdebstrap bookworm and run there
-# (label package, as root; minutes, mostly mmdebstrap and apt); one version
-# everywhere (label install). They read the normal build, so they run in the
-# normal phase only, not again under the sanitizers or the fuzzer.
+# (label package, as root; minutes, mostly mmdebstrap and apt); the README's
+# quick start and install commands on a plain bookworm (label package); one
+# version everywhere (label install). They read the normal build, so they run
+# in the normal phase only, not again under the sanitizers or the fuzzer.
 if(IK_SANITIZE STREQUAL "" AND NOT IK_FUZZ)
   set(IK_INSTALL_TEST_ENV
       "IK_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
@@ -189,6 +190,9 @@ if(IK_SANITIZE STREQUAL "" AND NOT IK_FUZZ)
   ik_install_test(prefix install 300 install_test.py)
   ik_install_test(versions install 300 version_test.py)
   ik_install_test(deb package 900 package_test.py)
+  # The README's quick start and install section on a plain bookworm made
+  # by mmdebstrap (scripts/run.sh there, with this machine's compiler cache).
+  ik_install_test(quick_start package 2400 quick_start_test.py)
 endif()
 # --- end of install and package tests ---------------------------------------
 

@@ -139,15 +139,13 @@ TEST(LoadTest, ManyClientsForAFixedTimeWithoutErrorsOrGrowth) {
     const double faults_per_call =
         (testing::MinorFaults(ikd.pid()) - faults_before) /
         std::max(1.0, ReportValue(result.stdout_text, "calls"));
-#if !defined(__SANITIZE_ADDRESS__)
     // ikd keeps large message buffers for reuse (common/allocator_tuning.h);
     // with glibc's defaults a 10k-target batch call costs ~190 page faults.
     // ASan brings its own allocator, which the tuning does not reach.
-    if (run.rpc == "batch") {
+    if (run.rpc == "batch" && !ik::kAddressSanitizerBuild) {
       EXPECT_LT(faults_per_call, kMaxBatchPageFaultsPerCall)
           << "the allocator hands large buffers back to the kernel";
     }
-#endif
     EXPECT_GT(checker.checked, 0);
     EXPECT_EQ(checker.wrong, 0);
     EXPECT_EQ(checker.failed, 0);

@@ -106,8 +106,10 @@ class Ikd:
     _LINE = re.compile(r"ikd listening grpc=(\S+) metrics=(\S+)")
     _HTTP = re.compile(r" http=(\S+)")
 
-    def __init__(self, extra_args=(), startup_timeout=20, command=None):
-        """`command` runs ikd another way (default [IKD], the built one)."""
+    def __init__(self, extra_args=(), startup_timeout=20, command=None,
+                 env=None):
+        """`command` runs ikd another way (default [IKD], the built one);
+        `env` is its environment (default this process's)."""
         self.stderr_lines = []
         self._lock = threading.Lock()
         self._ready = threading.Event()
@@ -121,7 +123,8 @@ class Ikd:
             argv += ["--metrics-listen", "127.0.0.1:0"]
         if "--http-listen" not in extra_args:
             argv += ["--http-listen", "127.0.0.1:0"]
-        self.process = subprocess.Popen(argv, stdin=subprocess.DEVNULL,
+        self.process = subprocess.Popen(argv, env=env,
+                                        stdin=subprocess.DEVNULL,
                                         stdout=subprocess.DEVNULL,
                                         stderr=subprocess.PIPE, text=True)
         self._reader = threading.Thread(target=self._read, daemon=True)

@@ -10,6 +10,8 @@ With CI=true a missing tool fails the test instead of skipping it.
 
 import contextlib
 import glob
+import json
+import math
 import os
 import shutil
 import subprocess
@@ -112,3 +114,34 @@ def run_or_fail(argv, what, timeout, **kwargs):
             f"{what} failed (exit {done.returncode}): {' '.join(argv)}\n"
             f"stdout:\n{done.stdout[-4000:]}\nstderr:\n{done.stderr[-4000:]}")
     return done
+
+
+def expect(condition, message):
+    if not condition:
+        raise AssertionError(message)
+
+
+# The tutorial triangle: upper 104, lower 185, target 225 away; its interior
+# angles by the law of cosines.
+ROOT_INTERIOR_RAD = math.acos((104**2 + 225**2 - 185**2) / (2 * 104 * 225))
+ELBOW_INTERIOR_RAD = math.acos((104**2 + 185**2 - 225**2) / (2 * 104 * 185))
+ANGLE_TOLERANCE_RAD = 1e-9
+
+
+def check_ik_answers(run, ik, address):
+    """`ik health` answers SERVING and `ik solve` poses the tutorial triangle
+    (the law of cosines' angles) through the ikd at `address`. run(argv,
+    what) runs a command where ik is (e.g. Chroot.run); ik is its path."""
+    health = run([ik, "health", "--server", address], "ik health")
+    expect(health.stdout.strip() == "SERVING", f"ik health: {health.stdout}")
+    solve = run([ik, "solve", "--server", address, "--upper", "104",
+                 "--lower", "185", "--target", "225,0", "--json"], "ik solve")
+    answer = json.loads(solve.stdout)
+    pose = answer["pose"]
+    print(f"ik solve: {answer['outcome']}, shoulder "
+          f"{pose['shoulderAngle']} rad, elbow {pose['elbowAngle']} rad")
+    expect(answer["outcome"] == "REACHED", f"ik solve: {solve.stdout}")
+    expect(abs(pose["shoulderAngle"] + ROOT_INTERIOR_RAD) <
+           ANGLE_TOLERANCE_RAD and
+           abs(pose["elbowAngle"] - (math.pi - ELBOW_INTERIOR_RAD)) <
+           ANGLE_TOLERANCE_RAD, f"ik solve angles: {pose}")

@@ -12,9 +12,6 @@ the end. Every step is bounded and timed.
 """
 
 import configparser
-import glob
-import json
-import math
 import os
 import re
 import resource
@@ -25,103 +22,18 @@ import subprocess
 import sys
 import tempfile
 
+import fresh_system
 import installutil
-from installutil import ecoutil
+from installutil import ecoutil, expect
 
-NAMESPACE_MARK = "IK_PACKAGE_TEST_IN_NAMESPACE"
-WORK_PARENT = "/var/tmp"
 WORK_PREFIX = "ikd-package-test-"
-OWNER_FILE = "owner.pid"
-SUITE = "bookworm"
-BOOTSTRAP_SECONDS = 600
 APT_SECONDS = 600
-COMMAND_SECONDS = 60
-# The tutorial triangle: upper 104, lower 185, target 225 away; its interior
-# angles by the law of cosines.
-ROOT_INTERIOR_RAD = math.acos((104**2 + 225**2 - 185**2) / (2 * 104 * 225))
-ELBOW_INTERIOR_RAD = math.acos((104**2 + 185**2 - 225**2) / (2 * 104 * 185))
-ANGLE_TOLERANCE_RAD = 1e-9
+COMMAND_SECONDS = fresh_system.COMMAND_SECONDS
 # What the unit must say (the package's contract).
 UNIT_SETTINGS = {"ProtectSystem": "strict", "NoNewPrivileges": "yes",
                  "Restart": "on-failure", "LimitNOFILE": "65536"}
 PACKAGE_FILES = ["/usr/bin/ikd", "/usr/bin/ik", "/usr/bin/ik-verify",
                  "/lib/systemd/system/ikd.service", "/etc/default/ikd"]
-
-
-class Chroot:
-    """A directory with /proc, /sys and /dev mounted; commands via chroot."""
-
-    def __init__(self, root):
-        self.root = root
-        self.mounts = []
-
-    def path(self, absolute):
-        return os.path.join(self.root, absolute.lstrip("/"))
-
-    def mount_system_dirs(self):
-        for where, argv in (("/proc", ["-t", "proc", "proc"]),
-                            ("/sys", ["-t", "sysfs", "sysfs"]),
-                            ("/dev", ["--bind", "/dev"])):
-            target = self.path(where)
-            os.makedirs(target, exist_ok=True)
-            installutil.run_or_fail(["mount", *argv, target],
-                                    f"mounting {where}", COMMAND_SECONDS)
-            self.mounts.append(target)
-
-    def unmount_all(self):
-        failed = []
-        for target in reversed(self.mounts):
-            if subprocess.run(["umount", target]).returncode != 0 and \
-                    subprocess.run(["umount", "--lazy", target]).returncode:
-                failed.append(target)
-        self.mounts = []
-        return failed
-
-    def mounted_below(self):
-        with open("/proc/self/mountinfo", encoding="utf-8") as f:
-            return [line.split()[4] for line in f
-                    if line.split()[4].startswith(self.root + "/")]
-
-    def run(self, argv, what, timeout=COMMAND_SECONDS, env=None):
-        return installutil.run_or_fail(
-            ["chroot", self.root, *argv], what, timeout,
-            env=dict(os.environ if env is None else env, LC_ALL="C.UTF-8",
-                     DEBIAN_FRONTEND="noninteractive"))
-
-    def exists(self, absolute):
-        return os.path.lexists(self.path(absolute))
-
-
-def reexec_in_mount_namespace():
-    """Re-runs this script in a private mount namespace (same PID)."""
-    if os.environ.get(NAMESPACE_MARK) == "1":
-        return
-    os.environ[NAMESPACE_MARK] = "1"
-    os.execvp("unshare", ["unshare", "--mount", "--propagation", "private",
-                          "--", sys.executable, *sys.argv])
-
-
-def make_work_dir():
-    """A new work directory that names its owner (OWNER_FILE: our PID)."""
-    work = tempfile.mkdtemp(prefix=WORK_PREFIX, dir=WORK_PARENT)
-    with open(os.path.join(work, OWNER_FILE), "w", encoding="utf-8") as f:
-        f.write(str(os.getpid()))
-    return work
-
-
-def remove_stale_work_dirs():
-    """Deletes what killed earlier runs left: work directories whose owner
-    is gone (another run's stays), never through a mount."""
-    for stale in glob.glob(os.path.join(WORK_PARENT, WORK_PREFIX + "*")):
-        try:
-            with open(os.path.join(stale, OWNER_FILE), encoding="utf-8") as f:
-                os.kill(int(f.read()), 0)
-            continue  # its owner still runs
-        except (OSError, ValueError):
-            pass
-        if not Chroot(stale).mounted_below():
-            print(f"removing a stale work directory {stale}")
-            subprocess.run(["rm", "-rf", "--one-file-system", stale])
 
 
 def parse_unit(text):
@@ -237,11 +149,6 @@ def systemd_analyze_verify(chroot, work):
            "systemd-analyze verify found problems in ikd.service")
 
 
-def expect(condition, message):
-    if not condition:
-        raise AssertionError(message)
-
-
 def start_ikd_as_the_unit_would(chroot):
     """Edits /etc/default/ikd's ports, then runs the unit's ExecStart."""
     defaults_path = chroot.path("/etc/default/ikd")
@@ -286,21 +193,7 @@ def start_ikd_as_the_unit_would(chroot):
 
 
 def check_ikd_answers(chroot, ikd):
-    health = chroot.run(["ik", "health", "--server", ikd.grpc_address],
-                        "ik health")
-    expect(health.stdout.strip() == "SERVING", f"ik health: {health.stdout}")
-    solve = chroot.run(["ik", "solve", "--server", ikd.grpc_address,
-                        "--upper", "104", "--lower", "185", "--target",
-                        "225,0", "--json"], "ik solve")
-    answer = json.loads(solve.stdout)
-    pose = answer["pose"]
-    print(f"ik solve: {answer['outcome']}, shoulder "
-          f"{pose['shoulderAngle']} rad, elbow {pose['elbowAngle']} rad")
-    expect(answer["outcome"] == "REACHED", f"ik solve: {solve.stdout}")
-    expect(abs(pose["shoulderAngle"] + ROOT_INTERIOR_RAD) <
-           ANGLE_TOLERANCE_RAD and
-           abs(pose["elbowAngle"] - (math.pi - ELBOW_INTERIOR_RAD)) <
-           ANGLE_TOLERANCE_RAD, f"ik solve angles: {pose}")
+    installutil.check_ik_answers(chroot.run, "ik", ikd.grpc_address)
     info = [labels for name, labels, value in ikd.scrape()
             if name == "ik_build_info" and value == 1]
     expect(info == [{"version": installutil.PROJECT_VERSION}],
@@ -327,33 +220,26 @@ def check_removal(chroot):
 
 
 def main():
-    if os.geteuid() != 0:
-        message = "the package test needs root (mmdebstrap, mount, chroot)"
-        if installutil.IN_CI:
-            print(f"FAIL: CI=true and {message}")
-            return 1
-        print(f"SKIP: {message}")
-        return ecoutil.SKIP
+    not_root = fresh_system.require_root("the package test")
+    if not_root is not None:
+        return not_root
     installutil.require_tools({"mmdebstrap": "mmdebstrap",
                                "dpkg-shlibdeps": "dpkg-dev",
                                "readelf": "binutils", "unshare": "util-linux"})
-    reexec_in_mount_namespace()
+    fresh_system.reexec_in_mount_namespace()
     # A SIGTERM (ctest, a user) still runs the clean-up below.
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
-    remove_stale_work_dirs()
     steps = installutil.Steps()
-    work = make_work_dir()
-    chroot = Chroot(os.path.join(work, "root"))
+    work = fresh_system.make_work_dir(WORK_PREFIX)
+    chroot = fresh_system.Chroot(os.path.join(work, "root"))
     ikd = None
     try:
         with steps.step("cpack: build the Debian packages"):
             debs = installutil.make_debs(os.path.join(work, "debs"))
             expect("ikd" in debs, f"cpack made no ikd package: {debs}")
             check_deb(debs["ikd"])
-        with steps.step(f"mmdebstrap --variant=apt {SUITE}"):
-            installutil.run_or_fail(
-                ["mmdebstrap", "--variant=apt", "--skip=cleanup/apt/lists",
-                 SUITE, chroot.root], "mmdebstrap", BOOTSTRAP_SECONDS)
+        with steps.step(f"mmdebstrap --variant=apt {fresh_system.SUITE}"):
+            chroot.bootstrap("apt", extra=["--skip=cleanup/apt/lists"])
         chroot.mount_system_dirs()
         with steps.step("apt-get install ./ikd.deb in the chroot"):
             shutil.copy(debs["ikd"], chroot.path("/tmp/ikd.deb"))
@@ -383,12 +269,7 @@ def main():
     finally:
         if ikd is not None:
             ikd.stop(timeout=5)
-        failed = chroot.unmount_all()
-        if failed or chroot.mounted_below():
-            print(f"ERROR: could not unmount {failed or chroot.mounted_below()}"
-                  f"; {work} is left in place")
-        else:
-            subprocess.run(["rm", "-rf", "--one-file-system", work])
+        fresh_system.remove_work_dir(work, chroot)
         steps.summary()
 
 
