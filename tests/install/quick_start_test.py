@@ -43,6 +43,9 @@ STOP_SECONDS = 30
 # ephemeral ports.
 DEFAULT_GRPC = "127.0.0.1:50051"
 DEFAULT_METRICS = "127.0.0.1:9464"
+# Numbers in the tour's printed output (split keeps them at odd indexes).
+NUMBER = re.compile(r"(-?\d+(?:\.\d+)?(?:e[-+]?\d+)?)")
+NUMBER_RELATIVE_TOLERANCE = 1e-12
 # The longest tour command is a 10 s `ik load`.
 TOUR_SECONDS = 120
 BINARIES = ["build/server/ikd", "build/client/ik",
@@ -109,6 +112,26 @@ def tour_commands(text):
     return commands
 
 
+def same_text(printed, shown):
+    """Whether the lines are equal, numbers to NUMBER_RELATIVE_TOLERANCE (the
+    last digits of a double may differ between builds' optimisations)."""
+    if len(printed) != len(shown):
+        return False
+    for printed_line, shown_line in zip(printed, shown):
+        printed_parts = NUMBER.split(printed_line)
+        shown_parts = NUMBER.split(shown_line)
+        if len(printed_parts) != len(shown_parts):
+            return False
+        for index, (a, b) in enumerate(zip(printed_parts, shown_parts)):
+            if index % 2 == 0:
+                if a != b:
+                    return False
+            elif abs(float(a) - float(b)) > NUMBER_RELATIVE_TOLERANCE * max(
+                    1.0, abs(float(b))):
+                return False
+    return True
+
+
 def aimed_at(command, ikd):
     """The tour's command aimed at this ikd: the default addresses replaced
     by its ports, and --server added to each `ik` call that has none."""
@@ -143,7 +166,7 @@ def check_the_tour(chroot, ikd, env):
                           f"the tour's {command!r}", TOUR_SECONDS, env=env)
         print(f"$ {argv}\n{done.stdout.rstrip()}")
         if shown:
-            expect(done.stdout.rstrip("\n").splitlines() == shown,
+            expect(same_text(done.stdout.rstrip("\n").splitlines(), shown),
                    f"the README shows under {command!r}:\n"
                    + "\n".join(shown) + f"\nbut it printed:\n{done.stdout}")
         else:
