@@ -64,6 +64,10 @@ if(IK_BUILD_TESTS)
   ik_test(tls_credentials_test SOURCES tls_credentials_test.cc
           LIBS ik::service)
   ik_test(server_limits_test SOURCES server_limits_test.cc LIBS ik::service)
+  ik_test(wire_codec_test SOURCES wire_codec_test.cc LIBS ik::service)
+  # The batch message tables against ik.proto and real largest messages.
+  ik_test(message_shapes_test SOURCES message_shapes_test.cc
+          LIBS ik::service ik_request_test_support)
   # A real gRPC server on a loopback port with watchers on other threads.
   ik_test(health_service_test SOURCES health_service_test.cc
           LIBS ik::service LABELS concurrency)

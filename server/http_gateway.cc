@@ -17,8 +17,6 @@ namespace {
 using grpc::Status;
 using grpc::StatusCode;
 
-constexpr std::size_t kBodyBytesPerTarget = 64;
-constexpr std::size_t kBody3dBytesPerTarget = 192;
 constexpr std::size_t kBodyHeadroomBytes = 64 * 1024;
 
 const Status kShuttingDown(StatusCode::UNAVAILABLE,
@@ -126,12 +124,8 @@ const WebAsset* FindAsset(std::string_view path) {
 
 }  // namespace
 
-std::size_t MaxHttpBodyBytes(std::size_t max_batch) {
-  return max_batch * kBodyBytesPerTarget + kBodyHeadroomBytes;
-}
-
-std::size_t MaxHttp3dBodyBytes(std::size_t max_batch) {
-  return max_batch * kBody3dBytesPerTarget + kBodyHeadroomBytes;
+std::size_t MaxHttpBodyBytes(const BatchShape& shape, std::size_t max_batch) {
+  return max_batch * JsonBytesPerTarget(shape.request) + kBodyHeadroomBytes;
 }
 
 int HttpStatusFor(grpc::StatusCode code) {
@@ -200,8 +194,9 @@ absl::StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(
   server_options.limits = options.limits;
   const std::size_t max_batch = options.max_batch;
   server_options.body_limit = [max_batch](std::string_view path) {
-    return path.rfind("/v1/solve3", 0) == 0 ? MaxHttp3dBodyBytes(max_batch)
-                                            : MaxHttpBodyBytes(max_batch);
+    return MaxHttpBodyBytes(
+        path.rfind("/v1/solve3", 0) == 0 ? kSolve3BatchShape : kSolveBatchShape,
+        max_batch);
   };
   server_options.overloaded = Answer(503, "application/json", kOverloadedJson);
   HttpGateway* self = created.get();
@@ -302,7 +297,8 @@ HttpServerAnswer HttpGateway::ServeJsonCall(const HttpServerRequest& http,
 
 HttpServerAnswer HttpGateway::HandleSolve(const HttpServerRequest& request) {
   return ServeJsonCall<v1::SolveRequest, v1::SolveResponse>(
-      request, Method::kHttpSolve, MaxHttpBodyBytes(options_.max_batch),
+      request, Method::kHttpSolve,
+      MaxHttpBodyBytes(kSolveBatchShape, options_.max_batch),
       [this](const v1::SolveRequest& request, v1::SolveResponse* response) {
         const Status status = server::HandleSolve(request, response);
         if (status.ok()) answered_.Record(request, *response);
@@ -313,7 +309,8 @@ HttpServerAnswer HttpGateway::HandleSolve(const HttpServerRequest& request) {
 HttpServerAnswer HttpGateway::HandleSolveBatch(
     const HttpServerRequest& request) {
   return ServeJsonCall<v1::SolveBatchRequest, v1::SolveBatchResponse>(
-      request, Method::kHttpSolveBatch, MaxHttpBodyBytes(options_.max_batch),
+      request, Method::kHttpSolveBatch,
+      MaxHttpBodyBytes(kSolveBatchShape, options_.max_batch),
       [this](const v1::SolveBatchRequest& request,
              v1::SolveBatchResponse* response) {
         OutcomeCounts counts{};
@@ -330,7 +327,8 @@ HttpServerAnswer HttpGateway::HandleSolveBatch(
 // As the gRPC Solve3 and Solve3Batch (server/ik_service.cc).
 HttpServerAnswer HttpGateway::HandleSolve3d(const HttpServerRequest& request) {
   return ServeJsonCall<v1::Solve3Request, v1::Solve3Response>(
-      request, Method::kHttpSolve3d, MaxHttp3dBodyBytes(options_.max_batch),
+      request, Method::kHttpSolve3d,
+      MaxHttpBodyBytes(kSolve3BatchShape, options_.max_batch),
       [this](const v1::Solve3Request& request, v1::Solve3Response* response) {
         const Status status = server::HandleSolve3d(request, response);
         if (status.ok()) answered_.Record(request, *response);
@@ -342,7 +340,7 @@ HttpServerAnswer HttpGateway::HandleSolve3dBatch(
     const HttpServerRequest& request) {
   return ServeJsonCall<v1::Solve3BatchRequest, v1::Solve3BatchResponse>(
       request, Method::kHttpSolve3dBatch,
-      MaxHttp3dBodyBytes(options_.max_batch),
+      MaxHttpBodyBytes(kSolve3BatchShape, options_.max_batch),
       [this](const v1::Solve3BatchRequest& request,
              v1::Solve3BatchResponse* response) {
         OutcomeCounts counts{};

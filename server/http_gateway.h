@@ -32,6 +32,7 @@
 #include "server/answered_calls.h"
 #include "server/connection_limiter.h"
 #include "server/http_server.h"
+#include "server/message_shapes.h"
 #include "server/service_metrics.h"
 #include "server/worker_pool.h"
 
@@ -39,13 +40,15 @@ namespace ik::server {
 
 class ShadowVerifier;
 
-// Request bodies accepted for a server whose --max-batch is `max_batch`: 64
-// bytes of JSON per target (two doubles in shortest form with separators)
-// plus 64 KiB for the limb and options. Larger bodies get 413.
-std::size_t MaxHttpBodyBytes(std::size_t max_batch);
-// The same for the 3D routes: 192 bytes of JSON per target (a target and a
-// per-target pole, six doubles) plus the same 64 KiB.
-std::size_t MaxHttp3dBodyBytes(std::size_t max_batch);
+// Request bodies accepted on the routes of `shape` (its batch route and its
+// single-target twin: /v1/solve and /v1/solve:batch for kSolveBatchShape,
+// /v1/solve3 and /v1/solve3:batch for kSolve3BatchShape) for a server whose
+// --max-batch is `max_batch`: kJsonBytesPerNumber for each number of each
+// per-target array (server/message_shapes.h: 64 B per planar target, 192 B
+// per spatial one with its pole) plus 64 KiB for the limb, the options and a
+// batch a few targets over --max-batch (refused naming it). Larger bodies
+// get 413 before they are parsed.
+std::size_t MaxHttpBodyBytes(const BatchShape& shape, std::size_t max_batch);
 
 // HTTP status for a gRPC status code: OK 200, INVALID_ARGUMENT 400,
 // RESOURCE_EXHAUSTED 413, UNAVAILABLE 503, NOT_FOUND 404, UNIMPLEMENTED
@@ -67,7 +70,7 @@ class HttpGateway {
     // "host:port"; port 0 picks a free port (see address()).
     std::string listen;
     // The server's --max-batch: the batch limit and (via MaxHttpBodyBytes)
-    // the body limit.
+    // the body limits.
     std::size_t max_batch = 1'000'000;
     // Threads that parse, solve and print API calls: calls handled at once
     // (more wait in the queue, one per open connection at most). GET

@@ -4,8 +4,10 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 
+#include "server/request_validation.h"
 #include "server/solve_3d_handlers.h"
 #include "server/solve_handlers.h"
 #include "server/wire_codec.h"
@@ -118,6 +120,22 @@ Status WithDeadlineCause(const grpc::CallbackServerContext* context,
   }
   return Status(StatusCode::DEADLINE_EXCEEDED,
                 "deadline passed; " + status.error_message());
+}
+
+// A batch whose bytes hold more than `max_batch` targets, refused before it
+// is parsed: RESOURCE_EXHAUSTED naming --max-batch and the count, as
+// validation says it (the receive limit is sized for the largest method's
+// request, so a smaller method's batch several times --max-batch gets this
+// far). Every target takes at least 8 bytes of target_x, so shorter
+// requests are not read. OK when the count is within the limit, or cannot
+// be read (the parse then says why).
+template <typename Request>
+Status CheckBatchSizeOnTheWire(const grpc::ByteBuffer& bytes,
+                               std::size_t max_batch) {
+  if (bytes.Length() <= max_batch * sizeof(double)) return Status::OK;
+  const std::optional<std::size_t> targets =
+      CountRepeatedDoubles(bytes, Request::kTargetXFieldNumber);
+  return targets ? CheckBatchSize(*targets, max_batch) : Status::OK;
 }
 
 }  // namespace
@@ -254,6 +272,10 @@ grpc::ServerUnaryReactor* IkService::ServeBatch(
   };
   auto messages = std::make_shared<Messages>();
   Status parsed = EndedBeforeComputed(context);
+  if (parsed.ok()) {
+    parsed =
+        CheckBatchSizeOnTheWire<Request>(*request_bytes, options_.max_batch);
+  }
   if (parsed.ok()) parsed = ParseRequest(*request_bytes, &messages->request);
   if (!parsed.ok()) {
     recorder->Finish(parsed.error_code());

@@ -37,7 +37,8 @@ using IkServiceBase = v1::IkService::WithRawCallbackMethod_Solve<
 class IkService final : public IkServiceBase {
  public:
   struct Options {
-    // Largest SolveBatch accepted; larger ones get RESOURCE_EXHAUSTED.
+    // Largest SolveBatch and Solve3Batch accepted, in targets; larger ones
+    // get RESOURCE_EXHAUSTED naming it (before they are parsed).
     std::size_t max_batch = 1'000'000;
     // Where every call's reactor is counted from the handler until gRPC is
     // done with the call (the drain of a graceful shutdown waits on it);

@@ -14,6 +14,7 @@
 #include "server/fd_limit.h"
 #include "server/grpc_listener.h"
 #include "server/ikd_server.h"
+#include "server/message_shapes.h"
 #include "server/server_limits.h"
 #include "server/stop_signal.h"
 
@@ -83,10 +84,15 @@ int main(int argc, char** argv) {
                  "GET /healthz) and the playground page at /, host:port; "
                  "empty disables")
       ->capture_default_str();
-  app.add_option("--max-batch", options.max_batch,
-                 "largest SolveBatch in targets; larger calls get "
-                 "RESOURCE_EXHAUSTED (also sizes the message limits: receive "
-                 "16 B and send 41 B per target, plus 64 KiB)")
+  app.add_option(
+         "--max-batch", options.max_batch,
+         "largest SolveBatch or Solve3Batch in targets; larger calls get "
+         "RESOURCE_EXHAUSTED (also sizes the message limits: receive " +
+             std::to_string(ik::server::LargestRequestBytesPerTarget()) +
+             " B and send " +
+             std::to_string(ik::server::LargestAnswerBytesPerTarget()) +
+             " B per target, plus " +
+             std::to_string(ik::server::kMessageHeadroomBytes / 1024) + " KiB)")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{1}, ik::server::MaxBatchLimit()));
   app.add_option("--threads", options.threads,

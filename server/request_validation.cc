@@ -66,16 +66,6 @@ Check CheckTolerance(double value) {
   return Violation{"tolerance", "", kToleranceRule, value};
 }
 
-// A batch of `count` targets against the server's --max-batch: checked
-// first, so an over-limit batch is refused before any of it is read.
-Status CheckBatchSize(std::size_t count, std::size_t max_batch) {
-  if (count <= max_batch) return Status::OK;
-  return Status(StatusCode::RESOURCE_EXHAUSTED,
-                "batch of " + std::to_string(count) +
-                    " targets exceeds the server's --max-batch of " +
-                    std::to_string(max_batch));
-}
-
 Check CheckBend(int bend) {
   if (v1::Bend_IsValid(bend)) return std::nullopt;
   return Violation{"bend", "", kBendRule, static_cast<double>(bend)};
@@ -196,6 +186,14 @@ Status CheckReachOptions(bool has_limits, const v1::JointLimits& limits,
 }
 
 }  // namespace
+
+Status CheckBatchSize(std::size_t targets, std::size_t max_batch) {
+  if (targets <= max_batch) return Status::OK;
+  return Status(StatusCode::RESOURCE_EXHAUSTED,
+                "batch of " + std::to_string(targets) +
+                    " targets exceeds the server's --max-batch of " +
+                    std::to_string(max_batch));
+}
 
 std::string FormatValue(double value) {
   char buffer[32];

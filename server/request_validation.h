@@ -21,6 +21,12 @@ namespace ik::server {
 // ("-1", "0.1", "1e+301", "nan", "-inf").
 std::string FormatValue(double value);
 
+// A batch of `targets` targets against the server's --max-batch: OK, or
+// RESOURCE_EXHAUSTED "batch of 101 targets exceeds the server's --max-batch
+// of 100". Checked first by the batch validations below, and by the gRPC
+// service on the count it reads from the wire before parsing a batch.
+grpc::Status CheckBatchSize(std::size_t targets, std::size_t max_batch);
+
 // Checks a Solve (or one SolveStream) request. OK or INVALID_ARGUMENT.
 // Besides limb, target, bend, tolerance and reference direction: limits (when
 // set) each bound finite within [-pi, pi] and min <= max ("limits.elbow_min

@@ -11,17 +11,11 @@
 #include <string>
 
 #include "server/http_server.h"
+#include "server/message_shapes.h"
 #include "server/transport_config.h"
 
 namespace ik::server {
 namespace {
-
-// Two packed doubles per target.
-constexpr std::size_t kBytesPerTarget = 2 * sizeof(double);
-// Five packed doubles and one packed outcome enum (values < 128, so one byte).
-constexpr std::size_t kResponseBytesPerTarget = 5 * sizeof(double) + 1;
-// Limb, bend, tolerance, field tags and gRPC framing.
-constexpr std::size_t kMessageHeadroomBytes = 64 * 1024;
 
 absl::Status CheckSeconds(const char* flag, double seconds, bool zero_ok) {
   if (std::isfinite(seconds) && seconds <= kMaxChannelArgSeconds &&
@@ -42,11 +36,11 @@ std::size_t MaxMemoryMbLimit() {
 }
 
 std::size_t MaxReceiveMessageBytes(std::size_t max_batch) {
-  return max_batch * kBytesPerTarget + kMessageHeadroomBytes;
+  return LargestRequestBytes(max_batch) + kMessageHeadroomBytes;
 }
 
 std::size_t MaxSendMessageBytes(std::size_t max_batch) {
-  return max_batch * kResponseBytesPerTarget + kMessageHeadroomBytes;
+  return LargestAnswerBytes(max_batch) + kMessageHeadroomBytes;
 }
 
 std::size_t MemoryGuardBytes(std::size_t max_memory_mb, std::size_t max_batch,
@@ -61,8 +55,16 @@ std::size_t MemoryGuardBytes(std::size_t max_memory_mb, std::size_t max_batch,
 }
 
 std::size_t MaxBatchLimit() {
-  return (static_cast<std::size_t>(INT_MAX) - kMessageHeadroomBytes) /
-         std::max(kBytesPerTarget, kResponseBytesPerTarget);
+  std::size_t limit = std::numeric_limits<std::size_t>::max();
+  for (const BatchShape* shape : kBatchShapes) {
+    for (const MessageShape* message : {&shape->request, &shape->answer}) {
+      limit =
+          std::min(limit, (static_cast<std::size_t>(INT_MAX) -
+                           kMessageHeadroomBytes - MaxFixedBytes(*message)) /
+                              BytesPerTarget(*message));
+    }
+  }
+  return limit;
 }
 
 absl::Status CheckServerLimits(const ServerOptions& options) {

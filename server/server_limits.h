@@ -33,16 +33,26 @@ inline constexpr std::size_t kMemoryGuardSanitizerAllowanceMb =
 // kMemoryGuardAllowanceMb (and kMemoryGuardSanitizerAllowanceMb), plus the
 // largest batches the worker pool may hold legitimately (`threads` workers,
 // each running one and queueing kQueuedBatchesPerWorker, each a max_batch
-// request and answer). 0 when max_memory_mb is 0 (no quota, no guard).
+// request and answer of the largest shape, as the message limits count them).
+// 0 when max_memory_mb is 0 (no quota, no guard).
 std::size_t MemoryGuardBytes(std::size_t max_memory_mb, std::size_t max_batch,
                              std::size_t threads);
 
-// Bytes of a SolveBatch request with `max_batch` targets, plus headroom for
-// the limb and framing: the receive-message limit ikd sets.
+// What the message limits leave beyond the largest valid message, in bytes:
+// room for gRPC's framing, for repeated answer_fields and fields a newer
+// client sends, and for a batch a few targets over --max-batch (at least
+// 1,000 of any method), so that such a batch reaches ikd and is refused
+// naming --max-batch rather than by gRPC's message-size check.
+inline constexpr std::size_t kMessageHeadroomBytes = 64 * 1024;
+
+// The receive-message limit ikd sets: the largest request of any batch
+// method (server/message_shapes.h: a Solve3Batch with per-target poles and
+// every option set) with `max_batch` targets, plus kMessageHeadroomBytes.
 std::size_t MaxReceiveMessageBytes(std::size_t max_batch);
 
-// Bytes of a SolveBatch response with `max_batch` targets (five doubles and
-// one outcome varint each), plus headroom: the send-message limit ikd sets.
+// The send-message limit ikd sets: the largest answer of any batch method
+// (a Solve3Batch answer with every array) with `max_batch` targets, plus
+// kMessageHeadroomBytes.
 std::size_t MaxSendMessageBytes(std::size_t max_batch);
 
 // Largest --max-batch whose message limits still fit gRPC's int sizes.

@@ -1,8 +1,11 @@
 // Parsing and serialization for the raw service methods; see wire_codec.h.
 #include "server/wire_codec.h"
 
+#include <cstdint>
 #include <string>
 
+#include "google/protobuf/io/coded_stream.h"
+#include "google/protobuf/wire_format_lite.h"
 #include "grpcpp/impl/codegen/proto_utils.h"
 #include "grpcpp/support/proto_buffer_reader.h"
 #include "grpcpp/support/proto_buffer_writer.h"
@@ -23,6 +26,35 @@ grpc::Status ParseRequest(const grpc::ByteBuffer& bytes,
                             " (the bytes do not parse as protobuf)");
   }
   return grpc::Status::OK;
+}
+
+std::optional<std::size_t> CountRepeatedDoubles(const grpc::ByteBuffer& bytes,
+                                                int field_number) {
+  using google::protobuf::internal::WireFormatLite;
+  grpc::ByteBuffer view(bytes);  // shares the slices, as in ParseRequest
+  grpc::ProtoBufferReader reader(&view);
+  if (!reader.status().ok()) return std::nullopt;
+  google::protobuf::io::CodedInputStream input(&reader);
+  std::size_t count = 0;
+  // ReadTag returns 0 at the end of the bytes, or when they are malformed.
+  while (const std::uint32_t tag = input.ReadTag()) {
+    if (WireFormatLite::GetTagFieldNumber(tag) == field_number) {
+      const WireFormatLite::WireType type = WireFormatLite::GetTagWireType(tag);
+      if (type == WireFormatLite::WIRETYPE_LENGTH_DELIMITED) {
+        std::uint32_t length = 0;
+        if (!input.ReadVarint32(&length) || length % sizeof(double) != 0 ||
+            !input.Skip(static_cast<int>(length))) {
+          return std::nullopt;
+        }
+        count += length / sizeof(double);
+        continue;
+      }
+      if (type == WireFormatLite::WIRETYPE_FIXED64) ++count;
+    }
+    if (!WireFormatLite::SkipField(&input, tag)) return std::nullopt;
+  }
+  if (!input.ConsumedEntireMessage()) return std::nullopt;
+  return count;
 }
 
 grpc::Status SerializeAnswer(const google::protobuf::Message& message,

@@ -10,6 +10,9 @@
 #ifndef IK_SERVER_WIRE_CODEC_H_
 #define IK_SERVER_WIRE_CODEC_H_
 
+#include <cstddef>
+#include <optional>
+
 #include "google/protobuf/message.h"
 #include "grpcpp/support/byte_buffer.h"
 #include "grpcpp/support/status.h"
@@ -21,6 +24,16 @@ namespace ik::server {
 // protobuf)". Unknown fields are kept and ignored, as proto3 requires.
 grpc::Status ParseRequest(const grpc::ByteBuffer& bytes,
                           google::protobuf::Message* message);
+
+// The number of entries of the repeated double field `field_number` in the
+// message `bytes` hold, read from the wire without parsing the message: a
+// packed run of L bytes holds L / 8, an unpacked entry one (entries of
+// another wire type are unknown fields to the parser, and not counted).
+// Nothing is copied; the other fields are skipped. std::nullopt when the
+// bytes are not a well-formed message as far as that goes (ParseRequest
+// then reports them).
+std::optional<std::size_t> CountRepeatedDoubles(const grpc::ByteBuffer& bytes,
+                                                int field_number);
 
 // Serializes `message` into `bytes` (replacing what they held). OK, or
 // INTERNAL when serialization fails (a message over 2 GiB).

@@ -11,7 +11,8 @@ target_link_libraries(ik_test_support PUBLIC Threads::Threads)
 # Requests the gRPC and HTTP service tests share (service_requests.h) and the
 # API's bad-input rows (bad_input_cases.h), one table that each of them sends
 # through its own transport.
-add_library(ik_request_test_support bad_input_cases.cc service_requests.cc)
+add_library(ik_request_test_support bad_input_cases.cc service_requests.cc
+            largest_messages.cc)
 target_include_directories(ik_request_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ik_request_test_support PUBLIC ik::proto)
 
@@ -47,6 +48,12 @@ ik_test(http_gateway_test SOURCES http_gateway_test.cc
 target_compile_definitions(http_gateway_test
   PRIVATE IK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(http_gateway_test ikd)
+# Every batch method and option at exactly --max-batch and one over, over
+# gRPC and the HTTP gateway of an in-process server.
+ik_test(batch_limits_test SOURCES batch_limits_test.cc
+        LIBS ik::service ik_test_support ik_request_test_support
+             nlohmann_json::nlohmann_json
+        LABELS concurrency)
 # Malformed HTTP requests, sent raw to an in-process gateway.
 ik_test(http_wire_input_test SOURCES http_wire_input_test.cc
         LIBS ik::service ik_test_support LABELS reliability)

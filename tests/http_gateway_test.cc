@@ -352,8 +352,8 @@ TEST_F(HttpGatewayTest, BatchOverTheLimitIs413) {
   StartServerWithMaxBatch100();
   ExpectBatchOverTheLimit(MakeBatch(101), "/v1/solve:batch",
                           &v1::IkService::Stub::SolveBatch);
-  // A body over MaxHttpBodyBytes(100) is refused before it is parsed.
-  ExpectBodyLimit("/v1/solve", MaxHttpBodyBytes(100), 100);
+  // A body over the planar routes' limit is refused before it is parsed.
+  ExpectBodyLimit("/v1/solve", MaxHttpBodyBytes(kSolveBatchShape, 100), 100);
   EXPECT_EQ(Post("/v1/solve:batch", ToJson(MakeBatch(100))).status, 200);
 }
 
@@ -444,13 +444,15 @@ TEST_F(HttpGatewayTest, Solve3BatchOverTheLimitIs413) {
     full.set_pole_z(i, -98.765432109876543 - i * 1e-13);
   }
   const std::string full_json = ToJson(full);
-  EXPECT_GT(full_json.size(), MaxHttpBodyBytes(100) - 64 * 1024);
-  EXPECT_LE(full_json.size(), MaxHttp3dBodyBytes(100));
+  EXPECT_GT(full_json.size(),
+            MaxHttpBodyBytes(kSolveBatchShape, 100) - 64 * 1024);
+  EXPECT_LE(full_json.size(), MaxHttpBodyBytes(kSolve3BatchShape, 100));
   EXPECT_EQ(Post("/v1/solve3:batch", full_json).status, 200);
-  // ... and a body over MaxHttp3dBodyBytes(100) is refused unparsed, on
+  // ... and a body over the spatial routes' limit is refused unparsed, on
   // both spatial paths.
-  ExpectBodyLimit("/v1/solve3:batch", MaxHttp3dBodyBytes(100), 100);
-  ExpectBodyLimit("/v1/solve3", MaxHttp3dBodyBytes(100), 100);
+  ExpectBodyLimit("/v1/solve3:batch", MaxHttpBodyBytes(kSolve3BatchShape, 100),
+                  100);
+  ExpectBodyLimit("/v1/solve3", MaxHttpBodyBytes(kSolve3BatchShape, 100), 100);
 }
 
 TEST_F(HttpGatewayTest, BadJsonIs400NamingTheParseError) {

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <climits>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -36,42 +35,15 @@ using testing::TestBatchRequest;
 using testing::TestSolveRequest;
 using testing::WaitUntil;
 
-// The largest answer of each size: every double present, the largest
-// outcome value, so no field can be shorter.
-v1::SolveBatchResponse LargestResponse(int n) {
-  v1::SolveBatchResponse response;
-  for (int i = 0; i < n; ++i) {
-    response.add_outcome(v1::Outcome_MAX);
-    response.add_shoulder_angle(-3.0);
-    response.add_elbow_angle(-3.0);
-    response.add_miss_distance(1e300);
-    response.add_end_x(-1e300);
-    response.add_end_y(-1e300);
-  }
-  return response;
-}
-
-TEST(MessageLimitsTest, SendLimitHoldsTheLargestAnswerWithLittleToSpare) {
-  for (int n : {0, 1, 1000, 1 << 18}) {
-    const std::size_t bytes = LargestResponse(n).ByteSizeLong();
-    const std::size_t limit = server::MaxSendMessageBytes(n);
-    EXPECT_LE(bytes, limit) << n;
-    // Sized for the answer, not "unlimited": the slack is the headroom.
-    EXPECT_LE(limit - bytes, 64u * 1024u) << n;
-  }
-  // The request side too: two packed doubles per target.
-  v1::SolveBatchRequest request = TestBatchRequest(1 << 18);
-  EXPECT_LE(request.ByteSizeLong(), server::MaxReceiveMessageBytes(1 << 18));
-  // At the largest --max-batch both limits still fit gRPC's int.
-  EXPECT_LE(server::MaxSendMessageBytes(server::MaxBatchLimit()),
-            static_cast<std::size_t>(INT_MAX));
-  EXPECT_LE(server::MaxReceiveMessageBytes(server::MaxBatchLimit()),
-            static_cast<std::size_t>(INT_MAX));
-}
+// The largest request and answer of every batch method against the message
+// limits, without a process, are server/message_shapes_test.cc's
+// (MessageLimitsTest.LimitsHoldTheLargestMessagesWithLittleToSpare); every
+// method and option at --max-batch through a server,
+// tests/batch_limits_test.cc.
 
 TEST(MessageLimitsTest, FullSizeBatchIsAnsweredUnderTheSendLimit) {
   // The answer (41 B/target) is far larger than the request (16 B/target):
-  // a send limit sized like the receive limit would refuse it.
+  // the send limit is sized for the largest answer, not like a request.
   constexpr int kMaxBatch = 300'000;
   IkdProcess ikd(
       {"--max-batch", std::to_string(kMaxBatch), "--metrics-listen", ""});
@@ -83,7 +55,7 @@ TEST(MessageLimitsTest, FullSizeBatchIsAnsweredUnderTheSendLimit) {
   context.set_deadline(DeadlineIn(seconds(60)));
   const grpc::Status status = stub->SolveBatch(&context, batch, &response);
   ASSERT_TRUE(status.ok()) << status.error_message();
-  EXPECT_GT(response.ByteSizeLong(), server::MaxReceiveMessageBytes(kMaxBatch));
+  EXPECT_GT(response.ByteSizeLong(), 2 * batch.ByteSizeLong());
   EXPECT_TRUE(testing::BatchIsCorrect(batch, response, 997));
 }
 
@@ -163,7 +135,8 @@ TEST(ConcurrencyLimitsTest, CallsPerConnectionAreBoundedAndTheRestQueue) {
 
 TEST(ConcurrencyLimitsTest, FloodIsRefusedInPartInBoundedMemory) {
   // Many connections uploading large batches at once: more bytes in transit
-  // than the 8 MiB quota, more batches than one worker's queue. gRPC 1.51
+  // than the 12 MiB quota (the least that holds one --max-batch request of
+  // the largest method), more batches than one worker's queue. gRPC 1.51
   // relieves quota pressure by cancelling streams (RESOURCE_EXHAUSTED,
   // "Received RST_STREAM with error code 11") and by sending GOAWAY on
   // connections (UNAVAILABLE, "GOAWAY received"); the full worker queue
@@ -171,8 +144,8 @@ TEST(ConcurrencyLimitsTest, FloodIsRefusedInPartInBoundedMemory) {
   constexpr int kBatch = 250'000;  // 4 MB request, 10 MB answer
   constexpr int kClients = 8;
   constexpr int kCallsEach = 3;
-  IkdProcess ikd({"--max-batch", std::to_string(kBatch), "--max-memory-mb", "8",
-                  "--threads", "1", "--metrics-listen", ""});
+  IkdProcess ikd({"--max-batch", std::to_string(kBatch), "--max-memory-mb",
+                  "12", "--threads", "1", "--metrics-listen", ""});
   ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
   const long rss_before = testing::VmRssKib(ikd.pid());
   ASSERT_GT(rss_before, 0);
@@ -265,7 +238,7 @@ TEST(MemoryLimitsTest, QuotaTooSmallForOneFullBatchIsAStartupError) {
   EXPECT_EQ(result.exit_code, 1);
   EXPECT_THAT(result.stderr_text,
               HasSubstr("--max-memory-mb 8 cannot hold one --max-batch "
-                        "request of 1000000 targets (16 MiB)"));
+                        "request of 1000000 targets (46 MiB)"));
 }
 
 TEST(HardeningFlagsTest, HelpDocumentsEveryHardeningFlagWithItsDefault) {
@@ -278,7 +251,8 @@ TEST(HardeningFlagsTest, HelpDocumentsEveryHardeningFlagWithItsDefault) {
         "--keepalive-timeout-seconds FLOAT:POSITIVE=10",
         "--max-connection-idle-seconds FLOAT:NONNEGATIVE=300",
         "--max-connection-age-seconds FLOAT:NONNEGATIVE=0", "--tls-cert FILE",
-        "--tls-key FILE", "--tls-client-ca FILE", "send 41 B per target"}) {
+        "--tls-key FILE", "--tls-client-ca FILE",
+        "receive 48 B and send 81 B per target"}) {
     EXPECT_THAT(result.stdout_text, HasSubstr(flag));
   }
 }

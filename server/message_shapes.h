@@ -1,0 +1,251 @@
+// The shapes of ikd's batch messages, one table per batch method: the arrays
+// with one entry per target in its request and its answer, and the largest
+// size of every other field. The gRPC receive and send limits
+// (server_limits.h), the memory guard's bound, the HTTP gateway's body limits
+// and the limit tests all read these tables, so a new batch method or a new
+// array changes this file only; message_shapes_test.cc checks the tables
+// against ik.proto's descriptors and against real messages built at the
+// limit.
+//
+// Sizes are of the protobuf wire format as every proto3 encoder writes it:
+// repeated scalars packed (tag, length varint, entries).
+#ifndef IK_SERVER_MESSAGE_SHAPES_H_
+#define IK_SERVER_MESSAGE_SHAPES_H_
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <span>
+#include <string_view>
+
+#include "ik/v1/ik.pb.h"
+
+namespace ik::server {
+
+// Bytes of the varint encoding of `value` (1 to 10).
+constexpr std::size_t VarintBytes(std::size_t value) {
+  std::size_t bytes = 1;
+  while (value >= 0x80) {
+    value >>= 7;
+    ++bytes;
+  }
+  return bytes;
+}
+
+// Bytes of the tag of field `field_number` (wire type included).
+constexpr std::size_t TagBytes(int field_number) {
+  return VarintBytes(static_cast<std::size_t>(field_number) << 3);
+}
+
+// A repeated scalar field with one entry per target.
+struct PerTargetArray {
+  std::string_view name;  // the field's name in ik.proto
+  int field_number;
+  // Wire bytes of its largest entry: 8 for a double, the varint of the
+  // largest value for an enum the server writes.
+  std::size_t max_entry_bytes;
+};
+
+// Bytes of the largest entry of an ik.v1.Outcome array (the server writes
+// defined values only, all of them below 128).
+inline constexpr std::size_t kOutcomeEntryBytes = VarintBytes(v1::Outcome_MAX);
+
+// One batch message: its per-target arrays, and every other field at its
+// largest.
+struct MessageShape {
+  std::string_view name;  // full name, e.g. "ik.v1.SolveBatchRequest"
+  std::span<const PerTargetArray> arrays;
+  std::size_t other_fields_bytes;
+};
+
+// Largest serialized size of a message of `shape` whose arrays hold
+// `targets` entries each (absent when 0, as proto3 writes them).
+constexpr std::size_t MaxMessageBytes(const MessageShape& shape,
+                                      std::size_t targets) {
+  std::size_t bytes = shape.other_fields_bytes;
+  for (const PerTargetArray& array : shape.arrays) {
+    if (targets == 0) break;
+    const std::size_t payload = targets * array.max_entry_bytes;
+    bytes += TagBytes(array.field_number) + VarintBytes(payload) + payload;
+  }
+  return bytes;
+}
+
+// Wire bytes per target of a message of `shape`: the sum of its arrays'
+// largest entries.
+constexpr std::size_t BytesPerTarget(const MessageShape& shape) {
+  std::size_t bytes = 0;
+  for (const PerTargetArray& array : shape.arrays) {
+    bytes += array.max_entry_bytes;
+  }
+  return bytes;
+}
+
+// A bound on MaxMessageBytes(shape, n) - n * BytesPerTarget(shape) for every
+// n below 2^31: the other fields, and each array's tag and a length varint
+// of up to 5 bytes.
+constexpr std::size_t MaxFixedBytes(const MessageShape& shape) {
+  std::size_t bytes = shape.other_fields_bytes;
+  for (const PerTargetArray& array : shape.arrays) {
+    bytes += TagBytes(array.field_number) + 5;
+  }
+  return bytes;
+}
+
+// A batch method: its request and answer, and the HTTP gateway's route.
+struct BatchShape {
+  std::string_view method;      // "SolveBatch", as in ik.proto's service
+  std::string_view http_route;  // "/v1/solve:batch"
+  MessageShape request;
+  MessageShape answer;
+};
+
+// Largest sizes of the fields that are not per-target arrays, as the wire
+// writes them: a tag (one byte below field 16) and the value.
+namespace shape_bytes {
+inline constexpr std::size_t kDouble = 1 + 8;
+// An enum field may hold any int32; a negative value is a 10-byte varint.
+inline constexpr std::size_t kEnum = 1 + 10;
+inline constexpr std::size_t kBool = 1 + 1;
+// A nested message of `body` bytes (below 128, so a one-byte length).
+constexpr std::size_t Nested(std::size_t body) { return 1 + 1 + body; }
+inline constexpr std::size_t kVec2 = Nested(2 * kDouble);
+inline constexpr std::size_t kVec3 = Nested(3 * kDouble);
+inline constexpr std::size_t kLimb2 = Nested(kVec2 + 2 * kDouble);
+inline constexpr std::size_t kLimb3 = Nested(kVec3 + 2 * kDouble);
+inline constexpr std::size_t kJointLimits = Nested(4 * kDouble);
+inline constexpr std::size_t kStretch = Nested(kBool + kDouble);
+// answer_fields naming every BatchAnswerField once (repeats are allowed, and
+// fit the limits' headroom).
+inline constexpr std::size_t kAnswerFields =
+    1 + 1 + (v1::BatchAnswerField_MAX - v1::BatchAnswerField_MIN);
+}  // namespace shape_bytes
+
+inline constexpr PerTargetArray kSolveBatchRequestArrays[] = {
+    {"target_x", v1::SolveBatchRequest::kTargetXFieldNumber, 8},
+    {"target_y", v1::SolveBatchRequest::kTargetYFieldNumber, 8},
+};
+
+inline constexpr PerTargetArray kSolveBatchResponseArrays[] = {
+    {"outcome", v1::SolveBatchResponse::kOutcomeFieldNumber,
+     kOutcomeEntryBytes},
+    {"shoulder_angle", v1::SolveBatchResponse::kShoulderAngleFieldNumber, 8},
+    {"elbow_angle", v1::SolveBatchResponse::kElbowAngleFieldNumber, 8},
+    {"miss_distance", v1::SolveBatchResponse::kMissDistanceFieldNumber, 8},
+    {"end_x", v1::SolveBatchResponse::kEndXFieldNumber, 8},
+    {"end_y", v1::SolveBatchResponse::kEndYFieldNumber, 8},
+    // A request has stretch or soften, never both; both are counted, so
+    // the bound holds whatever combinations a later version allows.
+    {"stretch_factor", v1::SolveBatchResponse::kStretchFactorFieldNumber, 8},
+    {"soften_distance", v1::SolveBatchResponse::kSoftenDistanceFieldNumber, 8},
+};
+
+inline constexpr BatchShape kSolveBatchShape = {
+    .method = "SolveBatch",
+    .http_route = "/v1/solve:batch",
+    .request = {.name = "ik.v1.SolveBatchRequest",
+                .arrays = kSolveBatchRequestArrays,
+                // limb, bend, tolerance, limits, stretch, soften,
+                // answer_fields.
+                .other_fields_bytes =
+                    shape_bytes::kLimb2 + shape_bytes::kEnum +
+                    shape_bytes::kDouble + shape_bytes::kJointLimits +
+                    shape_bytes::kStretch + shape_bytes::kDouble +
+                    shape_bytes::kAnswerFields},
+    .answer = {.name = "ik.v1.SolveBatchResponse",
+               .arrays = kSolveBatchResponseArrays,
+               .other_fields_bytes = 0},
+};
+
+inline constexpr PerTargetArray kSolve3BatchRequestArrays[] = {
+    {"target_x", v1::Solve3BatchRequest::kTargetXFieldNumber, 8},
+    {"target_y", v1::Solve3BatchRequest::kTargetYFieldNumber, 8},
+    {"target_z", v1::Solve3BatchRequest::kTargetZFieldNumber, 8},
+    // Per-target poles are optional; the largest request has them.
+    {"pole_x", v1::Solve3BatchRequest::kPoleXFieldNumber, 8},
+    {"pole_y", v1::Solve3BatchRequest::kPoleYFieldNumber, 8},
+    {"pole_z", v1::Solve3BatchRequest::kPoleZFieldNumber, 8},
+};
+
+inline constexpr PerTargetArray kSolve3BatchResponseArrays[] = {
+    {"outcome", v1::Solve3BatchResponse::kOutcomeFieldNumber,
+     kOutcomeEntryBytes},
+    {"elbow_x", v1::Solve3BatchResponse::kElbowXFieldNumber, 8},
+    {"elbow_y", v1::Solve3BatchResponse::kElbowYFieldNumber, 8},
+    {"elbow_z", v1::Solve3BatchResponse::kElbowZFieldNumber, 8},
+    {"end_x", v1::Solve3BatchResponse::kEndXFieldNumber, 8},
+    {"end_y", v1::Solve3BatchResponse::kEndYFieldNumber, 8},
+    {"end_z", v1::Solve3BatchResponse::kEndZFieldNumber, 8},
+    {"elbow_angle", v1::Solve3BatchResponse::kElbowAngleFieldNumber, 8},
+    {"miss_distance", v1::Solve3BatchResponse::kMissDistanceFieldNumber, 8},
+    // As the planar answer: both counted.
+    {"stretch_factor", v1::Solve3BatchResponse::kStretchFactorFieldNumber, 8},
+    {"soften_distance", v1::Solve3BatchResponse::kSoftenDistanceFieldNumber, 8},
+};
+
+inline constexpr BatchShape kSolve3BatchShape = {
+    .method = "Solve3Batch",
+    .http_route = "/v1/solve3:batch",
+    .request = {.name = "ik.v1.Solve3BatchRequest",
+                .arrays = kSolve3BatchRequestArrays,
+                // limb, pole, tolerance, stretch, soften, answer_fields.
+                .other_fields_bytes =
+                    shape_bytes::kLimb3 + shape_bytes::kVec3 +
+                    shape_bytes::kDouble + shape_bytes::kStretch +
+                    shape_bytes::kDouble + shape_bytes::kAnswerFields},
+    .answer = {.name = "ik.v1.Solve3BatchResponse",
+               .arrays = kSolve3BatchResponseArrays,
+               .other_fields_bytes = 0},
+};
+
+// Every batch method of ik.v1.IkService.
+inline constexpr std::array<const BatchShape*, 2> kBatchShapes = {
+    &kSolveBatchShape, &kSolve3BatchShape};
+
+// The largest MaxMessageBytes(request) (or answer) over kBatchShapes, for
+// `targets` targets.
+constexpr std::size_t LargestRequestBytes(std::size_t targets) {
+  std::size_t bytes = 0;
+  for (const BatchShape* shape : kBatchShapes) {
+    bytes = std::max(bytes, MaxMessageBytes(shape->request, targets));
+  }
+  return bytes;
+}
+constexpr std::size_t LargestAnswerBytes(std::size_t targets) {
+  std::size_t bytes = 0;
+  for (const BatchShape* shape : kBatchShapes) {
+    bytes = std::max(bytes, MaxMessageBytes(shape->answer, targets));
+  }
+  return bytes;
+}
+
+// The largest BytesPerTarget(request) (or answer) over kBatchShapes: what
+// the message limits grow by per --max-batch target.
+constexpr std::size_t LargestRequestBytesPerTarget() {
+  std::size_t bytes = 0;
+  for (const BatchShape* shape : kBatchShapes) {
+    bytes = std::max(bytes, BytesPerTarget(shape->request));
+  }
+  return bytes;
+}
+constexpr std::size_t LargestAnswerBytesPerTarget() {
+  std::size_t bytes = 0;
+  for (const BatchShape* shape : kBatchShapes) {
+    bytes = std::max(bytes, BytesPerTarget(shape->answer));
+  }
+  return bytes;
+}
+
+// JSON (the HTTP gateway's form) holds each per-target number as text:
+// the longest shortest-round-trip double ("-2.2250738585072014e-308") is
+// 24 characters; with its separator and some whitespace, 32 bytes.
+inline constexpr std::size_t kJsonBytesPerNumber = 32;
+
+// JSON bytes per target of a request of `shape`.
+constexpr std::size_t JsonBytesPerTarget(const MessageShape& shape) {
+  return shape.arrays.size() * kJsonBytesPerNumber;
+}
+
+}  // namespace ik::server
+
+#endif  // IK_SERVER_MESSAGE_SHAPES_H_

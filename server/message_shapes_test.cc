@@ -1,0 +1,173 @@
+// The batch message tables (message_shapes.h) against ik.proto and against
+// real messages: each table lists every array of its messages; the largest
+// request and answer of each method, built through reflection
+// (tests/largest_messages.h), are exactly the table's size and fit the gRPC
+// limits and the HTTP body limits, one target over --max-batch included.
+#include "server/message_shapes.h"
+
+#include <algorithm>
+#include <climits>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <set>
+#include <string>
+
+#include "google/protobuf/descriptor.h"
+#include "google/protobuf/util/json_util.h"
+#include "gtest/gtest.h"
+#include "server/http_gateway.h"
+#include "server/server_limits.h"
+#include "tests/largest_messages.h"
+
+namespace ik::server {
+namespace {
+
+using google::protobuf::FieldDescriptor;
+
+// Batch sizes to check: empty, one, either side of a length varint's first
+// byte boundary (16 doubles = 128 bytes), the tests' --max-batch values and
+// one large enough that the per-target bytes dwarf the headroom.
+constexpr std::size_t kTargetCounts[] = {0,  1,     15,     16,
+                                         64, 1'000, 20'000, 1 << 18};
+
+std::size_t LargestBytes(std::string_view message, std::size_t targets) {
+  const std::unique_ptr<google::protobuf::Message> largest =
+      testing::LargestMessage(message, targets);
+  EXPECT_NE(largest, nullptr) << message;
+  return largest == nullptr ? 0 : largest->ByteSizeLong();
+}
+
+class MessageShapesTest : public ::testing::TestWithParam<const BatchShape*> {
+ protected:
+  const BatchShape& shape() const { return *GetParam(); }
+};
+
+// The repeated fields of `message`, but answer_fields (a request's list of
+// BatchAnswerField, not one entry per target), as "name=number".
+std::set<std::string> PerTargetFieldsInProto(std::string_view message) {
+  const google::protobuf::Descriptor* descriptor =
+      google::protobuf::DescriptorPool::generated_pool()->FindMessageTypeByName(
+          std::string(message));
+  EXPECT_NE(descriptor, nullptr) << message;
+  std::set<std::string> fields;
+  if (descriptor == nullptr) return fields;
+  for (int f = 0; f < descriptor->field_count(); ++f) {
+    const FieldDescriptor* field = descriptor->field(f);
+    if (!field->is_repeated() ||
+        field->enum_type() == v1::BatchAnswerField_descriptor()) {
+      continue;
+    }
+    fields.insert(field->name() + "=" + std::to_string(field->number()));
+  }
+  return fields;
+}
+
+std::set<std::string> PerTargetFieldsInTable(const MessageShape& message) {
+  std::set<std::string> fields;
+  for (const PerTargetArray& array : message.arrays) {
+    fields.insert(std::string(array.name) + "=" +
+                  std::to_string(array.field_number));
+  }
+  return fields;
+}
+
+TEST_P(MessageShapesTest, TablesListEveryPerTargetArrayOfTheProto) {
+  EXPECT_EQ(PerTargetFieldsInTable(shape().request),
+            PerTargetFieldsInProto(shape().request.name));
+  EXPECT_EQ(PerTargetFieldsInTable(shape().answer),
+            PerTargetFieldsInProto(shape().answer.name));
+  // The service names each method as ik.proto does.
+  const google::protobuf::ServiceDescriptor* service =
+      google::protobuf::DescriptorPool::generated_pool()->FindServiceByName(
+          "ik.v1.IkService");
+  ASSERT_NE(service, nullptr);
+  const google::protobuf::MethodDescriptor* method =
+      service->FindMethodByName(std::string(shape().method));
+  ASSERT_NE(method, nullptr) << shape().method;
+  EXPECT_EQ(method->input_type()->full_name(), shape().request.name);
+  EXPECT_EQ(method->output_type()->full_name(), shape().answer.name);
+}
+
+TEST_P(MessageShapesTest, LargestRequestIsTheTablesSizeAndFitsTheReceiveLimit) {
+  for (const std::size_t n : kTargetCounts) {
+    SCOPED_TRACE(n);
+    const std::size_t bytes = LargestBytes(shape().request.name, n);
+    EXPECT_EQ(bytes, MaxMessageBytes(shape().request, n));
+    EXPECT_LE(bytes, MaxReceiveMessageBytes(n));
+    // One target over --max-batch still reaches ikd, to be refused naming
+    // --max-batch rather than by gRPC's message-size check.
+    EXPECT_LE(LargestBytes(shape().request.name, n + 1),
+              MaxReceiveMessageBytes(n));
+  }
+}
+
+TEST_P(MessageShapesTest, LargestAnswerIsTheTablesSizeAndFitsTheSendLimit) {
+  for (const std::size_t n : kTargetCounts) {
+    SCOPED_TRACE(n);
+    const std::size_t bytes = LargestBytes(shape().answer.name, n);
+    EXPECT_EQ(bytes, MaxMessageBytes(shape().answer, n));
+    EXPECT_LE(bytes, MaxSendMessageBytes(n));
+  }
+}
+
+TEST_P(MessageShapesTest, LargestJsonRequestFitsTheHttpBodyLimit) {
+  for (const std::size_t n : {std::size_t{0}, std::size_t{1},
+                              std::size_t{1'000}, std::size_t{20'000}}) {
+    SCOPED_TRACE(n);
+    for (const std::size_t targets : {n, n + 1}) {
+      const std::unique_ptr<google::protobuf::Message> largest =
+          testing::LargestMessage(shape().request.name, targets);
+      ASSERT_NE(largest, nullptr);
+      std::string json;
+      ASSERT_TRUE(
+          google::protobuf::util::MessageToJsonString(*largest, &json).ok());
+      EXPECT_LE(json.size(), MaxHttpBodyBytes(shape(), n)) << targets;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(BatchMethods, MessageShapesTest,
+                         ::testing::ValuesIn(kBatchShapes),
+                         [](const auto& info) {
+                           return std::string(info.param->method);
+                         });
+
+// The largest answer of any method, built for real with every array, fits the
+// send limit, which is sized for it (not "unlimited"): the slack is the
+// headroom. The same for requests and the receive limit.
+TEST(MessageLimitsTest, LimitsHoldTheLargestMessagesWithLittleToSpare) {
+  for (const std::size_t n : kTargetCounts) {
+    SCOPED_TRACE(n);
+    std::size_t request_bytes = 0;
+    std::size_t answer_bytes = 0;
+    for (const BatchShape* shape : kBatchShapes) {
+      request_bytes =
+          std::max(request_bytes, LargestBytes(shape->request.name, n));
+      answer_bytes =
+          std::max(answer_bytes, LargestBytes(shape->answer.name, n));
+    }
+    EXPECT_LE(answer_bytes, MaxSendMessageBytes(n));
+    EXPECT_LE(MaxSendMessageBytes(n) - answer_bytes, kMessageHeadroomBytes);
+    EXPECT_LE(request_bytes, MaxReceiveMessageBytes(n));
+    EXPECT_LE(MaxReceiveMessageBytes(n) - request_bytes, kMessageHeadroomBytes);
+  }
+  // At the largest --max-batch both limits still fit gRPC's int.
+  EXPECT_LE(MaxSendMessageBytes(MaxBatchLimit()),
+            static_cast<std::size_t>(INT_MAX));
+  EXPECT_LE(MaxReceiveMessageBytes(MaxBatchLimit()),
+            static_cast<std::size_t>(INT_MAX));
+}
+
+TEST(WireBytesTest, VarintAndTagBytesAreTheWireFormats) {
+  EXPECT_EQ(VarintBytes(0), 1u);
+  EXPECT_EQ(VarintBytes(127), 1u);
+  EXPECT_EQ(VarintBytes(128), 2u);
+  EXPECT_EQ(VarintBytes(std::size_t{1} << 28), 5u);
+  EXPECT_EQ(VarintBytes(static_cast<std::uint64_t>(-1)), 10u);
+  EXPECT_EQ(TagBytes(15), 1u);
+  EXPECT_EQ(TagBytes(16), 2u);
+}
+
+}  // namespace
+}  // namespace ik::server
