@@ -19,6 +19,7 @@
 #include "gtest/gtest.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "nlohmann/json.hpp"
+#include "server/message_shapes.h"
 #include "server/server_options.h"
 #include "tests/in_process_service.h"
 #include "tests/process_util.h"
@@ -226,14 +227,16 @@ class BatchLimitsTest : public InProcessServiceTest,
       v1::SolveBatchResponse answer;
       const grpc::Status status =
           Send(PlanarBatch(n, c.option), &v1::IkService::Stub::SolveBatch,
-               "/v1/solve:batch", &answer, http_status);
+               std::string(server::kSolveBatchShape.http_route), &answer,
+               http_status);
       if (status.ok()) ExpectComplete(answer, n, c.option);
       return status;
     }
     v1::Solve3BatchResponse answer;
     const grpc::Status status =
         Send(SpatialBatch(n, c.option, c.per_target_poles),
-             &v1::IkService::Stub::Solve3Batch, "/v1/solve3:batch", &answer,
+             &v1::IkService::Stub::Solve3Batch,
+             std::string(server::kSolve3BatchShape.http_route), &answer,
              http_status);
     if (status.ok()) ExpectComplete(answer, n, c.option);
     return status;
