@@ -49,11 +49,13 @@ target_compile_definitions(http_gateway_test
   PRIVATE IK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(http_gateway_test ikd)
 # Every batch method and option at exactly --max-batch and one over, over
-# gRPC and the HTTP gateway of an in-process server.
+# gRPC and the HTTP gateway of an in-process server. Not labelled
+# concurrency: its threads are the ones ik_service_test and
+# http_gateway_test run under TSan, and its 41 batches of 20,000 targets
+# would add minutes there.
 ik_test(batch_limits_test SOURCES batch_limits_test.cc
         LIBS ik::service ik_test_support ik_request_test_support
-             nlohmann_json::nlohmann_json
-        LABELS concurrency)
+             nlohmann_json::nlohmann_json)
 # Malformed HTTP requests, sent raw to an in-process gateway.
 ik_test(http_wire_input_test SOURCES http_wire_input_test.cc
         LIBS ik::service ik_test_support LABELS reliability)
