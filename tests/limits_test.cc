@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -57,6 +58,79 @@ TEST(MessageLimitsTest, FullSizeBatchIsAnsweredUnderTheSendLimit) {
   ASSERT_TRUE(status.ok()) << status.error_message();
   EXPECT_GT(response.ByteSizeLong(), 2 * batch.ByteSizeLong());
   EXPECT_TRUE(testing::BatchIsCorrect(batch, response, 997));
+}
+
+// What a user tried first, against the ikd binary at the default
+// --max-batch: a Solve3Batch of 1,000,000 targets with per-target poles and
+// stretch, every array asked (48 MB in, 81 MB out), and a SolveBatch with
+// stretch (seven arrays) are answered in full; 1,000,001 spatial targets are
+// refused naming --max-batch, not by gRPC's message-size check.
+TEST(MessageLimitsTest, DefaultMaxBatchIsAnsweredInFullOnEveryMethod) {
+  constexpr int kDefaultMaxBatch = 1'000'000;
+  IkdProcess ikd({"--metrics-listen", ""});
+  ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
+  auto stub = v1::IkService::NewStub(OwnChannel(ikd.grpc_address()));
+  v1::Solve3BatchRequest spatial;
+  spatial.mutable_limb()->set_upper_length(104);
+  spatial.mutable_limb()->set_lower_length(185);
+  spatial.mutable_pole()->set_z(80);
+  spatial.mutable_stretch()->set_enabled(true);
+  spatial.mutable_stretch()->set_max_ratio(1.5);
+  for (int i = 0; i < kDefaultMaxBatch; ++i) {
+    const double t = static_cast<double>(i);
+    spatial.add_target_x(std::cos(t) * (i % 350));
+    spatial.add_target_y(std::sin(t) * (i % 300));
+    spatial.add_target_z(std::cos(3 * t) * 100);
+    spatial.add_pole_x(std::sin(t) * 50);
+    spatial.add_pole_y(-30);
+    spatial.add_pole_z(std::cos(t) * 50);
+  }
+  {
+    v1::Solve3BatchResponse response;
+    grpc::ClientContext context;
+    context.set_deadline(DeadlineIn(seconds(60)));
+    const grpc::Status status = stub->Solve3Batch(&context, spatial, &response);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    for (const int size :
+         {response.outcome_size(), response.elbow_x_size(),
+          response.elbow_y_size(), response.elbow_z_size(),
+          response.end_x_size(), response.end_y_size(), response.end_z_size(),
+          response.elbow_angle_size(), response.miss_distance_size(),
+          response.stretch_factor_size()}) {
+      EXPECT_EQ(size, kDefaultMaxBatch);
+    }
+  }
+  spatial.add_target_x(1);
+  spatial.add_target_y(2);
+  spatial.add_target_z(3);
+  spatial.add_pole_x(0);
+  spatial.add_pole_y(0);
+  spatial.add_pole_z(1);
+  {
+    v1::Solve3BatchResponse response;
+    grpc::ClientContext context;
+    context.set_deadline(DeadlineIn(seconds(60)));
+    const grpc::Status status = stub->Solve3Batch(&context, spatial, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_EQ(status.error_message(),
+              "batch of 1000001 targets exceeds the server's --max-batch of "
+              "1000000");
+  }
+  v1::SolveBatchRequest planar = TestBatchRequest(kDefaultMaxBatch);
+  planar.mutable_stretch()->set_enabled(true);
+  planar.mutable_stretch()->set_max_ratio(1.5);
+  v1::SolveBatchResponse response;
+  grpc::ClientContext context;
+  context.set_deadline(DeadlineIn(seconds(60)));
+  const grpc::Status status = stub->SolveBatch(&context, planar, &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  for (const int size :
+       {response.outcome_size(), response.shoulder_angle_size(),
+        response.elbow_angle_size(), response.miss_distance_size(),
+        response.end_x_size(), response.end_y_size(),
+        response.stretch_factor_size()}) {
+    EXPECT_EQ(size, kDefaultMaxBatch);
+  }
 }
 
 TEST(MessageLimitsTest, OversizeRequestIsResourceExhaustedNamingTheLimit) {
