@@ -18,7 +18,8 @@ target_sources(ik_solver PUBLIC FILE_SET HEADERS BASE_DIRS include FILES
   include/ik/joint_limits.h
   include/ik/reach_shaping.h
   include/ik/two_bone_solver.h
-  include/ik/two_bone_3d.h)
+  include/ik/two_bone_3d.h
+  include/ik/two_bone_joints.h)
 target_compile_features(ik_solver PUBLIC cxx_std_20)
 set_target_properties(ik_solver PROPERTIES
   EXPORT_NAME solver OUTPUT_NAME ikd_solver POSITION_INDEPENDENT_CODE ON)
@@ -31,9 +32,10 @@ set_source_files_properties(batch_kernel.cc PROPERTIES
 # never reads it), so square roots are one instruction with no error branch.
 set_source_files_properties(two_bone_solver.cc PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
-# The spatial limb with a pole: its own file, same rounding rules.
-target_sources(ik_solver PRIVATE two_bone_3d.cc)
-set_source_files_properties(two_bone_3d.cc PROPERTIES
+# The spatial limb with a pole and the joint-frame chain: their own files,
+# same rounding rules.
+target_sources(ik_solver PRIVATE two_bone_3d.cc two_bone_joints.cc)
+set_source_files_properties(two_bone_3d.cc two_bone_joints.cc PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off")
 target_link_libraries(ik_solver PRIVATE mvec m)
 
@@ -44,6 +46,8 @@ if(IK_BUILD_TESTS)
   ik_test(joint_limits_test SOURCES joint_limits_test.cc LIBS ik::solver)
   ik_test(two_bone_solver_options_test SOURCES two_bone_solver_options_test.cc LIBS ik::solver)
   ik_test(two_bone_3d_test SOURCES two_bone_3d_test.cc LIBS ik::solver)
+  ik_test(two_bone_joints_ozz_test SOURCES two_bone_joints_ozz_test.cc
+          LIBS ik::solver)
   ik_test(forward_kinematics_test SOURCES forward_kinematics_test.cc
           LIBS ik::solver)
 endif()
