@@ -46,6 +46,7 @@ if(IK_BUILD_TESTS)
   ik_test(joint_limits_test SOURCES joint_limits_test.cc LIBS ik::solver)
   ik_test(two_bone_solver_options_test SOURCES two_bone_solver_options_test.cc LIBS ik::solver)
   ik_test(two_bone_3d_test SOURCES two_bone_3d_test.cc LIBS ik::solver)
+  ik_test(two_bone_joints_test SOURCES two_bone_joints_test.cc LIBS ik::solver)
   ik_test(two_bone_joints_ozz_test SOURCES two_bone_joints_ozz_test.cc
           LIBS ik::solver)
   ik_test(forward_kinematics_test SOURCES forward_kinematics_test.cc

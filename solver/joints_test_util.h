@@ -194,6 +194,52 @@ inline ::testing::AssertionResult SameRotation(const Quat& q,
          << expected.z << ", " << expected.w << ")";
 }
 
+inline double Norm(Vec3 a) { return std::hypot(a.x, a.y, a.z); }
+
+// Validates (expecting success) and solves `r`, and checks what every answer
+// must satisfy: finite values; canonical quaternions; the elbow correction a
+// turn about elbow_axis only; the returned frames, elbow, end and
+// miss_distance equal to composing the corrections as a skeleton does;
+// elbow_angle_rad in [0, pi].
+inline JointsSolution SolveChecked(const JointsRequest& r) {
+  const auto error = ValidateJointsRequest(r);
+  EXPECT_FALSE(error.has_value()) << error->message;
+  const JointsSolution s = SolveTwoBoneJoints(r);
+  for (const Quat& q :
+       {s.root_correction, s.elbow_correction, s.end_correction}) {
+    for (double v : {q.x, q.y, q.z, q.w}) EXPECT_TRUE(std::isfinite(v));
+    ExpectCanonical(q);
+  }
+  const Vec3 h = r.elbow_axis;
+  const Vec3 v{s.elbow_correction.x, s.elbow_correction.y,
+               s.elbow_correction.z};
+  const Vec3 cross{h.y * v.z - h.z * v.y, h.z * v.x - h.x * v.z,
+                   h.x * v.y - h.y * v.x};
+  EXPECT_LE(Norm(cross), 1e-15 * Norm(h)) << "not a turn about elbow_axis";
+  const Corrected c = ApplyCorrections(r, s);
+  const double size = Norm(Origin(c.root)) + Distance(Origin(c.root), s.elbow) +
+                      Distance(s.elbow, s.end) + 1.0;
+  const Affine frames[3] = {FromFrame(s.root_joint), FromFrame(s.elbow_joint),
+                            FromFrame(s.end_joint)};
+  const Affine* composed[3] = {&c.root, &c.elbow, &c.end};
+  for (int k = 0; k < 3; ++k) {
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 4; ++j) {
+        EXPECT_TRUE(std::isfinite(frames[k].m[i][j]));
+        EXPECT_NEAR(frames[k].m[i][j], composed[k]->m[i][j], 1e-12 * size)
+            << "frame " << k << " entry " << i << "," << j;
+      }
+    }
+  }
+  EXPECT_LE(Distance(Origin(c.elbow), s.elbow), 1e-12 * size);
+  EXPECT_LE(Distance(Origin(c.end), s.end), 1e-12 * size);
+  EXPECT_NEAR(s.miss_distance, Distance(Origin(c.end), r.target), 1e-12 * size);
+  EXPECT_GE(s.elbow_angle_rad, 0.0);
+  EXPECT_LE(s.elbow_angle_rad, 3.141592653589793);
+  EXPECT_TRUE(std::isfinite(s.soften_distance));
+  return s;
+}
+
 }  // namespace ik::joints_test
 
 #endif  // IK_SOLVER_JOINTS_TEST_UTIL_H_

@@ -21,7 +21,6 @@ using joints_test::ApplyCorrections;
 using joints_test::AxisAngle;
 using joints_test::AxisAngleMatrix;
 using joints_test::Distance;
-using joints_test::ExpectCanonical;
 using joints_test::FromFrame;
 using joints_test::Origin;
 using joints_test::SameRotation;
@@ -57,25 +56,15 @@ JointsRequest BaseRequest() {
   return r;
 }
 
-// Solves a valid request and checks what every answer must satisfy: the
-// canonical form, the returned frames and positions equal to composing the
-// corrections as a skeleton does, and, when reached with full weight, the
-// end on the target.
+// Every answer also passes SolveChecked's checks, and a reached one with
+// full weight and no soften has the end on the target.
 JointsSolution Solve(const JointsRequest& r) {
-  const auto error = ValidateJointsRequest(r);
-  EXPECT_FALSE(error.has_value()) << error->message;
-  const JointsSolution s = SolveTwoBoneJoints(r);
-  ExpectCanonical(s.root_correction);
-  ExpectCanonical(s.elbow_correction);
-  ExpectCanonical(s.end_correction);
-  const joints_test::Corrected c = ApplyCorrections(r, s);
-  EXPECT_LE(Distance(Origin(c.end), s.end), 1e-12);
-  EXPECT_LE(Distance(Origin(c.elbow), s.elbow), 1e-12);
+  const JointsSolution s = joints_test::SolveChecked(r);
   if (IsReached(s.outcome) && r.weight == 1.0 && r.soften == 0.0) {
-    EXPECT_LE(Distance(Origin(c.end), r.target), kReachTolerance * 4)
+    EXPECT_LE(Distance(Origin(ApplyCorrections(r, s).end), r.target),
+              kReachTolerance)
         << "outcome " << OutcomeName(s.outcome);
   }
-  EXPECT_NEAR(s.miss_distance, Distance(Origin(c.end), r.target), 1e-12);
   return s;
 }
 
