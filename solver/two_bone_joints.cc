@@ -348,6 +348,40 @@ double AngleForDistance(const Hinge& h, double distance) {
   return -std::acos(cosine);
 }
 
+// Newton's method on the hinge turn `turn_rad` (from the input pose) so that
+// the end, moved through the elbow's exact transform, is `distance` from the
+// root: the circle model above is exact for a rigid elbow frame, and this
+// removes the up to ~1e-6 relative error of one rigid only to
+// kJointRigidityTolerance. A step is kept only when it lowers the residual,
+// so a pose already exact to rounding stays as it is. In units of `size`.
+double RefineTurn(const Chain& c, double turn_rad, double distance,
+                  double size) {
+  const double k = 1.0 / size;
+  const double aim = distance * k;
+  // |end|^2 - aim^2 and its slope, scaled.
+  const auto residual = [&](double t, double* slope) {
+    const Vec3 turned =
+        Apply(ToMatrix(FromAxisAngle(c.axis_in_elbow, t)), c.end_in_elbow);
+    const Vec3 end = Scale(Add(c.elbow, Apply(c.elbow_linear, turned)), k);
+    const Vec3 velocity =
+        Scale(Apply(c.elbow_linear, Cross(c.axis_in_elbow, turned)), k);
+    *slope = 2.0 * Dot(end, velocity);
+    return Dot(end, end) - aim * aim;
+  };
+  double slope;
+  double f = residual(turn_rad, &slope);
+  for (int i = 0; i < 4 && slope != 0.0; ++i) {
+    const double next = turn_rad - f / slope;
+    double next_slope;
+    const double next_f = residual(next, &next_slope);
+    if (!(std::abs(next_f) < std::abs(f))) break;
+    turn_rad = next;
+    f = next_f;
+    slope = next_slope;
+  }
+  return turn_rad;
+}
+
 // The distance root -> end at interior bend `bend_rad` (0 straight): the
 // bones' lengths and the angle between them fix it whatever the axis.
 double DistanceAtBend(double upper, double lower, double bend_rad) {
@@ -593,8 +627,11 @@ JointsSolution SolveTwoBoneJoints(const JointsRequest& request) {
   } else {
     angle_rad = AngleForDistance(hinge, reach);
   }
-  const Quat elbow_turn = Canonical(
-      FromAxisAngle(c.axis_in_elbow, Wrap(angle_rad - hinge.input_angle_rad)));
+  double turn_rad = Wrap(angle_rad - hinge.input_angle_rad);
+  if (reach > hinge.d_min && reach < hinge.d_max) {
+    turn_rad = RefineTurn(c, turn_rad, reach, upper + lower);
+  }
+  const Quat elbow_turn = Canonical(FromAxisAngle(c.axis_in_elbow, turn_rad));
 
   // The root's turn. (u0, w0): the end's direction and the elbow's side after
   // the elbow's turn; (u1, w1) where they go.

@@ -41,6 +41,7 @@ constexpr Vec3 kX{1, 0, 0}, kY{0, 1, 0}, kZ{0, 0, 1};
 const Quat kIdentity{0, 0, 0, 1};
 
 Vec3 Sub(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+Vec3 Add(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 Vec3 Mul(Vec3 a, double k) { return {a.x * k, a.y * k, a.z * k}; }
 double Dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 Vec3 Cross(Vec3 a, Vec3 b) {
@@ -841,6 +842,32 @@ TEST(TwoBoneJointsRandom, FiniteAndExactOnManyChains) {
     }
   }
   EXPECT_GT(reached, 300);
+}
+
+}  // namespace
+}  // namespace ik
+
+namespace ik {
+namespace {
+
+// An elbow frame rigid only to the test's tolerance (a scale off by 5e-7,
+// a slight shear) is still solved exactly through its real matrix.
+TEST(TwoBoneJointsValidation, NearlyRigidElbowStillReachesExactly) {
+  JointsRequest r = Chain(Affine{}, Affine{}, Translation({2, 0, 0}),
+                          AxisAngleMatrix(kZ, 0.5) * Translation({1.5, 0, 0}));
+  r.elbow_joint.y_axis = {2e-7, 1 + 5e-7, 0};
+  r.end_joint.origin =
+      Add(r.elbow_joint.origin,
+          TransformVector(FromFrame(r.elbow_joint),
+                          {1.5 * std::cos(0.5), 1.5 * std::sin(0.5), 0}));
+  r.pole = {0, 0, 4};
+  for (const Vec3 target :
+       {Vec3{1, 2, 1}, Vec3{0.5, -0.5, 0.3}, Vec3{-2, 1, 2}}) {
+    r.target = target;
+    const JointsSolution s = SolveChecked(r);
+    ASSERT_EQ(s.outcome, Outcome::kReached);
+    ExpectEndOnTarget(r, s);
+  }
 }
 
 }  // namespace

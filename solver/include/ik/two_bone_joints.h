@@ -201,7 +201,11 @@ std::optional<JointsInputError> ValidateJointsRequest(
 // Returns, by outcome (d = |target - root| in root coordinates, s = d_max,
 // f = d_min, tol the tolerance; the rows of Outcome in types.h):
 //   kReached:         the end on the target to rounding (about 1e-15 of the
-//                     chain's size) with full weight.
+//                     chain's size) with full weight, also for an elbow frame
+//                     rigid only to kJointRigidityTolerance (the hinge turn
+//                     is refined by Newton's method through its exact
+//                     matrix; the table's d_min and d_max are those of the
+//                     circle model, to that tolerance).
 //   kReachedSingular: the hinge at d_max or d_min, whichever d is nearer.
 //   kTooFar:          the hinge at d_max, end on the root -> target ray.
 //   kTooClose:        the hinge at d_min, end on the root -> target ray.
