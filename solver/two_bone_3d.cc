@@ -74,7 +74,9 @@ Solution3 SolveTwoBone3(const Limb3& limb, Vec3 target, Vec3 pole,
     u = Unit(to_target);
     w = BendDirection(u, limb.root, pole);
     u_end = u;
-    if (options.soften > 0.0) {
+    if (options.elbow_limits) {
+      // Limits: neither soften nor stretch (see Solve3Options).
+    } else if (options.soften > 0.0) {
       aim = SoftenedDistance(options.soften, distance, sum);
       solution.soften_distance = distance - aim;
     } else if (options.stretch.enabled && distance > sum + tolerance) {
@@ -96,10 +98,31 @@ Solution3 SolveTwoBone3(const Limb3& limb, Vec3 target, Vec3 pole,
 
   // In the plane: u is +x, w is +y. A negative planar bend puts the elbow
   // counter-clockwise of the target line, i.e. at y >= 0: the pole's side.
-  const Solution2 planar =
-      SolveTwoBone(planar_limb, {aim, 0.0},
-                   {.bend = Bend::kNegative, .tolerance = tolerance});
-  solution.outcome = planar.outcome;
+  const SolveOptions planar_options{.bend = Bend::kNegative,
+                                    .tolerance = tolerance};
+  Solution2 planar = SolveTwoBone(planar_limb, {aim, 0.0}, planar_options);
+  Outcome outcome = planar.outcome;
+  const double bend_rad = std::abs(planar.pose.elbow_angle_rad);
+  if (options.elbow_limits &&
+      !(bend_rad >= options.elbow_limits->min_angle_rad - kLimitSlackRad &&
+        bend_rad <= options.elbow_limits->max_angle_rad + kLimitSlackRad)) {
+    // The bend fixes the distance root -> end: the allowed distances are
+    // those of the bends in the limits, and the answer the pose at the
+    // nearest of them.
+    const double posed = std::hypot(planar.pose.end.x, planar.pose.end.y);
+    const double limited = std::clamp(
+        posed,
+        internal::DistanceAtBend(limb.upper_length, limb.lower_length,
+                                 options.elbow_limits->max_angle_rad),
+        internal::DistanceAtBend(limb.upper_length, limb.lower_length,
+                                 options.elbow_limits->min_angle_rad));
+    if (limited != posed) {
+      planar = SolveTwoBone(planar_limb, {limited, 0.0}, planar_options);
+      if (std::abs(limited - posed) > tolerance) outcome = Outcome::kLimited;
+      u_end = u;  // the end is now at +limited along u
+    }
+  }
+  solution.outcome = outcome;
   solution.elbow =
       InPlane(limb.root, u, w, planar.pose.elbow.x, planar.pose.elbow.y);
   solution.end = InPlane(limb.root, u, w, planar.pose.end.x, planar.pose.end.y);

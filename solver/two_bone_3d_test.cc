@@ -75,6 +75,12 @@ Solve3Options Softened(double soften) {
   return options;
 }
 
+Solve3Options Limited(double min_angle_rad, double max_angle_rad) {
+  Solve3Options options;
+  options.elbow_limits = HingeLimits{min_angle_rad, max_angle_rad};
+  return options;
+}
+
 Solve3Options Stretched(double max_ratio) {
   Solve3Options options;
   options.stretch = {true, max_ratio};
@@ -576,6 +582,98 @@ TEST(TwoBone3Test, SoftenedEndMovesSmoothly) {
   }
 }
 
+// --- Elbow limits
+// -------------------------------------------------------------
+
+// The distance root -> end at interior bend b, law of cosines.
+double LawOfCosinesDistance(double a, double b, double bend_rad) {
+  return std::sqrt(a * a + b * b + 2 * a * b * std::cos(bend_rad));
+}
+
+// Each target needs the bend `needed_rad`; limits [0.5, 2.0].
+struct LimitCase {
+  double needed_rad;
+  Outcome outcome;
+  double bend_rad;  // the answer's
+};
+
+TEST(TwoBone3LimitsTest, BindTheBendBothWays) {
+  const Limb3 arm{{1, 2, 3}, 2, 1};
+  const Vec3 direction = Unit({1, -1, 2});
+  const Vec3 pole{6, 7, 0};
+  const Solve3Options options = Limited(0.5, 2.0);
+  for (const LimitCase& c :
+       {LimitCase{2.6, Outcome::kLimited, 2.0},
+        LimitCase{0.2, Outcome::kLimited, 0.5},
+        LimitCase{1.2, Outcome::kReached, 1.2},
+        LimitCase{2.0, Outcome::kReached, 2.0},  // exactly at a limit
+        LimitCase{0.5, Outcome::kReached, 0.5}}) {
+    const double needed = LawOfCosinesDistance(2, 1, c.needed_rad);
+    const Vec3 target = Add(arm.root, Mul(direction, needed));
+    const Solution3 s = SolveTwoBone3(arm, target, pole, options);
+    EXPECT_EQ(s.outcome, c.outcome) << c.needed_rad;
+    EXPECT_NEAR(s.elbow_angle_rad, c.bend_rad, 1e-12) << c.needed_rad;
+    // The end on the root -> target ray at the bend's distance; bones kept;
+    // the elbow on the pole's side.
+    const Vec3 to_end = Sub(s.end, arm.root);
+    EXPECT_NEAR(Norm(to_end), LawOfCosinesDistance(2, 1, c.bend_rad), 1e-12);
+    EXPECT_LE(Norm(Cross(to_end, direction)), 1e-12);
+    EXPECT_NEAR(Distance(s.elbow, arm.root), 2.0, 1e-12);
+    EXPECT_NEAR(Distance(s.end, s.elbow), 1.0, 1e-12);
+    const Vec3 to_pole = Sub(pole, arm.root);
+    const Vec3 pole_side =
+        Sub(to_pole, Mul(direction, Dot(to_pole, direction)));
+    EXPECT_GT(Dot(Sub(s.elbow, arm.root), pole_side), 0.0);
+    EXPECT_NEAR(s.miss_distance, Distance(s.end, target), 1e-15);
+  }
+}
+
+TEST(TwoBone3LimitsTest, OutOfReachAndAtTheRoot) {
+  const Limb3 arm{{0, 0, 0}, 2, 1};
+  const Vec3 pole{0, 0, 5};
+  // Too far: straight is excluded by a minimum bend, allowed without one.
+  Solution3 s = SolveTwoBone3(arm, {4, 0, 0}, pole, Limited(0.5, 3.0));
+  EXPECT_EQ(s.outcome, Outcome::kLimited);
+  EXPECT_NEAR(s.elbow_angle_rad, 0.5, 1e-12);
+  EXPECT_NEAR(s.miss_distance, 4 - LawOfCosinesDistance(2, 1, 0.5), 1e-12);
+  s = SolveTwoBone3(arm, {4, 0, 0}, pole, Limited(0.0, 3.0));
+  EXPECT_EQ(s.outcome, Outcome::kTooFar);
+  // Too close: folding is excluded by a maximum bend.
+  s = SolveTwoBone3(arm, {0.5, 0, 0}, pole, Limited(0.0, 3.0));
+  EXPECT_EQ(s.outcome, Outcome::kLimited);
+  EXPECT_NEAR(s.elbow_angle_rad, 3.0, 1e-12);
+  EXPECT_GT(s.end.x, 0.0);
+  // At the root: folded, unless the limits exclude it.
+  s = SolveTwoBone3(arm, {0, 0, 0}, pole, Limited(0.0, kPi));
+  EXPECT_EQ(s.outcome, Outcome::kTargetAtRoot);
+  s = SolveTwoBone3(arm, {0, 0, 0}, pole, Limited(0.0, 2.0));
+  EXPECT_EQ(s.outcome, Outcome::kLimited);
+  EXPECT_NEAR(s.elbow_angle_rad, 2.0, 1e-12);
+  EXPECT_NEAR(Norm(s.end), LawOfCosinesDistance(2, 1, 2.0), 1e-12);
+}
+
+// Limits that hold leave the answer bit-identical, and they replace soften
+// and stretch.
+TEST(TwoBone3LimitsTest, HoldingLimitsChangeNothing) {
+  const Limb3 arm{{1, 2, 3}, 104, 185};
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> coord(-400, 400);
+  for (int i = 0; i < 500; ++i) {
+    const Vec3 target{coord(rng), coord(rng), coord(rng)};
+    const Vec3 pole{coord(rng), coord(rng), coord(rng)};
+    const Solution3 plain = SolveTwoBone3(arm, target, pole, {});
+    Solve3Options all = Limited(0.0, kPi);
+    all.soften = 0.5;
+    all.stretch = {true, 1.5};
+    const Solution3 s = SolveTwoBone3(arm, target, pole, all);
+    EXPECT_EQ(s.outcome, plain.outcome);
+    EXPECT_EQ(s.elbow.x, plain.elbow.x);
+    EXPECT_EQ(s.end.y, plain.end.y);
+    EXPECT_EQ(s.elbow_angle_rad, plain.elbow_angle_rad);
+    EXPECT_EQ(s.miss_distance, plain.miss_distance);
+  }
+}
+
 // --- Batch
 // ----------------------------------------------------------------------
 
@@ -593,7 +691,7 @@ TEST(TwoBone3BatchTest, MatchesTheScalarSolver) {
   const Vec3 pole{0, 0, 50};
   for (bool per_target : {false, true}) {
     for (const Solve3Options& options :
-         {Solve3Options{}, Stretched(1.4), Softened(0.5)}) {
+         {Solve3Options{}, Stretched(1.4), Softened(0.5), Limited(0.3, 2.2)}) {
       std::vector<Outcome> outcome(kN);
       std::vector<double> ex(kN), ey(kN), ez(kN), nx(kN), ny(kN), nz(kN),
           angle(kN), miss(kN), factor(kN), soft(kN);

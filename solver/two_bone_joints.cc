@@ -18,6 +18,7 @@ namespace {
 
 using internal::Add;
 using internal::Cross;
+using internal::DistanceAtBend;
 using internal::Dot;
 using internal::MaxAbs;
 using internal::Norm;
@@ -380,13 +381,6 @@ double RefineTurn(const Chain& c, double turn_rad, double distance,
     slope = next_slope;
   }
   return turn_rad;
-}
-
-// The distance root -> end at interior bend `bend_rad` (0 straight): the
-// bones' lengths and the angle between them fix it whatever the axis.
-double DistanceAtBend(double upper, double lower, double bend_rad) {
-  return std::hypot(upper + lower * std::cos(bend_rad),
-                    lower * std::sin(bend_rad));
 }
 
 // The angle in (-pi, pi] equal to `angle_rad` modulo 2 pi.

@@ -53,6 +53,15 @@ inline bool PerpendicularUnit(Vec3 direction, Vec3 u, double threshold,
   return true;
 }
 
+// The distance root -> end of bones `upper` and `lower` at interior bend
+// `bend_rad` (0 straight, pi folded), whatever the hinge: the law of cosines
+// as the length of upper + lower turned by the bend, which neither
+// overflows nor loses the folded end's digits.
+inline double DistanceAtBend(double upper, double lower, double bend_rad) {
+  return std::hypot(upper + lower * std::cos(bend_rad),
+                    lower * std::sin(bend_rad));
+}
+
 }  // namespace ik::internal
 
 #endif  // IK_SOLVER_VEC3_MATH_H_

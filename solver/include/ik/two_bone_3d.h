@@ -3,7 +3,8 @@
 // The spatial problem is reduced to the planar one (two_bone_solver.h) in the
 // bend plane through the root, the target and the pole: the planar solver
 // poses the limb in that plane and the answer is mapped back. Same outcome
-// table and closest-pose rules as the planar limb; never kLimited. Pure
+// table and closest-pose rules as the planar limb; kLimited only with
+// elbow_limits. Pure
 // functions: no I/O, no globals, no allocation, thread-safe.
 //
 // Example:
@@ -44,6 +45,8 @@
 #ifndef IK_SOLVER_TWO_BONE_3D_H_
 #define IK_SOLVER_TWO_BONE_3D_H_
 
+#include <numbers>
+#include <optional>
 #include <span>
 
 #include "ik/reach_shaping.h"
@@ -71,6 +74,13 @@ struct Limb3 {
 // the pole is treated as on the line.
 inline constexpr double kPoleLineThreshold = 1e-6;
 
+// The interior bend's range, radians, 0 <= min_angle_rad <= max_angle_rad
+// <= pi (0 straight, pi folded): bounds on an answer's elbow_angle_rad.
+struct HingeLimits {
+  double min_angle_rad = 0.0;
+  double max_angle_rad = std::numbers::pi;
+};
+
 struct Solve3Options {
   // Absolute distance in limb units, >= 0. 0 selects
   // kDefaultRelativeTolerance * (upper_length + lower_length).
@@ -84,6 +94,17 @@ struct Solve3Options {
   // the outcome is that of the softened target. Not combined with stretch
   // (the service rejects both; here soften wins when both are given).
   double soften = 0.0;
+  // Bounds on the bend (elbow_angle_rad); unset = none. When set, stretch
+  // and soften are ignored (the service refuses the combinations). The bend
+  // fixes the distance root -> end, so the limits allow the distances
+  // [D(max_angle_rad), D(min_angle_rad)], D the law of cosines. A table
+  // pose whose bend is within the limits (to kLimitSlackRad) is kept as it
+  // is; when it is farther than tolerance outside them the answer is the
+  // pose at the nearest allowed distance, end on the root -> target ray
+  // (the pole's direction at the root), as kLimited; a pose within
+  // tolerance of a limit is moved onto it and keeps its outcome, so a
+  // target reached exactly at a limit is kReached.
+  std::optional<HingeLimits> elbow_limits = std::nullopt;
 };
 
 struct Solution3 {
@@ -110,7 +131,8 @@ struct Solution3 {
 // Preconditions (the service validates them): lengths finite and in
 // (0, kMaxMagnitude]; coordinates and tolerance finite with magnitude <=
 // kMaxMagnitude; tolerance >= 0; stretch.max_ratio finite and >= 1 when
-// enabled; soften in [0, 1].
+// enabled; soften in [0, 1]; elbow_limits, when set, with
+// 0 <= min_angle_rad <= max_angle_rad <= pi.
 //
 // Returns, by outcome (d = |target - root|, s, f and tol as in Outcome):
 //   kReached:         the law-of-cosines pose in the bend plane, elbow on the
@@ -120,6 +142,8 @@ struct Solution3 {
 //   kTooFar:          straight toward the target; miss = d - s (d - k s).
 //   kTooClose:        folded, end on the ray root -> target at distance f.
 //   kTargetAtRoot:    folded along the pole direction (see file comment).
+//   kLimited:         elbow_limits exclude the pose above (see
+//                     Solve3Options::elbow_limits).
 // Never returns NaN or infinity; bone lengths are preserved (scaled by
 // stretch_factor when stretched) to rounding.
 Solution3 SolveTwoBone3(const Limb3& limb, Vec3 target, Vec3 pole,

@@ -65,7 +65,6 @@
 #ifndef IK_SOLVER_TWO_BONE_JOINTS_H_
 #define IK_SOLVER_TWO_BONE_JOINTS_H_
 
-#include <numbers>
 #include <optional>
 #include <string>
 
@@ -92,13 +91,6 @@ struct Quat {
   double y = 0.0;
   double z = 0.0;
   double w = 1.0;
-};
-
-// The interior bend's range, radians, 0 <= min_angle_rad <= max_angle_rad
-// <= pi (0 straight, pi folded), the elbow_angle_rad of the answer.
-struct HingeLimits {
-  double min_angle_rad = 0.0;
-  double max_angle_rad = std::numbers::pi;
 };
 
 // The tolerances of ValidateJointsRequest's tests.
