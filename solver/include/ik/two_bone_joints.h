@@ -20,7 +20,7 @@
 // from its parents drops out. There the chain is root (the origin) -> elbow e
 // -> end n, and the elbow joint is a rotation and translation of the root
 // times a positive uniform scale, so its correction turns the lower bone about
-// the hinge axis a = unit(A * elbow_axis) (A the elbow's linear part in root
+// the hinge axis a = unit(L * elbow_axis) (L the elbow's linear part in root
 // coordinates) through e. Tolerance, soften, elbow_angle_rad, elbow_limits,
 // the outcome table, the degenerate-pole test and every cross product and
 // sense of rotation below are in root coordinates (under a mirrored root a
@@ -49,9 +49,11 @@
 // right-handed about u. A degenerate pole (two_bone_3d.h's rule: within
 // kPoleLineThreshold of the root -> target line, or at the root) keeps the
 // input pose's bend side: the root turns by the smallest rotation that puts
-// the end on the target ray, then the twist. Target at the root: the limb
-// folds with the upper bone toward the pole (unchanged when the pole is at
-// the root), by the smallest rotation; the twist is ignored.
+// the end on the target ray (within 2 * kPoleLineThreshold of a half turn, a
+// half turn about the bend side, then the smallest rest), then the twist.
+// Target at the root: the limb folds with the upper bone toward the pole
+// (unchanged when the pole is at the root), by the smallest rotation; the twist
+// is ignored.
 //
 // Weight. Both corrections are interpolated from the identity (normalised
 // linear interpolation after making w >= 0, as ozz-animation). outcome and
@@ -61,7 +63,8 @@
 //
 // Quaternions returned are canonical: unit, w >= 0, and at w = 0 the first
 // non-zero of x, y, z positive. No stretch: a skeleton's bone lengths are its
-// own. Pure functions: no I/O, no globals, no exceptions, thread-safe.
+// own. Pure functions: no I/O, no globals, no exceptions, thread-safe;
+// SolveTwoBoneJoints does not allocate.
 #ifndef IK_SOLVER_TWO_BONE_JOINTS_H_
 #define IK_SOLVER_TWO_BONE_JOINTS_H_
 
@@ -192,8 +195,10 @@ std::optional<JointsInputError> ValidateJointsRequest(
 //
 // Returns, by outcome (d = |target - root| in root coordinates, s = d_max,
 // f = d_min, tol the tolerance; the rows of Outcome in types.h):
-//   kReached:         the end on the target to rounding (about 1e-15 of the
-//                     chain's size) with full weight, also for an elbow frame
+//   kReached:         the end on the target to rounding with full weight
+//                     (about 1e-15 of the chain's size, times the condition
+//                     number of root_joint's axes when they are scaled
+//                     unevenly), also for an elbow frame
 //                     rigid only to kJointRigidityTolerance (the hinge turn
 //                     is refined by Newton's method through its exact
 //                     matrix; the table's d_min and d_max are those of the
