@@ -7,6 +7,7 @@
 // rounding, so these compare to kQuatTolerance.
 #include <cmath>
 #include <numbers>
+#include <ostream>
 #include <string>
 
 #include "gtest/gtest.h"
@@ -32,7 +33,8 @@ using joints_test::Translation;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kQuatTolerance = 1e-12;
-// A reached end is on the target to this, relative to the chain's size.
+// A reached end is on the target to this, model units (ozz's chains are 2
+// long and their parents scale them by at most 3).
 constexpr double kReachTolerance = 1e-12;
 
 const Quat kIdentity{0, 0, 0, 1};
@@ -93,6 +95,8 @@ struct Parent {
   std::string name;
   Affine matrix;
 };
+
+void PrintTo(const Parent& p, std::ostream* os) { *os << p.name; }
 
 class OzzStartJointCorrection : public ::testing::TestWithParam<Parent> {};
 

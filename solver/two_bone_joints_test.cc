@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <ostream>
 #include <random>
 #include <string>
 #include <vector>
@@ -159,6 +160,8 @@ struct ParentCase {
   std::string name;
   Affine parent;
 };
+
+void PrintTo(const ParentCase& c, std::ostream* os) { *os << c.name; }
 
 // A shear: x gains 0.5 y and 0.25 z.
 Affine Shear() {
@@ -634,6 +637,8 @@ struct BadCase {
   std::string field;
   std::string message_part;
 };
+
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
 
 JointsRequest GoodRequest() {
   JointsRequest r = StraightArm();
