@@ -199,9 +199,9 @@ Quat FromFrames(Vec3 u0, Vec3 w0, Vec3 u1, Vec3 w1) {
 }
 
 // The smallest rotation taking unit a onto unit b, through their half-way
-// direction. When they are within kPoleLineThreshold of opposite (where that
-// direction is lost) a half turn about `perpendicular` (unit, normal to a)
-// first, then the smallest rotation from -a.
+// direction. When they are within 2 * kPoleLineThreshold radians of
+// opposite (where that direction is lost) a half turn about `perpendicular`
+// (unit, normal to a) first, then the smallest rotation from -a.
 Quat FromVectors(Vec3 a, Vec3 b, Vec3 perpendicular) {
   const Vec3 sum = Add(a, b);
   if (Norm(sum) <= 2.0 * kPoleLineThreshold) {
@@ -266,7 +266,7 @@ Mat3 RotationFactor(const Mat3& m) {
 struct Chain {
   Mat3 root_linear;    // model space
   Mat3 root_inverse;   // of root_linear
-  Mat3 elbow_linear;   // elbow joint's linear part, root coordinates (A)
+  Mat3 elbow_linear;   // elbow joint's linear part, root coordinates (L)
   Mat3 elbow_inverse;  // of the elbow joint's model linear part
   Vec3 elbow;          // e
   Vec3 end;            // n
@@ -633,9 +633,12 @@ JointsSolution SolveTwoBoneJoints(const JointsRequest& request) {
   const Vec3 upper_direction = Unit(c.elbow);
   Quat root_turn;
   if (distance <= tolerance) {
-    const Vec3 side = Unit(Cross(c.axis, upper_direction));
+    // A half turn, if needed, about the hinge axis's part normal to the
+    // upper bone: the bend keeps its sense.
+    const Vec3 normal =
+        Cross(upper_direction, Unit(Cross(c.axis, upper_direction)));
     root_turn = MaxAbs(c.pole) > 0.0
-                    ? FromVectors(upper_direction, Unit(c.pole), side)
+                    ? FromVectors(upper_direction, Unit(c.pole), normal)
                     : Quat{};
     root_turn = Canonical(root_turn);
   } else {
@@ -651,8 +654,10 @@ JointsSolution SolveTwoBoneJoints(const JointsRequest& request) {
     const bool pole_defines_plane =
         MaxAbs(c.pole) > 0.0 &&
         internal::PerpendicularUnit(Unit(c.pole), u1, kPoleLineThreshold, &w1);
+    // Without a pole plane a half turn, if needed, is about the bend plane's
+    // normal, so the bend keeps its sense about the hinge.
     root_turn = pole_defines_plane ? FromFrames(u0, w0, u1, w1)
-                                   : FromVectors(u0, u1, w0);
+                                   : FromVectors(u0, u1, Cross(u0, w0));
     root_turn = Canonical(
         Multiply(FromAxisAngle(u1, request.twist_angle_rad), root_turn));
   }

@@ -367,6 +367,30 @@ TEST(TwoBoneJointsOutcome, DegeneratePoleKeepsTheBendSide) {
   }
 }
 
+// A degenerate pole with the target behind the end: the bend plane keeps
+// its normal (+z, the hinge's), reached or straight and exactly opposite
+// (the half-turn case).
+TEST(TwoBoneJointsOutcome, DegeneratePoleWithTheTargetBehind) {
+  for (const Vec3 target : {Vec3{-2, 0, 0}, Vec3{-5, 0, 0}}) {
+    for (const Vec3 pole : {Vec3{5, 0, 0}, Vec3{-7, 0, 0}, Vec3{}}) {
+      JointsRequest r = StraightArm();
+      r.target = target;
+      r.pole = pole;
+      const JointsSolution s = SolveChecked(r);
+      ASSERT_TRUE(s.outcome == Outcome::kReached ||
+                  s.outcome == Outcome::kTooFar);
+      ExpectOnTargetRay(r, s);
+      EXPECT_NEAR(s.elbow.z, 0.0, 1e-15);
+      const Vec3 hinge = TransformVector(ApplyCorrections(r, s).elbow, kZ);
+      EXPECT_NEAR(hinge.z, 1.0, 1e-15);
+      if (s.outcome == Outcome::kReached) {
+        ExpectEndOnTarget(r, s);
+        EXPECT_GT(Cross(target, s.elbow).z, 0.0);
+      }
+    }
+  }
+}
+
 TEST(TwoBoneJointsOutcome, TwistTurnsTheWholeChainAboutTheTargetLine) {
   JointsRequest r = StraightArm();
   r.target = {1.5, 1.0, 0.5};

@@ -49,8 +49,9 @@
 // right-handed about u. A degenerate pole (two_bone_3d.h's rule: within
 // kPoleLineThreshold of the root -> target line, or at the root) keeps the
 // input pose's bend side: the root turns by the smallest rotation that puts
-// the end on the target ray (within 2 * kPoleLineThreshold of a half turn, a
-// half turn about the bend side, then the smallest rest), then the twist.
+// the end on the target ray, then the twist; within 2 * kPoleLineThreshold
+// of a half turn it turns half-way round the bend plane's normal first (so
+// the bend keeps its sense about the hinge), then the smallest rest.
 // Target at the root: the limb folds with the upper bone toward the pole
 // (unchanged when the pole is at the root), by the smallest rotation; the twist
 // is ignored.
