@@ -47,13 +47,21 @@ inline Affine operator*(const Affine& a, const Affine& b) {
   return r;
 }
 
-// The inverse by cofactors.
+// The inverse by cofactors, of the linear part divided by its largest entry
+// first so that the determinant cannot overflow.
 inline Affine Inverse(const Affine& a) {
-  const auto& m = a.m;
+  double scale = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) scale = std::max(scale, std::abs(a.m[i][j]));
+  }
+  double m[3][3];
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) m[i][j] = a.m[i][j] / scale;
+  }
   const double c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1];
   const double c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2];
   const double c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0];
-  const double det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02;
+  const double det = (m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02) * scale;
   Affine r;
   r.m[0][0] = c00 / det;
   r.m[1][0] = c01 / det;
@@ -65,8 +73,8 @@ inline Affine Inverse(const Affine& a) {
   r.m[1][2] = (m[0][2] * m[1][0] - m[0][0] * m[1][2]) / det;
   r.m[2][2] = (m[0][0] * m[1][1] - m[0][1] * m[1][0]) / det;
   for (int i = 0; i < 3; ++i) {
-    r.m[i][3] =
-        -(r.m[i][0] * m[0][3] + r.m[i][1] * m[1][3] + r.m[i][2] * m[2][3]);
+    r.m[i][3] = -(r.m[i][0] * a.m[0][3] + r.m[i][1] * a.m[1][3] +
+                  r.m[i][2] * a.m[2][3]);
   }
   return r;
 }

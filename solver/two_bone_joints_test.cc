@@ -513,6 +513,24 @@ TEST(TwoBoneJointsSkewedHinge, ReachesExactlyAndKnowsItsRange) {
   EXPECT_NEAR(s.miss_distance, 0.05, 1e-6);
 }
 
+// Limits a skewed hinge cannot meet at all (it cannot straighten to within
+// 0.05 rad): the reachable bend nearest them, its straightest, as LIMITED.
+TEST(TwoBoneJointsSkewedHinge, LimitsItCannotMeet) {
+  JointsRequest r = Chain(Affine{}, Affine{}, Translation({2, 0, 0}),
+                          AxisAngleMatrix(kZ, 0.8) * Translation({1.5, 0, 0}));
+  r.elbow_axis = {2.0, 0.3, 1.0};
+  r.pole = {0, 0, 5};
+  double d_min, d_max;
+  SampledRange(r, &d_min, &d_max);
+  r.elbow_limits = HingeLimits{0.0, 0.05};
+  r.target = {0, 3, 0};
+  const JointsSolution s = SolveChecked(r);
+  EXPECT_EQ(s.outcome, Outcome::kLimited);
+  ExpectOnTargetRay(r, s);
+  EXPECT_NEAR(Distance(s.end, {}), d_max, 1e-6);
+  EXPECT_GT(s.elbow_angle_rad, 0.05);
+}
+
 // --- Limits ------------------------------------------------------------------
 
 // The distance root -> end at interior bend b, law of cosines (bones 2, 1).
@@ -709,6 +727,31 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"ElbowNotFinite",
                 [](JointsRequest& r) { r.elbow_joint.origin.x = INFINITY; },
                 "elbow_joint", "inf"},
+        BadCase{"ElbowSingular",
+                [](JointsRequest& r) {
+                  r.elbow_joint.y_axis = r.elbow_joint.x_axis;
+                },
+                "elbow_joint", "invertible"},
+        BadCase{"EndNotFinite",
+                [](JointsRequest& r) { r.end_joint.z_axis.z = kNaN; },
+                "end_joint", "nan"},
+        BadCase{"ChainOutOfRangeInRootCoordinates",
+                [](JointsRequest& r) {
+                  r.root_joint = ToFrame(Scaling({1e-200, 1e-200, 1e-200}));
+                  r.elbow_joint.origin = {1e150, 0, 0};
+                  r.end_joint.origin = {2e150, 0, 0};
+                },
+                "elbow_joint", "root_joint's coordinates"},
+        BadCase{"TargetOutOfRangeInRootCoordinates",
+                [](JointsRequest& r) {
+                  r.root_joint = ToFrame(Scaling({1e-200, 1e-200, 1e-200}));
+                  r.elbow_joint = ToFrame(Translation({2e-200, 0, 0}) *
+                                          Scaling({1e-200, 1e-200, 1e-200}));
+                  r.end_joint = ToFrame(Translation({3e-200, 0, 0}) *
+                                        Scaling({1e-200, 1e-200, 1e-200}));
+                  r.target = {1e150, 0, 0};
+                },
+                "target", "root_joint's coordinates"},
         BadCase{"EndSingular",
                 [](JointsRequest& r) { r.end_joint.y_axis = {}; }, "end_joint",
                 "invertible"},
@@ -831,6 +874,27 @@ TEST(TwoBoneJointsValidation, RigidityToleranceIsRelative) {
       ToFrame(FromFrame(scaled.end_joint) * Scaling({-1, -1, -1}));
   scaled.end_rotation = Quat{};
   EXPECT_FALSE(ValidateJointsRequest(scaled).has_value());
+}
+
+// Chains near the ends of the double range solve as at unit size.
+TEST(TwoBoneJointsValidation, ExtremeScalesGiveTheUnitAnswer) {
+  JointsRequest unit = StraightArm();
+  unit.target = {1.0, 1.5, -0.5};
+  const JointsSolution expected = SolveChecked(unit);
+  for (double k : {1e250, 1e-250}) {
+    const Affine parent = Scaling({k, k, k});
+    JointsRequest r =
+        Chain(parent, Affine{}, Translation({2, 0, 0}), Translation({1, 0, 0}));
+    r.target = TransformPoint(parent, unit.target);
+    r.pole = TransformPoint(parent, unit.pole);
+    const JointsSolution s = SolveChecked(r);
+    EXPECT_EQ(s.outcome, expected.outcome) << k;
+    EXPECT_TRUE(
+        SameRotation(s.root_correction, expected.root_correction, 1e-14));
+    EXPECT_TRUE(
+        SameRotation(s.elbow_correction, expected.elbow_correction, 1e-14));
+    EXPECT_LE(s.miss_distance, 1e-14 * k);
+  }
 }
 
 // --- Random chains: never NaN, reached means on the target -------------------
