@@ -99,9 +99,9 @@ struct Quat {
 
 // The tolerances of ValidateJointsRequest's tests.
 //
-// The elbow joint's linear part in root coordinates, A, must be a rotation
-// times a positive uniform scale: with k = trace(A^T A) / 3, every entry of
-// A^T A - k I at most kJointRigidityTolerance * k, and det A > 0. The same
+// The elbow joint's linear part in root coordinates, L, must be a rotation
+// times a positive uniform scale: with k = trace(L^T L) / 3, every entry of
+// L^T L - k I at most kJointRigidityTolerance * k, and det L > 0. The same
 // test (any sign of det) decides whether end_joint's frame is a rotation
 // times a uniform scale, as end_rotation needs.
 inline constexpr double kJointRigidityTolerance = 1e-6;
@@ -175,10 +175,12 @@ struct JointsInputError {
 //     <= kMaxMagnitude and the frame invertible (kFrameSingularityThreshold);
 //   target, pole: finite with magnitude <= kMaxMagnitude;
 //   elbow_axis: finite and non-zero;
-//   elbow_joint: the upper bone (root -> elbow) of non-zero length and the
-//     chain in root coordinates within kMaxMagnitude; the elbow a rotation
-//     and translation of the root times a positive uniform scale
-//     (kJointRigidityTolerance); end_joint: the lower bone of non-zero length;
+//   elbow_joint, then target and pole: within kMaxMagnitude in root
+//     coordinates;
+//   elbow_joint: the upper bone (root -> elbow) of non-zero length; the
+//     elbow a rotation and translation of the root times a positive uniform
+//     scale (kJointRigidityTolerance);
+//   end_joint: the lower bone (elbow -> end) of non-zero length;
 //   elbow_axis: parallel to neither bone (kHingeParallelThreshold);
 //   twist_angle (finite), weight ([0, 1]), soften ([0, 1]), tolerance
 //     (finite, >= 0, <= kMaxMagnitude);
@@ -196,21 +198,22 @@ std::optional<JointsInputError> ValidateJointsRequest(
 //
 // Returns, by outcome (d = |target - root| in root coordinates, s = d_max,
 // f = d_min, tol the tolerance; the rows of Outcome in types.h):
-//   kReached:         the end on the target to rounding with full weight
-//                     (about 1e-15 of the chain's size, times the condition
+//   kReached:         the end on the target to rounding with full weight:
+//                     about 1e-15 of the chain's size, times the condition
 //                     number of root_joint's axes when they are scaled
-//                     unevenly), also for an elbow frame
-//                     rigid only to kJointRigidityTolerance (the hinge turn
-//                     is refined by Newton's method through its exact
-//                     matrix; the table's d_min and d_max are those of the
-//                     circle model, to that tolerance).
+//                     unevenly. Also for an elbow frame rigid only to
+//                     kJointRigidityTolerance: the hinge turn is refined by
+//                     Newton's method through its exact matrix (the table's
+//                     d_min and d_max are the circle model's, to that
+//                     tolerance).
 //   kReachedSingular: the hinge at d_max or d_min, whichever d is nearer.
 //   kTooFar:          the hinge at d_max, end on the root -> target ray.
 //   kTooClose:        the hinge at d_min, end on the root -> target ray.
 //   kTargetAtRoot:    the hinge at d_min, the upper bone toward the pole.
 //   kLimited:         elbow_limits exclude the pose above: the hinge at the
 //                     bend within the limits whose end is closest to the
-//                     target, end on the root -> target ray. When the limits
+//                     target, end on the root -> target ray (at the root:
+//                     the upper bone toward the pole). When the limits
 //                     admit no reachable bend at all (a skewed hinge cannot
 //                     straighten fully), the reachable bend nearest them.
 // A pose the table gives within tol of the limits is kept (at the limit) with
