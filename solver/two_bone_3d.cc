@@ -6,49 +6,24 @@
 #include <cmath>
 
 #include "solver/batch_kernel.h"
+#include "solver/vec3_math.h"
 
 namespace ik {
 namespace {
 
-Vec3 Add(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-Vec3 Sub(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-Vec3 Scale(Vec3 a, double k) { return {a.x * k, a.y * k, a.z * k}; }
-double Dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-Vec3 Cross(Vec3 a, Vec3 b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-
-double MaxAbs(Vec3 v) {
-  return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
-}
-
-// |v| without overflow or underflow: the components are divided by the
-// largest one first (inputs bounded by kMaxMagnitude give differences below
-// 4e300, whose squares would overflow; subnormal ones would underflow).
-double Norm(Vec3 v) {
-  const double m = MaxAbs(v);
-  if (m == 0.0) return 0.0;
-  const Vec3 q{v.x / m, v.y / m, v.z / m};
-  return m * std::sqrt(Dot(q, q));
-}
-
-// v / |v| for v != 0, computed in the same scaled form as Norm.
-Vec3 Unit(Vec3 v) {
-  const double m = MaxAbs(v);
-  const Vec3 q{v.x / m, v.y / m, v.z / m};
-  return Scale(q, 1.0 / std::sqrt(Dot(q, q)));
-}
+using internal::Add;
+using internal::Cross;
+using internal::Dot;
+using internal::MaxAbs;
+using internal::Norm;
+using internal::Scale;
+using internal::Sub;
+using internal::Unit;
 
 // The unit component of `direction` (unit) perpendicular to `u` (unit), or
-// false when its length (the sine of the angle between them) is at most
-// kPoleLineThreshold. Gram-Schmidt twice, so the result is orthogonal to u
-// to rounding even when the first pass cancels most digits.
+// false when they are within kPoleLineThreshold of parallel.
 bool PerpendicularUnit(Vec3 direction, Vec3 u, Vec3* w) {
-  const Vec3 first = Sub(direction, Scale(u, Dot(direction, u)));
-  if (!(Norm(first) > kPoleLineThreshold)) return false;
-  const Vec3 second = Sub(first, Scale(u, Dot(first, u)));
-  *w = Unit(second);
-  return true;
+  return internal::PerpendicularUnit(direction, u, kPoleLineThreshold, w);
 }
 
 // The fallback bend direction for `u`: world +z perpendicular to u, or world
@@ -99,7 +74,9 @@ Solution3 SolveTwoBone3(const Limb3& limb, Vec3 target, Vec3 pole,
     u = Unit(to_target);
     w = BendDirection(u, limb.root, pole);
     u_end = u;
-    if (options.soften > 0.0) {
+    if (options.elbow_limits) {
+      // Limits: neither soften nor stretch (see Solve3Options).
+    } else if (options.soften > 0.0) {
       aim = SoftenedDistance(options.soften, distance, sum);
       solution.soften_distance = distance - aim;
     } else if (options.stretch.enabled && distance > sum + tolerance) {
@@ -121,10 +98,31 @@ Solution3 SolveTwoBone3(const Limb3& limb, Vec3 target, Vec3 pole,
 
   // In the plane: u is +x, w is +y. A negative planar bend puts the elbow
   // counter-clockwise of the target line, i.e. at y >= 0: the pole's side.
-  const Solution2 planar =
-      SolveTwoBone(planar_limb, {aim, 0.0},
-                   {.bend = Bend::kNegative, .tolerance = tolerance});
-  solution.outcome = planar.outcome;
+  const SolveOptions planar_options{.bend = Bend::kNegative,
+                                    .tolerance = tolerance};
+  Solution2 planar = SolveTwoBone(planar_limb, {aim, 0.0}, planar_options);
+  Outcome outcome = planar.outcome;
+  const double bend_rad = std::abs(planar.pose.elbow_angle_rad);
+  if (options.elbow_limits &&
+      !(bend_rad >= options.elbow_limits->min_angle_rad - kLimitSlackRad &&
+        bend_rad <= options.elbow_limits->max_angle_rad + kLimitSlackRad)) {
+    // The bend fixes the distance root -> end: the allowed distances are
+    // those of the bends in the limits, and the answer the pose at the
+    // nearest of them.
+    const double posed = std::hypot(planar.pose.end.x, planar.pose.end.y);
+    const double limited = std::clamp(
+        posed,
+        internal::DistanceAtBend(limb.upper_length, limb.lower_length,
+                                 options.elbow_limits->max_angle_rad),
+        internal::DistanceAtBend(limb.upper_length, limb.lower_length,
+                                 options.elbow_limits->min_angle_rad));
+    if (limited != posed) {
+      planar = SolveTwoBone(planar_limb, {limited, 0.0}, planar_options);
+      if (std::abs(limited - posed) > tolerance) outcome = Outcome::kLimited;
+      u_end = u;  // the end is now at +limited along u
+    }
+  }
+  solution.outcome = outcome;
   solution.elbow =
       InPlane(limb.root, u, w, planar.pose.elbow.x, planar.pose.elbow.y);
   solution.end = InPlane(limb.root, u, w, planar.pose.end.x, planar.pose.end.y);
