@@ -65,6 +65,11 @@ if(IK_BUILD_TESTS)
           LIBS ik::service)
   ik_test(server_limits_test SOURCES server_limits_test.cc LIBS ik::service)
   ik_test(wire_codec_test SOURCES wire_codec_test.cc LIBS ik::service)
+  # Every field of every message the converters handle. It compiles the two
+  # converters itself, so it links the solver and the messages only.
+  ik_test(proto_convert_test
+          SOURCES proto_convert_test.cc proto_convert.cc proto_convert_3d.cc
+          LIBS ik::solver ik::proto)
   # The batch message tables against ik.proto and real largest messages.
   ik_test(message_shapes_test SOURCES message_shapes_test.cc
           LIBS ik::service ik_request_test_support)
