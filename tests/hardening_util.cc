@@ -3,12 +3,15 @@
 
 #include <cmath>
 #include <fstream>
+#include <initializer_list>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <thread>
 
+#include "google/protobuf/util/message_differencer.h"
 #include "ik/two_bone_solver.h"
-#include "server/proto_convert.h"
+#include "tests/expected_answers.h"
 #include "tests/process_util.h"
 
 #ifndef IK_CERT_SCRIPT
@@ -38,6 +41,35 @@ void TestTarget(std::size_t index, double* x, double* y) {
   const double angle = 2.0 * std::numbers::pi * std::fmod(0.5 + kG2 * i, 1.0);
   *x = kRootX + radius * std::cos(angle);
   *y = kRootY + radius * std::sin(angle);
+}
+
+// The test limb as the solver takes it, written out rather than converted
+// from FillTestLimb's message.
+const Limb2 kTestLimb{{kRootX, kRootY}, kUpper, kLower};
+
+// The solver's bend for the explicit bends the test requests carry; nullopt
+// for any other value.
+std::optional<Bend> TestBend(v1::Bend bend) {
+  switch (bend) {
+    case v1::BEND_POSITIVE:
+      return Bend::kPositive;
+    case v1::BEND_NEGATIVE:
+      return Bend::kNegative;
+    default:
+      return std::nullopt;
+  }
+}
+
+// True when `request` equals `plain` in every field but those named in
+// `ignored`.
+template <typename Message>
+bool EqualBut(const Message& request, const Message& plain,
+              std::initializer_list<const char*> ignored) {
+  google::protobuf::util::MessageDifferencer differencer;
+  for (const char* name : ignored) {
+    differencer.IgnoreField(Message::descriptor()->FindFieldByName(name));
+  }
+  return differencer.Compare(plain, request);
 }
 
 }  // namespace
@@ -142,19 +174,25 @@ v1::SolveBatchRequest TestBatchRequest(std::size_t n, std::size_t first) {
 
 ::testing::AssertionResult SolveIsCorrect(const v1::SolveRequest& request,
                                           const v1::SolveResponse& response) {
-  v1::SolveResponse expected;
-  server::ToProto(SolveTwoBone(server::ToDomain(request.limb()),
-                               server::ToDomain(request.target()),
-                               server::ToSolveOptions(request)),
-                  &expected);
-  if (response.SerializeAsString() != expected.SerializeAsString()) {
+  v1::SolveRequest plain;
+  FillTestLimb(plain.mutable_limb());
+  const std::optional<Bend> bend = TestBend(request.bend());
+  if (!bend || !EqualBut(request, plain, {"target", "bend"})) {
     return ::testing::AssertionFailure()
-           << "answer for target (" << request.target().x() << ", "
-           << request.target().y() << ") differs from the solver's:\n"
-           << response.DebugString() << "expected:\n"
-           << expected.DebugString();
+           << "SolveIsCorrect knows the answers to TestSolveRequest's "
+              "requests only (the test limb, a target, an explicit bend), "
+              "not to:\n"
+           << request.DebugString();
   }
-  return ::testing::AssertionSuccess();
+  ::testing::AssertionResult same = SameAnswer(
+      response,
+      SolveTwoBone(kTestLimb, {request.target().x(), request.target().y()},
+                   {.bend = *bend}));
+  if (!same) {
+    same << "\nfor target (" << request.target().x() << ", "
+         << request.target().y() << ")";
+  }
+  return same;
 }
 
 ::testing::AssertionResult BatchIsCorrect(
@@ -170,8 +208,15 @@ v1::SolveBatchRequest TestBatchRequest(std::size_t n, std::size_t first) {
              << " targets";
     }
   }
-  const Limb2 limb = server::ToDomain(request.limb());
-  const SolveOptions options = server::ToSolveOptions(request);
+  v1::SolveBatchRequest plain;
+  FillTestLimb(plain.mutable_limb());
+  plain.set_bend(v1::BEND_NEGATIVE);
+  if (!EqualBut(request, plain, {"target_x", "target_y"})) {
+    return ::testing::AssertionFailure()
+           << "BatchIsCorrect knows the answers to TestBatchRequest's "
+              "batches only (the test limb, BEND_NEGATIVE, targets)";
+  }
+  const SolveOptions options{.bend = Bend::kNegative};
   const double span = std::abs(request.limb().root().x()) +
                       std::abs(request.limb().root().y()) +
                       request.limb().upper_length() +
@@ -181,10 +226,10 @@ v1::SolveBatchRequest TestBatchRequest(std::size_t n, std::size_t first) {
   };
   for (int i = 0; i < n;
        i += static_cast<int>(std::max<std::size_t>(1, stride))) {
-    const Solution2 s =
-        SolveTwoBone(limb, {request.target_x(i), request.target_y(i)}, options);
+    const Solution2 s = SolveTwoBone(
+        kTestLimb, {request.target_x(i), request.target_y(i)}, options);
     const bool ok =
-        response.outcome(i) == server::ToProto(s.outcome) &&
+        response.outcome(i) == ProtoOutcome(s.outcome) &&
         near(response.shoulder_angle(i), s.pose.shoulder_angle_rad,
              kBatchAgreement * std::numbers::pi) &&
         near(response.elbow_angle(i), s.pose.elbow_angle_rad,
@@ -198,7 +243,7 @@ v1::SolveBatchRequest TestBatchRequest(std::size_t n, std::size_t first) {
              << "target " << i << " (" << request.target_x(i) << ", "
              << request.target_y(i) << "): outcome " << response.outcome(i)
              << " shoulder " << response.shoulder_angle(i) << " differs from "
-             << "the solver's outcome " << server::ToProto(s.outcome)
+             << "the solver's outcome " << ProtoOutcome(s.outcome)
              << " shoulder " << s.pose.shoulder_angle_rad;
     }
   }

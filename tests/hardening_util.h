@@ -62,8 +62,11 @@ v1::SolveRequest TestSolveRequest(std::size_t index);
 // A SolveBatch of `n` such targets, starting at `first`.
 v1::SolveBatchRequest TestBatchRequest(std::size_t n, std::size_t first = 0);
 
-// `response` is the solver's answer to `request`, bit for bit (the server
-// runs the same scalar solver).
+// `response` is the solver's answer to `request`, field by field and bit for
+// bit (the server runs the same scalar solver). The expected answer is the
+// solver's for the test limb and the request's target and bend, written out
+// here, not converted from `request` with the service's converters; a request
+// that is not TestSolveRequest's (another limb, an option) fails.
 ::testing::AssertionResult SolveIsCorrect(const v1::SolveRequest& request,
                                           const v1::SolveResponse& response);
 
@@ -75,7 +78,8 @@ bool StreamRoundTripIsCorrect(
 
 // `response` answers every target of `request` (sizes match) and every
 // `stride`-th target agrees with the scalar solver: same outcome, values
-// within 1e-12 of the limb's span (the batch kernel is vectorised).
+// within 1e-12 of the limb's span (the batch kernel is vectorised). As
+// SolveIsCorrect, for TestBatchRequest's batches only.
 ::testing::AssertionResult BatchIsCorrect(
     const v1::SolveBatchRequest& request,
     const v1::SolveBatchResponse& response, std::size_t stride = 1);

@@ -4,9 +4,9 @@
 // (the bad-input rows themselves are tests/bad_input_cases.h's); LIMITED
 // answers are counted in ik_solves_total{outcome="limited"}.
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -16,7 +16,7 @@
 #include "ik/two_bone_solver.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/ikd_server.h"
-#include "server/proto_convert.h"
+#include "tests/expected_answers.h"
 #include "tests/in_process_service.h"
 #include "tests/process_util.h"
 #include "tests/service_requests.h"
@@ -42,37 +42,44 @@ std::vector<std::pair<double, double>> Targets() {
   return targets;
 }
 
-// The request options under test: limits, stretch, soften and one without.
+// The limb of testing::FillPlanarLimb, as the solver takes it.
+const Limb2 kLimb{{1.5, -2}, 104, 185};
+
+// The request options under test (limits, stretch, soften and one without),
+// written as the solver takes them: Apply puts them in a request field by
+// field, and the expected answer is the solver's with these options, so the
+// service's conversion of them is under test.
 struct Shaping {
   std::string name;
-  std::function<void(v1::JointLimits*)> limits;  // null = unset
-  bool stretch = false;
-  double max_ratio = 0;
-  double soften = 0;
+  SolveOptions options;
 };
 
 std::vector<Shaping> Shapings() {
   return {
       {"limits",
-       [](v1::JointLimits* l) {
-         l->set_shoulder_min(-1.0);
-         l->set_shoulder_max(2.0);
-         l->set_elbow_min(-0.5);
-         l->set_elbow_max(1.5);
-       }},
-      {"stretch", nullptr, true, 1.6},
-      {"soften", nullptr, false, 0, 0.3},
+       {.limits = JointLimits{.shoulder_min_rad = -1.0,
+                              .shoulder_max_rad = 2.0,
+                              .elbow_min_rad = -0.5,
+                              .elbow_max_rad = 1.5}}},
+      {"stretch", {.stretch = {.enabled = true, .max_ratio = 1.6}}},
+      {"soften", {.soften = 0.3}},
   };
 }
 
 template <typename Request>
 void Apply(const Shaping& shaping, Request* request) {
-  if (shaping.limits) shaping.limits(request->mutable_limits());
-  if (shaping.stretch) {
-    request->mutable_stretch()->set_enabled(true);
-    request->mutable_stretch()->set_max_ratio(shaping.max_ratio);
+  if (const std::optional<JointLimits>& limits = shaping.options.limits) {
+    request->mutable_limits()->set_shoulder_min(limits->shoulder_min_rad);
+    request->mutable_limits()->set_shoulder_max(limits->shoulder_max_rad);
+    request->mutable_limits()->set_elbow_min(limits->elbow_min_rad);
+    request->mutable_limits()->set_elbow_max(limits->elbow_max_rad);
   }
-  request->set_soften(shaping.soften);
+  if (shaping.options.stretch.enabled) {
+    request->mutable_stretch()->set_enabled(true);
+    request->mutable_stretch()->set_max_ratio(
+        shaping.options.stretch.max_ratio);
+  }
+  request->set_soften(shaping.options.soften);
 }
 
 v1::SolveRequest MakeRequest(double x, double y, const Shaping& shaping) {
@@ -84,24 +91,9 @@ v1::SolveRequest MakeRequest(double x, double y, const Shaping& shaping) {
   return request;
 }
 
-Solution2 Expected(const v1::SolveRequest& request) {
-  return SolveTwoBone(ToDomain(request.limb()), ToDomain(request.target()),
-                      ToSolveOptions(request));
-}
-
-void ExpectSameAnswer(const v1::SolveResponse& response,
-                      const Solution2& expected) {
-  EXPECT_EQ(response.outcome(), static_cast<int>(expected.outcome));
-  EXPECT_EQ(response.pose().shoulder_angle(), expected.pose.shoulder_angle_rad);
-  EXPECT_EQ(response.pose().elbow_angle(), expected.pose.elbow_angle_rad);
-  EXPECT_EQ(response.pose().elbow().x(), expected.pose.elbow.x);
-  EXPECT_EQ(response.pose().elbow().y(), expected.pose.elbow.y);
-  EXPECT_EQ(response.pose().end().x(), expected.pose.end.x);
-  EXPECT_EQ(response.pose().end().y(), expected.pose.end.y);
-  EXPECT_EQ(response.miss_distance(), expected.miss_distance);
-  EXPECT_EQ(response.has_other_pose(), expected.has_other_pose);
-  EXPECT_EQ(response.stretch_factor(), expected.stretch_factor);
-  EXPECT_EQ(response.soften_distance(), expected.soften_distance);
+// The solver's answer for target (x, y) with the shaping's options.
+Solution2 Expected(double x, double y, const Shaping& shaping) {
+  return SolveTwoBone(kLimb, {x, y}, shaping.options);
 }
 
 TEST_F(IkServiceLimitsTest, SolveAgreesWithTheSolver) {
@@ -112,16 +104,17 @@ TEST_F(IkServiceLimitsTest, SolveAgreesWithTheSolver) {
       const v1::SolveRequest request = MakeRequest(x, y, shaping);
       v1::SolveResponse response;
       ASSERT_TRUE(Solve(request, &response).ok()) << shaping.name;
-      ExpectSameAnswer(response, Expected(request));
+      EXPECT_TRUE(testing::SameAnswer(response, Expected(x, y, shaping)))
+          << shaping.name << " target (" << x << ", " << y << ")";
       outcomes.insert(response.outcome());
       stretched |= response.stretch_factor() > 1.0;
       softened |= response.soften_distance() > 0.0;
     }
-    if (shaping.limits) {
+    if (shaping.options.limits) {
       EXPECT_TRUE(outcomes.count(v1::LIMITED)) << shaping.name;
     }
-    EXPECT_EQ(stretched, shaping.stretch) << shaping.name;
-    EXPECT_EQ(softened, shaping.soften > 0) << shaping.name;
+    EXPECT_EQ(stretched, shaping.options.stretch.enabled) << shaping.name;
+    EXPECT_EQ(softened, shaping.options.soften > 0) << shaping.name;
   }
 }
 
@@ -139,22 +132,25 @@ TEST_F(IkServiceLimitsTest, SolveBatchAgreesWithTheSolver) {
     const int n = batch.target_x_size();
     ASSERT_EQ(response.outcome_size(), n);
     // The optional arrays only when the request enables them.
-    EXPECT_EQ(response.stretch_factor_size(), shaping.stretch ? n : 0);
-    EXPECT_EQ(response.soften_distance_size(), shaping.soften > 0 ? n : 0);
+    const bool stretch = shaping.options.stretch.enabled;
+    const bool soften = shaping.options.soften > 0;
+    EXPECT_EQ(response.stretch_factor_size(), stretch ? n : 0);
+    EXPECT_EQ(response.soften_distance_size(), soften ? n : 0);
     for (int i = 0; i < n; ++i) {
       // With any option on, the batch is the scalar solver per target.
       const Solution2 expected =
-          Expected(MakeRequest(batch.target_x(i), batch.target_y(i), shaping));
-      ASSERT_EQ(response.outcome(i), static_cast<int>(expected.outcome)) << i;
+          Expected(batch.target_x(i), batch.target_y(i), shaping);
+      ASSERT_EQ(response.outcome(i), testing::ProtoOutcome(expected.outcome))
+          << i;
       EXPECT_EQ(response.shoulder_angle(i), expected.pose.shoulder_angle_rad);
       EXPECT_EQ(response.elbow_angle(i), expected.pose.elbow_angle_rad);
       EXPECT_EQ(response.miss_distance(i), expected.miss_distance);
       EXPECT_EQ(response.end_x(i), expected.pose.end.x);
       EXPECT_EQ(response.end_y(i), expected.pose.end.y);
-      if (shaping.stretch) {
+      if (stretch) {
         EXPECT_EQ(response.stretch_factor(i), expected.stretch_factor);
       }
-      if (shaping.soften > 0) {
+      if (soften) {
         EXPECT_EQ(response.soften_distance(i), expected.soften_distance);
       }
     }
@@ -183,7 +179,8 @@ TEST_F(IkServiceLimitsTest, SolveStreamAgreesWithTheSolver) {
       ASSERT_TRUE(stream->Write(request));
       v1::SolveResponse response;
       ASSERT_TRUE(stream->Read(&response));
-      ExpectSameAnswer(response, Expected(request));
+      EXPECT_TRUE(testing::SameAnswer(response, Expected(x, y, shaping)))
+          << shaping.name << " target (" << x << ", " << y << ")";
     }
   }
   stream->WritesDone();
@@ -235,12 +232,11 @@ TEST_F(IkServiceLimitsTest, LimitedIsCountedInTheOutcomeMetric) {
   const double before = testing::SampleValue(
       testing::ScrapeMetrics(server_->metrics_address()), key);
   // Elbow forbidden to bend: every target but the stretched ones is LIMITED.
-  Shaping straight{"straight", [](v1::JointLimits* l) {
-                     l->set_shoulder_min(-M_PI);
-                     l->set_shoulder_max(M_PI);
-                     l->set_elbow_min(-0.1);
-                     l->set_elbow_max(0.1);
-                   }};
+  const Shaping straight{"straight",
+                         {.limits = JointLimits{.shoulder_min_rad = -M_PI,
+                                                .shoulder_max_rad = M_PI,
+                                                .elbow_min_rad = -0.1,
+                                                .elbow_max_rad = 0.1}}};
   v1::SolveResponse response;
   ASSERT_TRUE(Solve(MakeRequest(100, 100, straight), &response).ok());
   ASSERT_EQ(response.outcome(), v1::LIMITED);

@@ -17,8 +17,8 @@
 #include "ik/two_bone_solver.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/ikd_server.h"
-#include "server/proto_convert.h"
 #include "tests/bad_input_cases.h"
+#include "tests/expected_answers.h"
 #include "tests/in_process_service.h"
 #include "tests/service_requests.h"
 
@@ -40,56 +40,73 @@ std::vector<std::pair<double, double>> Targets() {
   return targets;
 }
 
-v1::SolveResponse Expected(const v1::SolveRequest& request) {
-  v1::SolveResponse expected;
-  ToProto(SolveTwoBone(ToDomain(request.limb()), ToDomain(request.target()),
-                       ToSolveOptions(request)),
-          &expected);
-  return expected;
+// The limb of testing::FillPlanarLimb, as the solver takes it.
+const Limb2 kLimb{{1.5, -2}, 104, 185};
+
+// The solver's answer for target (x, y) with `bend` and no other option: the
+// expected answer, built without the service's converters.
+Solution2 Expected(double x, double y, Bend bend) {
+  return SolveTwoBone(kLimb, {x, y}, {.bend = bend});
 }
 
-void ExpectSamePose(const v1::Pose2& a, const v1::Pose2& b) {
-  EXPECT_EQ(a.shoulder_angle(), b.shoulder_angle());
-  EXPECT_EQ(a.elbow_angle(), b.elbow_angle());
-  EXPECT_EQ(a.elbow().x(), b.elbow().x());
-  EXPECT_EQ(a.elbow().y(), b.elbow().y());
-  EXPECT_EQ(a.end().x(), b.end().x());
-  EXPECT_EQ(a.end().y(), b.end().y());
-}
+// A request's bend and the bend ik.proto says it means.
+struct BendCase {
+  v1::Bend requested;
+  Bend solved;
+};
 
-void ExpectSameResponse(const v1::SolveResponse& a,
-                        const v1::SolveResponse& b) {
-  EXPECT_EQ(a.outcome(), b.outcome());
-  EXPECT_EQ(a.miss_distance(), b.miss_distance());
-  ExpectSamePose(a.pose(), b.pose());
-  EXPECT_EQ(a.has_other_pose(), b.has_other_pose());
-  ExpectSamePose(a.other_pose(), b.other_pose());
-}
+constexpr BendCase kBendCases[] = {
+    {v1::BEND_UNSPECIFIED, Bend::kPositive},
+    {v1::BEND_POSITIVE, Bend::kPositive},
+    {v1::BEND_NEGATIVE, Bend::kNegative},
+};
 
 TEST_F(IkServiceTest, SolveAgreesWithSolver) {
   std::set<int> outcomes;
-  for (v1::Bend bend : {v1::BEND_UNSPECIFIED, v1::BEND_NEGATIVE}) {
+  for (const BendCase& bend : kBendCases) {
     for (auto [x, y] : Targets()) {
-      const v1::SolveRequest request = testing::PlanarRequest(x, y, bend);
+      const v1::SolveRequest request =
+          testing::PlanarRequest(x, y, bend.requested);
       v1::SolveResponse response;
       ASSERT_TRUE(Solve(request, &response).ok());
-      ExpectSameResponse(response, Expected(request));
+      EXPECT_TRUE(testing::SameAnswer(response, Expected(x, y, bend.solved)))
+          << "target (" << x << ", " << y << ") bend "
+          << v1::Bend_Name(bend.requested);
       outcomes.insert(response.outcome());
     }
   }
   EXPECT_EQ(outcomes.size(), 5u) << "targets should cover every outcome";
 }
 
+// The 104/185/225 triangle by hand: the elbow projects onto the root-target
+// line at (104^2 + 225^2 - 185^2) / (2 * 225) = 60.48, at a height of
+// sqrt(104^2 - 60.48^2) = 84.60596669266299; the angles to four decimals.
 TEST_F(IkServiceTest, ClassicTriangleOverTheWire) {
+  constexpr double kAngleTolerance = 5e-5;  // radians; four-decimal values
+  constexpr double kPositionTolerance = 1e-12 * 225;
+  constexpr double kElbowX = 60.48;
+  constexpr double kElbowHeight = 84.60596669266299;
   v1::SolveRequest request = testing::PlanarRequest(225, 0, v1::BEND_POSITIVE);
   request.mutable_limb()->mutable_root()->Clear();
   v1::SolveResponse response;
   ASSERT_TRUE(Solve(request, &response).ok());
   EXPECT_EQ(response.outcome(), v1::REACHED);
-  EXPECT_NEAR(response.pose().shoulder_angle(), -0.9502, 5e-5);
-  EXPECT_NEAR(M_PI - response.pose().elbow_angle(), 1.7164, 5e-5);
-  EXPECT_NEAR(response.pose().end().x(), 225, 1e-12);
-  EXPECT_TRUE(response.has_other_pose());
+  EXPECT_NEAR(response.pose().shoulder_angle(), -0.9502, kAngleTolerance);
+  EXPECT_NEAR(M_PI - response.pose().elbow_angle(), 1.7164, kAngleTolerance);
+  EXPECT_NEAR(response.pose().elbow().x(), kElbowX, kPositionTolerance);
+  EXPECT_NEAR(response.pose().elbow().y(), -kElbowHeight, kPositionTolerance);
+  EXPECT_NEAR(response.pose().end().x(), 225, kPositionTolerance);
+  EXPECT_NEAR(response.pose().end().y(), 0, kPositionTolerance);
+  EXPECT_NEAR(response.miss_distance(), 0, kPositionTolerance);
+  ASSERT_TRUE(response.has_other_pose());
+  EXPECT_NEAR(response.other_pose().shoulder_angle(), 0.9502, kAngleTolerance);
+  EXPECT_NEAR(response.other_pose().elbow_angle(),
+              -response.pose().elbow_angle(), kAngleTolerance);
+  EXPECT_NEAR(response.other_pose().elbow().x(), kElbowX, kPositionTolerance);
+  EXPECT_NEAR(response.other_pose().elbow().y(), kElbowHeight,
+              kPositionTolerance);
+  EXPECT_EQ(response.stretch_factor(), 1.0);
+  EXPECT_EQ(response.soften_distance(), 0.0);
 }
 
 v1::SolveBatchRequest MakeBatch(std::size_t n, v1::Bend bend) {
@@ -110,33 +127,36 @@ v1::SolveBatchRequest MakeBatch(std::size_t n, v1::Bend bend) {
 // and values within kBatchAgreement of the limb's span.
 constexpr double kBatchAgreement = 1e-12;
 
-void ExpectBatchMatchesSolve(const v1::SolveBatchRequest& batch,
+// `response` answers every target of `batch` (made by MakeBatch with the bend
+// that means `bend`) as the scalar solver does.
+void ExpectBatchMatchesSolve(const v1::SolveBatchRequest& batch, Bend bend,
                              const v1::SolveBatchResponse& response) {
   const double span = 1.5 + 2 + 104 + 185;
   ASSERT_EQ(response.outcome_size(), batch.target_x_size());
   ASSERT_EQ(response.end_y_size(), batch.target_x_size());
   for (int i = 0; i < batch.target_x_size(); ++i) {
-    const v1::SolveResponse expected = Expected(testing::PlanarRequest(
-        batch.target_x(i), batch.target_y(i), batch.bend()));
-    ASSERT_EQ(response.outcome(i), expected.outcome()) << i;
-    ASSERT_NEAR(response.shoulder_angle(i), expected.pose().shoulder_angle(),
+    const Solution2 expected =
+        Expected(batch.target_x(i), batch.target_y(i), bend);
+    ASSERT_EQ(response.outcome(i), testing::ProtoOutcome(expected.outcome))
+        << i;
+    ASSERT_NEAR(response.shoulder_angle(i), expected.pose.shoulder_angle_rad,
                 kBatchAgreement * M_PI);
-    ASSERT_NEAR(response.elbow_angle(i), expected.pose().elbow_angle(),
+    ASSERT_NEAR(response.elbow_angle(i), expected.pose.elbow_angle_rad,
                 kBatchAgreement * M_PI);
-    ASSERT_NEAR(response.miss_distance(i), expected.miss_distance(),
+    ASSERT_NEAR(response.miss_distance(i), expected.miss_distance,
                 kBatchAgreement * span);
-    ASSERT_NEAR(response.end_x(i), expected.pose().end().x(),
-                kBatchAgreement * span);
-    ASSERT_NEAR(response.end_y(i), expected.pose().end().y(),
-                kBatchAgreement * span);
+    ASSERT_NEAR(response.end_x(i), expected.pose.end.x, kBatchAgreement * span);
+    ASSERT_NEAR(response.end_y(i), expected.pose.end.y, kBatchAgreement * span);
   }
 }
 
 TEST_F(IkServiceTest, SolveBatchAgreesWithSolveInline) {
-  const v1::SolveBatchRequest batch = MakeBatch(200, v1::BEND_NEGATIVE);
-  v1::SolveBatchResponse response;
-  ASSERT_TRUE(stub_->SolveBatch(Context().get(), batch, &response).ok());
-  ExpectBatchMatchesSolve(batch, response);
+  for (const BendCase& bend : kBendCases) {
+    const v1::SolveBatchRequest batch = MakeBatch(200, bend.requested);
+    v1::SolveBatchResponse response;
+    ASSERT_TRUE(stub_->SolveBatch(Context().get(), batch, &response).ok());
+    ExpectBatchMatchesSolve(batch, bend.solved, response);
+  }
 }
 
 TEST_F(IkServiceTest, LargeSolveBatchRunsOnWorkersAndAgrees) {
@@ -144,7 +164,7 @@ TEST_F(IkServiceTest, LargeSolveBatchRunsOnWorkersAndAgrees) {
       MakeBatch(3 * kInlineBatchLimit + 7, v1::BEND_POSITIVE);
   v1::SolveBatchResponse response;
   ASSERT_TRUE(stub_->SolveBatch(Context().get(), batch, &response).ok());
-  ExpectBatchMatchesSolve(batch, response);
+  ExpectBatchMatchesSolve(batch, Bend::kPositive, response);
 }
 
 TEST_F(IkServiceTest, EmptyBatchIsAnEmptyAnswer) {
@@ -242,7 +262,8 @@ TEST_F(IkServiceTest, SolveStreamAnswersEachRequestInOrder) {
     ASSERT_TRUE(stream->Write(request));
     v1::SolveResponse response;
     ASSERT_TRUE(stream->Read(&response));
-    ExpectSameResponse(response, Expected(request));
+    EXPECT_TRUE(testing::SameAnswer(response, Expected(x, y, Bend::kNegative)))
+        << "target (" << x << ", " << y << ")";
   }
   stream->WritesDone();
   v1::SolveResponse extra;
