@@ -20,19 +20,56 @@
 namespace ik::server {
 namespace {
 
-v1::SolveRequest Request(double x, double y) {
+// The limb of the plain requests: upper 104, lower 185, rooted at (1, -2).
+verify::Case PlainCase(double x, double y) {
   verify::Case c;
   c.limb = {{1, -2}, 104, 185};
   c.target = {x, y};
-  return verify::ToSolveRequest(c);
+  return c;
 }
 
-// The analytic library's answer, as the service would send it.
-v1::SolveResponse RightAnswer(const v1::SolveRequest& request) {
-  const verify::Claim claim =
-      verify::AnalyticClaim(verify::CaseFromRequest(request));
+// PlainCase(x, y) as a user sends it (bend and reference direction spelled
+// out, as verify::ToSolveRequest does), written field by field.
+v1::SolveRequest Request(double x, double y) {
+  v1::SolveRequest request;
+  request.mutable_limb()->mutable_root()->set_x(1);
+  request.mutable_limb()->mutable_root()->set_y(-2);
+  request.mutable_limb()->set_upper_length(104);
+  request.mutable_limb()->set_lower_length(185);
+  request.mutable_target()->set_x(x);
+  request.mutable_target()->set_y(y);
+  request.set_bend(v1::BEND_POSITIVE);
+  request.mutable_reference_direction()->set_x(1);
+  return request;
+}
+
+// The ik.v1 value of the verifier's outcome, written out case by case.
+v1::Outcome ProtoOutcome(verify::Outcome outcome) {
+  switch (outcome) {
+    case verify::Outcome::kUnspecified:
+      return v1::OUTCOME_UNSPECIFIED;
+    case verify::Outcome::kReached:
+      return v1::REACHED;
+    case verify::Outcome::kReachedSingular:
+      return v1::REACHED_SINGULAR;
+    case verify::Outcome::kTooFar:
+      return v1::TOO_FAR;
+    case verify::Outcome::kTooClose:
+      return v1::TOO_CLOSE;
+    case verify::Outcome::kTargetAtRoot:
+      return v1::TARGET_AT_ROOT;
+    case verify::Outcome::kLimited:
+      return v1::LIMITED;
+  }
+  return v1::OUTCOME_UNSPECIFIED;
+}
+
+// The analytic library's answer to the test's own case `c` (not to the case
+// the verifier reads back from the request), as the service would send it.
+v1::SolveResponse RightAnswer(const verify::Case& c) {
+  const verify::Claim claim = verify::AnalyticClaim(c);
   v1::SolveResponse response;
-  response.set_outcome(verify::ToProto(claim.outcome));
+  response.set_outcome(ProtoOutcome(claim.outcome));
   const auto fill = [](const verify::Pose& p, v1::Pose2* out) {
     out->set_shoulder_angle(p.shoulder_angle_rad);
     out->set_elbow_angle(p.elbow_angle_rad);
@@ -110,8 +147,7 @@ class ShadowVerifierTest : public ::testing::Test {
 TEST_F(ShadowVerifierTest, OffByDefaultButMetricsExist) {
   ShadowVerifier verifier({}, registry_);
   EXPECT_FALSE(verifier.enabled());
-  const v1::SolveRequest request = Request(150, 160);
-  verifier.MaybeVerify(request, RightAnswer(request));
+  verifier.MaybeVerify(Request(150, 160), RightAnswer(PlainCase(150, 160)));
   verifier.Flush();
   EXPECT_EQ(verifier.passed(), 0u);
   EXPECT_EQ(Sample(registry_, "ik_verifications_total", "pass"), 0);
@@ -126,9 +162,9 @@ TEST_F(ShadowVerifierTest, RightAnswersPass) {
   constexpr int kCalls = 200;
   for (int i = 0; i < kCalls; ++i) {
     const double a = 0.1 * i;
-    const v1::SolveRequest request =
-        Request(1 + (30 + i) * std::cos(a), -2 + (30 + i) * std::sin(a));
-    verifier.MaybeVerify(request, RightAnswer(request));
+    const double x = 1 + (30 + i) * std::cos(a);
+    const double y = -2 + (30 + i) * std::sin(a);
+    verifier.MaybeVerify(Request(x, y), RightAnswer(PlainCase(x, y)));
   }
   verifier.Flush();
   EXPECT_EQ(verifier.passed() + verifier.dropped(), kCalls);
@@ -149,7 +185,7 @@ TEST_F(ShadowVerifierTest, LimitsStretchAndSoftenAreVerified) {
   ASSERT_FALSE(cases.empty());
   for (const verify::NamedCase& c : cases) {
     const v1::SolveRequest request = verify::ToSolveRequest(c.c);
-    verifier.MaybeVerify(request, RightAnswer(request));
+    verifier.MaybeVerify(request, RightAnswer(c.c));
   }
   verifier.Flush();
   EXPECT_EQ(verifier.passed(), cases.size());
@@ -160,7 +196,7 @@ TEST_F(ShadowVerifierTest, LimitsStretchAndSoftenAreVerified) {
   stretched.target = {400, 0};
   stretched.stretch = {true, 1.5};
   const v1::SolveRequest stretch_request = verify::ToSolveRequest(stretched);
-  v1::SolveResponse wrong_factor = RightAnswer(stretch_request);
+  v1::SolveResponse wrong_factor = RightAnswer(stretched);
   wrong_factor.set_stretch_factor(1.0);
   verifier.MaybeVerify(stretch_request, wrong_factor);
 
@@ -172,8 +208,7 @@ TEST_F(ShadowVerifierTest, LimitsStretchAndSoftenAreVerified) {
   verify::Case unlimited = limited;
   unlimited.limits.reset();
   // The unlimited answer bends by ~1.49 rad, outside [-0.3, 0.3].
-  verifier.MaybeVerify(limits_request,
-                       RightAnswer(verify::ToSolveRequest(unlimited)));
+  verifier.MaybeVerify(limits_request, RightAnswer(unlimited));
   verifier.Flush();
   EXPECT_EQ(verifier.failed(), 2u);
 }
@@ -181,7 +216,7 @@ TEST_F(ShadowVerifierTest, LimitsStretchAndSoftenAreVerified) {
 TEST_F(ShadowVerifierTest, WrongAnswerFailsAndLogsAReplayableLine) {
   ShadowVerifier verifier(Logging(1.0), registry_);
   const v1::SolveRequest request = Request(400, 30);
-  v1::SolveResponse wrong = RightAnswer(request);
+  v1::SolveResponse wrong = RightAnswer(PlainCase(400, 30));
   wrong.set_outcome(v1::REACHED);
   verifier.MaybeVerify(request, wrong);
   verifier.Flush();
@@ -209,7 +244,7 @@ TEST_F(ShadowVerifierTest, WrongAnswerFailsAndLogsAReplayableLine) {
 TEST_F(ShadowVerifierTest, FullQueueDropsAndCounts) {
   ShadowVerifier verifier(Paused(2), registry_);
   const v1::SolveRequest request = Request(150, 160);
-  const v1::SolveResponse response = RightAnswer(request);
+  const v1::SolveResponse response = RightAnswer(PlainCase(150, 160));
   for (int i = 0; i < 5; ++i) verifier.MaybeVerify(request, response);
   ExpectDropped(verifier, 3);
   verifier.Resume();
@@ -231,7 +266,7 @@ TEST_F(ShadowVerifierTest, BatchIsSampledPerTarget) {
     c.target = t;
     c.bend = verify::Bend::kNegative;
     const verify::Claim claim = verify::AnalyticClaim(c);
-    response.add_outcome(verify::ToProto(claim.outcome));
+    response.add_outcome(ProtoOutcome(claim.outcome));
     response.add_shoulder_angle(claim.pose.shoulder_angle_rad);
     response.add_elbow_angle(claim.pose.elbow_angle_rad);
     response.add_miss_distance(claim.miss_distance);
@@ -278,7 +313,7 @@ TEST_F(ShadowVerifierTest, BatchOverflowingTheQueueCountsEveryDrop) {
 TEST_F(ShadowVerifierTest, SamplesTheRequestedFraction) {
   ShadowVerifier verifier(Logging(0.25), registry_);
   const v1::SolveRequest request = Request(150, 160);
-  const v1::SolveResponse response = RightAnswer(request);
+  const v1::SolveResponse response = RightAnswer(PlainCase(150, 160));
   constexpr int kCalls = 4000;
   for (int i = 0; i < kCalls; ++i) verifier.MaybeVerify(request, response);
   verifier.Flush();
@@ -293,7 +328,7 @@ TEST_F(ShadowVerifierTest, FailureLinesAreCapped) {
   options.max_logged_failures = 2;
   ShadowVerifier verifier(options, registry_);
   const v1::SolveRequest request = Request(400, 30);
-  v1::SolveResponse wrong = RightAnswer(request);
+  v1::SolveResponse wrong = RightAnswer(PlainCase(400, 30));
   wrong.set_miss_distance(wrong.miss_distance() + 1);
   for (int i = 0; i < 5; ++i) verifier.MaybeVerify(request, wrong);
   verifier.Flush();
@@ -309,7 +344,7 @@ TEST_F(ShadowVerifierTest, ManyProducersNeverBlock) {
   options.queue_capacity = 64;
   ShadowVerifier verifier(options, registry_);
   const v1::SolveRequest request = Request(150, 160);
-  const v1::SolveResponse response = RightAnswer(request);
+  const v1::SolveResponse response = RightAnswer(PlainCase(150, 160));
   std::vector<std::thread> threads;
   constexpr int kThreads = 4;
   constexpr int kCallsEach = 2000;
