@@ -20,7 +20,8 @@ ROOT_INTERIOR_DEG = 54.441177266
 ELBOW_INTERIOR_DEG = 98.343900715
 PRINTED_DEG = 1e-3  # the example prints 4 decimals
 PUBLIC_HEADERS = {"types.h", "forward_kinematics.h", "joint_limits.h",
-                  "reach_shaping.h", "two_bone_solver.h", "two_bone_3d.h"}
+                  "reach_shaping.h", "two_bone_solver.h", "two_bone_3d.h",
+                  "two_bone_joints.h"}
 # Symbols of the service layer's libraries; the solver library must need none.
 SERVICE_SYMBOLS = re.compile(r"grpc|google::protobuf|prometheus|civetweb")
 
