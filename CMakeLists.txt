@@ -45,7 +45,12 @@ find_package(nlohmann_json CONFIG REQUIRED)
 # with IK_WERROR: the presets and scripts turn it on; a distribution build of
 # the sources keeps it off, since a newer compiler may add warnings.
 option(IK_WERROR "Treat warnings as errors on the project's own targets" OFF)
-set(IK_WARNING_FLAGS -Wall -Wextra -Wno-unused-parameter)
+# Beyond -Wall -Wextra, the part of Abseil's GCC warning set that this code
+# keeps clean. Left out: -Woverloaded-virtual (gRPC's generated callback
+# services hide the synchronous overloads by design) and the -Wconversion
+# family (every size_t/int and double/float meeting would need a cast).
+set(IK_WARNING_FLAGS -Wall -Wextra -Wno-unused-parameter -Wshadow -Wcast-qual
+    -Wextra-semi -Wformat=2 -Wnon-virtual-dtor -Wpointer-arith -Wvla)
 if(IK_WERROR)
   list(APPEND IK_WARNING_FLAGS -Werror)
 endif()

@@ -129,8 +129,8 @@ TEST_P(MessageShapesTest, LargestJsonRequestFitsTheHttpBodyLimit) {
 
 INSTANTIATE_TEST_SUITE_P(BatchMethods, MessageShapesTest,
                          ::testing::ValuesIn(kBatchShapes),
-                         [](const auto& info) {
-                           return std::string(info.param->method);
+                         [](const auto& param_info) {
+                           return std::string(param_info.param->method);
                          });
 
 // The largest answer of any method, built for real with every array, fits the

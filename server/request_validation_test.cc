@@ -107,8 +107,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"MissingLimb", [](auto* r) { r->clear_limb(); },
                  "limb.upper_length must be finite and > 0 (at most 1e+300), "
                  "got 0"}),
-    [](const testing::TestParamInfo<BadInput>& info) {
-      return info.param.name;
+    [](const testing::TestParamInfo<BadInput>& param_info) {
+      return param_info.param.name;
     });
 
 TEST(SolveRequestValidationTest, AcceptsValidEdgeValues) {

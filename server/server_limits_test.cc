@@ -108,7 +108,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadLimit{"verify_sample_nan",
                  [](ServerOptions& o) { o.verify_sample = kNan; },
                  "--verify-sample must be in [0, 1]", ", got nan"}),
-    [](const auto& info) { return std::string(info.param.name); });
+    [](const auto& param_info) { return std::string(param_info.param.name); });
 
 TEST(MemoryGuardBytesTest, IsOffWithoutAQuota) {
   EXPECT_EQ(MemoryGuardBytes(0, 1'000'000, 8), 0u);

@@ -91,7 +91,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCombination{"client_ca_and_key_without_cert",
                        TlsOptions("", "k.pem", "ca.pem"),
                        "--tls-key 'k.pem' given without --tls-cert"}),
-    [](const auto& info) { return std::string(info.param.name); });
+    [](const auto& param_info) { return std::string(param_info.param.name); });
 
 TEST(MakeServerCredentialsTest, PlaintextReadsNoFile) {
   const auto credentials = MakeServerCredentials(

@@ -165,8 +165,8 @@ TEST_P(BatchKernelTest, PartialOutputsEqualTheFullAnswer) {
 
 INSTANTIATE_TEST_SUITE_P(Isas, BatchKernelTest,
                          testing::Values(Isa::kSse2, Isa::kAvx2, Isa::kAvx512),
-                         [](const testing::TestParamInfo<Isa>& info) {
-                           return std::string(IsaName(info.param));
+                         [](const testing::TestParamInfo<Isa>& param_info) {
+                           return std::string(IsaName(param_info.param));
                          });
 
 TEST(BatchKernelTest, BestIsaIsSupported) {

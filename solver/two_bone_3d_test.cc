@@ -144,7 +144,7 @@ INSTANTIATE_TEST_SUITE_P(
                     PlaneCase{"Oblique", {10, -20, 30}, {1, 2, 3}, 0.7},
                     PlaneCase{"Oblique2", {1e4, 1e4, -1e4}, {-3, 1, 5}, 2.9},
                     PlaneCase{"UpsideDown", {0, 0, 0}, {1, 1, 0}, kPi}),
-    [](const auto& info) { return info.param.name; });
+    [](const auto& param_info) { return param_info.param.name; });
 
 // --- Every row of the outcome table ------------------------------------------
 
@@ -199,7 +199,7 @@ INSTANTIATE_TEST_SUITE_P(
         OutcomeCase{"SingularFolded", 81, Outcome::kReachedSingular, kPi, 0},
         OutcomeCase{"TooClose", 30, Outcome::kTooClose, kPi, 81 - 30},
         OutcomeCase{"TargetAtRoot", 0, Outcome::kTargetAtRoot, kPi, 81}),
-    [](const auto& info) { return info.param.name; });
+    [](const auto& param_info) { return param_info.param.name; });
 
 TEST(TwoBone3Test, TargetAtRootFoldsAlongThePole) {
   const Limb3 limb{{1, 2, 3}, 3, 1};
@@ -417,7 +417,7 @@ INSTANTIATE_TEST_SUITE_P(
                     SweepCase{"BeyondTheTarget", 200, 1e-2, 1e4},
                     SweepCase{"TooFar", 500, 1e-3, 100},
                     SweepCase{"TooClose", 40, 1e-3, 100}),
-    [](const auto& info) { return info.param.name; });
+    [](const auto& param_info) { return param_info.param.name; });
 
 // A target moving along a ray from reach into the too-close zone (and back
 // out) never flips the limb: the bend plane stays put and the elbow moves

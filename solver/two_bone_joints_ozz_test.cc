@@ -139,8 +139,8 @@ INSTANTIATE_TEST_SUITE_P(
                       Parent{"UniformlyScaled", Scaling({2, 2, 2})},
                       Parent{"NonUniformlyScaled", Scaling({1, 2, 1})},
                       Parent{"Mirrored", Scaling({-3, -3, -3})}),
-    [](const ::testing::TestParamInfo<Parent>& info) {
-      return info.param.name;
+    [](const ::testing::TestParamInfo<Parent>& param_info) {
+      return param_info.param.name;
     });
 
 // ozz: Pole. The chain plane turns to hold the pole.

@@ -228,8 +228,8 @@ INSTANTIATE_TEST_SUITE_P(
                       ParentCase{"Mirrored", Scaling({-1, 1, 1})},
                       ParentCase{"MirroredAndScaled", Scaling({-2, -0.5, 3})},
                       ParentCase{"Sheared", Shear()}),
-    [](const ::testing::TestParamInfo<ParentCase>& info) {
-      return info.param.name;
+    [](const ::testing::TestParamInfo<ParentCase>& param_info) {
+      return param_info.param.name;
     });
 
 // With no twist the pole side holds under every parent, mirrored included.
@@ -850,8 +850,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"EndRotationWeightAboveOne",
                 [](JointsRequest& r) { r.end_rotation_weight = 1.01; },
                 "end_rotation_weight", "1.01"}),
-    [](const ::testing::TestParamInfo<BadCase>& info) {
-      return info.param.name;
+    [](const ::testing::TestParamInfo<BadCase>& param_info) {
+      return param_info.param.name;
     });
 
 // The rigidity test's tolerance is 1e-6 relative: a scale off by 1e-7 is

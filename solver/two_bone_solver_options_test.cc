@@ -113,9 +113,10 @@ TEST_P(LimitsAroundAPoseTest, OnlyTheMirrorAllowedGivesTheMirrorAsReached) {
 
 INSTANTIATE_TEST_SUITE_P(Bends, LimitsAroundAPoseTest,
                          ::testing::Values(Bend::kPositive, Bend::kNegative),
-                         [](const ::testing::TestParamInfo<Bend>& info) {
-                           return info.param == Bend::kPositive ? "positive"
-                                                                : "negative";
+                         [](const ::testing::TestParamInfo<Bend>& param_info) {
+                           return param_info.param == Bend::kPositive
+                                      ? "positive"
+                                      : "negative";
                          });
 
 TEST(JointLimitsSolveTest, LimitsExactlyTouchingTheSolutionReach) {

@@ -269,7 +269,9 @@ TEST_P(BatchLimitsTest, OneTargetMoreIsRefusedNamingMaxBatchAndTheCount) {
 
 INSTANTIATE_TEST_SUITE_P(EveryMethodAndOption, BatchLimitsTest,
                          ::testing::ValuesIn(AllCases()),
-                         [](const auto& info) { return CaseName(info.param); });
+                         [](const auto& param_info) {
+                           return CaseName(param_info.param);
+                         });
 
 // The receive limit is sized for the largest method's request (a Solve3Batch
 // with per-target poles, 48 B per target), so a planar batch of up to about

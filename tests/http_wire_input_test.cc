@@ -121,8 +121,8 @@ struct BadInputCase {
 // gtest prints the case by name, not as bytes.
 void PrintTo(const BadInputCase& c, std::ostream* os) { *os << c.name; }
 
-std::string CaseName(const ::testing::TestParamInfo<BadInputCase>& info) {
-  return info.param.name;
+std::string CaseName(const ::testing::TestParamInfo<BadInputCase>& param_info) {
+  return param_info.param.name;
 }
 
 class HttpBadInputTest : public ::testing::TestWithParam<BadInputCase> {

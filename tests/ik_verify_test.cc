@@ -315,8 +315,8 @@ INSTANTIATE_TEST_SUITE_P(
         FaultCase{"spatial_elbow_angle", "Solve3Stream", "elbow_angle"},
         // Only SolveBatch is wrong: the paths disagree, and it alone fails.
         FaultCase{"batch_only", "agreement", "agreement"}),
-    [](const ::testing::TestParamInfo<FaultCase>& info) {
-      return std::string(info.param.fault);
+    [](const ::testing::TestParamInfo<FaultCase>& param_info) {
+      return std::string(param_info.param.fault);
     });
 
 TEST(IkVerifyTest, BatchOnlyFaultFailsOnlyTheBatchPath) {

@@ -85,8 +85,9 @@ TEST_P(IkdSignalTest, StopsGracefullyWithExitZero) {
 
 INSTANTIATE_TEST_SUITE_P(Signals, IkdSignalTest,
                          ::testing::Values(SIGTERM, SIGINT),
-                         [](const auto& info) {
-                           return info.param == SIGTERM ? "SIGTERM" : "SIGINT";
+                         [](const auto& param_info) {
+                           return param_info.param == SIGTERM ? "SIGTERM"
+                                                              : "SIGINT";
                          });
 
 }  // namespace

@@ -139,8 +139,8 @@ INSTANTIATE_TEST_SUITE_P(
         // A length prefix longer than the message.
         BadBytes{"overlong_length", kSolveMethod, kSolveType,
                  std::string("\x0a\x7f", 2)}),
-    [](const ::testing::TestParamInfo<BadBytes>& info) {
-      return std::string(info.param.name);
+    [](const ::testing::TestParamInfo<BadBytes>& param_info) {
+      return std::string(param_info.param.name);
     });
 
 // On a stream, gRPC would report an unparsable message to the server as the

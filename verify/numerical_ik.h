@@ -60,8 +60,8 @@ struct LimbAndTarget {
 // shoulder angle, angles[1] the elbow angle, radians, any finite values.
 class EndEffectorResidual : private LimbAndTarget {
  public:
-  EndEffectorResidual(double upper_length, double lower_length, Vec2 target)
-      : LimbAndTarget{upper_length, lower_length, target} {}
+  EndEffectorResidual(double upper, double lower, Vec2 goal)
+      : LimbAndTarget{upper, lower, goal} {}
 
   template <typename T>
   bool operator()(const T* angles, T* residual) const {
@@ -87,8 +87,8 @@ class EndEffectorResidual : private LimbAndTarget {
 // lowers the miss, since it converges to saddles as readily as to minima.
 class StationarityResidual : private LimbAndTarget {
  public:
-  StationarityResidual(double upper_length, double lower_length, Vec2 target)
-      : LimbAndTarget{upper_length, lower_length, target} {}
+  StationarityResidual(double upper, double lower, Vec2 goal)
+      : LimbAndTarget{upper, lower, goal} {}
 
   template <typename T>
   bool operator()(const T* angles, T* gradient) const {

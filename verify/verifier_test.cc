@@ -49,8 +49,8 @@ void PrintTo(const NamedCase& named, std::ostream* out) {
 
 namespace {
 
-std::string CaseName(const ::testing::TestParamInfo<NamedCase>& info) {
-  return info.param.name;
+std::string CaseName(const ::testing::TestParamInfo<NamedCase>& param_info) {
+  return param_info.param.name;
 }
 
 class CatalogueTest : public ::testing::TestWithParam<NamedCase> {};
@@ -152,8 +152,8 @@ INSTANTIATE_TEST_SUITE_P(
         Expected{"equal_bones_just_outside_root", EdgeClass::kReached, false},
         Expected{"tolerance_covers_both_boundaries",
                  EdgeClass::kSingularStretched, false}),
-    [](const ::testing::TestParamInfo<Expected>& info) {
-      return std::string(info.param.name);
+    [](const ::testing::TestParamInfo<Expected>& param_info) {
+      return std::string(param_info.param.name);
     });
 
 // The table has no hole: a target beyond reach is never "reached", one in
