@@ -1,4 +1,4 @@
-// `ik batch --3d`; see batch_3d.h.
+// `ik batch3`; see batch_3d.h.
 #include "client/batch_3d.h"
 
 #include "client/batch_driver.h"
@@ -8,15 +8,14 @@ namespace ik::client {
 namespace {
 
 // Sends targets[begin, end) and writes their rows; Ok or Failure.
-CommandResult SolveChunk3d(ik::v1::IkService::Stub& stub,
-                           const ConnectionOptions& connection,
-                           const Batch3dCommandOptions& options,
-                           const BatchAnswerSelection& columns,
-                           const std::vector<Point3>& targets,
-                           std::size_t begin, std::size_t end,
-                           std::ostream& out) {
+CommandResult SolveChunk3(ik::v1::IkService::Stub& stub,
+                          const ConnectionOptions& connection,
+                          const Batch3CommandOptions& options,
+                          const BatchAnswerSelection& columns,
+                          const std::vector<Vec3>& targets, std::size_t begin,
+                          std::size_t end, std::ostream& out) {
   ik::v1::Solve3BatchRequest request;
-  FillLimb3d(options.limb, &request);
+  FillSolve3Request(options.limb, &request);
   request.mutable_answer_fields()->Add(options.answer_fields.begin(),
                                        options.answer_fields.end());
   for (std::size_t i = begin; i < end; ++i) {
@@ -53,15 +52,15 @@ CommandResult SolveChunk3d(ik::v1::IkService::Stub& stub,
   }
   std::string text;
   for (int i = 0; i < n; ++i) {
-    Batch3dResultRow row;
+    Batch3ResultRow row;
     row.target = targets[begin + static_cast<std::size_t>(i)];
     row.outcome = response.outcome(i);
     if (columns.elbow) {
       row.elbow =
-          Point3{response.elbow_x(i), response.elbow_y(i), response.elbow_z(i)};
+          Vec3{response.elbow_x(i), response.elbow_y(i), response.elbow_z(i)};
     }
     if (columns.end) {
-      row.end = Point3{response.end_x(i), response.end_y(i), response.end_z(i)};
+      row.end = Vec3{response.end_x(i), response.end_y(i), response.end_z(i)};
     }
     if (columns.angles) row.elbow_angle = response.elbow_angle(i);
     if (columns.miss_distance) row.miss_distance = response.miss_distance(i);
@@ -69,7 +68,7 @@ CommandResult SolveChunk3d(ik::v1::IkService::Stub& stub,
     if (columns.soften_distance) {
       row.soften_distance = response.soften_distance(i);
     }
-    text += FormatResult3dRow(row, options.format);
+    text += FormatResult3Row(row, options.format);
   }
   out << text;
   return CommandResult::Ok();
@@ -77,27 +76,25 @@ CommandResult SolveChunk3d(ik::v1::IkService::Stub& stub,
 
 }  // namespace
 
-CommandResult RunBatch3d(const ConnectionOptions& connection,
-                         const Batch3dCommandOptions& options,
-                         std::istream& stdin_stream,
-                         std::ostream& stdout_stream) {
+CommandResult RunBatch3(const ConnectionOptions& connection,
+                        const Batch3CommandOptions& options,
+                        std::istream& stdin_stream,
+                        std::ostream& stdout_stream) {
   BatchFiles files{options.in_path, options.out_path, options.chunk_size, ""};
   const BatchAnswerSelection columns = BatchColumns(
       options.answer_fields, options.limb.stretch_max_ratio.has_value(),
       options.limb.soften != 0.0);
   if (options.format == BatchFormat::kCsv) {
-    files.header = CsvResult3dHeader(columns);
+    files.header = CsvResult3Header(columns);
   }
   const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
   return RunBatchFiles(
       files, stdin_stream, stdout_stream,
-      [&options](std::istream& in) {
-        return ReadTargets3d(in, options.format);
-      },
-      [&](const std::vector<Point3>& targets, std::size_t begin,
-          std::size_t end, std::ostream& out) {
-        return SolveChunk3d(*stub, connection, options, columns, targets, begin,
-                            end, out);
+      [&options](std::istream& in) { return ReadTargets3(in, options.format); },
+      [&](const std::vector<Vec3>& targets, std::size_t begin, std::size_t end,
+          std::ostream& out) {
+        return SolveChunk3(*stub, connection, options, columns, targets, begin,
+                           end, out);
       });
 }
 

@@ -1,4 +1,4 @@
-// The file handling of `ik batch` and `ik batch --3d`: opens --in and --out
+// The file handling of `ik batch` and `ik batch3`: opens --in and --out
 // ("-" = stdin / stdout), reads every target, writes the header, and sends
 // the targets in chunks, writing each chunk's rows before the next is sent.
 #ifndef IK_CLIENT_BATCH_DRIVER_H_

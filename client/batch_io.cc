@@ -171,11 +171,11 @@ absl::StatusOr<std::vector<Point2>> ReadTargets(std::istream& in,
   return targets;
 }
 
-absl::StatusOr<std::vector<Point3>> ReadTargets3d(std::istream& in,
-                                                  BatchFormat format) {
+absl::StatusOr<std::vector<Vec3>> ReadTargets3(std::istream& in,
+                                               BatchFormat format) {
   auto rows = ReadRows<3>(in, format, {"x", "y", "z"});
   if (!rows.ok()) return rows.status();
-  std::vector<Point3> targets;
+  std::vector<Vec3> targets;
   targets.reserve(rows->size());
   for (const auto& [x, y, z] : *rows) targets.push_back({x, y, z});
   return targets;
@@ -218,8 +218,8 @@ std::string FinishRow(BatchFormat format, const nlohmann::ordered_json& object,
   return std::move(out);
 }
 
-std::optional<double> Coordinate(const std::optional<Point3>& point,
-                                 double Point3::*coordinate) {
+std::optional<double> Coordinate(const std::optional<Vec3>& point,
+                                 double Vec3::*coordinate) {
   if (!point) return std::nullopt;
   return (*point).*coordinate;
 }
@@ -252,7 +252,7 @@ std::string FormatResultRow(const BatchResultRow& row, BatchFormat format) {
   return FinishRow(format, object, out);
 }
 
-std::string CsvResult3dHeader(const BatchAnswerSelection& columns) {
+std::string CsvResult3Header(const BatchAnswerSelection& columns) {
   std::string header = "x,y,z,outcome";
   if (columns.elbow) header += ",elbow_x,elbow_y,elbow_z";
   if (columns.end) header += ",end_x,end_y,end_z";
@@ -263,7 +263,7 @@ std::string CsvResult3dHeader(const BatchAnswerSelection& columns) {
   return header + "\n";
 }
 
-std::string FormatResult3dRow(const Batch3dResultRow& row, BatchFormat format) {
+std::string FormatResult3Row(const Batch3ResultRow& row, BatchFormat format) {
   nlohmann::ordered_json object;
   std::string out;
   if (format == BatchFormat::kJsonl) {
@@ -275,12 +275,12 @@ std::string FormatResult3dRow(const Batch3dResultRow& row, BatchFormat format) {
     out = FormatNumber(row.target.x) + "," + FormatNumber(row.target.y) + "," +
           FormatNumber(row.target.z) + "," + OutcomeName(row.outcome);
   }
-  AppendColumns({{"elbow_x", Coordinate(row.elbow, &Point3::x)},
-                 {"elbow_y", Coordinate(row.elbow, &Point3::y)},
-                 {"elbow_z", Coordinate(row.elbow, &Point3::z)},
-                 {"end_x", Coordinate(row.end, &Point3::x)},
-                 {"end_y", Coordinate(row.end, &Point3::y)},
-                 {"end_z", Coordinate(row.end, &Point3::z)},
+  AppendColumns({{"elbow_x", Coordinate(row.elbow, &Vec3::x)},
+                 {"elbow_y", Coordinate(row.elbow, &Vec3::y)},
+                 {"elbow_z", Coordinate(row.elbow, &Vec3::z)},
+                 {"end_x", Coordinate(row.end, &Vec3::x)},
+                 {"end_y", Coordinate(row.end, &Vec3::y)},
+                 {"end_z", Coordinate(row.end, &Vec3::z)},
                  {"elbow_angle", row.elbow_angle},
                  {"miss_distance", row.miss_distance},
                  {"stretch_factor", row.stretch_factor},

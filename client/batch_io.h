@@ -1,4 +1,4 @@
-// The file formats of `ik batch` and `ik batch --3d`: targets from CSV or
+// The file formats of `ik batch` and `ik batch3`: targets from CSV or
 // JSON Lines, results to CSV or JSON Lines. No I/O beyond the streams given.
 #ifndef IK_CLIENT_BATCH_IO_H_
 #define IK_CLIENT_BATCH_IO_H_
@@ -35,8 +35,8 @@ absl::StatusOr<std::vector<Point2>> ReadTargets(std::istream& in,
 
 // As ReadTargets, for spatial targets: the CSV header row is x,y,z and each
 // JSON object needs "z" too.
-absl::StatusOr<std::vector<Point3>> ReadTargets3d(std::istream& in,
-                                                  BatchFormat format);
+absl::StatusOr<std::vector<Vec3>> ReadTargets3(std::istream& in,
+                                               BatchFormat format);
 
 // One answer of a batch, angles in radians, positions and distances in limb
 // units. Every column after the outcome is optional: present when the batch
@@ -66,11 +66,11 @@ std::string CsvResultHeader(const BatchAnswerSelection& columns);
 std::string FormatResultRow(const BatchResultRow& row, BatchFormat format);
 
 // One answer of a spatial batch; optional columns as in BatchResultRow.
-struct Batch3dResultRow {
-  Point3 target;
+struct Batch3ResultRow {
+  Vec3 target;
   int outcome = 0;  // ik::v1::Outcome value.
-  std::optional<Point3> elbow;
-  std::optional<Point3> end;
+  std::optional<Vec3> elbow;
+  std::optional<Vec3> end;
   std::optional<double> elbow_angle;  // Radians, [0, pi].
   std::optional<double> miss_distance;
   std::optional<double> stretch_factor;
@@ -81,10 +81,10 @@ struct Batch3dResultRow {
 // ",end_x,end_y,end_z" (columns.end), ",elbow_angle" (columns.angles),
 // ",miss_distance", ",stretch_factor" and ",soften_distance" those `columns`
 // holds, in that order, and "\n".
-std::string CsvResult3dHeader(const BatchAnswerSelection& columns);
+std::string CsvResult3Header(const BatchAnswerSelection& columns);
 
-// As FormatResultRow, for a spatial answer in CsvResult3dHeader's order.
-std::string FormatResult3dRow(const Batch3dResultRow& row, BatchFormat format);
+// As FormatResultRow, for a spatial answer in CsvResult3Header's order.
+std::string FormatResult3Row(const Batch3ResultRow& row, BatchFormat format);
 
 }  // namespace ik::client
 

@@ -76,14 +76,16 @@ int main(int argc, char** argv) {
       ik::client::cli::AddBatchCommand(app),
       ik::client::cli::AddHealthCommand(app),
       ik::client::cli::AddLoadCommand(app),
-      ik::client::cli::AddSolve3dCommand(app)};
+      ik::client::cli::AddSolve3Command(app),
+      ik::client::cli::AddBatch3Command(app)};
 
   // CLI11 would only say "A subcommand is required" for a mistyped command.
   const std::string first = argc > 1 ? argv[1] : "-";
   if (first.empty() || (first[0] != '-' && !IsCommand(commands, first))) {
-    return UsageError(std::string("unknown command '") + argv[1] +
-                      "', expected solve, solve3, batch, health or load (see "
-                      "ik --help)");
+    return UsageError(
+        std::string("unknown command '") + argv[1] +
+        "', expected solve, solve3, batch, batch3, health or load (see ik "
+        "--help)");
   }
   try {
     app.parse(argc, argv);

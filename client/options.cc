@@ -85,10 +85,9 @@ std::vector<std::string_view> SplitAtCommas(std::string_view text) {
   return fields;
 }
 
-absl::StatusOr<Point3> ParsePoint3(std::string_view flag,
-                                   std::string_view text) {
+absl::StatusOr<Vec3> ParseVec3(std::string_view flag, std::string_view text) {
   const std::vector<std::string_view> fields = SplitAtCommas(text);
-  Point3 point;
+  Vec3 point;
   bool ok = fields.size() == 3;
   double* values[] = {&point.x, &point.y, &point.z};
   for (std::size_t i = 0; ok && i < 3; ++i) {
@@ -145,7 +144,7 @@ absl::StatusOr<std::vector<ik::v1::BatchAnswerField>> ParseAnswerFields(
       return absl::InvalidArgumentError(
           std::string(flag) + ": expected a comma-separated list of " +
           accepted + ", got " + Quoted(word) +
-          (name == "elbow" ? " (elbow only with --3d)" : ""));
+          (name == "elbow" ? " (elbow only in ik batch3)" : ""));
     }
     fields.push_back(*match);
   }
@@ -304,7 +303,7 @@ void FillLimb(const LimbOptions& options, ik::v1::Limb2* limb) {
   limb->mutable_root()->set_y(options.root.y);
 }
 
-void SetVec3(const Point3& point, ik::v1::Vec3* vec) {
+void SetVec3(const Vec3& point, ik::v1::Vec3* vec) {
   vec->set_x(point.x);
   vec->set_y(point.y);
   vec->set_z(point.z);
@@ -313,7 +312,7 @@ void SetVec3(const Point3& point, ik::v1::Vec3* vec) {
 namespace {
 
 template <typename Request>
-void FillSpatialRequest(const Limb3dOptions& options, Request* request) {
+void FillSolve3Fields(const Limb3Options& options, Request* request) {
   ik::v1::Limb3* limb = request->mutable_limb();
   SetVec3(options.root, limb->mutable_root());
   limb->set_upper_length(options.upper_length);
@@ -329,13 +328,14 @@ void FillSpatialRequest(const Limb3dOptions& options, Request* request) {
 
 }  // namespace
 
-void FillLimb3d(const Limb3dOptions& options, ik::v1::Solve3Request* request) {
-  FillSpatialRequest(options, request);
+void FillSolve3Request(const Limb3Options& options,
+                       ik::v1::Solve3Request* request) {
+  FillSolve3Fields(options, request);
 }
 
-void FillLimb3d(const Limb3dOptions& options,
-                ik::v1::Solve3BatchRequest* request) {
-  FillSpatialRequest(options, request);
+void FillSolve3Request(const Limb3Options& options,
+                       ik::v1::Solve3BatchRequest* request) {
+  FillSolve3Fields(options, request);
 }
 
 }  // namespace ik::client

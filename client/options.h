@@ -24,7 +24,7 @@ struct Point2 {
 };
 
 // A point in space, limb units.
-struct Point3 {
+struct Vec3 {
   double x = 0.0;
   double y = 0.0;
   double z = 0.0;
@@ -48,12 +48,12 @@ struct LimbFlags {
   std::string tolerance = "0";
 };
 
-// The spatial limb and the settings shared by solve3 and batch --3d.
-struct Limb3dOptions {
+// The spatial limb and the settings shared by solve3 and batch3.
+struct Limb3Options {
   double upper_length = 0.0;  // Limb units; the server requires > 0.
   double lower_length = 0.0;  // Limb units; the server requires > 0.
-  Point3 root;
-  Point3 pole;
+  Vec3 root;
+  Vec3 pole;
   double tolerance = 0.0;  // Limb units; 0 = the server's default.
   // --stretch R: stretch enabled with max_ratio R (the server checks R >= 1).
   std::optional<double> stretch_max_ratio;
@@ -92,8 +92,7 @@ absl::StatusOr<Point2> ParsePoint(std::string_view flag, std::string_view text);
 
 // Parses "x,y,z" into three finite numbers. Error:
 // "<flag>: expected x,y,z (three finite numbers), got '<text>'".
-absl::StatusOr<Point3> ParsePoint3(std::string_view flag,
-                                   std::string_view text);
+absl::StatusOr<Vec3> ParseVec3(std::string_view flag, std::string_view text);
 
 // `text` cut at every comma ("1,,2" gives "1", "", "2"; "" gives one empty
 // field).
@@ -156,12 +155,13 @@ void FillLimb(const LimbOptions& options, ik::v1::Limb2* limb);
 
 // Sets the limb, pole, tolerance, stretch and soften of a spatial request
 // from `options` (stretch only when options.stretch_max_ratio is set).
-void FillLimb3d(const Limb3dOptions& options, ik::v1::Solve3Request* request);
-void FillLimb3d(const Limb3dOptions& options,
-                ik::v1::Solve3BatchRequest* request);
+void FillSolve3Request(const Limb3Options& options,
+                       ik::v1::Solve3Request* request);
+void FillSolve3Request(const Limb3Options& options,
+                       ik::v1::Solve3BatchRequest* request);
 
 // Copies `point` into `vec`.
-void SetVec3(const Point3& point, ik::v1::Vec3* vec);
+void SetVec3(const Vec3& point, ik::v1::Vec3* vec);
 
 }  // namespace ik::client
 

@@ -14,7 +14,7 @@ std::string FormatVec3(const ik::v1::Vec3& v) {
 
 }  // namespace
 
-std::string FormatSolve3dText(const ik::v1::Solve3Response& response) {
+std::string FormatSolve3Text(const ik::v1::Solve3Response& response) {
   std::string out =
       "outcome:          " + OutcomeName(response.outcome()) + "\n";
   out += "elbow:            " + FormatVec3(response.elbow()) + "\n";
@@ -27,11 +27,11 @@ std::string FormatSolve3dText(const ik::v1::Solve3Response& response) {
   return out;
 }
 
-CommandResult RunSolve3d(const ConnectionOptions& connection,
-                         const Solve3dCommandOptions& options,
-                         std::ostream& out) {
+CommandResult RunSolve3(const ConnectionOptions& connection,
+                        const Solve3CommandOptions& options,
+                        std::ostream& out) {
   ik::v1::Solve3Request request;
-  FillLimb3d(options.limb, &request);
+  FillSolve3Request(options.limb, &request);
   SetVec3(options.target, request.mutable_target());
 
   const auto stub = ik::v1::IkService::NewStub(MakeChannel(connection));
@@ -43,7 +43,7 @@ CommandResult RunSolve3d(const ConnectionOptions& connection,
     return CommandResult::Failure(RpcFailureMessage("Solve3", status));
   }
   return WriteAnswer(response, options.json,
-                     options.json ? "" : FormatSolve3dText(response), out);
+                     options.json ? "" : FormatSolve3Text(response), out);
 }
 
 }  // namespace ik::client

@@ -14,22 +14,21 @@
 namespace ik::client {
 
 // What `ik solve3` sends and how it prints the answer.
-struct Solve3dCommandOptions {
-  Limb3dOptions limb;
-  Point3 target;      // Limb units.
+struct Solve3CommandOptions {
+  Limb3Options limb;
+  Vec3 target;        // Limb units.
   bool json = false;  // Canonical proto JSON instead of text.
 };
 
 // A readable multi-line answer (ends with '\n'): outcome, elbow and end
 // positions, elbow angle (rad), bend normal, miss distance, stretch factor
 // and soften distance. Numbers read back exactly.
-std::string FormatSolve3dText(const ik::v1::Solve3Response& response);
+std::string FormatSolve3Text(const ik::v1::Solve3Response& response);
 
 // Calls Solve3 with a deadline and writes the answer to `out` (text or
 // JSON). Returns Ok, or Failure with "Solve3 failed: CODE: message".
-CommandResult RunSolve3d(const ConnectionOptions& connection,
-                         const Solve3dCommandOptions& options,
-                         std::ostream& out);
+CommandResult RunSolve3(const ConnectionOptions& connection,
+                        const Solve3CommandOptions& options, std::ostream& out);
 
 }  // namespace ik::client
 

@@ -249,8 +249,8 @@ HttpServerAnswer HttpGateway::Handle(const HttpServerRequest& request) {
     if (method != "POST") return wrong_method("POST");
     if (path == "/v1/solve") return HandleSolve(request);
     if (path == "/v1/solve:batch") return HandleSolveBatch(request);
-    if (path == "/v1/solve3") return HandleSolve3d(request);
-    return HandleSolve3dBatch(request);
+    if (path == "/v1/solve3") return HandleSolve3(request);
+    return HandleSolve3Batch(request);
   }
   if (path == "/healthz") {
     if (!is_get) return wrong_method("GET, HEAD");
@@ -325,26 +325,26 @@ HttpServerAnswer HttpGateway::HandleSolveBatch(
 }
 
 // As the gRPC Solve3 and Solve3Batch (server/ik_service.cc).
-HttpServerAnswer HttpGateway::HandleSolve3d(const HttpServerRequest& request) {
+HttpServerAnswer HttpGateway::HandleSolve3(const HttpServerRequest& request) {
   return ServeJsonCall<v1::Solve3Request, v1::Solve3Response>(
-      request, Method::kHttpSolve3d,
+      request, Method::kHttpSolve3,
       MaxHttpBodyBytes(kSolve3BatchShape, options_.max_batch),
       [this](const v1::Solve3Request& request, v1::Solve3Response* response) {
-        const Status status = server::HandleSolve3d(request, response);
+        const Status status = server::HandleSolve3(request, response);
         if (status.ok()) answered_.Record(request, *response);
         return status;
       });
 }
 
-HttpServerAnswer HttpGateway::HandleSolve3dBatch(
+HttpServerAnswer HttpGateway::HandleSolve3Batch(
     const HttpServerRequest& request) {
   return ServeJsonCall<v1::Solve3BatchRequest, v1::Solve3BatchResponse>(
-      request, Method::kHttpSolve3dBatch,
+      request, Method::kHttpSolve3Batch,
       MaxHttpBodyBytes(kSolve3BatchShape, options_.max_batch),
       [this](const v1::Solve3BatchRequest& request,
              v1::Solve3BatchResponse* response) {
         OutcomeCounts counts{};
-        const Status status = server::HandleSolve3dBatch(
+        const Status status = server::HandleSolve3Batch(
             request, options_.max_batch, [] { return false; }, response,
             &counts);
         if (status.ok()) answered_.RecordBatch(request, *response, counts);

@@ -120,8 +120,8 @@ class HttpGateway {
                                  Solve solve);
   HttpServerAnswer HandleSolve(const HttpServerRequest& request);
   HttpServerAnswer HandleSolveBatch(const HttpServerRequest& request);
-  HttpServerAnswer HandleSolve3d(const HttpServerRequest& request);
-  HttpServerAnswer HandleSolve3dBatch(const HttpServerRequest& request);
+  HttpServerAnswer HandleSolve3(const HttpServerRequest& request);
+  HttpServerAnswer HandleSolve3Batch(const HttpServerRequest& request);
 
   const Options options_;
   ServiceMetrics& metrics_;

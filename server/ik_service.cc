@@ -338,21 +338,20 @@ IkService::SolveStream(grpc::CallbackServerContext* /*context*/) {
 grpc::ServerUnaryReactor* IkService::Solve3(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
     grpc::ByteBuffer* response) {
-  return ServeUnary(Method::kSolve3d, &HandleSolve3d, context, request,
-                    response);
+  return ServeUnary(Method::kSolve3, &HandleSolve3, context, request, response);
 }
 
 grpc::ServerUnaryReactor* IkService::Solve3Batch(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
     grpc::ByteBuffer* response) {
-  return ServeBatch(Method::kSolve3dBatch, &HandleSolve3dBatch, context,
-                    request, response);
+  return ServeBatch(Method::kSolve3Batch, &HandleSolve3Batch, context, request,
+                    response);
 }
 
 grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>*
 IkService::Solve3Stream(grpc::CallbackServerContext* /*context*/) {
   return new StreamReactor<v1::Solve3Request, v1::Solve3Response>(
-      *this, Method::kSolve3dStream, &HandleSolve3d, draining());
+      *this, Method::kSolve3Stream, &HandleSolve3, draining());
 }
 
 }  // namespace ik::server

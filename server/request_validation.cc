@@ -295,7 +295,7 @@ Check CheckPoints(std::string_view x_name, std::string_view y_name,
 
 }  // namespace
 
-Status ValidateSolve3dRequest(const v1::Solve3Request& request) {
+Status ValidateSolve3Request(const v1::Solve3Request& request) {
   Check c = CheckLimb3(request.limb());
   if (!c) c = CheckVec3("target", request.target());
   if (!c) c = CheckVec3("pole", request.pole());
@@ -306,8 +306,8 @@ Status ValidateSolve3dRequest(const v1::Solve3Request& request) {
                            request.stretch(), request.soften());
 }
 
-Status ValidateSolve3dBatchRequest(const v1::Solve3BatchRequest& request,
-                                   std::size_t max_batch) {
+Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
+                                  std::size_t max_batch) {
   const std::size_t count = static_cast<std::size_t>(request.target_x_size());
   if (Status status = CheckBatchSize(count, max_batch); !status.ok()) {
     return status;

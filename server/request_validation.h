@@ -52,15 +52,15 @@ grpc::Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
 // stretch.max_ratio finite and >= 1 when stretch is enabled (a disabled
 // Stretch is ignored), soften in [0, 1] and 0 when stretch is enabled.
 // OK or INVALID_ARGUMENT.
-grpc::Status ValidateSolve3dRequest(const v1::Solve3Request& request);
+grpc::Status ValidateSolve3Request(const v1::Solve3Request& request);
 
 // Checks a Solve3Batch request: the limb, pole, tolerance, stretch and soften
 // as for Solve3; target_x/y/z of equal length; pole_x/y/z all empty or all as
 // long as target_x; every value finite and bounded (the message names the
 // array and index); answer_fields as for SolveBatch, ELBOW allowed; at most
 // `max_batch` targets (RESOURCE_EXHAUSTED).
-grpc::Status ValidateSolve3dBatchRequest(const v1::Solve3BatchRequest& request,
-                                         std::size_t max_batch);
+grpc::Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
+                                        std::size_t max_batch);
 
 }  // namespace ik::server
 

@@ -10,10 +10,10 @@ namespace ik::server {
 namespace {
 
 constexpr std::array<Method, kMethodCount> kMethods = {
-    Method::kSolve,           Method::kSolveBatch,     Method::kSolveStream,
-    Method::kSolve3d,         Method::kSolve3dBatch,   Method::kSolve3dStream,
-    Method::kHttpSolve,       Method::kHttpSolveBatch, Method::kHttpSolve3d,
-    Method::kHttpSolve3dBatch};
+    Method::kSolve,          Method::kSolveBatch,     Method::kSolveStream,
+    Method::kSolve3,         Method::kSolve3Batch,    Method::kSolve3Stream,
+    Method::kHttpSolve,      Method::kHttpSolveBatch, Method::kHttpSolve3,
+    Method::kHttpSolve3Batch};
 // Every method once, in enum order (a missing one would be kSolve again).
 static_assert(static_cast<std::size_t>(kMethods.back()) + 1 == kMethodCount);
 
@@ -45,19 +45,19 @@ std::string_view MethodLabel(Method method) {
       return "solve_batch";
     case Method::kSolveStream:
       return "solve_stream";
-    case Method::kSolve3d:
+    case Method::kSolve3:
       return "solve3";
-    case Method::kSolve3dBatch:
+    case Method::kSolve3Batch:
       return "solve3_batch";
-    case Method::kSolve3dStream:
+    case Method::kSolve3Stream:
       return "solve3_stream";
     case Method::kHttpSolve:
       return "http_solve";
     case Method::kHttpSolveBatch:
       return "http_solve_batch";
-    case Method::kHttpSolve3d:
+    case Method::kHttpSolve3:
       return "http_solve3";
-    case Method::kHttpSolve3dBatch:
+    case Method::kHttpSolve3Batch:
       return "http_solve3_batch";
   }
   return "unknown";

@@ -33,21 +33,22 @@
 
 namespace ik::server {
 
-// The RPC methods, as they appear in the `method` label; the kHttp* ones are
-// the HTTP/JSON gateway's routes (server/http_gateway.h). The spatial ones
-// (k*3d*) keep the API's spelling in their labels (MethodLabel: "solve3",
-// "solve3_batch", "http_solve3", ...), which are part of the metrics.
+// The RPC methods, as they appear in the `method` label (MethodLabel: the
+// API's method in snake case, "solve3_batch"). The kHttp* ones are the
+// HTTP/JSON gateway's routes (server/http_gateway.h), labelled "http_" and
+// the gRPC method's label ("http_solve3_batch"): "http" is the gateway's
+// name in every metric, as in ik_connections{frontend="http"}.
 enum class Method {
   kSolve,
   kSolveBatch,
   kSolveStream,
-  kSolve3d,
-  kSolve3dBatch,
-  kSolve3dStream,
+  kSolve3,
+  kSolve3Batch,
+  kSolve3Stream,
   kHttpSolve,
   kHttpSolveBatch,
-  kHttpSolve3d,
-  kHttpSolve3dBatch,
+  kHttpSolve3,
+  kHttpSolve3Batch,
 };
 inline constexpr std::size_t kMethodCount = 10;
 std::string_view MethodLabel(Method method);

@@ -11,9 +11,9 @@
 
 namespace ik::server {
 
-grpc::Status HandleSolve3d(const v1::Solve3Request& request,
-                           v1::Solve3Response* response) {
-  if (grpc::Status status = ValidateSolve3dRequest(request); !status.ok()) {
+grpc::Status HandleSolve3(const v1::Solve3Request& request,
+                          v1::Solve3Response* response) {
+  if (grpc::Status status = ValidateSolve3Request(request); !status.ok()) {
     return status;
   }
   const Solution3 solution =
@@ -23,12 +23,12 @@ grpc::Status HandleSolve3d(const v1::Solve3Request& request,
   return grpc::Status::OK;
 }
 
-grpc::Status HandleSolve3dBatch(const v1::Solve3BatchRequest& request,
-                                std::size_t max_batch,
-                                const std::function<bool()>& cancelled,
-                                v1::Solve3BatchResponse* response,
-                                OutcomeCounts* counts) {
-  if (grpc::Status status = ValidateSolve3dBatchRequest(request, max_batch);
+grpc::Status HandleSolve3Batch(const v1::Solve3BatchRequest& request,
+                               std::size_t max_batch,
+                               const std::function<bool()>& cancelled,
+                               v1::Solve3BatchResponse* response,
+                               OutcomeCounts* counts) {
+  if (grpc::Status status = ValidateSolve3BatchRequest(request, max_batch);
       !status.ok()) {
     return status;
   }

@@ -102,7 +102,7 @@ v1::SolveResponse IkClientFixture::DirectSolve(
   return response;
 }
 
-v1::Solve3Response IkClientFixture::DirectSolve3d(
+v1::Solve3Response IkClientFixture::DirectSolve3(
     const v1::Solve3Request& request) const {
   grpc::ClientContext context;
   context.set_deadline(DeadlineIn(kDirectCallTimeout));

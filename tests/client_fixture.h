@@ -63,7 +63,7 @@ class IkClientFixture : public ::testing::Test {
   // Direct calls with a 10 s deadline, the reference for the client's
   // output; a failed call fails the test (and answers a default response).
   v1::SolveResponse DirectSolve(const v1::SolveRequest& request) const;
-  v1::Solve3Response DirectSolve3d(const v1::Solve3Request& request) const;
+  v1::Solve3Response DirectSolve3(const v1::Solve3Request& request) const;
 
   // A path under the test temporary directory, unique to this test and
   // process, ending in `name`.

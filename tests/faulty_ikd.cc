@@ -135,7 +135,7 @@ class FaultyService final : public ik::v1::IkService::Service {
   grpc::Status Solve3(grpc::ServerContext*,
                       const ik::v1::Solve3Request* request,
                       ik::v1::Solve3Response* response) override {
-    return Answer3d(*request, response);
+    return Answer3(*request, response);
   }
 
   grpc::Status Solve3Stream(
@@ -145,7 +145,7 @@ class FaultyService final : public ik::v1::IkService::Service {
     ik::v1::Solve3Request request;
     while (stream->Read(&request)) {
       ik::v1::Solve3Response response;
-      if (grpc::Status s = Answer3d(request, &response); !s.ok()) return s;
+      if (grpc::Status s = Answer3(request, &response); !s.ok()) return s;
       if (!stream->Write(response)) break;
     }
     return grpc::Status::OK;
@@ -168,9 +168,9 @@ class FaultyService final : public ik::v1::IkService::Service {
     response->set_soften_distance(s.soften_distance);
   }
 
-  grpc::Status Answer3d(const ik::v1::Solve3Request& request,
-                        ik::v1::Solve3Response* response) const {
-    grpc::Status status = ik::server::HandleSolve3d(request, response);
+  grpc::Status Answer3(const ik::v1::Solve3Request& request,
+                       ik::v1::Solve3Response* response) const {
+    grpc::Status status = ik::server::HandleSolve3(request, response);
     if (status.ok() && fault_ == "spatial_elbow_angle") {
       response->set_elbow_angle(response->elbow_angle() + 0.1);
     }

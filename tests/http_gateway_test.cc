@@ -85,7 +85,7 @@ v1::SolveBatchRequest MakeBatch(int targets) {
   return batch;
 }
 
-v1::Solve3Request MakeRequest3d(double x, double y, double z) {
+v1::Solve3Request MakeRequest3(double x, double y, double z) {
   v1::Solve3Request request;
   testing::SetVec3(request.mutable_limb()->mutable_root(), 1.5, -2, 0.5);
   request.mutable_limb()->set_upper_length(104);
@@ -366,7 +366,7 @@ TEST_F(HttpGatewayTest, Solve3JsonEqualsTheGrpcAnswer) {
   std::set<int> outcomes;
   for (const auto& [x, y, z] : targets) {
     for (int variant = 0; variant < 4; ++variant) {
-      v1::Solve3Request request = MakeRequest3d(x, y, z);
+      v1::Solve3Request request = MakeRequest3(x, y, z);
       if (variant == 1) {
         request.mutable_stretch()->set_enabled(true);
         request.mutable_stretch()->set_max_ratio(1.3);
@@ -607,9 +607,9 @@ TEST_F(HttpGatewayTest, DrainingAnswers503ThenTheGatewayStops) {
                   503);
   v1::Solve3Response response3;
   const grpc::Status grpc_status3 =
-      stub_->Solve3(Context().get(), MakeRequest3d(1, 1, 1), &response3);
+      stub_->Solve3(Context().get(), MakeRequest3(1, 1, 1), &response3);
   EXPECT_EQ(grpc_status3.error_code(), grpc::StatusCode::UNAVAILABLE);
-  ExpectSameError(Post("/v1/solve3", ToJson(MakeRequest3d(1, 1, 1))),
+  ExpectSameError(Post("/v1/solve3", ToJson(MakeRequest3(1, 1, 1))),
                   grpc_status3, 503);
   ExpectSameError(
       Post("/v1/solve3:batch", ToJson(testing::SpreadSolve3Batch(3, true))),
@@ -636,10 +636,10 @@ TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   ASSERT_EQ(Post("/v1/solve", ToJson(bad)).status, 400);
   ASSERT_EQ(Post("/v1/solve:batch", ToJson(MakeBatch(5))).status, 200);
   for (int i = 0; i < 2; ++i) {
-    ASSERT_EQ(Post("/v1/solve3", ToJson(MakeRequest3d(100, 20 * i, 5))).status,
+    ASSERT_EQ(Post("/v1/solve3", ToJson(MakeRequest3(100, 20 * i, 5))).status,
               200);
   }
-  v1::Solve3Request bad3 = MakeRequest3d(1, 1, 1);
+  v1::Solve3Request bad3 = MakeRequest3(1, 1, 1);
   bad3.set_soften(1.5);
   ASSERT_EQ(Post("/v1/solve3", ToJson(bad3)).status, 400);
   ASSERT_EQ(

@@ -1,4 +1,4 @@
-// `ik solve3` and `ik batch --3d` as a user runs them: the real `ik` binary
+// `ik solve3` and `ik batch3` as a user runs them: the real `ik` binary
 // against a live ikd, answers checked against direct Solve3 calls; plus the
 // 3D parsing and formatting of ik::client.
 #include <unistd.h>
@@ -31,15 +31,15 @@ using ik::testing::SplitCsv;
 // ---------------------------------------------------------------------------
 // Library checks.
 
-TEST(IkClient3dOptionsTest, ParsesPoint3AndRejectsJunk) {
-  const auto ok = ParsePoint3("--pole", " 1 , -2.5e1 ,3");
+TEST(IkClient3dOptionsTest, ParsesVec3AndRejectsJunk) {
+  const auto ok = ParseVec3("--pole", " 1 , -2.5e1 ,3");
   ASSERT_TRUE(ok.ok()) << ok.status().message();
   EXPECT_EQ(ok.value().x, 1.0);
   EXPECT_EQ(ok.value().y, -25.0);
   EXPECT_EQ(ok.value().z, 3.0);
   for (const char* bad : {"1,2", "1,2,3,4", "1,x,3", "nan,0,0", "0,0,inf", ",,",
                           "", "1e999,0,0"}) {
-    const auto result = ParsePoint3("--pole", bad);
+    const auto result = ParseVec3("--pole", bad);
     EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument)
         << bad;
     EXPECT_EQ(result.status().message(),
@@ -71,14 +71,14 @@ TEST(IkClient3dBatchIoTest, ErrorsNameTheLineAndTheValue) {
            {"[1,2,3]\n", BatchFormat::kJsonl,
             "line 1: expected a JSON object"}}) {
     std::istringstream in(c.input);
-    const auto result = ReadTargets3d(in, c.format);
+    const auto result = ReadTargets3(in, c.format);
     EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument)
         << c.input;
     EXPECT_NE(result.status().message().find(c.expected), std::string::npos)
         << result.status().message();
   }
   std::istringstream good("x,y,z\r\n1,2,3\n\n -3.5 , 4e1 ,0\n");
-  const auto result = ReadTargets3d(good, BatchFormat::kCsv);
+  const auto result = ReadTargets3(good, BatchFormat::kCsv);
   ASSERT_TRUE(result.ok()) << result.status().message();
   ASSERT_EQ(result.value().size(), 2u);
   EXPECT_EQ(result.value()[1].x, -3.5);
@@ -94,11 +94,10 @@ constexpr double kLower = 185.0;
 
 class IkClient3dTest : public IkClientFixture {
  protected:
-  using IkClientFixture::DirectSolve3d;
+  using IkClientFixture::DirectSolve3;
 
   // A direct Solve3 for the classic limb, the reference for the client.
-  ik::v1::Solve3Response DirectSolve3d(Point3 target, Point3 pole,
-                                       Point3 root = {}) {
+  ik::v1::Solve3Response DirectSolve3(Vec3 target, Vec3 pole, Vec3 root = {}) {
     ik::v1::Solve3Request request;
     request.mutable_limb()->mutable_root()->set_x(root.x);
     request.mutable_limb()->mutable_root()->set_y(root.y);
@@ -111,7 +110,7 @@ class IkClient3dTest : public IkClientFixture {
     request.mutable_pole()->set_x(pole.x);
     request.mutable_pole()->set_y(pole.y);
     request.mutable_pole()->set_z(pole.z);
-    return DirectSolve3d(request);
+    return DirectSolve3(request);
   }
 };
 
@@ -121,7 +120,7 @@ TEST_F(IkClient3dTest, Solve3TextShowsTheClassicTriangle) {
           "--target", "0,0,225", "--pole", "0,100,0"});
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
   EXPECT_EQ(r.stderr_text, "");
-  const ik::v1::Solve3Response direct = DirectSolve3d({0, 0, 225}, {0, 100, 0});
+  const ik::v1::Solve3Response direct = DirectSolve3({0, 0, 225}, {0, 100, 0});
   const std::string expected =
       "outcome:          REACHED\n"
       "elbow:            (" +
@@ -214,20 +213,20 @@ TEST_F(IkClient3dTest, UsageErrorsExitTwoNamingTheFlag) {
            {{"solve3", "--target", "1,2,3", "--pole", "0,0,1", "--soften", "x"},
             "ik: --soften: expected a finite number, got 'x'"},
            {{"solve3", "--target", "1,2,3"}, "ik: --pole is required"},
-           {{"batch", "--3d", "--in", "-", "--out", "-"},
-            "ik: --pole: required with --3d"},
+           {{"batch3", "--in", "-", "--out", "-"},
+            "ik: --pole: required by ik batch3"},
            {{"batch", "--in", "-", "--out", "-", "--pole", "0,0,1"},
-            "ik: --pole: only with --3d"},
-           {{"batch", "--3d", "--in", "-", "--out", "-", "--pole", "0,0,1",
-             "--bend", "negative"},
-            "ik: --bend: not used with --3d"},
-           {{"batch", "--3d", "--in", "-", "--out", "-", "--pole", "0,0,1",
-             "--root", "0,0"},
+            "ik: --pole: only for a spatial limb"},
+           {{"batch3", "--in", "-", "--out", "-", "--pole", "0,0,1", "--bend",
+             "negative"},
+            "ik: --bend: not used by ik batch3"},
+           {{"batch3", "--in", "-", "--out", "-", "--pole", "0,0,1", "--root",
+             "0,0"},
             "ik: --root: expected x,y,z"},
-           {{"batch", "--3d", "--in", "-", "--out", "-", "--pole", "0,0,1",
-             "--limits", "0,1,0,1"},
-            "ik: --limits: planar limbs only, not with --3d"},
-           {{"batch", "--3d", "--in", "-", "--out", "-", "--pole", "0,0,1",
+           {{"batch3", "--in", "-", "--out", "-", "--pole", "0,0,1", "--limits",
+             "0,1,0,1"},
+            "ik: --limits: planar limbs only (ik batch), not ik batch3"},
+           {{"batch3", "--in", "-", "--out", "-", "--pole", "0,0,1",
              "--stretch", "big"},
             "ik: --stretch: expected a finite number, got 'big'"}}) {
     std::vector<std::string> args = c.args;
@@ -240,19 +239,19 @@ TEST_F(IkClient3dTest, UsageErrorsExitTwoNamingTheFlag) {
 }
 
 TEST_F(IkClient3dTest, BatchCsvMatchesDirectSolves) {
-  const std::vector<Point3> targets = {
+  const std::vector<Vec3> targets = {
       {0, 0, 225},    {300, 0, 0}, {0, 0, 0}, {10, 10, 10},
       {-50, 120, 80}, {0, 100, 0}};  // the last: on the pole's line
   std::string csv = "x,y,z\n";
-  for (const Point3& t : targets) {
+  for (const Vec3& t : targets) {
     csv += FormatNumber(t.x) + "," + FormatNumber(t.y) + "," +
            FormatNumber(t.z) + "\n";
   }
   const std::string in = TempPath("in.csv"), out = TempPath("out.csv");
   std::ofstream(in) << csv;
-  const ProcessResult r = Ik({"batch", "--3d", "--upper", "104", "--lower",
-                              "185", "--root", "1,2,3", "--pole", "0,100,0",
-                              "--in", in, "--out", out, "--chunk-size", "4"});
+  const ProcessResult r =
+      Ik({"batch3", "--upper", "104", "--lower", "185", "--root", "1,2,3",
+          "--pole", "0,100,0", "--in", in, "--out", out, "--chunk-size", "4"});
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
   std::stringstream text;
   text << std::ifstream(out).rdbuf();
@@ -265,7 +264,7 @@ TEST_F(IkClient3dTest, BatchCsvMatchesDirectSolves) {
     const std::vector<std::string> f = SplitCsv(lines[i + 1]);
     ASSERT_EQ(f.size(), 12u) << lines[i + 1];
     const ik::v1::Solve3Response d =
-        DirectSolve3d(targets[i], {0, 100, 0}, {1, 2, 3});
+        DirectSolve3(targets[i], {0, 100, 0}, {1, 2, 3});
     EXPECT_EQ(std::stod(f[0]), targets[i].x);
     EXPECT_EQ(std::stod(f[2]), targets[i].z);
     EXPECT_EQ(f[3], ik::v1::Outcome_Name(d.outcome()));
@@ -282,12 +281,38 @@ TEST_F(IkClient3dTest, BatchCsvMatchesDirectSolves) {
   std::remove(out.c_str());
 }
 
+// 0.1.0's `ik batch --3d` still runs the spatial batch for one release,
+// answering as ik batch3 does, but --help no longer lists it.
+TEST_F(IkClient3dTest, BatchWith3dIsAHiddenAliasOfBatch3) {
+  const std::vector<std::string> limb = {"--upper", "104",     "--lower", "185",
+                                         "--pole",  "0,100,0", "--in",    "-",
+                                         "--out",   "-"};
+  std::vector<std::string> alias = {"batch", "--3d"};
+  alias.insert(alias.end(), limb.begin(), limb.end());
+  std::vector<std::string> batch3 = {"batch3"};
+  batch3.insert(batch3.end(), limb.begin(), limb.end());
+  const std::string csv = "x,y,z\n0,0,225\n10,10,10\n";
+  const ProcessResult old_spelling = Ik(alias, csv);
+  const ProcessResult new_spelling = Ik(batch3, csv);
+  ASSERT_EQ(old_spelling.exit_code, 0) << old_spelling.stderr_text;
+  ASSERT_EQ(new_spelling.exit_code, 0) << new_spelling.stderr_text;
+  EXPECT_EQ(old_spelling.stdout_text, new_spelling.stdout_text);
+  EXPECT_EQ(Lines(old_spelling.stdout_text).size(), 3u);
+
+  const ProcessResult help = IkAt({"batch", "--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_EQ(help.stdout_text.find("--3d"), std::string::npos);
+  EXPECT_EQ(help.stdout_text.find("--pole"), std::string::npos);
+  const ProcessResult top = IkAt({"--help"});
+  EXPECT_NE(top.stdout_text.find("batch3"), std::string::npos);
+}
+
 // --stretch and --soften reach the server and add their columns (CSV) or
 // keys (JSONL); stretch_factor and soften_distance match direct Solve3 calls.
 TEST_F(IkClient3dTest, BatchStretchAndSoftenAddTheirColumns) {
   ProcessResult r =
-      Ik({"batch", "--3d", "--upper", "104", "--lower", "185", "--pole",
-          "0,100,0", "--stretch", "1.5", "--in", "-", "--out", "-"},
+      Ik({"batch3", "--upper", "104", "--lower", "185", "--pole", "0,100,0",
+          "--stretch", "1.5", "--in", "-", "--out", "-"},
          "x,y,z\n400,0,0\n0,0,225\n");
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
   std::vector<std::string> lines = Lines(r.stdout_text);
@@ -301,10 +326,9 @@ TEST_F(IkClient3dTest, BatchStretchAndSoftenAddTheirColumns) {
   EXPECT_EQ(std::stod(f[12]), 400.0 / (kUpper + kLower));
   EXPECT_EQ(std::stod(SplitCsv(lines[2])[12]), 1.0);
 
-  r = Ik(
-      {"batch", "--3d", "--format", "jsonl", "--upper", "104", "--lower", "185",
-       "--pole", "0,100,0", "--soften", "0.2", "--in", "-", "--out", "-"},
-      "{\"x\": 280, \"y\": 0, \"z\": 0}\n");
+  r = Ik({"batch3", "--format", "jsonl", "--upper", "104", "--lower", "185",
+          "--pole", "0,100,0", "--soften", "0.2", "--in", "-", "--out", "-"},
+         "{\"x\": 280, \"y\": 0, \"z\": 0}\n");
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
   lines = Lines(r.stdout_text);
   ASSERT_EQ(lines.size(), 1u) << r.stdout_text;
@@ -316,12 +340,12 @@ TEST_F(IkClient3dTest, BatchStretchAndSoftenAddTheirColumns) {
             row["miss_distance"].get<double>());
 }
 
-// --answer-fields with --3d: elbow is allowed, the columns follow the full
+// --answer-fields in ik batch3: elbow is allowed, the columns follow the full
 // output's order, with its values.
 TEST_F(IkClient3dTest, BatchAnswerFieldsKeepOnlyTheirColumns) {
   const std::vector<std::string> batch = {
-      "batch",   "--3d",      "--upper", "104",  "--lower", "185",   "--pole",
-      "0,100,0", "--stretch", "1.5",     "--in", "-",       "--out", "-"};
+      "batch3",    "--upper", "104",  "--lower", "185",   "--pole", "0,100,0",
+      "--stretch", "1.5",     "--in", "-",       "--out", "-"};
   const std::string input = "x,y,z\n400,0,0\n0,0,225\n10,20,30\n";
   const ProcessResult full = Ik(batch, input);
   ASSERT_EQ(full.exit_code, 0) << full.stderr_text;
@@ -346,17 +370,17 @@ TEST_F(IkClient3dTest, BatchAnswerFieldsKeepOnlyTheirColumns) {
 
 TEST_F(IkClient3dTest, BatchJsonlOnStdinMatchesDirectSolves) {
   const ProcessResult r =
-      Ik({"batch", "--3d", "--format", "jsonl", "--upper", "104", "--lower",
-          "185", "--pole", "0,0,-40", "--in", "-", "--out", "-"},
+      Ik({"batch3", "--format", "jsonl", "--upper", "104", "--lower", "185",
+          "--pole", "0,0,-40", "--in", "-", "--out", "-"},
          "{\"x\": 150, \"y\": 160, \"z\": 0, \"tag\": \"a\"}\n\n"
          "{\"x\": 0, \"y\": 0, \"z\": 0}\n");
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
   const std::vector<std::string> lines = Lines(r.stdout_text);
   ASSERT_EQ(lines.size(), 2u) << r.stdout_text;
-  const Point3 targets[] = {{150, 160, 0}, {0, 0, 0}};
+  const Vec3 targets[] = {{150, 160, 0}, {0, 0, 0}};
   for (std::size_t i = 0; i < 2; ++i) {
     const nlohmann::json row = nlohmann::json::parse(lines[i]);
-    const ik::v1::Solve3Response d = DirectSolve3d(targets[i], {0, 0, -40});
+    const ik::v1::Solve3Response d = DirectSolve3(targets[i], {0, 0, -40});
     EXPECT_EQ(row["outcome"], ik::v1::Outcome_Name(d.outcome()));
     EXPECT_EQ(row["elbow_z"].get<double>(), d.elbow().z());
     EXPECT_EQ(row["end_y"].get<double>(), d.end().y());
@@ -366,15 +390,15 @@ TEST_F(IkClient3dTest, BatchJsonlOnStdinMatchesDirectSolves) {
 }
 
 TEST_F(IkClient3dTest, MalformedBatchInputExitsTwoAndServerErrorExitsOne) {
-  ProcessResult r = Ik({"batch", "--3d", "--upper", "104", "--lower", "185",
-                        "--pole", "0,0,1", "--in", "-", "--out", "-"},
+  ProcessResult r = Ik({"batch3", "--upper", "104", "--lower", "185", "--pole",
+                        "0,0,1", "--in", "-", "--out", "-"},
                        "x,y,z\n1,2,3\n4,5\n");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.stdout_text, "");  // nothing sent, nothing written
   EXPECT_EQ(r.stderr_text,
             "ik: stdin: line 3: expected three values x,y,z, got '4,5'\n");
-  r = Ik({"batch", "--3d", "--upper", "0", "--lower", "185", "--pole", "0,0,1",
-          "--in", "-", "--out", "-"},
+  r = Ik({"batch3", "--upper", "0", "--lower", "185", "--pole", "0,0,1", "--in",
+          "-", "--out", "-"},
          "x,y,z\n1,2,3\n");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_EQ(r.stderr_text,

@@ -605,7 +605,7 @@ TEST_F(IkClientTest, UsageErrorsExitTwoNamingTheFlagAndValue) {
        {"--answer-fields", "'angels'"}},
       {with_limb(
            {"batch", "--in", "-", "--out", "-", "--answer-fields", "elbow"}),
-       {"--answer-fields", "'elbow'", "--3d"}},
+       {"--answer-fields", "'elbow'", "ik batch3"}},
       {{"load", "--rpc", "batch", "--answer-fields", ""},
        {"--answer-fields", "''"}},
       {{"load", "--answer-fields", "angles"},

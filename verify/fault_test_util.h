@@ -26,7 +26,7 @@ inline constexpr Engine kBothEngines[] = {Engine::kTinySolver,
 inline auto BothEngines() { return ::testing::ValuesIn(kBothEngines); }
 
 // INSTANTIATE_TEST_SUITE_P's name generator for parameters with a `name`
-// (a catalogue's NamedCase, NamedCase3d).
+// (a catalogue's NamedCase, NamedCase3).
 struct ParamName {
   template <typename Param>
   std::string operator()(const ::testing::TestParamInfo<Param>& info) const {

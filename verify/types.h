@@ -113,15 +113,15 @@ struct Vec3 {
   double z = 0.0;
 };
 
-struct Limb3d {
+struct Limb3 {
   Vec3 root;
   double upper_length = 1.0;
   double lower_length = 1.0;
 };
 
 // One Solve3 request.
-struct Case3d {
-  Limb3d limb;
+struct Case3 {
+  Limb3 limb;
   Vec3 target;
   // The elbow lies in the plane through root, target and pole, on its side.
   Vec3 pole;
@@ -132,7 +132,7 @@ struct Case3d {
 };
 
 // One Solve3 answer.
-struct Claim3d {
+struct Claim3 {
   Outcome outcome = Outcome::kUnspecified;
   Vec3 elbow;
   Vec3 end;

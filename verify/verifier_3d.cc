@@ -49,7 +49,7 @@ bool Bounded(double v) {
 
 }  // namespace
 
-absl::Status ValidateCase3d(const Case3d& c) {
+absl::Status ValidateCase3(const Case3& c) {
   const auto bad = [](std::string_view field, double value) {
     return absl::InvalidArgumentError(
         text::Cat(field, " = ", value, " is outside the API's domain"));
@@ -73,13 +73,13 @@ absl::Status ValidateCase3d(const Case3d& c) {
   return ValidateReachShaping(std::nullopt, c.stretch, c.soften);
 }
 
-Report Verify3d(const VerifierOptions& options, const Case3d& c,
-                const Claim3d& claim) {
+Report Verify3(const VerifierOptions& options, const Case3& c,
+               const Claim3& claim) {
   Report report;
   const auto fail = [&report](Check check, std::string message) {
     report.failures.push_back({check, std::move(message)});
   };
-  if (absl::Status valid = ValidateCase3d(c); !valid.ok()) {
+  if (absl::Status valid = ValidateCase3(c); !valid.ok()) {
     fail(Check::kCaseValid, std::string(valid.message()));
     return report;
   }

@@ -1,6 +1,6 @@
 // The independent cross-check of a spatial (Solve3) answer.
 //
-// Verify3d checks the claim in 3D with the verifier's own vector geometry, then
+// Verify3 checks the claim in 3D with the verifier's own vector geometry, then
 // reduces it to the planar verifier in the bend plane:
 //   frame     e1 = unit(target - root); e2 = the unit component of
 //             (pole - root) perpendicular to e1 (toward the pole); e3 = e1 x
@@ -42,7 +42,7 @@ namespace ik::verify {
 // OK when the spatial case meets the API's preconditions (as ValidateCase:
 // lengths finite in (0, 1e300], coordinates and tolerance finite within
 // 1e300, tolerance >= 0, stretch and soften as ValidateReachShaping).
-absl::Status ValidateCase3d(const Case3d& c);
+absl::Status ValidateCase3(const Case3& c);
 
 // Pole within this relative distance of the root-target line counts as
 // degenerate (see above).
@@ -50,8 +50,8 @@ inline constexpr double kDegeneratePoleRelative = 1e-6;
 
 // Verifies `claim` as an answer to `c`; never throws; same Report as Verify
 // (its geometry is the planar projection's).
-Report Verify3d(const VerifierOptions& options, const Case3d& c,
-                const Claim3d& claim);
+Report Verify3(const VerifierOptions& options, const Case3& c,
+               const Claim3& claim);
 
 }  // namespace ik::verify
 

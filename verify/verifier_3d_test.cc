@@ -1,4 +1,4 @@
-// Spatial answers (Verify3d): right answers built here by the law of cosines
+// Spatial answers (Verify3): right answers built here by the law of cosines
 // in the pole plane pass; each planted fault fails naming its check, with
 // both Ceres engines.
 #include "verify/verifier_3d.h"
@@ -32,8 +32,8 @@ Vec3 Unit(Vec3 a) { return Mul(a, 1.0 / Len(a)); }
 
 const Vec3 kRoot{1, 2, 3};
 
-Case3d At(Vec3 target_offset, Vec3 pole_offset) {
-  Case3d c;
+Case3 At(Vec3 target_offset, Vec3 pole_offset) {
+  Case3 c;
   c.limb = {kRoot, 104, 185};
   c.target = Add(kRoot, target_offset);
   c.pole = Add(kRoot, pole_offset);
@@ -42,7 +42,7 @@ Case3d At(Vec3 target_offset, Vec3 pole_offset) {
 
 // The answer in the plane (e1 toward the target, e2 toward the pole, or
 // `fallback_side` when the pole gives none).
-Claim3d Answer(const Case3d& c, Vec3 fallback_side = {0, 0, 1}) {
+Claim3 Answer(const Case3& c, Vec3 fallback_side = {0, 0, 1}) {
   const double u = c.limb.upper_length, l = c.limb.lower_length, s = u + l;
   const double tol = c.tolerance > 0 ? c.tolerance : 1e-9 * s;
   const Vec3 to_target = Sub(c.target, c.limb.root);
@@ -58,7 +58,7 @@ Claim3d Answer(const Case3d& c, Vec3 fallback_side = {0, 0, 1}) {
   }
   Vec3 e2 = Unit(side);
   e2 = Unit(Sub(e2, Mul(e1, Dot(e2, e1))));
-  Claim3d claim;
+  Claim3 claim;
   claim.stretch_factor = 1.0;
   claim.soften_distance = 0.0;
   double k = 1.0;
@@ -124,37 +124,37 @@ Vec3 Rotate(Vec3 p, Vec3 origin, Vec3 axis, double angle) {
   return Add(origin, r);
 }
 
-struct Fault3d {
+struct Fault3 {
   const char* name;
-  Case3d c;
-  std::function<void(const Case3d&, Claim3d&)> corrupt;  // null: only passes
+  Case3 c;
+  std::function<void(const Case3&, Claim3&)> corrupt;  // null: only passes
   Check expected;
 };
 
-const Case3d kReached = At({100, 120, 80}, {0, 0, 200});
-const Case3d kTooFar = At({300, 100, 50}, {0, 50, 0});
-const Case3d kTooClose = At({30, 20, 10}, {0, 0, 10});
-const Case3d kAtRoot = At({0, 0, 0}, {0, 100, 0});
-const Case3d kAtRootPoleAtRoot = At({0, 0, 0}, {0, 0, 0});
-const Case3d kPoleOnLine = At({100, 120, 80}, {200, 240, 160});
-const Case3d kPoleAtRoot = At({100, 120, 80}, {0, 0, 0});
-const Case3d kPoleAtTarget = At({100, 120, 80}, {100, 120, 80});
-const Case3d kPoleBehindRoot = At({100, 120, 80}, {-50, -60, -40});
+const Case3 kReached = At({100, 120, 80}, {0, 0, 200});
+const Case3 kTooFar = At({300, 100, 50}, {0, 50, 0});
+const Case3 kTooClose = At({30, 20, 10}, {0, 0, 10});
+const Case3 kAtRoot = At({0, 0, 0}, {0, 100, 0});
+const Case3 kAtRootPoleAtRoot = At({0, 0, 0}, {0, 0, 0});
+const Case3 kPoleOnLine = At({100, 120, 80}, {200, 240, 160});
+const Case3 kPoleAtRoot = At({100, 120, 80}, {0, 0, 0});
+const Case3 kPoleAtTarget = At({100, 120, 80}, {100, 120, 80});
+const Case3 kPoleBehindRoot = At({100, 120, 80}, {-50, -60, -40});
 
-Case3d Stretched(Case3d c, double ratio) {
+Case3 Stretched(Case3 c, double ratio) {
   c.stretch = {true, ratio};
   return c;
 }
-Case3d Softened(Case3d c, double soften) {
+Case3 Softened(Case3 c, double soften) {
   c.soften = soften;
   return c;
 }
 
-const Case3d kStretch = Stretched(At({400, 0, 0}, {0, 1, 0}), 1.5);
-const Case3d kStretchBeyond = Stretched(At({0, 500, 100}, {1, 0, 0}), 1.2);
-const Case3d kSoften = Softened(At({0, 0, 280}, {5, 5, 0}), 0.1);
+const Case3 kStretch = Stretched(At({400, 0, 0}, {0, 1, 0}), 1.5);
+const Case3 kStretchBeyond = Stretched(At({0, 500, 100}, {1, 0, 0}), 1.2);
+const Case3 kSoften = Softened(At({0, 0, 280}, {5, 5, 0}), 0.1);
 
-std::vector<Fault3d> Faults() {
+std::vector<Fault3> Faults() {
   return {
       {"reached", kReached, nullptr, Check::kPolePlane},
       {"too_far", kTooFar, nullptr, Check::kPolePlane},
@@ -171,79 +171,79 @@ std::vector<Fault3d> Faults() {
       {"stretch_beyond_max_ratio", kStretchBeyond, nullptr, Check::kStretch},
       {"soften", kSoften, nullptr, Check::kSoften},
       {"elbow_off_the_pole_plane", kReached,
-       [](const Case3d& c, Claim3d& claim) {
+       [](const Case3& c, Claim3& claim) {
          const Vec3 axis = Unit(Sub(c.target, c.limb.root));
          claim.elbow = Rotate(claim.elbow, c.limb.root, axis, 0.01);
          claim.bend_normal = Rotate(claim.bend_normal, {0, 0, 0}, axis, 0.01);
        },
        Check::kPolePlane},
       {"elbow_on_the_far_side_of_the_pole", kReached,
-       [](const Case3d& c, Claim3d& claim) {
+       [](const Case3& c, Claim3& claim) {
          const Vec3 axis = Unit(Sub(c.target, c.limb.root));
          claim.elbow = Rotate(claim.elbow, c.limb.root, axis, kPi);
          claim.bend_normal = Mul(claim.bend_normal, -1);
        },
        Check::kPolePlane},
       {"wrong_elbow_angle", kReached,
-       [](const Case3d&, Claim3d& claim) { claim.elbow_angle_rad += 1e-6; },
+       [](const Case3&, Claim3& claim) { claim.elbow_angle_rad += 1e-6; },
        Check::kElbowAngle},
       {"supplementary_elbow_angle", kReached,
-       [](const Case3d&, Claim3d& claim) {
+       [](const Case3&, Claim3& claim) {
          claim.elbow_angle_rad = kPi - claim.elbow_angle_rad;
        },
        Check::kElbowAngle},
       {"negative_elbow_angle_on_straight", kTooFar,
-       [](const Case3d&, Claim3d& claim) {
+       [](const Case3&, Claim3& claim) {
          claim.elbow_angle_rad = -0.0 - 1e-300;
        },
        Check::kElbowAngle},
       {"non_unit_bend_normal", kReached,
-       [](const Case3d&, Claim3d& claim) {
+       [](const Case3&, Claim3& claim) {
          claim.bend_normal = Mul(claim.bend_normal, 1.001);
        },
        Check::kBendNormal},
       {"flipped_bend_normal", kTooFar,
-       [](const Case3d&, Claim3d& claim) {
+       [](const Case3&, Claim3& claim) {
          claim.bend_normal = Mul(claim.bend_normal, -1);
        },
        Check::kBendNormal},
       {"bend_normal_along_the_limb", kPoleOnLine,
-       [](const Case3d& c, Claim3d& claim) {
+       [](const Case3& c, Claim3& claim) {
          claim.bend_normal = Unit(Sub(c.target, c.limb.root));
        },
        Check::kBendNormal},
       {"upper_bone_too_long", kReached,
-       [](const Case3d& c, Claim3d& claim) {
+       [](const Case3& c, Claim3& claim) {
          claim.elbow =
              Add(claim.elbow, Mul(Unit(Sub(claim.elbow, c.limb.root)), 1e-6));
        },
        Check::kBoneLengths},
       {"unstretched_bones_on_stretch", kStretch,
-       [](const Case3d& c, Claim3d& claim) {
-         Case3d rigid = c;
+       [](const Case3& c, Claim3& claim) {
+         Case3 rigid = c;
          rigid.stretch = {};
          claim = Answer(rigid);
          claim.stretch_factor = 1.5;
        },
        Check::kBoneLengths},
       {"wrong_stretch_factor_3d", kStretch,
-       [](const Case3d&, Claim3d& claim) { *claim.stretch_factor *= 1.001; },
+       [](const Case3&, Claim3& claim) { *claim.stretch_factor *= 1.001; },
        Check::kStretch},
       {"soften_ignored_3d", kSoften,
-       [](const Case3d& c, Claim3d& claim) {
-         Case3d rigid = c;
+       [](const Case3& c, Claim3& claim) {
+         Case3 rigid = c;
          rigid.soften = 0;
          claim = Answer(rigid);
        },
        Check::kSoften},
       {"too_far_reported_reached", kTooFar,
-       [](const Case3d&, Claim3d& claim) { claim.outcome = Outcome::kReached; },
+       [](const Case3&, Claim3& claim) { claim.outcome = Outcome::kReached; },
        Check::kReachedMiss},
       {"limited_in_3d", kReached,
-       [](const Case3d&, Claim3d& claim) { claim.outcome = Outcome::kLimited; },
+       [](const Case3&, Claim3& claim) { claim.outcome = Outcome::kLimited; },
        Check::kOutcome},
       {"too_close_not_folded", kTooClose,
-       [](const Case3d& c, Claim3d& claim) {
+       [](const Case3& c, Claim3& claim) {
          // A pose in the plane with the elbow bent by 3 rad instead of pi.
          const Vec3 e1 = Unit(Sub(c.target, c.limb.root));
          const Vec3 n = claim.bend_normal;
@@ -256,17 +256,17 @@ std::vector<Fault3d> Faults() {
        },
        Check::kClosestPose},
       {"miss_distance_wrong_3d", kTooFar,
-       [](const Case3d&, Claim3d& claim) { claim.miss_distance += 1e-3; },
+       [](const Case3&, Claim3& claim) { claim.miss_distance += 1e-3; },
        Check::kMissDistance},
       {"nan_elbow", kReached,
-       [](const Case3d&, Claim3d& claim) { claim.elbow.z = std::nan(""); },
+       [](const Case3&, Claim3& claim) { claim.elbow.z = std::nan(""); },
        Check::kFinite},
   };
 }
 
-void PrintTo(const Fault3d& fault, std::ostream* out) { *out << fault.name; }
+void PrintTo(const Fault3& fault, std::ostream* out) { *out << fault.name; }
 
-using Param = std::tuple<Fault3d, Engine>;
+using Param = std::tuple<Fault3, Engine>;
 
 class Verify3dFaultTest : public ::testing::TestWithParam<Param> {
  protected:
@@ -276,13 +276,13 @@ class Verify3dFaultTest : public ::testing::TestWithParam<Param> {
 TEST_P(Verify3dFaultTest, RightPassesFaultFailsForTheRightReason) {
   const auto& [fault, engine] = GetParam();
   const VerifierOptions options = fault_test::OptionsFor(engine);
-  const Claim3d right = Answer(fault.c);
-  const Report before = Verify3d(options, fault.c, right);
+  const Claim3 right = Answer(fault.c);
+  const Report before = Verify3(options, fault.c, right);
   ASSERT_TRUE(before.passed()) << before.FullReport();
   if (!fault.corrupt) return;
-  Claim3d wrong = right;
+  Claim3 wrong = right;
   fault.corrupt(fault.c, wrong);
-  fault_test::ExpectFailsFor(Verify3d(options, fault.c, wrong), fault.expected);
+  fault_test::ExpectFailsFor(Verify3(options, fault.c, wrong), fault.expected);
 }
 
 INSTANTIATE_TEST_SUITE_P(Faults, Verify3dFaultTest,
@@ -294,55 +294,55 @@ INSTANTIATE_TEST_SUITE_P(Faults, Verify3dFaultTest,
 // as the claim is consistent.
 TEST(Verify3dTest, DegeneratePoleAcceptsAnyConsistentSide) {
   for (Vec3 side : {Vec3{0, 0, 1}, Vec3{0, 1, 0}, Vec3{1, -1, 0.5}}) {
-    const Report r = Verify3d({}, kPoleOnLine, Answer(kPoleOnLine, side));
+    const Report r = Verify3({}, kPoleOnLine, Answer(kPoleOnLine, side));
     EXPECT_TRUE(r.passed()) << r.FullReport();
   }
 }
 
 // A pole just off the line is not degenerate: the side is the pole's.
 TEST(Verify3dTest, PoleJustOffTheLineDecidesTheSide) {
-  Case3d c = kPoleOnLine;
+  Case3 c = kPoleOnLine;
   c.pole = Add(c.pole, Mul(Unit(Cross({100, 120, 80}, {0, 0, 1})), 1e-2));
-  const Claim3d right = Answer(c);
-  const Report r = Verify3d({}, c, right);
+  const Claim3 right = Answer(c);
+  const Report r = Verify3({}, c, right);
   EXPECT_TRUE(r.passed()) << r.FullReport();
-  Claim3d flipped = right;
+  Claim3 flipped = right;
   const Vec3 axis = Unit(Sub(c.target, c.limb.root));
   flipped.elbow = Rotate(flipped.elbow, c.limb.root, axis, kPi);
   flipped.bend_normal = Mul(flipped.bend_normal, -1);
-  EXPECT_TRUE(Verify3d({}, c, flipped).Failed(Check::kPolePlane));
+  EXPECT_TRUE(Verify3({}, c, flipped).Failed(Check::kPolePlane));
 }
 
-class Catalogue3dTest : public ::testing::TestWithParam<NamedCase3d> {};
+class Catalogue3dTest : public ::testing::TestWithParam<NamedCase3> {};
 
 TEST_P(Catalogue3dTest, RightAnswerPasses) {
   for (Engine engine : fault_test::kBothEngines) {
-    const Report r = Verify3d(fault_test::OptionsFor(engine), GetParam().c,
-                              Answer(GetParam().c));
+    const Report r = Verify3(fault_test::OptionsFor(engine), GetParam().c,
+                             Answer(GetParam().c));
     EXPECT_TRUE(r.passed()) << r.FullReport();
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Catalogue, Catalogue3dTest,
-                         ::testing::ValuesIn(Catalogue3d()),
+                         ::testing::ValuesIn(Catalogue3()),
                          fault_test::ParamName());
 
 TEST(Verify3dTest, RandomCasesPass) {
-  for (const NamedCase3d& named : RandomCases3d(300, 7)) {
-    const Report r = Verify3d({}, named.c, Answer(named.c));
+  for (const NamedCase3& named : RandomCases3(300, 7)) {
+    const Report r = Verify3({}, named.c, Answer(named.c));
     EXPECT_TRUE(r.passed()) << named.name << ": " << r.FullReport();
   }
 }
 
 TEST(Verify3dTest, BadCasesFailCaseValid) {
-  Case3d c = kReached;
+  Case3 c = kReached;
   c.pole.y = std::nan("");
-  EXPECT_TRUE(Verify3d({}, c, Claim3d{}).Failed(Check::kCaseValid));
+  EXPECT_TRUE(Verify3({}, c, Claim3{}).Failed(Check::kCaseValid));
   c = kReached;
   c.soften = 2;
-  EXPECT_NE(ValidateCase3d(c).message().find("soften"), std::string::npos);
+  EXPECT_NE(ValidateCase3(c).message().find("soften"), std::string::npos);
   c = Stretched(kReached, 0.5);
-  EXPECT_NE(ValidateCase3d(c).message().find("stretch.max_ratio"),
+  EXPECT_NE(ValidateCase3(c).message().find("stretch.max_ratio"),
             std::string::npos);
 }
 

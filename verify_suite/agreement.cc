@@ -52,8 +52,8 @@ std::string Disagreement(const Case& c, const VerifierOptions& options,
   return "";
 }
 
-std::string Disagreement3d(const Case3d& c, const VerifierOptions& options,
-                           const PathResult& a, const PathResult& b) {
+std::string Disagreement3(const Case3& c, const VerifierOptions& options,
+                          const PathResult& a, const PathResult& b) {
   const double eps = std::numeric_limits<double>::epsilon();
   const Vec3& root = c.limb.root;
   const double d =

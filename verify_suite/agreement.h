@@ -24,8 +24,8 @@ std::string Disagreement(const Case& c, const VerifierOptions& options,
 // As Disagreement, for two answers to a spatial case: outcomes, the claimed
 // ends, elbows and misses must match to the rounding allowance (scaled by
 // max_ratio when stretch is enabled).
-std::string Disagreement3d(const Case3d& c, const VerifierOptions& options,
-                           const PathResult& a, const PathResult& b);
+std::string Disagreement3(const Case3& c, const VerifierOptions& options,
+                          const PathResult& a, const PathResult& b);
 
 }  // namespace ik::verify
 

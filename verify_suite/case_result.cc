@@ -40,9 +40,9 @@ CaseKind CaseResult::kind() const {
   return CaseKind::kPlanar;
 }
 
-CaseResult CaseResultFor3d(NamedCase3d named) {
+CaseResult CaseResultFor3(NamedCase3 named) {
   CaseResult result;
-  const Case3d& c = named.c;
+  const Case3& c = named.c;
   const Vec3& root = c.limb.root;
   Case planar;
   planar.limb = {{0.0, 0.0}, c.limb.upper_length, c.limb.lower_length};

@@ -44,9 +44,9 @@ struct PathResult {
   // False when the path gave no answer: `error` says why (an RPC status).
   bool answered = false;
   std::string error;
-  Claim claim;       // planar cases
-  Claim3d claim_3d;  // spatial cases (CaseResult::case_3d set)
-  Report report;     // valid when answered
+  Claim claim;      // planar cases
+  Claim3 claim_3d;  // spatial cases (CaseResult::case_3d set)
+  Report report;    // valid when answered
 };
 
 struct CaseResult {
@@ -55,7 +55,7 @@ struct CaseResult {
   // tolerance, stretch and soften).
   NamedCase named;
   // The Solve3 case, for a spatial case.
-  std::optional<Case3d> case_3d;
+  std::optional<Case3> case_3d;
   std::vector<PathResult> paths;
   // Paths that could not carry the case and were not asked (SolveBatch for a
   // reference direction other than +x or with limits/stretch/soften).
@@ -76,7 +76,7 @@ struct CaseResult {
 };
 
 // A spatial case as a result to answer (named = its planar stand-in).
-CaseResult CaseResultFor3d(NamedCase3d named);
+CaseResult CaseResultFor3(NamedCase3 named);
 
 }  // namespace ik::verify
 

@@ -18,8 +18,8 @@ void AddPlanar(std::vector<NamedCase> cases, std::vector<CaseResult>& results) {
   }
 }
 
-void Add3d(std::vector<NamedCase3d> cases, std::vector<CaseResult>& results) {
-  for (NamedCase3d& c : cases) results.push_back(CaseResultFor3d(std::move(c)));
+void Add3(std::vector<NamedCase3> cases, std::vector<CaseResult>& results) {
+  for (NamedCase3& c : cases) results.push_back(CaseResultFor3(std::move(c)));
 }
 
 }  // namespace
@@ -30,12 +30,12 @@ absl::StatusOr<std::vector<CaseResult>> SelectCases(
   if (selection.catalogues) {
     std::vector<NamedCase> planar = Catalogue();
     std::vector<NamedCase> reach_shaping = ReachShapingCatalogue();
-    std::vector<NamedCase3d> spatial = Catalogue3d();
+    std::vector<NamedCase3> spatial = Catalogue3();
     info.catalogue_cases =
         planar.size() + reach_shaping.size() + spatial.size();
     AddPlanar(std::move(planar), results);
     AddPlanar(std::move(reach_shaping), results);
-    Add3d(std::move(spatial), results);
+    Add3(std::move(spatial), results);
   }
   if (selection.random > 0) {
     const std::size_t quarter =
@@ -45,7 +45,7 @@ absl::StatusOr<std::vector<CaseResult>> SelectCases(
     AddPlanar(RandomCases(selection.random - 2 * quarter, selection.seed),
               results);
     AddPlanar(RandomReachShapingCases(quarter, selection.seed), results);
-    Add3d(RandomCases3d(quarter, selection.seed), results);
+    Add3(RandomCases3(quarter, selection.seed), results);
   }
   if (!selection.case_file.empty()) {
     absl::StatusOr<std::vector<NamedCase>> loaded =

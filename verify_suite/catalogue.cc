@@ -199,11 +199,11 @@ std::vector<NamedCase> ReachShapingCatalogue() {
   return out;
 }
 
-std::vector<NamedCase3d> Catalogue3d() {
-  std::vector<NamedCase3d> out;
+std::vector<NamedCase3> Catalogue3() {
+  std::vector<NamedCase3> out;
   const auto add = [&out](std::string name, Vec3 root, Vec3 target, Vec3 pole,
                           StretchSpec stretch = {}, double soften = 0.0) {
-    Case3d c;
+    Case3 c;
     c.limb = {root, 104, 185};
     c.target = target;
     c.pole = pole;

@@ -30,7 +30,7 @@ std::vector<NamedCase> ReachShapingCatalogue();
 // folded, target at the root, the pole on the line (ahead and behind), at the
 // root, at the target, at the root with the target, just off the line, a far
 // root, stretch within / at exactly / beyond max_ratio, soften.
-std::vector<NamedCase3d> Catalogue3d();
+std::vector<NamedCase3> Catalogue3();
 
 }  // namespace ik::verify
 

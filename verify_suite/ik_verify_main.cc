@@ -6,7 +6,7 @@
 //   ik-verify --server 127.0.0.1:50051 --cases failures.jsonl --no-catalogue
 //
 // By default every run checks the planar catalogue, ReachShapingCatalogue()
-// (joint limits, stretch, soften) and Catalogue3d() (3D limbs with a pole);
+// (joint limits, stretch, soften) and Catalogue3() (3D limbs with a pole);
 // --random N adds N - 2 * (N / 4) planar cases, N / 4 with
 // limits/stretch/soften and N / 4 in 3D (--mix planar: all N planar).
 // Verification runs on every hardware thread (--threads). Planar cases go

@@ -73,7 +73,7 @@ class InProcess : public AnswerSource {
       r.answered = true;
       if (results[i].case_3d) {
         r.path = Path::kSolve3;
-        r.claim_3d = AnalyticClaim3d(*results[i].case_3d);
+        r.claim_3d = AnalyticClaim3(*results[i].case_3d);
       } else {
         r.path = Path::kSolve;
         r.claim = AnalyticClaim(results[i].named.c);
@@ -129,7 +129,7 @@ Claim AnalyticClaim(const Case& c) {
   return claim;
 }
 
-Claim3d AnalyticClaim3d(const Case3d& c) {
+Claim3 AnalyticClaim3(const Case3& c) {
   ik::Solve3Options options;
   options.tolerance = c.tolerance;
   options.stretch = {c.stretch.enabled, c.stretch.max_ratio};
@@ -137,7 +137,7 @@ Claim3d AnalyticClaim3d(const Case3d& c) {
   const ik::Solution3 s = ik::SolveTwoBone3(
       {ToSolver(c.limb.root), c.limb.upper_length, c.limb.lower_length},
       ToSolver(c.target), ToSolver(c.pole), options);
-  Claim3d claim;
+  Claim3 claim;
   claim.outcome = FromSolver(s.outcome);
   claim.elbow = FromSolver(s.elbow);
   claim.end = FromSolver(s.end);

@@ -17,7 +17,7 @@ std::unique_ptr<AnswerSource> InProcessSource();
 // The analytic library's answer to `c` (SolveTwoBone), as a claim.
 Claim AnalyticClaim(const Case& c);
 // The analytic library's answer to a spatial case (SolveTwoBone3).
-Claim3d AnalyticClaim3d(const Case3d& c);
+Claim3 AnalyticClaim3(const Case3& c);
 
 }  // namespace ik::verify
 

@@ -19,7 +19,7 @@ json Vec3ToJson(const Vec3& v) {
       {"x", JsonNumber(v.x)}, {"y", JsonNumber(v.y)}, {"z", JsonNumber(v.z)}};
 }
 
-json Claim3dToJson(const Claim3d& claim) {
+json Claim3ToJson(const Claim3& claim) {
   json out = {{"outcome", OutcomeName(claim.outcome)},
               {"elbow", Vec3ToJson(claim.elbow)},
               {"end", Vec3ToJson(claim.end)},
@@ -44,7 +44,7 @@ json PathToJson(const PathResult& p) {
   const Report& r = p.report;
   out["passed"] = r.passed();
   out["claim"] = p.path == Path::kSolve3 || p.path == Path::kStream3
-                     ? Claim3dToJson(p.claim_3d)
+                     ? Claim3ToJson(p.claim_3d)
                      : ClaimToJson(p.claim);
   json failures = json::array();
   for (const Failure& f : r.failures) {
@@ -111,7 +111,7 @@ json CaseLineJson(const CaseResult& result) {
   json out = CaseToJson(result.named);
   out["feature"] = CaseKindName(result.kind());
   if (result.case_3d) {
-    const Case3d& s = *result.case_3d;
+    const Case3& s = *result.case_3d;
     out["case3"] = {
         {"root", Vec3ToJson(s.limb.root)}, {"upper", s.limb.upper_length},
         {"lower", s.limb.lower_length},    {"target", Vec3ToJson(s.target)},

@@ -13,9 +13,9 @@ struct NamedCase {
   Case c;
 };
 
-struct NamedCase3d {
+struct NamedCase3 {
   std::string name;
-  Case3d c;
+  Case3 c;
 };
 
 }  // namespace ik::verify

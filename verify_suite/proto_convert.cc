@@ -207,7 +207,7 @@ bool BatchCompatible(const Case& c) {
          c.soften == 0.0;
 }
 
-v1::Solve3Request ToSolve3dRequest(const Case3d& c) {
+v1::Solve3Request ToSolve3Request(const Case3& c) {
   v1::Solve3Request request;
   request.mutable_limb()->mutable_root()->CopyFrom(Vec3ToProto(c.limb.root));
   request.mutable_limb()->set_upper_length(c.limb.upper_length);
@@ -220,8 +220,8 @@ v1::Solve3Request ToSolve3dRequest(const Case3d& c) {
   return request;
 }
 
-Case3d Case3dFromRequest(const v1::Solve3Request& request) {
-  Case3d c;
+Case3 Case3FromRequest(const v1::Solve3Request& request) {
+  Case3 c;
   c.limb.root = Vec3FromProto(request.limb().root());
   c.limb.upper_length = request.limb().upper_length();
   c.limb.lower_length = request.limb().lower_length();
@@ -233,8 +233,8 @@ Case3d Case3dFromRequest(const v1::Solve3Request& request) {
   return c;
 }
 
-Claim3d Claim3dFromResponse(const v1::Solve3Response& response) {
-  Claim3d claim;
+Claim3 Claim3FromResponse(const v1::Solve3Response& response) {
+  Claim3 claim;
   claim.outcome = FromProto(response.outcome());
   claim.elbow = Vec3FromProto(response.elbow());
   claim.end = Vec3FromProto(response.end());

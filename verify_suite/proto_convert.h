@@ -53,9 +53,9 @@ bool BatchCompatible(const Case& c);
 
 // Solve3: the request for a spatial case, and back; the claim a Solve3 or
 // Solve3Stream response makes (stretch_factor 0 = not carried, as above).
-v1::Solve3Request ToSolve3dRequest(const Case3d& c);
-Case3d Case3dFromRequest(const v1::Solve3Request& request);
-Claim3d Claim3dFromResponse(const v1::Solve3Response& response);
+v1::Solve3Request ToSolve3Request(const Case3& c);
+Case3 Case3FromRequest(const v1::Solve3Request& request);
+Claim3 Claim3FromResponse(const v1::Solve3Response& response);
 
 }  // namespace ik::verify
 

@@ -104,9 +104,9 @@ std::vector<NamedCase> RandomReachShapingCases(std::size_t count,
   return out;
 }
 
-std::vector<NamedCase3d> RandomCases3d(std::size_t count, std::uint64_t seed) {
+std::vector<NamedCase3> RandomCases3(std::size_t count, std::uint64_t seed) {
   SplitMix64 rng(seed);
-  std::vector<NamedCase3d> out;
+  std::vector<NamedCase3> out;
   out.reserve(count);
   const auto direction = [&rng] {
     // Uniform on the sphere.
@@ -116,7 +116,7 @@ std::vector<NamedCase3d> RandomCases3d(std::size_t count, std::uint64_t seed) {
     return Vec3{r * std::cos(a), r * std::sin(a), z};
   };
   for (std::size_t i = 0; i < count; ++i) {
-    Case3d c;
+    Case3 c;
     const double upper = std::pow(10.0, rng.Uniform(-1.0, 1.0));
     c.limb = {
         {rng.Uniform(-10, 10), rng.Uniform(-10, 10), rng.Uniform(-10, 10)},

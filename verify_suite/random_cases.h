@@ -18,7 +18,7 @@ std::vector<NamedCase> RandomReachShapingCases(std::size_t count,
                                                std::uint64_t seed);
 // `count` seeded spatial cases: targets in every direction out to 1.6 s,
 // poles in every direction, a third with stretch, a third with soften.
-std::vector<NamedCase3d> RandomCases3d(std::size_t count, std::uint64_t seed);
+std::vector<NamedCase3> RandomCases3(std::size_t count, std::uint64_t seed);
 
 // `count` cases from `seed` (same seed, same cases, on any platform): a few
 // limbs of very different sizes and shapes, each with targets inside the

@@ -11,7 +11,7 @@ namespace ik::verify {
 
 struct RunInfo {
   std::string source;  // AnswerSource::Describe()
-  // All built-in catalogues: planar, ReachShapingCatalogue(), Catalogue3d().
+  // All built-in catalogues: planar, ReachShapingCatalogue(), Catalogue3().
   std::size_t catalogue_cases = 0;
   std::size_t random_cases = 0;
   std::uint64_t seed = 0;

@@ -86,9 +86,9 @@ class Server : public AnswerSource {
         if (spatial) {
           r.path = Path::kSolve3;
           v1::Solve3Response response;
-          status = stub_->Solve3(
-              &context, ToSolve3dRequest(*results[i].case_3d), &response);
-          if (status.ok()) r.claim_3d = Claim3dFromResponse(response);
+          status = stub_->Solve3(&context, ToSolve3Request(*results[i].case_3d),
+                                 &response);
+          if (status.ok()) r.claim_3d = Claim3FromResponse(response);
         } else {
           r.path = Path::kSolve;
           v1::SolveResponse response;
@@ -170,9 +170,9 @@ class Server : public AnswerSource {
           [&](grpc::ClientContext* context) {
             return stub_->Solve3Stream(context);
           },
-          [&](std::size_t i) { return ToSolve3dRequest(*results[i].case_3d); },
+          [&](std::size_t i) { return ToSolve3Request(*results[i].case_3d); },
           [](const v1::Solve3Response& response, PathResult& r) {
-            r.claim_3d = Claim3dFromResponse(response);
+            r.claim_3d = Claim3FromResponse(response);
           },
           indices, out, progress);
     } else {

@@ -21,7 +21,7 @@ void VerifyResults(const SuiteOptions& options,
     for (PathResult& p : result.paths) {
       if (!p.answered) continue;
       p.report = result.case_3d
-                     ? Verify3d(options.verifier, *result.case_3d, p.claim_3d)
+                     ? Verify3(options.verifier, *result.case_3d, p.claim_3d)
                      : Verify(options.verifier, result.named.c, p.claim);
       if (reference == nullptr) {
         reference = &p;
@@ -29,7 +29,7 @@ void VerifyResults(const SuiteOptions& options,
       }
       std::string d =
           result.case_3d
-              ? Disagreement3d(*result.case_3d, options.verifier, *reference, p)
+              ? Disagreement3(*result.case_3d, options.verifier, *reference, p)
               : Disagreement(result.named.c, options.verifier, *reference, p);
       if (!d.empty()) result.disagreements.push_back(std::move(d));
     }

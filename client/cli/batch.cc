@@ -1,5 +1,5 @@
-// `ik batch` (planar, or spatial with --3d): its flags, help and handler; see
-// commands.h.
+// `ik batch` (planar) and `ik batch3` (spatial): their flags, help and
+// handler; see commands.h.
 #include "client/batch.h"
 
 #include <cstdint>
@@ -28,14 +28,37 @@ Output (--out), one result per target in input order:
   column (in jsonl: keys of those names). --answer-fields keeps x,y,outcome
   and the named columns only (the server then skips the rest): angles
   (shoulder_angle,elbow_angle), miss_distance, end (end_x,end_y),
-  stretch_factor, soften_distance, outcome (nothing more), and with --3d
-  elbow (elbow_x,elbow_y,elbow_z).
+  stretch_factor, soften_distance, outcome (nothing more).
 Targets are sent as SolveBatch calls of --chunk-size targets, one at a time,
 each with its own --timeout deadline.
 
 Exit codes:
   0  every target answered
   1  a call failed ("ik: SolveBatch failed: CODE: message"; the output then
+     holds the chunks answered before it) or writing the output failed
+  2  usage error, unreadable --in, unwritable --out, or malformed input (the
+     message names the line number and the bad value); nothing was sent)";
+
+constexpr char kBatch3Footer[] = R"(Input (--in):
+  csv    a header row x,y,z, then one row x,y,z per target
+  jsonl  one JSON object {"x": X, "y": Y, "z": Z} per line (other keys are
+         ignored)
+  Blank lines are skipped. Every line is checked before anything is sent.
+Output (--out), one result per target in input order:
+  csv    header row x,y,z,outcome,elbow_x,elbow_y,elbow_z,end_x,end_y,end_z,
+         elbow_angle,miss_distance, then one row per target
+  jsonl  one JSON object per line with those keys
+  x,y,z echo the target; outcome is the enum name (e.g. REACHED); elbow_angle
+  is the interior bend in radians. With --stretch a stretch_factor column
+  follows, with --soften a soften_distance column. --answer-fields keeps
+  x,y,z,outcome and the named columns only: elbow, end, angles
+  (elbow_angle), miss_distance, stretch_factor, soften_distance, outcome.
+Targets are sent as Solve3Batch calls of --chunk-size targets, one at a time,
+each with its own --timeout deadline.
+
+Exit codes:
+  0  every target answered
+  1  a call failed ("ik: Solve3Batch failed: CODE: message"; the output then
      holds the chunks answered before it) or writing the output failed
   2  usage error, unreadable --in, unwritable --out, or malformed input (the
      message names the line number and the bad value); nothing was sent)";
@@ -51,7 +74,7 @@ struct BatchFlags {
   std::string chunk = std::to_string(kDefaultChunkSize);
   ReachShapingFlags reach_shaping;
   ReachShapingCliOptions reach_shaping_options{};
-  bool spatial = false;  // --3d
+  bool spatial = false;  // ik batch3, or ik batch's hidden --3d
   std::string pole;
   std::string answer_fields;  // "" = every column
 
@@ -71,7 +94,7 @@ absl::Status ParseAnswerFieldsFlag(
   return absl::OkStatus();
 }
 
-absl::StatusOr<BatchCommandOptions> ParsePlanarFlags(BatchFlags& flags) {
+absl::StatusOr<BatchCommandOptions> ParseBatchFlags(BatchFlags& flags) {
   BatchCommandOptions options;
   const absl::StatusOr<LimbOptions> limb = ParseLimbOptions(flags.limb);
   if (!limb.ok()) return limb.status();
@@ -97,24 +120,24 @@ absl::StatusOr<BatchCommandOptions> ParsePlanarFlags(BatchFlags& flags) {
   return options;
 }
 
-absl::StatusOr<Batch3dCommandOptions> ParseSpatialFlags(BatchFlags& flags) {
+absl::StatusOr<Batch3CommandOptions> ParseBatch3Flags(BatchFlags& flags) {
   if (flags.Given("--bend")) {
     return absl::InvalidArgumentError(
-        "--bend: not used with --3d (the pole chooses the side)");
+        "--bend: not used by ik batch3 (the pole chooses the side)");
   }
   if (!flags.Given("--pole")) {
     return absl::InvalidArgumentError(
-        "--pole: required with --3d (see ik batch --help)");
+        "--pole: required by ik batch3 (see ik batch3 --help)");
   }
   NoteGiven(flags.reach_shaping_options, &flags.reach_shaping);
   if (flags.reach_shaping.limits_given) {
     return absl::InvalidArgumentError(
-        "--limits: planar limbs only, not with --3d");
+        "--limits: planar limbs only (ik batch), not ik batch3");
   }
   const absl::StatusOr<ReachShaping> reach_shaping =
       ParseReachShaping(flags.reach_shaping, AngleUnit::kRadians);
   if (!reach_shaping.ok()) return reach_shaping.status();
-  Batch3dCommandOptions options;
+  Batch3CommandOptions options;
   if (reach_shaping->stretch) {
     options.limb.stretch_max_ratio = reach_shaping->stretch_max_ratio;
   }
@@ -123,10 +146,10 @@ absl::StatusOr<Batch3dCommandOptions> ParseSpatialFlags(BatchFlags& flags) {
       ParseBoneLengths(flags.limb.upper, flags.limb.lower);
   if (!lengths.ok()) return lengths.status();
   // --root defaults to the planar "0,0", which is not a spatial point.
-  const absl::StatusOr<Point3> root =
-      ParsePoint3("--root", flags.Given("--root") ? flags.limb.root : "0,0,0");
+  const absl::StatusOr<Vec3> root =
+      ParseVec3("--root", flags.Given("--root") ? flags.limb.root : "0,0,0");
   if (!root.ok()) return root.status();
-  const absl::StatusOr<Point3> pole = ParsePoint3("--pole", flags.pole);
+  const absl::StatusOr<Vec3> pole = ParseVec3("--pole", flags.pole);
   if (!pole.ok()) return pole.status();
   const absl::StatusOr<double> tolerance =
       ParseFiniteNumber("--tolerance", flags.limb.tolerance);
@@ -154,29 +177,37 @@ absl::StatusOr<Batch3dCommandOptions> ParseSpatialFlags(BatchFlags& flags) {
 
 CommandResult RunBatchFlags(BatchFlags& flags) {
   if (!flags.spatial && flags.Given("--pole")) {
-    return CommandResult::Usage("--pole: only with --3d (see ik batch --help)");
+    return CommandResult::Usage(
+        "--pole: only for a spatial limb (see ik batch3 --help)");
   }
   const absl::StatusOr<ConnectionOptions> connection =
       ParseConnectionFlags(flags.connection);
   if (!connection.ok()) return UsageError(connection.status());
   if (flags.spatial) {
-    const absl::StatusOr<Batch3dCommandOptions> options =
-        ParseSpatialFlags(flags);
+    const absl::StatusOr<Batch3CommandOptions> options =
+        ParseBatch3Flags(flags);
     if (!options.ok()) return UsageError(options.status());
-    return RunBatch3d(*connection, *options, std::cin, std::cout);
+    return RunBatch3(*connection, *options, std::cin, std::cout);
   }
-  const absl::StatusOr<BatchCommandOptions> options = ParsePlanarFlags(flags);
+  const absl::StatusOr<BatchCommandOptions> options = ParseBatchFlags(flags);
   if (!options.ok()) return UsageError(options.status());
   return RunBatch(*connection, *options, std::cin, std::cout);
 }
 
-}  // namespace
-
-Command AddBatchCommand(CLI::App& app) {
+// Declares `ik batch` (spatial = false) or `ik batch3` on `app`. The two
+// share every flag but --pole; the planar one keeps 0.1.0's --3d, hidden,
+// which makes it the spatial one.
+Command AddBatchSubcommand(CLI::App& app, bool spatial) {
   auto flags = std::make_shared<BatchFlags>();
-  CLI::App* batch = app.add_subcommand(
-      "batch",
-      "Solve many targets for one limb (IkService.SolveBatch), CSV or JSONL");
+  flags->spatial = spatial;
+  CLI::App* batch =
+      spatial ? app.add_subcommand(
+                    "batch3",
+                    "Solve many targets for one spatial limb with a pole "
+                    "(IkService.Solve3Batch), CSV or JSONL")
+              : app.add_subcommand("batch",
+                                   "Solve many targets for one limb "
+                                   "(IkService.SolveBatch), CSV or JSONL");
   flags->command = batch;
   AddLimbFlags(batch, &flags->limb, /*defaults=*/false);
   batch->add_option("--in", flags->in, "Targets file, - for stdin")
@@ -193,29 +224,53 @@ Command AddBatchCommand(CLI::App& app) {
       ->type_name("csv|jsonl");
   batch
       ->add_option("--chunk-size", flags->chunk,
-                   "Targets per SolveBatch call, >= 1, at most the server's "
-                   "--max-batch (default 10000)")
+                   std::string("Targets per ") +
+                       (spatial ? "Solve3Batch" : "SolveBatch") +
+                       " call, >= 1, at most the server's --max-batch "
+                       "(default 10000)")
       ->type_name("N");
   batch
       ->add_option("--answer-fields", flags->answer_fields,
-                   "Only these answer columns (besides x,y,outcome): "
-                   "angles, miss_distance, end, stretch_factor, "
-                   "soften_distance, outcome, elbow (--3d); default all")
+                   spatial ? "Only these answer columns (besides x,y,z,"
+                             "outcome): elbow, end, angles, miss_distance, "
+                             "stretch_factor, soften_distance, outcome; "
+                             "default all"
+                           : "Only these answer columns (besides x,y,"
+                             "outcome): angles, miss_distance, end, "
+                             "stretch_factor, soften_distance, outcome; "
+                             "default all")
       ->type_name("NAME,...");
   flags->reach_shaping_options =
       AddReachShapingFlags(batch, &flags->reach_shaping, "radians");
   AddConnectionFlags(batch, &flags->connection);
-  batch->footer(kBatchFooter);
-  // The spatial variant's flags come last in the help.
-  batch->add_flag("--3d", flags->spatial,
-                  "Spatial limb (IkService.Solve3Batch): --root X,Y,Z, "
-                  "--pole X,Y,Z, targets x,y,z");
-  batch
-      ->add_option("--pole", flags->pole,
-                   "With --3d: the pole for every target (required)")
-      ->type_name("X,Y,Z");
-
+  batch->footer(spatial ? kBatch3Footer : kBatchFooter);
+  CLI::Option* pole =
+      batch
+          ->add_option("--pole", flags->pole,
+                       "The pole for every target (required): the elbow "
+                       "bends towards it")
+          ->type_name("X,Y,Z");
+  if (spatial) {
+    // Declared with the planar limb's flags, refused with a message naming
+    // them (ParseBatch3Flags), so not offered in --help.
+    batch->get_option("--bend")->group("");
+    batch->get_option("--limits")->group("");
+  } else {
+    // 0.1.0's spelling of ik batch3, kept for one release; not in --help.
+    batch->add_flag("--3d", flags->spatial)->group("");
+    pole->group("");
+  }
   return {batch, [flags]() { return RunBatchFlags(*flags); }};
+}
+
+}  // namespace
+
+Command AddBatchCommand(CLI::App& app) {
+  return AddBatchSubcommand(app, /*spatial=*/false);
+}
+
+Command AddBatch3Command(CLI::App& app) {
+  return AddBatchSubcommand(app, /*spatial=*/true);
 }
 
 }  // namespace ik::client::cli

@@ -11,7 +11,7 @@
 namespace ik::client::cli {
 namespace {
 
-constexpr char kSolve3dFooter[] =
+constexpr char kSolve3Footer[] =
     R"(Prints the outcome, elbow and end positions, elbow_angle (the interior
 bend in radians, 0 = straight, pi = folded), bend_normal (unit normal of the
 bend plane), miss_distance, stretch_factor and soften_distance. A pole on the
@@ -24,7 +24,7 @@ Exit codes:
   2  usage error (bad flag or value))";
 
 // The flags of `ik solve3` as typed.
-struct Solve3dFlags {
+struct Solve3Flags {
   ConnectionFlags connection;
   std::string upper;
   std::string lower;
@@ -38,17 +38,17 @@ struct Solve3dFlags {
   CLI::Option* stretch_option = nullptr;
 };
 
-absl::StatusOr<Solve3dCommandOptions> ParseSolve3dFlags(
-    const Solve3dFlags& flags) {
-  Solve3dCommandOptions options;
+absl::StatusOr<Solve3CommandOptions> ParseSolve3Flags(
+    const Solve3Flags& flags) {
+  Solve3CommandOptions options;
   const absl::StatusOr<BoneLengths> lengths =
       ParseBoneLengths(flags.upper, flags.lower);
   if (!lengths.ok()) return lengths.status();
-  const absl::StatusOr<Point3> root = ParsePoint3("--root", flags.root);
+  const absl::StatusOr<Vec3> root = ParseVec3("--root", flags.root);
   if (!root.ok()) return root.status();
-  const absl::StatusOr<Point3> target = ParsePoint3("--target", flags.target);
+  const absl::StatusOr<Vec3> target = ParseVec3("--target", flags.target);
   if (!target.ok()) return target.status();
-  const absl::StatusOr<Point3> pole = ParsePoint3("--pole", flags.pole);
+  const absl::StatusOr<Vec3> pole = ParseVec3("--pole", flags.pole);
   if (!pole.ok()) return pole.status();
   const absl::StatusOr<double> tolerance =
       ParseFiniteNumber("--tolerance", flags.tolerance);
@@ -75,8 +75,8 @@ absl::StatusOr<Solve3dCommandOptions> ParseSolve3dFlags(
 
 }  // namespace
 
-Command AddSolve3dCommand(CLI::App& app) {
-  auto flags = std::make_shared<Solve3dFlags>();
+Command AddSolve3Command(CLI::App& app) {
+  auto flags = std::make_shared<Solve3Flags>();
   CLI::App* solve3 = app.add_subcommand(
       "solve3",
       "Solve one target for a spatial limb with a pole (IkService.Solve3)");
@@ -115,16 +115,16 @@ Command AddSolve3dCommand(CLI::App& app) {
   solve3->add_flag("--json", flags->json,
                    "Print the Solve3Response as protobuf canonical JSON");
   AddConnectionFlags(solve3, &flags->connection);
-  solve3->footer(kSolve3dFooter);
+  solve3->footer(kSolve3Footer);
 
   return {solve3, [flags]() {
             const absl::StatusOr<ConnectionOptions> connection =
                 ParseConnectionFlags(flags->connection);
             if (!connection.ok()) return UsageError(connection.status());
-            const absl::StatusOr<Solve3dCommandOptions> options =
-                ParseSolve3dFlags(*flags);
+            const absl::StatusOr<Solve3CommandOptions> options =
+                ParseSolve3Flags(*flags);
             if (!options.ok()) return UsageError(options.status());
-            return RunSolve3d(*connection, *options, std::cout);
+            return RunSolve3(*connection, *options, std::cout);
           }};
 }
 
