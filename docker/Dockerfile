@@ -61,6 +61,6 @@ HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
 # Inside a container ikd must listen on all interfaces to be reachable; the
 # host decides what is published (compose.yaml publishes only the HTTP
 # gateway, on the host's loopback).
-# SIGTERM (docker stop) drains gracefully within --grace-period.
+# SIGTERM (docker stop) drains gracefully within --grace-period-seconds.
 STOPSIGNAL SIGTERM
 ENTRYPOINT ["ikd", "--listen", "0.0.0.0:50051", "--metrics-listen", "0.0.0.0:9464", "--http-listen", "0.0.0.0:8080"]

@@ -45,7 +45,7 @@ services:
     # Also a restart when ikd exits 1 because gRPC's own (TLS) listener
     # stopped accepting.
     restart: unless-stopped
-    # docker stop sends SIGTERM; ikd drains within its --grace-period (5 s).
+    # docker stop sends SIGTERM; ikd drains within its --grace-period-seconds (5 s).
     stop_grace_period: 10s
     read_only: true
     healthcheck:

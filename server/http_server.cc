@@ -498,10 +498,10 @@ absl::Status CheckHttpLimits(const std::string& flag_prefix,
   const struct {
     const char* name;
     double seconds;
-  } times[] = {{"header-timeout", limits.header_timeout_seconds},
-               {"body-timeout", limits.body_timeout_seconds},
-               {"idle-timeout", limits.idle_timeout_seconds},
-               {"write-timeout", limits.write_timeout_seconds}};
+  } times[] = {{"header-timeout-seconds", limits.header_timeout_seconds},
+               {"body-timeout-seconds", limits.body_timeout_seconds},
+               {"idle-timeout-seconds", limits.idle_timeout_seconds},
+               {"write-timeout-seconds", limits.write_timeout_seconds}};
   for (const auto& t : times) {
     if (!(std::isfinite(t.seconds) && t.seconds > 0 &&
           t.seconds <= kMaxTimeoutSeconds)) {

@@ -66,7 +66,7 @@ struct HttpLimits {
 
 // OK when every time in `limits` is finite and > 0 (and fits a deadline),
 // else INVALID_ARGUMENT naming the flag: `flag_prefix` + "header-timeout"
-// etc. ("--http-header-timeout must be > 0 seconds, got 0").
+// etc. ("--http-header-timeout-seconds must be > 0 seconds, got 0").
 absl::Status CheckHttpLimits(const std::string& flag_prefix,
                              const HttpLimits& limits);
 

@@ -20,7 +20,18 @@
 
 namespace {
 
-// --PREFIX-max-connections ... --PREFIX-write-timeout for one HTTP port.
+// Accepts `old_name`, the 0.1.0 spelling of a renamed duration flag, as a
+// hidden alias for one release: every duration flag now ends in
+// -seconds, and installed configurations (/etc/default/ikd, manifests) still
+// pass the old names. Binds the same variable with the same check, so the two
+// spellings behave alike; --help lists only the new one.
+void AddHiddenAlias(CLI::App& app, const std::string& old_name, double& seconds,
+                    const CLI::Validator& check) {
+  app.add_option(old_name, seconds)->group("")->check(check);
+}
+
+// --PREFIX-max-connections ... --PREFIX-write-timeout-seconds for one HTTP
+// port.
 void AddHttpLimitFlags(CLI::App& app, const std::string& prefix,
                        const std::string& port,
                        ik::server::HttpLimits& limits) {
@@ -52,10 +63,12 @@ void AddHttpLimitFlags(CLI::App& app, const std::string& prefix,
        "all"},
   };
   for (const auto& timeout : timeouts) {
-    app.add_option("--" + prefix + timeout.suffix, *timeout.seconds,
-                   timeout.help)
+    // 0.1.0 spelled these without the unit: --PREFIX-header-timeout.
+    const std::string old_name = "--" + prefix + timeout.suffix;
+    app.add_option(old_name + "-seconds", *timeout.seconds, timeout.help)
         ->capture_default_str()
         ->check(CLI::PositiveNumber);
+    AddHiddenAlias(app, old_name, *timeout.seconds, CLI::PositiveNumber);
   }
 }
 
@@ -80,9 +93,9 @@ int main(int argc, char** argv) {
                  "Prometheus /metrics address host:port; empty disables")
       ->capture_default_str();
   app.add_option("--http-listen", options.http_listen,
-                 "HTTP/JSON gateway (POST /v1/solve, POST /v1/solve:batch, "
-                 "GET /healthz) and the playground page at /, host:port; "
-                 "empty disables")
+                 "HTTP/JSON gateway (POST /v1/solve, /v1/solve:batch, "
+                 "/v1/solve3, /v1/solve3:batch; GET /healthz) and the "
+                 "playground page at /, host:port; empty disables")
       ->capture_default_str();
   app.add_option(
          "--max-batch", options.max_batch,
@@ -98,11 +111,14 @@ int main(int argc, char** argv) {
   app.add_option("--threads", options.threads,
                  "worker threads for large batches; 0 = one per core")
       ->capture_default_str();
-  app.add_option("--grace-period", options.grace_period_seconds,
+  app.add_option("--grace-period-seconds", options.grace_period_seconds,
                  "seconds in-flight calls get to finish at shutdown (and "
-                 "open calls on a connection past --max-connection-age)")
+                 "open calls on a connection past "
+                 "--max-connection-age-seconds)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  AddHiddenAlias(app, "--grace-period", options.grace_period_seconds,
+                 CLI::NonNegativeNumber);
   app.add_option("--verify-sample", options.verify_sample,
                  "fraction of answers re-checked in the background by the "
                  "independent Ceres verifier (0 = off); results in "
@@ -166,7 +182,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-connection-age-seconds",
                  options.max_connection_age_seconds,
                  "ask clients to reconnect after this long; calls still open "
-                 "--grace-period later are cancelled; 0 = never")
+                 "--grace-period-seconds later are cancelled; 0 = never")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   AddHttpLimitFlags(app, "http", "HTTP gateway", options.http_limits);

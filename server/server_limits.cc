@@ -107,7 +107,7 @@ absl::Status CheckServerLimits(const ServerOptions& options) {
        true},
       {"--max-connection-age-seconds", options.max_connection_age_seconds,
        true},
-      {"--grace-period", options.grace_period_seconds, true},
+      {"--grace-period-seconds", options.grace_period_seconds, true},
       {"--handshake-timeout-seconds", options.handshake_timeout_seconds, false},
   };
   for (const auto& t : times) {

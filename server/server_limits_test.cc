@@ -89,19 +89,19 @@ INSTANTIATE_TEST_SUITE_P(
                  ", got 1e+10"},
         BadLimit{"grace_period_infinite",
                  [](ServerOptions& o) { o.grace_period_seconds = INFINITY; },
-                 "--grace-period must be >= 0", ", got inf"},
+                 "--grace-period-seconds must be >= 0", ", got inf"},
         BadLimit{"handshake_timeout_zero",
                  [](ServerOptions& o) { o.handshake_timeout_seconds = 0; },
                  "--handshake-timeout-seconds must be > 0", ", got 0"},
         BadLimit{
             "http_header_timeout_zero",
             [](ServerOptions& o) { o.http_limits.header_timeout_seconds = 0; },
-            "--http-header-timeout must be > 0", ", got 0"},
+            "--http-header-timeout-seconds must be > 0", ", got 0"},
         BadLimit{"metrics_write_timeout_negative",
                  [](ServerOptions& o) {
                    o.metrics_limits.write_timeout_seconds = -2;
                  },
-                 "--metrics-write-timeout must be > 0", ", got -2"},
+                 "--metrics-write-timeout-seconds must be > 0", ", got -2"},
         BadLimit{"verify_sample_above_one",
                  [](ServerOptions& o) { o.verify_sample = 1.5; },
                  "--verify-sample must be in [0, 1]", ", got 1.500000"},

@@ -20,10 +20,39 @@ TEST(IkdProcessTest, HelpListsEveryFlag) {
   const auto result = RunProcess({BinaryPath("server/ikd"), "--help"});
   EXPECT_EQ(result.exit_code, 0);
   for (const char* flag : {"--listen", "--metrics-listen", "--max-batch",
-                           "--threads", "--grace-period"}) {
+                           "--threads", "--grace-period-seconds"}) {
     EXPECT_NE(result.stdout_text.find(flag), std::string::npos) << flag;
   }
   EXPECT_NE(result.stdout_text.find("127.0.0.1:50051"), std::string::npos);
+}
+
+// 0.1.0's duration flags without their unit stay accepted, hidden, for one
+// release: an installed /etc/default/ikd may still pass them.
+TEST(IkdProcessTest, DurationFlagsWithoutSecondsAreHiddenAliases) {
+  const auto help = RunProcess({BinaryPath("server/ikd"), "--help"});
+  ASSERT_EQ(help.exit_code, 0);
+  for (const std::string old_name :
+       {"--grace-period", "--http-header-timeout", "--http-body-timeout",
+        "--http-idle-timeout", "--http-write-timeout",
+        "--metrics-header-timeout", "--metrics-body-timeout",
+        "--metrics-idle-timeout", "--metrics-write-timeout"}) {
+    EXPECT_NE(help.stdout_text.find(old_name + "-seconds"), std::string::npos)
+        << old_name;
+    EXPECT_FALSE(std::regex_search(help.stdout_text,
+                                   std::regex(old_name + "(?!-seconds)")))
+        << old_name << " is listed in --help";
+    // A value too large for the new flag's own check proves the alias sets
+    // the same option: the refusal names the new spelling.
+    const auto too_long = RunProcess({BinaryPath("server/ikd"), "--listen",
+                                      "127.0.0.1:0", old_name, "1e12"});
+    EXPECT_NE(too_long.exit_code, 0) << old_name;
+    EXPECT_NE(too_long.stderr_text.find(old_name + "-seconds must be"),
+              std::string::npos)
+        << too_long.stderr_text;
+  }
+  IkdProcess ikd({"--grace-period", "1", "--http-header-timeout", "3",
+                  "--metrics-write-timeout", "4"});
+  EXPECT_TRUE(ikd.ok()) << ikd.stderr_text();
 }
 
 TEST(IkdProcessTest, BadFlagValueExitsNonZeroNamingIt) {

@@ -294,8 +294,8 @@ TEST(ConnectionLifetimeTest, ConnectionWithAnOpenStreamIsNotIdle) {
 }
 
 TEST(ConnectionLifetimeTest, OldConnectionIsClosedAfterAgePlusGrace) {
-  IkdProcess ikd({"--max-connection-age-seconds", "0.5", "--grace-period",
-                  "0.5", "--metrics-listen", ""});
+  IkdProcess ikd({"--max-connection-age-seconds", "0.5",
+                  "--grace-period-seconds", "0.5", "--metrics-listen", ""});
   ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
   auto stub = v1::IkService::NewStub(OwnChannel(ikd.grpc_address()));
   const auto start = Clock::now();

@@ -142,8 +142,8 @@ TEST(GracefulShutdownTest, SigtermUnderLoadLosesNoAnsweredCall) {
   constexpr int kThreads = 6;
   constexpr int kMaxCallsEach = 20'000;
   // Long enough that nothing is still running at its end.
-  IkdProcess ikd(
-      {"--grace-period", "30", "--threads", "2", "--metrics-listen", ""});
+  IkdProcess ikd({"--grace-period-seconds", "30", "--threads", "2",
+                  "--metrics-listen", ""});
   ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
   const std::string address = ikd.grpc_address();
 
@@ -223,7 +223,7 @@ TEST(GracefulShutdownTest, ClientsThatKeepCallingHoldTheDrainOnlyToTheGrace) {
   // cancel a call that arrived as it stopped.
   constexpr double kGraceSeconds = 1.5;
   constexpr int kThreads = 3;
-  IkdProcess ikd({"--grace-period", std::to_string(kGraceSeconds),
+  IkdProcess ikd({"--grace-period-seconds", std::to_string(kGraceSeconds),
                   "--metrics-listen", ""});
   ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
   std::atomic<bool> stop{false};
@@ -281,7 +281,7 @@ TEST(GracefulShutdownTest, ClientsThatKeepCallingHoldTheDrainOnlyToTheGrace) {
 }
 
 TEST(GracefulShutdownTest, GracePeriodBoundsTheDrain) {
-  IkdProcess ikd({"--grace-period", "0.5", "--metrics-listen", ""});
+  IkdProcess ikd({"--grace-period-seconds", "0.5", "--metrics-listen", ""});
   ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
   auto stub = v1::IkService::NewStub(OwnChannel(ikd.grpc_address()));
   grpc::ClientContext context;

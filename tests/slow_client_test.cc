@@ -51,8 +51,8 @@ constexpr milliseconds kCloseSlack{3000};
 std::vector<std::string> ShortDeadlineFlags() {
   std::vector<std::string> flags;
   for (const char* port : {"http", "metrics"}) {
-    for (const char* name :
-         {"header-timeout", "body-timeout", "idle-timeout", "write-timeout"}) {
+    for (const char* name : {"header-timeout-seconds", "body-timeout-seconds",
+                             "idle-timeout-seconds", "write-timeout-seconds"}) {
       flags.push_back(std::string("--") + port + "-" + name);
       flags.push_back(std::to_string(kDeadlineSeconds));
     }
@@ -473,15 +473,16 @@ TEST(SlowClientTest, LimitFlagsAreListedAndBadValuesAreStartupErrors) {
   const auto help = testing::RunProcess(testing::IkdCommand({"--help"}));
   for (const char* flag :
        {"--http-max-connections UINT=256", "--http-max-connections-per-client",
-        "--http-header-timeout FLOAT:POSITIVE=10", "--http-body-timeout",
-        "--http-idle-timeout", "--http-write-timeout",
-        "--metrics-max-connections UINT=128",
-        "--metrics-max-connections-per-client", "--metrics-header-timeout",
-        "--metrics-body-timeout", "--metrics-idle-timeout",
-        "--metrics-write-timeout"}) {
+        "--http-header-timeout-seconds FLOAT:POSITIVE=10",
+        "--http-body-timeout-seconds", "--http-idle-timeout-seconds",
+        "--http-write-timeout-seconds", "--metrics-max-connections UINT=128",
+        "--metrics-max-connections-per-client",
+        "--metrics-header-timeout-seconds", "--metrics-body-timeout-seconds",
+        "--metrics-idle-timeout-seconds", "--metrics-write-timeout-seconds"}) {
     EXPECT_THAT(help.stdout_text, ::testing::HasSubstr(flag));
   }
-  for (const char* flag : {"--http-header-timeout", "--metrics-idle-timeout"}) {
+  for (const char* flag :
+       {"--http-header-timeout-seconds", "--metrics-idle-timeout-seconds"}) {
     const auto bad = testing::RunProcess(
         testing::IkdCommand({"--listen", "127.0.0.1:0", flag, "0"}));
     EXPECT_NE(bad.exit_code, 0) << flag;

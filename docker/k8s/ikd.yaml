@@ -67,7 +67,7 @@ spec:
         prometheus.io/port: "9464"
         prometheus.io/path: /metrics
     spec:
-      # ikd drains within --grace-period (5 s) after SIGTERM, the edge
+      # ikd drains within --grace-period-seconds (5 s) after SIGTERM, the edge
       # within its preStop (10 s).
       terminationGracePeriodSeconds: 15
       securityContext:
@@ -93,7 +93,7 @@ spec:
           # No per-client connection cap: every gRPC connection comes from
           # the edge sidecar, one per client connection; the edge limits
           # each client (docker/edge/haproxy.cfg).
-          args: ["--verify-sample", "0.01", "--grace-period", "5",
+          args: ["--verify-sample", "0.01", "--grace-period-seconds", "5",
                  "--max-connections-per-client", "0"]
           ports:
             - name: metrics

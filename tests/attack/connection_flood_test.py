@@ -146,7 +146,7 @@ class ConnectionFloodTest(unittest.TestCase):
         ikd = ecoutil.Ikd(
             ["--tls-cert", os.path.join(certs.name, "server.pem"),
              "--tls-key", os.path.join(certs.name, "server.key"),
-             "--grace-period", "1"],
+             "--grace-period-seconds", "1"],
             command=[*prlimit(64), ecoutil.IKD])
         try:
             conns = open_many(10, ikd.grpc_address)  # 100 > 64
@@ -166,7 +166,7 @@ class ConnectionFloodTest(unittest.TestCase):
         # A listening socket that fails every accept (here shut down through
         # a duplicate of it: accept4 then returns EINVAL) must neither spin
         # nor leave ikd up and deaf: ikd reports NOT_SERVING and exits 1.
-        ikd = ecoutil.Ikd(["--grace-period", "1"])
+        ikd = ecoutil.Ikd(["--grace-period-seconds", "1"])
         try:
             au.probe(ikd.grpc_address)
             port = int(ikd.grpc_address.rsplit(":", 1)[1])

@@ -20,7 +20,7 @@ import ecoutil
 from docker_engine import IMAGE, docker
 
 HEALTHY_TIMEOUT_SECONDS = 60
-# docker stop's grace before SIGKILL; ikd's own --grace-period is 5 s.
+# docker stop's grace before SIGKILL; ikd's own --grace-period-seconds is 5 s.
 STOP_TIMEOUT_SECONDS = 10
 RUNTIME_UID = "10001"
 # Targets of the solve and load checks: reachable, too far, too close.
