@@ -20,7 +20,7 @@ class AnsweredCalls {
       : metrics_(metrics), verifier_(verifier) {}
 
   // The answer's outcome; planar answers are also offered to the shadow
-  // verifier (spatial ones are not verified live yet).
+  // verifier, which checks planar answers only.
   void Record(const v1::SolveRequest& request,
               const v1::SolveResponse& response) const;
   void Record(const v1::Solve3Request& request,

@@ -94,8 +94,6 @@ class ConnectionLimiter {
 
   std::size_t open_connections() const;
   std::size_t open_connections(std::string_view client_address) const;
-  const ConnectionLimits& limits() const { return limits_; }
-  Frontend frontend() const { return frontend_; }
 
  private:
   const Frontend frontend_;

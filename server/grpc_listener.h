@@ -101,8 +101,6 @@ class GrpcListener {
   // Shutdown). Idempotent; call before shutting `server` down.
   void Stop();
 
-  const ConnectionLimiter& limiter() const { return limiter_; }
-
  private:
   struct Loop;
   GrpcListener(const Options& options, ConnectionMetrics* metrics);

@@ -556,10 +556,6 @@ absl::StatusOr<std::unique_ptr<HttpServer>> HttpServer::Start(
 
 HttpServer::~HttpServer() { Stop(); }
 
-std::size_t HttpServer::open_connections() const {
-  return loop_ == nullptr ? 0 : loop_->limiter.open_connections();
-}
-
 void HttpServer::Stop() {
   if (loop_ == nullptr || !loop_->thread.joinable()) return;
   Loop* loop = loop_.get();

@@ -132,8 +132,6 @@ class HttpServer {
 
   // "host:port" actually bound.
   const std::string& address() const { return address_; }
-  // Connections admitted and still open.
-  std::size_t open_connections() const;
 
   // Closes the listener and every connection and joins the event loop. An
   // answer handed to `respond` afterwards is dropped. Idempotent.

@@ -64,7 +64,8 @@ class IkService final : public IkServiceBase {
 
   // The spatial limb: same validation, metrics (methods "solve3",
   // "solve3_batch", "solve3_stream"), draining and worker-pool rules as
-  // their planar twins. Not shadow-verified yet.
+  // their planar twins. Not shadow-verified: the shadow verifier checks
+  // planar answers only (ik-verify checks the spatial ones offline).
   grpc::ServerUnaryReactor* Solve3(grpc::CallbackServerContext* context,
                                    const grpc::ByteBuffer* request,
                                    grpc::ByteBuffer* response) override;
