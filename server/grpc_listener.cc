@@ -291,13 +291,12 @@ constexpr std::uint64_t kListenTagBase = 1;  // + index into listen_fds
 }  // namespace
 
 void GrpcListener::Start(grpc::Server* server) {
-  Loop& loop = *loop_;
-  loop.server = server;
-  for (std::size_t i = 0; i < loop.listen_fds.size(); ++i) {
+  loop_->server = server;
+  for (std::size_t i = 0; i < loop_->listen_fds.size(); ++i) {
     epoll_event event{};
     event.events = EPOLLIN;
     event.data.u64 = kListenTagBase + i;
-    epoll_ctl(loop.epoll_fd, EPOLL_CTL_ADD, loop.listen_fds[i], &event);
+    epoll_ctl(loop_->epoll_fd, EPOLL_CTL_ADD, loop_->listen_fds[i], &event);
   }
   thread_ = std::thread([this] {
     Loop& loop = *loop_;

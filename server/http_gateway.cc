@@ -295,9 +295,9 @@ HttpServerAnswer HttpGateway::ServeJsonCall(const HttpServerRequest& http,
   return Answer(200, "application/json", std::move(answer));
 }
 
-HttpServerAnswer HttpGateway::HandleSolve(const HttpServerRequest& request) {
+HttpServerAnswer HttpGateway::HandleSolve(const HttpServerRequest& http) {
   return ServeJsonCall<v1::SolveRequest, v1::SolveResponse>(
-      request, Method::kHttpSolve,
+      http, Method::kHttpSolve,
       MaxHttpBodyBytes(kSolveBatchShape, options_.max_batch),
       [this](const v1::SolveRequest& request, v1::SolveResponse* response) {
         const Status status = server::HandleSolve(request, response);
@@ -306,10 +306,9 @@ HttpServerAnswer HttpGateway::HandleSolve(const HttpServerRequest& request) {
       });
 }
 
-HttpServerAnswer HttpGateway::HandleSolveBatch(
-    const HttpServerRequest& request) {
+HttpServerAnswer HttpGateway::HandleSolveBatch(const HttpServerRequest& http) {
   return ServeJsonCall<v1::SolveBatchRequest, v1::SolveBatchResponse>(
-      request, Method::kHttpSolveBatch,
+      http, Method::kHttpSolveBatch,
       MaxHttpBodyBytes(kSolveBatchShape, options_.max_batch),
       [this](const v1::SolveBatchRequest& request,
              v1::SolveBatchResponse* response) {
@@ -325,9 +324,9 @@ HttpServerAnswer HttpGateway::HandleSolveBatch(
 }
 
 // As the gRPC Solve3 and Solve3Batch (server/ik_service.cc).
-HttpServerAnswer HttpGateway::HandleSolve3(const HttpServerRequest& request) {
+HttpServerAnswer HttpGateway::HandleSolve3(const HttpServerRequest& http) {
   return ServeJsonCall<v1::Solve3Request, v1::Solve3Response>(
-      request, Method::kHttpSolve3,
+      http, Method::kHttpSolve3,
       MaxHttpBodyBytes(kSolve3BatchShape, options_.max_batch),
       [this](const v1::Solve3Request& request, v1::Solve3Response* response) {
         const Status status = server::HandleSolve3(request, response);
@@ -336,10 +335,9 @@ HttpServerAnswer HttpGateway::HandleSolve3(const HttpServerRequest& request) {
       });
 }
 
-HttpServerAnswer HttpGateway::HandleSolve3Batch(
-    const HttpServerRequest& request) {
+HttpServerAnswer HttpGateway::HandleSolve3Batch(const HttpServerRequest& http) {
   return ServeJsonCall<v1::Solve3BatchRequest, v1::Solve3BatchResponse>(
-      request, Method::kHttpSolve3Batch,
+      http, Method::kHttpSolve3Batch,
       MaxHttpBodyBytes(kSolve3BatchShape, options_.max_batch),
       [this](const v1::Solve3BatchRequest& request,
              v1::Solve3BatchResponse* response) {

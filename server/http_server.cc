@@ -88,12 +88,13 @@ HttpServerAnswer PlainTextAnswer(int status, std::string body) {
 struct HttpServer::Loop {
   class Connection;
 
-  Loop(Options options, Handler handler, ConnectionMetrics* metrics)
-      : options(std::move(options)),
-        handler(std::move(handler)),
-        metrics(metrics),
-        limiter(this->options.frontend, this->options.limits.connections,
-                metrics) {}
+  Loop(Options server_options, Handler request_handler,
+       ConnectionMetrics* connection_metrics)
+      : options(std::move(server_options)),
+        handler(std::move(request_handler)),
+        metrics(connection_metrics),
+        limiter(options.frontend, options.limits.connections,
+                connection_metrics) {}
 
   void Accept();
   void OnAccepted(tcp::socket socket);
@@ -320,10 +321,10 @@ class HttpServer::Loop::Connection
           "HTTP/1.1 100 Continue\r\n\r\n";
       asio::async_write(socket_,
                         asio::buffer(kContinue.data(), kContinue.size()),
-                        [self = shared_from_this()](const beast::error_code& ec,
-                                                    std::size_t) {
+                        [self = shared_from_this()](
+                            const beast::error_code& write_error, std::size_t) {
                           if (self->phase_ != Phase::kBody) return;
-                          if (ec) {
+                          if (write_error) {
                             self->Close();
                             return;
                           }

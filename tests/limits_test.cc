@@ -391,11 +391,12 @@ std::string NextCode(const std::string& metrics, const std::string& method,
 constexpr char kBatchSecondsKey[] =
     "ik_rpc_duration_seconds_sum{method=\"solve_batch\"}";
 
-// `seconds` from now, as a deadline.
-std::chrono::system_clock::time_point DeadlineInSeconds(double seconds) {
+// `from_now_seconds` from now, as a deadline.
+std::chrono::system_clock::time_point DeadlineInSeconds(
+    double from_now_seconds) {
   return std::chrono::system_clock::now() +
          std::chrono::duration_cast<std::chrono::system_clock::duration>(
-             std::chrono::duration<double>(seconds));
+             std::chrono::duration<double>(from_now_seconds));
 }
 
 TEST(DeadlineTest, MillionTargetBatchStopsEarlyAtTheClientsDeadline) {
