@@ -24,7 +24,7 @@ constexpr char kDescription[] =
 
 constexpr char kFooter[] =
     R"(Every command takes --server HOST:PORT (default 127.0.0.1:50051) and
---timeout SECONDS (deadline per call, default 10), and for a TLS server
+--timeout-seconds SECONDS (deadline per call, default 10), and for a TLS server
 --tls-ca FILE (plus --tls-cert/--tls-key FILE for mutual TLS, and
 --tls-server-name NAME). --server also takes a list of IP:PORT addresses
 (127.0.0.1:50051,127.0.0.1:50052) or a resolver URI (dns:///NAME:PORT), and

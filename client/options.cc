@@ -270,7 +270,7 @@ absl::StatusOr<ConnectionOptions> ParseConnectionOptions(
       options.timeout_seconds <= 0.0 ||
       options.timeout_seconds > kMaxTimeoutSeconds) {
     return absl::InvalidArgumentError(
-        "--timeout: expected seconds in (0, 86400], got " +
+        "--timeout-seconds: expected seconds in (0, 86400], got " +
         Quoted(timeout_seconds));
   }
   return options;

@@ -127,7 +127,7 @@ absl::StatusOr<std::chrono::milliseconds> ParseDuration(
     std::string_view flag, std::string_view text,
     std::chrono::milliseconds max);
 
-// The largest --timeout accepted, seconds.
+// The largest --timeout-seconds accepted, seconds.
 inline constexpr double kMaxTimeoutSeconds = 86400.0;
 
 // Converts --server to a gRPC target. One host:port, or a URI with a
@@ -142,8 +142,8 @@ absl::StatusOr<std::string> ParseServerTarget(std::string_view server);
 absl::StatusOr<LoadBalancing> ParseLoadBalancing(std::string_view flag,
                                                  std::string_view text);
 
-// Converts --server (see ParseServerTarget) and --timeout (seconds, finite,
-// in (0, 86400]).
+// Converts --server (see ParseServerTarget) and --timeout-seconds (seconds,
+// finite, in (0, 86400]).
 absl::StatusOr<ConnectionOptions> ParseConnectionOptions(
     std::string_view server, std::string_view timeout_seconds);
 

@@ -57,7 +57,7 @@ EXPOSE 50051 9464 8080
 # The standard gRPC health service, asked through the ik client: exit 0 only
 # when ik.v1.IkService is SERVING (NOT_SERVING while draining on SIGTERM).
 HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
-  CMD ["ik", "health", "--server", "127.0.0.1:50051", "--timeout", "2"]
+  CMD ["ik", "health", "--server", "127.0.0.1:50051", "--timeout-seconds", "2"]
 # Inside a container ikd must listen on all interfaces to be reachable; the
 # host decides what is published (compose.yaml publishes only the HTTP
 # gateway, on the host's loopback).

@@ -49,7 +49,7 @@ services:
     stop_grace_period: 10s
     read_only: true
     healthcheck:
-      test: ["CMD", "ik", "health", "--server", "127.0.0.1:50051", "--timeout", "2"]
+      test: ["CMD", "ik", "health", "--server", "127.0.0.1:50051", "--timeout-seconds", "2"]
       interval: 10s
       timeout: 3s
       retries: 3

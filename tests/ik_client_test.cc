@@ -547,6 +547,24 @@ TEST_F(IkClientTest, HealthServingExitsZero) {
   EXPECT_EQ(whole.stdout_text, "SERVING\n");
 }
 
+// 0.1.0's --timeout is a hidden alias of --timeout-seconds for one release:
+// the container health checks of deployed manifests pass it.
+TEST_F(IkClientTest, TimeoutWithoutSecondsIsAHiddenAlias) {
+  const ProcessResult r = Ik({"health", "--timeout", "5"});
+  EXPECT_EQ(r.exit_code, 0) << r.stderr_text;
+  EXPECT_EQ(r.stdout_text, "SERVING\n");
+  // The value reaches the same check: the refusal names the new flag.
+  const ProcessResult bad = Ik({"health", "--timeout", "0"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.stderr_text.find("--timeout-seconds"), std::string::npos)
+      << bad.stderr_text;
+  const ProcessResult help = IkAt({"health", "--help"});
+  EXPECT_NE(help.stdout_text.find("--timeout-seconds"), std::string::npos);
+  EXPECT_FALSE(
+      std::regex_search(help.stdout_text, std::regex("--timeout(?!-seconds)")))
+      << help.stdout_text;
+}
+
 TEST_F(IkClientTest, HealthOfAnUnknownServiceExitsThree) {
   const ProcessResult r = Ik({"health", "--service", "no.such.Service"});
   EXPECT_EQ(r.exit_code, 3) << r.stderr_text;
@@ -592,8 +610,8 @@ TEST_F(IkClientTest, UsageErrorsExitTwoNamingTheFlagAndValue) {
       {with_limb({"solve"}), {"--target"}},
       {with_limb({"solve", "--target", "1,1", "--frobnicate"}),
        {"--frobnicate"}},
-      {with_limb({"solve", "--target", "1,1", "--timeout", "0"}),
-       {"--timeout", "'0'"}},
+      {with_limb({"solve", "--target", "1,1", "--timeout-seconds", "0"}),
+       {"--timeout-seconds", "'0'"}},
       {with_limb({"batch", "--in", "-", "--out", "-", "--chunk-size", "0"}),
        {"--chunk-size", "'0'"}},
       {with_limb({"batch", "--in", "-", "--out", "-", "--format", "xml"}),
@@ -610,7 +628,7 @@ TEST_F(IkClientTest, UsageErrorsExitTwoNamingTheFlagAndValue) {
        {"--answer-fields", "''"}},
       {{"load", "--answer-fields", "angles"},
        {"--answer-fields", "--rpc batch"}},
-      {{"health", "--timeout", "-5"}, {"--timeout", "'-5'"}},
+      {{"health", "--timeout-seconds", "-5"}, {"--timeout-seconds", "'-5'"}},
       {{"load", "--duration", "5parsecs"}, {"--duration", "'5parsecs'"}},
       {{"load", "--duration", "11m"}, {"--duration", "'11m'"}},
       {{"load", "--rpc", "unary"}, {"--rpc", "'unary'"}},
@@ -644,7 +662,7 @@ TEST_F(IkClientTest, HelpDocumentsCommandsFlagsAndExitCodes) {
   const ProcessResult top = IkAt({"--help"});
   EXPECT_EQ(top.exit_code, 0);
   for (const char* part :
-       {"solve", "batch", "health", "load", "--server", "--timeout",
+       {"solve", "batch", "health", "load", "--server", "--timeout-seconds",
         "Exit codes:", "  0  ", "  1  ", "  2  ", "  3  "}) {
     EXPECT_NE(top.stdout_text.find(part), std::string::npos) << part;
   }
@@ -656,7 +674,7 @@ TEST_F(IkClientTest, HelpDocumentsCommandsFlagsAndExitCodes) {
            {"solve",
             {"--upper", "--lower", "--target", "--root", "--bend",
              "--tolerance", "--reference-direction", "--degrees", "--json",
-             "--server", "--timeout", "Exit codes:"}},
+             "--server", "--timeout-seconds", "Exit codes:"}},
            {"batch",
             {"--upper", "--lower", "--root", "--bend", "--tolerance", "--in",
              "--out", "--format", "--chunk-size", "10000",
@@ -728,7 +746,7 @@ INSTANTIATE_TEST_SUITE_P(EachRpc, IkLoadTest,
 TEST_F(IkClientTest, LoadCountsErrorsByCodeAndExitsOne) {
   DeadPort dead;
   const ProcessResult r = IkAt({"load", "--duration", "300ms", "--server",
-                                dead.address(), "--timeout", "2"});
+                                dead.address(), "--timeout-seconds", "2"});
   EXPECT_EQ(r.exit_code, 1) << r.stderr_text;
   EXPECT_TRUE(std::regex_search(
       r.stdout_text,

@@ -392,11 +392,31 @@ TEST(IkVerifyTest, PlanarMixAddsOnlyPlanarRandomCases) {
 
 TEST(IkVerifyTest, NoServerCouldNotRun) {
   // Port 1 on loopback: nothing listens there.
-  const ProcessResult r = RunVerify(
-      {"--server", "127.0.0.1:1", "--connect-timeout", "1", "--random", "5"});
+  const ProcessResult r =
+      RunVerify({"--server", "127.0.0.1:1", "--connect-timeout-seconds", "1",
+                 "--random", "5"});
   EXPECT_EQ(r.exit_code, kExitCouldNotRun) << r.stdout_text << r.stderr_text;
   EXPECT_NE(r.stderr_text.find("cannot connect"), std::string::npos)
       << r.stderr_text;
+}
+
+// 0.1.0's --connect-timeout and --deadline stay hidden aliases of the
+// -seconds flags for one release.
+TEST(IkVerifyTest, DurationFlagsWithoutSecondsAreHiddenAliases) {
+  const ProcessResult old_names =
+      RunVerify({"--server", "127.0.0.1:1", "--connect-timeout", "1",
+                 "--deadline", "5", "--random", "5"});
+  EXPECT_EQ(old_names.exit_code, kExitCouldNotRun)
+      << old_names.stdout_text << old_names.stderr_text;
+  EXPECT_NE(old_names.stderr_text.find("cannot connect"), std::string::npos)
+      << old_names.stderr_text;
+  const ProcessResult help = RunVerify({"--help"});
+  for (const std::string name : {"--connect-timeout", "--deadline"}) {
+    EXPECT_NE(help.stdout_text.find(name + "-seconds"), std::string::npos);
+    EXPECT_FALSE(
+        std::regex_search(help.stdout_text, std::regex(name + "(?!-seconds)")))
+        << name << " is listed in --help";
+  }
 }
 
 TEST(IkVerifyTest, BadFlagsCouldNotRun) {

@@ -108,8 +108,8 @@ TEST(LoadTest, ManyClientsForAFixedTimeWithoutErrorsOrGrowth) {
     return RunProcess(
         {BinaryPath("client/ik"), "load", "--rpc", run.rpc, "--concurrency",
          std::to_string(kConcurrency), "--duration", run.duration,
-         "--batch-size", run.batch_size, "--max-calls", "2000000", "--timeout",
-         "10", "--server", ikd.grpc_address()},
+         "--batch-size", run.batch_size, "--max-calls", "2000000",
+         "--timeout-seconds", "10", "--server", ikd.grpc_address()},
         "", seconds(60));
   };
   for (const Run& warm_up :

@@ -62,7 +62,7 @@ class TlsTest : public ::testing::Test {
                                      "185",
                                      "--target",
                                      "225,0",
-                                     "--timeout",
+                                     "--timeout-seconds",
                                      "5",
                                      "--server",
                                      server};

@@ -249,7 +249,7 @@ TEST(WireInputTest, ClientKilledMidBatchLeavesNothingBehind) {
                                          "2",
                                          "--duration",
                                          "60s",
-                                         "--timeout",
+                                         "--timeout-seconds",
                                          "60",
                                          "--server",
                                          ikd.grpc_address()};

@@ -152,13 +152,20 @@ int main(int argc, char** argv) {
                  "concurrent Solve calls")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
-  app.add_option("--connect-timeout", connect_seconds,
+  app.add_option("--connect-timeout-seconds", connect_seconds,
                  "seconds to wait for the server")
       ->check(CLI::Range(1, 3600))
       ->capture_default_str();
-  app.add_option("--deadline", deadline_seconds, "seconds per RPC")
+  app.add_option("--deadline-seconds", deadline_seconds, "seconds per RPC")
       ->check(CLI::Range(1, 86400))
       ->capture_default_str();
+  // 0.1.0's names of the two, kept for one release; not in --help.
+  app.add_option("--connect-timeout", connect_seconds)
+      ->group("")
+      ->check(CLI::Range(1, 3600));
+  app.add_option("--deadline", deadline_seconds)
+      ->group("")
+      ->check(CLI::Range(1, 86400));
   app.add_option("--threads", verify_threads,
                  "threads that verify answers (0 = one per hardware thread; "
                  "1 with --verbose)")

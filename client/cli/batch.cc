@@ -30,7 +30,7 @@ Output (--out), one result per target in input order:
   (shoulder_angle,elbow_angle), miss_distance, end (end_x,end_y),
   stretch_factor, soften_distance, outcome (nothing more).
 Targets are sent as SolveBatch calls of --chunk-size targets, one at a time,
-each with its own --timeout deadline.
+each with its own --timeout-seconds deadline.
 
 Exit codes:
   0  every target answered
@@ -54,7 +54,7 @@ Output (--out), one result per target in input order:
   x,y,z,outcome and the named columns only: elbow, end, angles
   (elbow_angle), miss_distance, stretch_factor, soften_distance, outcome.
 Targets are sent as Solve3Batch calls of --chunk-size targets, one at a time,
-each with its own --timeout deadline.
+each with its own --timeout-seconds deadline.
 
 Exit codes:
   0  every target answered

@@ -15,12 +15,12 @@ namespace {
 constexpr char kLoadFooter[] =
     R"(Each of --concurrency threads sends its next call when its previous one
 finishes, until --duration has passed or --max-calls calls have started,
-whichever comes first; calls in flight then finish (each within --timeout).
+whichever comes first; calls in flight then finish (each within --timeout-seconds).
   --rpc solve   one unary Solve per call
   --rpc batch   one unary SolveBatch of --batch-size targets per call, asking
                 for the --answer-fields arrays only when given
   --rpc stream  one request/response round trip per call on the thread's own
-                SolveStream (the stream's deadline: the run's end + --timeout)
+                SolveStream (the stream's deadline: the run's end + --timeout-seconds)
 Targets are a fixed spread over the disc of radius 1.25*(upper+lower) around
 the root: too close, reachable and too far.
 Prints rpc, concurrency, elapsed_s, calls, calls/s, targets, targets/s,

@@ -19,9 +19,12 @@ void AddConnectionFlags(CLI::App* command, ConnectionFlags* flags) {
                    "ready one in turn) (default pick_first)")
       ->type_name("pick_first|round_robin");
   command
-      ->add_option("--timeout", flags->timeout,
+      ->add_option("--timeout-seconds", flags->timeout,
                    "Deadline per call, seconds, (0, 86400] (default 10)")
       ->type_name("SECONDS");
+  // 0.1.0's name, kept for one release (health probes in deployed manifests
+  // pass it); the same string, so not in --help.
+  command->add_option("--timeout", flags->timeout)->group("");
   command->add_flag("--tls", flags->tls.tls,
                     "Connect with TLS (implied by the other --tls-* flags); "
                     "without --tls-ca the server must chain to gRPC's "

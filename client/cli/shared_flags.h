@@ -1,5 +1,6 @@
 // The flags several `ik` subcommands share: the connection (--server, --lb,
-// --timeout, --tls*), the planar limb (--upper, --lower, --root, --bend,
+// --timeout-seconds, --tls*), the planar limb (--upper, --lower, --root,
+// --bend,
 // --tolerance) and reach shaping (--limits, --stretch, --soften). Each Add*
 // function declares the flags and their help on one subcommand and binds them
 // to a struct of text that the command parses after CLI11 is done.
@@ -18,7 +19,7 @@
 
 namespace ik::client::cli {
 
-// The text of --server, --timeout, --lb and the --tls-* flags.
+// The text of --server, --timeout-seconds, --lb and the --tls-* flags.
 struct ConnectionFlags {
   std::string server = "127.0.0.1:50051";
   std::string timeout = "10";
@@ -26,10 +27,10 @@ struct ConnectionFlags {
   TlsFlags tls;
 };
 
-// Declares --server, --lb, --timeout and the --tls* flags on `command`.
+// Declares --server, --lb, --timeout-seconds and the --tls* flags on `command`.
 void AddConnectionFlags(CLI::App* command, ConnectionFlags* flags);
 
-// --server, --lb, --timeout and the TLS flags (files read) as
+// --server, --lb, --timeout-seconds and the TLS flags (files read) as
 // ConnectionOptions; the error names the flag at fault.
 absl::StatusOr<ConnectionOptions> ParseConnectionFlags(
     const ConnectionFlags& flags);

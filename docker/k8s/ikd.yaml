@@ -103,7 +103,7 @@ spec:
           livenessProbe:
             exec:
               command: ["ik", "health", "--server", "127.0.0.1:50052",
-                        "--timeout", "2"]
+                        "--timeout-seconds", "2"]
             initialDelaySeconds: 5
             periodSeconds: 10
             timeoutSeconds: 3

@@ -131,7 +131,7 @@ class EdgeProxyTest(unittest.TestCase):
 
     def ik(self, *args):
         return ecoutil.run([ecoutil.IK, *args, "--server",
-                            self.proxy.grpc_address, "--timeout", "5"],
+                            self.proxy.grpc_address, "--timeout-seconds", "5"],
                            timeout=30)
 
     def channel(self):

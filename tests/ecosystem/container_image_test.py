@@ -60,7 +60,7 @@ def remove(container):
 
 def ik_solve(server, target):
     return ecoutil.run([ecoutil.IK, "solve", *LIMB, "--target", target,
-                        "--json", "--server", server, "--timeout", "5"],
+                        "--json", "--server", server, "--timeout-seconds", "5"],
                        timeout=30)
 
 
@@ -171,7 +171,7 @@ class ContainerImageTest(unittest.TestCase):
                         for t in TARGETS}
         load = ecoutil.subprocess.Popen(
             [ecoutil.IK, "load", "--server", grpc, *LIMB, "--rpc", "solve",
-             "--concurrency", "4", "--duration", "8s", "--timeout", "2"],
+             "--concurrency", "4", "--duration", "8s", "--timeout-seconds", "2"],
             stdout=ecoutil.subprocess.PIPE, stderr=ecoutil.subprocess.PIPE,
             text=True)
         # Checked calls beside the load: each one the local ikd's answer,

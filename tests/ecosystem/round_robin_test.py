@@ -48,7 +48,7 @@ def start_three():
 
 def load_argv(target, *args, lb=True):
     argv = [ecoutil.IK, "load", "--rpc", "solve", "--server", target,
-            "--timeout", "5", *args]
+            "--timeout-seconds", "5", *args]
     if lb:
         argv += ["--lb", "round_robin"]
     return argv
@@ -99,7 +99,7 @@ class ServerListTest(unittest.TestCase):
 
     def test_ipv6_lists_parse(self):
         # Accepted (nothing listens there: unreachable, exit 1, not usage 2).
-        done = ecoutil.run([ecoutil.IK, "health", "--timeout", "1",
+        done = ecoutil.run([ecoutil.IK, "health", "--timeout-seconds", "1",
                             "--server", "[::1]:1,[::1]:2"], timeout=30)
         self.assertEqual(done.returncode, 1, done.stderr)
 
