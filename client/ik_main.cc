@@ -24,7 +24,7 @@ constexpr char kDescription[] =
 
 constexpr char kFooter[] =
     R"(Every command takes --server HOST:PORT (default 127.0.0.1:50051) and
---timeout SECONDS (deadline per call, default 10), and for a TLS server
+--timeout-seconds SECONDS (deadline per call, default 10), and for a TLS server
 --tls-ca FILE (plus --tls-cert/--tls-key FILE for mutual TLS, and
 --tls-server-name NAME). --server also takes a list of IP:PORT addresses
 (127.0.0.1:50051,127.0.0.1:50052) or a resolver URI (dns:///NAME:PORT), and
@@ -76,14 +76,16 @@ int main(int argc, char** argv) {
       ik::client::cli::AddBatchCommand(app),
       ik::client::cli::AddHealthCommand(app),
       ik::client::cli::AddLoadCommand(app),
-      ik::client::cli::AddSolve3dCommand(app)};
+      ik::client::cli::AddSolve3Command(app),
+      ik::client::cli::AddBatch3Command(app)};
 
   // CLI11 would only say "A subcommand is required" for a mistyped command.
   const std::string first = argc > 1 ? argv[1] : "-";
   if (first.empty() || (first[0] != '-' && !IsCommand(commands, first))) {
-    return UsageError(std::string("unknown command '") + argv[1] +
-                      "', expected solve, solve3, batch, health or load (see "
-                      "ik --help)");
+    return UsageError(
+        std::string("unknown command '") + argv[1] +
+        "', expected solve, solve3, batch, batch3, health or load (see ik "
+        "--help)");
   }
   try {
     app.parse(argc, argv);

@@ -45,11 +45,11 @@ services:
     # Also a restart when ikd exits 1 because gRPC's own (TLS) listener
     # stopped accepting.
     restart: unless-stopped
-    # docker stop sends SIGTERM; ikd drains within its --grace-period (5 s).
+    # docker stop sends SIGTERM; ikd drains within its --grace-period-seconds (5 s).
     stop_grace_period: 10s
     read_only: true
     healthcheck:
-      test: ["CMD", "ik", "health", "--server", "127.0.0.1:50051", "--timeout", "2"]
+      test: ["CMD", "ik", "health", "--server", "127.0.0.1:50051", "--timeout-seconds", "2"]
       interval: 10s
       timeout: 3s
       retries: 3

@@ -88,12 +88,13 @@ HttpServerAnswer PlainTextAnswer(int status, std::string body) {
 struct HttpServer::Loop {
   class Connection;
 
-  Loop(Options options, Handler handler, ConnectionMetrics* metrics)
-      : options(std::move(options)),
-        handler(std::move(handler)),
-        metrics(metrics),
-        limiter(this->options.frontend, this->options.limits.connections,
-                metrics) {}
+  Loop(Options server_options, Handler request_handler,
+       ConnectionMetrics* connection_metrics)
+      : options(std::move(server_options)),
+        handler(std::move(request_handler)),
+        metrics(connection_metrics),
+        limiter(options.frontend, options.limits.connections,
+                connection_metrics) {}
 
   void Accept();
   void OnAccepted(tcp::socket socket);
@@ -320,10 +321,10 @@ class HttpServer::Loop::Connection
           "HTTP/1.1 100 Continue\r\n\r\n";
       asio::async_write(socket_,
                         asio::buffer(kContinue.data(), kContinue.size()),
-                        [self = shared_from_this()](const beast::error_code& ec,
-                                                    std::size_t) {
+                        [self = shared_from_this()](
+                            const beast::error_code& write_error, std::size_t) {
                           if (self->phase_ != Phase::kBody) return;
-                          if (ec) {
+                          if (write_error) {
                             self->Close();
                             return;
                           }
@@ -498,10 +499,10 @@ absl::Status CheckHttpLimits(const std::string& flag_prefix,
   const struct {
     const char* name;
     double seconds;
-  } times[] = {{"header-timeout", limits.header_timeout_seconds},
-               {"body-timeout", limits.body_timeout_seconds},
-               {"idle-timeout", limits.idle_timeout_seconds},
-               {"write-timeout", limits.write_timeout_seconds}};
+  } times[] = {{"header-timeout-seconds", limits.header_timeout_seconds},
+               {"body-timeout-seconds", limits.body_timeout_seconds},
+               {"idle-timeout-seconds", limits.idle_timeout_seconds},
+               {"write-timeout-seconds", limits.write_timeout_seconds}};
   for (const auto& t : times) {
     if (!(std::isfinite(t.seconds) && t.seconds > 0 &&
           t.seconds <= kMaxTimeoutSeconds)) {
@@ -555,10 +556,6 @@ absl::StatusOr<std::unique_ptr<HttpServer>> HttpServer::Start(
 }
 
 HttpServer::~HttpServer() { Stop(); }
-
-std::size_t HttpServer::open_connections() const {
-  return loop_ == nullptr ? 0 : loop_->limiter.open_connections();
-}
 
 void HttpServer::Stop() {
   if (loop_ == nullptr || !loop_->thread.joinable()) return;

@@ -6,7 +6,7 @@
 //   ik-verify --server 127.0.0.1:50051 --cases failures.jsonl --no-catalogue
 //
 // By default every run checks the planar catalogue, ReachShapingCatalogue()
-// (joint limits, stretch, soften) and Catalogue3d() (3D limbs with a pole);
+// (joint limits, stretch, soften) and Catalogue3() (3D limbs with a pole);
 // --random N adds N - 2 * (N / 4) planar cases, N / 4 with
 // limits/stretch/soften and N / 4 in 3D (--mix planar: all N planar).
 // Verification runs on every hardware thread (--threads). Planar cases go
@@ -152,13 +152,20 @@ int main(int argc, char** argv) {
                  "concurrent Solve calls")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
-  app.add_option("--connect-timeout", connect_seconds,
+  app.add_option("--connect-timeout-seconds", connect_seconds,
                  "seconds to wait for the server")
       ->check(CLI::Range(1, 3600))
       ->capture_default_str();
-  app.add_option("--deadline", deadline_seconds, "seconds per RPC")
+  app.add_option("--deadline-seconds", deadline_seconds, "seconds per RPC")
       ->check(CLI::Range(1, 86400))
       ->capture_default_str();
+  // 0.1.0's names of the two, kept for one release; not in --help.
+  app.add_option("--connect-timeout", connect_seconds)
+      ->group("")
+      ->check(CLI::Range(1, 3600));
+  app.add_option("--deadline", deadline_seconds)
+      ->group("")
+      ->check(CLI::Range(1, 86400));
   app.add_option("--threads", verify_threads,
                  "threads that verify answers (0 = one per hardware thread; "
                  "1 with --verbose)")

@@ -20,7 +20,7 @@ import ecoutil
 from docker_engine import IMAGE, docker
 
 HEALTHY_TIMEOUT_SECONDS = 60
-# docker stop's grace before SIGKILL; ikd's own --grace-period is 5 s.
+# docker stop's grace before SIGKILL; ikd's own --grace-period-seconds is 5 s.
 STOP_TIMEOUT_SECONDS = 10
 RUNTIME_UID = "10001"
 # Targets of the solve and load checks: reachable, too far, too close.
@@ -60,7 +60,7 @@ def remove(container):
 
 def ik_solve(server, target):
     return ecoutil.run([ecoutil.IK, "solve", *LIMB, "--target", target,
-                        "--json", "--server", server, "--timeout", "5"],
+                        "--json", "--server", server, "--timeout-seconds", "5"],
                        timeout=30)
 
 
@@ -171,7 +171,7 @@ class ContainerImageTest(unittest.TestCase):
                         for t in TARGETS}
         load = ecoutil.subprocess.Popen(
             [ecoutil.IK, "load", "--server", grpc, *LIMB, "--rpc", "solve",
-             "--concurrency", "4", "--duration", "8s", "--timeout", "2"],
+             "--concurrency", "4", "--duration", "8s", "--timeout-seconds", "2"],
             stdout=ecoutil.subprocess.PIPE, stderr=ecoutil.subprocess.PIPE,
             text=True)
         # Checked calls beside the load: each one the local ikd's answer,
