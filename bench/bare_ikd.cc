@@ -26,8 +26,8 @@
 #include "client/load.h"
 #include "grpcpp/grpcpp.h"
 #include "ik/v1/ik.grpc.pb.h"
+#include "server/service/wire_codec.h"
 #include "server/stop_signal.h"
-#include "server/wire_codec.h"
 
 namespace {
 

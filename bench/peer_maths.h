@@ -11,7 +11,7 @@
 
 #include "ik/two_bone_solver.h"
 #include "ik/v1/ik.pb.h"
-#include "server/proto_convert.h"
+#include "server/service/proto_convert.h"
 
 namespace ik::bench {
 

@@ -11,12 +11,12 @@
 #include "CLI/CLI.hpp"
 #include "common/allocator_tuning.h"
 #include "common/version.h"
-#include "server/fd_limit.h"
-#include "server/grpc_listener.h"
 #include "server/ikd_server.h"
-#include "server/message_shapes.h"
 #include "server/server_limits.h"
+#include "server/service/message_shapes.h"
 #include "server/stop_signal.h"
+#include "server/transport/fd_limit.h"
+#include "server/transport/grpc_listener.h"
 
 namespace {
 

@@ -19,18 +19,18 @@
 #include "grpcpp/resource_quota.h"
 #include "grpcpp/server_builder.h"
 #include "prometheus/registry.h"
-#include "server/call_tracker.h"
-#include "server/connection_limiter.h"
-#include "server/grpc_listener.h"
-#include "server/health_service.h"
-#include "server/http_gateway.h"
-#include "server/ik_service.h"
-#include "server/metrics_endpoint.h"
+#include "server/gateway/http_gateway.h"
+#include "server/gateway/metrics_endpoint.h"
 #include "server/server_limits.h"
-#include "server/service_metrics.h"
-#include "server/shadow_verifier.h"
-#include "server/transport_config.h"
-#include "server/worker_pool.h"
+#include "server/service/call_tracker.h"
+#include "server/service/health_service.h"
+#include "server/service/ik_service.h"
+#include "server/service/service_metrics.h"
+#include "server/service/worker_pool.h"
+#include "server/shadow/shadow_verifier.h"
+#include "server/transport/connection_limiter.h"
+#include "server/transport/grpc_listener.h"
+#include "server/transport/transport_config.h"
 
 namespace ik::server {
 namespace {
@@ -55,7 +55,7 @@ std::size_t WorkerThreads(const ServerOptions& options) {
              : std::max<std::size_t>(1, std::thread::hardware_concurrency());
 }
 
-// ikd's own plaintext listener (server/grpc_listener.h), which hands
+// ikd's own plaintext listener (server/transport/grpc_listener.h), which hands
 // connections over to gRPC.
 GrpcListener::Options ListenerOptions(const ServerOptions& options,
                                       std::size_t threads) {
@@ -144,8 +144,8 @@ absl::StatusOr<int> IkdServer::State::StartGrpc(
     const ServerOptions& options, TlsMode tls_mode,
     const std::shared_ptr<grpc::ServerCredentials>& credentials,
     std::size_t threads) {
-  // ikd's own health service (server/health_service.h), under the standard
-  // name.
+  // ikd's own health service (server/service/health_service.h), under the
+  // standard name.
   grpc::EnableDefaultHealthCheckService(false);
   health = std::make_unique<HealthService>(
       std::vector<std::string>{"", kServiceName}, &calls);

@@ -10,7 +10,7 @@
 
 #include "absl/status/statusor.h"
 #include "server/server_options.h"
-#include "server/tls_credentials.h"
+#include "server/transport/tls_credentials.h"
 
 namespace ik::server {
 
@@ -18,8 +18,8 @@ class IkdServer {
  public:
   // Starts serving. On failure returns INVALID_ARGUMENT naming the flag
   // and value of a bad option (CheckServerLimits in server/server_limits.h,
-  // TlsModeFor and MakeServerCredentials in server/tls_credentials.h) or
-  // UNAVAILABLE naming an address that is in use or invalid.
+  // TlsModeFor and MakeServerCredentials in server/transport/tls_credentials.h)
+  // or UNAVAILABLE naming an address that is in use or invalid.
   static absl::StatusOr<std::unique_ptr<IkdServer>> Start(
       const ServerOptions& options);
   ~IkdServer();

@@ -3,7 +3,7 @@
 // request and answer of each method, built through reflection
 // (tests/largest_messages.h), are exactly the table's size and fit the gRPC
 // limits and the HTTP body limits, one target over --max-batch included.
-#include "server/message_shapes.h"
+#include "server/service/message_shapes.h"
 
 #include <algorithm>
 #include <climits>
@@ -16,7 +16,7 @@
 #include "google/protobuf/descriptor.h"
 #include "google/protobuf/util/json_util.h"
 #include "gtest/gtest.h"
-#include "server/http_gateway.h"
+#include "server/gateway/http_gateway.h"
 #include "server/server_limits.h"
 #include "tests/largest_messages.h"
 

@@ -10,9 +10,9 @@
 #include <sstream>
 #include <string>
 
-#include "server/http_server.h"
-#include "server/message_shapes.h"
-#include "server/transport_config.h"
+#include "server/service/message_shapes.h"
+#include "server/transport/http_server.h"
+#include "server/transport/transport_config.h"
 
 namespace ik::server {
 namespace {

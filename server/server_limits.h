@@ -46,8 +46,8 @@ std::size_t MemoryGuardBytes(std::size_t max_memory_mb, std::size_t max_batch,
 inline constexpr std::size_t kMessageHeadroomBytes = 64 * 1024;
 
 // The receive-message limit ikd sets: the largest request of any batch
-// method (server/message_shapes.h: a Solve3Batch with per-target poles and
-// every option set) with `max_batch` targets, plus kMessageHeadroomBytes.
+// method (server/service/message_shapes.h: a Solve3Batch with per-target poles
+// and every option set) with `max_batch` targets, plus kMessageHeadroomBytes.
 std::size_t MaxReceiveMessageBytes(std::size_t max_batch);
 
 // The send-message limit ikd sets: the largest answer of any batch method
@@ -68,7 +68,7 @@ std::size_t MaxMemoryMbLimit();
 // time (finite, within what a millisecond channel argument holds, > 0 or
 // also 0 where 0 means off), both HTTP ports' limits (CheckHttpLimits) and
 // --verify-sample in [0, 1]. The TLS flags are checked by TlsModeFor
-// (server/tls_credentials.h).
+// (server/transport/tls_credentials.h).
 absl::Status CheckServerLimits(const ServerOptions& options);
 
 }  // namespace ik::server

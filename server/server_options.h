@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <string>
 
-#include "server/http_server.h"
+#include "server/transport/http_server.h"
 
 namespace ik::server {
 
@@ -38,12 +38,12 @@ struct ServerOptions {
   std::string listen = "127.0.0.1:50051";
   // Prometheus /metrics address; empty disables the endpoint.
   std::string metrics_listen = "127.0.0.1:9464";
-  // HTTP/JSON gateway and playground address (server/http_gateway.h); empty
-  // disables it. Off here so that in-process servers never collide on a
+  // HTTP/JSON gateway and playground address (server/gateway/http_gateway.h);
+  // empty disables it. Off here so that in-process servers never collide on a
   // fixed port; ikd's --http-listen defaults to 127.0.0.1:8080.
   std::string http_listen;
   // Deadlines and connection caps of the HTTP gateway's and /metrics' ports
-  // (server/http_server.h).
+  // (server/transport/http_server.h).
   HttpLimits http_limits = kDefaultHttpLimits;
   HttpLimits metrics_limits = kDefaultMetricsLimits;
   // Largest SolveBatch, in targets; also sizes both message limits.
@@ -68,17 +68,18 @@ struct ServerOptions {
   // Must hold one max_batch request. With plaintext, ikd also sheds the
   // busiest gRPC connection while its resident memory is above
   // MemoryGuardBytes (server/server_limits.h; the guard is in
-  // server/grpc_listener.h).
+  // server/transport/grpc_listener.h).
   std::size_t max_memory_mb = 1024;
   // Ping a connection after this long without activity ...
   double keepalive_seconds = 30.0;
   // ... and close it if the ping is not answered within this.
   double keepalive_timeout_seconds = 10.0;
   // Plaintext gRPC connections open at once, in total and per client IP
-  // address (server/grpc_listener.h); further ones are closed at accept
-  // (ik_connections_closed_total{frontend="grpc"}). 0 = no cap. ikd's flag
-  // default for the total is DefaultMaxConnections (server/fd_limit.h). With
-  // TLS gRPC owns the listener and these do not apply.
+  // address (server/transport/grpc_listener.h); further ones are closed at
+  // accept (ik_connections_closed_total{frontend="grpc"}). 0 = no cap. ikd's
+  // flag default for the total is DefaultMaxConnections
+  // (server/transport/fd_limit.h). With TLS gRPC owns the listener and these do
+  // not apply.
   std::size_t max_connections = 0;
   std::size_t max_connections_per_client = 256;
   // A connection must complete its handshake within this: the HTTP/2 preface
@@ -92,7 +93,7 @@ struct ServerOptions {
 
   // TLS: PEM files. tls_cert + tls_key serve TLS instead of plaintext;
   // tls_client_ca additionally requires a client certificate signed by it
-  // (TlsModeFor in server/tls_credentials.h).
+  // (TlsModeFor in server/transport/tls_credentials.h).
   std::string tls_cert;
   std::string tls_key;
   std::string tls_client_ca;

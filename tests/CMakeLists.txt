@@ -40,7 +40,7 @@ add_dependencies(reflection_test ikd)
 add_dependencies(metrics_test ikd)
 add_dependencies(ikd_process_test ikd)
 # The HTTP/JSON gateway and the playground's files, in process and through
-# the ikd binary (server/http_gateway.h).
+# the ikd binary (server/gateway/http_gateway.h).
 ik_test(http_gateway_test SOURCES http_gateway_test.cc
         LIBS ik::service ik_test_support ik_request_test_support
              nlohmann_json::nlohmann_json

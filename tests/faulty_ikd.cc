@@ -3,7 +3,8 @@
 // --fault, on every RPC (or only on SolveBatch with --fault batch_only).
 // Requests with limits, stretch or soften are solved with them (ikd's own
 // conversion), except that --fault ignore_limits drops the limits; Solve3 and
-// Solve3Stream answer as ikd does (server/solve_3d_handlers.h), except that
+// Solve3Stream answer as ikd does (server/service/solve_3d_handlers.h), except
+// that
 // --fault spatial_elbow_angle adds 0.1 rad to every elbow_angle.
 //
 //   faulty_ikd --listen 127.0.0.1:0 --fault opposite_bend
@@ -21,8 +22,8 @@
 #include "ik/forward_kinematics.h"
 #include "ik/two_bone_solver.h"
 #include "ik/v1/ik.grpc.pb.h"
-#include "server/proto_convert.h"
-#include "server/solve_3d_handlers.h"
+#include "server/service/proto_convert.h"
+#include "server/service/solve_3d_handlers.h"
 
 namespace {
 

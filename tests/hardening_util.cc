@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "ik/two_bone_solver.h"
-#include "server/proto_convert.h"
+#include "server/service/proto_convert.h"
 #include "tests/process_util.h"
 
 #ifndef IK_CERT_SCRIPT

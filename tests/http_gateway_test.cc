@@ -1,9 +1,9 @@
-// The HTTP/JSON gateway (server/http_gateway.h) against a real in-process
-// ikd on ephemeral loopback ports, over plain HTTP sockets: JSON answers equal
-// the gRPC answers (planar and spatial), every bad-input row gets its HTTP
-// status and the gRPC message, limits, draining, /healthz, static files,
-// metrics; and the ikd binary's --http-listen flag and startup line.
-#include "server/http_gateway.h"
+// The HTTP/JSON gateway (server/gateway/http_gateway.h) against a real
+// in-process ikd on ephemeral loopback ports, over plain HTTP sockets: JSON
+// answers equal the gRPC answers (planar and spatial), every bad-input row gets
+// its HTTP status and the gRPC message, limits, draining, /healthz, static
+// files, metrics; and the ikd binary's --http-listen flag and startup line.
+#include "server/gateway/http_gateway.h"
 
 #include <array>
 #include <chrono>

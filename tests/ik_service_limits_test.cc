@@ -16,7 +16,7 @@
 #include "ik/two_bone_solver.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/ikd_server.h"
-#include "server/proto_convert.h"
+#include "server/service/proto_convert.h"
 #include "tests/in_process_service.h"
 #include "tests/process_util.h"
 #include "tests/service_requests.h"

@@ -1,7 +1,7 @@
 // IkService through a real gRPC server on an ephemeral loopback port, in
 // process: answers agree with the solver, bad input gets its code and
 // message, health answers.
-#include "server/ik_service.h"
+#include "server/service/ik_service.h"
 
 #include <cmath>
 #include <memory>
@@ -17,7 +17,7 @@
 #include "ik/two_bone_solver.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/ikd_server.h"
-#include "server/proto_convert.h"
+#include "server/service/proto_convert.h"
 #include "tests/bad_input_cases.h"
 #include "tests/in_process_service.h"
 #include "tests/service_requests.h"

@@ -1,7 +1,7 @@
 // Test support: ik.v1 messages at their largest on the wire, built for real
 // through reflection over ik.proto's descriptors, so that their sizes owe
-// nothing to the size tables they test (server/message_shapes.h): a field
-// added to ik.proto is filled here without a change.
+// nothing to the size tables they test (server/service/message_shapes.h): a
+// field added to ik.proto is filled here without a change.
 #ifndef IK_TESTS_LARGEST_MESSAGES_H_
 #define IK_TESTS_LARGEST_MESSAGES_H_
 

@@ -97,9 +97,9 @@ std::string SerializedBatch() {
 
 class UnparsableRequestTest : public ::testing::TestWithParam<BadBytes> {};
 
-// ikd parses request bytes itself (server/wire_codec.h), so a message that
-// does not parse is INVALID_ARGUMENT naming the message type, never reaches
-// the solver, and leaves the server serving.
+// ikd parses request bytes itself (server/service/wire_codec.h), so a message
+// that does not parse is INVALID_ARGUMENT naming the message type, never
+// reaches the solver, and leaves the server serving.
 TEST_P(UnparsableRequestTest, IsInvalidArgumentNamingTheMessageType) {
   IkdProcess ikd;
   ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();

@@ -12,9 +12,11 @@ target_link_libraries(ik_verify_cases
 add_library(ik_verify_proto proto_convert.cc)
 target_link_libraries(ik_verify_proto PUBLIC ik::verify ik::proto)
 
-# Live shadow verification inside ikd (server/shadow_verifier.h); linked by
-# the server, defined here so server/CMakeLists.txt stays the server's.
-add_library(ik_shadow_verifier ${PROJECT_SOURCE_DIR}/server/shadow_verifier.cc)
+# Live shadow verification inside ikd (server/shadow/shadow_verifier.h);
+# linked by the server, defined here so server/CMakeLists.txt stays the
+# server's.
+add_library(ik_shadow_verifier
+  ${PROJECT_SOURCE_DIR}/server/shadow/shadow_verifier.cc)
 target_link_libraries(ik_shadow_verifier
   PUBLIC ik_verify_cases ik_verify_proto prometheus-cpp::core Threads::Threads)
 
@@ -35,7 +37,7 @@ if(IK_BUILD_TESTS)
   # Its producers and worker race by design: the concurrency label puts it
   # under TSan.
   ik_test(shadow_verifier_test
-          SOURCES ${PROJECT_SOURCE_DIR}/server/shadow_verifier_test.cc
+          SOURCES ${PROJECT_SOURCE_DIR}/server/shadow/shadow_verifier_test.cc
           LIBS ik_shadow_verifier ik_verify_suite LABELS concurrency)
 endif()
 

@@ -31,7 +31,7 @@
 #include "grpcpp/support/status.h"
 #include "ik/two_bone_solver.h"
 #include "ik/v1/ik.pb.h"
-#include "server/solve_handlers.h"
+#include "server/service/solve_handlers.h"
 
 namespace ik::fuzz {
 namespace {

@@ -1,0 +1,35 @@
+#include "server/service/answered_calls.h"
+
+#include <cstddef>
+
+#include "server/shadow/shadow_verifier.h"
+
+namespace ik::server {
+
+void AnsweredCalls::Record(const v1::SolveRequest& request,
+                           const v1::SolveResponse& response) const {
+  metrics_.RecordSolves(static_cast<Outcome>(response.outcome()));
+  if (verifier_ != nullptr) verifier_->MaybeVerify(request, response);
+}
+
+void AnsweredCalls::Record(const v1::Solve3Request& /*request*/,
+                           const v1::Solve3Response& response) const {
+  metrics_.RecordSolves(static_cast<Outcome>(response.outcome()));
+}
+
+void AnsweredCalls::RecordBatch(const v1::SolveBatchRequest& request,
+                                const v1::SolveBatchResponse& response,
+                                const OutcomeCounts& counts) const {
+  metrics_.RecordSolves(counts);
+  metrics_.RecordBatchSize(static_cast<std::size_t>(request.target_x_size()));
+  if (verifier_ != nullptr) verifier_->MaybeVerifyBatch(request, response);
+}
+
+void AnsweredCalls::RecordBatch(const v1::Solve3BatchRequest& request,
+                                const v1::Solve3BatchResponse& /*response*/,
+                                const OutcomeCounts& counts) const {
+  metrics_.RecordSolves(counts);
+  metrics_.RecordBatchSize(static_cast<std::size_t>(request.target_x_size()));
+}
+
+}  // namespace ik::server

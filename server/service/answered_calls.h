@@ -1,0 +1,44 @@
+// What every front end of the service (gRPC in ik_service.h, HTTP/JSON in
+// http_gateway.h) records after it has answered a call successfully, so
+// that both count and sample alike.
+#ifndef IK_SERVER_ANSWERED_CALLS_H_
+#define IK_SERVER_ANSWERED_CALLS_H_
+
+#include "ik/v1/ik.pb.h"
+#include "server/service/service_metrics.h"
+#include "server/service/solve_handlers.h"
+
+namespace ik::server {
+
+class ShadowVerifier;
+
+// Borrows `metrics` and `verifier` (may be null), which must outlive it.
+// Thread-safe (both are).
+class AnsweredCalls {
+ public:
+  AnsweredCalls(ServiceMetrics& metrics, ShadowVerifier* verifier)
+      : metrics_(metrics), verifier_(verifier) {}
+
+  // The answer's outcome; planar answers are also offered to the shadow
+  // verifier (spatial ones are not verified live yet).
+  void Record(const v1::SolveRequest& request,
+              const v1::SolveResponse& response) const;
+  void Record(const v1::Solve3Request& request,
+              const v1::Solve3Response& response) const;
+  // A batch's outcome `counts` (as its handler returned them) and size; a
+  // planar batch's targets are also offered to the shadow verifier.
+  void RecordBatch(const v1::SolveBatchRequest& request,
+                   const v1::SolveBatchResponse& response,
+                   const OutcomeCounts& counts) const;
+  void RecordBatch(const v1::Solve3BatchRequest& request,
+                   const v1::Solve3BatchResponse& response,
+                   const OutcomeCounts& counts) const;
+
+ private:
+  ServiceMetrics& metrics_;
+  ShadowVerifier* const verifier_;
+};
+
+}  // namespace ik::server
+
+#endif  // IK_SERVER_ANSWERED_CALLS_H_

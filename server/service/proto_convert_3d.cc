@@ -1,0 +1,47 @@
+// Conversion between the spatial ik.v1 messages and solver types.
+#include "server/service/proto_convert_3d.h"
+
+#include "server/service/proto_convert.h"
+
+namespace ik::server {
+
+Vec3 ToDomain(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+Limb3 ToDomain(const v1::Limb3& limb) {
+  return {ToDomain(limb.root()), limb.upper_length(), limb.lower_length()};
+}
+
+Solve3Options ToSolve3Options(const v1::Solve3Request& request) {
+  Solve3Options options;
+  options.tolerance = request.tolerance();
+  options.stretch = ToDomain(request.stretch());
+  options.soften = request.soften();
+  return options;
+}
+
+Solve3Options ToSolve3Options(const v1::Solve3BatchRequest& request) {
+  Solve3Options options;
+  options.tolerance = request.tolerance();
+  options.stretch = ToDomain(request.stretch());
+  options.soften = request.soften();
+  return options;
+}
+
+void ToProto(Vec3 v, v1::Vec3* out) {
+  out->set_x(v.x);
+  out->set_y(v.y);
+  out->set_z(v.z);
+}
+
+void ToProto(const Solution3& solution, v1::Solve3Response* out) {
+  out->set_outcome(ToProto(solution.outcome));
+  ToProto(solution.elbow, out->mutable_elbow());
+  ToProto(solution.end, out->mutable_end());
+  out->set_elbow_angle(solution.elbow_angle_rad);
+  ToProto(solution.bend_normal, out->mutable_bend_normal());
+  out->set_miss_distance(solution.miss_distance);
+  out->set_stretch_factor(solution.stretch_factor);
+  out->set_soften_distance(solution.soften_distance);
+}
+
+}  // namespace ik::server
