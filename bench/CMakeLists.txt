@@ -24,6 +24,6 @@ endif()
 # --precomputed-batch, the transport's limit for SolveBatch) and sync_ikd on
 # the synchronous API; scripts/bench.sh measures ikd against them.
 add_executable(bare_ikd bare_ikd.cc)
-target_link_libraries(bare_ikd PRIVATE ik::service ik::client CLI11::CLI11)
+target_link_libraries(bare_ikd PRIVATE ik::ikd ik::client CLI11::CLI11)
 add_executable(sync_ikd sync_ikd.cc)
-target_link_libraries(sync_ikd PRIVATE ik::service CLI11::CLI11)
+target_link_libraries(sync_ikd PRIVATE ik::ikd CLI11::CLI11)

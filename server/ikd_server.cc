@@ -70,6 +70,28 @@ GrpcListener::Options ListenerOptions(const ServerOptions& options,
   return listener;
 }
 
+// gRPC's channel arguments (server/transport/transport_config.h).
+TransportOptions TransportOptionsFor(const ServerOptions& options) {
+  return {
+      .max_receive_message_bytes = MaxReceiveMessageBytes(options.max_batch),
+      .max_send_message_bytes = MaxSendMessageBytes(options.max_batch),
+      .max_concurrent_streams = options.max_concurrent_streams,
+      .max_memory_mb = options.max_memory_mb,
+      .keepalive_seconds = options.keepalive_seconds,
+      .keepalive_timeout_seconds = options.keepalive_timeout_seconds,
+      .handshake_timeout_seconds = options.handshake_timeout_seconds,
+      .max_connection_idle_seconds = options.max_connection_idle_seconds,
+      .max_connection_age_seconds = options.max_connection_age_seconds,
+      .max_connection_age_grace_seconds = options.grace_period_seconds};
+}
+
+// The PEM files of the --tls-* flags (server/transport/tls_credentials.h).
+TlsFiles TlsFilesOf(const ServerOptions& options) {
+  return {.cert = options.tls_cert,
+          .key = options.tls_key,
+          .client_ca = options.tls_client_ca};
+}
+
 }  // namespace
 
 struct IkdServer::State {
@@ -161,7 +183,7 @@ absl::StatusOr<int> IkdServer::State::StartGrpc(
   } else {
     builder.AddListeningPort(options.listen, credentials, &selected_port);
   }
-  ConfigureTransport(options, &quota, &builder);
+  ConfigureTransport(TransportOptionsFor(options), &quota, &builder);
   builder.RegisterService(service.get());
   builder.RegisterService(health.get());
   server = builder.BuildAndStart();
@@ -199,10 +221,10 @@ absl::StatusOr<std::unique_ptr<IkdServer>> IkdServer::Start(
   if (absl::Status status = CheckServerLimits(options); !status.ok()) {
     return status;
   }
-  const absl::StatusOr<TlsMode> tls_mode = TlsModeFor(options);
+  const absl::StatusOr<TlsMode> tls_mode = TlsModeFor(TlsFilesOf(options));
   if (!tls_mode.ok()) return tls_mode.status();
   const absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
-      MakeServerCredentials(*tls_mode, options);
+      MakeServerCredentials(*tls_mode, TlsFilesOf(options));
   if (!credentials.ok()) return credentials.status();
 
   auto state = std::make_unique<State>();

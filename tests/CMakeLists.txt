@@ -18,12 +18,12 @@ target_link_libraries(ik_request_test_support PUBLIC ik::proto)
 
 # --- service (server/) tests -------------------------------------------------
 ik_test(ik_service_test SOURCES ik_service_test.cc
-        LIBS ik::service ik_request_test_support LABELS concurrency)
+        LIBS ik::ikd ik_request_test_support LABELS concurrency)
 ik_test(ik_service_limits_test SOURCES ik_service_limits_test.cc
-        LIBS ik::service ik_test_support ik_request_test_support
+        LIBS ik::ikd ik_test_support ik_request_test_support
         LABELS concurrency)
 ik_test(ik_service_3d_test SOURCES ik_service_3d_test.cc
-        LIBS ik::service ik_request_test_support LABELS concurrency)
+        LIBS ik::ikd ik_request_test_support LABELS concurrency)
 
 # Reflection client stubs for tests only; this binary talks to an ikd process
 # and links no server code, so its generated classes cannot clash with the
@@ -42,7 +42,7 @@ add_dependencies(ikd_process_test ikd)
 # The HTTP/JSON gateway and the playground's files, in process and through
 # the ikd binary (server/gateway/http_gateway.h).
 ik_test(http_gateway_test SOURCES http_gateway_test.cc
-        LIBS ik::service ik_test_support ik_request_test_support
+        LIBS ik::ikd ik_test_support ik_request_test_support
              nlohmann_json::nlohmann_json
         LABELS concurrency)
 target_compile_definitions(http_gateway_test
@@ -54,11 +54,11 @@ add_dependencies(http_gateway_test ikd)
 # http_gateway_test run under TSan, and its 41 batches of 20,000 targets
 # would add minutes there.
 ik_test(batch_limits_test SOURCES batch_limits_test.cc
-        LIBS ik::service ik_test_support ik_request_test_support
+        LIBS ik::ikd ik_test_support ik_request_test_support
              nlohmann_json::nlohmann_json)
 # Malformed HTTP requests, sent raw to an in-process gateway.
 ik_test(http_wire_input_test SOURCES http_wire_input_test.cc
-        LIBS ik::service ik_test_support LABELS reliability)
+        LIBS ik::ikd ik_test_support LABELS reliability)
 # --- client (client/) tests --------------------------------------------------
 # The `ik` binary as a child process against a live ikd, plus library checks;
 # client_fixture.h is their shared fixture (a live ikd, `ik` runs, direct
@@ -82,7 +82,7 @@ endforeach()
 # into the tests. make_test_certs.sh makes the throwaway TLS certificates.
 add_library(ik_hardening_test_support hardening_util.cc)
 target_link_libraries(ik_hardening_test_support
-  PUBLIC ik_test_support ik::service GTest::gtest)
+  PUBLIC ik_test_support ik::ikd GTest::gtest)
 target_compile_definitions(ik_hardening_test_support
   PRIVATE IK_CERT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/make_test_certs.sh")
 foreach(name limits_test keepalive_test tls_test)

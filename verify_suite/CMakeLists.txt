@@ -12,14 +12,6 @@ target_link_libraries(ik_verify_cases
 add_library(ik_verify_proto proto_convert.cc)
 target_link_libraries(ik_verify_proto PUBLIC ik::verify ik::proto)
 
-# Live shadow verification inside ikd (server/shadow/shadow_verifier.h);
-# linked by the server, defined here so server/CMakeLists.txt stays the
-# server's.
-add_library(ik_shadow_verifier
-  ${PROJECT_SOURCE_DIR}/server/shadow/shadow_verifier.cc)
-target_link_libraries(ik_shadow_verifier
-  PUBLIC ik_verify_cases ik_verify_proto prometheus-cpp::core Threads::Threads)
-
 # The runner. The in-process source links the solver: it produces the answers
 # to check.
 add_library(ik_verify_suite
@@ -34,11 +26,6 @@ target_link_libraries(ik-verify PRIVATE ik_verify_suite ik::version CLI11::CLI11
 
 if(IK_BUILD_TESTS)
   ik_test(cases_test SOURCES cases_test.cc LIBS ik_verify_cases LABELS verify)
-  # Its producers and worker race by design: the concurrency label puts it
-  # under TSan.
-  ik_test(shadow_verifier_test
-          SOURCES ${PROJECT_SOURCE_DIR}/server/shadow/shadow_verifier_test.cc
-          LIBS ik_shadow_verifier ik_verify_suite LABELS concurrency)
 endif()
 
 # Per-case cost of the verifier; a benchmark, not a test (run it by hand).

@@ -50,21 +50,21 @@ std::string_view TlsModeName(TlsMode mode) {
   return "unknown";
 }
 
-absl::StatusOr<TlsMode> TlsModeFor(const ServerOptions& options) {
-  const bool has_cert = !options.tls_cert.empty();
-  const bool has_key = !options.tls_key.empty();
-  const bool has_ca = !options.tls_client_ca.empty();
+absl::StatusOr<TlsMode> TlsModeFor(const TlsFiles& files) {
+  const bool has_cert = !files.cert.empty();
+  const bool has_key = !files.key.empty();
+  const bool has_ca = !files.client_ca.empty();
   if (has_key && !has_cert) {
-    return absl::InvalidArgumentError("--tls-key '" + options.tls_key +
+    return absl::InvalidArgumentError("--tls-key '" + files.key +
                                       "' given without --tls-cert");
   }
   if (has_cert && !has_key) {
-    return absl::InvalidArgumentError("--tls-cert '" + options.tls_cert +
+    return absl::InvalidArgumentError("--tls-cert '" + files.cert +
                                       "' given without --tls-key");
   }
   if (has_ca && !has_cert) {
     return absl::InvalidArgumentError(
-        "--tls-client-ca '" + options.tls_client_ca +
+        "--tls-client-ca '" + files.client_ca +
         "' needs --tls-cert and --tls-key (mutual TLS is TLS)");
   }
   if (!has_cert) return TlsMode::kOff;
@@ -72,20 +72,19 @@ absl::StatusOr<TlsMode> TlsModeFor(const ServerOptions& options) {
 }
 
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
-    TlsMode mode, const ServerOptions& options) {
+    TlsMode mode, const TlsFiles& files) {
   if (mode == TlsMode::kOff) return grpc::InsecureServerCredentials();
   const bool mutual = mode == TlsMode::kMutualTls;
-  absl::StatusOr<std::string> cert =
-      ReadPemFile("--tls-cert", options.tls_cert);
+  absl::StatusOr<std::string> cert = ReadPemFile("--tls-cert", files.cert);
   if (!cert.ok()) return cert.status();
-  absl::StatusOr<std::string> key = ReadPemFile("--tls-key", options.tls_key);
+  absl::StatusOr<std::string> key = ReadPemFile("--tls-key", files.key);
   if (!key.ok()) return key.status();
   grpc::SslServerCredentialsOptions ssl(
       mutual ? GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY
              : GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
   if (mutual) {
     absl::StatusOr<std::string> client_ca =
-        ReadPemFile("--tls-client-ca", options.tls_client_ca);
+        ReadPemFile("--tls-client-ca", files.client_ca);
     if (!client_ca.ok()) return client_ca.status();
     ssl.pem_root_certs = *std::move(client_ca);
   }

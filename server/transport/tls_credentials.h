@@ -4,11 +4,11 @@
 #define IK_SERVER_TLS_CREDENTIALS_H_
 
 #include <memory>
+#include <string>
 #include <string_view>
 
 #include "absl/status/statusor.h"
 #include "grpcpp/security/server_credentials.h"
-#include "server/server_options.h"
 
 namespace ik::server {
 
@@ -21,23 +21,31 @@ enum class TlsMode {
   kMutualTls,
 };
 
+// The PEM files of ikd's --tls-* flags (ServerOptions::tls_cert, tls_key,
+// tls_client_ca); an empty path is a flag not given.
+struct TlsFiles {
+  std::string cert;
+  std::string key;
+  std::string client_ca;
+};
+
 // "off", "tls" or "mtls": the spelling of ikd's startup line ("tls=mtls").
 std::string_view TlsModeName(TlsMode mode);
 
-// The mode the TLS fields of `options` ask for: none set is kOff, tls_cert
-// with tls_key kTls, both plus tls_client_ca kMutualTls. Any other
+// The mode `files` ask for: none set is kOff, cert with key kTls, both plus
+// client_ca kMutualTls. Any other
 // combination is INVALID_ARGUMENT naming the flag and its value
 // ("--tls-key 'k.pem' given without --tls-cert"). Reads no file.
-absl::StatusOr<TlsMode> TlsModeFor(const ServerOptions& options);
+absl::StatusOr<TlsMode> TlsModeFor(const TlsFiles& files);
 
 // Insecure credentials for kOff; for kTls and kMutualTls, SSL credentials
-// from the PEM files of `options` (client certificates requested and
+// from `files` (client certificates requested and
 // verified for kMutualTls). A file that cannot be read or holds no PEM block
 // is INVALID_ARGUMENT naming the flag and the path ("cannot read --tls-cert
 // file 'x': No such file or directory"). A key that does not match its
 // certificate is not detected here: gRPC refuses it when the server starts.
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
-    TlsMode mode, const ServerOptions& options);
+    TlsMode mode, const TlsFiles& files);
 
 }  // namespace ik::server
 

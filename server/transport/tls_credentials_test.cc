@@ -40,12 +40,11 @@ class TempFile {
 constexpr char kPemBlock[] =
     "-----BEGIN CERTIFICATE-----\nAAAA\n-----END CERTIFICATE-----\n";
 
-ServerOptions TlsOptions(std::string cert, std::string key,
-                         std::string client_ca) {
-  ServerOptions options;
-  options.tls_cert = std::move(cert);
-  options.tls_key = std::move(key);
-  options.tls_client_ca = std::move(client_ca);
+TlsFiles TlsOptions(std::string cert, std::string key, std::string client_ca) {
+  TlsFiles options;
+  options.cert = std::move(cert);
+  options.key = std::move(key);
+  options.client_ca = std::move(client_ca);
   return options;
 }
 
@@ -65,7 +64,7 @@ TEST(TlsModeTest, FollowsFromWhichFilesAreGiven) {
 
 struct BadCombination {
   const char* name;
-  ServerOptions options;
+  TlsFiles options;
   const char* message;
 };
 
@@ -118,7 +117,7 @@ TEST(MakeServerCredentialsTest, UnreadableFileIsNamedWithItsFlag) {
   const std::string missing = TempPath("missing.pem");
   const struct {
     TlsMode mode;
-    ServerOptions options;
+    TlsFiles options;
     std::string message;
   } cases[] = {
       {TlsMode::kTls, TlsOptions(missing, pem, ""),

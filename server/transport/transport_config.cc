@@ -1,11 +1,9 @@
-// gRPC channel arguments and resource quota from ServerOptions; see
+// gRPC channel arguments and resource quota from TransportOptions; see
 // transport_config.h.
 #include "server/transport/transport_config.h"
 
 #include <algorithm>
 #include <cmath>
-
-#include "server/server_limits.h"
 
 namespace ik::server {
 namespace {
@@ -26,18 +24,18 @@ int ChannelArgMilliseconds(double seconds, int zero_value) {
       std::min<double>(std::ceil(seconds * 1000.0), INT_MAX));
 }
 
-void ConfigureTransport(const ServerOptions& options,
+void ConfigureTransport(const TransportOptions& options,
                         grpc::ResourceQuota* quota,
                         grpc::ServerBuilder* builder) {
   // gRPC sets SO_REUSEPORT by default, which would let a second ikd bind the
   // same port and silently split the traffic; a taken port must be an error.
   builder->AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder->SetMaxReceiveMessageSize(
-      static_cast<int>(MaxReceiveMessageBytes(options.max_batch)));
+      static_cast<int>(options.max_receive_message_bytes));
   // gRPC's default send limit is unlimited; a bound sized for the largest
   // valid answer turns a bug into RESOURCE_EXHAUSTED instead of a huge write.
   builder->SetMaxSendMessageSize(
-      static_cast<int>(MaxSendMessageBytes(options.max_batch)));
+      static_cast<int>(options.max_send_message_bytes));
   builder->AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS,
                               static_cast<int>(options.max_concurrent_streams));
   if (options.max_memory_mb > 0) {
@@ -77,7 +75,7 @@ void ConfigureTransport(const ServerOptions& options,
         ChannelArgMilliseconds(options.max_connection_age_seconds, INT_MAX));
     builder->AddChannelArgument(
         GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
-        ChannelArgMilliseconds(options.grace_period_seconds, 0));
+        ChannelArgMilliseconds(options.max_connection_age_grace_seconds, 0));
   }
 }
 
