@@ -171,10 +171,10 @@ std::string_view ContentTypeFor(std::string_view path) {
 }
 
 HttpGateway::HttpGateway(const Options& options, ServiceMetrics& metrics,
-                         ShadowVerifier* verifier)
+                         AnswerSampler* sampler)
     : options_(options),
       metrics_(metrics),
-      answered_(metrics, verifier),
+      answered_(metrics, sampler),
       pool_(std::make_unique<WorkerPool>(
           static_cast<std::size_t>(std::max(1, options.threads)),
           options.limits.connections.max_connections > 0
@@ -184,10 +184,10 @@ HttpGateway::HttpGateway(const Options& options, ServiceMetrics& metrics,
 HttpGateway::~HttpGateway() { Stop(); }
 
 absl::StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(
-    const Options& options, ServiceMetrics& metrics, ShadowVerifier* verifier,
+    const Options& options, ServiceMetrics& metrics, AnswerSampler* sampler,
     ConnectionMetrics* connections) {
   std::unique_ptr<HttpGateway> created(
-      new HttpGateway(options, metrics, verifier));
+      new HttpGateway(options, metrics, sampler));
   HttpServer::Options server_options;
   server_options.listen = options.listen;
   server_options.frontend = Frontend::kHttp;

@@ -39,7 +39,7 @@
 
 namespace ik::server {
 
-class ShadowVerifier;
+class AnswerSampler;
 
 // Request bodies accepted on the routes of `shape` (its batch route and its
 // single-target twin: /v1/solve and /v1/solve:batch for kSolveBatchShape,
@@ -81,11 +81,11 @@ class HttpGateway {
     HttpLimits limits;
   };
 
-  // Starts listening. Borrows `metrics`, `verifier` and `connections` (the
+  // Starts listening. Borrows `metrics`, `sampler` and `connections` (the
   // last two may be null), which must outlive the gateway. On failure
   // (address in use or invalid) returns UNAVAILABLE naming the address.
   static absl::StatusOr<std::unique_ptr<HttpGateway>> Start(
-      const Options& options, ServiceMetrics& metrics, ShadowVerifier* verifier,
+      const Options& options, ServiceMetrics& metrics, AnswerSampler* sampler,
       ConnectionMetrics* connections);
   ~HttpGateway();
   HttpGateway(const HttpGateway&) = delete;
@@ -105,7 +105,7 @@ class HttpGateway {
 
  private:
   HttpGateway(const Options& options, ServiceMetrics& metrics,
-              ShadowVerifier* verifier);
+              AnswerSampler* sampler);
   // Called on the event loop: API calls go to pool_, the rest is answered
   // at once.
   void OnRequest(HttpServerRequest request, HttpServer::Respond respond);

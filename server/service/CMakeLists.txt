@@ -2,7 +2,8 @@
 # validation, proto <-> domain conversion, the planar and spatial handlers,
 # the callback IkService and the health service, the wire codec, metrics and
 # the worker pool. Links the solver, the generated API, gRPC and
-# prometheus-cpp's core; never the transport layer or Boost.
+# prometheus-cpp's core; never the transport layer, Boost or the verifier
+# (answers are sampled through AnswerSampler, answer_sampler.h).
 add_library(ik_service
   request_validation.cc
   proto_convert.cc
@@ -20,9 +21,10 @@ add_library(ik::service ALIAS ik_service)
 target_include_directories(ik_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ik_service
   PUBLIC ik::solver ik::proto gRPC::grpc++ prometheus-cpp::core Threads::Threads
-  PRIVATE ik_shadow_verifier ik::version)
+  PRIVATE ik::version)
 
 if(IK_BUILD_TESTS)
+  # Links the service alone: no Beast, no Ceres (docs/architecture.md).
   ik_test(request_validation_test SOURCES request_validation_test.cc
           LIBS ik::service)
   ik_test(worker_pool_test SOURCES worker_pool_test.cc LIBS ik::service

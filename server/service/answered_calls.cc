@@ -2,14 +2,14 @@
 
 #include <cstddef>
 
-#include "server/shadow/shadow_verifier.h"
+#include "server/service/answer_sampler.h"
 
 namespace ik::server {
 
 void AnsweredCalls::Record(const v1::SolveRequest& request,
                            const v1::SolveResponse& response) const {
   metrics_.RecordSolves(static_cast<Outcome>(response.outcome()));
-  if (verifier_ != nullptr) verifier_->MaybeVerify(request, response);
+  if (sampler_ != nullptr) sampler_->MaybeVerify(request, response);
 }
 
 void AnsweredCalls::Record(const v1::Solve3Request& /*request*/,
@@ -22,7 +22,7 @@ void AnsweredCalls::RecordBatch(const v1::SolveBatchRequest& request,
                                 const OutcomeCounts& counts) const {
   metrics_.RecordSolves(counts);
   metrics_.RecordBatchSize(static_cast<std::size_t>(request.target_x_size()));
-  if (verifier_ != nullptr) verifier_->MaybeVerifyBatch(request, response);
+  if (sampler_ != nullptr) sampler_->MaybeVerifyBatch(request, response);
 }
 
 void AnsweredCalls::RecordBatch(const v1::Solve3BatchRequest& request,

@@ -10,23 +10,23 @@
 
 namespace ik::server {
 
-class ShadowVerifier;
+class AnswerSampler;
 
-// Borrows `metrics` and `verifier` (may be null), which must outlive it.
-// Thread-safe (both are).
+// Borrows `metrics` and `sampler` (may be null: nothing is sampled), which
+// must outlive it. Thread-safe (both are).
 class AnsweredCalls {
  public:
-  AnsweredCalls(ServiceMetrics& metrics, ShadowVerifier* verifier)
-      : metrics_(metrics), verifier_(verifier) {}
+  AnsweredCalls(ServiceMetrics& metrics, AnswerSampler* sampler)
+      : metrics_(metrics), sampler_(sampler) {}
 
-  // The answer's outcome; planar answers are also offered to the shadow
-  // verifier (spatial ones are not verified live yet).
+  // The answer's outcome; planar answers are also offered to the sampler
+  // (spatial ones are not verified live yet).
   void Record(const v1::SolveRequest& request,
               const v1::SolveResponse& response) const;
   void Record(const v1::Solve3Request& request,
               const v1::Solve3Response& response) const;
   // A batch's outcome `counts` (as its handler returned them) and size; a
-  // planar batch's targets are also offered to the shadow verifier.
+  // planar batch is also offered to the sampler.
   void RecordBatch(const v1::SolveBatchRequest& request,
                    const v1::SolveBatchResponse& response,
                    const OutcomeCounts& counts) const;
@@ -36,7 +36,7 @@ class AnsweredCalls {
 
  private:
   ServiceMetrics& metrics_;
-  ShadowVerifier* const verifier_;
+  AnswerSampler* const sampler_;
 };
 
 }  // namespace ik::server

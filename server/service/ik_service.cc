@@ -210,11 +210,11 @@ class StreamReactor final
 };
 
 IkService::IkService(const Options& options, ServiceMetrics& metrics,
-                     WorkerPool& pool, ShadowVerifier* verifier)
+                     WorkerPool& pool, AnswerSampler* sampler)
     : options_(options),
       metrics_(metrics),
       pool_(pool),
-      answered_(metrics, verifier) {}
+      answered_(metrics, sampler) {}
 
 template <typename Request, typename Response>
 grpc::ServerUnaryReactor* IkService::ServeUnary(

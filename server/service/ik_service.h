@@ -18,7 +18,7 @@
 
 namespace ik::server {
 
-class ShadowVerifier;
+class AnswerSampler;
 
 // Batches with more targets than this run on the worker pool, so that long
 // computations never hold gRPC's callback threads; smaller ones run inline.
@@ -46,10 +46,11 @@ class IkService final : public IkServiceBase {
     CallTracker* calls = nullptr;
   };
 
-  // Borrows `metrics`, `pool` and `verifier` (may be null), which must
-  // outlive the service (and the server it is registered with).
+  // Borrows `metrics`, `pool` and `sampler` (may be null: nothing is
+  // sampled), which must outlive the service (and the server it is
+  // registered with).
   IkService(const Options& options, ServiceMetrics& metrics, WorkerPool& pool,
-            ShadowVerifier* verifier);
+            AnswerSampler* sampler);
 
   // Each parses its request bytes (INVALID_ARGUMENT when they do not parse),
   // then validates, solves and answers as ik.proto documents.

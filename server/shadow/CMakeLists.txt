@@ -1,10 +1,11 @@
-# Live shadow verification inside ikd, on the independent verifier
-# (verify/, and through it Ceres).
+# Live shadow verification inside ikd: the service's AnswerSampler
+# (server/service/answer_sampler.h) backed by the independent verifier, so
+# this target, not the service, links verify/ (and through it Ceres).
 add_library(ik_shadow_verifier shadow_verifier.cc)
 add_library(ik::shadow_verifier ALIAS ik_shadow_verifier)
 target_include_directories(ik_shadow_verifier PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ik_shadow_verifier
-  PUBLIC ik::proto ik_verify_cases ik_verify_proto prometheus-cpp::core
+  PUBLIC ik::service ik_verify_cases ik_verify_proto prometheus-cpp::core
          Threads::Threads)
 
 if(IK_BUILD_TESTS)

@@ -1,5 +1,7 @@
 // Live shadow verification: a sampled fraction of ikd's answers is checked by
-// the independent verifier (verify/verifier.h) on a background thread.
+// the independent verifier (verify/verifier.h) on a background thread. It is
+// the service's AnswerSampler (server/service/answer_sampler.h), injected by
+// ikd's wiring, so that only this target links the verifier and Ceres.
 //
 // The request path only samples, copies the case and the answer (a few
 // dozen doubles, no allocation) into a bounded lock-free queue, and returns;
@@ -33,12 +35,13 @@
 #include "prometheus/counter.h"
 #include "prometheus/histogram.h"
 #include "prometheus/registry.h"
+#include "server/service/answer_sampler.h"
 #include "verify/types.h"
 #include "verify/verifier.h"
 
 namespace ik::server {
 
-class ShadowVerifier {
+class ShadowVerifier : public AnswerSampler {
  public:
   struct Options {
     // Fraction of answers verified, in [0, 1] (clamped); 0 = off: no worker
@@ -63,7 +66,7 @@ class ShadowVerifier {
   // Registers the metrics and, when enabled, starts the worker thread.
   ShadowVerifier(const Options& options, prometheus::Registry& registry);
   // Verifies what is still queued, then joins the worker.
-  ~ShadowVerifier();
+  ~ShadowVerifier() override;
   ShadowVerifier(const ShadowVerifier&) = delete;
   ShadowVerifier& operator=(const ShadowVerifier&) = delete;
 
@@ -71,7 +74,7 @@ class ShadowVerifier {
   // service sent (valid requests, status OK). Thread-safe, wait-free apart
   // from one notify; never blocks.
   void MaybeVerify(const v1::SolveRequest& request,
-                   const v1::SolveResponse& response);
+                   const v1::SolveResponse& response) override;
   // Samples each target of a SolveBatch answer independently (cost is
   // proportional to the number sampled, not to the batch; once the queue is
   // full the batch's remaining samples are counted as dropped uncopied).
@@ -79,7 +82,7 @@ class ShadowVerifier {
   // distance is not sampled (there is no whole claim to check).
   // Thread-safe, never blocks.
   void MaybeVerifyBatch(const v1::SolveBatchRequest& request,
-                        const v1::SolveBatchResponse& response);
+                        const v1::SolveBatchResponse& response) override;
 
   bool enabled() const { return worker_.joinable(); }
   // Waits until every sample queued so far has been verified. For tests.
