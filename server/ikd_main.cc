@@ -15,8 +15,8 @@
 #include "server/server_limits.h"
 #include "server/service/message_shapes.h"
 #include "server/stop_signal.h"
+#include "server/transport/accept_failure_watch.h"
 #include "server/transport/fd_limit.h"
-#include "server/transport/grpc_listener.h"
 
 namespace {
 

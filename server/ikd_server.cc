@@ -30,6 +30,7 @@
 #include "server/shadow/shadow_verifier.h"
 #include "server/transport/connection_limiter.h"
 #include "server/transport/grpc_listener.h"
+#include "server/transport/listen_address.h"
 #include "server/transport/transport_config.h"
 
 namespace ik::server {
@@ -41,12 +42,6 @@ constexpr std::chrono::milliseconds kDrainPollInterval{5};
 // The drain ends once nothing is in flight and no call has arrived for this
 // long (or at the grace deadline).
 constexpr std::chrono::milliseconds kDrainQuietTime{100};
-
-// "host" part of "host:port" (IPv6 hosts keep their brackets).
-std::string HostOf(const std::string& address) {
-  const std::size_t colon = address.rfind(':');
-  return colon == std::string::npos ? address : address.substr(0, colon);
-}
 
 // --threads, with 0 resolved to one worker per core.
 std::size_t WorkerThreads(const ServerOptions& options) {
@@ -247,7 +242,7 @@ absl::StatusOr<std::unique_ptr<IkdServer>> IkdServer::Start(
 
   std::unique_ptr<IkdServer> server(new IkdServer(std::move(state)));
   server->grpc_address_ =
-      HostOf(options.listen) + ":" + std::to_string(*grpc_port);
+      ListenHostAsWritten(options.listen) + ":" + std::to_string(*grpc_port);
   if (server->state_->metrics_endpoint != nullptr) {
     server->metrics_address_ = server->state_->metrics_endpoint->address();
   }

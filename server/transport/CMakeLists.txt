@@ -4,8 +4,11 @@
 # limits, TLS credentials and gRPC's channel arguments. Links gRPC, Boost
 # (Beast and Asio, private) and absl; never the service or the solver.
 add_library(ik_transport
+  listen_address.cc
   connection_limiter.cc
   grpc_listener.cc
+  accept_failure_watch.cc
+  memory_guard.cc
   http_server.cc
   fd_limit.cc
   tls_credentials.cc
@@ -21,5 +24,8 @@ if(IK_BUILD_TESTS)
   ik_test(connection_limiter_test SOURCES connection_limiter_test.cc
           LIBS ik::transport)
   ik_test(tls_credentials_test SOURCES tls_credentials_test.cc
+          LIBS ik::transport)
+  ik_test(memory_guard_test SOURCES memory_guard_test.cc LIBS ik::transport)
+  ik_test(listen_address_test SOURCES listen_address_test.cc
           LIBS ik::transport)
 endif()

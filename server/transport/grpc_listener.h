@@ -2,10 +2,11 @@
 //
 // gRPC 1.51's TCP server stops accepting for good after one accept4 error
 // such as EMFILE (CVE-2023-4785, fixed upstream after 1.53), and it has no
-// connection caps. So for plaintext ikd binds the port itself, accepts on one
-// thread, applies the caps (ConnectionLimiter, frontend "grpc"; when the
-// total is reached, the oldest connection still in its handshake is closed to
-// make room, so silent connections cannot lock clients out), waits for
+// connection caps. So for plaintext ikd binds the port itself (every address
+// of the host, listen_address.h), accepts on one thread, applies the caps
+// (ConnectionLimiter, frontend "grpc"; when the total is reached, the oldest
+// connection still in its handshake is closed to make room:
+// waiting_connections.h), waits for
 // each connection's HTTP/2 preface and first frame header, then hands the
 // socket to gRPC (grpc::AddInsecureChannelFromFd), which serves it with the
 // server's channel arguments and resource quota.
@@ -16,8 +17,9 @@
 // errors that concern one connection (ECONNABORTED, EPERM, the network
 // errors accept(2) lists) skip it. Any other error means the listening
 // socket itself is broken (EBADF, EINVAL, ENOTSOCK): the listener logs it,
-// stops watching that socket (rather than spin on it) and reports it to
-// WatchAcceptFailures, so that ikd can exit for a restart.
+// stops watching that socket (rather than spin on it) and reports it
+// (ReportAcceptFailure, accept_failure_watch.h), so that ikd can exit for a
+// restart.
 //
 // gRPC closes a handed-off socket without telling ikd, so the listener keeps a
 // duplicate descriptor of each one in its epoll set: gRPC shuts the socket
@@ -31,18 +33,19 @@
 // takes it, reset or not, and that queue is neither bounded nor charged
 // against refusals of the resource quota (CVE-2023-44487, rapid reset). So
 // while ikd's resident memory is above Options::shed_above_rss_bytes, the
-// listener shuts down, every kMemoryCheckInterval, the handed-off connection
-// that received the most bytes since the previous check (reason
-// memory_pressure), and returns freed heap to the system.
+// listener shuts down, every kMemoryCheckInterval, the handed-off connections
+// that received kMinShedBytes or more since the previous check, the busiest
+// first (reason memory_pressure; MemoryGuard in memory_guard.h decides), and
+// returns freed heap to the system.
 //
 // TLS: AddInsecureChannelFromFd takes plaintext only, so with --tls-cert gRPC
-// keeps its own listener: no caps, and WatchAcceptFailures is the last line.
+// keeps its own listener: no caps, and WatchAcceptFailures
+// (accept_failure_watch.h) is the last line.
 #ifndef IK_SERVER_GRPC_LISTENER_H_
 #define IK_SERVER_GRPC_LISTENER_H_
 
 #include <chrono>
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -50,6 +53,7 @@
 #include "absl/status/statusor.h"
 #include "grpcpp/grpcpp.h"
 #include "server/transport/connection_limiter.h"
+#include "server/transport/memory_guard.h"
 
 namespace ik::server {
 
@@ -58,10 +62,6 @@ namespace ik::server {
 inline constexpr std::chrono::milliseconds kAcceptBackoff{100};
 // How often the memory guard looks at ikd's resident memory.
 inline constexpr std::chrono::milliseconds kMemoryCheckInterval{20};
-// A connection that received less than this in one kMemoryCheckInterval
-// (about 100 KB/s; a rapid-reset stream is ~100 bytes) is never shed: an idle
-// or lightly used client is not the cause.
-inline constexpr std::uint64_t kMinShedBytes = 2 * 1024;
 
 class GrpcListener {
  public:
@@ -104,7 +104,7 @@ class GrpcListener {
   const ConnectionLimiter& limiter() const { return limiter_; }
 
  private:
-  struct Loop;
+  class Loop;
   GrpcListener(const Options& options, ConnectionMetrics* metrics);
 
   const Options options_;
@@ -114,15 +114,6 @@ class GrpcListener {
   std::unique_ptr<Loop> loop_;
   std::thread thread_;
 };
-
-// Calls `on_failure` once, from the failing listener's thread, when a gRPC
-// listener stops accepting for good: gRPC's own TCP server (TLS) logs
-// "Failed accept4: ..." (gRPC 1.51 then never accepts on it again), or a
-// GrpcListener's listening socket breaks (see above). `on_failure` must not
-// block (RequestFailureStop in server/stop_signal.h only writes a byte).
-// Installs gRPC's process-wide log function, which still writes every gRPC
-// log line to stderr; call once, before starting the server.
-void WatchAcceptFailures(std::function<void()> on_failure);
 
 }  // namespace ik::server
 

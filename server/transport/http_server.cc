@@ -1,7 +1,9 @@
 // The event-driven HTTP server on Boost.Beast; see http_server.h.
 #include "server/transport/http_server.h"
 
+#include <sys/socket.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -10,14 +12,18 @@
 #include <cmath>
 #include <limits>
 #include <list>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <thread>
 #include <unordered_set>
+#include <vector>
 
 #include "boost/asio.hpp"
 #include "boost/beast/core.hpp"
 #include "boost/beast/http.hpp"
+#include "server/transport/listen_address.h"
+#include "server/transport/waiting_connections.h"
 
 namespace ik::server {
 namespace {
@@ -42,12 +48,6 @@ constexpr double kMaxTimeoutSeconds = 365.0 * 24 * 3600;
 Clock::duration Seconds(double seconds) {
   return std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(seconds));
-}
-
-// "host" part of "host:port" (IPv6 hosts keep their brackets).
-std::string HostOf(const std::string& address) {
-  const std::size_t colon = address.rfind(':');
-  return colon == std::string::npos ? address : address.substr(0, colon);
 }
 
 // An HTTP Date header value for now ("Wed, 16 Dec 2026 23:10:55 GMT").
@@ -95,7 +95,14 @@ struct HttpServer::Loop {
         limiter(this->options.frontend, this->options.limits.connections,
                 metrics) {}
 
-  void Accept();
+  // One listening socket per address bound, each with its own retry timer.
+  struct Acceptor {
+    explicit Acceptor(asio::io_context& io) : socket(io), retry(io) {}
+    tcp::acceptor socket;
+    asio::steady_timer retry;
+  };
+
+  void Accept(Acceptor& acceptor);
   void OnAccepted(tcp::socket socket);
   void RecordClosed(CloseReason reason) {
     if (metrics != nullptr) metrics->RecordClosed(options.frontend, reason);
@@ -117,8 +124,7 @@ struct HttpServer::Loop {
   bool stopped = false;
 
   asio::io_context io{1};
-  tcp::acceptor acceptor{io};
-  asio::steady_timer accept_retry{io};
+  std::vector<std::unique_ptr<Acceptor>> acceptors;
   std::thread thread;
 };
 
@@ -454,19 +460,20 @@ class HttpServer::Loop::Connection
   std::array<char, 4096> discard_{};
 };
 
-void HttpServer::Loop::Accept() {
-  acceptor.async_accept(
-      [this](const beast::error_code& ec, tcp::socket socket) {
+void HttpServer::Loop::Accept(Acceptor& acceptor) {
+  acceptor.socket.async_accept(
+      [this, &acceptor](const beast::error_code& ec, tcp::socket socket) {
         if (stopped || ec == asio::error::operation_aborted) return;
         if (ec) {
-          accept_retry.expires_after(kAcceptRetryDelay);
-          accept_retry.async_wait([this](const beast::error_code& wait_ec) {
-            if (!wait_ec && !stopped) Accept();
-          });
+          acceptor.retry.expires_after(kAcceptRetryDelay);
+          acceptor.retry.async_wait(
+              [this, &acceptor](const beast::error_code& wait_ec) {
+                if (!wait_ec && !stopped) Accept(acceptor);
+              });
           return;
         }
         OnAccepted(std::move(socket));
-        Accept();
+        Accept(acceptor);
       });
 }
 
@@ -476,15 +483,12 @@ void HttpServer::Loop::OnAccepted(tcp::socket socket) {
   if (ec) return;  // already gone
   socket.set_option(tcp::no_delay(true), ec);
   std::string client = peer.address().to_string();
-  ConnectionLimiter::Admission admission = limiter.TryAdmit(client);
-  if (admission == ConnectionLimiter::Admission::kOverTotal &&
-      !waiting.empty()) {
-    // Full: the connection that has waited longest for a request makes room
-    // (the refusal just counted, max_connections, is its), so connections
-    // that never send a request cannot lock out clients that do.
-    waiting.front()->Close();
-    admission = limiter.TryAdmit(client);
-  }
+  const ConnectionLimiter::Admission admission =
+      AdmitEvictingLongestWaiting(limiter, client, [this] {
+        if (waiting.empty()) return false;
+        waiting.front()->Close();
+        return true;
+      });
   const bool admitted = admission == ConnectionLimiter::Admission::kAdmitted;
   if (!admitted && refusing >= kMaxRefusingConnections) return;  // closes
   if (!admitted) ++refusing;
@@ -523,33 +527,37 @@ absl::StatusOr<std::unique_ptr<HttpServer>> HttpServer::Start(
     return absl::UnavailableError(std::string("cannot serve ") + what + " on " +
                                   listen + ": " + reason);
   };
-  const std::size_t colon = listen.rfind(':');
-  if (colon == std::string::npos) return unavailable("no :port");
-  std::string host = listen.substr(0, colon);
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
-    host = host.substr(1, host.size() - 2);
-  }
-  const std::string port = listen.substr(colon + 1);
+  const absl::StatusOr<ListenAddress> address = ParseListenAddress(listen);
+  if (!address.ok())
+    return unavailable(std::string(address.status().message()));
+  absl::StatusOr<BoundSockets> bound =
+      BindListenAddress(*address, asio::socket_base::max_listen_connections);
+  if (!bound.ok()) return unavailable(std::string(bound.status().message()));
   std::unique_ptr<HttpServer> created(new HttpServer());
   created->loop_ =
       std::make_unique<Loop>(std::move(options), std::move(handler), metrics);
   Loop& loop = *created->loop_;
   beast::error_code ec;
-  tcp::resolver resolver(loop.io);
-  const auto endpoints = resolver.resolve(
-      host, port, tcp::resolver::passive | tcp::resolver::numeric_service, ec);
-  if (ec || endpoints.empty()) {
-    return unavailable(ec ? ec.message() : "address not found");
+  for (std::size_t i = 0; i < bound->fds.size(); ++i) {
+    const int fd = bound->fds[i];
+    sockaddr_storage local{};
+    socklen_t length = sizeof local;
+    getsockname(fd, reinterpret_cast<sockaddr*>(&local), &length);
+    auto acceptor = std::make_unique<Loop::Acceptor>(loop.io);
+    acceptor->socket.assign(local.ss_family == AF_INET6 ? tcp::v6() : tcp::v4(),
+                            fd, ec);
+    if (ec) {
+      // The acceptors made so far own theirs; close the rest.
+      for (std::size_t j = i; j < bound->fds.size(); ++j) {
+        close(bound->fds[j]);
+      }
+      return unavailable(ec.message());
+    }
+    loop.acceptors.push_back(std::move(acceptor));
   }
-  const tcp::endpoint endpoint = endpoints.begin()->endpoint();
-  loop.acceptor.open(endpoint.protocol(), ec);
-  if (!ec) loop.acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
-  if (!ec) loop.acceptor.bind(endpoint, ec);
-  if (!ec) loop.acceptor.listen(asio::socket_base::max_listen_connections, ec);
-  if (ec) return unavailable(ec.message());
-  created->address_ = HostOf(listen) + ":" +
-                      std::to_string(loop.acceptor.local_endpoint().port());
-  loop.Accept();
+  created->address_ =
+      ListenHostAsWritten(listen) + ":" + std::to_string(bound->port);
+  for (const auto& acceptor : loop.acceptors) loop.Accept(*acceptor);
   loop.thread = std::thread([&loop] { loop.io.run(); });
   return created;
 }
@@ -566,8 +574,10 @@ void HttpServer::Stop() {
   asio::post(loop->io, [loop] {
     loop->stopped = true;
     beast::error_code ignored;
-    loop->acceptor.close(ignored);
-    loop->accept_retry.cancel();
+    for (const auto& acceptor : loop->acceptors) {
+      acceptor->socket.close(ignored);
+      acceptor->retry.cancel();
+    }
     const auto open = loop->connections;
     for (Loop::Connection* connection : open) connection->Close();
   });
