@@ -32,8 +32,9 @@ find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 find_package(prometheus-cpp CONFIG REQUIRED)
 # Boost.Beast and Asio (libboost-dev, header-only): the event-driven HTTP
-# server of the gateway and /metrics (server/transport/http_server.h). prometheus-cpp
-# is used for its core (registry, text format) only.
+# server of the gateway and /metrics (server/transport/http_server.h), linked
+# by ik_transport only. prometheus-cpp is used for its core (registry, text
+# format) only.
 find_package(Boost 1.74 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 # absl::Status / StatusOr: errors off the RPC path in server/, client/ and

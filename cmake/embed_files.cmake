@@ -1,6 +1,7 @@
 # Writes OUTPUT, a C++ file defining ik::server::WebAssets() (see
-# server/gateway/web_assets.h) with the bytes of every file in FILES (";"-separated
-# absolute paths), each served at "/" + its path relative to BASE_DIR.
+# server/gateway/web_assets.h) with the bytes of every file in FILES
+# (";"-separated absolute paths), each served at "/" + its path relative to
+# BASE_DIR.
 # Run as: cmake -DOUTPUT=... -DBASE_DIR=... -DFILES=... -P embed_files.cmake
 set(arrays "")
 set(entries "")
