@@ -19,18 +19,19 @@
 #include "grpcpp/resource_quota.h"
 #include "grpcpp/server_builder.h"
 #include "prometheus/registry.h"
-#include "server/call_tracker.h"
-#include "server/connection_limiter.h"
-#include "server/grpc_listener.h"
-#include "server/health_service.h"
-#include "server/http_gateway.h"
-#include "server/ik_service.h"
-#include "server/metrics_endpoint.h"
+#include "server/gateway/http_gateway.h"
+#include "server/gateway/metrics_endpoint.h"
 #include "server/server_limits.h"
-#include "server/service_metrics.h"
-#include "server/shadow_verifier.h"
-#include "server/transport_config.h"
-#include "server/worker_pool.h"
+#include "server/service/call_tracker.h"
+#include "server/service/health_service.h"
+#include "server/service/ik_service.h"
+#include "server/service/service_metrics.h"
+#include "server/service/worker_pool.h"
+#include "server/shadow/shadow_verifier.h"
+#include "server/transport/connection_limiter.h"
+#include "server/transport/grpc_listener.h"
+#include "server/transport/listen_address.h"
+#include "server/transport/transport_config.h"
 
 namespace ik::server {
 namespace {
@@ -42,12 +43,6 @@ constexpr std::chrono::milliseconds kDrainPollInterval{5};
 // long (or at the grace deadline).
 constexpr std::chrono::milliseconds kDrainQuietTime{100};
 
-// "host" part of "host:port" (IPv6 hosts keep their brackets).
-std::string HostOf(const std::string& address) {
-  const std::size_t colon = address.rfind(':');
-  return colon == std::string::npos ? address : address.substr(0, colon);
-}
-
 // --threads, with 0 resolved to one worker per core.
 std::size_t WorkerThreads(const ServerOptions& options) {
   return options.threads > 0
@@ -55,7 +50,7 @@ std::size_t WorkerThreads(const ServerOptions& options) {
              : std::max<std::size_t>(1, std::thread::hardware_concurrency());
 }
 
-// ikd's own plaintext listener (server/grpc_listener.h), which hands
+// ikd's own plaintext listener (server/transport/grpc_listener.h), which hands
 // connections over to gRPC.
 GrpcListener::Options ListenerOptions(const ServerOptions& options,
                                       std::size_t threads) {
@@ -68,6 +63,28 @@ GrpcListener::Options ListenerOptions(const ServerOptions& options,
   listener.shed_above_rss_bytes =
       MemoryGuardBytes(options.max_memory_mb, options.max_batch, threads);
   return listener;
+}
+
+// gRPC's channel arguments (server/transport/transport_config.h).
+TransportOptions TransportOptionsFor(const ServerOptions& options) {
+  return {
+      .max_receive_message_bytes = MaxReceiveMessageBytes(options.max_batch),
+      .max_send_message_bytes = MaxSendMessageBytes(options.max_batch),
+      .max_concurrent_streams = options.max_concurrent_streams,
+      .max_memory_mb = options.max_memory_mb,
+      .keepalive_seconds = options.keepalive_seconds,
+      .keepalive_timeout_seconds = options.keepalive_timeout_seconds,
+      .handshake_timeout_seconds = options.handshake_timeout_seconds,
+      .max_connection_idle_seconds = options.max_connection_idle_seconds,
+      .max_connection_age_seconds = options.max_connection_age_seconds,
+      .max_connection_age_grace_seconds = options.grace_period_seconds};
+}
+
+// The PEM files of the --tls-* flags (server/transport/tls_credentials.h).
+TlsFiles TlsFilesOf(const ServerOptions& options) {
+  return {.cert = options.tls_cert,
+          .key = options.tls_key,
+          .client_ca = options.tls_client_ca};
 }
 
 }  // namespace
@@ -144,8 +161,8 @@ absl::StatusOr<int> IkdServer::State::StartGrpc(
     const ServerOptions& options, TlsMode tls_mode,
     const std::shared_ptr<grpc::ServerCredentials>& credentials,
     std::size_t threads) {
-  // ikd's own health service (server/health_service.h), under the standard
-  // name.
+  // ikd's own health service (server/service/health_service.h), under the
+  // standard name.
   grpc::EnableDefaultHealthCheckService(false);
   health = std::make_unique<HealthService>(
       std::vector<std::string>{"", kServiceName}, &calls);
@@ -161,7 +178,7 @@ absl::StatusOr<int> IkdServer::State::StartGrpc(
   } else {
     builder.AddListeningPort(options.listen, credentials, &selected_port);
   }
-  ConfigureTransport(options, &quota, &builder);
+  ConfigureTransport(TransportOptionsFor(options), &quota, &builder);
   builder.RegisterService(service.get());
   builder.RegisterService(health.get());
   server = builder.BuildAndStart();
@@ -199,10 +216,10 @@ absl::StatusOr<std::unique_ptr<IkdServer>> IkdServer::Start(
   if (absl::Status status = CheckServerLimits(options); !status.ok()) {
     return status;
   }
-  const absl::StatusOr<TlsMode> tls_mode = TlsModeFor(options);
+  const absl::StatusOr<TlsMode> tls_mode = TlsModeFor(TlsFilesOf(options));
   if (!tls_mode.ok()) return tls_mode.status();
   const absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
-      MakeServerCredentials(*tls_mode, options);
+      MakeServerCredentials(*tls_mode, TlsFilesOf(options));
   if (!credentials.ok()) return credentials.status();
 
   auto state = std::make_unique<State>();
@@ -225,7 +242,7 @@ absl::StatusOr<std::unique_ptr<IkdServer>> IkdServer::Start(
 
   std::unique_ptr<IkdServer> server(new IkdServer(std::move(state)));
   server->grpc_address_ =
-      HostOf(options.listen) + ":" + std::to_string(*grpc_port);
+      ListenHostAsWritten(options.listen) + ":" + std::to_string(*grpc_port);
   if (server->state_->metrics_endpoint != nullptr) {
     server->metrics_address_ = server->state_->metrics_endpoint->address();
   }

@@ -1,6 +1,6 @@
 // Test support: the service's planar answers compared with the solver's answer
 // to inputs the test builds itself, without the service's converters
-// (server/proto_convert.h), so that a conversion bug cannot cancel out.
+// (server/service/proto_convert.h), so that a conversion bug cannot cancel out.
 #ifndef IK_TESTS_EXPECTED_ANSWERS_H_
 #define IK_TESTS_EXPECTED_ANSWERS_H_
 

@@ -1,7 +1,7 @@
 // IkService through a real gRPC server on an ephemeral loopback port, in
 // process: answers agree with the solver, bad input gets its code and
 // message, health answers.
-#include "server/ik_service.h"
+#include "server/service/ik_service.h"
 
 #include <cmath>
 #include <memory>
