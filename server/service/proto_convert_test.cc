@@ -615,11 +615,11 @@ TEST_P(BendConversionTest, MeansWhatIkProtoSays) {
   EXPECT_EQ(ToDomain(GetParam().requested), GetParam().solved);
 }
 
-INSTANTIATE_TEST_SUITE_P(EveryBend, BendConversionTest,
-                         ::testing::ValuesIn(kBendCases),
-                         [](const ::testing::TestParamInfo<BendCase>& info) {
-                           return v1::Bend_Name(info.param.requested);
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    EveryBend, BendConversionTest, ::testing::ValuesIn(kBendCases),
+    [](const ::testing::TestParamInfo<BendCase>& param_info) {
+      return v1::Bend_Name(param_info.param.requested);
+    });
 
 TEST(BendConversionTest, EveryValueOfTheEnumHasACase) {
   std::set<int> covered;
@@ -652,11 +652,11 @@ TEST_P(OutcomeConversionTest, IsTheSameNamedValue) {
   EXPECT_EQ(ToProto(GetParam().solved), GetParam().answered);
 }
 
-INSTANTIATE_TEST_SUITE_P(EveryOutcome, OutcomeConversionTest,
-                         ::testing::ValuesIn(kOutcomeCases),
-                         [](const ::testing::TestParamInfo<OutcomeCase>& info) {
-                           return v1::Outcome_Name(info.param.answered);
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    EveryOutcome, OutcomeConversionTest, ::testing::ValuesIn(kOutcomeCases),
+    [](const ::testing::TestParamInfo<OutcomeCase>& param_info) {
+      return v1::Outcome_Name(param_info.param.answered);
+    });
 
 // Every outcome the API names but OUTCOME_UNSPECIFIED ("never returned") is
 // one of the solver's.
