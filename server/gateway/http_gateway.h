@@ -119,10 +119,10 @@ class HttpGateway {
   HttpServerAnswer ServeJsonCall(const HttpServerRequest& request,
                                  Method method, std::size_t body_limit,
                                  Solve solve);
-  HttpServerAnswer HandleSolve(const HttpServerRequest& request);
-  HttpServerAnswer HandleSolveBatch(const HttpServerRequest& request);
-  HttpServerAnswer HandleSolve3(const HttpServerRequest& request);
-  HttpServerAnswer HandleSolve3Batch(const HttpServerRequest& request);
+  HttpServerAnswer HandleSolve(const HttpServerRequest& http);
+  HttpServerAnswer HandleSolveBatch(const HttpServerRequest& http);
+  HttpServerAnswer HandleSolve3(const HttpServerRequest& http);
+  HttpServerAnswer HandleSolve3Batch(const HttpServerRequest& http);
 
   const Options options_;
   ServiceMetrics& metrics_;
