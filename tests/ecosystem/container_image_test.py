@@ -22,6 +22,10 @@ from docker_engine import IMAGE, docker
 HEALTHY_TIMEOUT_SECONDS = 60
 # docker stop's grace before SIGKILL; ikd's own --grace-period-seconds is 5 s.
 STOP_TIMEOUT_SECONDS = 10
+# ikd's default --grace-period-seconds, which the image keeps.
+GRACE_SECONDS = 5
+# ik load's workers during `docker stop`.
+LOAD_CONCURRENCY = 4
 RUNTIME_UID = "10001"
 # Targets of the solve and load checks: reachable, too far, too close.
 TARGETS = ("150,160", "400,10", "10,5", "-120,90", "0,288")
@@ -171,7 +175,8 @@ class ContainerImageTest(unittest.TestCase):
                         for t in TARGETS}
         load = ecoutil.subprocess.Popen(
             [ecoutil.IK, "load", "--server", grpc, *LIMB, "--rpc", "solve",
-             "--concurrency", "4", "--duration", "8s", "--timeout-seconds", "2"],
+             "--concurrency", str(LOAD_CONCURRENCY), "--duration", "8s",
+             "--timeout-seconds", "2"],
             stdout=ecoutil.subprocess.PIPE, stderr=ecoutil.subprocess.PIPE,
             text=True)
         # Checked calls beside the load: each one the local ikd's answer,
@@ -209,7 +214,16 @@ class ContainerImageTest(unittest.TestCase):
         errors = re.search(r"^errors:\s+(\d+)(.*)$", out, re.M)
         self.assertTrue(errors, out)
         codes = dict(re.findall(r"([A-Z_]+)=(\d+)", errors.group(2)))
-        self.assertLessEqual(set(codes), {"UNAVAILABLE"}, out)
+        allowed = {"UNAVAILABLE"}
+        if stop_seconds >= GRACE_SECONDS * 0.95:
+            # ik load ignores UNAVAILABLE and keeps calling, which holds the
+            # drain to the grace deadline; only then may gRPC cancel the
+            # calls in flight at that instant (docs/operations.md, "Graceful
+            # shutdown"): at most one per load worker.
+            allowed.add("CANCELLED")
+            self.assertLessEqual(int(codes.get("CANCELLED", 0)),
+                                 LOAD_CONCURRENCY, out)
+        self.assertLessEqual(set(codes), allowed, out)
         answered = [ok for kind, ok in results if kind == "ok"]
         self.assertTrue(answered, results)
         self.assertTrue(all(answered), "a wrong answer during the drain")
