@@ -195,8 +195,12 @@ def main(argv=None):
         description="Example Python client of ikd (ik.v1.IkService).")
     parser.add_argument("--server", default="127.0.0.1:50051",
                         help="host:port or gRPC target (default %(default)s)")
-    parser.add_argument("--timeout", type=float, default=10.0,
+    parser.add_argument("--timeout-seconds", type=float, default=10.0,
+                        dest="timeout",
                         help="deadline per call, seconds (default 10)")
+    # 0.1.0's name, kept for this release, unlisted (as ik's --timeout).
+    parser.add_argument("--timeout", type=float, dest="timeout",
+                        help=argparse.SUPPRESS)
     parser.add_argument("--stubs", metavar="DIR",
                         help="directory with ik/v1/ik_pb2*.py (default: "
                              "generate into a temporary directory)")

@@ -88,6 +88,17 @@ class PythonClientTest(unittest.TestCase):
         self.assertEqual(python["outcome"], "REACHED")
         self.assertLess(python["missDistance"], 1e-9)
 
+    def test_timeout_without_seconds_is_a_hidden_alias(self):
+        case = SOLVE_CASES[0]
+        expected = self.python_client("--timeout-seconds", "5", "solve",
+                                      *LIMB, *case)
+        self.assertEqual(self.python_client("--timeout", "5", "solve", *LIMB,
+                                            *case), expected)
+        usage = ecoutil.run([sys.executable, CLIENT, "--help"], timeout=60,
+                            check=True).stdout
+        self.assertIn("--timeout-seconds", usage)
+        self.assertNotIn("--timeout ", usage)
+
     def test_batch_matches_the_cpp_client(self):
         python = list(csv.reader(io.StringIO(self.python_client(
             "batch", *LIMB, "--in", "-", input_text=BATCH_INPUT))))
