@@ -8,6 +8,7 @@ that was killed is cleaned up by the next one, never through a mount.
 
 import glob
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -128,13 +129,19 @@ def remove_work_dir(work, chroot):
     return True
 
 
-def require_root(what):
-    """None when root; else the exit code (1 in CI, 77 = skip elsewhere)."""
-    if os.geteuid() == 0:
-        return None
-    message = f"{what} needs root (mmdebstrap, mount, chroot)"
-    if installutil.IN_CI:
-        print(f"FAIL: CI=true and {message}")
-        return 1
-    print(f"SKIP: {message}")
-    return installutil.ecoutil.SKIP
+def enter(what, tools):
+    """What every fresh-system test does first: None once it runs as root
+    with `tools` ({program: Debian package}) present, in its own mount
+    namespace (re-executed there), with SIGTERM (ctest, a user) running its
+    clean-up; else the exit code (1 in CI, 77 = skip elsewhere)."""
+    if os.geteuid() != 0:
+        message = f"{what} needs root (mmdebstrap, mount, chroot)"
+        if installutil.IN_CI:
+            print(f"FAIL: CI=true and {message}")
+            return 1
+        print(f"SKIP: {message}")
+        return installutil.ecoutil.SKIP
+    installutil.require_tools(tools)
+    reexec_in_mount_namespace()
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
+    return None

@@ -17,7 +17,6 @@ import re
 import resource
 import shlex
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
@@ -220,15 +219,12 @@ def check_removal(chroot):
 
 
 def main():
-    not_root = fresh_system.require_root("the package test")
-    if not_root is not None:
-        return not_root
-    installutil.require_tools({"mmdebstrap": "mmdebstrap",
-                               "dpkg-shlibdeps": "dpkg-dev",
-                               "readelf": "binutils", "unshare": "util-linux"})
-    fresh_system.reexec_in_mount_namespace()
-    # A SIGTERM (ctest, a user) still runs the clean-up below.
-    signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
+    refused = fresh_system.enter(
+        "the package test", {"mmdebstrap": "mmdebstrap",
+                             "dpkg-shlibdeps": "dpkg-dev",
+                             "readelf": "binutils", "unshare": "util-linux"})
+    if refused is not None:
+        return refused
     steps = installutil.Steps()
     work = fresh_system.make_work_dir(WORK_PREFIX)
     chroot = fresh_system.Chroot(os.path.join(work, "root"))

@@ -202,13 +202,11 @@ def run_install_section(chroot, env):
 
 
 def main():
-    not_root = fresh_system.require_root("the quick start test")
-    if not_root is not None:
-        return not_root
-    installutil.require_tools({"mmdebstrap": "mmdebstrap", "git": "git",
-                               "unshare": "util-linux", "ccache": "ccache"})
-    fresh_system.reexec_in_mount_namespace()
-    signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
+    refused = fresh_system.enter(
+        "the quick start test", {"mmdebstrap": "mmdebstrap", "git": "git",
+                                 "unshare": "util-linux", "ccache": "ccache"})
+    if refused is not None:
+        return refused
     steps = installutil.Steps()
     work = fresh_system.make_work_dir(WORK_PREFIX)
     chroot = fresh_system.Chroot(os.path.join(work, "root"))
