@@ -122,8 +122,28 @@ TEST_P(MessageShapesTest, LargestJsonRequestFitsTheHttpBodyLimit) {
       std::string json;
       ASSERT_TRUE(
           google::protobuf::util::MessageToJsonString(*largest, &json).ok());
-      EXPECT_LE(json.size(), MaxHttpBodyBytes(shape(), n)) << targets;
+      EXPECT_LE(json.size(), HttpBodyLimit(shape().http_route, n)) << targets;
     }
+  }
+}
+
+// The gateway finds a route's limit by its path: the batch route and its
+// single-call twin ("/v1/solve3" for "/v1/solve3:batch") share it.
+TEST_P(MessageShapesTest, BothRoutesOfTheMethodHaveItsBodyLimit) {
+  const std::string_view route = shape().http_route;
+  ASSERT_TRUE(route.ends_with(":batch")) << route;
+  const std::string_view single = route.substr(0, route.size() - 6);
+  for (const std::size_t n : {std::size_t{1}, std::size_t{20'000}}) {
+    EXPECT_EQ(HttpBodyLimit(route, n), MaxHttpBodyBytes(shape(), n));
+    EXPECT_EQ(HttpBodyLimit(single, n), MaxHttpBodyBytes(shape(), n));
+  }
+}
+
+// A path outside the API reads no body: the limit is the headroom alone.
+TEST(HttpBodyLimitTest, OtherPathsGetTheHeadroomOnly) {
+  for (const std::string_view path :
+       {"/", "/healthz", "/v1/", "/v1/solve:batchx", "/v1/solve3:", "/nope"}) {
+    EXPECT_EQ(HttpBodyLimit(path, 1'000'000), 64u * 1024) << path;
   }
 }
 

@@ -130,41 +130,25 @@ absl::StatusOr<Batch3CommandOptions> ParseBatch3Flags(BatchFlags& flags) {
         "--pole: required by ik batch3 (see ik batch3 --help)");
   }
   NoteGiven(flags.reach_shaping_options, &flags.reach_shaping);
-  if (flags.reach_shaping.limits_given) {
-    return absl::InvalidArgumentError(
-        "--limits: planar limbs only (ik batch), not ik batch3");
-  }
-  const absl::StatusOr<ReachShaping> reach_shaping =
-      ParseReachShaping(flags.reach_shaping, AngleUnit::kRadians);
-  if (!reach_shaping.ok()) return reach_shaping.status();
+  // ik batch's limb flags, as the spatial limb's; --root defaults to the
+  // planar "0,0", which is not a spatial point.
+  const Limb3Flags limb_flags{
+      .upper = flags.limb.upper,
+      .lower = flags.limb.lower,
+      .root = flags.Given("--root") ? flags.limb.root : "0,0,0",
+      .pole = flags.pole,
+      .tolerance = flags.limb.tolerance};
+  absl::StatusOr<Limb3Options> limb =
+      ParseLimb3Flags(limb_flags, flags.reach_shaping, "ik batch3");
+  if (!limb.ok()) return limb.status();
   Batch3CommandOptions options;
-  if (reach_shaping->stretch) {
-    options.limb.stretch_max_ratio = reach_shaping->stretch_max_ratio;
-  }
-  options.limb.soften = reach_shaping->soften;
-  const absl::StatusOr<BoneLengths> lengths =
-      ParseBoneLengths(flags.limb.upper, flags.limb.lower);
-  if (!lengths.ok()) return lengths.status();
-  // --root defaults to the planar "0,0", which is not a spatial point.
-  const absl::StatusOr<Vec3> root =
-      ParseVec3("--root", flags.Given("--root") ? flags.limb.root : "0,0,0");
-  if (!root.ok()) return root.status();
-  const absl::StatusOr<Vec3> pole = ParseVec3("--pole", flags.pole);
-  if (!pole.ok()) return pole.status();
-  const absl::StatusOr<double> tolerance =
-      ParseFiniteNumber("--tolerance", flags.limb.tolerance);
-  if (!tolerance.ok()) return tolerance.status();
+  options.limb = *std::move(limb);
   const absl::StatusOr<BatchFormat> format =
       ParseBatchFormat("--format", flags.format);
   if (!format.ok()) return format.status();
   const absl::StatusOr<std::int64_t> chunk =
       ParseInteger("--chunk-size", flags.chunk, 1, INT32_MAX);
   if (!chunk.ok()) return chunk.status();
-  options.limb.upper_length = lengths->upper;
-  options.limb.lower_length = lengths->lower;
-  options.limb.root = *root;
-  options.limb.pole = *pole;
-  options.limb.tolerance = *tolerance;
   options.format = *format;
   options.chunk_size = *chunk;
   options.in_path = flags.in;

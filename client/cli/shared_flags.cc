@@ -96,6 +96,63 @@ void AddLimbFlags(CLI::App* command, LimbFlags* flags, bool defaults) {
       ->type_name("T");
 }
 
+void AddLimb3Flags(CLI::App* command, Limb3Flags* flags) {
+  command
+      ->add_option("--upper", flags->upper,
+                   "Upper bone length, root to elbow, > 0")
+      ->type_name("LENGTH")
+      ->required();
+  command
+      ->add_option("--lower", flags->lower,
+                   "Lower bone length, elbow to end, > 0")
+      ->type_name("LENGTH")
+      ->required();
+  command->add_option("--root", flags->root, "Limb root (default 0,0,0)")
+      ->type_name("X,Y,Z");
+  command
+      ->add_option("--pole", flags->pole,
+                   "Pole (hint) point: the elbow bends toward it, in the "
+                   "plane through root, target and pole")
+      ->type_name("X,Y,Z")
+      ->required();
+  command
+      ->add_option("--tolerance", flags->tolerance,
+                   "Reach tolerance, >= 0; 0 = 1e-9*(upper+lower) (default 0)")
+      ->type_name("T");
+}
+
+absl::StatusOr<Limb3Options> ParseLimb3Flags(
+    const Limb3Flags& flags, const ReachShapingFlags& reach_shaping,
+    std::string_view command_name) {
+  const absl::StatusOr<BoneLengths> lengths =
+      ParseBoneLengths(flags.upper, flags.lower);
+  if (!lengths.ok()) return lengths.status();
+  const absl::StatusOr<Vec3> root = ParseVec3("--root", flags.root);
+  if (!root.ok()) return root.status();
+  const absl::StatusOr<Vec3> pole = ParseVec3("--pole", flags.pole);
+  if (!pole.ok()) return pole.status();
+  const absl::StatusOr<double> tolerance =
+      ParseFiniteNumber("--tolerance", flags.tolerance);
+  if (!tolerance.ok()) return tolerance.status();
+  if (reach_shaping.limits_given) {
+    return absl::InvalidArgumentError(
+        "--limits: planar limbs only (ik batch), not " +
+        std::string(command_name));
+  }
+  const absl::StatusOr<ReachShaping> shaping =
+      ParseReachShaping(reach_shaping, AngleUnit::kRadians);
+  if (!shaping.ok()) return shaping.status();
+  Limb3Options limb;
+  limb.upper_length = lengths->upper;
+  limb.lower_length = lengths->lower;
+  limb.root = *root;
+  limb.pole = *pole;
+  limb.tolerance = *tolerance;
+  if (shaping->stretch) limb.stretch_max_ratio = shaping->stretch_max_ratio;
+  limb.soften = shaping->soften;
+  return limb;
+}
+
 ReachShapingCliOptions AddReachShapingFlags(CLI::App* command,
                                             ReachShapingFlags* flags,
                                             const char* limits_unit) {

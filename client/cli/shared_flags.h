@@ -1,7 +1,7 @@
 // The flags several `ik` subcommands share: the connection (--server, --lb,
 // --timeout-seconds, --tls*), the planar limb (--upper, --lower, --root,
-// --bend,
-// --tolerance) and reach shaping (--limits, --stretch, --soften). Each Add*
+// --bend, --tolerance), the spatial limb (the same less --bend, with --pole)
+// and reach shaping (--limits, --stretch, --soften). Each Add*
 // function declares the flags and their help on one subcommand and binds them
 // to a struct of text that the command parses after CLI11 is done.
 #ifndef IK_CLIENT_CLI_SHARED_FLAGS_H_
@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 #include <string>
+#include <string_view>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -55,6 +56,29 @@ ReachShapingCliOptions AddReachShapingFlags(CLI::App* command,
 
 // Marks in `flags` which reach shaping flags were given.
 void NoteGiven(const ReachShapingCliOptions& options, ReachShapingFlags* flags);
+
+// The spatial limb's flags as typed. ik solve3 declares them with
+// AddLimb3Flags; ik batch3 shares ik batch's (AddLimbFlags, and --pole) and
+// maps them here, so that both parse the spatial limb one way.
+struct Limb3Flags {
+  std::string upper;
+  std::string lower;
+  std::string root = "0,0,0";
+  std::string pole;
+  std::string tolerance = "0";
+};
+
+// Declares --upper, --lower and --pole (required), --root and --tolerance on
+// `command`.
+void AddLimb3Flags(CLI::App* command, Limb3Flags* flags);
+
+// The spatial limb from its flags and the reach shaping flags (NoteGiven
+// already applied): --stretch and --soften are copied, --limits is refused
+// ("--limits: planar limbs only (ik batch), not ik batch3", `command_name`
+// being "ik batch3"). The error names the flag at fault.
+absl::StatusOr<Limb3Options> ParseLimb3Flags(
+    const Limb3Flags& flags, const ReachShapingFlags& reach_shaping,
+    std::string_view command_name);
 
 // A usage error (exit 2) with the status's message.
 CommandResult UsageError(const absl::Status& status);

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "client/cli/commands.h"
 #include "client/cli/shared_flags.h"
@@ -26,48 +27,22 @@ Exit codes:
 // The flags of `ik solve3` as typed.
 struct Solve3Flags {
   ConnectionFlags connection;
-  std::string upper;
-  std::string lower;
-  std::string root = "0,0,0";
+  Limb3Flags limb;
   std::string target;
-  std::string pole;
-  std::string tolerance = "0";
-  std::string stretch;
-  std::string soften = "0";
+  ReachShapingFlags reach_shaping;
+  ReachShapingCliOptions reach_shaping_options{};
   bool json = false;
-  CLI::Option* stretch_option = nullptr;
 };
 
-absl::StatusOr<Solve3CommandOptions> ParseSolve3Flags(
-    const Solve3Flags& flags) {
+absl::StatusOr<Solve3CommandOptions> ParseSolve3Flags(Solve3Flags& flags) {
   Solve3CommandOptions options;
-  const absl::StatusOr<BoneLengths> lengths =
-      ParseBoneLengths(flags.upper, flags.lower);
-  if (!lengths.ok()) return lengths.status();
-  const absl::StatusOr<Vec3> root = ParseVec3("--root", flags.root);
-  if (!root.ok()) return root.status();
   const absl::StatusOr<Vec3> target = ParseVec3("--target", flags.target);
   if (!target.ok()) return target.status();
-  const absl::StatusOr<Vec3> pole = ParseVec3("--pole", flags.pole);
-  if (!pole.ok()) return pole.status();
-  const absl::StatusOr<double> tolerance =
-      ParseFiniteNumber("--tolerance", flags.tolerance);
-  if (!tolerance.ok()) return tolerance.status();
-  const absl::StatusOr<double> soften =
-      ParseFiniteNumber("--soften", flags.soften);
-  if (!soften.ok()) return soften.status();
-  if (flags.stretch_option->count() > 0) {
-    const absl::StatusOr<double> stretch =
-        ParseFiniteNumber("--stretch", flags.stretch);
-    if (!stretch.ok()) return stretch.status();
-    options.limb.stretch_max_ratio = *stretch;
-  }
-  options.limb.upper_length = lengths->upper;
-  options.limb.lower_length = lengths->lower;
-  options.limb.root = *root;
-  options.limb.pole = *pole;
-  options.limb.tolerance = *tolerance;
-  options.limb.soften = *soften;
+  NoteGiven(flags.reach_shaping_options, &flags.reach_shaping);
+  absl::StatusOr<Limb3Options> limb =
+      ParseLimb3Flags(flags.limb, flags.reach_shaping, "ik solve3");
+  if (!limb.ok()) return limb.status();
+  options.limb = *std::move(limb);
   options.target = *target;
   options.json = flags.json;
   return options;
@@ -80,38 +55,15 @@ Command AddSolve3Command(CLI::App& app) {
   CLI::App* solve3 = app.add_subcommand(
       "solve3",
       "Solve one target for a spatial limb with a pole (IkService.Solve3)");
-  solve3->add_option("--upper", flags->upper, "Upper bone length, > 0")
-      ->type_name("LENGTH")
-      ->required();
-  solve3->add_option("--lower", flags->lower, "Lower bone length, > 0")
-      ->type_name("LENGTH")
-      ->required();
-  solve3->add_option("--root", flags->root, "Limb root (default 0,0,0)")
-      ->type_name("X,Y,Z");
+  AddLimb3Flags(solve3, &flags->limb);
   solve3->add_option("--target", flags->target, "Target point, limb units")
       ->type_name("X,Y,Z")
       ->required();
-  solve3
-      ->add_option("--pole", flags->pole,
-                   "Pole (hint) point: the elbow bends toward it, in the "
-                   "plane through root, target and pole")
-      ->type_name("X,Y,Z")
-      ->required();
-  solve3
-      ->add_option("--tolerance", flags->tolerance,
-                   "Reach tolerance, >= 0; 0 = 1e-9*(upper+lower) (default 0)")
-      ->type_name("T");
-  flags->stretch_option =
-      solve3
-          ->add_option("--stretch", flags->stretch,
-                       "Let both bones stretch by up to this ratio (>= 1) to "
-                       "reach a target beyond reach (default off)")
-          ->type_name("MAX_RATIO");
-  solve3
-      ->add_option("--soften", flags->soften,
-                   "Soft IK near full extension, in [0, 1]; 0 = off "
-                   "(default 0)")
-      ->type_name("S");
+  flags->reach_shaping_options =
+      AddReachShapingFlags(solve3, &flags->reach_shaping, "radians");
+  // Declared with the planar limb's, refused naming it (ParseLimb3Flags), so
+  // not offered in --help.
+  solve3->get_option("--limits")->group("");
   solve3->add_flag("--json", flags->json,
                    "Print the Solve3Response as protobuf canonical JSON");
   AddConnectionFlags(solve3, &flags->connection);

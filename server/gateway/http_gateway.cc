@@ -128,6 +128,19 @@ std::size_t MaxHttpBodyBytes(const BatchShape& shape, std::size_t max_batch) {
   return max_batch * JsonBytesPerTarget(shape.request) + kBodyHeadroomBytes;
 }
 
+std::size_t HttpBodyLimit(std::string_view path, std::size_t max_batch) {
+  constexpr std::string_view kBatchSuffix = ":batch";
+  for (const BatchShape* shape : kBatchShapes) {
+    const std::string_view route = shape->http_route;
+    const bool single_twin =
+        route.size() == path.size() + kBatchSuffix.size() &&
+        route.starts_with(path) && route.ends_with(kBatchSuffix);
+    if (path == route || single_twin)
+      return MaxHttpBodyBytes(*shape, max_batch);
+  }
+  return kBodyHeadroomBytes;
+}
+
 int HttpStatusFor(grpc::StatusCode code) {
   switch (code) {
     case StatusCode::OK:
@@ -194,9 +207,7 @@ absl::StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(
   server_options.limits = options.limits;
   const std::size_t max_batch = options.max_batch;
   server_options.body_limit = [max_batch](std::string_view path) {
-    return MaxHttpBodyBytes(
-        path.rfind("/v1/solve3", 0) == 0 ? kSolve3BatchShape : kSolveBatchShape,
-        max_batch);
+    return HttpBodyLimit(path, max_batch);
   };
   server_options.overloaded = Answer(503, "application/json", kOverloadedJson);
   HttpGateway* self = created.get();
@@ -244,13 +255,18 @@ HttpServerAnswer HttpGateway::Handle(const HttpServerRequest& request) {
                    std::string(path) + "; use " + allow),
         allow);
   };
-  if (path == "/v1/solve" || path == "/v1/solve:batch" ||
-      path == "/v1/solve3" || path == "/v1/solve3:batch") {
+  // The API's routes, each answered by one Handle* (all POST).
+  static constexpr struct {
+    std::string_view path;
+    HttpServerAnswer (HttpGateway::*handle)(const HttpServerRequest&);
+  } kApiRoutes[] = {{"/v1/solve", &HttpGateway::HandleSolve},
+                    {"/v1/solve:batch", &HttpGateway::HandleSolveBatch},
+                    {"/v1/solve3", &HttpGateway::HandleSolve3},
+                    {"/v1/solve3:batch", &HttpGateway::HandleSolve3Batch}};
+  for (const auto& route : kApiRoutes) {
+    if (path != route.path) continue;
     if (method != "POST") return wrong_method("POST");
-    if (path == "/v1/solve") return HandleSolve(request);
-    if (path == "/v1/solve:batch") return HandleSolveBatch(request);
-    if (path == "/v1/solve3") return HandleSolve3(request);
-    return HandleSolve3Batch(request);
+    return (this->*route.handle)(request);
   }
   if (path == "/healthz") {
     if (!is_get) return wrong_method("GET, HEAD");
@@ -263,23 +279,25 @@ HttpServerAnswer HttpGateway::Handle(const HttpServerRequest& request) {
     if (!is_get) return wrong_method("GET, HEAD");
     return Answer(200, ContentTypeFor(asset->path), std::string(asset->body));
   }
+  std::string routes;
+  for (std::size_t i = 0; i < std::size(kApiRoutes); ++i) {
+    if (i > 0) routes += i + 1 == std::size(kApiRoutes) ? " and " : ", ";
+    routes += kApiRoutes[i].path;
+  }
   return ErrorAnswer(
-      Status(StatusCode::NOT_FOUND,
-             "no such path: " + std::string(path) +
-                 " (the API is POST /v1/solve, /v1/solve:batch, /v1/solve3 "
-                 "and /v1/solve3:batch)"));
+      Status(StatusCode::NOT_FOUND, "no such path: " + std::string(path) +
+                                        " (the API is POST " + routes + ")"));
 }
 
 template <typename Request, typename Response, typename Solve>
 HttpServerAnswer HttpGateway::ServeJsonCall(const HttpServerRequest& http,
-                                            Method method,
-                                            std::size_t body_limit,
-                                            Solve solve) {
+                                            Method method, Solve solve) {
   CallRecorder recorder(metrics_, method);
   Status status =
       draining_.load(std::memory_order_acquire) ? kShuttingDown : Status::OK;
   if (status.ok() && http.body_too_large) {
-    status = BodyTooLarge(http, body_limit, options_.max_batch);
+    status = BodyTooLarge(http, HttpBodyLimit(http.path, options_.max_batch),
+                          options_.max_batch);
   }
   std::string answer;
   if (status.ok()) {
@@ -298,7 +316,6 @@ HttpServerAnswer HttpGateway::ServeJsonCall(const HttpServerRequest& http,
 HttpServerAnswer HttpGateway::HandleSolve(const HttpServerRequest& http) {
   return ServeJsonCall<v1::SolveRequest, v1::SolveResponse>(
       http, Method::kHttpSolve,
-      MaxHttpBodyBytes(kSolveBatchShape, options_.max_batch),
       [this](const v1::SolveRequest& request, v1::SolveResponse* response) {
         const Status status = server::HandleSolve(request, response);
         if (status.ok()) answered_.Record(request, *response);
@@ -309,7 +326,6 @@ HttpServerAnswer HttpGateway::HandleSolve(const HttpServerRequest& http) {
 HttpServerAnswer HttpGateway::HandleSolveBatch(const HttpServerRequest& http) {
   return ServeJsonCall<v1::SolveBatchRequest, v1::SolveBatchResponse>(
       http, Method::kHttpSolveBatch,
-      MaxHttpBodyBytes(kSolveBatchShape, options_.max_batch),
       [this](const v1::SolveBatchRequest& request,
              v1::SolveBatchResponse* response) {
         OutcomeCounts counts{};
@@ -327,7 +343,6 @@ HttpServerAnswer HttpGateway::HandleSolveBatch(const HttpServerRequest& http) {
 HttpServerAnswer HttpGateway::HandleSolve3(const HttpServerRequest& http) {
   return ServeJsonCall<v1::Solve3Request, v1::Solve3Response>(
       http, Method::kHttpSolve3,
-      MaxHttpBodyBytes(kSolve3BatchShape, options_.max_batch),
       [this](const v1::Solve3Request& request, v1::Solve3Response* response) {
         const Status status = server::HandleSolve3(request, response);
         if (status.ok()) answered_.Record(request, *response);
@@ -338,7 +353,6 @@ HttpServerAnswer HttpGateway::HandleSolve3(const HttpServerRequest& http) {
 HttpServerAnswer HttpGateway::HandleSolve3Batch(const HttpServerRequest& http) {
   return ServeJsonCall<v1::Solve3BatchRequest, v1::Solve3BatchResponse>(
       http, Method::kHttpSolve3Batch,
-      MaxHttpBodyBytes(kSolve3BatchShape, options_.max_batch),
       [this](const v1::Solve3BatchRequest& request,
              v1::Solve3BatchResponse* response) {
         OutcomeCounts counts{};

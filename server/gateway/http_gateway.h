@@ -51,6 +51,12 @@ class AnswerSampler;
 // get 413 before they are parsed.
 std::size_t MaxHttpBodyBytes(const BatchShape& shape, std::size_t max_batch);
 
+// The body limit of a request to `path`: MaxHttpBodyBytes of the batch method
+// (kBatchShapes) whose http_route is `path` or `path` + ":batch" (a single
+// call shares its batch's limit); 64 KiB on every other path, which reads no
+// body.
+std::size_t HttpBodyLimit(std::string_view path, std::size_t max_batch);
+
 // HTTP status for a gRPC status code: OK 200, INVALID_ARGUMENT 400,
 // RESOURCE_EXHAUSTED 413, UNAVAILABLE 503, NOT_FOUND 404, UNIMPLEMENTED
 // 405, DEADLINE_EXCEEDED 504, anything else 500.
@@ -111,14 +117,13 @@ class HttpGateway {
   void OnRequest(HttpServerRequest request, HttpServer::Respond respond);
   HttpServerAnswer Handle(const HttpServerRequest& request);
   // One JSON call of `method`: refuses it while draining, refuses a body
-  // over `body_limit` bytes, parses the body as Request, runs
+  // over HttpBodyLimit(its path), parses the body as Request, runs
   // `solve(request, &response)` (which validates, solves and records
-  // outcomes) and answers; records the call's status. A new route (e.g.
-  // POST /v1/solve3) is one Handle* calling this.
+  // outcomes) and answers; records the call's status. A new route is one
+  // Handle* calling this and a row of Handle's route table.
   template <typename Request, typename Response, typename Solve>
   HttpServerAnswer ServeJsonCall(const HttpServerRequest& request,
-                                 Method method, std::size_t body_limit,
-                                 Solve solve);
+                                 Method method, Solve solve);
   HttpServerAnswer HandleSolve(const HttpServerRequest& http);
   HttpServerAnswer HandleSolveBatch(const HttpServerRequest& http);
   HttpServerAnswer HandleSolve3(const HttpServerRequest& http);

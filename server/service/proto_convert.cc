@@ -35,25 +35,28 @@ StretchOptions ToDomain(const v1::Stretch& stretch) {
   return {.enabled = true, .max_ratio = stretch.max_ratio()};
 }
 
-SolveOptions ToSolveOptions(const v1::SolveRequest& request) {
-  SolveOptions options;
+namespace {
+
+// The planar options the single and the batch request spell alike.
+template <typename Request>
+SolveOptions PlanarOptions(const Request& request) {
+  SolveOptions options = ReachShapingOptions<SolveOptions>(request);
   options.bend = ToDomain(request.bend());
-  options.tolerance = request.tolerance();
-  options.reference_direction = ToDomain(request.reference_direction());
   if (request.has_limits()) options.limits = ToDomain(request.limits());
-  options.stretch = ToDomain(request.stretch());
-  options.soften = request.soften();
   return options;
 }
 
-SolveOptions ToSolveOptions(const v1::SolveBatchRequest& request) {
-  SolveOptions options;
-  options.bend = ToDomain(request.bend());
-  options.tolerance = request.tolerance();
-  if (request.has_limits()) options.limits = ToDomain(request.limits());
-  options.stretch = ToDomain(request.stretch());
-  options.soften = request.soften();
+}  // namespace
+
+SolveOptions ToSolveOptions(const v1::SolveRequest& request) {
+  SolveOptions options = PlanarOptions(request);
+  options.reference_direction = ToDomain(request.reference_direction());
   return options;
+}
+
+// A batch has no reference direction: +x.
+SolveOptions ToSolveOptions(const v1::SolveBatchRequest& request) {
+  return PlanarOptions(request);
 }
 
 void ToProto(Vec2 v, v1::Vec2* out) {

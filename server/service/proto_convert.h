@@ -21,6 +21,17 @@ Bend ToDomain(v1::Bend bend);
 JointLimits ToDomain(const v1::JointLimits& limits);
 // A disabled Stretch converts to the default (off) StretchOptions.
 StretchOptions ToDomain(const v1::Stretch& stretch);
+// Tolerance, stretch and soften, which every solve request spells alike
+// (planar and spatial, single and batch), into the solver's `Options`
+// (SolveOptions or Solve3Options); the rest keeps its defaults.
+template <typename Options, typename Request>
+Options ReachShapingOptions(const Request& request) {
+  Options options;
+  options.tolerance = request.tolerance();
+  options.stretch = ToDomain(request.stretch());
+  options.soften = request.soften();
+  return options;
+}
 // The reference direction defaults to +x (the solver treats (0,0) as +x).
 // Limits are set only when the request has them; stretch and soften copied.
 SolveOptions ToSolveOptions(const v1::SolveRequest& request);

@@ -12,19 +12,11 @@ Limb3 ToDomain(const v1::Limb3& limb) {
 }
 
 Solve3Options ToSolve3Options(const v1::Solve3Request& request) {
-  Solve3Options options;
-  options.tolerance = request.tolerance();
-  options.stretch = ToDomain(request.stretch());
-  options.soften = request.soften();
-  return options;
+  return ReachShapingOptions<Solve3Options>(request);
 }
 
 Solve3Options ToSolve3Options(const v1::Solve3BatchRequest& request) {
-  Solve3Options options;
-  options.tolerance = request.tolerance();
-  options.stretch = ToDomain(request.stretch());
-  options.soften = request.soften();
-  return options;
+  return ReachShapingOptions<Solve3Options>(request);
 }
 
 void ToProto(Vec3 v, v1::Vec3* out) {

@@ -1,10 +1,13 @@
 // Validation of ik.v1 requests; see request_validation.h for the contract.
 #include "server/service/request_validation.h"
 
+#include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <numbers>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -44,9 +47,28 @@ bool IsBounded(double value) {
   return std::isfinite(value) && std::abs(value) <= kMaxMagnitude;
 }
 
-Check CheckVec2(std::string_view field, const v1::Vec2& v) {
-  if (!IsBounded(v.x())) return Violation{field, ".x", kBoundedRule, v.x()};
-  if (!IsBounded(v.y())) return Violation{field, ".y", kBoundedRule, v.y()};
+// A point message's components, as the messages name them.
+struct Component {
+  std::string_view suffix;
+  double value;
+};
+
+std::array<Component, 2> Components(const v1::Vec2& v) {
+  return {{{".x", v.x()}, {".y", v.y()}}};
+}
+
+std::array<Component, 3> Components(const v1::Vec3& v) {
+  return {{{".x", v.x()}, {".y", v.y()}, {".z", v.z()}}};
+}
+
+// Vec2 and Vec3: every component finite and bounded.
+template <typename Point>
+Check CheckPoint(std::string_view field, const Point& point) {
+  for (const Component& component : Components(point)) {
+    if (!IsBounded(component.value)) {
+      return Violation{field, component.suffix, kBoundedRule, component.value};
+    }
+  }
   return std::nullopt;
 }
 
@@ -55,10 +77,62 @@ Check CheckLength(std::string_view field, double value) {
   return Violation{field, "", kLengthRule, value};
 }
 
-Check CheckLimb(const v1::Limb2& limb) {
-  if (Check c = CheckVec2("limb.root", limb.root())) return c;
+// Limb2 and Limb3 name their fields alike.
+template <typename Limb>
+Check CheckLimb(const Limb& limb) {
+  if (Check c = CheckPoint("limb.root", limb.root())) return c;
   if (Check c = CheckLength("limb.upper_length", limb.upper_length())) return c;
   return CheckLength("limb.lower_length", limb.lower_length());
+}
+
+// One per-target array of a batch request, with its name in ik.proto.
+struct NamedArray {
+  std::string_view name;
+  const google::protobuf::RepeatedField<double>& values;
+};
+
+// "a and b", "a, b and c": each array by `part` (its name or its length).
+template <typename Part>
+std::string Enumerate(std::span<const NamedArray> arrays, Part part) {
+  std::string text;
+  for (std::size_t i = 0; i < arrays.size(); ++i) {
+    if (i > 0) text += i + 1 == arrays.size() ? " and " : ", ";
+    text += part(arrays[i]);
+  }
+  return text;
+}
+
+std::string NameOf(const NamedArray& array) { return std::string(array.name); }
+
+std::string LengthOf(const NamedArray& array) {
+  return std::to_string(array.values.size());
+}
+
+// The target arrays of a batch (planar x, y; spatial x, y, z) must be
+// equally long: "target_x and target_y must have equal lengths, got 3 and 2".
+Status CheckEqualLengths(std::span<const NamedArray> arrays) {
+  for (const NamedArray& array : arrays) {
+    if (array.values.size() == arrays.front().values.size()) continue;
+    return Status(StatusCode::INVALID_ARGUMENT,
+                  Enumerate(arrays, NameOf) + " must have equal lengths, got " +
+                      Enumerate(arrays, LengthOf));
+  }
+  return Status::OK;
+}
+
+// The first entry of equally long `arrays`, target by target and array by
+// array within a target, that is not finite and bounded ("target_y[7]").
+Check CheckBoundedEntries(std::span<const NamedArray> arrays) {
+  const int count = arrays.front().values.size();
+  for (int i = 0; i < count; ++i) {
+    for (const NamedArray& array : arrays) {
+      const double value = array.values.Get(i);
+      if (IsBounded(value)) continue;
+      return Violation{array.name, "", kBoundedRule, value,
+                       "[" + std::to_string(i) + "]"};
+    }
+  }
+  return std::nullopt;
 }
 
 Check CheckTolerance(double value) {
@@ -203,10 +277,10 @@ std::string FormatValue(double value) {
 
 Status ValidateSolveRequest(const v1::SolveRequest& request) {
   Check c = CheckLimb(request.limb());
-  if (!c) c = CheckVec2("target", request.target());
+  if (!c) c = CheckPoint("target", request.target());
   if (!c) c = CheckBend(request.bend());
   if (!c) c = CheckTolerance(request.tolerance());
-  if (!c) c = CheckVec2("reference_direction", request.reference_direction());
+  if (!c) c = CheckPoint("reference_direction", request.reference_direction());
   if (c) return InvalidArgument(*c);
   return CheckReachOptions(request.has_limits(), request.limits(),
                            request.stretch(), request.soften());
@@ -214,16 +288,14 @@ Status ValidateSolveRequest(const v1::SolveRequest& request) {
 
 Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
                                  std::size_t max_batch) {
-  const std::size_t count = static_cast<std::size_t>(request.target_x_size());
-  if (Status status = CheckBatchSize(count, max_batch); !status.ok()) {
+  const std::array<NamedArray, 2> targets{
+      {{"target_x", request.target_x()}, {"target_y", request.target_y()}}};
+  if (Status status = CheckBatchSize(
+          static_cast<std::size_t>(request.target_x_size()), max_batch);
+      !status.ok()) {
     return status;
   }
-  if (request.target_y_size() != request.target_x_size()) {
-    return Status(StatusCode::INVALID_ARGUMENT,
-                  "target_x and target_y must have equal lengths, got " +
-                      std::to_string(request.target_x_size()) + " and " +
-                      std::to_string(request.target_y_size()));
-  }
+  if (Status status = CheckEqualLengths(targets); !status.ok()) return status;
   Check c = CheckLimb(request.limb());
   if (!c) c = CheckBend(request.bend());
   if (!c) c = CheckTolerance(request.tolerance());
@@ -238,67 +310,16 @@ Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
       !status.ok()) {
     return status;
   }
-  for (std::size_t i = 0; i < count; ++i) {
-    const double x = request.target_x(static_cast<int>(i));
-    const double y = request.target_y(static_cast<int>(i));
-    if (IsBounded(x) && IsBounded(y)) continue;
-    const bool bad_x = !IsBounded(x);
-    return InvalidArgument({bad_x ? "target_x" : "target_y", "", kBoundedRule,
-                            bad_x ? x : y, "[" + std::to_string(i) + "]"});
-  }
-  return Status::OK;
+  c = CheckBoundedEntries(targets);
+  return c ? InvalidArgument(*c) : Status::OK;
 }
 
-}  // namespace ik::server
-
-// --- Spatial limb (Solve3*) -------------------------------------------------
-// Same rules and messages as the planar requests (stretch and soften through
-// CheckReachOptions, with no limits).
-namespace ik::server {
-namespace {
-
-Check CheckVec3(std::string_view field, const v1::Vec3& v) {
-  if (!IsBounded(v.x())) return Violation{field, ".x", kBoundedRule, v.x()};
-  if (!IsBounded(v.y())) return Violation{field, ".y", kBoundedRule, v.y()};
-  if (!IsBounded(v.z())) return Violation{field, ".z", kBoundedRule, v.z()};
-  return std::nullopt;
-}
-
-Check CheckLimb3(const v1::Limb3& limb) {
-  if (Check c = CheckVec3("limb.root", limb.root())) return c;
-  if (Check c = CheckLength("limb.upper_length", limb.upper_length())) return c;
-  return CheckLength("limb.lower_length", limb.lower_length());
-}
-
-// The first element of equally long arrays `xs`, `ys`, `zs` (named
-// `<prefix>_x` ...) that is not finite and bounded.
-Check CheckPoints(std::string_view x_name, std::string_view y_name,
-                  std::string_view z_name,
-                  const google::protobuf::RepeatedField<double>& xs,
-                  const google::protobuf::RepeatedField<double>& ys,
-                  const google::protobuf::RepeatedField<double>& zs) {
-  for (int i = 0; i < xs.size(); ++i) {
-    const double x = xs.Get(i), y = ys.Get(i), z = zs.Get(i);
-    if (IsBounded(x) && IsBounded(y) && IsBounded(z)) continue;
-    const bool bad_x = !IsBounded(x), bad_y = !bad_x && !IsBounded(y);
-    return Violation{bad_x   ? x_name
-                     : bad_y ? y_name
-                             : z_name,
-                     "", kBoundedRule,
-                     bad_x   ? x
-                     : bad_y ? y
-                             : z,
-                     "[" + std::to_string(i) + "]"};
-  }
-  return std::nullopt;
-}
-
-}  // namespace
-
+// The spatial requests: the same rules and messages as the planar ones, over
+// three coordinates, with a pole and without limits.
 Status ValidateSolve3Request(const v1::Solve3Request& request) {
-  Check c = CheckLimb3(request.limb());
-  if (!c) c = CheckVec3("target", request.target());
-  if (!c) c = CheckVec3("pole", request.pole());
+  Check c = CheckLimb(request.limb());
+  if (!c) c = CheckPoint("target", request.target());
+  if (!c) c = CheckPoint("pole", request.pole());
   if (!c) c = CheckTolerance(request.tolerance());
   if (c) return InvalidArgument(*c);
   return CheckReachOptions(/*has_limits=*/false,
@@ -308,36 +329,31 @@ Status ValidateSolve3Request(const v1::Solve3Request& request) {
 
 Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
                                   std::size_t max_batch) {
-  const std::size_t count = static_cast<std::size_t>(request.target_x_size());
-  if (Status status = CheckBatchSize(count, max_batch); !status.ok()) {
+  const std::array<NamedArray, 3> targets{{{"target_x", request.target_x()},
+                                           {"target_y", request.target_y()},
+                                           {"target_z", request.target_z()}}};
+  const std::array<NamedArray, 3> poles{{{"pole_x", request.pole_x()},
+                                         {"pole_y", request.pole_y()},
+                                         {"pole_z", request.pole_z()}}};
+  const int count = request.target_x_size();
+  if (Status status =
+          CheckBatchSize(static_cast<std::size_t>(count), max_batch);
+      !status.ok()) {
     return status;
   }
-  if (request.target_y_size() != request.target_x_size() ||
-      request.target_z_size() != request.target_x_size()) {
-    return Status(StatusCode::INVALID_ARGUMENT,
-                  "target_x, target_y and target_z must have equal lengths, "
-                  "got " +
-                      std::to_string(request.target_x_size()) + ", " +
-                      std::to_string(request.target_y_size()) + " and " +
-                      std::to_string(request.target_z_size()));
-  }
-  const bool no_poles = request.pole_x_size() == 0 &&
-                        request.pole_y_size() == 0 &&
-                        request.pole_z_size() == 0;
-  const bool all_poles = request.pole_x_size() == request.target_x_size() &&
-                         request.pole_y_size() == request.target_x_size() &&
-                         request.pole_z_size() == request.target_x_size();
+  if (Status status = CheckEqualLengths(targets); !status.ok()) return status;
+  const bool no_poles = std::ranges::all_of(
+      poles, [](const NamedArray& a) { return a.values.empty(); });
+  const bool all_poles = std::ranges::all_of(
+      poles, [count](const NamedArray& a) { return a.values.size() == count; });
   if (!no_poles && !all_poles) {
-    return Status(StatusCode::INVALID_ARGUMENT,
-                  "pole_x, pole_y and pole_z must be empty or as long as "
-                  "target_x (" +
-                      std::to_string(request.target_x_size()) + "), got " +
-                      std::to_string(request.pole_x_size()) + ", " +
-                      std::to_string(request.pole_y_size()) + " and " +
-                      std::to_string(request.pole_z_size()));
+    return Status(
+        StatusCode::INVALID_ARGUMENT,
+        Enumerate(poles, NameOf) + " must be empty or as long as target_x (" +
+            std::to_string(count) + "), got " + Enumerate(poles, LengthOf));
   }
-  Check c = CheckLimb3(request.limb());
-  if (!c) c = CheckVec3("pole", request.pole());
+  Check c = CheckLimb(request.limb());
+  if (!c) c = CheckPoint("pole", request.pole());
   if (!c) c = CheckTolerance(request.tolerance());
   if (c) return InvalidArgument(*c);
   if (Status status = CheckReachOptions(/*has_limits=*/false,
@@ -351,14 +367,8 @@ Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
       !status.ok()) {
     return status;
   }
-  if (!c) {
-    c = CheckPoints("target_x", "target_y", "target_z", request.target_x(),
-                    request.target_y(), request.target_z());
-  }
-  if (!c && !no_poles) {
-    c = CheckPoints("pole_x", "pole_y", "pole_z", request.pole_x(),
-                    request.pole_y(), request.pole_z());
-  }
+  c = CheckBoundedEntries(targets);
+  if (!c && !no_poles) c = CheckBoundedEntries(poles);
   return c ? InvalidArgument(*c) : Status::OK;
 }
 
