@@ -32,7 +32,12 @@ using IkServiceBase = v1::IkService::WithRawCallbackMethod_Solve<
             v1::IkService::WithRawCallbackMethod_Solve3<
                 v1::IkService::WithRawCallbackMethod_Solve3Batch<
                     v1::IkService::WithRawCallbackMethod_Solve3Stream<
-                        v1::IkService::Service>>>>>>;
+                        v1::IkService::WithRawCallbackMethod_SolveJoints<
+                            v1::IkService::
+                                WithRawCallbackMethod_SolveJointsBatch<
+                                    v1::IkService::
+                                        WithRawCallbackMethod_SolveJointsStream<
+                                            v1::IkService::Service>>>>>>>>>;
 
 class IkService final : public IkServiceBase {
  public:
