@@ -9,6 +9,7 @@ add_library(ik_client_lib
   channel.cc
   format.cc
   health.cc
+  joints.cc
   load.cc
   options.cc
   reach_shaping_flags.cc
@@ -25,6 +26,7 @@ add_executable(ik
   ik_main.cc
   cli/batch.cc
   cli/health.cc
+  cli/joints.cc
   cli/load.cc
   cli/shared_flags.cc
   cli/solve.cc

@@ -36,7 +36,7 @@ Exit codes:
   1  an RPC failed or the server could not be reached, output could not be
      written, or (load) at least one error was counted
   2  usage error: bad flag or value, unreadable --in or unwritable --out,
-     malformed batch input; nothing was sent
+     malformed batch or joints input; nothing was sent
   3  health only: the server answered, but not SERVING (NOT_SERVING,
      UNKNOWN, or SERVICE_UNKNOWN for a service it does not know))";
 
@@ -77,15 +77,19 @@ int main(int argc, char** argv) {
       ik::client::cli::AddHealthCommand(app),
       ik::client::cli::AddLoadCommand(app),
       ik::client::cli::AddSolve3Command(app),
-      ik::client::cli::AddBatch3Command(app)};
+      ik::client::cli::AddBatch3Command(app),
+      ik::client::cli::AddJointsCommand(app)};
 
   // CLI11 would only say "A subcommand is required" for a mistyped command.
   const std::string first = argc > 1 ? argv[1] : "-";
   if (first.empty() || (first[0] != '-' && !IsCommand(commands, first))) {
-    return UsageError(
-        std::string("unknown command '") + argv[1] +
-        "', expected solve, solve3, batch, batch3, health or load (see ik "
-        "--help)");
+    std::string names;
+    for (std::size_t i = 0; i < commands.size(); ++i) {
+      if (i > 0) names += i + 1 == commands.size() ? " or " : ", ";
+      names += commands[i].subcommand->get_name();
+    }
+    return UsageError(std::string("unknown command '") + argv[1] +
+                      "', expected " + names + " (see ik --help)");
   }
   try {
     app.parse(argc, argv);

@@ -74,7 +74,10 @@ ik_test(ik_client_limits_test SOURCES ik_client_limits_test.cc
         LIBS ik_client_test_support ik::client nlohmann_json::nlohmann_json)
 ik_test(ik_client_3d_test SOURCES ik_client_3d_test.cc
         LIBS ik_client_test_support ik::client nlohmann_json::nlohmann_json)
-foreach(name ik_client_test ik_client_limits_test ik_client_3d_test)
+ik_test(ik_client_joints_test SOURCES ik_client_joints_test.cc
+        LIBS ik_client_test_support ik::client nlohmann_json::nlohmann_json)
+foreach(name ik_client_test ik_client_limits_test ik_client_3d_test
+        ik_client_joints_test)
   add_dependencies(${name} ik ikd)
 endforeach()
 # --- hardening tests: limits, keepalive, TLS, shutdown, load -----------------

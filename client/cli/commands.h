@@ -1,7 +1,7 @@
 // The `ik` subcommands, one file each (solve.cc, solve_3d.cc, batch.cc with
-// batch3, health.cc, load.cc): every Add*Command declares its CLI11 subcommand
-// with its flags, help and footer on `app`, and returns the handler that turns
-// the parsed flag text into typed options and runs the command.
+// batch3, joints.cc, health.cc, load.cc): every Add*Command declares its CLI11
+// subcommand with its flags, help and footer on `app`, and returns the handler
+// that turns the parsed flag text into typed options and runs the command.
 #ifndef IK_CLIENT_CLI_COMMANDS_H_
 #define IK_CLIENT_CLI_COMMANDS_H_
 
@@ -33,6 +33,8 @@ Command AddLoadCommand(CLI::App& app);
 Command AddSolve3Command(CLI::App& app);
 // ik batch3: IkService.Solve3Batch over a file.
 Command AddBatch3Command(CLI::App& app);
+// ik joints: IkService.SolveJointsBatch over JSON lines.
+Command AddJointsCommand(CLI::App& app);
 
 }  // namespace ik::client::cli
 

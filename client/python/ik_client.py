@@ -11,6 +11,13 @@ that is installed.
   printf 'x,y\\n225,0\\n400,0\\n' | python3 client/python/ik_client.py \\
       batch --upper 104 --lower 185 --in -
 
+  python3 client/python/ik_client.py joints --in chains.jsonl
+
+`joints` reads one SolveJointsRequest per line as protobuf JSON (a file or
+-), sends them as one SolveJointsBatch call and prints one
+SolveJointsResponse per line as JSON (every field, zeros included), as
+`ik joints` does.
+
 A negative coordinate needs the = form (--target=-20,310), as argparse
 reads "-20,310" as a flag.
 
@@ -176,6 +183,36 @@ def read_targets(stream):
     return targets
 
 
+def read_chains(pb, stream):
+    """Reads SolveJointsRequest JSON lines (blank lines skipped); returns
+    the requests. ValueError names the line."""
+    from google.protobuf import json_format
+    chains = []
+    for number, line in enumerate(stream.read().splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            chains.append(json_format.Parse(line, pb.SolveJointsRequest()))
+        except json_format.ParseError as error:
+            raise ValueError(f"line {number}: not a JSON "
+                             f"ik.v1.SolveJointsRequest: {error}") from None
+    return chains
+
+
+def solve_joints(pb, stub, chains, timeout):
+    """One SolveJointsBatch call for `chains`; returns the answers' JSON
+    lines, every field printed."""
+    from google.protobuf import json_format
+    request = pb.SolveJointsBatchRequest()
+    request.chains.extend(chains)
+    response = stub.SolveJointsBatch(request, timeout=timeout)
+    return "".join(
+        json.dumps(json_format.MessageToDict(
+            chain, including_default_value_fields=True),
+            separators=(",", ":")) + "\n"
+        for chain in response.chains)
+
+
 def format_batch(pb, targets, response, answer_fields=None):
     """The `ik batch` CSV for `targets` and their answers: x,y,outcome and
     the columns of `answer_fields` (None = all)."""
@@ -207,6 +244,9 @@ def main(argv=None):
     parser.add_argument("--generate-stubs", metavar="DIR",
                         help="only write the stubs into DIR and exit")
     commands = parser.add_subparsers(dest="command")
+    joints = commands.add_parser("joints")
+    joints.add_argument("--in", dest="input", required=True, metavar="FILE|-",
+                        help="SolveJointsRequest JSON lines")
     for name in ("solve", "batch"):
         command = commands.add_parser(name)
         command.add_argument("--upper", type=float, required=True,
@@ -237,7 +277,7 @@ def main(argv=None):
         generate_stubs(args.generate_stubs)
         return 0
     if args.command is None:
-        parser.error("a command is required: solve or batch")
+        parser.error("a command is required: solve, batch or joints")
 
     temporary = None
     stubs_dir = args.stubs
@@ -252,7 +292,15 @@ def main(argv=None):
         with grpc.insecure_channel(args.server) as channel:
             stub = pb_grpc.IkServiceStub(channel)
             try:
-                if args.command == "solve":
+                if args.command == "joints":
+                    if args.input == "-":
+                        chains = read_chains(pb, sys.stdin)
+                    else:
+                        with open(args.input, encoding="utf-8") as stream:
+                            chains = read_chains(pb, stream)
+                    sys.stdout.write(solve_joints(pb, stub, chains,
+                                                  args.timeout))
+                elif args.command == "solve":
                     response = solve(pb, stub, args, args.timeout)
                     print(json.dumps(json_format.MessageToDict(
                         response, including_default_value_fields=True),
@@ -269,7 +317,8 @@ def main(argv=None):
                     sys.stdout.write(format_batch(pb, targets, response,
                                                   answer_fields))
             except grpc.RpcError as error:
-                rpc = "Solve" if args.command == "solve" else "SolveBatch"
+                rpc = {"solve": "Solve", "batch": "SolveBatch",
+                       "joints": "SolveJointsBatch"}[args.command]
                 print(f"ik_client: {rpc} failed: {error.code().name}: "
                       f"{error.details()}", file=sys.stderr)
                 return 1

@@ -43,6 +43,17 @@ def message_class(pool, name):
     return message_factory.MessageFactory(pool).GetPrototype(descriptor)
 
 
+# Two chains of the classic limb (104, 185) with identity joint frames along
+# +x: the golden triangle (target 225 away) and one out of reach.
+_AXES = '"xAxis":{"x":1},"yAxis":{"y":1},"zAxis":{"z":1}'
+JOINTS_INPUT = "".join(
+    '{"rootJoint":{' + _AXES + '},"elbowJoint":{' + _AXES +
+    ',"origin":{"x":104}},"endJoint":{' + _AXES +
+    ',"origin":{"x":289}},"target":' + target + ',"pole":{"y":100}}\n' +
+    blank
+    for target, blank in (('{"x":225}', "\n"), ('{"x":400,"z":3}', "")))
+
+
 class PythonClientTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -139,6 +150,23 @@ class PythonClientTest(unittest.TestCase):
         self.assertEqual(bad.returncode, 2, bad.stderr)
         self.assertIn("--answer-fields", bad.stderr)
         self.assertIn("'elbow'", bad.stderr)
+
+    def test_joints_match_the_cpp_client(self):
+        python = [json.loads(line) for line in self.python_client(
+            "joints", "--in", "-", input_text=JOINTS_INPUT).splitlines()]
+        cpp = [json.loads(line) for line in self.cpp_client(
+            "joints", "--in", "-", input_text=JOINTS_INPUT).splitlines()]
+        self.assertEqual(len(python), JOINTS_INPUT.count("{\"rootJoint\""))
+        self.assertEqual(python, cpp)
+        self.assertEqual([answer["outcome"] for answer in python],
+                         ["REACHED", "TOO_FAR"])
+        bad = ecoutil.run([sys.executable, CLIENT, "--server",
+                           self.ikd.grpc_address, "--stubs", self.stubs,
+                           "joints", "--in", "-"],
+                          input_text=JOINTS_INPUT + "{\"wieght\": 1}\n",
+                          timeout=60)
+        self.assertEqual(bad.returncode, 2, bad.stderr)
+        self.assertIn("line 4: not a JSON ik.v1.SolveJointsRequest", bad.stderr)
 
     def test_python_client_reports_an_rpc_error(self):
         done = ecoutil.run([sys.executable, CLIENT, "--stubs", self.stubs,
