@@ -324,6 +324,12 @@ void FillSolve3Fields(const Limb3Options& options, Request* request) {
     request->mutable_stretch()->set_max_ratio(*options.stretch_max_ratio);
   }
   request->set_soften(options.soften);
+  if (options.elbow_limits_rad) {
+    request->mutable_elbow_limits()->set_min_angle(
+        options.elbow_limits_rad->first);
+    request->mutable_elbow_limits()->set_max_angle(
+        options.elbow_limits_rad->second);
+  }
 }
 
 }  // namespace

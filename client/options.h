@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -58,6 +59,9 @@ struct Limb3Options {
   // --stretch R: stretch enabled with max_ratio R (the server checks R >= 1).
   std::optional<double> stretch_max_ratio;
   double soften = 0.0;  // --soften S; the server checks S in [0, 1].
+  // --elbow-limits MIN,MAX: bounds on the interior bend, radians (0
+  // straight, pi folded); the server checks 0 <= MIN <= MAX <= pi.
+  std::optional<std::pair<double, double>> elbow_limits_rad;
 };
 
 // `text` without leading and trailing spaces and tabs.
@@ -153,8 +157,8 @@ absl::StatusOr<LimbOptions> ParseLimbOptions(const LimbFlags& flags);
 // Copies the limb part of `options` into `limb`.
 void FillLimb(const LimbOptions& options, ik::v1::Limb2* limb);
 
-// Sets the limb, pole, tolerance, stretch and soften of a spatial request
-// from `options` (stretch only when options.stretch_max_ratio is set).
+// Sets the limb, pole, tolerance, stretch, soften and elbow limits of a
+// spatial request from `options` (stretch and elbow limits only when set).
 void FillSolve3Request(const Limb3Options& options,
                        ik::v1::Solve3Request* request);
 void FillSolve3Request(const Limb3Options& options,

@@ -10,18 +10,27 @@
 namespace ik::client {
 namespace {
 
-// Four comma-separated finite numbers.
-bool ParseFour(std::string_view text, std::array<double, 4>* values) {
-  for (std::size_t i = 0; i < 4; ++i) {
+// N comma-separated finite numbers.
+template <std::size_t N>
+bool ParseNumbers(std::string_view text, std::array<double, N>* values) {
+  for (std::size_t i = 0; i < N; ++i) {
     const std::size_t comma = text.find(',');
-    if ((comma == std::string_view::npos) != (i == 3)) return false;
+    if ((comma == std::string_view::npos) != (i == N - 1)) return false;
     const absl::StatusOr<double> value =
         ParseFiniteNumber("", text.substr(0, comma));
     if (!value.ok()) return false;
     (*values)[i] = value.value();
-    if (i < 3) text.remove_prefix(comma + 1);
+    if (i < N - 1) text.remove_prefix(comma + 1);
   }
   return true;
+}
+
+const char* UnitName(AngleUnit unit) {
+  return unit == AngleUnit::kDegrees ? "degrees" : "radians";
+}
+
+double ToRadians(double value, AngleUnit unit) {
+  return unit == AngleUnit::kDegrees ? value / 180.0 * std::numbers::pi : value;
 }
 
 template <typename Request>
@@ -47,21 +56,30 @@ absl::StatusOr<ReachShaping> ParseReachShaping(const ReachShapingFlags& flags,
   ReachShaping options;
   if (flags.limits_given) {
     std::array<double, 4> values;
-    if (!ParseFour(flags.limits, &values)) {
+    if (!ParseNumbers(flags.limits, &values)) {
       return absl::InvalidArgumentError(
           std::string("--limits: expected SMIN,SMAX,EMIN,EMAX (four finite "
                       "numbers, ") +
-          (limits_unit == AngleUnit::kDegrees ? "degrees" : "radians") +
-          "), got " + Quoted(flags.limits));
+          UnitName(limits_unit) + "), got " + Quoted(flags.limits));
     }
-    if (limits_unit == AngleUnit::kDegrees) {
-      for (double& value : values) value = value / 180.0 * std::numbers::pi;
-    }
+    for (double& value : values) value = ToRadians(value, limits_unit);
     options.has_limits = true;
     options.shoulder_min_rad = values[0];
     options.shoulder_max_rad = values[1];
     options.elbow_min_rad = values[2];
     options.elbow_max_rad = values[3];
+  }
+  if (flags.elbow_limits_given) {
+    std::array<double, 2> values;
+    if (!ParseNumbers(flags.elbow_limits, &values)) {
+      return absl::InvalidArgumentError(
+          std::string(
+              "--elbow-limits: expected MIN,MAX (two finite numbers, ") +
+          UnitName(limits_unit) + "), got " + Quoted(flags.elbow_limits));
+    }
+    options.has_elbow_limits = true;
+    options.elbow_min_angle_rad = ToRadians(values[0], limits_unit);
+    options.elbow_max_angle_rad = ToRadians(values[1], limits_unit);
   }
   if (flags.stretch_given) {
     const absl::StatusOr<double> ratio =

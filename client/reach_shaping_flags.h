@@ -17,12 +17,14 @@ namespace ik::client {
 
 // The flags exactly as typed, and whether each was given.
 struct ReachShapingFlags {
-  std::string limits;   // "SMIN,SMAX,EMIN,EMAX"
-  std::string stretch;  // "MAX_RATIO"
-  std::string soften;   // "S"
+  std::string limits;        // "SMIN,SMAX,EMIN,EMAX"
+  std::string stretch;       // "MAX_RATIO"
+  std::string soften;        // "S"
+  std::string elbow_limits;  // "MIN,MAX" (spatial limbs)
   bool limits_given = false;
   bool stretch_given = false;
   bool soften_given = false;
+  bool elbow_limits_given = false;
 };
 
 // The reach shaping a request asks for.
@@ -38,11 +40,16 @@ struct ReachShaping {
   double stretch_max_ratio = 1.0;
   // Soft IK; 0 = off (and not sent).
   double soften = 0.0;
+  // The spatial limb's bounds on its interior bend, radians.
+  bool has_elbow_limits = false;
+  double elbow_min_angle_rad = 0.0;
+  double elbow_max_angle_rad = 0.0;
 };
 
 // Parses the flags. --limits takes four finite numbers separated by commas,
 // in `limits_unit` (degrees are converted to radians as deg / 180 * pi, so
-// that +-180 becomes exactly +-pi); --stretch and --soften one finite number.
+// that +-180 becomes exactly +-pi); --elbow-limits two, in the same unit;
+// --stretch and --soften one finite number.
 // Errors (InvalidArgument) name the flag and the text, e.g. "--limits: expected
 // SMIN,SMAX,EMIN,EMAX (four finite numbers), got '1,2'".
 absl::StatusOr<ReachShaping> ParseReachShaping(const ReachShapingFlags& flags,

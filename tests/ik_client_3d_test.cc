@@ -168,6 +168,45 @@ TEST_F(IkClient3dTest, Solve3JsonWithStretchAndSoften) {
               json["softenDistance"].get<double>(), 1e-9);
 }
 
+// The classic triangle bends by 1.42517 rad; elbow limits below that keep the
+// bend at the nearest limit (LIMITED), for solve3 and batch3 alike.
+TEST_F(IkClient3dTest, ElbowLimitsReachTheServer) {
+  ProcessResult r =
+      Ik({"solve3", "--upper", "104", "--lower", "185", "--target", "0,0,225",
+          "--pole", "0,100,0", "--elbow-limits", "0,1", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  nlohmann::json json = nlohmann::json::parse(r.stdout_text);
+  EXPECT_EQ(json["outcome"], "LIMITED");
+  EXPECT_NEAR(json["elbowAngle"].get<double>(), 1.0, 1e-12);
+  EXPECT_GT(json["missDistance"].get<double>(), 1.0);
+
+  r = Ik({"solve3", "--upper", "104", "--lower", "185", "--target", "0,0,225",
+          "--pole", "0,100,0", "--elbow-limits", "0,3", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  json = nlohmann::json::parse(r.stdout_text);
+  EXPECT_EQ(json["outcome"], "REACHED");
+
+  r = Ik({"batch3", "--upper", "104", "--lower", "185", "--pole", "0,100,0",
+          "--elbow-limits", "0,1", "--in", "-", "--out", "-", "--answer-fields",
+          "angles"},
+         "x,y,z\n0,0,225\n0,0,289\n");
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  const std::vector<std::string> lines = Lines(r.stdout_text);
+  ASSERT_EQ(lines.size(), 3u) << r.stdout_text;
+  EXPECT_EQ(lines[0], "x,y,z,outcome,elbow_angle");
+  EXPECT_EQ(SplitCsv(lines[1])[3], "LIMITED");
+  EXPECT_NEAR(std::stod(SplitCsv(lines[1])[4]), 1.0, 1e-12);
+  EXPECT_EQ(SplitCsv(lines[2])[3], "REACHED_SINGULAR");  // straight: in range
+
+  r = Ik({"solve3", "--upper", "104", "--lower", "185", "--target", "0,0,225",
+          "--pole", "0,100,0", "--elbow-limits", "2,1"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.stderr_text.rfind(
+                "ik: Solve3 failed: INVALID_ARGUMENT: elbow_limits.", 0),
+            0u)
+      << r.stderr_text;
+}
+
 TEST_F(IkClient3dTest, ServerValidationErrorExitsOneWithTheServersMessage) {
   struct Case {
     std::vector<std::string> extra;
@@ -228,7 +267,22 @@ TEST_F(IkClient3dTest, UsageErrorsExitTwoNamingTheFlag) {
             "ik: --limits: planar limbs only (ik batch), not ik batch3"},
            {{"batch3", "--in", "-", "--out", "-", "--pole", "0,0,1",
              "--stretch", "big"},
-            "ik: --stretch: expected a finite number, got 'big'"}}) {
+            "ik: --stretch: expected a finite number, got 'big'"},
+           {{"solve3", "--target", "1,2,3", "--pole", "0,0,1", "--limits",
+             "0,1,0,1"},
+            "ik: --limits: planar limbs only (ik batch), not ik solve3; "
+            "--elbow-limits MIN,MAX bounds the spatial bend"},
+           {{"solve3", "--target", "1,2,3", "--pole", "0,0,1", "--elbow-limits",
+             "1"},
+            "ik: --elbow-limits: expected MIN,MAX (two finite numbers, "
+            "radians), got '1'"},
+           {{"batch3", "--in", "-", "--out", "-", "--pole", "0,0,1",
+             "--elbow-limits", "0,x"},
+            "ik: --elbow-limits: expected MIN,MAX (two finite numbers, "
+            "radians), got '0,x'"},
+           {{"batch", "--in", "-", "--out", "-", "--elbow-limits", "0,1"},
+            "ik: The following arguments were not expected: 0,1 "
+            "--elbow-limits"}}) {
     std::vector<std::string> args = c.args;
     args.insert(args.begin() + 1, base.begin(), base.end());
     const ProcessResult r = Ik(args, "x,y,z\n1,2,3\n");

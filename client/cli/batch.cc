@@ -239,6 +239,8 @@ Command AddBatchSubcommand(CLI::App& app, bool spatial) {
     // them (ParseBatch3Flags), so not offered in --help.
     batch->get_option("--bend")->group("");
     batch->get_option("--limits")->group("");
+    AddElbowLimitsFlag(batch, &flags->reach_shaping,
+                       &flags->reach_shaping_options);
   } else {
     // 0.1.0's spelling of ik batch3, kept for one release; not in --help.
     batch->add_flag("--3d", flags->spatial)->group("");

@@ -137,7 +137,8 @@ absl::StatusOr<Limb3Options> ParseLimb3Flags(
   if (reach_shaping.limits_given) {
     return absl::InvalidArgumentError(
         "--limits: planar limbs only (ik batch), not " +
-        std::string(command_name));
+        std::string(command_name) +
+        "; --elbow-limits MIN,MAX bounds the spatial bend");
   }
   const absl::StatusOr<ReachShaping> shaping =
       ParseReachShaping(reach_shaping, AngleUnit::kRadians);
@@ -150,6 +151,10 @@ absl::StatusOr<Limb3Options> ParseLimb3Flags(
   limb.tolerance = *tolerance;
   if (shaping->stretch) limb.stretch_max_ratio = shaping->stretch_max_ratio;
   limb.soften = shaping->soften;
+  if (shaping->has_elbow_limits) {
+    limb.elbow_limits_rad = {shaping->elbow_min_angle_rad,
+                             shaping->elbow_max_angle_rad};
+  }
   return limb;
 }
 
@@ -177,11 +182,25 @@ ReachShapingCliOptions AddReachShapingFlags(CLI::App* command,
           ->type_name("S")};
 }
 
+void AddElbowLimitsFlag(CLI::App* command, ReachShapingFlags* flags,
+                        ReachShapingCliOptions* options) {
+  options->elbow_limits =
+      command
+          ->add_option("--elbow-limits", flags->elbow_limits,
+                       "Bounds on the interior bend, radians, 0 <= MIN <= "
+                       "MAX <= pi (0 = straight, pi = folded); the answer "
+                       "keeps within them (LIMITED when no such pose "
+                       "reaches)")
+          ->type_name("MIN,MAX");
+}
+
 void NoteGiven(const ReachShapingCliOptions& options,
                ReachShapingFlags* flags) {
   flags->limits_given = options.limits->count() > 0;
   flags->stretch_given = options.stretch->count() > 0;
   flags->soften_given = options.soften->count() > 0;
+  flags->elbow_limits_given =
+      options.elbow_limits != nullptr && options.elbow_limits->count() > 0;
 }
 
 CommandResult UsageError(const absl::Status& status) {

@@ -46,6 +46,7 @@ struct ReachShapingCliOptions {
   CLI::Option* limits;
   CLI::Option* stretch;
   CLI::Option* soften;
+  CLI::Option* elbow_limits = nullptr;  // spatial commands only
 };
 
 // Declares --limits, --stretch and --soften on `command`; `limits_unit` names
@@ -53,6 +54,11 @@ struct ReachShapingCliOptions {
 ReachShapingCliOptions AddReachShapingFlags(CLI::App* command,
                                             ReachShapingFlags* flags,
                                             const char* limits_unit);
+
+// Declares --elbow-limits (the spatial limb's bend bounds) on `command`, into
+// `options`.
+void AddElbowLimitsFlag(CLI::App* command, ReachShapingFlags* flags,
+                        ReachShapingCliOptions* options);
 
 // Marks in `flags` which reach shaping flags were given.
 void NoteGiven(const ReachShapingCliOptions& options, ReachShapingFlags* flags);
@@ -73,9 +79,10 @@ struct Limb3Flags {
 void AddLimb3Flags(CLI::App* command, Limb3Flags* flags);
 
 // The spatial limb from its flags and the reach shaping flags (NoteGiven
-// already applied): --stretch and --soften are copied, --limits is refused
-// ("--limits: planar limbs only (ik batch), not ik batch3", `command_name`
-// being "ik batch3"). The error names the flag at fault.
+// already applied): --stretch, --soften and --elbow-limits are copied,
+// --limits is refused ("--limits: planar limbs only (ik batch), not ik
+// batch3; ...", `command_name` being "ik batch3"). The error names the flag
+// at fault.
 absl::StatusOr<Limb3Options> ParseLimb3Flags(
     const Limb3Flags& flags, const ReachShapingFlags& reach_shaping,
     std::string_view command_name);

@@ -64,6 +64,8 @@ Command AddSolve3Command(CLI::App& app) {
   // Declared with the planar limb's, refused naming it (ParseLimb3Flags), so
   // not offered in --help.
   solve3->get_option("--limits")->group("");
+  AddElbowLimitsFlag(solve3, &flags->reach_shaping,
+                     &flags->reach_shaping_options);
   solve3->add_flag("--json", flags->json,
                    "Print the Solve3Response as protobuf canonical JSON");
   AddConnectionFlags(solve3, &flags->connection);
