@@ -94,13 +94,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--http-listen", options.http_listen,
                  "HTTP/JSON gateway (POST /v1/solve, /v1/solve:batch, "
-                 "/v1/solve3, /v1/solve3:batch; GET /healthz) and the "
-                 "playground page at /, host:port; empty disables")
+                 "/v1/solve3, /v1/solve3:batch, /v1/solve_joints, "
+                 "/v1/solve_joints:batch; GET /healthz) and the playground "
+                 "page at /, host:port; empty disables")
       ->capture_default_str();
   app.add_option(
          "--max-batch", options.max_batch,
-         "largest SolveBatch or Solve3Batch in targets; larger calls get "
-         "RESOURCE_EXHAUSTED (also sizes the message limits: receive " +
+         "largest SolveBatch or Solve3Batch in targets, SolveJointsBatch "
+         "in chains; larger calls get RESOURCE_EXHAUSTED (also sizes the "
+         "message limits: receive " +
              std::to_string(ik::server::LargestRequestBytesPerTarget()) +
              " B and send " +
              std::to_string(ik::server::LargestAnswerBytesPerTarget()) +

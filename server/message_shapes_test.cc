@@ -2,7 +2,8 @@
 // real messages: each table lists every array of its messages; the largest
 // request and answer of each method, built through reflection
 // (tests/largest_messages.h), are exactly the table's size and fit the gRPC
-// limits and the HTTP body limits, one target over --max-batch included.
+// limits and the HTTP body limits, one target (chain) over --max-batch
+// included.
 #include "server/service/message_shapes.h"
 
 #include <algorithm>
@@ -31,7 +32,27 @@ using google::protobuf::FieldDescriptor;
 constexpr std::size_t kTargetCounts[] = {0,  1,     15,     16,
                                          64, 1'000, 20'000, 1 << 18};
 
+// The most chains of a SolveJointsBatch message built for real here (a
+// chain takes ~1.5 KB in memory): beyond it the size is that many times one
+// chain's record, exactly, since the message is nothing but identical
+// records (FillLargest fills every chain alike).
+constexpr std::size_t kLargestChainsBuilt = 20'000;
+
+// Whether `message` is a batch of records (a repeated message and nothing
+// else), as SolveJointsBatchRequest and its answer are.
+bool IsBatchOfRecords(std::string_view message) {
+  const google::protobuf::Descriptor* descriptor =
+      google::protobuf::DescriptorPool::generated_pool()->FindMessageTypeByName(
+          std::string(message));
+  return descriptor != nullptr && descriptor->field_count() == 1 &&
+         descriptor->field(0)->is_repeated() &&
+         descriptor->field(0)->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE;
+}
+
 std::size_t LargestBytes(std::string_view message, std::size_t targets) {
+  if (targets > kLargestChainsBuilt && IsBatchOfRecords(message)) {
+    return targets * LargestBytes(message, 1);
+  }
   const std::unique_ptr<google::protobuf::Message> largest =
       testing::LargestMessage(message, targets);
   EXPECT_NE(largest, nullptr) << message;
@@ -109,6 +130,19 @@ TEST_P(MessageShapesTest, LargestAnswerIsTheTablesSizeAndFitsTheSendLimit) {
     EXPECT_EQ(bytes, MaxMessageBytes(shape().answer, n));
     EXPECT_LE(bytes, MaxSendMessageBytes(n));
   }
+}
+
+// A chain's JSON bound (kSolveJointsRequestJsonBytes) holds the real
+// largest chain's JSON, with little to spare.
+TEST(JsonBoundsTest, TheLargestChainFitsItsJsonBound) {
+  const std::unique_ptr<google::protobuf::Message> largest =
+      testing::LargestMessage("ik.v1.SolveJointsRequest", 0);
+  ASSERT_NE(largest, nullptr);
+  std::string json;
+  ASSERT_TRUE(
+      google::protobuf::util::MessageToJsonString(*largest, &json).ok());
+  EXPECT_LE(json.size(), kSolveJointsRequestJsonBytes);
+  EXPECT_GE(json.size(), kSolveJointsRequestJsonBytes * 3 / 4) << json;
 }
 
 TEST_P(MessageShapesTest, LargestJsonRequestFitsTheHttpBodyLimit) {

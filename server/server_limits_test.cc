@@ -71,7 +71,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadLimit{"max_memory_mb_too_small",
                  [](ServerOptions& o) { o.max_memory_mb = 1; },
                  "--max-memory-mb 1 cannot hold one --max-batch request of "
-                 "1000000 targets (46 MiB)",
+                 "1000000 targets (522 MiB)",
                  "; raise it or lower --max-batch"},
         BadLimit{"keepalive_seconds_negative",
                  [](ServerOptions& o) { o.keepalive_seconds = -1; },

@@ -24,6 +24,9 @@ ik_test(ik_service_limits_test SOURCES ik_service_limits_test.cc
         LABELS concurrency)
 ik_test(ik_service_3d_test SOURCES ik_service_3d_test.cc
         LIBS ik::ikd ik_request_test_support LABELS concurrency)
+ik_test(ik_service_joints_test SOURCES ik_service_joints_test.cc
+        LIBS ik::ikd ik_test_support ik_request_test_support
+        LABELS concurrency)
 
 # Reflection client stubs for tests only; this binary talks to an ikd process
 # and links no server code, so its generated classes cannot clash with the
@@ -89,6 +92,9 @@ foreach(name limits_test keepalive_test tls_test)
   ik_test(${name} SOURCES ${name}.cc LIBS ik_hardening_test_support)
   add_dependencies(${name} ikd ik)
 endforeach()
+# The flood of limits_test sends the largest method's batches
+# (SpreadSolveJointsBatch).
+target_link_libraries(limits_test PRIVATE ik_request_test_support)
 ik_test(wire_input_test SOURCES wire_input_test.cc
         LIBS ik_hardening_test_support LABELS concurrency)
 add_dependencies(wire_input_test ikd ik)

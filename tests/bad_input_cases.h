@@ -29,6 +29,11 @@ std::vector<BadInputCase<v1::SolveRequest>> BadSolveCases();
 std::vector<BadInputCase<v1::SolveBatchRequest>> BadSolveBatchCases();
 std::vector<BadInputCase<v1::Solve3Request>> BadSolve3Cases();
 std::vector<BadInputCase<v1::Solve3BatchRequest>> BadSolve3BatchCases();
+// Every field of a chain named (the three frames scalar by scalar); the
+// batch table's chains are SpreadSolveJointsBatch(10, every option).
+std::vector<BadInputCase<v1::SolveJointsRequest>> BadSolveJointsCases();
+std::vector<BadInputCase<v1::SolveJointsBatchRequest>>
+BadSolveJointsBatchCases();
 
 }  // namespace ik::testing
 

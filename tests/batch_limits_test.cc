@@ -1,12 +1,14 @@
 // The limits contract of every batch method, through a real in-process ikd
 // (IkdServer) on ephemeral loopback ports, over gRPC and over the HTTP
-// gateway: a batch of exactly --max-batch targets with every optional input
-// (limits, stretch, soften, per-target poles) and every answer array asked
-// is answered in full; one target more is refused RESOURCE_EXHAUSTED (HTTP
-// 413) naming --max-batch and the count, not by a transport's size check.
+// gateway: a batch of exactly --max-batch targets (or chains) with every
+// optional input (limits, stretch, soften, per-target poles; every optional
+// field of a chain) and every answer array asked is answered in full; one
+// more is refused RESOURCE_EXHAUSTED (HTTP 413) naming --max-batch and the
+// count, not by a transport's size check.
 //
-// --max-batch is 20,000: fast, yet large enough that the per-target bytes,
-// not the limits' 64 KiB of headroom, decide whether a message fits.
+// --max-batch is 20,000 (2,000 for chains): fast, yet large enough that the
+// per-target bytes, not the limits' 64 KiB of headroom, decide whether a
+// message fits.
 #include <cmath>
 #include <cstddef>
 #include <ostream>
@@ -31,8 +33,12 @@ namespace {
 using google::protobuf::FieldDescriptor;
 
 constexpr std::size_t kMaxBatch = 20'000;
+// The --max-batch of the SolveJointsBatch cases: 2,000 chains are 1.1 MB, so
+// the per-chain bytes still decide, and the gateway's JSON of that many
+// answers stays well within the test client's 10 s receive timeout.
+constexpr std::size_t kMaxChains = 2'000;
 
-enum class Method { kSolveBatch, kSolve3Batch };
+enum class Method { kSolveBatch, kSolve3Batch, kSolveJointsBatch };
 enum class Option { kNone, kLimits, kStretch, kSoften };
 enum class Transport { kGrpc, kHttp };
 
@@ -44,8 +50,9 @@ struct LimitCase {
 };
 
 std::string CaseName(const LimitCase& c) {
-  std::string name =
-      c.method == Method::kSolveBatch ? "SolveBatch" : "Solve3Batch";
+  std::string name = c.method == Method::kSolveBatch    ? "SolveBatch"
+                     : c.method == Method::kSolve3Batch ? "Solve3Batch"
+                                                        : "SolveJointsBatch";
   if (c.per_target_poles) name += "_PerTargetPoles";
   switch (c.option) {
     case Option::kNone:
@@ -67,11 +74,14 @@ std::string CaseName(const LimitCase& c) {
 void PrintTo(const LimitCase& c, std::ostream* out) { *out << CaseName(c); }
 
 // Every batch method with each optional input it takes (limits only on the
-// planar limb; stretch and soften exclude each other and limits), on both
-// transports.
+// planar limb; stretch and soften exclude each other and limits; chains with
+// every optional field but soften, which excludes their elbow_limits), on
+// both transports.
 std::vector<LimitCase> AllCases() {
   std::vector<LimitCase> cases;
   for (const Transport transport : {Transport::kGrpc, Transport::kHttp}) {
+    cases.push_back(
+        {Method::kSolveJointsBatch, Option::kNone, false, transport});
     for (const Option option :
          {Option::kNone, Option::kLimits, Option::kStretch, Option::kSoften}) {
       cases.push_back({Method::kSolveBatch, option, false, transport});
@@ -135,6 +145,21 @@ v1::Solve3BatchRequest SpatialBatch(std::size_t n, Option option,
   return batch;
 }
 
+// Every chain of `answer`'s `n` has an outcome ik.proto defines and finite
+// numbers.
+void ExpectChainsComplete(const v1::SolveJointsBatchResponse& answer,
+                          std::size_t n) {
+  ASSERT_EQ(static_cast<std::size_t>(answer.chains_size()), n);
+  for (const v1::SolveJointsResponse& chain : answer.chains()) {
+    ASSERT_TRUE(v1::Outcome_IsValid(chain.outcome()) &&
+                chain.outcome() != v1::OUTCOME_UNSPECIFIED);
+    ASSERT_TRUE(std::isfinite(chain.elbow_angle()) &&
+                std::isfinite(chain.end().x()) &&
+                std::isfinite(chain.root_correction().w()) &&
+                std::isfinite(chain.end_joint().origin().z()));
+  }
+}
+
 // Every array of `answer` holds `n` entries (stretch_factor only with
 // stretch, soften_distance only with soften: empty otherwise, as ik.proto
 // says), every outcome is one ik.proto defines and every number is finite.
@@ -179,9 +204,14 @@ class BatchLimitsTest : public InProcessServiceTest,
  protected:
   void SetUp() override {
     server::ServerOptions options;
-    options.max_batch = kMaxBatch;
+    options.max_batch = max_batch();
     options.http_listen = "127.0.0.1:0";
     StartServer(options);
+  }
+
+  std::size_t max_batch() const {
+    return GetParam().method == Method::kSolveJointsBatch ? kMaxChains
+                                                          : kMaxBatch;
   }
 
   // Sends `request` as the case's transport says: `method` over gRPC, or
@@ -232,6 +262,16 @@ class BatchLimitsTest : public InProcessServiceTest,
       if (status.ok()) ExpectComplete(answer, n, c.option);
       return status;
     }
+    if (c.method == Method::kSolveJointsBatch) {
+      v1::SolveJointsBatchResponse answer;
+      const grpc::Status status =
+          Send(SpreadSolveJointsBatch(n, /*every_option=*/true),
+               &v1::IkService::Stub::SolveJointsBatch,
+               std::string(server::kSolveJointsBatchShape.http_route), &answer,
+               http_status);
+      if (status.ok()) ExpectChainsComplete(answer, n);
+      return status;
+    }
     v1::Solve3BatchResponse answer;
     const grpc::Status status =
         Send(SpatialBatch(n, c.option, c.per_target_poles),
@@ -245,7 +285,7 @@ class BatchLimitsTest : public InProcessServiceTest,
 
 TEST_P(BatchLimitsTest, MaxBatchTargetsWithEveryArrayAreAnsweredInFull) {
   int http_status = 0;
-  const grpc::Status status = SendBatch(kMaxBatch, &http_status);
+  const grpc::Status status = SendBatch(max_batch(), &http_status);
   ASSERT_TRUE(status.ok()) << status.error_code() << ": "
                            << status.error_message();
   if (GetParam().transport == Transport::kHttp) {
@@ -255,10 +295,13 @@ TEST_P(BatchLimitsTest, MaxBatchTargetsWithEveryArrayAreAnsweredInFull) {
 
 TEST_P(BatchLimitsTest, OneTargetMoreIsRefusedNamingMaxBatchAndTheCount) {
   int http_status = 0;
-  const grpc::Status status = SendBatch(kMaxBatch + 1, &http_status);
+  const grpc::Status status = SendBatch(max_batch() + 1, &http_status);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   const std::string message =
-      "batch of 20001 targets exceeds the server's --max-batch of 20000";
+      "batch of " + std::to_string(max_batch() + 1) +
+      (GetParam().method == Method::kSolveJointsBatch ? " chains"
+                                                      : " targets") +
+      " exceeds the server's --max-batch of " + std::to_string(max_batch());
   if (GetParam().transport == Transport::kGrpc) {
     EXPECT_EQ(status.error_message(), message);
   } else {
@@ -273,10 +316,11 @@ INSTANTIATE_TEST_SUITE_P(EveryMethodAndOption, BatchLimitsTest,
                            return CaseName(param_info.param);
                          });
 
-// The receive limit is sized for the largest method's request (a Solve3Batch
-// with per-target poles, 48 B per target), so a planar batch of up to about
-// three times --max-batch passes gRPC's size check: ikd counts its targets
-// on the wire and refuses it naming --max-batch, before parsing it.
+// The receive limit is sized for the largest method's request (a
+// SolveJointsBatch with every field of every chain set, 547 B per chain), so
+// a planar batch of up to about 34 times --max-batch, or a batch of small
+// chains, passes gRPC's size check: ikd counts its targets (the chains'
+// records) on the wire and refuses it naming --max-batch, before parsing it.
 class WireCountTest : public InProcessServiceTest {
  protected:
   void SetUp() override {
@@ -293,6 +337,17 @@ TEST_F(WireCountTest, PlanarBatchThreeTimesMaxBatchIsRefusedNamingTheCount) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(status.error_message(),
             "batch of 60000 targets exceeds the server's --max-batch of 20000");
+}
+
+TEST_F(WireCountTest, BatchOfEmptyChainsTwiceMaxBatchIsRefusedNamingTheCount) {
+  v1::SolveJointsBatchRequest batch;
+  for (std::size_t i = 0; i < 2 * kMaxBatch; ++i) batch.add_chains();
+  v1::SolveJointsBatchResponse answer;
+  const grpc::Status status =
+      stub_->SolveJointsBatch(Context().get(), batch, &answer);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(status.error_message(),
+            "batch of 40000 chains exceeds the server's --max-batch of 20000");
 }
 
 }  // namespace

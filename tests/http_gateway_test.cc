@@ -175,13 +175,15 @@ class HttpGatewayTest : public testing::InProcessServiceTest {
   // same error as HTTP 413 from POST `path`.
   template <typename Request, typename Response>
   void ExpectBatchOverTheLimit(const Request& batch, const std::string& path,
-                               UnaryMethod<Request, Response> method) {
+                               UnaryMethod<Request, Response> method,
+                               const std::string& entries = "targets") {
     Response response;
     const grpc::Status grpc_status =
         (stub_.get()->*method)(Context().get(), batch, &response);
     EXPECT_EQ(grpc_status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
-    EXPECT_EQ(grpc_status.error_message(),
-              "batch of 101 targets exceeds the server's --max-batch of 100");
+    EXPECT_EQ(
+        grpc_status.error_message(),
+        "batch of 101 " + entries + " exceeds the server's --max-batch of 100");
     ExpectSameError(Post(path, ToJson(batch)), grpc_status, 413);
   }
 
@@ -455,6 +457,77 @@ TEST_F(HttpGatewayTest, Solve3BatchOverTheLimitIs413) {
   ExpectBodyLimit("/v1/solve3", MaxHttpBodyBytes(kSolve3BatchShape, 100), 100);
 }
 
+TEST_F(HttpGatewayTest, SolveJointsJsonEqualsTheGrpcAnswer) {
+  v1::SolveJointsRequest twisted = testing::StraightArmJointsRequest();
+  twisted.set_twist_angle(0.5);
+  twisted.set_weight(0.5);
+  twisted.mutable_end_rotation()->set_z(1);
+  for (const v1::SolveJointsRequest& request :
+       {testing::StraightArmJointsRequest(), twisted,
+        testing::SpreadSolveJointsBatch(5, true).chains(3)}) {
+    v1::SolveJointsResponse expected;
+    ASSERT_TRUE(stub_->SolveJoints(Context().get(), request, &expected).ok());
+    const testing::HttpResponse http =
+        Post("/v1/solve_joints", ToJson(request));
+    ASSERT_EQ(http.status, 200) << http.body;
+    EXPECT_EQ(HeaderValue(http, "Content-Type"), "application/json");
+    EXPECT_EQ(http.body, CanonicalJson(expected));
+    v1::SolveJointsResponse answer;
+    ASSERT_TRUE(
+        google::protobuf::util::JsonStringToMessage(http.body, &answer).ok());
+    EXPECT_TRUE(FieldEqual(answer, expected));
+  }
+}
+
+TEST_F(HttpGatewayTest, SolveJointsBatchJsonEqualsTheGrpcAnswer) {
+  for (int size : {0, 1, 37}) {
+    for (const bool every_option : {false, true}) {
+      const v1::SolveJointsBatchRequest batch =
+          testing::SpreadSolveJointsBatch(size, every_option);
+      v1::SolveJointsBatchResponse expected;
+      ASSERT_TRUE(
+          stub_->SolveJointsBatch(Context().get(), batch, &expected).ok());
+      const testing::HttpResponse http =
+          Post("/v1/solve_joints:batch", ToJson(batch));
+      ASSERT_EQ(http.status, 200) << http.body;
+      EXPECT_EQ(http.body, CanonicalJson(expected)) << size;
+      v1::SolveJointsBatchResponse answer;
+      ASSERT_TRUE(
+          google::protobuf::util::JsonStringToMessage(http.body, &answer).ok());
+      EXPECT_TRUE(FieldEqual(answer, expected)) << size;
+      EXPECT_EQ(answer.chains_size(), size);
+    }
+  }
+}
+
+TEST_F(HttpGatewayTest, BadSolveJointsInputGetsTheGrpcCodeAndMessage) {
+  ExpectBadInputRows(testing::BadSolveJointsCases(), "/v1/solve_joints",
+                     &v1::IkService::Stub::SolveJoints);
+}
+
+TEST_F(HttpGatewayTest, BadSolveJointsBatchInputGetsTheGrpcCodeAndMessage) {
+  ExpectBadInputRows(testing::BadSolveJointsBatchCases(),
+                     "/v1/solve_joints:batch",
+                     &v1::IkService::Stub::SolveJointsBatch);
+}
+
+TEST_F(HttpGatewayTest, SolveJointsBatchOverTheLimitIs413) {
+  StartServerWithMaxBatch100();
+  ExpectBatchOverTheLimit(testing::SpreadSolveJointsBatch(101, true),
+                          "/v1/solve_joints:batch",
+                          &v1::IkService::Stub::SolveJointsBatch, "chains");
+  // A full batch of chains with every option fits the joints' body limit,
+  // and one over it is refused unparsed, on both joints paths.
+  const std::string full_json =
+      ToJson(testing::SpreadSolveJointsBatch(100, true));
+  EXPECT_LE(full_json.size(), MaxHttpBodyBytes(kSolveJointsBatchShape, 100));
+  EXPECT_EQ(Post("/v1/solve_joints:batch", full_json).status, 200);
+  ExpectBodyLimit("/v1/solve_joints:batch",
+                  MaxHttpBodyBytes(kSolveJointsBatchShape, 100), 100);
+  ExpectBodyLimit("/v1/solve_joints",
+                  MaxHttpBodyBytes(kSolveJointsBatchShape, 100), 100);
+}
+
 TEST_F(HttpGatewayTest, BadJsonIs400NamingTheParseError) {
   const struct {
     std::string path;
@@ -468,6 +541,9 @@ TEST_F(HttpGatewayTest, BadJsonIs400NamingTheParseError) {
       {"/v1/solve:batch", "[1,2]", "ik.v1.SolveBatchRequest"},
       {"/v1/solve3", R"({"pole":{"w":1}})", "ik.v1.Solve3Request"},
       {"/v1/solve3:batch", R"({"targetX":"many"})", "ik.v1.Solve3BatchRequest"},
+      {"/v1/solve_joints", R"({"weight":"heavy"})", "ik.v1.SolveJointsRequest"},
+      {"/v1/solve_joints:batch", R"({"chains":[{"rootJoint":7}]})",
+       "ik.v1.SolveJointsBatchRequest"},
   };
   for (const auto& c : cases) {
     const testing::HttpResponse http = Post(c.path, c.body);
@@ -486,6 +562,15 @@ TEST_F(HttpGatewayTest, BadJsonIs400NamingTheParseError) {
   EXPECT_THAT(
       ParseError(Post("/v1/solve", R"({"no_such_field":1})").body).message,
       HasSubstr("no_such_field"));
+  // The parser names the field it could not read.
+  EXPECT_THAT(ParseError(Post("/v1/solve_joints", R"({"weight":"heavy"})").body)
+                  .message,
+              HasSubstr("weight"));
+  EXPECT_THAT(ParseError(Post("/v1/solve_joints:batch",
+                              R"({"chains":[{"rootJoint":7}]})")
+                             .body)
+                  .message,
+              HasSubstr("chains[0].root_joint"));
 }
 
 TEST_F(HttpGatewayTest, UnknownPathsAre404AndWrongMethods405) {
@@ -497,8 +582,8 @@ TEST_F(HttpGatewayTest, UnknownPathsAre404AndWrongMethods405) {
   EXPECT_EQ(
       http.body,
       "{\"code\":\"NOT_FOUND\",\"message\":\"no such path: /nope (the API "
-      "is POST /v1/solve, /v1/solve:batch, /v1/solve3 and "
-      "/v1/solve3:batch)\"}\n");
+      "is POST /v1/solve, /v1/solve:batch, /v1/solve3, /v1/solve3:batch, "
+      "/v1/solve_joints and /v1/solve_joints:batch)\"}\n");
   EXPECT_THAT(ParseError(http.body).message, HasSubstr("/nope"));
   EXPECT_EQ(Post("/v1/solve3x", "{}").status, 404);
   http = testing::HttpRequest(address, "GET", "/v1/solve");
@@ -508,7 +593,8 @@ TEST_F(HttpGatewayTest, UnknownPathsAre404AndWrongMethods405) {
   EXPECT_EQ(
       testing::HttpRequest(address, "PUT", "/v1/solve:batch", "{}").status,
       405);
-  for (const char* path : {"/v1/solve3", "/v1/solve3:batch"}) {
+  for (const char* path : {"/v1/solve3", "/v1/solve3:batch", "/v1/solve_joints",
+                           "/v1/solve_joints:batch"}) {
     http = testing::HttpRequest(address, "GET", path);
     EXPECT_EQ(http.status, 405) << path;
     EXPECT_EQ(HeaderValue(http, "Allow"), "POST") << path;
@@ -649,6 +735,17 @@ TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   v1::Solve3BatchRequest bad_batch3 = testing::SpreadSolve3Batch(7, true);
   bad_batch3.add_target_z(1);
   ASSERT_EQ(Post("/v1/solve3:batch", ToJson(bad_batch3)).status, 400);
+  ASSERT_EQ(
+      Post("/v1/solve_joints", ToJson(testing::StraightArmJointsRequest()))
+          .status,
+      200);
+  v1::SolveJointsRequest bad_joints = testing::StraightArmJointsRequest();
+  bad_joints.set_weight(2);
+  ASSERT_EQ(Post("/v1/solve_joints", ToJson(bad_joints)).status, 400);
+  ASSERT_EQ(Post("/v1/solve_joints:batch",
+                 ToJson(testing::SpreadSolveJointsBatch(4, false)))
+                .status,
+            200);
   int status = 0;
   const testing::Samples samples =
       testing::ScrapeMetrics(server_->metrics_address(), &status);
@@ -669,6 +766,13 @@ TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
        1},
       {R"(ik_rpc_duration_seconds_count{method="http_solve3"})", 3},
       {R"(ik_rpc_in_flight{method="http_solve3_batch"})", 0},
+      {R"(ik_rpc_requests_total{code="ok",method="http_solve_joints"})", 1},
+      {R"(ik_rpc_requests_total{code="invalid_argument",method="http_solve_joints"})",
+       1},
+      {R"(ik_rpc_requests_total{code="ok",method="http_solve_joints_batch"})",
+       1},
+      {R"(ik_rpc_in_flight{method="http_solve_joints_batch"})", 0},
+      {R"(ik_rpc_requests_total{code="ok",method="solve_joints"})", 0},
       {R"(ik_rpc_requests_total{code="ok",method="solve"})", 0},
       {R"(ik_rpc_requests_total{code="ok",method="solve3"})", 0},
       {R"(ik_rpc_requests_total{code="ok",method="solve3_batch"})", 0},
@@ -676,16 +780,16 @@ TEST_F(HttpGatewayTest, RecordsMetricsUnderHttpMethodLabels) {
   for (const auto& [series, value] : expected_samples) {
     EXPECT_EQ(testing::SampleValue(samples, series), value) << series;
   }
-  // Targets solved: 3 + 5 planar, 2 + 7 spatial.
+  // Targets solved: 3 + 5 planar, 2 + 7 spatial, 1 + 4 chains.
   double solves = 0;
   for (const char* outcome : {"reached", "reached_singular", "too_far",
                               "too_close", "target_at_root", "limited"}) {
     solves += testing::SampleValue(
         samples, std::string(R"(ik_solves_total{outcome=")") + outcome + "\"}");
   }
-  EXPECT_EQ(solves, 17);
-  EXPECT_EQ(testing::SampleValue(samples, "ik_batch_targets_count"), 2);
-  EXPECT_EQ(testing::SampleValue(samples, "ik_batch_targets_sum"), 12);
+  EXPECT_EQ(solves, 22);
+  EXPECT_EQ(testing::SampleValue(samples, "ik_batch_targets_count"), 3);
+  EXPECT_EQ(testing::SampleValue(samples, "ik_batch_targets_sum"), 16);
   const std::string body =
       testing::HttpGet(server_->metrics_address(), "/metrics", &status);
   const auto lint = testing::RunProcess({kPromtool, "check", "metrics"}, body);

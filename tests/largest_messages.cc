@@ -57,7 +57,10 @@ void FillLargest(google::protobuf::Message* message, std::size_t targets) {
           reflection->AddEnumValue(message, field, largest);
           break;
         }
-        default:  // ik.v1's batch arrays are doubles and enums
+        case FieldDescriptor::CPPTYPE_MESSAGE:  // a chain of a batch
+          FillLargest(reflection->AddMessage(message, field), targets);
+          break;
+        default:  // ik.v1's batch arrays are doubles, enums and messages
           break;
       }
     }

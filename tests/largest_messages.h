@@ -20,7 +20,8 @@ inline constexpr double kLongestDouble = -2.2250738585072014e-308;
 // Sets every field of `message`, nested messages included, to its largest:
 // doubles kLongestDouble, bools true, singular enums -1 (a 10-byte varint),
 // a repeated BatchAnswerField every value but UNSPECIFIED once, and every
-// other repeated field `targets` entries (an enum's its largest value).
+// other repeated field `targets` entries (an enum's its largest value, a
+// message's entries each filled so, as the chains of a SolveJointsBatch).
 // Such a message need not be valid; it is the bound a valid one stays under.
 void FillLargest(google::protobuf::Message* message, std::size_t targets);
 

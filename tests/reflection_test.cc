@@ -70,10 +70,11 @@ TEST_F(ReflectionTest, DescribesIkServiceMethods) {
   for (const auto& method : file.service(0).method()) {
     methods.push_back(method.name());
   }
-  EXPECT_THAT(methods,
-              ::testing::ElementsAre("Solve", "SolveBatch", "SolveStream",
-                                     "Solve3", "Solve3Batch", "Solve3Stream"));
-  for (int streaming : {2, 5}) {
+  EXPECT_THAT(methods, ::testing::ElementsAre(
+                           "Solve", "SolveBatch", "SolveStream", "Solve3",
+                           "Solve3Batch", "Solve3Stream", "SolveJoints",
+                           "SolveJointsBatch", "SolveJointsStream"));
+  for (int streaming : {2, 5, 8}) {
     EXPECT_TRUE(file.service(0).method(streaming).client_streaming());
     EXPECT_TRUE(file.service(0).method(streaming).server_streaming());
   }

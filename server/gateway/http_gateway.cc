@@ -10,6 +10,7 @@
 #include "server/gateway/web_assets.h"
 #include "server/service/solve_3d_handlers.h"
 #include "server/service/solve_handlers.h"
+#include "server/service/solve_joints_handlers.h"
 
 namespace ik::server {
 namespace {
@@ -194,9 +195,11 @@ absl::StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(
   server_options.limits = options.limits;
   const std::size_t max_batch = options.max_batch;
   server_options.body_limit = [max_batch](std::string_view path) {
-    return MaxHttpBodyBytes(
-        path.rfind("/v1/solve3", 0) == 0 ? kSolve3BatchShape : kSolveBatchShape,
-        max_batch);
+    const BatchShape& shape =
+        path.rfind("/v1/solve_joints", 0) == 0 ? kSolveJointsBatchShape
+        : path.rfind("/v1/solve3", 0) == 0     ? kSolve3BatchShape
+                                               : kSolveBatchShape;
+    return MaxHttpBodyBytes(shape, max_batch);
   };
   server_options.overloaded = Answer(503, "application/json", kOverloadedJson);
   HttpGateway* self = created.get();
@@ -245,12 +248,15 @@ HttpServerAnswer HttpGateway::Handle(const HttpServerRequest& request) {
         allow);
   };
   if (path == "/v1/solve" || path == "/v1/solve:batch" ||
-      path == "/v1/solve3" || path == "/v1/solve3:batch") {
+      path == "/v1/solve3" || path == "/v1/solve3:batch" ||
+      path == "/v1/solve_joints" || path == "/v1/solve_joints:batch") {
     if (method != "POST") return wrong_method("POST");
     if (path == "/v1/solve") return HandleSolve(request);
     if (path == "/v1/solve:batch") return HandleSolveBatch(request);
     if (path == "/v1/solve3") return HandleSolve3(request);
-    return HandleSolve3Batch(request);
+    if (path == "/v1/solve3:batch") return HandleSolve3Batch(request);
+    if (path == "/v1/solve_joints") return HandleSolveJoints(request);
+    return HandleSolveJointsBatch(request);
   }
   if (path == "/healthz") {
     if (!is_get) return wrong_method("GET, HEAD");
@@ -266,8 +272,9 @@ HttpServerAnswer HttpGateway::Handle(const HttpServerRequest& request) {
   return ErrorAnswer(
       Status(StatusCode::NOT_FOUND,
              "no such path: " + std::string(path) +
-                 " (the API is POST /v1/solve, /v1/solve:batch, /v1/solve3 "
-                 "and /v1/solve3:batch)"));
+                 " (the API is POST /v1/solve, /v1/solve:batch, /v1/solve3, "
+                 "/v1/solve3:batch, /v1/solve_joints and "
+                 "/v1/solve_joints:batch)"));
 }
 
 template <typename Request, typename Response, typename Solve>
@@ -343,6 +350,36 @@ HttpServerAnswer HttpGateway::HandleSolve3Batch(const HttpServerRequest& http) {
              v1::Solve3BatchResponse* response) {
         OutcomeCounts counts{};
         const Status status = server::HandleSolve3Batch(
+            request, options_.max_batch, [] { return false; }, response,
+            &counts);
+        if (status.ok()) answered_.RecordBatch(request, *response, counts);
+        return status;
+      });
+}
+
+// As the gRPC SolveJoints and SolveJointsBatch (server/service/ik_service.cc).
+HttpServerAnswer HttpGateway::HandleSolveJoints(const HttpServerRequest& http) {
+  return ServeJsonCall<v1::SolveJointsRequest, v1::SolveJointsResponse>(
+      http, Method::kHttpSolveJoints,
+      MaxHttpBodyBytes(kSolveJointsBatchShape, options_.max_batch),
+      [this](const v1::SolveJointsRequest& request,
+             v1::SolveJointsResponse* response) {
+        const Status status = server::HandleSolveJoints(request, response);
+        if (status.ok()) answered_.Record(request, *response);
+        return status;
+      });
+}
+
+HttpServerAnswer HttpGateway::HandleSolveJointsBatch(
+    const HttpServerRequest& http) {
+  return ServeJsonCall<v1::SolveJointsBatchRequest,
+                       v1::SolveJointsBatchResponse>(
+      http, Method::kHttpSolveJointsBatch,
+      MaxHttpBodyBytes(kSolveJointsBatchShape, options_.max_batch),
+      [this](const v1::SolveJointsBatchRequest& request,
+             v1::SolveJointsBatchResponse* response) {
+        OutcomeCounts counts{};
+        const Status status = server::HandleSolveJointsBatch(
             request, options_.max_batch, [] { return false; }, response,
             &counts);
         if (status.ok()) answered_.RecordBatch(request, *response, counts);

@@ -7,14 +7,19 @@
 //   POST /v1/solve:batch   body: JSON SolveBatchRequest -> SolveBatchResponse
 //   POST /v1/solve3        body: JSON Solve3Request -> Solve3Response
 //   POST /v1/solve3:batch  body: JSON Solve3BatchRequest -> Solve3BatchResponse
+//   POST /v1/solve_joints  body: JSON SolveJointsRequest -> SolveJointsResponse
+//   POST /v1/solve_joints:batch
+//                          body: JSON SolveJointsBatchRequest ->
+//                          SolveJointsBatchResponse
 //   GET  /healthz          200 {"status":"SERVING"} or 503 NOT_SERVING
 //   GET  / and /<file>     the files of client/web/, embedded at build time
 //
 // The API routes run the same validation and handlers as the gRPC service
-// (server/service/solve_handlers.h, server/service/solve_3d_handlers.h), so
-// answers and error messages are identical, and record the same metrics under
-// the method labels http_solve, http_solve_batch, http_solve3 and
-// http_solve3_batch. Errors carry a JSON body {"code":"INVALID_ARGUMENT",
+// (server/service/solve_handlers.h, solve_3d_handlers.h,
+// solve_joints_handlers.h), so answers and error messages are identical, and
+// record the same metrics under the method labels http_solve,
+// http_solve_batch, http_solve3, http_solve3_batch, http_solve_joints and
+// http_solve_joints_batch. Errors carry a JSON body {"code":"INVALID_ARGUMENT",
 // "message":"..."} (gRPC code name and the same message) with the HTTP status
 // of HttpStatusFor(code): 400 bad input or JSON, 413 over a limit, 503 while
 // draining.
@@ -43,12 +48,13 @@ class AnswerSampler;
 
 // Request bodies accepted on the routes of `shape` (its batch route and its
 // single-target twin: /v1/solve and /v1/solve:batch for kSolveBatchShape,
-// /v1/solve3 and /v1/solve3:batch for kSolve3BatchShape) for a server whose
-// --max-batch is `max_batch`: kJsonBytesPerNumber for each number of each
-// per-target array (server/service/message_shapes.h: 64 B per planar target,
-// 192 B per spatial one with its pole) plus 64 KiB for the limb, the options
-// and a batch a few targets over --max-batch (refused naming it). Larger bodies
-// get 413 before they are parsed.
+// /v1/solve3 and /v1/solve3:batch for kSolve3BatchShape, /v1/solve_joints
+// and /v1/solve_joints:batch for kSolveJointsBatchShape) for a server whose
+// --max-batch is `max_batch`: JsonBytesPerTarget of the request's shape
+// (server/service/message_shapes.h: 64 B per planar target, 192 B per
+// spatial one with its pole, 2,304 B per chain) per target plus 64 KiB for
+// the limb, the options and a batch a few targets over --max-batch (refused
+// naming it). Larger bodies get 413 before they are parsed.
 std::size_t MaxHttpBodyBytes(const BatchShape& shape, std::size_t max_batch);
 
 // HTTP status for a gRPC status code: OK 200, INVALID_ARGUMENT 400,
@@ -123,6 +129,8 @@ class HttpGateway {
   HttpServerAnswer HandleSolveBatch(const HttpServerRequest& http);
   HttpServerAnswer HandleSolve3(const HttpServerRequest& http);
   HttpServerAnswer HandleSolve3Batch(const HttpServerRequest& http);
+  HttpServerAnswer HandleSolveJoints(const HttpServerRequest& http);
+  HttpServerAnswer HandleSolveJointsBatch(const HttpServerRequest& http);
 
   const Options options_;
   ServiceMetrics& metrics_;

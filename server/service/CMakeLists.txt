@@ -1,15 +1,17 @@
 # The service layer: what answers a call once it has arrived. Request
-# validation, proto <-> domain conversion, the planar and spatial handlers,
-# the callback IkService and the health service, the wire codec, metrics and
-# the worker pool. Links the solver, the generated API, gRPC and
+# validation, proto <-> domain conversion, the planar, spatial and joint-frame
+# handlers, the callback IkService and the health service, the wire codec,
+# metrics and the worker pool. Links the solver, the generated API, gRPC and
 # prometheus-cpp's core; never the transport layer, Boost or the verifier
 # (answers are sampled through AnswerSampler, answer_sampler.h).
 add_library(ik_service
   request_validation.cc
   proto_convert.cc
   proto_convert_3d.cc
+  proto_convert_joints.cc
   solve_handlers.cc
   solve_3d_handlers.cc
+  solve_joints_handlers.cc
   batch_answer.cc
   service_metrics.cc
   worker_pool.cc
@@ -30,10 +32,11 @@ if(IK_BUILD_TESTS)
   ik_test(worker_pool_test SOURCES worker_pool_test.cc LIBS ik::service
           LABELS concurrency)
   ik_test(wire_codec_test SOURCES wire_codec_test.cc LIBS ik::service)
-  # Every field of every message the converters handle. It compiles the two
-  # converters itself, so it links the solver and the messages only.
+  # Every field of every message the converters handle. It compiles the
+  # three converters itself, so it links the solver and the messages only.
   ik_test(proto_convert_test
           SOURCES proto_convert_test.cc proto_convert.cc proto_convert_3d.cc
+                  proto_convert_joints.cc
           LIBS ik::solver ik::proto)
   # A real gRPC server on a loopback port with watchers on other threads.
   ik_test(health_service_test SOURCES health_service_test.cc

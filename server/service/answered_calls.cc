@@ -32,4 +32,17 @@ void AnsweredCalls::RecordBatch(const v1::Solve3BatchRequest& request,
   metrics_.RecordBatchSize(static_cast<std::size_t>(request.target_x_size()));
 }
 
+void AnsweredCalls::Record(const v1::SolveJointsRequest& /*request*/,
+                           const v1::SolveJointsResponse& response) const {
+  metrics_.RecordSolves(static_cast<Outcome>(response.outcome()));
+}
+
+void AnsweredCalls::RecordBatch(
+    const v1::SolveJointsBatchRequest& request,
+    const v1::SolveJointsBatchResponse& /*response*/,
+    const OutcomeCounts& counts) const {
+  metrics_.RecordSolves(counts);
+  metrics_.RecordBatchSize(static_cast<std::size_t>(request.chains_size()));
+}
+
 }  // namespace ik::server

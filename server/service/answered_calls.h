@@ -25,6 +25,8 @@ class AnsweredCalls {
               const v1::SolveResponse& response) const;
   void Record(const v1::Solve3Request& request,
               const v1::Solve3Response& response) const;
+  void Record(const v1::SolveJointsRequest& request,
+              const v1::SolveJointsResponse& response) const;
   // A batch's outcome `counts` (as its handler returned them) and size; a
   // planar batch is also offered to the sampler.
   void RecordBatch(const v1::SolveBatchRequest& request,
@@ -32,6 +34,10 @@ class AnsweredCalls {
                    const OutcomeCounts& counts) const;
   void RecordBatch(const v1::Solve3BatchRequest& request,
                    const v1::Solve3BatchResponse& response,
+                   const OutcomeCounts& counts) const;
+  // A SolveJointsBatch's size is its number of chains.
+  void RecordBatch(const v1::SolveJointsBatchRequest& request,
+                   const v1::SolveJointsBatchResponse& response,
                    const OutcomeCounts& counts) const;
 
  private:

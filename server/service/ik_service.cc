@@ -7,9 +7,11 @@
 #include <optional>
 #include <string>
 
+#include "server/service/message_shapes.h"
 #include "server/service/request_validation.h"
 #include "server/service/solve_3d_handlers.h"
 #include "server/service/solve_handlers.h"
+#include "server/service/solve_joints_handlers.h"
 #include "server/service/wire_codec.h"
 
 namespace ik::server {
@@ -122,20 +124,51 @@ Status WithDeadlineCause(const grpc::CallbackServerContext* context,
                 "deadline passed; " + status.error_message());
 }
 
-// A batch whose bytes hold more than `max_batch` targets, refused before it
-// is parsed: RESOURCE_EXHAUSTED naming --max-batch and the count, as
-// validation says it (the receive limit is sized for the largest method's
+// The targets (chains) of a parsed batch request.
+std::size_t BatchTargets(const v1::SolveBatchRequest& request) {
+  return static_cast<std::size_t>(request.target_x_size());
+}
+std::size_t BatchTargets(const v1::Solve3BatchRequest& request) {
+  return static_cast<std::size_t>(request.target_x_size());
+}
+std::size_t BatchTargets(const v1::SolveJointsBatchRequest& request) {
+  return static_cast<std::size_t>(request.chains_size());
+}
+
+// The table of message_shapes.h describing a batch request on the wire: its
+// first request array has one entry per target (per chain).
+template <typename Request>
+constexpr const BatchShape* kShapeOf = nullptr;
+template <>
+constexpr const BatchShape* kShapeOf<v1::SolveBatchRequest> = &kSolveBatchShape;
+template <>
+constexpr const BatchShape* kShapeOf<v1::Solve3BatchRequest> =
+    &kSolve3BatchShape;
+template <>
+constexpr const BatchShape* kShapeOf<v1::SolveJointsBatchRequest> =
+    &kSolveJointsBatchShape;
+
+// A batch whose bytes hold more than `max_batch` targets (chains), refused
+// before it is parsed: RESOURCE_EXHAUSTED naming --max-batch and the count,
+// as validation says it (the receive limit is sized for the largest method's
 // request, so a smaller method's batch several times --max-batch gets this
-// far). Every target takes at least 8 bytes of target_x, so shorter
+// far). Every target takes at least 8 bytes of a packed double array, every
+// chain at least the 2 bytes of its record's tag and length, so shorter
 // requests are not read. OK when the count is within the limit, or cannot
 // be read (the parse then says why).
 template <typename Request>
 Status CheckBatchSizeOnTheWire(const grpc::ByteBuffer& bytes,
                                std::size_t max_batch) {
-  if (bytes.Length() <= max_batch * sizeof(double)) return Status::OK;
+  constexpr const BatchShape& shape = *kShapeOf<Request>;
+  constexpr const PerTargetArray& counted = shape.request.arrays.front();
+  constexpr bool records = counted.encoding == ArrayEncoding::kRecords;
+  constexpr std::size_t kFewestEntryBytes = records ? 2 : sizeof(double);
+  if (bytes.Length() <= max_batch * kFewestEntryBytes) return Status::OK;
   const std::optional<std::size_t> targets =
-      CountRepeatedDoubles(bytes, Request::kTargetXFieldNumber);
-  return targets ? CheckBatchSize(*targets, max_batch) : Status::OK;
+      records ? CountRepeatedMessages(bytes, counted.field_number)
+              : CountRepeatedDoubles(bytes, counted.field_number);
+  return targets ? CheckBatchSize(*targets, max_batch, shape.entries)
+                 : Status::OK;
 }
 
 }  // namespace
@@ -303,8 +336,7 @@ grpc::ServerUnaryReactor* IkService::ServeBatch(
     recorder->Finish(status.error_code());
     reactor->Finish(status);
   };
-  const auto targets =
-      static_cast<std::size_t>(messages->request.target_x_size());
+  const std::size_t targets = BatchTargets(messages->request);
   if (targets <= kInlineBatchLimit || targets > options_.max_batch) {
     run();
   } else if (!pool_.TrySubmit(run)) {
@@ -352,6 +384,26 @@ grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>*
 IkService::Solve3Stream(grpc::CallbackServerContext* /*context*/) {
   return new StreamReactor<v1::Solve3Request, v1::Solve3Response>(
       *this, Method::kSolve3Stream, &HandleSolve3, draining());
+}
+
+grpc::ServerUnaryReactor* IkService::SolveJoints(
+    grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
+    grpc::ByteBuffer* response) {
+  return ServeUnary(Method::kSolveJoints, &HandleSolveJoints, context, request,
+                    response);
+}
+
+grpc::ServerUnaryReactor* IkService::SolveJointsBatch(
+    grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
+    grpc::ByteBuffer* response) {
+  return ServeBatch(Method::kSolveJointsBatch, &HandleSolveJointsBatch, context,
+                    request, response);
+}
+
+grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>*
+IkService::SolveJointsStream(grpc::CallbackServerContext* /*context*/) {
+  return new StreamReactor<v1::SolveJointsRequest, v1::SolveJointsResponse>(
+      *this, Method::kSolveJointsStream, &HandleSolveJoints, draining());
 }
 
 }  // namespace ik::server

@@ -42,8 +42,9 @@ using IkServiceBase = v1::IkService::WithRawCallbackMethod_Solve<
 class IkService final : public IkServiceBase {
  public:
   struct Options {
-    // Largest SolveBatch and Solve3Batch accepted, in targets; larger ones
-    // get RESOURCE_EXHAUSTED naming it (before they are parsed).
+    // Largest SolveBatch and Solve3Batch accepted, in targets, and
+    // SolveJointsBatch, in chains; larger ones get RESOURCE_EXHAUSTED naming
+    // it (before they are parsed).
     std::size_t max_batch = 1'000'000;
     // Where every call's reactor is counted from the handler until gRPC is
     // done with the call (the drain of a graceful shutdown waits on it);
@@ -81,6 +82,19 @@ class IkService final : public IkServiceBase {
   grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* Solve3Stream(
       grpc::CallbackServerContext* context) override;
 
+  // The joint-frame chain (methods "solve_joints", "solve_joints_batch",
+  // "solve_joints_stream"): the same validation, metrics, draining and
+  // worker-pool rules, a SolveJointsBatch's chains counted as targets. Not
+  // shadow-verified either.
+  grpc::ServerUnaryReactor* SolveJoints(grpc::CallbackServerContext* context,
+                                        const grpc::ByteBuffer* request,
+                                        grpc::ByteBuffer* response) override;
+  grpc::ServerUnaryReactor* SolveJointsBatch(
+      grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
+      grpc::ByteBuffer* response) override;
+  grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>*
+  SolveJointsStream(grpc::CallbackServerContext* context) override;
+
   // From now on new calls get UNAVAILABLE; calls already running (and open
   // streams) go on. Thread-safe.
   void StartDraining() { draining_.store(true, std::memory_order_release); }
@@ -89,7 +103,9 @@ class IkService final : public IkServiceBase {
   bool draining() const { return draining_.load(std::memory_order_acquire); }
 
   // The one implementation of each call shape; `handle` is the method's
-  // handler (solve_handlers.h, solve_3d_handlers.h).
+  // handler (solve_handlers.h, solve_3d_handlers.h, solve_joints_handlers.h).
+  // ServeBatch counts a request's targets with BatchTargets (ik_service.cc)
+  // and on the wire as its table in message_shapes.h says.
   template <typename Request, typename Response>
   grpc::ServerUnaryReactor* ServeUnary(
       Method method, grpc::Status (*handle)(const Request&, Response*),

@@ -1,14 +1,15 @@
 // The shapes of ikd's batch messages, one table per batch method: the arrays
-// with one entry per target in its request and its answer, and the largest
-// size of every other field. The gRPC receive and send limits
-// (server_limits.h), the memory guard's bound, the HTTP gateway's body limits
-// and the limit tests all read these tables, so a new batch method or a new
-// array changes this file only; message_shapes_test.cc checks the tables
-// against ik.proto's descriptors and against real messages built at the
-// limit.
+// with one entry per target (or per chain, for SolveJointsBatch) in its
+// request and its answer, and the largest size of every other field. The gRPC
+// receive and send limits (server_limits.h), the memory guard's bound, the HTTP
+// gateway's body limits and the limit tests all read these tables, so a new
+// batch method or a new array changes this file only; message_shapes_test.cc
+// checks the tables against ik.proto's descriptors and against real messages
+// built at the limit.
 //
 // Sizes are of the protobuf wire format as every proto3 encoder writes it:
-// repeated scalars packed (tag, length varint, entries).
+// repeated scalars packed (tag, length varint, entries), a repeated message
+// one record per entry (tag, length varint, the message).
 #ifndef IK_SERVER_MESSAGE_SHAPES_H_
 #define IK_SERVER_MESSAGE_SHAPES_H_
 
@@ -37,14 +38,40 @@ constexpr std::size_t TagBytes(int field_number) {
   return VarintBytes(static_cast<std::size_t>(field_number) << 3);
 }
 
-// A repeated scalar field with one entry per target.
+// JSON (the HTTP gateway's form) holds each number as text: the longest
+// shortest-round-trip double ("-2.2250738585072014e-308") is 24
+// characters; with its separator and some whitespace, 32 bytes.
+inline constexpr std::size_t kJsonBytesPerNumber = 32;
+
+// How a per-target array is written on the wire.
+enum class ArrayEncoding {
+  // A packed repeated scalar: one tag and length for the whole array.
+  kPacked,
+  // A repeated message: a tag and a length varint before every entry.
+  kRecords,
+};
+
+// A repeated field with one entry per target.
 struct PerTargetArray {
   std::string_view name;  // the field's name in ik.proto
   int field_number;
-  // Wire bytes of its largest entry: 8 for a double, the varint of the
-  // largest value for an enum the server writes.
+  // Wire bytes of its largest entry's value: 8 for a double, the varint of
+  // the largest value for an enum the server writes, the largest message
+  // for kRecords (its tag and length not included).
   std::size_t max_entry_bytes;
+  ArrayEncoding encoding = ArrayEncoding::kPacked;
+  // JSON bytes of its largest entry, in a request (the gateway's body
+  // limit): one number for a scalar array.
+  std::size_t max_json_entry_bytes = kJsonBytesPerNumber;
 };
+
+// Wire bytes one entry adds to its array: its value, and for kRecords its
+// own tag and length.
+constexpr std::size_t EntryWireBytes(const PerTargetArray& array) {
+  if (array.encoding == ArrayEncoding::kPacked) return array.max_entry_bytes;
+  return TagBytes(array.field_number) + VarintBytes(array.max_entry_bytes) +
+         array.max_entry_bytes;
+}
 
 // Bytes of the largest entry of an ik.v1.Outcome array (the server writes
 // defined values only, all of them below 128).
@@ -54,6 +81,8 @@ inline constexpr std::size_t kOutcomeEntryBytes = VarintBytes(v1::Outcome_MAX);
 // largest.
 struct MessageShape {
   std::string_view name;  // full name, e.g. "ik.v1.SolveBatchRequest"
+  // A request's first array is the one the gRPC service counts a batch's
+  // targets by on the wire, before it parses the request (ik_service.cc).
   std::span<const PerTargetArray> arrays;
   std::size_t other_fields_bytes;
 };
@@ -65,29 +94,33 @@ constexpr std::size_t MaxMessageBytes(const MessageShape& shape,
   std::size_t bytes = shape.other_fields_bytes;
   for (const PerTargetArray& array : shape.arrays) {
     if (targets == 0) break;
-    const std::size_t payload = targets * array.max_entry_bytes;
-    bytes += TagBytes(array.field_number) + VarintBytes(payload) + payload;
+    const std::size_t payload = targets * EntryWireBytes(array);
+    bytes += array.encoding == ArrayEncoding::kPacked
+                 ? TagBytes(array.field_number) + VarintBytes(payload) + payload
+                 : payload;
   }
   return bytes;
 }
 
 // Wire bytes per target of a message of `shape`: the sum of its arrays'
-// largest entries.
+// EntryWireBytes.
 constexpr std::size_t BytesPerTarget(const MessageShape& shape) {
   std::size_t bytes = 0;
   for (const PerTargetArray& array : shape.arrays) {
-    bytes += array.max_entry_bytes;
+    bytes += EntryWireBytes(array);
   }
   return bytes;
 }
 
 // A bound on MaxMessageBytes(shape, n) - n * BytesPerTarget(shape) for every
-// n below 2^31: the other fields, and each array's tag and a length varint
-// of up to 5 bytes.
+// n below 2^31: the other fields, and each packed array's tag and a length
+// varint of up to 5 bytes.
 constexpr std::size_t MaxFixedBytes(const MessageShape& shape) {
   std::size_t bytes = shape.other_fields_bytes;
   for (const PerTargetArray& array : shape.arrays) {
-    bytes += TagBytes(array.field_number) + 5;
+    if (array.encoding == ArrayEncoding::kPacked) {
+      bytes += TagBytes(array.field_number) + 5;
+    }
   }
   return bytes;
 }
@@ -98,6 +131,9 @@ struct BatchShape {
   std::string_view http_route;  // "/v1/solve:batch"
   MessageShape request;
   MessageShape answer;
+  // What one entry of the arrays is, as messages say it ("batch of 101
+  // targets exceeds ...").
+  std::string_view entries = "targets";
 };
 
 // Largest sizes of the fields that are not per-target arrays, as the wire
@@ -114,6 +150,9 @@ inline constexpr std::size_t kVec3 = Nested(3 * kDouble);
 inline constexpr std::size_t kLimb2 = Nested(kVec2 + 2 * kDouble);
 inline constexpr std::size_t kLimb3 = Nested(kVec3 + 2 * kDouble);
 inline constexpr std::size_t kJointLimits = Nested(4 * kDouble);
+inline constexpr std::size_t kHingeLimits = Nested(2 * kDouble);
+inline constexpr std::size_t kQuat = Nested(4 * kDouble);
+inline constexpr std::size_t kFrame3 = Nested(4 * kVec3);
 inline constexpr std::size_t kStretch = Nested(kBool + kDouble);
 // answer_fields naming every BatchAnswerField once (repeats are allowed, and
 // fit the limits' headroom).
@@ -188,19 +227,65 @@ inline constexpr BatchShape kSolve3BatchShape = {
     .http_route = "/v1/solve3:batch",
     .request = {.name = "ik.v1.Solve3BatchRequest",
                 .arrays = kSolve3BatchRequestArrays,
-                // limb, pole, tolerance, stretch, soften, answer_fields.
+                // limb, pole, tolerance, stretch, soften, answer_fields,
+                // elbow_limits.
                 .other_fields_bytes =
                     shape_bytes::kLimb3 + shape_bytes::kVec3 +
                     shape_bytes::kDouble + shape_bytes::kStretch +
-                    shape_bytes::kDouble + shape_bytes::kAnswerFields},
+                    shape_bytes::kDouble + shape_bytes::kAnswerFields +
+                    shape_bytes::kHingeLimits},
     .answer = {.name = "ik.v1.Solve3BatchResponse",
                .arrays = kSolve3BatchResponseArrays,
                .other_fields_bytes = 0},
 };
 
+// The largest SolveJointsRequest (every field set; soften and elbow_limits
+// exclude each other, and both are counted) and SolveJointsResponse, in
+// wire bytes: the body of one chain's record.
+namespace shape_bytes {
+// root_joint, elbow_joint, end_joint; target, pole, elbow_axis;
+// twist_angle, weight, soften, tolerance, end_rotation_weight; elbow_limits;
+// end_rotation.
+inline constexpr std::size_t kSolveJointsRequest =
+    3 * kFrame3 + 3 * kVec3 + 5 * kDouble + kHingeLimits + kQuat;
+// outcome; three corrections; elbow, end; elbow_angle, miss_distance,
+// soften_distance; the three frames.
+inline constexpr std::size_t kSolveJointsResponse =
+    kEnum + 3 * kQuat + 2 * kVec3 + 3 * kDouble + 3 * kFrame3;
+}  // namespace shape_bytes
+
+// JSON bytes of the largest SolveJointsRequest: its 56 numbers, and their
+// names and braces (camelCase keys as protobuf's JSON printer writes them,
+// about 400 bytes; message_shapes_test checks the sum against the real one).
+inline constexpr std::size_t kSolveJointsRequestJsonBytes =
+    56 * kJsonBytesPerNumber + 512;
+
+inline constexpr PerTargetArray kSolveJointsBatchRequestArrays[] = {
+    {"chains", v1::SolveJointsBatchRequest::kChainsFieldNumber,
+     shape_bytes::kSolveJointsRequest, ArrayEncoding::kRecords,
+     kSolveJointsRequestJsonBytes},
+};
+
+inline constexpr PerTargetArray kSolveJointsBatchResponseArrays[] = {
+    {"chains", v1::SolveJointsBatchResponse::kChainsFieldNumber,
+     shape_bytes::kSolveJointsResponse, ArrayEncoding::kRecords},
+};
+
+inline constexpr BatchShape kSolveJointsBatchShape = {
+    .method = "SolveJointsBatch",
+    .http_route = "/v1/solve_joints:batch",
+    .request = {.name = "ik.v1.SolveJointsBatchRequest",
+                .arrays = kSolveJointsBatchRequestArrays,
+                .other_fields_bytes = 0},
+    .answer = {.name = "ik.v1.SolveJointsBatchResponse",
+               .arrays = kSolveJointsBatchResponseArrays,
+               .other_fields_bytes = 0},
+    .entries = "chains",
+};
+
 // Every batch method of ik.v1.IkService.
-inline constexpr std::array<const BatchShape*, 2> kBatchShapes = {
-    &kSolveBatchShape, &kSolve3BatchShape};
+inline constexpr std::array<const BatchShape*, 3> kBatchShapes = {
+    &kSolveBatchShape, &kSolve3BatchShape, &kSolveJointsBatchShape};
 
 // The largest MaxMessageBytes(request) (or answer) over kBatchShapes, for
 // `targets` targets.
@@ -236,14 +321,14 @@ constexpr std::size_t LargestAnswerBytesPerTarget() {
   return bytes;
 }
 
-// JSON (the HTTP gateway's form) holds each per-target number as text:
-// the longest shortest-round-trip double ("-2.2250738585072014e-308") is
-// 24 characters; with its separator and some whitespace, 32 bytes.
-inline constexpr std::size_t kJsonBytesPerNumber = 32;
-
-// JSON bytes per target of a request of `shape`.
+// JSON bytes per target of a request of `shape`: the sum of its arrays'
+// max_json_entry_bytes.
 constexpr std::size_t JsonBytesPerTarget(const MessageShape& shape) {
-  return shape.arrays.size() * kJsonBytesPerNumber;
+  std::size_t bytes = 0;
+  for (const PerTargetArray& array : shape.arrays) {
+    bytes += array.max_json_entry_bytes;
+  }
+  return bytes;
 }
 
 }  // namespace ik::server

@@ -11,11 +11,19 @@ Limb3 ToDomain(const v1::Limb3& limb) {
   return {ToDomain(limb.root()), limb.upper_length(), limb.lower_length()};
 }
 
+HingeLimits ToDomain(const v1::HingeLimits& limits) {
+  return {.min_angle_rad = limits.min_angle(),
+          .max_angle_rad = limits.max_angle()};
+}
+
 Solve3Options ToSolve3Options(const v1::Solve3Request& request) {
   Solve3Options options;
   options.tolerance = request.tolerance();
   options.stretch = ToDomain(request.stretch());
   options.soften = request.soften();
+  if (request.has_elbow_limits()) {
+    options.elbow_limits = ToDomain(request.elbow_limits());
+  }
   return options;
 }
 
@@ -24,6 +32,9 @@ Solve3Options ToSolve3Options(const v1::Solve3BatchRequest& request) {
   options.tolerance = request.tolerance();
   options.stretch = ToDomain(request.stretch());
   options.soften = request.soften();
+  if (request.has_elbow_limits()) {
+    options.elbow_limits = ToDomain(request.elbow_limits());
+  }
   return options;
 }
 

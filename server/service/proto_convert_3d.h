@@ -15,7 +15,9 @@ namespace ik::server {
 
 Vec3 ToDomain(const v1::Vec3& v);
 Limb3 ToDomain(const v1::Limb3& limb);
-// (Stretch converts with proto_convert.h's ToDomain.)
+HingeLimits ToDomain(const v1::HingeLimits& limits);
+// (Stretch converts with proto_convert.h's ToDomain.) elbow_limits are set
+// only when the request has them.
 Solve3Options ToSolve3Options(const v1::Solve3Request& request);
 Solve3Options ToSolve3Options(const v1::Solve3BatchRequest& request);
 

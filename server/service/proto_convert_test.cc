@@ -1,9 +1,10 @@
 // The converters between ik.v1 messages and the solver's domain types
-// (proto_convert.h, proto_convert_3d.h), every field of every message they
-// handle: each message is set field by field to distinct values (no default,
-// no double twice, so a dropped or swapped field shows), converted, and each
-// domain field compared with the value written out here; domain values
-// converted to messages likewise; Vec2 and Vec3 both ways round.
+// (proto_convert.h, proto_convert_3d.h, proto_convert_joints.h), every field
+// of every message they handle: each message is set field by field to
+// distinct values (no default, no double twice, so a dropped or swapped field
+// shows), converted, and each domain field compared with the value written
+// out here; domain values converted to messages likewise; Vec2, Vec3, Frame3
+// and Quat both ways round.
 //
 // CheckedFields records which fields a test checked and, through the
 // message's descriptor, fails the test for any field of the message (nested
@@ -21,6 +22,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "google/protobuf/descriptor.h"
@@ -29,10 +31,12 @@
 #include "gtest/gtest.h"
 #include "ik/reach_shaping.h"
 #include "ik/two_bone_3d.h"
+#include "ik/two_bone_joints.h"
 #include "ik/two_bone_solver.h"
 #include "ik/types.h"
 #include "ik/v1/ik.pb.h"
 #include "server/service/proto_convert_3d.h"
+#include "server/service/proto_convert_joints.h"
 
 namespace ik::server {
 namespace {
@@ -237,6 +241,8 @@ v1::Solve3Request FullSolve3Request() {
   request.mutable_stretch()->set_enabled(true);
   request.mutable_stretch()->set_max_ratio(1.875);
   request.set_soften(0.3125);
+  request.mutable_elbow_limits()->set_min_angle(0.40625);
+  request.mutable_elbow_limits()->set_max_angle(2.15625);
   return request;
 }
 
@@ -261,7 +267,95 @@ v1::Solve3BatchRequest FullSolve3BatchRequest() {
   for (const double y : {3.0625, 4.0625}) request.add_pole_y(y);
   for (const double z : {5.0625, 6.0625}) request.add_pole_z(z);
   request.add_answer_fields(v1::BATCH_ANSWER_FIELD_ELBOW);
+  request.mutable_elbow_limits()->set_min_angle(0.34375);
+  request.mutable_elbow_limits()->set_max_angle(2.09375);
   return request;
+}
+
+// Sets the frame's twelve numbers to `first`, `first` + 0.0625, ... (all
+// distinct, and distinct from another frame's when firsts differ by 1).
+void SetFrame(v1::Frame3* frame, double first) {
+  v1::Vec3* parts[] = {frame->mutable_x_axis(), frame->mutable_y_axis(),
+                       frame->mutable_z_axis(), frame->mutable_origin()};
+  double value = first;
+  for (v1::Vec3* part : parts) {
+    part->set_x(value);
+    part->set_y(value + 0.0625);
+    part->set_z(value + 0.125);
+    value += 0.1875;
+  }
+}
+
+v1::SolveJointsRequest FullSolveJointsRequest() {
+  v1::SolveJointsRequest request;
+  SetFrame(request.mutable_root_joint(), 11);
+  SetFrame(request.mutable_elbow_joint(), 21);
+  SetFrame(request.mutable_end_joint(), 31);
+  request.mutable_target()->set_x(60.125);
+  request.mutable_target()->set_y(70.375);
+  request.mutable_target()->set_z(-80.5);
+  request.mutable_pole()->set_x(-5.5);
+  request.mutable_pole()->set_y(6.25);
+  request.mutable_pole()->set_z(7.125);
+  request.mutable_elbow_axis()->set_x(0.34375);
+  request.mutable_elbow_axis()->set_y(-0.46875);
+  request.mutable_elbow_axis()->set_z(0.84375);
+  request.set_twist_angle(-0.703125);
+  request.set_weight(0.578125);
+  request.set_soften(0.3125);
+  request.set_tolerance(0.0078125);
+  request.mutable_elbow_limits()->set_min_angle(0.40625);
+  request.mutable_elbow_limits()->set_max_angle(2.15625);
+  request.mutable_end_rotation()->set_x(0.109375);
+  request.mutable_end_rotation()->set_y(-0.234375);
+  request.mutable_end_rotation()->set_z(0.359375);
+  request.mutable_end_rotation()->set_w(0.890625);
+  request.set_end_rotation_weight(0.671875);
+  return request;
+}
+
+// A frame whose twelve numbers are `first`, `first` + 0.0625, ... as
+// SetFrame writes them.
+Frame3 FrameFrom(double first) {
+  return {{first, first + 0.0625, first + 0.125},
+          {first + 0.1875, first + 0.25, first + 0.3125},
+          {first + 0.375, first + 0.4375, first + 0.5},
+          {first + 0.5625, first + 0.625, first + 0.6875}};
+}
+
+JointsSolution FullJointsSolution() {
+  JointsSolution solution;
+  solution.outcome = Outcome::kLimited;
+  solution.root_correction = {0.015625, -0.03125, 0.046875, 0.9375};
+  solution.elbow_correction = {0.078125, 0.09375, -0.109375, 0.875};
+  solution.end_correction = {-0.140625, 0.15625, 0.171875, 0.8125};
+  solution.elbow = {1.25, 2.5, 3.75};
+  solution.end = {4.125, 5.25, 6.375};
+  solution.elbow_angle_rad = 2.0625;
+  solution.miss_distance = 0.03125;
+  solution.soften_distance = 0.4375;
+  solution.root_joint = FrameFrom(41);
+  solution.elbow_joint = FrameFrom(51);
+  solution.end_joint = FrameFrom(61);
+  return solution;
+}
+
+// Expects `frame`'s twelve numbers at `path` to be FrameFrom(first)'s.
+void ExpectFrame(CheckedFields& checked, const std::string& path,
+                 const Frame3& frame, double first) {
+  const Frame3 want = FrameFrom(first);
+  const std::pair<const char*, std::pair<Vec3, Vec3>> parts[] = {
+      {"x_axis", {frame.x_axis, want.x_axis}},
+      {"y_axis", {frame.y_axis, want.y_axis}},
+      {"z_axis", {frame.z_axis, want.z_axis}},
+      {"origin", {frame.origin, want.origin}}};
+  for (const auto& [name, got_want] : parts) {
+    const auto& [got, wanted] = got_want;
+    const std::string prefix = (path.empty() ? "" : path + ".") + name + ".";
+    checked.Expect(prefix + "x", got.x, wanted.x);
+    checked.Expect(prefix + "y", got.y, wanted.y);
+    checked.Expect(prefix + "z", got.z, wanted.z);
+  }
 }
 
 // A planar answer with every field, other_pose included.
@@ -385,8 +479,11 @@ TEST(ProtoConvertTest, Solve3RequestEveryFieldReachesTheSolversInputs) {
   checked.Expect("stretch.enabled", options.stretch.enabled, true);
   checked.Expect("stretch.max_ratio", options.stretch.max_ratio, 1.875);
   checked.Expect("soften", options.soften, 0.3125);
-  // The API has no spatial elbow limits.
-  EXPECT_FALSE(options.elbow_limits.has_value());
+  ASSERT_TRUE(options.elbow_limits.has_value());
+  checked.Expect("elbow_limits.min_angle", options.elbow_limits->min_angle_rad,
+                 0.40625);
+  checked.Expect("elbow_limits.max_angle", options.elbow_limits->max_angle_rad,
+                 2.15625);
 }
 
 TEST(ProtoConvertTest, Solve3BatchRequestEveryFieldReachesTheSolversInputs) {
@@ -408,7 +505,11 @@ TEST(ProtoConvertTest, Solve3BatchRequestEveryFieldReachesTheSolversInputs) {
   checked.Expect("stretch.enabled", options.stretch.enabled, true);
   checked.Expect("stretch.max_ratio", options.stretch.max_ratio, 1.4375);
   checked.Expect("soften", options.soften, 0.1875);
-  EXPECT_FALSE(options.elbow_limits.has_value());
+  ASSERT_TRUE(options.elbow_limits.has_value());
+  checked.Expect("elbow_limits.min_angle", options.elbow_limits->min_angle_rad,
+                 0.34375);
+  checked.Expect("elbow_limits.max_angle", options.elbow_limits->max_angle_rad,
+                 2.09375);
   using Values = std::vector<double>;
   const auto values = [](std::span<const double> view) {
     return Values(view.begin(), view.end());
@@ -426,6 +527,72 @@ TEST(ProtoConvertTest, Solve3BatchRequestEveryFieldReachesTheSolversInputs) {
   checked.Expect("pole_z", values(View(request.pole_z())),
                  Values{5.0625, 6.0625});
   checked.ReadElsewhere("answer_fields", "proto/batch_answer_fields.h");
+}
+
+TEST(ProtoConvertTest, SolveJointsRequestEveryFieldReachesTheSolversInputs) {
+  const v1::SolveJointsRequest request = FullSolveJointsRequest();
+  ASSERT_TRUE(EveryFieldSetToADistinctValue(request));
+  CheckedFields checked(v1::SolveJointsRequest::descriptor());
+  const JointsRequest r = ToDomain(request);
+  ExpectFrame(checked, "root_joint", r.root_joint, 11);
+  ExpectFrame(checked, "elbow_joint", r.elbow_joint, 21);
+  ExpectFrame(checked, "end_joint", r.end_joint, 31);
+  checked.Expect("target.x", r.target.x, 60.125);
+  checked.Expect("target.y", r.target.y, 70.375);
+  checked.Expect("target.z", r.target.z, -80.5);
+  checked.Expect("pole.x", r.pole.x, -5.5);
+  checked.Expect("pole.y", r.pole.y, 6.25);
+  checked.Expect("pole.z", r.pole.z, 7.125);
+  checked.Expect("elbow_axis.x", r.elbow_axis.x, 0.34375);
+  checked.Expect("elbow_axis.y", r.elbow_axis.y, -0.46875);
+  checked.Expect("elbow_axis.z", r.elbow_axis.z, 0.84375);
+  checked.Expect("twist_angle", r.twist_angle_rad, -0.703125);
+  checked.Expect("weight", r.weight, 0.578125);
+  checked.Expect("soften", r.soften, 0.3125);
+  checked.Expect("tolerance", r.tolerance, 0.0078125);
+  ASSERT_TRUE(r.elbow_limits.has_value());
+  checked.Expect("elbow_limits.min_angle", r.elbow_limits->min_angle_rad,
+                 0.40625);
+  checked.Expect("elbow_limits.max_angle", r.elbow_limits->max_angle_rad,
+                 2.15625);
+  ASSERT_TRUE(r.end_rotation.has_value());
+  checked.Expect("end_rotation.x", r.end_rotation->x, 0.109375);
+  checked.Expect("end_rotation.y", r.end_rotation->y, -0.234375);
+  checked.Expect("end_rotation.z", r.end_rotation->z, 0.359375);
+  checked.Expect("end_rotation.w", r.end_rotation->w, 0.890625);
+  checked.Expect("end_rotation_weight", r.end_rotation_weight, 0.671875);
+}
+
+// ik.proto's defaults of SolveJointsRequest: an unset elbow_axis is +z, an
+// unset weight and end_rotation_weight 1, no end_rotation, no elbow_limits;
+// a weight set to 0 is 0, an axis set to zero is zero (validation refuses
+// it).
+TEST(ProtoConvertTest, UnsetJointsFieldsMeanIkProtosDefaults) {
+  const JointsRequest unset = ToDomain(v1::SolveJointsRequest());
+  EXPECT_EQ(unset.elbow_axis.x, 0.0);
+  EXPECT_EQ(unset.elbow_axis.y, 0.0);
+  EXPECT_EQ(unset.elbow_axis.z, 1.0);
+  EXPECT_EQ(unset.weight, 1.0);
+  EXPECT_EQ(unset.end_rotation_weight, 1.0);
+  EXPECT_FALSE(unset.end_rotation.has_value());
+  EXPECT_FALSE(unset.elbow_limits.has_value());
+  EXPECT_EQ(unset.twist_angle_rad, 0.0);
+  EXPECT_EQ(unset.soften, 0.0);
+  EXPECT_EQ(unset.tolerance, 0.0);
+  v1::SolveJointsRequest zeros;
+  zeros.set_weight(0);
+  zeros.set_end_rotation_weight(0);
+  zeros.mutable_elbow_axis();
+  zeros.mutable_end_rotation();
+  zeros.mutable_elbow_limits();
+  const JointsRequest set = ToDomain(zeros);
+  EXPECT_EQ(set.weight, 0.0);
+  EXPECT_EQ(set.end_rotation_weight, 0.0);
+  EXPECT_EQ(set.elbow_axis.z, 0.0);
+  ASSERT_TRUE(set.end_rotation.has_value());
+  EXPECT_EQ(set.end_rotation->w, 0.0);
+  ASSERT_TRUE(set.elbow_limits.has_value());
+  EXPECT_EQ(set.elbow_limits->max_angle_rad, 0.0);
 }
 
 // Unset options convert to the solver's "off": no limits, rigid bones, no
@@ -534,8 +701,71 @@ TEST(ProtoConvertTest, Solution3FillsEverySolve3ResponseField) {
   checked.Expect("soften_distance", response.soften_distance(), 0.4375);
 }
 
+TEST(ProtoConvertTest, JointsSolutionFillsEverySolveJointsResponseField) {
+  v1::SolveJointsResponse response;
+  ToProto(FullJointsSolution(), &response);
+  EXPECT_TRUE(EveryFieldSetToADistinctValue(response));
+  CheckedFields checked(v1::SolveJointsResponse::descriptor());
+  checked.Expect("outcome", response.outcome(), v1::LIMITED);
+  const auto quat = [&](const std::string& name, const v1::Quat& q, double x,
+                        double y, double z, double w) {
+    checked.Expect(name + ".x", q.x(), x);
+    checked.Expect(name + ".y", q.y(), y);
+    checked.Expect(name + ".z", q.z(), z);
+    checked.Expect(name + ".w", q.w(), w);
+  };
+  quat("root_correction", response.root_correction(), 0.015625, -0.03125,
+       0.046875, 0.9375);
+  quat("elbow_correction", response.elbow_correction(), 0.078125, 0.09375,
+       -0.109375, 0.875);
+  quat("end_correction", response.end_correction(), -0.140625, 0.15625,
+       0.171875, 0.8125);
+  checked.Expect("elbow.x", response.elbow().x(), 1.25);
+  checked.Expect("elbow.y", response.elbow().y(), 2.5);
+  checked.Expect("elbow.z", response.elbow().z(), 3.75);
+  checked.Expect("end.x", response.end().x(), 4.125);
+  checked.Expect("end.y", response.end().y(), 5.25);
+  checked.Expect("end.z", response.end().z(), 6.375);
+  checked.Expect("elbow_angle", response.elbow_angle(), 2.0625);
+  checked.Expect("miss_distance", response.miss_distance(), 0.03125);
+  checked.Expect("soften_distance", response.soften_distance(), 0.4375);
+  ExpectFrame(checked, "root_joint", ToDomain(response.root_joint()), 41);
+  ExpectFrame(checked, "elbow_joint", ToDomain(response.elbow_joint()), 51);
+  ExpectFrame(checked, "end_joint", ToDomain(response.end_joint()), 61);
+}
+
 // --- both ways
 // ----------------------------------------------------------------
+
+TEST(ProtoConvertTest, Frame3RoundTrips) {
+  v1::Frame3 message;
+  SetFrame(&message, -7);
+  ASSERT_TRUE(EveryFieldSetToADistinctValue(message));
+  CheckedFields checked(v1::Frame3::descriptor());
+  const Frame3 frame = ToDomain(message);
+  ExpectFrame(checked, "", frame, -7);
+  v1::Frame3 back;
+  ToProto(frame, &back);
+  EXPECT_TRUE(Equal(back, message)) << back.DebugString();
+}
+
+TEST(ProtoConvertTest, QuatRoundTrips) {
+  v1::Quat message;
+  message.set_x(-0.125);
+  message.set_y(0.25);
+  message.set_z(-0.375);
+  message.set_w(0.875);
+  ASSERT_TRUE(EveryFieldSetToADistinctValue(message));
+  CheckedFields checked(v1::Quat::descriptor());
+  const Quat q = ToDomain(message);
+  checked.Expect("x", q.x, -0.125);
+  checked.Expect("y", q.y, 0.25);
+  checked.Expect("z", q.z, -0.375);
+  checked.Expect("w", q.w, 0.875);
+  v1::Quat back;
+  ToProto(q, &back);
+  EXPECT_TRUE(Equal(back, message)) << back.DebugString();
+}
 
 TEST(ProtoConvertTest, Vec2RoundTrips) {
   v1::Vec2 message;
@@ -694,11 +924,18 @@ TEST(ProtoConvertTest, EveryMessageOfTheApiIsCovered) {
       "Solve3Request",
       "Solve3Response",
       "Solve3BatchRequest",
+      "HingeLimits",
+      "Frame3",
+      "Quat",
+      "SolveJointsRequest",
+      "SolveJointsResponse",
   };
   // Written in place by the batch handlers through Packed (checked above);
-  // their arrays are message_shapes_test's.
-  const std::set<std::string> converted_elsewhere = {"SolveBatchResponse",
-                                                     "Solve3BatchResponse"};
+  // their arrays are message_shapes_test's. The joint batches are their
+  // chains, each converted as a SolveJointsRequest and SolveJointsResponse.
+  const std::set<std::string> converted_elsewhere = {
+      "SolveBatchResponse", "Solve3BatchResponse", "SolveJointsBatchRequest",
+      "SolveJointsBatchResponse"};
   const google::protobuf::FileDescriptor* api =
       v1::SolveRequest::descriptor()->file();
   std::set<std::string> messages;

@@ -7,8 +7,11 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 
+#include "ik/two_bone_joints.h"
 #include "ik/two_bone_solver.h"
+#include "server/service/proto_convert_joints.h"
 
 namespace ik::server {
 namespace {
@@ -187,11 +190,12 @@ Status CheckReachOptions(bool has_limits, const v1::JointLimits& limits,
 
 }  // namespace
 
-Status CheckBatchSize(std::size_t targets, std::size_t max_batch) {
-  if (targets <= max_batch) return Status::OK;
+Status CheckBatchSize(std::size_t count, std::size_t max_batch,
+                      std::string_view unit) {
+  if (count <= max_batch) return Status::OK;
   return Status(StatusCode::RESOURCE_EXHAUSTED,
-                "batch of " + std::to_string(targets) +
-                    " targets exceeds the server's --max-batch of " +
+                "batch of " + std::to_string(count) + " " + std::string(unit) +
+                    " exceeds the server's --max-batch of " +
                     std::to_string(max_batch));
 }
 
@@ -253,9 +257,43 @@ Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
 
 // --- Spatial limb (Solve3*) -------------------------------------------------
 // Same rules and messages as the planar requests (stretch and soften through
-// CheckReachOptions, with no limits).
+// CheckReachOptions, with no planar limits; elbow_limits as the planar
+// limits).
 namespace ik::server {
 namespace {
+
+constexpr std::string_view kBendBoundRule = "must be finite and within [0, pi]";
+
+Check CheckBendBound(std::string_view field, double value) {
+  if (value >= 0.0 && value <= std::numbers::pi) return std::nullopt;
+  return Violation{field, "", kBendBoundRule, value};
+}
+
+// elbow_limits of a spatial limb or a joint chain: each bound's rule, then
+// min <= max, then the combinations limits refuse in SolveRequest too.
+Status CheckElbowLimits(const v1::HingeLimits& limits, bool stretch_enabled,
+                        double soften) {
+  Check c = CheckBendBound("elbow_limits.min_angle", limits.min_angle());
+  if (!c) c = CheckBendBound("elbow_limits.max_angle", limits.max_angle());
+  if (c) return InvalidArgument(*c);
+  if (limits.min_angle() > limits.max_angle()) {
+    return InvalidArgument(
+        "elbow_limits.min_angle must be <= elbow_limits.max_angle, got " +
+        FormatValue(limits.min_angle()) + " > " +
+        FormatValue(limits.max_angle()));
+  }
+  if (stretch_enabled) {
+    return InvalidArgument(
+        "elbow_limits cannot be combined with stretch, got stretch.enabled "
+        "true");
+  }
+  if (soften > 0.0) {
+    return InvalidArgument(
+        "elbow_limits cannot be combined with soften, got soften " +
+        FormatValue(soften));
+  }
+  return Status::OK;
+}
 
 Check CheckVec3(std::string_view field, const v1::Vec3& v) {
   if (!IsBounded(v.x())) return Violation{field, ".x", kBoundedRule, v.x()};
@@ -301,9 +339,14 @@ Status ValidateSolve3Request(const v1::Solve3Request& request) {
   if (!c) c = CheckVec3("pole", request.pole());
   if (!c) c = CheckTolerance(request.tolerance());
   if (c) return InvalidArgument(*c);
-  return CheckReachOptions(/*has_limits=*/false,
-                           v1::JointLimits::default_instance(),
-                           request.stretch(), request.soften());
+  if (Status status = CheckReachOptions(/*has_limits=*/false,
+                                        v1::JointLimits::default_instance(),
+                                        request.stretch(), request.soften());
+      !status.ok() || !request.has_elbow_limits()) {
+    return status;
+  }
+  return CheckElbowLimits(request.elbow_limits(), request.stretch().enabled(),
+                          request.soften());
 }
 
 Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
@@ -346,6 +389,14 @@ Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
       !status.ok()) {
     return status;
   }
+  if (request.has_elbow_limits()) {
+    if (Status status =
+            CheckElbowLimits(request.elbow_limits(),
+                             request.stretch().enabled(), request.soften());
+        !status.ok()) {
+      return status;
+    }
+  }
   if (Status status =
           CheckAnswerFields(request.answer_fields(), /*spatial=*/true);
       !status.ok()) {
@@ -360,6 +411,105 @@ Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
                     request.pole_y(), request.pole_z());
   }
   return c ? InvalidArgument(*c) : Status::OK;
+}
+
+// --- Joint frames (SolveJoints*)
+// ---------------------------------------------- Each field on its own here,
+// with the rules and messages above; the chain's geometry is the solver's
+// (ValidateJointsRequest), checked once, there.
+namespace {
+
+// The names of a frame's fields ("root_joint.x_axis", ...), for the
+// messages; literals, so that a Violation can view them.
+struct FrameFieldNames {
+  std::string_view x_axis, y_axis, z_axis, origin;
+};
+constexpr FrameFieldNames kRootJointNames{
+    "root_joint.x_axis", "root_joint.y_axis", "root_joint.z_axis",
+    "root_joint.origin"};
+constexpr FrameFieldNames kElbowJointNames{
+    "elbow_joint.x_axis", "elbow_joint.y_axis", "elbow_joint.z_axis",
+    "elbow_joint.origin"};
+constexpr FrameFieldNames kEndJointNames{"end_joint.x_axis", "end_joint.y_axis",
+                                         "end_joint.z_axis",
+                                         "end_joint.origin"};
+
+Check CheckFrame(const FrameFieldNames& names, const v1::Frame3& frame) {
+  if (Check c = CheckVec3(names.x_axis, frame.x_axis())) return c;
+  if (Check c = CheckVec3(names.y_axis, frame.y_axis())) return c;
+  if (Check c = CheckVec3(names.z_axis, frame.z_axis())) return c;
+  return CheckVec3(names.origin, frame.origin());
+}
+
+Check CheckUnitInterval(std::string_view field, double value) {
+  if (value >= 0.0 && value <= 1.0) return std::nullopt;
+  return Violation{field, "", kSoftenRule, value};
+}
+
+Check CheckFinite(std::string_view field, double value) {
+  if (std::isfinite(value)) return std::nullopt;
+  return Violation{field, "", "must be finite", value};
+}
+
+Check CheckQuat(std::string_view field, const v1::Quat& q) {
+  const std::pair<std::string_view, double> parts[] = {
+      {".x", q.x()}, {".y", q.y()}, {".z", q.z()}, {".w", q.w()}};
+  for (const auto& [part, value] : parts) {
+    if (!std::isfinite(value)) {
+      return Violation{field, part, "must be finite", value};
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+Status ValidateSolveJointsRequest(const v1::SolveJointsRequest& request) {
+  Check c = CheckFrame(kRootJointNames, request.root_joint());
+  if (!c) c = CheckFrame(kElbowJointNames, request.elbow_joint());
+  if (!c) c = CheckFrame(kEndJointNames, request.end_joint());
+  if (!c) c = CheckVec3("target", request.target());
+  if (!c) c = CheckVec3("pole", request.pole());
+  if (!c) c = CheckVec3("elbow_axis", request.elbow_axis());
+  if (!c) c = CheckFinite("twist_angle", request.twist_angle());
+  if (!c) c = CheckUnitInterval("weight", request.weight());
+  if (!c) c = CheckSoften(request.soften());
+  if (!c) c = CheckTolerance(request.tolerance());
+  if (!c) c = CheckQuat("end_rotation", request.end_rotation());
+  if (!c) {
+    c = CheckUnitInterval("end_rotation_weight", request.end_rotation_weight());
+  }
+  if (c) return InvalidArgument(*c);
+  if (request.has_elbow_limits()) {
+    if (Status status =
+            CheckElbowLimits(request.elbow_limits(),
+                             /*stretch_enabled=*/false, request.soften());
+        !status.ok()) {
+      return status;
+    }
+  }
+  if (const std::optional<JointsInputError> error =
+          ValidateJointsRequest(ToDomain(request))) {
+    return InvalidArgument(error->message);
+  }
+  return Status::OK;
+}
+
+Status ValidateSolveJointsBatchRequest(
+    const v1::SolveJointsBatchRequest& request, std::size_t max_batch) {
+  if (Status status = CheckBatchSize(
+          static_cast<std::size_t>(request.chains_size()), max_batch, "chains");
+      !status.ok()) {
+    return status;
+  }
+  for (int i = 0; i < request.chains_size(); ++i) {
+    if (Status status = ValidateSolveJointsRequest(request.chains(i));
+        !status.ok()) {
+      return Status(status.error_code(), "chains[" + std::to_string(i) + "]." +
+                                             status.error_message());
+    }
+  }
+  return Status::OK;
 }
 
 }  // namespace ik::server

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
 
 #include "grpcpp/support/status.h"
 #include "ik/v1/ik.pb.h"
@@ -21,11 +22,13 @@ namespace ik::server {
 // ("-1", "0.1", "1e+301", "nan", "-inf").
 std::string FormatValue(double value);
 
-// A batch of `targets` targets against the server's --max-batch: OK, or
+// A batch of `count` entries (`unit`: "targets", or "chains" for a
+// SolveJointsBatch) against the server's --max-batch: OK, or
 // RESOURCE_EXHAUSTED "batch of 101 targets exceeds the server's --max-batch
 // of 100". Checked first by the batch validations below, and by the gRPC
 // service on the count it reads from the wire before parsing a batch.
-grpc::Status CheckBatchSize(std::size_t targets, std::size_t max_batch);
+grpc::Status CheckBatchSize(std::size_t count, std::size_t max_batch,
+                            std::string_view unit = "targets");
 
 // Checks a Solve (or one SolveStream) request. OK or INVALID_ARGUMENT.
 // Besides limb, target, bend, tolerance and reference direction: limits (when
@@ -50,17 +53,44 @@ grpc::Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
 // Checks a Solve3 (or one Solve3Stream) request: limb root, target and pole
 // finite with magnitude <= 1e300, lengths finite and > 0, tolerance >= 0,
 // stretch.max_ratio finite and >= 1 when stretch is enabled (a disabled
-// Stretch is ignored), soften in [0, 1] and 0 when stretch is enabled.
-// OK or INVALID_ARGUMENT.
+// Stretch is ignored), soften in [0, 1] and 0 when stretch is enabled;
+// elbow_limits (when set) each bound finite within [0, pi] and min <= max
+// ("elbow_limits.min_angle must be <= elbow_limits.max_angle, got 2 > 1"),
+// and neither with enabled stretch nor with soften > 0, as limits in
+// SolveRequest. OK or INVALID_ARGUMENT.
 grpc::Status ValidateSolve3Request(const v1::Solve3Request& request);
 
-// Checks a Solve3Batch request: the limb, pole, tolerance, stretch and soften
-// as for Solve3; target_x/y/z of equal length; pole_x/y/z all empty or all as
-// long as target_x; every value finite and bounded (the message names the
-// array and index); answer_fields as for SolveBatch, ELBOW allowed; at most
-// `max_batch` targets (RESOURCE_EXHAUSTED).
+// Checks a Solve3Batch request: the limb, pole, tolerance, stretch, soften
+// and elbow_limits as for Solve3; target_x/y/z of equal length; pole_x/y/z all
+// empty or all as long as target_x; every value finite and bounded (the message
+// names the array and index); answer_fields as for SolveBatch, ELBOW allowed;
+// at most `max_batch` targets (RESOURCE_EXHAUSTED).
 grpc::Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
                                         std::size_t max_batch);
+
+// --- Joint frames (SolveJoints*)
+// ----------------------------------------------
+
+// Checks a SolveJoints (or one SolveJointsStream) request. First each field
+// on its own, naming the scalar: every coordinate of the three frames,
+// target, pole and elbow_axis (when set) finite with magnitude <= 1e300
+// ("root_joint.x_axis.y must be finite with magnitude <= 1e+300, got nan"),
+// twist_angle finite, weight and end_rotation_weight (when set) and soften
+// in [0, 1], tolerance as for Solve3, elbow_limits as for Solve3 (no
+// stretch here), end_rotation (when set) finite. Then the solver's own
+// checks of the chain (ik::ValidateJointsRequest, ik/two_bone_joints.h):
+// invertible frames, non-zero bones, a rigid elbow_joint, a non-zero hinge
+// parallel to neither bone, an end_rotation with a uniformly scaled
+// end_joint, the chain within range in root coordinates. OK or
+// INVALID_ARGUMENT naming the field and the value.
+grpc::Status ValidateSolveJointsRequest(const v1::SolveJointsRequest& request);
+
+// Checks a SolveJointsBatch request: at most `max_batch` chains
+// (RESOURCE_EXHAUSTED "batch of 101 chains exceeds the server's --max-batch
+// of 100"), then each chain as ValidateSolveJointsRequest, the first bad one
+// named ("chains[3].weight must be in [0, 1], got 2").
+grpc::Status ValidateSolveJointsBatchRequest(
+    const v1::SolveJointsBatchRequest& request, std::size_t max_batch);
 
 }  // namespace ik::server
 

@@ -10,10 +10,21 @@ namespace ik::server {
 namespace {
 
 constexpr std::array<Method, kMethodCount> kMethods = {
-    Method::kSolve,          Method::kSolveBatch,     Method::kSolveStream,
-    Method::kSolve3,         Method::kSolve3Batch,    Method::kSolve3Stream,
-    Method::kHttpSolve,      Method::kHttpSolveBatch, Method::kHttpSolve3,
-    Method::kHttpSolve3Batch};
+    Method::kSolve,
+    Method::kSolveBatch,
+    Method::kSolveStream,
+    Method::kSolve3,
+    Method::kSolve3Batch,
+    Method::kSolve3Stream,
+    Method::kSolveJoints,
+    Method::kSolveJointsBatch,
+    Method::kSolveJointsStream,
+    Method::kHttpSolve,
+    Method::kHttpSolveBatch,
+    Method::kHttpSolve3,
+    Method::kHttpSolve3Batch,
+    Method::kHttpSolveJoints,
+    Method::kHttpSolveJointsBatch};
 // Every method once, in enum order (a missing one would be kSolve again).
 static_assert(static_cast<std::size_t>(kMethods.back()) + 1 == kMethodCount);
 
@@ -51,6 +62,12 @@ std::string_view MethodLabel(Method method) {
       return "solve3_batch";
     case Method::kSolve3Stream:
       return "solve3_stream";
+    case Method::kSolveJoints:
+      return "solve_joints";
+    case Method::kSolveJointsBatch:
+      return "solve_joints_batch";
+    case Method::kSolveJointsStream:
+      return "solve_joints_stream";
     case Method::kHttpSolve:
       return "http_solve";
     case Method::kHttpSolveBatch:
@@ -59,6 +76,10 @@ std::string_view MethodLabel(Method method) {
       return "http_solve3";
     case Method::kHttpSolve3Batch:
       return "http_solve3_batch";
+    case Method::kHttpSolveJoints:
+      return "http_solve_joints";
+    case Method::kHttpSolveJointsBatch:
+      return "http_solve_joints_batch";
   }
   return "unknown";
 }

@@ -10,7 +10,8 @@
 //   ik_rpc_in_flight{method}             calls being handled
 //   ik_solves_total{outcome}             targets solved (each batch target)
 //   ik_batch_targets                     histogram of SolveBatch and
-//                                        Solve3Batch sizes
+//                                        Solve3Batch sizes (targets) and
+//                                        SolveJointsBatch sizes (chains)
 //   ik_batches_stopped_total{code}       batches stopped between chunks
 //                                        because their call ended
 //                                        (deadline_exceeded, cancelled)
@@ -45,12 +46,17 @@ enum class Method {
   kSolve3,
   kSolve3Batch,
   kSolve3Stream,
+  kSolveJoints,
+  kSolveJointsBatch,
+  kSolveJointsStream,
   kHttpSolve,
   kHttpSolveBatch,
   kHttpSolve3,
   kHttpSolve3Batch,
+  kHttpSolveJoints,
+  kHttpSolveJointsBatch,
 };
-inline constexpr std::size_t kMethodCount = 10;
+inline constexpr std::size_t kMethodCount = 15;
 std::string_view MethodLabel(Method method);
 
 // Lower-case name of a gRPC status code ("ok", "invalid_argument", ...).

@@ -28,13 +28,20 @@ grpc::Status ParseRequest(const grpc::ByteBuffer& bytes,
   return grpc::Status::OK;
 }
 
-std::optional<std::size_t> CountRepeatedDoubles(const grpc::ByteBuffer& bytes,
-                                                int field_number) {
+namespace {
+
+// What the entries of a counted repeated field are.
+enum class Entries { kDoubles, kMessages };
+
+// CountRepeatedDoubles and CountRepeatedMessages: one walk over the fields.
+std::optional<std::size_t> CountEntries(const grpc::ByteBuffer& bytes,
+                                        int field_number, Entries entries) {
   using google::protobuf::internal::WireFormatLite;
   grpc::ByteBuffer view(bytes);  // shares the slices, as in ParseRequest
   grpc::ProtoBufferReader reader(&view);
   if (!reader.status().ok()) return std::nullopt;
   google::protobuf::io::CodedInputStream input(&reader);
+  const bool doubles = entries == Entries::kDoubles;
   std::size_t count = 0;
   // ReadTag returns 0 at the end of the bytes, or when they are malformed.
   while (const std::uint32_t tag = input.ReadTag()) {
@@ -42,19 +49,32 @@ std::optional<std::size_t> CountRepeatedDoubles(const grpc::ByteBuffer& bytes,
       const WireFormatLite::WireType type = WireFormatLite::GetTagWireType(tag);
       if (type == WireFormatLite::WIRETYPE_LENGTH_DELIMITED) {
         std::uint32_t length = 0;
-        if (!input.ReadVarint32(&length) || length % sizeof(double) != 0 ||
+        if (!input.ReadVarint32(&length) ||
+            (doubles && length % sizeof(double) != 0) ||
             !input.Skip(static_cast<int>(length))) {
           return std::nullopt;
         }
-        count += length / sizeof(double);
+        count += doubles ? length / sizeof(double) : 1;
         continue;
       }
-      if (type == WireFormatLite::WIRETYPE_FIXED64) ++count;
+      if (doubles && type == WireFormatLite::WIRETYPE_FIXED64) ++count;
     }
     if (!WireFormatLite::SkipField(&input, tag)) return std::nullopt;
   }
   if (!input.ConsumedEntireMessage()) return std::nullopt;
   return count;
+}
+
+}  // namespace
+
+std::optional<std::size_t> CountRepeatedDoubles(const grpc::ByteBuffer& bytes,
+                                                int field_number) {
+  return CountEntries(bytes, field_number, Entries::kDoubles);
+}
+
+std::optional<std::size_t> CountRepeatedMessages(const grpc::ByteBuffer& bytes,
+                                                 int field_number) {
+  return CountEntries(bytes, field_number, Entries::kMessages);
 }
 
 grpc::Status SerializeAnswer(const google::protobuf::Message& message,

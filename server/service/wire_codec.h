@@ -35,6 +35,13 @@ grpc::Status ParseRequest(const grpc::ByteBuffer& bytes,
 std::optional<std::size_t> CountRepeatedDoubles(const grpc::ByteBuffer& bytes,
                                                 int field_number);
 
+// The number of entries of the repeated message field `field_number` in the
+// message `bytes` hold, read as CountRepeatedDoubles reads a double array:
+// each length-delimited record of that field is one entry (its contents
+// skipped, not parsed); entries of another wire type are not counted.
+std::optional<std::size_t> CountRepeatedMessages(const grpc::ByteBuffer& bytes,
+                                                 int field_number);
+
 // Serializes `message` into `bytes` (replacing what they held). OK, or
 // INTERNAL when serialization fails (a message over 2 GiB).
 grpc::Status SerializeAnswer(const google::protobuf::Message& message,

@@ -1,6 +1,7 @@
-// CountRepeatedDoubles (wire_codec.h) on bytes written by protobuf itself and
-// by hand: packed and unpacked entries, other fields around them, and bytes
-// that do not parse.
+// CountRepeatedDoubles and CountRepeatedMessages (wire_codec.h) on bytes
+// written by protobuf itself and by hand: packed and unpacked entries,
+// records of messages, other fields around them, and bytes that do not
+// parse.
 #include "server/service/wire_codec.h"
 
 #include <optional>
@@ -77,6 +78,42 @@ TEST(CountRepeatedDoublesTest, BytesThatDoNotParseGiveNoCount) {
         std::string("\x22\x10") + std::string(8, '\0'), std::string("\x80")}) {
     EXPECT_EQ(CountRepeatedDoubles(Bytes(bytes), kTargetX), std::nullopt);
   }
+}
+
+constexpr int kChains = v1::SolveJointsBatchRequest::kChainsFieldNumber;
+
+TEST(CountRepeatedMessagesTest, CountsWhatTheParserWouldHold) {
+  for (const int n : {0, 1, 16, 300}) {
+    v1::SolveJointsBatchRequest request;
+    for (int i = 0; i < n; ++i) {
+      v1::SolveJointsRequest* chain = request.add_chains();
+      if (i % 3 == 0) continue;  // an empty chain is a record of 2 bytes
+      chain->mutable_target()->set_x(i);
+      chain->mutable_root_joint()->mutable_origin()->set_y(-i);
+      chain->set_weight(0.5);
+    }
+    const std::string bytes = request.SerializeAsString();
+    EXPECT_EQ(CountRepeatedMessages(Bytes(bytes), kChains), n);
+    EXPECT_EQ(CountRepeatedMessages(Sliced(bytes, 5), kChains), n);
+  }
+}
+
+TEST(CountRepeatedMessagesTest, OtherFieldsAndWireTypesAreNotCounted) {
+  std::string bytes;
+  bytes += '\x0a';  // field 1, length-delimited: a chain of 2 bytes
+  bytes += '\x02';
+  bytes += "\x38\x01";  // (its field 7, varint 1)
+  bytes += '\x12';      // field 2 (unknown), length-delimited
+  bytes += '\x01';
+  bytes += '\0';
+  bytes += '\x09';  // field 1 as fixed64: not a record
+  bytes += std::string(8, '\0');
+  bytes += '\x0a';  // another, empty chain
+  bytes += '\x00';
+  EXPECT_EQ(CountRepeatedMessages(Bytes(bytes), kChains), 2);
+  // A record whose length runs past the end: no count.
+  EXPECT_EQ(CountRepeatedMessages(Bytes(std::string("\x0a\x05\0")), kChains),
+            std::nullopt);
 }
 
 }  // namespace
