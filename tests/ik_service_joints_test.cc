@@ -44,18 +44,14 @@ const double kRootAngle =
     std::acos((104.0 * 104 + 225.0 * 225 - 185.0 * 185) / (2.0 * 104 * 225));
 const double kInteriorAngle =
     std::acos((104.0 * 104 + 185.0 * 185 - 225.0 * 225) / (2.0 * 104 * 185));
+// The limits of the limited cases: a bend of at most 1 rad, below the
+// triangle's (1.4252 rad), so the end stops short of the target, at the
+// root -> end distance of that bend (the law of cosines, 256.58).
+constexpr double kMaxBend = 1.0;
+const double kReachAtMaxBend =
+    std::sqrt(104.0 * 104 + 185.0 * 185 + 2.0 * 104 * 185 * std::cos(kMaxBend));
 
-class IkServiceJointsTest : public testing::InProcessServiceTest {
- protected:
-  grpc::Status SolveJoints(const v1::SolveJointsRequest& request,
-                           v1::SolveJointsResponse* response) {
-    return stub_->SolveJoints(Context().get(), request, response);
-  }
-  grpc::Status SolveJointsBatch(const v1::SolveJointsBatchRequest& request,
-                                v1::SolveJointsBatchResponse* response) {
-    return stub_->SolveJointsBatch(Context().get(), request, response);
-  }
-};
+class IkServiceJointsTest : public testing::InProcessServiceTest {};
 
 void ExpectVec(const v1::Vec3& got, Vec3 want, double tolerance) {
   EXPECT_NEAR(got.x(), want.x, tolerance);
@@ -300,16 +296,14 @@ TEST_F(IkServiceJointsTest, SolveJointsAgreesWithTheSolver) {
 
 TEST_F(IkServiceJointsTest, LimitsBindAtTheNearestAllowedBend) {
   v1::SolveJointsRequest request = testing::StraightArmJointsRequest();
-  request.mutable_elbow_limits()->set_max_angle(1.0);  // < the bend, 1.4252
+  request.mutable_elbow_limits()->set_max_angle(kMaxBend);
   v1::SolveJointsResponse response;
   ASSERT_TRUE(SolveJoints(request, &response).ok());
   EXPECT_EQ(response.outcome(), v1::LIMITED);
-  EXPECT_NEAR(response.elbow_angle(), 1.0, kTolerance);
+  EXPECT_NEAR(response.elbow_angle(), kMaxBend, kTolerance);
   // The end on the root -> target ray at the bend's distance.
-  const double reach =
-      std::sqrt(104.0 * 104 + 185.0 * 185 + 2.0 * 104 * 185 * std::cos(1.0));
-  ExpectVec(response.end(), {reach, 0, 0}, kTolerance);
-  EXPECT_NEAR(response.miss_distance(), reach - 225, kTolerance);
+  ExpectVec(response.end(), {kReachAtMaxBend, 0, 0}, kTolerance);
+  EXPECT_NEAR(response.miss_distance(), kReachAtMaxBend - 225, kTolerance);
   // Limits that hold change nothing.
   request.mutable_elbow_limits()->set_max_angle(2.0);
   ASSERT_TRUE(SolveJoints(request, &response).ok());
@@ -517,17 +511,15 @@ v1::Solve3Request GoldenSolve3() {
 
 TEST_F(IkServiceJointsTest, Solve3WithElbowLimitsAnswersLimited) {
   v1::Solve3Request request = GoldenSolve3();
-  request.mutable_elbow_limits()->set_max_angle(1.0);  // < the bend, 1.4252
+  request.mutable_elbow_limits()->set_max_angle(kMaxBend);
   v1::Solve3Response response;
   ASSERT_TRUE(Solve3(request, &response).ok());
   EXPECT_EQ(response.outcome(), v1::LIMITED);
-  EXPECT_NEAR(response.elbow_angle(), 1.0, kTolerance);
-  const double reach =
-      std::sqrt(104.0 * 104 + 185.0 * 185 + 2.0 * 104 * 185 * std::cos(1.0));
-  ExpectVec(response.end(), {1.5 + reach, -2, 0.5}, kTolerance);
+  EXPECT_NEAR(response.elbow_angle(), kMaxBend, kTolerance);
+  ExpectVec(response.end(), {1.5 + kReachAtMaxBend, -2, 0.5}, kTolerance);
   // As the solver answers with the same limits.
   Solve3Options options;
-  options.elbow_limits = HingeLimits{0.0, 1.0};
+  options.elbow_limits = HingeLimits{0.0, kMaxBend};
   const Solution3 want = SolveTwoBone3(
       {{1.5, -2, 0.5}, 104, 185}, {226.5, -2, 0.5}, {1.5, 100, 0.5}, options);
   EXPECT_EQ(response.end().x(), want.end.x);

@@ -62,6 +62,14 @@ class InProcessServiceTest : public ::testing::Test {
                       v1::Solve3Response* response) {
     return stub_->Solve3(Context().get(), request, response);
   }
+  grpc::Status SolveJoints(const v1::SolveJointsRequest& request,
+                           v1::SolveJointsResponse* response) {
+    return stub_->SolveJoints(Context().get(), request, response);
+  }
+  grpc::Status SolveJointsBatch(const v1::SolveJointsBatchRequest& request,
+                                v1::SolveJointsBatchResponse* response) {
+    return stub_->SolveJointsBatch(Context().get(), request, response);
+  }
 
   // A unary method of the stub, e.g. &v1::IkService::Stub::Solve.
   template <typename Request, typename Response>

@@ -16,7 +16,12 @@ HingeLimits ToDomain(const v1::HingeLimits& limits) {
           .max_angle_rad = limits.max_angle()};
 }
 
-Solve3Options ToSolve3Options(const v1::Solve3Request& request) {
+namespace {
+
+// Solve3Request and Solve3BatchRequest carry the same options, by the same
+// names.
+template <typename Request>
+Solve3Options Solve3OptionsOf(const Request& request) {
   Solve3Options options;
   options.tolerance = request.tolerance();
   options.stretch = ToDomain(request.stretch());
@@ -27,15 +32,14 @@ Solve3Options ToSolve3Options(const v1::Solve3Request& request) {
   return options;
 }
 
+}  // namespace
+
+Solve3Options ToSolve3Options(const v1::Solve3Request& request) {
+  return Solve3OptionsOf(request);
+}
+
 Solve3Options ToSolve3Options(const v1::Solve3BatchRequest& request) {
-  Solve3Options options;
-  options.tolerance = request.tolerance();
-  options.stretch = ToDomain(request.stretch());
-  options.soften = request.soften();
-  if (request.has_elbow_limits()) {
-    options.elbow_limits = ToDomain(request.elbow_limits());
-  }
-  return options;
+  return Solve3OptionsOf(request);
 }
 
 void ToProto(Vec3 v, v1::Vec3* out) {
