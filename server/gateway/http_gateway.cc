@@ -10,6 +10,7 @@
 #include "server/gateway/web_assets.h"
 #include "server/service/solve_3d_handlers.h"
 #include "server/service/solve_handlers.h"
+#include "server/service/solve_joints_handlers.h"
 
 namespace ik::server {
 namespace {
@@ -259,10 +260,13 @@ HttpServerAnswer HttpGateway::Handle(const HttpServerRequest& request) {
   static constexpr struct {
     std::string_view path;
     HttpServerAnswer (HttpGateway::*handle)(const HttpServerRequest&);
-  } kApiRoutes[] = {{"/v1/solve", &HttpGateway::HandleSolve},
-                    {"/v1/solve:batch", &HttpGateway::HandleSolveBatch},
-                    {"/v1/solve3", &HttpGateway::HandleSolve3},
-                    {"/v1/solve3:batch", &HttpGateway::HandleSolve3Batch}};
+  } kApiRoutes[] = {
+      {"/v1/solve", &HttpGateway::HandleSolve},
+      {"/v1/solve:batch", &HttpGateway::HandleSolveBatch},
+      {"/v1/solve3", &HttpGateway::HandleSolve3},
+      {"/v1/solve3:batch", &HttpGateway::HandleSolve3Batch},
+      {"/v1/solve_joints", &HttpGateway::HandleSolveJoints},
+      {"/v1/solve_joints:batch", &HttpGateway::HandleSolveJointsBatch}};
   for (const auto& route : kApiRoutes) {
     if (path != route.path) continue;
     if (method != "POST") return wrong_method("POST");
@@ -357,6 +361,34 @@ HttpServerAnswer HttpGateway::HandleSolve3Batch(const HttpServerRequest& http) {
              v1::Solve3BatchResponse* response) {
         OutcomeCounts counts{};
         const Status status = server::HandleSolve3Batch(
+            request, options_.max_batch, [] { return false; }, response,
+            &counts);
+        if (status.ok()) answered_.RecordBatch(request, *response, counts);
+        return status;
+      });
+}
+
+// As the gRPC SolveJoints and SolveJointsBatch (server/service/ik_service.cc).
+HttpServerAnswer HttpGateway::HandleSolveJoints(const HttpServerRequest& http) {
+  return ServeJsonCall<v1::SolveJointsRequest, v1::SolveJointsResponse>(
+      http, Method::kHttpSolveJoints,
+      [this](const v1::SolveJointsRequest& request,
+             v1::SolveJointsResponse* response) {
+        const Status status = server::HandleSolveJoints(request, response);
+        if (status.ok()) answered_.Record(request, *response);
+        return status;
+      });
+}
+
+HttpServerAnswer HttpGateway::HandleSolveJointsBatch(
+    const HttpServerRequest& http) {
+  return ServeJsonCall<v1::SolveJointsBatchRequest,
+                       v1::SolveJointsBatchResponse>(
+      http, Method::kHttpSolveJointsBatch,
+      [this](const v1::SolveJointsBatchRequest& request,
+             v1::SolveJointsBatchResponse* response) {
+        OutcomeCounts counts{};
+        const Status status = server::HandleSolveJointsBatch(
             request, options_.max_batch, [] { return false; }, response,
             &counts);
         if (status.ok()) answered_.RecordBatch(request, *response, counts);
