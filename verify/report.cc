@@ -51,6 +51,16 @@ std::string_view CheckName(Check check) {
       return "elbow_angle";
     case Check::kBendNormal:
       return "bend_normal";
+    case Check::kQuaternion:
+      return "quaternion";
+    case Check::kHingeAxis:
+      return "hinge_axis";
+    case Check::kFrames:
+      return "frames";
+    case Check::kWeight:
+      return "weight";
+    case Check::kEndRotation:
+      return "end_rotation";
   }
   return "unknown";
 }

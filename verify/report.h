@@ -37,9 +37,15 @@ enum class Check {
   kBoneLengths,  // 3D: |elbow - root| = upper, |end - elbow| = lower
   kElbowAngle,   // 3D: elbow_angle = the interior bend of the positions
   kBendNormal,   // 3D: bend_normal unit and = u x w
+  // Joint frames (joints_verifier.h):
+  kQuaternion,   // corrections unit, w >= 0 (the sign rule)
+  kHingeAxis,    // elbow correction about the hinge axis, opening branch
+  kFrames,       // frames, elbow and end = the corrections applied
+  kWeight,       // corrections nlerp from identity of full-weight ones
+  kEndRotation,  // end correction turns the end toward end_rotation
 };
-inline constexpr int kNumChecks = 19;
-static_assert(static_cast<int>(Check::kBendNormal) + 1 == kNumChecks,
+inline constexpr int kNumChecks = 24;
+static_assert(static_cast<int>(Check::kEndRotation) + 1 == kNumChecks,
               "kNumChecks counts the enumerators of Check");
 
 // "case_valid", "finite", "angle_range", ... (the names tests and files use).

@@ -145,6 +145,72 @@ struct Claim3 {
   std::optional<double> soften_distance;
 };
 
+// --- Joint frames (SolveJoints) ----------------------------------------------
+// Model space unless a name says otherwise; see joints_verifier.h for the
+// root coordinates the reach is judged in.
+
+// A joint's model-space transform as a skeleton composes it: the columns of
+// its affine matrix (p maps to x_axis p.x + y_axis p.y + z_axis p.z +
+// origin); the axes may carry scale, shear or a mirror.
+struct Frame3 {
+  Vec3 x_axis{1.0, 0.0, 0.0};
+  Vec3 y_axis{0.0, 1.0, 0.0};
+  Vec3 z_axis{0.0, 0.0, 1.0};
+  Vec3 origin;
+};
+
+// A rotation as a quaternion: (x, y, z) the vector part, w the scalar part;
+// the default is the identity.
+struct Quat {
+  double x = 0.0;
+  double y = 0.0;
+  double z = 0.0;
+  double w = 1.0;
+};
+
+// The interior bend's range, radians, 0 <= min <= max <= pi (0 straight).
+struct HingeLimits {
+  double min_angle_rad = 0.0;
+  double max_angle_rad = 3.141592653589793;
+};
+
+// One SolveJoints request.
+struct JointsCase {
+  Frame3 root_joint;
+  Frame3 elbow_joint;  // a descendant of root_joint
+  Frame3 end_joint;    // a descendant of elbow_joint
+  Vec3 target;         // where end_joint's origin should go
+  Vec3 pole;           // a point: the elbow bends toward it
+  // The hinge axis in elbow_joint's space, any non-zero length.
+  Vec3 elbow_axis{0.0, 0.0, 1.0};
+  double twist_angle_rad = 0.0;
+  double weight = 1.0;  // [0, 1]
+  double soften = 0.0;  // [0, 1], 0 = off
+  // Root units, >= 0; 0 selects 1e-9 * (upper + lower) in root coordinates.
+  double tolerance = 0.0;
+  std::optional<HingeLimits> elbow_limits;
+  // end_joint's requested model rotation, any non-zero length.
+  std::optional<Quat> end_rotation;
+  double end_rotation_weight = 1.0;  // [0, 1]
+};
+
+// One SolveJoints answer.
+struct JointsClaim {
+  Outcome outcome = Outcome::kUnspecified;
+  Quat root_correction;   // root_joint's local space
+  Quat elbow_correction;  // elbow_joint's local space
+  Quat end_correction;    // end_joint's local space
+  Vec3 elbow;             // after the corrections
+  Vec3 end;               // after the corrections
+  // Interior bend after the corrections, root coordinates, [0, pi].
+  double elbow_angle_rad = 0.0;
+  double miss_distance = 0.0;    // |end - target|
+  double soften_distance = 0.0;  // root units
+  Frame3 root_joint;             // the frames after the corrections
+  Frame3 elbow_joint;
+  Frame3 end_joint;
+};
+
 // Lower-case names ("reached", "too_far", "positive"...), for reports, case
 // files and logs. The Parse functions accept these names and return nullopt
 // for anything else.
