@@ -32,4 +32,7 @@ if(IK_BUILD_TESTS)
           LIBS ik_verify_suite LABELS verify)
   ik_test(verifier_3d_test SOURCES verifier_3d_test.cc LIBS ik_verify_cases
           LABELS verify)
+  # Its right answers are hand-made poses: it links the verifier alone.
+  ik_test(joints_verifier_test SOURCES joints_verifier_test.cc LIBS ik_verify
+          LABELS verify)
 endif()

@@ -59,7 +59,8 @@ TEST(IndependenceTest, ScansEveryLibrarySource) {
   for (const fs::path& p : sources) names.push_back(p.filename().string());
   for (const char* expected :
        {"verifier.cc", "rigid_verifier.cc", "reach_shaping_checks.cc",
-        "verifier_3d.cc", "joints_verifier.cc", "report.h", "numerical_ik.cc", "geometry.cc"}) {
+        "verifier_3d.cc", "joints_verifier.cc", "report.h", "numerical_ik.cc",
+        "geometry.cc"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end())
         << expected << " not found in " << IK_VERIFY_SOURCE_DIR;
   }

@@ -205,8 +205,7 @@ Vector3d EndAfterElbowTurn(const RootChain& r, const Quaterniond& turn) {
 // root's rotation (angle-axis, root coordinates).
 class HingeAndRootResidual {
  public:
-  HingeAndRootResidual(const RootChain& r, const Vector3d& target,
-                       double size)
+  HingeAndRootResidual(const RootChain& r, const Vector3d& target, double size)
       : r_(r), target_(target), k_(1.0 / size) {}
 
   template <typename T>
@@ -247,9 +246,8 @@ struct JointsOptimum {
 
 // The end's position for a hinge turn and root rotation (angle-axis).
 Vector3d EndAt(const RootChain& r, double turn, const Vector3d& rotation) {
-  const Vector3d end =
-      EndAfterElbowTurn(r, Quaterniond(Eigen::AngleAxisd(turn,
-                                                         r.axis_in_elbow)));
+  const Vector3d end = EndAfterElbowTurn(
+      r, Quaterniond(Eigen::AngleAxisd(turn, r.axis_in_elbow)));
   const double angle = rotation.norm();
   if (!(angle > 0.0)) return end;
   return Eigen::AngleAxisd(angle, rotation / angle) * end;
@@ -258,10 +256,9 @@ Vector3d EndAt(const RootChain& r, double turn, const Vector3d& rotation) {
 // Ceres' best over the hinge turn and the root's rotation toward `target`
 // (root coordinates), from turns 0, +-pi/2, pi and the claim's full-weight
 // turn and rotation (when given).
-JointsOptimum MinimizeJoints(const VerifierOptions& options,
-                             const RootChain& r, const Vector3d& target,
-                             const std::optional<std::pair<double, Vector3d>>&
-                                 claim_start) {
+JointsOptimum MinimizeJoints(
+    const VerifierOptions& options, const RootChain& r, const Vector3d& target,
+    const std::optional<std::pair<double, Vector3d>>& claim_start) {
   const auto start_time = std::chrono::steady_clock::now();
   const double size = r.upper + r.lower;
   std::vector<std::pair<double, Vector3d>> starts;
@@ -269,8 +266,7 @@ JointsOptimum MinimizeJoints(const VerifierOptions& options,
     const Vector3d end = EndAt(r, turn, Vector3d::Zero());
     Vector3d rotation = Vector3d::Zero();
     if (target.norm() > 0.0 && end.norm() > 0.0) {
-      const Eigen::AngleAxisd align(
-          Quaterniond::FromTwoVectors(end, target));
+      const Eigen::AngleAxisd align(Quaterniond::FromTwoVectors(end, target));
       rotation = align.axis() * align.angle();
     }
     starts.push_back({turn, rotation});
@@ -294,9 +290,9 @@ JointsOptimum MinimizeJoints(const VerifierOptions& options,
     solver.gradient_tolerance = 1e-20;
     solver.parameter_tolerance = 1e-15;
     solver.initial_trust_region_radius = 1.0;
-    solver.logging_type =
-        options.minimize.verbose ? ceres::PER_MINIMIZER_ITERATION
-                                 : ceres::SILENT;
+    solver.logging_type = options.minimize.verbose
+                              ? ceres::PER_MINIMIZER_ITERATION
+                              : ceres::SILENT;
     solver.minimizer_progress_to_stdout = false;
     ceres::Solver::Summary summary;
     ceres::Solve(solver, &problem, &summary);
@@ -317,10 +313,9 @@ JointsOptimum MinimizeJoints(const VerifierOptions& options,
     }
   }
   best.summary.starts = static_cast<int>(starts.size());
-  best.summary.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                    start_time)
-          .count();
+  best.summary.seconds = std::chrono::duration<double>(
+                             std::chrono::steady_clock::now() - start_time)
+                             .count();
   return best;
 }
 
@@ -356,10 +351,10 @@ Expectation Expect(const JointsCase& c, const RootChain& r, const Range& hinge,
     reach = hinge.d_min;
   } else if (std::abs(e.aim - hinge.d_max) <= tol ||
              std::abs(e.aim - hinge.d_min) <= tol) {
-    const bool stretched = std::abs(e.aim - hinge.d_max) <=
-                           std::abs(e.aim - hinge.d_min);
-    e.edge_class = stretched ? EdgeClass::kSingularStretched
-                             : EdgeClass::kSingularFolded;
+    const bool stretched =
+        std::abs(e.aim - hinge.d_max) <= std::abs(e.aim - hinge.d_min);
+    e.edge_class =
+        stretched ? EdgeClass::kSingularStretched : EdgeClass::kSingularFolded;
     reach = stretched ? hinge.d_max : hinge.d_min;
   } else {
     e.edge_class = EdgeClass::kReached;
@@ -368,9 +363,9 @@ Expectation Expect(const JointsCase& c, const RootChain& r, const Range& hinge,
   e.outcome = OutcomeOf(e.edge_class);
   if (c.elbow_limits) {
     const auto distance_at_bend = [&r](double bend) {
-      return std::sqrt(std::max(
-          0.0, r.upper * r.upper + r.lower * r.lower +
-                   2.0 * r.upper * r.lower * std::cos(bend)));
+      return std::sqrt(
+          std::max(0.0, r.upper * r.upper + r.lower * r.lower +
+                            2.0 * r.upper * r.lower * std::cos(bend)));
     };
     const double lo_limit = distance_at_bend(c.elbow_limits->max_angle_rad);
     const double hi_limit = distance_at_bend(c.elbow_limits->min_angle_rad);
@@ -533,9 +528,9 @@ Report VerifyJoints(const VerifierOptions& options, const JointsCase& c,
   for (const auto& [name, q] : corrections) {
     const double length = ToEigen(*q).norm();
     if (std::abs(length - 1.0) > kQuaternionTolerance) {
-      fail(Check::kQuaternion, text::Cat(name, " ", Text(*q), " has length ",
-                                         Num(length), ", not 1 (allowed ",
-                                         Num(kQuaternionTolerance), ")"));
+      fail(Check::kQuaternion,
+           text::Cat(name, " ", Text(*q), " has length ", Num(length),
+                     ", not 1 (allowed ", Num(kQuaternionTolerance), ")"));
     } else if (!HasCanonicalSign(*q)) {
       fail(Check::kQuaternion,
            text::Cat(name, " ", Text(*q),
@@ -578,8 +573,8 @@ Report VerifyJoints(const VerifierOptions& options, const JointsCase& c,
              text::Cat(name, " is not the corrections applied: axes off by ",
                        Num(axes_error), " (allowed ", Num(axes_slack),
                        "), origin ", Text(got.origin), " for ",
-                       Text(expected.origin), " (allowed ",
-                       Num(position_slack), ")"));
+                       Text(expected.origin), " (allowed ", Num(position_slack),
+                       ")"));
       }
     }
     const std::pair<const char*, std::pair<Vec3, Vector3d>> points[] = {
@@ -589,10 +584,11 @@ Report VerifyJoints(const VerifierOptions& options, const JointsCase& c,
       const double error = (ToEigen(pair.first) - pair.second).norm();
       report.position_error = std::max(report.position_error, error);
       if (error > position_slack) {
-        fail(Check::kFrames,
-             text::Cat(name, " ", Text(ToEigen(pair.first)), " but the "
-                       "corrections put it at ", Text(pair.second),
-                       " (allowed ", Num(position_slack), ")"));
+        fail(Check::kFrames, text::Cat(name, " ", Text(ToEigen(pair.first)),
+                                       " but the "
+                                       "corrections put it at ",
+                                       Text(pair.second), " (allowed ",
+                                       Num(position_slack), ")"));
       }
     }
     report.relative_position_error = report.position_error / model_size;
@@ -601,8 +597,7 @@ Report VerifyJoints(const VerifierOptions& options, const JointsCase& c,
   // miss_distance, model space.
   {
     const double true_miss = (end_after.origin - ToEigen(c.target)).norm();
-    const double slack =
-        position_slack + 4.0 * kEps * ToEigen(c.target).norm();
+    const double slack = position_slack + 4.0 * kEps * ToEigen(c.target).norm();
     if (!(claim.miss_distance >= 0.0) ||
         std::abs(claim.miss_distance - true_miss) > slack) {
       fail(Check::kMissDistance,
@@ -619,8 +614,8 @@ Report VerifyJoints(const VerifierOptions& options, const JointsCase& c,
     return Vector3d(to_root.linear * (p - root.origin));
   };
   const double size = r.upper + r.lower;
-  const double tol = c.tolerance > 0.0 ? c.tolerance
-                                       : kDefaultRelativeTolerance * size;
+  const double tol =
+      c.tolerance > 0.0 ? c.tolerance : kDefaultRelativeTolerance * size;
   const double d = r.target.norm();
   const double root_slack = kJointsRelativeTolerance * size * condition;
 
@@ -754,20 +749,20 @@ Report VerifyJoints(const VerifierOptions& options, const JointsCase& c,
     } else {
       const Quaterniond current(RotationFactor(end_before_end_turn.linear));
       const Quaterniond goal = ToEigen(*c.end_rotation).normalized();
-      const Quaterniond expected_turn = Quaterniond::Identity().slerp(
-          end_weight, current.conjugate() * goal);
+      const Quaterniond expected_turn =
+          Quaterniond::Identity().slerp(end_weight, current.conjugate() * goal);
       const double off =
           RotationAngle(expected_turn, ToEigen(claim.end_correction));
       if (off > kEndRotationTolerance) {
         fail(Check::kEndRotation,
-             text::Cat("end_correction ", Text(claim.end_correction),
-                       " is ", Num(off), " rad from the turn by ",
-                       Num(end_weight), " toward end_rotation (allowed ",
+             text::Cat("end_correction ", Text(claim.end_correction), " is ",
+                       Num(off), " rad from the turn by ", Num(end_weight),
+                       " toward end_rotation (allowed ",
                        Num(kEndRotationTolerance), ")"));
       }
       if (end_weight == 1.0) {
-        const double miss_angle = RotationAngle(
-            Quaterniond(RotationFactor(end_after.linear)), goal);
+        const double miss_angle =
+            RotationAngle(Quaterniond(RotationFactor(end_after.linear)), goal);
         if (miss_angle > kEndRotationTolerance) {
           fail(Check::kEndRotation,
                text::Cat("the corrected end joint's rotation is ",
@@ -789,8 +784,8 @@ Report VerifyJoints(const VerifierOptions& options, const JointsCase& c,
   const Vector3d end_full = root_turn * end_bent;
   const double slack = root_slack * weight_factor;
   const double angle_slack = kJointsAngleTolerance * weight_factor;
-  const Vector3d aimed = d > 0.0 ? Vector3d(r.target * (expected.aim / d))
-                                 : Vector3d(r.target);
+  const Vector3d aimed =
+      d > 0.0 ? Vector3d(r.target * (expected.aim / d)) : Vector3d(r.target);
 
   // hinge_axis: the opening branch.
   {
@@ -809,13 +804,12 @@ Report VerifyJoints(const VerifierOptions& options, const JointsCase& c,
     const Eigen::AngleAxisd claim_rotation(*full_root);
     const Eigen::AngleAxisd claim_turn(*full_elbow);
     const double turn =
-        claim_turn.angle() * (claim_turn.axis().dot(r.axis_in_elbow) < 0.0
-                                  ? -1.0
-                                  : 1.0);
+        claim_turn.angle() *
+        (claim_turn.axis().dot(r.axis_in_elbow) < 0.0 ? -1.0 : 1.0);
     const JointsOptimum best = MinimizeJoints(
         options, r, aimed,
-        std::make_pair(turn, Vector3d(claim_rotation.axis() *
-                                      claim_rotation.angle())));
+        std::make_pair(
+            turn, Vector3d(claim_rotation.axis() * claim_rotation.angle())));
     report.optimum = best.summary;
     const double miss = (end_full - aimed).norm();
     const double optimum = c.elbow_limits
@@ -826,16 +820,18 @@ Report VerifyJoints(const VerifierOptions& options, const JointsCase& c,
     if (d > tol && miss > optimum + slack) {
       fail(Check::kOptimality,
            text::Cat("the full-weight end misses the ",
-                     c.soften > 0.0 ? "softened " : "", "target by ",
-                     Num(miss), ", the verifier's optimum by ", Num(optimum),
-                     " (allowed ", Num(slack), ")"));
+                     c.soften > 0.0 ? "softened " : "", "target by ", Num(miss),
+                     ", the verifier's optimum by ", Num(optimum), " (allowed ",
+                     Num(slack), ")"));
     }
     if ((claim.outcome == Outcome::kReached ||
          claim.outcome == Outcome::kReachedSingular) &&
         miss > tol + slack) {
       fail(Check::kReachedMiss,
-           text::Cat(OutcomeName(claim.outcome), " but the full-weight end "
-                     "misses by ", Num(miss), " > tolerance ", Num(tol)));
+           text::Cat(OutcomeName(claim.outcome),
+                     " but the full-weight end "
+                     "misses by ",
+                     Num(miss), " > tolerance ", Num(tol)));
     }
   }
 
@@ -845,8 +841,8 @@ Report VerifyJoints(const VerifierOptions& options, const JointsCase& c,
     const double off_ray = (end_full - u * end_full.norm()).norm();
     if (off_ray > slack) {
       fail(Check::kClosestPose,
-           text::Cat("the full-weight end ", Text(end_full),
-                     " is ", Num(off_ray), " off the root -> target ray"));
+           text::Cat("the full-weight end ", Text(end_full), " is ",
+                     Num(off_ray), " off the root -> target ray"));
     }
     const double reach_error = std::abs(end_full.norm() - expected.reach);
     if (reach_error > slack + tol && !c.elbow_limits) {
@@ -883,17 +879,14 @@ Report VerifyJoints(const VerifierOptions& options, const JointsCase& c,
                      Num(l.min_angle_rad), ", ", Num(l.max_angle_rad), "]"));
     }
     if (claim.outcome == Outcome::kLimited) {
-      const bool at_limit = expected.limits_unreachable
-                                ? std::abs(end_full.norm() - expected.reach) <=
-                                      slack
-                                : std::abs(bend - l.min_angle_rad) <=
-                                          angle_slack ||
-                                      std::abs(bend - l.max_angle_rad) <=
-                                          angle_slack;
+      const bool at_limit =
+          expected.limits_unreachable
+              ? std::abs(end_full.norm() - expected.reach) <= slack
+              : std::abs(bend - l.min_angle_rad) <= angle_slack ||
+                    std::abs(bend - l.max_angle_rad) <= angle_slack;
       if (!at_limit) {
-        fail(Check::kLimits,
-             text::Cat("LIMITED but the full-weight bend ", Num(bend),
-                       " is at neither limit"));
+        fail(Check::kLimits, text::Cat("LIMITED but the full-weight bend ",
+                                       Num(bend), " is at neither limit"));
       }
     }
   }
@@ -942,7 +935,9 @@ Report VerifyJoints(const VerifierOptions& options, const JointsCase& c,
         if (off > angle_slack) {
           fail(Check::kPolePlane,
                text::Cat("degenerate pole: the root's full-weight correction "
-                         "is ", Num(off), " rad from the twist times the "
+                         "is ",
+                         Num(off),
+                         " rad from the twist times the "
                          "smallest turn of the end onto the target ray"));
         }
       }
