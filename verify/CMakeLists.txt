@@ -35,4 +35,6 @@ if(IK_BUILD_TESTS)
   # Its right answers are hand-made poses: it links the verifier alone.
   ik_test(joints_verifier_test SOURCES joints_verifier_test.cc LIBS ik_verify
           LABELS verify)
+  ik_test(joints_verifier_solver_test SOURCES joints_verifier_solver_test.cc
+          LIBS ik_verify_suite LABELS verify)
 endif()

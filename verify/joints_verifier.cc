@@ -471,6 +471,11 @@ absl::Status ValidateJointsCase(const JointsCase& c) {
   return absl::OkStatus();
 }
 
+JointsChainLengths MeasureJointsChain(const JointsCase& c) {
+  const RootChain r = ToRootChain(c);
+  return {r.upper, r.lower, r.target.norm()};
+}
+
 Report VerifyJoints(const VerifierOptions& options, const JointsCase& c,
                     const JointsClaim& claim) {
   Report report;

@@ -143,6 +143,16 @@ inline constexpr double kJointsDecisionRelative = 1e-10;
 // end_rotation non-zero); INVALID_ARGUMENT naming the field otherwise.
 absl::Status ValidateJointsCase(const JointsCase& c);
 
+// The chain's measures in root coordinates (the reports' planar stand-in):
+// the bones' lengths and the target's distance from the root. For a case
+// that ValidateJointsCase accepts.
+struct JointsChainLengths {
+  double upper = 0.0;
+  double lower = 0.0;
+  double target_distance = 0.0;
+};
+JointsChainLengths MeasureJointsChain(const JointsCase& c);
+
 // Verifies `claim` as an answer to `c`; never throws. options.minimize sets
 // verbosity only; the minimiser's tolerances are its own (tight) ones. The
 // Report's geometry holds d, d_max (as sum), d_min (as difference) and the

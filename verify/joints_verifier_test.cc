@@ -126,8 +126,7 @@ JointsClaim Apply(const JointsCase& c, const Quat& root_full,
   const Affine to_root = Inverse(root);
   const Vector3d e = to_root.linear * elbow_after.origin + to_root.origin;
   const Vector3d n = to_root.linear * end_after.origin + to_root.origin;
-  claim.elbow_angle_rad =
-      std::atan2(e.cross(n - e).norm(), e.dot(n - e));
+  claim.elbow_angle_rad = std::atan2(e.cross(n - e).norm(), e.dot(n - e));
   return claim;
 }
 
@@ -361,9 +360,8 @@ TEST_F(JointsVerifierTest, NegatedQuaternionBreaksTheSignRule) {
 
 TEST_F(JointsVerifierTest, WrongRootQuaternionMissesTheTarget) {
   const JointsCase c = Basic();
-  const JointsClaim claim =
-      Apply(c, AxisAngle({0, 0, 1}, kPi / 2 + 0.01), kBasicElbow,
-            Outcome::kReached);
+  const JointsClaim claim = Apply(c, AxisAngle({0, 0, 1}, kPi / 2 + 0.01),
+                                  kBasicElbow, Outcome::kReached);
   ExpectFails(c, claim, Check::kOptimality);
   ExpectFails(c, claim, Check::kReachedMiss);
 }
@@ -380,20 +378,19 @@ TEST_F(JointsVerifierTest, FramesThatAreNotTheCorrections) {
 
 TEST_F(JointsVerifierTest, ElbowCorrectionAboutTheWrongAxis) {
   const JointsCase c = Basic();
-  ExpectFails(c,
-              Apply(c, kBasicRoot, AxisAngle({1, 0, 1}, -kPi / 2),
-                    Outcome::kReached),
-              Check::kHingeAxis);
+  ExpectFails(
+      c,
+      Apply(c, kBasicRoot, AxisAngle({1, 0, 1}, -kPi / 2), Outcome::kReached),
+      Check::kHingeAxis);
 }
 
 TEST_F(JointsVerifierTest, ClosingBranchIsCaught) {
   JointsCase c = Basic();
   c.pole = {5, 0, 0};  // the side the closing branch's elbow lies on
   // The elbow turned +pi/2 puts the end on (1, 1, 0) with no root turn.
-  ExpectFails(c,
-              Apply(c, Quat{}, AxisAngle({0, 0, 1}, kPi / 2),
-                    Outcome::kReached),
-              Check::kHingeAxis);
+  ExpectFails(
+      c, Apply(c, Quat{}, AxisAngle({0, 0, 1}, kPi / 2), Outcome::kReached),
+      Check::kHingeAxis);
 }
 
 TEST_F(JointsVerifierTest, WrongSideOfThePole) {

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <utility>
 
 #include "verify/geometry.h"
 #include "verify/text.h"
@@ -52,6 +54,38 @@ std::string Disagreement(const Case& c, const VerifierOptions& options,
   return "";
 }
 
+namespace {
+
+// Outcome, end, elbow and miss of two claims within `slack`.
+std::string SpatialDisagreement(const PathResult& a, const PathResult& b,
+                                Outcome outcome_a, Outcome outcome_b,
+                                const std::pair<Vec3, Vec3>& ends,
+                                const std::pair<Vec3, Vec3>& elbows,
+                                const std::pair<double, double>& misses,
+                                double slack) {
+  const std::string prefix =
+      text::Cat(PathName(b.path), " vs ", PathName(a.path), ": ");
+  if (outcome_a != outcome_b) {
+    return text::Cat(prefix, "outcome ", OutcomeName(outcome_b), " vs ",
+                     OutcomeName(outcome_a));
+  }
+  const auto apart = [](const Vec3& p, const Vec3& q) {
+    return std::hypot(p.x - q.x, p.y - q.y, p.z - q.z);
+  };
+  const double end = apart(ends.first, ends.second);
+  const double elbow = apart(elbows.first, elbows.second);
+  const double miss = std::abs(misses.first - misses.second);
+  // Non-finite answers fail the check "finite" on their own.
+  if (!std::isfinite(end + elbow + miss)) return "";
+  if (!(end <= slack) || !(elbow <= slack) || !(miss <= slack)) {
+    return text::Cat(prefix, "ends ", end, " apart, elbows ", elbow,
+                     " apart, misses ", miss, " apart (allowed ", slack, ")");
+  }
+  return "";
+}
+
+}  // namespace
+
 std::string Disagreement3(const Case3& c, const VerifierOptions& options,
                           const PathResult& a, const PathResult& b) {
   const double eps = std::numeric_limits<double>::epsilon();
@@ -64,26 +98,27 @@ std::string Disagreement3(const Case3& c, const VerifierOptions& options,
   const double slack =
       options.rounding_factor * eps * scale *
       (c.stretch.enabled ? std::max(1.0, c.stretch.max_ratio) : 1.0);
-  const std::string prefix =
-      text::Cat(PathName(b.path), " vs ", PathName(a.path), ": ");
-  if (a.claim_3d.outcome != b.claim_3d.outcome) {
-    return text::Cat(prefix, "outcome ", OutcomeName(b.claim_3d.outcome),
-                     " vs ", OutcomeName(a.claim_3d.outcome));
-  }
-  const auto apart = [](const Vec3& p, const Vec3& q) {
-    return std::hypot(p.x - q.x, p.y - q.y, p.z - q.z);
+  return SpatialDisagreement(
+      a, b, a.claim_3d.outcome, b.claim_3d.outcome,
+      {a.claim_3d.end, b.claim_3d.end}, {a.claim_3d.elbow, b.claim_3d.elbow},
+      {a.claim_3d.miss_distance, b.claim_3d.miss_distance}, slack);
+}
+
+std::string DisagreementJoints(const JointsCase& c,
+                               const VerifierOptions& options,
+                               const PathResult& a, const PathResult& b) {
+  const double eps = std::numeric_limits<double>::epsilon();
+  const auto l1 = [](const Vec3& v) {
+    return std::abs(v.x) + std::abs(v.y) + std::abs(v.z);
   };
-  const double end = apart(a.claim_3d.end, b.claim_3d.end);
-  const double elbow = apart(a.claim_3d.elbow, b.claim_3d.elbow);
-  const double miss =
-      std::abs(a.claim_3d.miss_distance - b.claim_3d.miss_distance);
-  // Non-finite answers fail the check "finite" on their own.
-  if (!std::isfinite(end + elbow + miss)) return "";
-  if (!(end <= slack) || !(elbow <= slack) || !(miss <= slack)) {
-    return text::Cat(prefix, "ends ", end, " apart, elbows ", elbow,
-                     " apart, misses ", miss, " apart (allowed ", slack, ")");
-  }
-  return "";
+  const double scale = l1(c.root_joint.origin) + l1(c.elbow_joint.origin) +
+                       l1(c.end_joint.origin) + l1(c.target);
+  const double slack = options.rounding_factor * eps * scale;
+  const JointsClaim& x = a.claim_joints;
+  const JointsClaim& y = b.claim_joints;
+  return SpatialDisagreement(a, b, x.outcome, y.outcome, {x.end, y.end},
+                             {x.elbow, y.elbow},
+                             {x.miss_distance, y.miss_distance}, slack);
 }
 
 }  // namespace ik::verify

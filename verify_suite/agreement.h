@@ -27,6 +27,13 @@ std::string Disagreement(const Case& c, const VerifierOptions& options,
 std::string Disagreement3(const Case3& c, const VerifierOptions& options,
                           const PathResult& a, const PathResult& b);
 
+// As Disagreement3, for two answers to a joint-frame case (SolveJoints and
+// SolveJointsBatch): outcomes, the claimed ends, elbows and misses must match
+// to the rounding allowance of the chain's model-space magnitude.
+std::string DisagreementJoints(const JointsCase& c,
+                               const VerifierOptions& options,
+                               const PathResult& a, const PathResult& b);
+
 }  // namespace ik::verify
 
 #endif  // IK_VERIFY_SUITE_AGREEMENT_H_

@@ -21,7 +21,7 @@ std::map<BatchKey, std::vector<std::size_t>> GroupForBatch(
     const std::vector<CaseResult>& results) {
   std::map<BatchKey, std::vector<std::size_t>> groups;
   for (std::size_t i = 0; i < results.size(); ++i) {
-    if (!results[i].case_3d && BatchCompatible(results[i].named.c)) {
+    if (results[i].planar() && BatchCompatible(results[i].named.c)) {
       groups[KeyOf(results[i].named.c)].push_back(i);
     }
   }
@@ -30,7 +30,7 @@ std::map<BatchKey, std::vector<std::size_t>> GroupForBatch(
 
 void MarkBatchSkipped(std::vector<CaseResult>& results) {
   for (CaseResult& r : results) {
-    if (!r.case_3d && !BatchCompatible(r.named.c)) {
+    if (r.planar() && !BatchCompatible(r.named.c)) {
       r.skipped.push_back(Path::kBatch);
     }
   }

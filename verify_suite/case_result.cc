@@ -6,6 +6,8 @@
 #include <limits>
 #include <utility>
 
+#include "verify/joints_verifier.h"
+
 namespace ik::verify {
 
 std::string_view CaseKindName(CaseKind kind) {
@@ -24,11 +26,14 @@ std::string_view CaseKindName(CaseKind kind) {
       return "3d_stretch";
     case CaseKind::k3dSoften:
       return "3d_soften";
+    case CaseKind::kJoints:
+      return "joints";
   }
   return "unknown";
 }
 
 CaseKind CaseResult::kind() const {
+  if (case_joints) return CaseKind::kJoints;
   if (case_3d) {
     if (case_3d->stretch.enabled) return CaseKind::k3dStretch;
     if (case_3d->soften != 0.0) return CaseKind::k3dSoften;
@@ -58,6 +63,20 @@ CaseResult CaseResultFor3(NamedCase3 named) {
   return result;
 }
 
+CaseResult CaseResultForJoints(NamedJointsCase named) {
+  CaseResult result;
+  const JointsCase& c = named.c;
+  const JointsChainLengths lengths = MeasureJointsChain(c);
+  Case planar;
+  planar.limb = {{0.0, 0.0}, lengths.upper, lengths.lower};
+  planar.target = {lengths.target_distance, 0.0};
+  planar.tolerance = c.tolerance;
+  planar.soften = c.soften;
+  result.named = {std::move(named.name), planar};
+  result.case_joints = c;
+  return result;
+}
+
 std::string_view PathName(Path path) {
   switch (path) {
     case Path::kSolve:
@@ -70,12 +89,17 @@ std::string_view PathName(Path path) {
       return "Solve3";
     case Path::kStream3:
       return "Solve3Stream";
+    case Path::kSolveJoints:
+      return "SolveJoints";
+    case Path::kJointsBatch:
+      return "SolveJointsBatch";
   }
   return "unknown";
 }
 
 bool CaseResult::passed() const {
-  if (paths.empty() || !disagreements.empty()) return false;
+  if (paths.empty()) return !skipped.empty() && disagreements.empty();
+  if (!disagreements.empty()) return false;
   for (const PathResult& p : paths) {
     if (!p.answered || !p.report.passed()) return false;
   }

@@ -16,10 +16,20 @@
 namespace ik::verify {
 
 // The path an answer came by: the API's RPCs, or in process the library's
-// SolveTwoBone (kSolve), SolveTwoBoneBatch (kBatch) and SolveTwoBone3
-// (kSolve3). Solve3Batch is not a path: its answer carries no bend_normal.
-enum class Path { kSolve, kBatch, kStream, kSolve3, kStream3 };
-// "Solve", "SolveBatch", "SolveStream", "Solve3", "Solve3Stream".
+// SolveTwoBone (kSolve), SolveTwoBoneBatch (kBatch), SolveTwoBone3 (kSolve3)
+// and SolveTwoBoneJoints (kSolveJoints). Solve3Batch is not a path: its
+// answer carries no bend_normal.
+enum class Path {
+  kSolve,
+  kBatch,
+  kStream,
+  kSolve3,
+  kStream3,
+  kSolveJoints,
+  kJointsBatch,
+};
+// "Solve", "SolveBatch", "SolveStream", "Solve3", "Solve3Stream",
+// "SolveJoints", "SolveJointsBatch".
 std::string_view PathName(Path path);
 
 // What a case exercises: planar or 3D, and which reach shaping (the reports'
@@ -32,11 +42,13 @@ enum class CaseKind {
   k3d,         // 3D (Solve3), no stretch or soften
   k3dStretch,  // 3D with stretch enabled
   k3dSoften,   // 3D with soften > 0
+  kJoints,     // joint frames (SolveJoints)
 };
-inline constexpr int kNumCaseKinds = 7;
-static_assert(static_cast<int>(CaseKind::k3dSoften) + 1 == kNumCaseKinds,
+inline constexpr int kNumCaseKinds = 8;
+static_assert(static_cast<int>(CaseKind::kJoints) + 1 == kNumCaseKinds,
               "kNumCaseKinds counts the enumerators of CaseKind");
-// "planar", "limits", "stretch", "soften", "3d", "3d_stretch", "3d_soften".
+// "planar", "limits", "stretch", "soften", "3d", "3d_stretch", "3d_soften",
+// "joints".
 std::string_view CaseKindName(CaseKind kind);
 
 struct PathResult {
@@ -44,9 +56,10 @@ struct PathResult {
   // False when the path gave no answer: `error` says why (an RPC status).
   bool answered = false;
   std::string error;
-  Claim claim;      // planar cases
-  Claim3 claim_3d;  // spatial cases (CaseResult::case_3d set)
-  Report report;    // valid when answered
+  Claim claim;               // planar cases
+  Claim3 claim_3d;           // spatial cases (CaseResult::case_3d set)
+  JointsClaim claim_joints;  // joint-frame cases (case_joints set)
+  Report report;             // valid when answered
 };
 
 struct CaseResult {
@@ -56,6 +69,9 @@ struct CaseResult {
   NamedCase named;
   // The Solve3 case, for a spatial case.
   std::optional<Case3> case_3d;
+  // The SolveJoints case, for a joint-frame case (named.c is then the
+  // planar stand-in of its bones in root coordinates).
+  std::optional<JointsCase> case_joints;
   std::vector<PathResult> paths;
   // Paths that could not carry the case and were not asked (SolveBatch for a
   // reference direction other than +x or with limits/stretch/soften).
@@ -63,8 +79,12 @@ struct CaseResult {
   // Disagreements between paths ("SolveBatch vs Solve: ...").
   std::vector<std::string> disagreements;
 
-  // Every path answered, every answer passed, all agree.
+  // Every path answered, every answer passed, all agree. A case whose every
+  // path was skipped (a server without SolveJoints) passes: nothing was
+  // claimed; the reports count its skipped paths.
   bool passed() const;
+  // Neither spatial nor joint-frame.
+  bool planar() const { return !case_3d && !case_joints; }
   // The edge class and expected outcome (from the first answered path).
   EdgeClass edge_class() const;
   // Worst relative position error and miss gap over the paths; summed
@@ -77,6 +97,10 @@ struct CaseResult {
 
 // A spatial case as a result to answer (named = its planar stand-in).
 CaseResult CaseResultFor3(NamedCase3 named);
+// A joint-frame case as a result to answer (named = its bones' planar
+// stand-in: the root at the origin, the target at (d, 0), lengths and d in
+// the root joint's coordinates).
+CaseResult CaseResultForJoints(NamedJointsCase named);
 
 }  // namespace ik::verify
 

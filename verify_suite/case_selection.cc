@@ -22,6 +22,13 @@ void Add3(std::vector<NamedCase3> cases, std::vector<CaseResult>& results) {
   for (NamedCase3& c : cases) results.push_back(CaseResultFor3(std::move(c)));
 }
 
+void AddJoints(std::vector<NamedJointsCase> cases,
+               std::vector<CaseResult>& results) {
+  for (NamedJointsCase& c : cases) {
+    results.push_back(CaseResultForJoints(std::move(c)));
+  }
+}
+
 }  // namespace
 
 absl::StatusOr<std::vector<CaseResult>> SelectCases(
@@ -31,11 +38,13 @@ absl::StatusOr<std::vector<CaseResult>> SelectCases(
     std::vector<NamedCase> planar = Catalogue();
     std::vector<NamedCase> reach_shaping = ReachShapingCatalogue();
     std::vector<NamedCase3> spatial = Catalogue3();
+    std::vector<NamedJointsCase> joints = JointsCatalogue();
     info.catalogue_cases =
-        planar.size() + reach_shaping.size() + spatial.size();
+        planar.size() + reach_shaping.size() + spatial.size() + joints.size();
     AddPlanar(std::move(planar), results);
     AddPlanar(std::move(reach_shaping), results);
     Add3(std::move(spatial), results);
+    AddJoints(std::move(joints), results);
   }
   if (selection.random > 0) {
     const std::size_t quarter =

@@ -16,8 +16,8 @@ namespace ik::verify {
 
 // ik-verify's case flags.
 struct CaseSelection {
-  // The three built-in catalogues: Catalogue(), ReachShapingCatalogue(),
-  // Catalogue3() (--no-catalogue clears it).
+  // The built-in catalogues: Catalogue(), ReachShapingCatalogue(),
+  // Catalogue3(), JointsCatalogue() (--no-catalogue clears it).
   bool catalogues = true;
   // Random cases (--random): random - 2 * (random / 4) planar, random / 4
   // planar with limits, stretch or soften, random / 4 3D; all planar when

@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
+#include <utility>
 
 #include "verify/geometry.h"
 
@@ -14,6 +16,55 @@ double Up(double x) {
 }
 double Down(double x) {
   return std::nextafter(x, -std::numeric_limits<double>::infinity());
+}
+
+// --- Joint frames, composed as a skeleton does (parent * local) ------------
+
+Vec3 Plus(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+Vec3 Times(Vec3 a, double k) { return {a.x * k, a.y * k, a.z * k}; }
+// The linear part of f applied to v.
+Vec3 Linear(const Frame3& f, Vec3 v) {
+  return Plus(Plus(Times(f.x_axis, v.x), Times(f.y_axis, v.y)),
+              Times(f.z_axis, v.z));
+}
+Vec3 Point(const Frame3& f, Vec3 p) { return Plus(Linear(f, p), f.origin); }
+Frame3 Compose(const Frame3& parent, const Frame3& local) {
+  return {Linear(parent, local.x_axis), Linear(parent, local.y_axis),
+          Linear(parent, local.z_axis), Point(parent, local.origin)};
+}
+Frame3 Translation(Vec3 t) { return {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, t}; }
+Frame3 Scaling(Vec3 s) { return {{s.x, 0, 0}, {0, s.y, 0}, {0, 0, s.z}, {}}; }
+// Right-handed about unit `axis`, by Rodrigues' formula on the basis.
+Frame3 Rotation(Vec3 axis, double angle_rad) {
+  const double c = std::cos(angle_rad), s = std::sin(angle_rad);
+  const auto turn = [&](Vec3 v) {
+    const Vec3 k = axis;
+    const Vec3 kxv{k.y * v.z - k.z * v.y, k.z * v.x - k.x * v.z,
+                   k.x * v.y - k.y * v.x};
+    const double kdv = k.x * v.x + k.y * v.y + k.z * v.z;
+    return Plus(Plus(Times(v, c), Times(kxv, s)), Times(k, kdv * (1 - c)));
+  };
+  return {turn({1, 0, 0}), turn({0, 1, 0}), turn({0, 0, 1}), {}};
+}
+
+// An arm under `root`: the elbow `upper` along the root's x, bent by
+// `elbow_bend_rad` about its z (scaled by `elbow_scale`), the end `lower`
+// along the elbow's own x in the root's units. Target and pole are given
+// in root coordinates and stored in model space.
+JointsCase Arm(const Frame3& root, Vec3 target, Vec3 pole,
+               double elbow_bend_rad = 0.4, double elbow_scale = 1.0) {
+  constexpr double kUpper = 3.0, kLower = 2.0;
+  JointsCase c;
+  c.root_joint = root;
+  c.elbow_joint = Compose(
+      root, Compose(Translation({kUpper, 0, 0}),
+                    Compose(Rotation({0, 0, 1}, -elbow_bend_rad),
+                            Scaling({elbow_scale, elbow_scale, elbow_scale}))));
+  c.end_joint =
+      Compose(c.elbow_joint, Translation({kLower / elbow_scale, 0, 0}));
+  c.target = Point(root, target);
+  c.pole = Point(root, pole);
+  return c;
 }
 
 Case Make(Limb limb, Vec2 target, Bend bend = Bend::kPositive,
@@ -233,6 +284,95 @@ std::vector<NamedCase3> Catalogue3() {
   add("3d_stretch_beyond_max_ratio", o, {0, 500, 100}, {1, 0, 0}, {true, 1.2});
   add("3d_soften_near_full_extension", o, {0, 0, 280}, {5, 5, 0}, {}, 0.1);
   add("3d_soften_one", o, {100, 120, 80}, {0, 0, 200}, {}, 1.0);
+  return out;
+}
+
+std::vector<NamedJointsCase> JointsCatalogue() {
+  std::vector<NamedJointsCase> out;
+  const auto add = [&out](std::string name, JointsCase c) {
+    out.push_back({std::move(name), c});
+  };
+  // Bones 3 and 2 (d_max 5, d_min 1 for the perpendicular hinge +z).
+  const Frame3 root = Translation({1, 2, 3});
+  const Vec3 up{0, 0, 5};
+  const Vec3 reach{2, 3, 1};
+  add("joints_reached", Arm(root, reach, up));
+  add("joints_straight_too_far", Arm(root, {10, 2, -1}, {0, 5, 0}, 0.0));
+  add("joints_folded_too_close", Arm(root, {0.3, 0.2, 0.1}, {0, 0, 4}, kPi));
+  add("joints_exactly_stretched", Arm(root, {0, 5, 0}, {1, 0, 0}));
+  add("joints_exactly_folded", Arm(root, {0, 0, 1}, {1, 0, 0}));
+  add("joints_target_at_root", Arm(root, {0, 0, 0}, {0, 4, 0}));
+  add("joints_target_and_pole_at_root", Arm(root, {0, 0, 0}, {0, 0, 0}));
+  add("joints_pole_on_the_line", Arm(root, reach, {4, 6, 2}));
+  add("joints_pole_behind_the_root", Arm(root, reach, {-2, -3, -1}));
+  add("joints_pole_at_root", Arm(root, reach, {0, 0, 0}));
+  add("joints_pole_on_the_line_straight", Arm(root, reach, {4, 6, 2}, 0.0));
+  {
+    JointsCase c = Arm(root, {2.5, 2, 1}, up);
+    c.elbow_axis = {0.3, 0.2, 1};
+    add("joints_skewed_hinge", c);
+    c.target = Point(root, {20, 0, 0});
+    add("joints_skewed_hinge_too_far", c);
+    c.target = Point(root, {0.2, 0.1, 0});
+    add("joints_skewed_hinge_too_close", c);
+  }
+  const Frame3 mirrored = Compose(Translation({-4, 1, 2}), Scaling({-1, 1, 1}));
+  add("joints_mirrored_parent", Arm(mirrored, reach, up));
+  const Frame3 scaled =
+      Compose(Translation({0.5, -1, 2}),
+              Compose(Scaling({2, 0.5, 1.5}), Rotation({0.6, 0, 0.8}, 0.7)));
+  add("joints_non_uniformly_scaled_parent", Arm(scaled, reach, up));
+  const Frame3 sheared{{1, 0, 0}, {0.4, 1, 0}, {0, 0.3, 1}, {2, 0, -1}};
+  add("joints_sheared_parent", Arm(sheared, reach, up));
+  add("joints_scaled_elbow_frame", Arm(root, reach, up, 0.4, 2.5));
+  add("joints_far_root", Arm(Translation({1e4, -2e4, 5e3}), reach, up));
+  for (const auto& [name, weight] :
+       {std::pair<const char*, double>{"joints_weight_zero", 0.0},
+        {"joints_weight_half", 0.5},
+        {"joints_weight_one", 1.0}}) {
+    JointsCase c = Arm(root, reach, up);
+    c.weight = weight;
+    add(name, c);
+  }
+  {
+    JointsCase c = Arm(root, reach, up);
+    c.twist_angle_rad = 0.8;
+    add("joints_twist", c);
+    c = Arm(root, {10, 2, -1}, {0, 5, 0}, 0.0);
+    c.twist_angle_rad = -1.2;
+    add("joints_twist_straight", c);
+  }
+  const auto limited = [&](std::string name, Vec3 target, double min_rad,
+                           double max_rad) {
+    JointsCase c = Arm(root, target, up);
+    c.elbow_limits = HingeLimits{min_rad, max_rad};
+    add(std::move(name), c);
+  };
+  limited("joints_limits_bind_reached", reach, 0.0, 0.5);
+  limited("joints_limits_bind_too_close", {0.3, 0.2, 0.1}, 0.0, 2.0);
+  limited("joints_limits_bind_too_far", {10, 2, -1}, 0.3, kPi);
+  limited("joints_limits_allow", reach, 0.0, kPi);
+  // The target at the distance of bend 1 rad: reached exactly at the limit.
+  limited("joints_limits_touch", {std::sqrt(13.0 + 12.0 * std::cos(1.0)), 0, 0},
+          0.0, 1.0);
+  {
+    JointsCase c = Arm(root, reach, up);
+    c.end_rotation = Quat{0.2, 0.3, 0.1, 0.9};
+    add("joints_end_rotation", c);
+    c.weight = 0.7;
+    c.end_rotation_weight = 0.4;
+    add("joints_end_rotation_partial_weight", c);
+    c = Arm(mirrored, reach, up);
+    c.end_rotation = Quat{0, 0, 1, 0};
+    add("joints_end_rotation_mirrored_parent", c);
+  }
+  {
+    JointsCase c = Arm(root, {4.8, 0, 0}, up);
+    c.soften = 0.2;
+    add("joints_soften_near_full_extension", c);
+    c.target = Point(root, {9, 1, 0});
+    add("joints_soften_too_far", c);
+  }
   return out;
 }
 

@@ -32,6 +32,13 @@ std::vector<NamedCase> ReachShapingCatalogue();
 // root, stretch within / at exactly / beyond max_ratio, soften.
 std::vector<NamedCase3> Catalogue3();
 
+// The joint-frame (SolveJoints) edge cases: reached, straight (too far),
+// folded (too close), exactly stretched, target at the root, the pole on the
+// line, a skewed hinge, mirrored and non-uniformly scaled parents, a rotated
+// and scaled elbow frame, weight 0, 0.5 and 1, twist, limits binding (too
+// far, reached, too close), end rotation at full and partial weight, soften.
+std::vector<NamedJointsCase> JointsCatalogue();
+
 }  // namespace ik::verify
 
 #endif  // IK_VERIFY_SUITE_CATALOGUE_H_

@@ -1,10 +1,12 @@
-// Answers from SolveTwoBone, SolveTwoBoneBatch and SolveTwoBone3, in process.
+// Answers from SolveTwoBone, SolveTwoBoneBatch, SolveTwoBone3 and
+// SolveTwoBoneJoints, in process.
 #include "verify_suite/in_process_source.h"
 
 #include <string>
 #include <vector>
 
 #include "ik/two_bone_3d.h"
+#include "ik/two_bone_joints.h"
 #include "ik/two_bone_solver.h"
 #include "verify_suite/batch_grouping.h"
 
@@ -71,7 +73,10 @@ class InProcess : public AnswerSource {
     for (std::size_t i = 0; i < results.size(); ++i) {
       PathResult r;
       r.answered = true;
-      if (results[i].case_3d) {
+      if (results[i].case_joints) {
+        r.path = Path::kSolveJoints;
+        r.claim_joints = AnalyticClaimJoints(*results[i].case_joints);
+      } else if (results[i].case_3d) {
         r.path = Path::kSolve3;
         r.claim_3d = AnalyticClaim3(*results[i].case_3d);
       } else {
@@ -146,6 +151,54 @@ Claim3 AnalyticClaim3(const Case3& c) {
   claim.miss_distance = s.miss_distance;
   claim.stretch_factor = s.stretch_factor;
   claim.soften_distance = s.soften_distance;
+  return claim;
+}
+
+ik::Frame3 ToSolver(const Frame3& f) {
+  return {ToSolver(f.x_axis), ToSolver(f.y_axis), ToSolver(f.z_axis),
+          ToSolver(f.origin)};
+}
+Frame3 FromSolver(const ik::Frame3& f) {
+  return {FromSolver(f.x_axis), FromSolver(f.y_axis), FromSolver(f.z_axis),
+          FromSolver(f.origin)};
+}
+Quat FromSolver(const ik::Quat& q) { return {q.x, q.y, q.z, q.w}; }
+
+JointsClaim AnalyticClaimJoints(const JointsCase& c) {
+  ik::JointsRequest request;
+  request.root_joint = ToSolver(c.root_joint);
+  request.elbow_joint = ToSolver(c.elbow_joint);
+  request.end_joint = ToSolver(c.end_joint);
+  request.target = ToSolver(c.target);
+  request.pole = ToSolver(c.pole);
+  request.elbow_axis = ToSolver(c.elbow_axis);
+  request.twist_angle_rad = c.twist_angle_rad;
+  request.weight = c.weight;
+  request.soften = c.soften;
+  request.tolerance = c.tolerance;
+  if (c.elbow_limits) {
+    request.elbow_limits = ik::HingeLimits{c.elbow_limits->min_angle_rad,
+                                           c.elbow_limits->max_angle_rad};
+  }
+  if (c.end_rotation) {
+    const Quat& q = *c.end_rotation;
+    request.end_rotation = ik::Quat{q.x, q.y, q.z, q.w};
+  }
+  request.end_rotation_weight = c.end_rotation_weight;
+  const ik::JointsSolution s = ik::SolveTwoBoneJoints(request);
+  JointsClaim claim;
+  claim.outcome = FromSolver(s.outcome);
+  claim.root_correction = FromSolver(s.root_correction);
+  claim.elbow_correction = FromSolver(s.elbow_correction);
+  claim.end_correction = FromSolver(s.end_correction);
+  claim.elbow = FromSolver(s.elbow);
+  claim.end = FromSolver(s.end);
+  claim.elbow_angle_rad = s.elbow_angle_rad;
+  claim.miss_distance = s.miss_distance;
+  claim.soften_distance = s.soften_distance;
+  claim.root_joint = FromSolver(s.root_joint);
+  claim.elbow_joint = FromSolver(s.elbow_joint);
+  claim.end_joint = FromSolver(s.end_joint);
   return claim;
 }
 

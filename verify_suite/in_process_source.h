@@ -12,12 +12,17 @@
 namespace ik::verify {
 
 // The analytic library, called directly: Solve and SolveBatch paths for
-// planar cases (SolveBatch without limits/stretch/soften), Solve3 for spatial.
+// planar cases (SolveBatch without limits/stretch/soften), Solve3 for
+// spatial, SolveJoints for joint frames.
 std::unique_ptr<AnswerSource> InProcessSource();
 // The analytic library's answer to `c` (SolveTwoBone), as a claim.
 Claim AnalyticClaim(const Case& c);
 // The analytic library's answer to a spatial case (SolveTwoBone3).
 Claim3 AnalyticClaim3(const Case3& c);
+// The analytic library's answer to a joint-frame case (SolveTwoBoneJoints;
+// the case is not validated by the solver: pass cases ValidateJointsCase
+// accepts).
+JointsClaim AnalyticClaimJoints(const JointsCase& c);
 
 }  // namespace ik::verify
 

@@ -34,6 +34,58 @@ json Claim3ToJson(const Claim3& claim) {
   return out;
 }
 
+json QuatToJson(const Quat& q) {
+  return {{"x", JsonNumber(q.x)},
+          {"y", JsonNumber(q.y)},
+          {"z", JsonNumber(q.z)},
+          {"w", JsonNumber(q.w)}};
+}
+
+json FrameToJson(const Frame3& f) {
+  return {{"x_axis", Vec3ToJson(f.x_axis)},
+          {"y_axis", Vec3ToJson(f.y_axis)},
+          {"z_axis", Vec3ToJson(f.z_axis)},
+          {"origin", Vec3ToJson(f.origin)}};
+}
+
+json JointsClaimToJson(const JointsClaim& claim) {
+  return {{"outcome", OutcomeName(claim.outcome)},
+          {"root_correction", QuatToJson(claim.root_correction)},
+          {"elbow_correction", QuatToJson(claim.elbow_correction)},
+          {"end_correction", QuatToJson(claim.end_correction)},
+          {"elbow", Vec3ToJson(claim.elbow)},
+          {"end", Vec3ToJson(claim.end)},
+          {"elbow_angle", JsonNumber(claim.elbow_angle_rad)},
+          {"miss_distance", JsonNumber(claim.miss_distance)},
+          {"soften_distance", JsonNumber(claim.soften_distance)},
+          {"root_joint", FrameToJson(claim.root_joint)},
+          {"elbow_joint", FrameToJson(claim.elbow_joint)},
+          {"end_joint", FrameToJson(claim.end_joint)}};
+}
+
+// The request's own field names (proto JSON), so a failing case can be sent
+// to ikd as it stands.
+json JointsCaseToJson(const JointsCase& c) {
+  json out = {{"root_joint", FrameToJson(c.root_joint)},
+              {"elbow_joint", FrameToJson(c.elbow_joint)},
+              {"end_joint", FrameToJson(c.end_joint)},
+              {"target", Vec3ToJson(c.target)},
+              {"pole", Vec3ToJson(c.pole)},
+              {"elbow_axis", Vec3ToJson(c.elbow_axis)},
+              {"twist_angle", JsonNumber(c.twist_angle_rad)},
+              {"weight", JsonNumber(c.weight)},
+              {"soften", JsonNumber(c.soften)},
+              {"tolerance", JsonNumber(c.tolerance)},
+              {"end_rotation_weight", JsonNumber(c.end_rotation_weight)}};
+  if (c.elbow_limits) {
+    out["elbow_limits"] = {
+        {"min_angle", JsonNumber(c.elbow_limits->min_angle_rad)},
+        {"max_angle", JsonNumber(c.elbow_limits->max_angle_rad)}};
+  }
+  if (c.end_rotation) out["end_rotation"] = QuatToJson(*c.end_rotation);
+  return out;
+}
+
 json PathToJson(const PathResult& p) {
   json out = {{"rpc", PathName(p.path)}, {"answered", p.answered}};
   if (!p.answered) {
@@ -43,9 +95,13 @@ json PathToJson(const PathResult& p) {
   }
   const Report& r = p.report;
   out["passed"] = r.passed();
-  out["claim"] = p.path == Path::kSolve3 || p.path == Path::kStream3
-                     ? Claim3ToJson(p.claim_3d)
-                     : ClaimToJson(p.claim);
+  if (p.path == Path::kSolveJoints || p.path == Path::kJointsBatch) {
+    out["claim"] = JointsClaimToJson(p.claim_joints);
+  } else if (p.path == Path::kSolve3 || p.path == Path::kStream3) {
+    out["claim"] = Claim3ToJson(p.claim_3d);
+  } else {
+    out["claim"] = ClaimToJson(p.claim);
+  }
   json failures = json::array();
   for (const Failure& f : r.failures) {
     failures.push_back({{"check", CheckName(f.check)}, {"message", f.message}});
@@ -116,6 +172,9 @@ json CaseLineJson(const CaseResult& result) {
         {"root", Vec3ToJson(s.limb.root)}, {"upper", s.limb.upper_length},
         {"lower", s.limb.lower_length},    {"target", Vec3ToJson(s.target)},
         {"pole", Vec3ToJson(s.pole)},      {"tolerance", s.tolerance}};
+  }
+  if (result.case_joints) {
+    out["joints_case"] = JointsCaseToJson(*result.case_joints);
   }
   json skipped = json::array();
   for (Path p : result.skipped) skipped.push_back(PathName(p));

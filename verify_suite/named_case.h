@@ -18,6 +18,11 @@ struct NamedCase3 {
   Case3 c;
 };
 
+struct NamedJointsCase {
+  std::string name;
+  JointsCase c;
+};
+
 }  // namespace ik::verify
 
 #endif  // IK_VERIFY_SUITE_NAMED_CASE_H_

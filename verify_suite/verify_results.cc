@@ -7,6 +7,7 @@
 #include <string>
 #include <thread>
 
+#include "verify/joints_verifier.h"
 #include "verify/verifier.h"
 #include "verify/verifier_3d.h"
 #include "verify_suite/agreement.h"
@@ -20,7 +21,10 @@ void VerifyResults(const SuiteOptions& options,
     const PathResult* reference = nullptr;
     for (PathResult& p : result.paths) {
       if (!p.answered) continue;
-      p.report = result.case_3d
+      p.report = result.case_joints
+                     ? VerifyJoints(options.verifier, *result.case_joints,
+                                    p.claim_joints)
+                 : result.case_3d
                      ? Verify3(options.verifier, *result.case_3d, p.claim_3d)
                      : Verify(options.verifier, result.named.c, p.claim);
       if (reference == nullptr) {
@@ -28,7 +32,10 @@ void VerifyResults(const SuiteOptions& options,
         continue;
       }
       std::string d =
-          result.case_3d
+          result.case_joints
+              ? DisagreementJoints(*result.case_joints, options.verifier,
+                                   *reference, p)
+          : result.case_3d
               ? Disagreement3(*result.case_3d, options.verifier, *reference, p)
               : Disagreement(result.named.c, options.verifier, *reference, p);
       if (!d.empty()) result.disagreements.push_back(std::move(d));
