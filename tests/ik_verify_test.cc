@@ -102,7 +102,9 @@ void ExpectOutputs(const std::string& json_path, const std::string& svg_path,
   for (const json& c : j["cases"]) {
     ASSERT_TRUE(c.contains("edge_class"));
     ASSERT_TRUE(c.contains("paths"));
-    EXPECT_FALSE(c["paths"].empty());
+    // No path at all only when every path was skipped (a server without
+    // SolveJoints).
+    EXPECT_FALSE(c["paths"].empty() && c["skipped_paths"].empty()) << c.dump();
   }
   const std::map<std::string, int> svg = XmlElementCounts(svg_path);
   EXPECT_EQ(svg.count("svg"), 1u);
@@ -128,9 +130,9 @@ void ExpectEveryFeatureCoveredAndPassing(const json& j) {
     EXPECT_EQ(row["passed"], row["cases"]) << feature;
     EXPECT_EQ(row["failed"], 0u) << feature;
   }
-  EXPECT_EQ(seen,
-            (std::set<std::string>{"planar", "limits", "stretch", "soften",
-                                   "3d", "3d_stretch", "3d_soften", "total"}));
+  EXPECT_EQ(seen, (std::set<std::string>{"planar", "limits", "stretch",
+                                         "soften", "3d", "3d_stretch",
+                                         "3d_soften", "joints", "total"}));
   std::size_t spatial = 0, limited = 0, features = 0;
   for (const json& c : j["cases"]) {
     const std::string feature = c["feature"];
@@ -232,6 +234,23 @@ TEST(IkVerifyTest, InProcessCatalogueAndRandomPass) {
   ExpectOutputs(json_path, svg_path, total, 0);
   ExpectEveryFeatureCoveredAndPassing(j);
   EXPECT_NE(r.stdout_text.find("3d_stretch"), std::string::npos);
+  // The joint-frame catalogue, answered by SolveTwoBoneJoints, with the
+  // request and the claim's corrections and frames in the report.
+  std::size_t joints = 0;
+  std::set<std::string> outcomes;
+  for (const json& c : j["cases"]) {
+    if (c["feature"] != "joints") continue;
+    ++joints;
+    EXPECT_TRUE(c.contains("joints_case")) << c.dump();
+    ASSERT_EQ(c["paths"].size(), 1u) << c.dump();
+    EXPECT_EQ(c["paths"][0]["rpc"], "SolveJoints");
+    EXPECT_TRUE(c["paths"][0]["claim"].contains("root_correction"));
+    EXPECT_TRUE(c["paths"][0]["claim"].contains("end_joint"));
+    outcomes.insert(c["expected"].get<std::string>());
+  }
+  EXPECT_GE(joints, 30u);
+  EXPECT_EQ(outcomes.size(), 6u) << "every outcome, limited included";
+  EXPECT_NE(r.stdout_text.find("joints"), std::string::npos);
 }
 
 TEST(IkVerifyTest, RealIkdPassesThroughAllThreeRpcs) {
@@ -252,8 +271,28 @@ TEST(IkVerifyTest, RealIkdPassesThroughAllThreeRpcs) {
       EXPECT_TRUE(p["answered"].get<bool>()) << c.dump();
     }
   }
-  EXPECT_EQ(rpcs, (std::set<std::string>{"Solve", "SolveBatch", "SolveStream",
-                                         "Solve3", "Solve3Stream"}));
+  // SolveJoints and SolveJointsBatch answer joint-frame cases; an ikd that
+  // answers them UNIMPLEMENTED has them listed as skipped, never failed.
+  std::size_t joints = 0, joints_answered = 0;
+  for (const json& c : j["cases"]) {
+    if (c["feature"] != "joints") continue;
+    ++joints;
+    if (c["paths"].empty()) {
+      EXPECT_EQ(c["skipped_paths"],
+                json::array({"SolveJoints", "SolveJointsBatch"}))
+          << c.dump();
+    } else {
+      ++joints_answered;
+    }
+  }
+  EXPECT_GT(joints, 0u);
+  std::set<std::string> expected_rpcs{"Solve", "SolveBatch", "SolveStream",
+                                      "Solve3", "Solve3Stream"};
+  if (joints_answered > 0) {
+    EXPECT_EQ(joints_answered, joints);
+    expected_rpcs.insert({"SolveJoints", "SolveJointsBatch"});
+  }
+  EXPECT_EQ(rpcs, expected_rpcs);
   ExpectOutputs(json_path, svg_path, j["cases_total"], 0);
   ExpectEveryFeatureCoveredAndPassing(j);
 }

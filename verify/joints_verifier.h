@@ -58,12 +58,16 @@
 //                when the limits admit no reachable bend, the reach at the
 //                hinge's d_min or d_max.
 //   pole_plane   off the root, a pole off the line (its sine from u above
-//                kPoleLineSine): the elbow's offset from the root -> target
+//                kPoleLineSine * kPoleRuleMargin): the elbow's offset from
+//                the root -> target
 //                line points along w = the pole's offset from the line
 //                turned by twist_angle right-handed about u; a straight or
 //                folded pose (the elbow within kStraightSine of the line)
 //                has unit(a' x u) = w instead, a' the turned hinge axis. A
-//                degenerate pole: the root's correction is the twist about u
+//                degenerate pole (sine at most kPoleLineSine /
+//                kPoleRuleMargin, or at the root; between the two bands the
+//                rule is not judged): the root's correction is the twist
+//                about u
 //                times the smallest rotation taking the end (after the
 //                elbow's turn) onto u (unless that is within
 //                kHalfTurnMargin of a half turn).

@@ -103,8 +103,7 @@ TEST_F(JointsSolverAnswersTest, AnotherWeightFails) {
   r = JudgedAgainst("joints_weight_half",
                     [](JointsCase& c) { c.weight = 1.0; });
   EXPECT_TRUE(r.Failed(Check::kReachedMiss)) << r.FullReport();
-  r = JudgedAgainst("joints_weight_one",
-                    [](JointsCase& c) { c.weight = 0.5; });
+  r = JudgedAgainst("joints_weight_one", [](JointsCase& c) { c.weight = 0.5; });
   EXPECT_FALSE(r.passed());
 }
 
@@ -123,8 +122,9 @@ TEST_F(JointsSolverAnswersTest, AnotherEndRotationFails) {
 }
 
 TEST_F(JointsSolverAnswersTest, AnotherHingeAxisOrTargetFails) {
-  Report r = JudgedAgainst("joints_skewed_hinge",
-                           [](JointsCase& c) { c.elbow_axis = {0, 0, 1}; });
+  Report r = JudgedAgainst("joints_skewed_hinge", [](JointsCase& c) {
+    c.elbow_axis = {0, 0, 1};
+  });
   EXPECT_TRUE(r.Failed(Check::kHingeAxis)) << r.FullReport();
   r = JudgedAgainst("joints_reached",
                     [](JointsCase& c) { c.target.x += 0.01; });

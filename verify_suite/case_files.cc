@@ -18,6 +18,20 @@ using nlohmann::json;
 
 namespace {
 
+json QuatToJson(const Quat& q) {
+  return {{"x", JsonNumber(q.x)},
+          {"y", JsonNumber(q.y)},
+          {"z", JsonNumber(q.z)},
+          {"w", JsonNumber(q.w)}};
+}
+
+json FrameToJson(const Frame3& f) {
+  return {{"x_axis", Vec3ToJson(f.x_axis)},
+          {"y_axis", Vec3ToJson(f.y_axis)},
+          {"z_axis", Vec3ToJson(f.z_axis)},
+          {"origin", Vec3ToJson(f.origin)}};
+}
+
 json PoseToJson(const Pose& pose) {
   json out = {{"shoulder_angle", JsonNumber(pose.shoulder_angle_rad)},
               {"elbow_angle", JsonNumber(pose.elbow_angle_rad)},
@@ -273,6 +287,68 @@ json ClaimToJson(const Claim& claim) {
               {"miss_distance", JsonNumber(claim.miss_distance)}};
   if (claim.other_pose) out["other_pose"] = PoseToJson(*claim.other_pose);
   return out;
+}
+
+json Vec3ToJson(const Vec3& v) {
+  return {
+      {"x", JsonNumber(v.x)}, {"y", JsonNumber(v.y)}, {"z", JsonNumber(v.z)}};
+}
+
+json Claim3ToJson(const Claim3& claim) {
+  json out = {{"outcome", OutcomeName(claim.outcome)},
+              {"elbow", Vec3ToJson(claim.elbow)},
+              {"end", Vec3ToJson(claim.end)},
+              {"elbow_angle", JsonNumber(claim.elbow_angle_rad)},
+              {"bend_normal", Vec3ToJson(claim.bend_normal)},
+              {"miss_distance", JsonNumber(claim.miss_distance)}};
+  if (claim.stretch_factor)
+    out["stretch_factor"] = JsonNumber(*claim.stretch_factor);
+  if (claim.soften_distance) {
+    out["soften_distance"] = JsonNumber(*claim.soften_distance);
+  }
+  return out;
+}
+
+json JointsClaimToJson(const JointsClaim& claim) {
+  return {{"outcome", OutcomeName(claim.outcome)},
+          {"root_correction", QuatToJson(claim.root_correction)},
+          {"elbow_correction", QuatToJson(claim.elbow_correction)},
+          {"end_correction", QuatToJson(claim.end_correction)},
+          {"elbow", Vec3ToJson(claim.elbow)},
+          {"end", Vec3ToJson(claim.end)},
+          {"elbow_angle", JsonNumber(claim.elbow_angle_rad)},
+          {"miss_distance", JsonNumber(claim.miss_distance)},
+          {"soften_distance", JsonNumber(claim.soften_distance)},
+          {"root_joint", FrameToJson(claim.root_joint)},
+          {"elbow_joint", FrameToJson(claim.elbow_joint)},
+          {"end_joint", FrameToJson(claim.end_joint)}};
+}
+
+json JointsCaseToJson(const JointsCase& c) {
+  json out = {{"root_joint", FrameToJson(c.root_joint)},
+              {"elbow_joint", FrameToJson(c.elbow_joint)},
+              {"end_joint", FrameToJson(c.end_joint)},
+              {"target", Vec3ToJson(c.target)},
+              {"pole", Vec3ToJson(c.pole)},
+              {"elbow_axis", Vec3ToJson(c.elbow_axis)},
+              {"twist_angle", JsonNumber(c.twist_angle_rad)},
+              {"weight", JsonNumber(c.weight)},
+              {"soften", JsonNumber(c.soften)},
+              {"tolerance", JsonNumber(c.tolerance)},
+              {"end_rotation_weight", JsonNumber(c.end_rotation_weight)}};
+  if (c.elbow_limits) {
+    out["elbow_limits"] = {
+        {"min_angle", JsonNumber(c.elbow_limits->min_angle_rad)},
+        {"max_angle", JsonNumber(c.elbow_limits->max_angle_rad)}};
+  }
+  if (c.end_rotation) out["end_rotation"] = QuatToJson(*c.end_rotation);
+  return out;
+}
+
+json Case3ToJson(const Case3& c) {
+  return {{"root", Vec3ToJson(c.limb.root)}, {"upper", c.limb.upper_length},
+          {"lower", c.limb.lower_length},    {"target", Vec3ToJson(c.target)},
+          {"pole", Vec3ToJson(c.pole)},      {"tolerance", c.tolerance}};
 }
 
 }  // namespace ik::verify

@@ -59,6 +59,17 @@ nlohmann::json JsonNumber(double v);
 // for reports and failure logs; NaN and infinities become strings ("nan").
 nlohmann::json ClaimToJson(const Claim& claim);
 
+// The spatial and joint-frame forms, as reports and failure logs write them
+// (not read back as case files): a Solve3 case ({"root", "upper", "lower",
+// "target", "pole", "tolerance"}) and claim; a SolveJoints case under the
+// request's own field names (proto JSON's, so it can be sent to ikd as it
+// stands) and claim under the response's.
+nlohmann::json Vec3ToJson(const Vec3& v);
+nlohmann::json Case3ToJson(const Case3& c);
+nlohmann::json Claim3ToJson(const Claim3& claim);
+nlohmann::json JointsCaseToJson(const JointsCase& c);
+nlohmann::json JointsClaimToJson(const JointsClaim& claim);
+
 }  // namespace ik::verify
 
 #endif  // IK_VERIFY_SUITE_CASE_FILES_H_

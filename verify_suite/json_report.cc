@@ -14,78 +14,6 @@ namespace {
 
 using nlohmann::json;
 
-json Vec3ToJson(const Vec3& v) {
-  return {
-      {"x", JsonNumber(v.x)}, {"y", JsonNumber(v.y)}, {"z", JsonNumber(v.z)}};
-}
-
-json Claim3ToJson(const Claim3& claim) {
-  json out = {{"outcome", OutcomeName(claim.outcome)},
-              {"elbow", Vec3ToJson(claim.elbow)},
-              {"end", Vec3ToJson(claim.end)},
-              {"elbow_angle", JsonNumber(claim.elbow_angle_rad)},
-              {"bend_normal", Vec3ToJson(claim.bend_normal)},
-              {"miss_distance", JsonNumber(claim.miss_distance)}};
-  if (claim.stretch_factor)
-    out["stretch_factor"] = JsonNumber(*claim.stretch_factor);
-  if (claim.soften_distance) {
-    out["soften_distance"] = JsonNumber(*claim.soften_distance);
-  }
-  return out;
-}
-
-json QuatToJson(const Quat& q) {
-  return {{"x", JsonNumber(q.x)},
-          {"y", JsonNumber(q.y)},
-          {"z", JsonNumber(q.z)},
-          {"w", JsonNumber(q.w)}};
-}
-
-json FrameToJson(const Frame3& f) {
-  return {{"x_axis", Vec3ToJson(f.x_axis)},
-          {"y_axis", Vec3ToJson(f.y_axis)},
-          {"z_axis", Vec3ToJson(f.z_axis)},
-          {"origin", Vec3ToJson(f.origin)}};
-}
-
-json JointsClaimToJson(const JointsClaim& claim) {
-  return {{"outcome", OutcomeName(claim.outcome)},
-          {"root_correction", QuatToJson(claim.root_correction)},
-          {"elbow_correction", QuatToJson(claim.elbow_correction)},
-          {"end_correction", QuatToJson(claim.end_correction)},
-          {"elbow", Vec3ToJson(claim.elbow)},
-          {"end", Vec3ToJson(claim.end)},
-          {"elbow_angle", JsonNumber(claim.elbow_angle_rad)},
-          {"miss_distance", JsonNumber(claim.miss_distance)},
-          {"soften_distance", JsonNumber(claim.soften_distance)},
-          {"root_joint", FrameToJson(claim.root_joint)},
-          {"elbow_joint", FrameToJson(claim.elbow_joint)},
-          {"end_joint", FrameToJson(claim.end_joint)}};
-}
-
-// The request's own field names (proto JSON), so a failing case can be sent
-// to ikd as it stands.
-json JointsCaseToJson(const JointsCase& c) {
-  json out = {{"root_joint", FrameToJson(c.root_joint)},
-              {"elbow_joint", FrameToJson(c.elbow_joint)},
-              {"end_joint", FrameToJson(c.end_joint)},
-              {"target", Vec3ToJson(c.target)},
-              {"pole", Vec3ToJson(c.pole)},
-              {"elbow_axis", Vec3ToJson(c.elbow_axis)},
-              {"twist_angle", JsonNumber(c.twist_angle_rad)},
-              {"weight", JsonNumber(c.weight)},
-              {"soften", JsonNumber(c.soften)},
-              {"tolerance", JsonNumber(c.tolerance)},
-              {"end_rotation_weight", JsonNumber(c.end_rotation_weight)}};
-  if (c.elbow_limits) {
-    out["elbow_limits"] = {
-        {"min_angle", JsonNumber(c.elbow_limits->min_angle_rad)},
-        {"max_angle", JsonNumber(c.elbow_limits->max_angle_rad)}};
-  }
-  if (c.end_rotation) out["end_rotation"] = QuatToJson(*c.end_rotation);
-  return out;
-}
-
 json PathToJson(const PathResult& p) {
   json out = {{"rpc", PathName(p.path)}, {"answered", p.answered}};
   if (!p.answered) {
@@ -167,11 +95,7 @@ json CaseLineJson(const CaseResult& result) {
   json out = CaseToJson(result.named);
   out["feature"] = CaseKindName(result.kind());
   if (result.case_3d) {
-    const Case3& s = *result.case_3d;
-    out["case3"] = {
-        {"root", Vec3ToJson(s.limb.root)}, {"upper", s.limb.upper_length},
-        {"lower", s.limb.lower_length},    {"target", Vec3ToJson(s.target)},
-        {"pole", Vec3ToJson(s.pole)},      {"tolerance", s.tolerance}};
+    out["case3"] = Case3ToJson(*result.case_3d);
   }
   if (result.case_joints) {
     out["joints_case"] = JointsCaseToJson(*result.case_joints);

@@ -45,6 +45,27 @@ StretchSpec StretchFromProto(const v1::Stretch& stretch) {
   return {stretch.enabled(), stretch.max_ratio()};
 }
 
+void FrameToProto(const Frame3& f, v1::Frame3* out) {
+  *out->mutable_x_axis() = Vec3ToProto(f.x_axis);
+  *out->mutable_y_axis() = Vec3ToProto(f.y_axis);
+  *out->mutable_z_axis() = Vec3ToProto(f.z_axis);
+  *out->mutable_origin() = Vec3ToProto(f.origin);
+}
+
+Frame3 FrameFromProto(const v1::Frame3& f) {
+  return {Vec3FromProto(f.x_axis()), Vec3FromProto(f.y_axis()),
+          Vec3FromProto(f.z_axis()), Vec3FromProto(f.origin())};
+}
+
+void QuatToProto(const Quat& q, v1::Quat* out) {
+  out->set_x(q.x);
+  out->set_y(q.y);
+  out->set_z(q.z);
+  out->set_w(q.w);
+}
+
+Quat QuatFromProto(const v1::Quat& q) { return {q.x(), q.y(), q.z(), q.w()}; }
+
 }  // namespace
 
 Outcome FromProto(v1::Outcome outcome) {
@@ -245,6 +266,73 @@ Claim3 Claim3FromResponse(const v1::Solve3Response& response) {
     claim.stretch_factor = response.stretch_factor();
   }
   claim.soften_distance = response.soften_distance();
+  return claim;
+}
+
+v1::SolveJointsRequest ToSolveJointsRequest(const JointsCase& c) {
+  v1::SolveJointsRequest request;
+  FrameToProto(c.root_joint, request.mutable_root_joint());
+  FrameToProto(c.elbow_joint, request.mutable_elbow_joint());
+  FrameToProto(c.end_joint, request.mutable_end_joint());
+  *request.mutable_target() = Vec3ToProto(c.target);
+  *request.mutable_pole() = Vec3ToProto(c.pole);
+  *request.mutable_elbow_axis() = Vec3ToProto(c.elbow_axis);
+  request.set_twist_angle(c.twist_angle_rad);
+  request.set_weight(c.weight);
+  request.set_soften(c.soften);
+  request.set_tolerance(c.tolerance);
+  if (c.elbow_limits) {
+    request.mutable_elbow_limits()->set_min_angle(
+        c.elbow_limits->min_angle_rad);
+    request.mutable_elbow_limits()->set_max_angle(
+        c.elbow_limits->max_angle_rad);
+  }
+  if (c.end_rotation)
+    QuatToProto(*c.end_rotation, request.mutable_end_rotation());
+  request.set_end_rotation_weight(c.end_rotation_weight);
+  return request;
+}
+
+JointsCase JointsCaseFromRequest(const v1::SolveJointsRequest& request) {
+  JointsCase c;
+  c.root_joint = FrameFromProto(request.root_joint());
+  c.elbow_joint = FrameFromProto(request.elbow_joint());
+  c.end_joint = FrameFromProto(request.end_joint());
+  c.target = Vec3FromProto(request.target());
+  c.pole = Vec3FromProto(request.pole());
+  if (request.has_elbow_axis()) {
+    c.elbow_axis = Vec3FromProto(request.elbow_axis());
+  }
+  c.twist_angle_rad = request.twist_angle();
+  c.weight = request.has_weight() ? request.weight() : 1.0;
+  c.soften = request.soften();
+  c.tolerance = request.tolerance();
+  if (request.has_elbow_limits()) {
+    c.elbow_limits = HingeLimits{request.elbow_limits().min_angle(),
+                                 request.elbow_limits().max_angle()};
+  }
+  if (request.has_end_rotation()) {
+    c.end_rotation = QuatFromProto(request.end_rotation());
+  }
+  c.end_rotation_weight =
+      request.has_end_rotation_weight() ? request.end_rotation_weight() : 1.0;
+  return c;
+}
+
+JointsClaim JointsClaimFromResponse(const v1::SolveJointsResponse& response) {
+  JointsClaim claim;
+  claim.outcome = FromProto(response.outcome());
+  claim.root_correction = QuatFromProto(response.root_correction());
+  claim.elbow_correction = QuatFromProto(response.elbow_correction());
+  claim.end_correction = QuatFromProto(response.end_correction());
+  claim.elbow = Vec3FromProto(response.elbow());
+  claim.end = Vec3FromProto(response.end());
+  claim.elbow_angle_rad = response.elbow_angle();
+  claim.miss_distance = response.miss_distance();
+  claim.soften_distance = response.soften_distance();
+  claim.root_joint = FrameFromProto(response.root_joint());
+  claim.elbow_joint = FrameFromProto(response.elbow_joint());
+  claim.end_joint = FrameFromProto(response.end_joint());
   return claim;
 }
 

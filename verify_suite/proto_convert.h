@@ -57,6 +57,14 @@ v1::Solve3Request ToSolve3Request(const Case3& c);
 Case3 Case3FromRequest(const v1::Solve3Request& request);
 Claim3 Claim3FromResponse(const v1::Solve3Response& response);
 
+// SolveJoints: the request for a joint-frame case, and back (an unset weight
+// or end_rotation_weight is 1, an unset elbow_axis +z, unset limits and end
+// rotation none, as the API reads them); the claim a SolveJoints response
+// (or one entry of SolveJointsBatch) makes.
+v1::SolveJointsRequest ToSolveJointsRequest(const JointsCase& c);
+JointsCase JointsCaseFromRequest(const v1::SolveJointsRequest& request);
+JointsClaim JointsClaimFromResponse(const v1::SolveJointsResponse& response);
+
 }  // namespace ik::verify
 
 #endif  // IK_VERIFY_SUITE_PROTO_CONVERT_H_

@@ -1,5 +1,5 @@
-// Answers from a live ikd: Solve, SolveBatch, SolveStream, Solve3 and
-// Solve3Stream over gRPC.
+// Answers from a live ikd: Solve, SolveBatch, SolveStream, Solve3,
+// Solve3Stream, SolveJoints and SolveJointsBatch over gRPC.
 #include "verify_suite/server_source.h"
 
 #include <algorithm>
@@ -38,23 +38,44 @@ class Server : public AnswerSource {
 
   absl::Status Answer(std::vector<CaseResult>& results,
                       const ProgressFn& progress) override {
-    std::vector<std::size_t> planar, spatial;
+    std::vector<std::size_t> planar, spatial, joints;
     for (std::size_t i = 0; i < results.size(); ++i) {
-      (results[i].case_3d ? spatial : planar).push_back(i);
+      (results[i].case_joints ? joints
+       : results[i].case_3d   ? spatial
+                              : planar)
+          .push_back(i);
     }
     MarkBatchSkipped(results);
     std::vector<PathResult> solve(results.size()), batch(results.size()),
         stream(results.size());
     std::vector<bool> in_batch(results.size(), false);
-    AnswerUnary(results, planar, solve, progress);
+    // Paths the server does not implement (an ikd without SolveJoints).
+    std::vector<bool> unimplemented(results.size(), false);
+    AnswerUnary(results, planar, solve, unimplemented, progress);
     AnswerBatch(results, batch, in_batch, progress);
     AnswerStream(results, planar, stream, progress);
-    AnswerUnary(results, spatial, solve, progress);
+    AnswerUnary(results, spatial, solve, unimplemented, progress);
     AnswerStream(results, spatial, stream, progress);
+    AnswerUnary(results, joints, solve, unimplemented, progress);
+    std::vector<bool> batch_unimplemented(results.size(), false);
+    AnswerJointsBatch(results, joints, batch, batch_unimplemented, progress);
     for (std::size_t i = 0; i < results.size(); ++i) {
-      results[i].paths.push_back(std::move(solve[i]));
-      if (in_batch[i]) results[i].paths.push_back(std::move(batch[i]));
-      results[i].paths.push_back(std::move(stream[i]));
+      CaseResult& r = results[i];
+      if (!r.case_joints) {
+        r.paths.push_back(std::move(solve[i]));
+        if (in_batch[i]) r.paths.push_back(std::move(batch[i]));
+        r.paths.push_back(std::move(stream[i]));
+        continue;
+      }
+      for (auto [answer, skip] :
+           {std::pair{&solve[i], unimplemented[i]},
+            std::pair{&batch[i], batch_unimplemented[i]}}) {
+        if (skip) {
+          r.skipped.push_back(answer->path);
+        } else {
+          r.paths.push_back(std::move(*answer));
+        }
+      }
     }
     return absl::OkStatus();
   }
@@ -64,15 +85,20 @@ class Server : public AnswerSource {
     return std::chrono::system_clock::now() + connection_.rpc_deadline;
   }
 
-  // Solve (planar) or Solve3 (spatial) for results[indices[k]], into
-  // out[indices[k]]; all indices of one kind.
+  // Solve (planar), Solve3 (spatial) or SolveJoints (joint frames) for
+  // results[indices[k]], into out[indices[k]]; all indices of one kind. An
+  // UNIMPLEMENTED answer sets unimplemented[indices[k]].
   void AnswerUnary(const std::vector<CaseResult>& results,
                    const std::vector<std::size_t>& indices,
-                   std::vector<PathResult>& out, const ProgressFn& progress) {
+                   std::vector<PathResult>& out,
+                   std::vector<bool>& unimplemented,
+                   const ProgressFn& progress) {
     if (indices.empty()) return;
+    const bool joints = results[indices[0]].case_joints.has_value();
     const bool spatial = results[indices[0]].case_3d.has_value();
-    const std::string_view stage =
-        PathName(spatial ? Path::kSolve3 : Path::kSolve);
+    const std::string_view stage = PathName(joints    ? Path::kSolveJoints
+                                            : spatial ? Path::kSolve3
+                                                      : Path::kSolve);
     std::atomic<std::size_t> next{0};
     std::atomic<std::size_t> done{0};
     std::mutex progress_mutex;
@@ -83,7 +109,14 @@ class Server : public AnswerSource {
         context.set_deadline(Deadline());
         PathResult& r = out[i];
         grpc::Status status;
-        if (spatial) {
+        if (joints) {
+          r.path = Path::kSolveJoints;
+          v1::SolveJointsResponse response;
+          status = stub_->SolveJoints(
+              &context, ToSolveJointsRequest(*results[i].case_joints),
+              &response);
+          if (status.ok()) r.claim_joints = JointsClaimFromResponse(response);
+        } else if (spatial) {
           r.path = Path::kSolve3;
           v1::Solve3Response response;
           status = stub_->Solve3(&context, ToSolve3Request(*results[i].case_3d),
@@ -100,6 +133,8 @@ class Server : public AnswerSource {
           r.answered = true;
         } else {
           r.error = StatusText(status);
+          unimplemented[i] =
+              status.error_code() == grpc::StatusCode::UNIMPLEMENTED;
         }
         const std::size_t d = ++done;
         if (progress && d % kProgressEveryCases == 0) {
@@ -155,6 +190,47 @@ class Server : public AnswerSource {
         done += end - begin;
         if (progress) progress("SolveBatch", done, results.size());
       }
+    }
+  }
+
+  // SolveJointsBatch for results[indices[k]] in chunks of batch_size, into
+  // out[indices[k]]; an UNIMPLEMENTED answer sets unimplemented[...].
+  void AnswerJointsBatch(const std::vector<CaseResult>& results,
+                         const std::vector<std::size_t>& indices,
+                         std::vector<PathResult>& out,
+                         std::vector<bool>& unimplemented,
+                         const ProgressFn& progress) {
+    const std::size_t chunk = std::max<std::size_t>(1, connection_.batch_size);
+    for (std::size_t begin = 0; begin < indices.size(); begin += chunk) {
+      const std::size_t end = std::min(indices.size(), begin + chunk);
+      v1::SolveJointsBatchRequest request;
+      for (std::size_t k = begin; k < end; ++k) {
+        *request.add_chains() =
+            ToSolveJointsRequest(*results[indices[k]].case_joints);
+      }
+      grpc::ClientContext context;
+      context.set_deadline(Deadline());
+      v1::SolveJointsBatchResponse response;
+      const grpc::Status status =
+          stub_->SolveJointsBatch(&context, request, &response);
+      for (std::size_t k = begin; k < end; ++k) {
+        PathResult& r = out[indices[k]];
+        r.path = Path::kJointsBatch;
+        if (!status.ok()) {
+          r.error = StatusText(status);
+          unimplemented[indices[k]] =
+              status.error_code() == grpc::StatusCode::UNIMPLEMENTED;
+          continue;
+        }
+        const int entry = static_cast<int>(k - begin);
+        if (entry >= response.chains_size()) {
+          r.error = "SolveJointsBatch answered fewer chains than asked";
+          continue;
+        }
+        r.answered = true;
+        r.claim_joints = JointsClaimFromResponse(response.chains(entry));
+      }
+      if (progress) progress("SolveJointsBatch", end, indices.size());
     }
   }
 

@@ -26,7 +26,9 @@ struct ServerConnection {
 };
 // A live server over gRPC: Solve, SolveBatch and SolveStream paths for planar
 // cases (SolveBatch without limits/stretch/soften), Solve3 and Solve3Stream
-// for spatial ones.
+// for spatial ones, SolveJoints and SolveJointsBatch for joint frames (a
+// server that answers those UNIMPLEMENTED has them reported as skipped
+// paths, not failures).
 // UNAVAILABLE when it cannot connect within connection.connect_timeout.
 absl::StatusOr<std::unique_ptr<AnswerSource>> ConnectToServer(
     const ServerConnection& connection);

@@ -61,8 +61,9 @@ void WriteCaseKindTable(std::ostream& out,
   }
   out << "(answers: paths answered and verified; skipped: SolveBatch cannot "
          "carry limits, stretch, soften or a reference direction other than "
-         "+x, and Solve3Batch (no bend_normal) is not a path; limited: cases "
-         "expected LIMITED)\n";
+         "+x, Solve3Batch (no bend_normal) is not a path, and a server that "
+         "answers SolveJoints UNIMPLEMENTED skips its joint paths; limited: "
+         "cases expected LIMITED)\n";
   const std::vector<std::size_t> failed = FailedCheckCounts(results);
   std::vector<std::string> parts;
   for (int k = 0; k < kNumChecks; ++k) {

@@ -21,6 +21,13 @@ class AnswerSampler {
   // A SolveBatch answer, as its handler filled it (answer_fields included).
   virtual void MaybeVerifyBatch(const v1::SolveBatchRequest& request,
                                 const v1::SolveBatchResponse& response) = 0;
+  // One answer of Solve3 or Solve3Stream.
+  virtual void MaybeVerify(const v1::Solve3Request& request,
+                           const v1::Solve3Response& response) = 0;
+  // One answer of SolveJoints or SolveJointsStream, or one chain of a
+  // SolveJointsBatch.
+  virtual void MaybeVerify(const v1::SolveJointsRequest& request,
+                           const v1::SolveJointsResponse& response) = 0;
 };
 
 }  // namespace ik::server

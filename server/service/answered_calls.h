@@ -19,19 +19,25 @@ class AnsweredCalls {
   AnsweredCalls(ServiceMetrics& metrics, AnswerSampler* sampler)
       : metrics_(metrics), sampler_(sampler) {}
 
-  // The answer's outcome; planar answers are also offered to the sampler,
-  // which checks planar answers only.
+  // The answer's outcome; the answer is also offered to the sampler.
   void Record(const v1::SolveRequest& request,
               const v1::SolveResponse& response) const;
   void Record(const v1::Solve3Request& request,
               const v1::Solve3Response& response) const;
+  void Record(const v1::SolveJointsRequest& request,
+              const v1::SolveJointsResponse& response) const;
   // A batch's outcome `counts` (as its handler returned them) and size; a
-  // planar batch is also offered to the sampler.
+  // planar batch is also offered to the sampler, a SolveJointsBatch chain by
+  // chain.
   void RecordBatch(const v1::SolveBatchRequest& request,
                    const v1::SolveBatchResponse& response,
                    const OutcomeCounts& counts) const;
   void RecordBatch(const v1::Solve3BatchRequest& request,
                    const v1::Solve3BatchResponse& response,
+                   const OutcomeCounts& counts) const;
+  // A SolveJointsBatch's size is its number of chains.
+  void RecordBatch(const v1::SolveJointsBatchRequest& request,
+                   const v1::SolveJointsBatchResponse& response,
                    const OutcomeCounts& counts) const;
 
  private:

@@ -6,11 +6,15 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "nlohmann/json.hpp"
 #include "prometheus/family.h"
 #include "proto/batch_answer_fields.h"
+#include "verify/joints_verifier.h"
+#include "verify/verifier_3d.h"
 #include "verify_suite/case_files.h"
 #include "verify_suite/proto_convert.h"
 
@@ -155,13 +159,29 @@ void ShadowVerifier::Drop(std::uint64_t count) {
   dropped_counter_->Increment(static_cast<double>(count));
 }
 
+void ShadowVerifier::Offer(const Item& item) {
+  if (!TryEnqueue(item)) Drop(1);
+}
+
 void ShadowVerifier::MaybeVerify(const v1::SolveRequest& request,
                                  const v1::SolveResponse& response) {
   if (!enabled() || !Sample()) return;
-  if (!TryEnqueue({verify::CaseFromRequest(request),
-                   verify::ClaimFromResponse(response), false})) {
-    Drop(1);
-  }
+  Offer(PlanarItem{verify::CaseFromRequest(request),
+                   verify::ClaimFromResponse(response), false});
+}
+
+void ShadowVerifier::MaybeVerify(const v1::Solve3Request& request,
+                                 const v1::Solve3Response& response) {
+  if (!enabled() || !Sample()) return;
+  Offer(SpatialItem{verify::Case3FromRequest(request),
+                    verify::Claim3FromResponse(response)});
+}
+
+void ShadowVerifier::MaybeVerify(const v1::SolveJointsRequest& request,
+                                 const v1::SolveJointsResponse& response) {
+  if (!enabled() || !Sample()) return;
+  Offer(JointsItem{verify::JointsCaseFromRequest(request),
+                   verify::JointsClaimFromResponse(response)});
 }
 
 void ShadowVerifier::MaybeVerifyBatch(const v1::SolveBatchRequest& request,
@@ -200,7 +220,8 @@ void ShadowVerifier::MaybeVerifyBatch(const v1::SolveBatchRequest& request,
       claim = verify::Claim{};
       claim->miss_distance = NAN;
     }
-    if (!TryEnqueue({verify::CaseFromBatch(request, i), *claim, true})) {
+    if (!TryEnqueue(
+            PlanarItem{verify::CaseFromBatch(request, i), *claim, true})) {
       unqueued = 1;
     }
   }
@@ -228,8 +249,19 @@ void ShadowVerifier::Run() {
     const std::uint64_t signal = signal_.load(std::memory_order_acquire);
     if (!paused_ && queue_->TryPop(&item)) {
       const auto start = std::chrono::steady_clock::now();
-      const verify::Report report =
-          verify::Verify(options_.verifier, item.c, item.claim);
+      const verify::VerifierOptions& o = options_.verifier;
+      const verify::Report report = std::visit(
+          [&o](const auto& sampled) {
+            using T = std::decay_t<decltype(sampled)>;
+            if constexpr (std::is_same_v<T, PlanarItem>) {
+              return verify::Verify(o, sampled.c, sampled.claim);
+            } else if constexpr (std::is_same_v<T, SpatialItem>) {
+              return verify::Verify3(o, sampled.c, sampled.claim);
+            } else {
+              return verify::VerifyJoints(o, sampled.c, sampled.claim);
+            }
+          },
+          item);
       duration_->Observe(std::chrono::duration<double>(
                              std::chrono::steady_clock::now() - start)
                              .count());
@@ -260,11 +292,25 @@ void ShadowVerifier::Report(const Item& item, const verify::Report& report) {
         {"after",
          n}}.dump();
   } else {
-    nlohmann::json j = verify::CaseToJson(
-        {"shadow_" + std::to_string(failed_.load()), item.c});
+    const std::string name = "shadow_" + std::to_string(failed_.load());
+    nlohmann::json j;
+    if (const auto* planar = std::get_if<PlanarItem>(&item)) {
+      j = verify::CaseToJson({name, planar->c});
+      j["rpc"] = planar->from_batch ? "SolveBatch" : "Solve";
+      j["claim"] = verify::ClaimToJson(planar->claim);
+    } else if (const auto* spatial = std::get_if<SpatialItem>(&item)) {
+      j["name"] = name;
+      j["rpc"] = "Solve3";
+      j["case3"] = verify::Case3ToJson(spatial->c);
+      j["claim"] = verify::Claim3ToJson(spatial->claim);
+    } else {
+      const auto& joints = std::get<JointsItem>(item);
+      j["name"] = name;
+      j["rpc"] = "SolveJoints";
+      j["joints_case"] = verify::JointsCaseToJson(joints.c);
+      j["claim"] = verify::JointsClaimToJson(joints.claim);
+    }
     j["event"] = "ik_verification_failure";
-    j["rpc"] = item.from_batch ? "SolveBatch" : "Solve";
-    j["claim"] = verify::ClaimToJson(item.claim);
     j["expected"] = verify::OutcomeName(report.expected_outcome);
     j["edge_class"] = verify::EdgeClassName(report.edge_class);
     nlohmann::json failures = nlohmann::json::array();

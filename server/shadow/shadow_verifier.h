@@ -1,10 +1,13 @@
-// Live shadow verification: a sampled fraction of ikd's answers is checked by
-// the independent verifier (verify/verifier.h) on a background thread. It is
+// Live shadow verification: a sampled fraction of ikd's answers (planar,
+// Solve3 and SolveJoints) is checked by the independent verifier
+// (verify/verifier.h, verifier_3d.h, joints_verifier.h) on a background
+// thread. It is
 // the service's AnswerSampler (server/service/answer_sampler.h), injected by
 // ikd's wiring, so that only this target links the verifier and Ceres.
 //
 // The request path only samples, copies the case and the answer (a few
-// dozen doubles, no allocation) into a bounded lock-free queue, and returns;
+// hundred doubles at most, no allocation) into a bounded lock-free queue, and
+// returns;
 // a full queue drops the sample and counts it. It never waits for the worker.
 //
 // Metrics (registered on `registry`, present even when disabled):
@@ -16,6 +19,9 @@
 // as extra fields, so it can be replayed:
 //   grep ik_verification_failure ikd.log > bad.jsonl
 //   ik-verify --server HOST:PORT --cases bad.jsonl
+// A spatial or joint-frame failure line carries its case as "case3" or
+// "joints_case" (the SolveJoints request's proto JSON) instead; --cases reads
+// planar cases only, so those lines are evidence, not a replayable file.
 //
 // Example (the service):
 //   ShadowVerifier verifier({.sample_fraction = 0.01}, registry);
@@ -30,6 +36,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <variant>
 
 #include "ik/v1/ik.pb.h"
 #include "prometheus/counter.h"
@@ -83,6 +90,12 @@ class ShadowVerifier : public AnswerSampler {
   // Thread-safe, never blocks.
   void MaybeVerifyBatch(const v1::SolveBatchRequest& request,
                         const v1::SolveBatchResponse& response) override;
+  // Samples one Solve3 or Solve3Stream answer (Verify3), and one SolveJoints
+  // answer or batch chain (VerifyJoints). Thread-safe, never blocks.
+  void MaybeVerify(const v1::Solve3Request& request,
+                   const v1::Solve3Response& response) override;
+  void MaybeVerify(const v1::SolveJointsRequest& request,
+                   const v1::SolveJointsResponse& response) override;
 
   bool enabled() const { return worker_.joinable(); }
   // Waits until every sample queued so far has been verified. For tests.
@@ -96,16 +109,28 @@ class ShadowVerifier : public AnswerSampler {
   std::uint64_t dropped() const { return dropped_.load(); }
 
  private:
-  struct Item {
+  // One sampled answer and its case.
+  struct PlanarItem {
     verify::Case c;
     verify::Claim claim;
     bool from_batch = false;
   };
+  struct SpatialItem {
+    verify::Case3 c;
+    verify::Claim3 claim;
+  };
+  struct JointsItem {
+    verify::JointsCase c;
+    verify::JointsClaim claim;
+  };
+  using Item = std::variant<PlanarItem, SpatialItem, JointsItem>;
   class Queue;
 
   bool Sample();
   // False (and nothing queued) when the queue is full.
   bool TryEnqueue(const Item& item);
+  // Samples one answer: enqueues it, or counts it dropped.
+  void Offer(const Item& item);
   void Drop(std::uint64_t count);
   void Run();
   void Report(const Item& item, const verify::Report& report);

@@ -2,6 +2,7 @@
 // the metrics, and the replayable failure line.
 #include "server/shadow/shadow_verifier.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <mutex>
@@ -83,6 +84,59 @@ v1::SolveResponse RightAnswer(const verify::Case& c) {
   if (claim.other_pose) fill(*claim.other_pose, response.mutable_other_pose());
   response.set_stretch_factor(claim.stretch_factor.value_or(1.0));
   response.set_soften_distance(claim.soften_distance.value_or(0.0));
+  return response;
+}
+
+void Fill(const verify::Vec3& v, v1::Vec3* out) {
+  out->set_x(v.x);
+  out->set_y(v.y);
+  out->set_z(v.z);
+}
+
+// The analytic library's answer to a spatial case, as Solve3 sends it.
+v1::Solve3Response RightAnswer3(const verify::Case3& c) {
+  const verify::Claim3 claim = verify::AnalyticClaim3(c);
+  v1::Solve3Response response;
+  response.set_outcome(ProtoOutcome(claim.outcome));
+  Fill(claim.elbow, response.mutable_elbow());
+  Fill(claim.end, response.mutable_end());
+  response.set_elbow_angle(claim.elbow_angle_rad);
+  Fill(claim.bend_normal, response.mutable_bend_normal());
+  response.set_miss_distance(claim.miss_distance);
+  response.set_stretch_factor(claim.stretch_factor.value_or(1.0));
+  response.set_soften_distance(claim.soften_distance.value_or(0.0));
+  return response;
+}
+
+// The analytic library's answer to a joint-frame case, as SolveJoints sends
+// it.
+v1::SolveJointsResponse RightAnswerJoints(const verify::JointsCase& c) {
+  const verify::JointsClaim claim = verify::AnalyticClaimJoints(c);
+  v1::SolveJointsResponse response;
+  response.set_outcome(ProtoOutcome(claim.outcome));
+  const auto quat = [](const verify::Quat& q, v1::Quat* out) {
+    out->set_x(q.x);
+    out->set_y(q.y);
+    out->set_z(q.z);
+    out->set_w(q.w);
+  };
+  const auto frame = [](const verify::Frame3& f, v1::Frame3* out) {
+    Fill(f.x_axis, out->mutable_x_axis());
+    Fill(f.y_axis, out->mutable_y_axis());
+    Fill(f.z_axis, out->mutable_z_axis());
+    Fill(f.origin, out->mutable_origin());
+  };
+  quat(claim.root_correction, response.mutable_root_correction());
+  quat(claim.elbow_correction, response.mutable_elbow_correction());
+  quat(claim.end_correction, response.mutable_end_correction());
+  Fill(claim.elbow, response.mutable_elbow());
+  Fill(claim.end, response.mutable_end());
+  response.set_elbow_angle(claim.elbow_angle_rad);
+  response.set_miss_distance(claim.miss_distance);
+  response.set_soften_distance(claim.soften_distance);
+  frame(claim.root_joint, response.mutable_root_joint());
+  frame(claim.elbow_joint, response.mutable_elbow_joint());
+  frame(claim.end_joint, response.mutable_end_joint());
   return response;
 }
 
@@ -211,6 +265,57 @@ TEST_F(ShadowVerifierTest, LimitsStretchAndSoftenAreVerified) {
   verifier.MaybeVerify(limits_request, RightAnswer(unlimited));
   verifier.Flush();
   EXPECT_EQ(verifier.failed(), 2u);
+}
+
+// Solve3 and SolveJoints answers are sampled too: the catalogues' right
+// answers pass, and a wrong outcome of each fails with a line naming the RPC,
+// carrying the case and the claim.
+TEST_F(ShadowVerifierTest, Solve3AndSolveJointsAnswersAreVerified) {
+  ShadowVerifier verifier(Logging(1.0), registry_);
+  const std::vector<verify::NamedCase3> spatial = verify::Catalogue3();
+  const std::vector<verify::NamedJointsCase> joints = verify::JointsCatalogue();
+  ASSERT_FALSE(spatial.empty());
+  ASSERT_FALSE(joints.empty());
+  for (const verify::NamedCase3& c : spatial) {
+    verifier.MaybeVerify(verify::ToSolve3Request(c.c), RightAnswer3(c.c));
+  }
+  for (const verify::NamedJointsCase& c : joints) {
+    verifier.MaybeVerify(verify::ToSolveJointsRequest(c.c),
+                         RightAnswerJoints(c.c));
+  }
+  verifier.Flush();
+  EXPECT_EQ(verifier.passed(), spatial.size() + joints.size());
+  EXPECT_EQ(verifier.failed(), 0u) << (Lines().empty() ? "" : Lines()[0]);
+
+  v1::Solve3Response wrong3 = RightAnswer3(spatial[0].c);
+  wrong3.set_outcome(v1::TOO_FAR);
+  verifier.MaybeVerify(verify::ToSolve3Request(spatial[0].c), wrong3);
+  v1::SolveJointsResponse wrong_joints = RightAnswerJoints(joints[0].c);
+  wrong_joints.set_outcome(v1::TOO_CLOSE);
+  verifier.MaybeVerify(verify::ToSolveJointsRequest(joints[0].c), wrong_joints);
+  verifier.Flush();
+  EXPECT_EQ(verifier.failed(), 2u);
+  const std::vector<std::string> lines = Lines();
+  ASSERT_EQ(lines.size(), 2u);
+  std::vector<std::string> rpcs;
+  for (const std::string& line : lines) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["event"], "ik_verification_failure");
+    rpcs.push_back(j["rpc"]);
+    bool named = false;
+    for (const auto& f : j["failures"]) named |= f["check"] == "outcome";
+    EXPECT_TRUE(named) << line;
+    if (j["rpc"] == "SolveJoints") {
+      EXPECT_EQ(j["claim"]["outcome"], "too_close") << line;
+      EXPECT_TRUE(j.contains("joints_case")) << line;
+      EXPECT_TRUE(j["joints_case"].contains("root_joint")) << line;
+    } else {
+      EXPECT_EQ(j["claim"]["outcome"], "too_far") << line;
+      EXPECT_TRUE(j.contains("case3")) << line;
+    }
+  }
+  std::sort(rpcs.begin(), rpcs.end());
+  EXPECT_EQ(rpcs, (std::vector<std::string>{"Solve3", "SolveJoints"}));
 }
 
 TEST_F(ShadowVerifierTest, WrongAnswerFailsAndLogsAReplayableLine) {
