@@ -5,7 +5,11 @@
 // conversion), except that --fault ignore_limits drops the limits; Solve3 and
 // Solve3Stream answer as ikd does (server/service/solve_3d_handlers.h), except
 // that
-// --fault spatial_elbow_angle adds 0.1 rad to every elbow_angle.
+// --fault spatial_elbow_angle adds 0.1 rad to every elbow_angle. SolveJoints
+// and SolveJointsBatch answer with the solver's SolveTwoBoneJoints (this
+// file's own conversion: ikd's handlers are not needed to test ik-verify's
+// gRPC path), except that --fault joints_twist solves with the twist angle
+// 0.3 rad larger than asked.
 //
 //   faulty_ikd --listen 127.0.0.1:0 --fault opposite_bend
 // prints "faulty_ikd listening grpc=HOST:PORT fault=NAME" on stderr once
@@ -20,6 +24,7 @@
 
 #include "grpcpp/grpcpp.h"
 #include "ik/forward_kinematics.h"
+#include "ik/two_bone_joints.h"
 #include "ik/two_bone_solver.h"
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/service/proto_convert.h"
@@ -37,7 +42,8 @@ const std::set<std::string> kFaults = {"none",
                                        "nan",
                                        "batch_only",
                                        "ignore_limits",
-                                       "spatial_elbow_angle"};
+                                       "spatial_elbow_angle",
+                                       "joints_twist"};
 
 ik::Limb2 LimbOf(const ik::v1::Limb2& l) {
   return {{l.root().x(), l.root().y()}, l.upper_length(), l.lower_length()};
@@ -87,6 +93,73 @@ void ToProto(const ik::Pose2& p, ik::v1::Pose2* out) {
   out->mutable_elbow()->set_y(p.elbow.y);
   out->mutable_end()->set_x(p.end.x);
   out->mutable_end()->set_y(p.end.y);
+}
+
+ik::Vec3 FromProto(const ik::v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+ik::Frame3 FromProto(const ik::v1::Frame3& f) {
+  return {FromProto(f.x_axis()), FromProto(f.y_axis()), FromProto(f.z_axis()),
+          FromProto(f.origin())};
+}
+void ToProto(const ik::Vec3& v, ik::v1::Vec3* out) {
+  out->set_x(v.x);
+  out->set_y(v.y);
+  out->set_z(v.z);
+}
+void ToProto(const ik::Frame3& f, ik::v1::Frame3* out) {
+  ToProto(f.x_axis, out->mutable_x_axis());
+  ToProto(f.y_axis, out->mutable_y_axis());
+  ToProto(f.z_axis, out->mutable_z_axis());
+  ToProto(f.origin, out->mutable_origin());
+}
+void ToProto(const ik::Quat& q, ik::v1::Quat* out) {
+  out->set_x(q.x);
+  out->set_y(q.y);
+  out->set_z(q.z);
+  out->set_w(q.w);
+}
+
+// SolveJoints as the API describes it, with the fault's twist.
+grpc::Status AnswerJoints(const std::string& fault,
+                          const ik::v1::SolveJointsRequest& in,
+                          ik::v1::SolveJointsResponse* out) {
+  ik::JointsRequest r;
+  r.root_joint = FromProto(in.root_joint());
+  r.elbow_joint = FromProto(in.elbow_joint());
+  r.end_joint = FromProto(in.end_joint());
+  r.target = FromProto(in.target());
+  r.pole = FromProto(in.pole());
+  if (in.has_elbow_axis()) r.elbow_axis = FromProto(in.elbow_axis());
+  r.twist_angle_rad = in.twist_angle() + (fault == "joints_twist" ? 0.3 : 0.0);
+  r.weight = in.has_weight() ? in.weight() : 1.0;
+  r.soften = in.soften();
+  r.tolerance = in.tolerance();
+  if (in.has_elbow_limits()) {
+    r.elbow_limits = ik::HingeLimits{in.elbow_limits().min_angle(),
+                                     in.elbow_limits().max_angle()};
+  }
+  if (in.has_end_rotation()) {
+    const ik::v1::Quat& q = in.end_rotation();
+    r.end_rotation = ik::Quat{q.x(), q.y(), q.z(), q.w()};
+  }
+  r.end_rotation_weight =
+      in.has_end_rotation_weight() ? in.end_rotation_weight() : 1.0;
+  if (std::optional<ik::JointsInputError> e = ik::ValidateJointsRequest(r)) {
+    return {grpc::StatusCode::INVALID_ARGUMENT, e->message};
+  }
+  const ik::JointsSolution s = ik::SolveTwoBoneJoints(r);
+  out->set_outcome(static_cast<ik::v1::Outcome>(s.outcome));
+  ToProto(s.root_correction, out->mutable_root_correction());
+  ToProto(s.elbow_correction, out->mutable_elbow_correction());
+  ToProto(s.end_correction, out->mutable_end_correction());
+  ToProto(s.elbow, out->mutable_elbow());
+  ToProto(s.end, out->mutable_end());
+  out->set_elbow_angle(s.elbow_angle_rad);
+  out->set_miss_distance(s.miss_distance);
+  out->set_soften_distance(s.soften_distance);
+  ToProto(s.root_joint, out->mutable_root_joint());
+  ToProto(s.elbow_joint, out->mutable_elbow_joint());
+  ToProto(s.end_joint, out->mutable_end_joint());
+  return grpc::Status::OK;
 }
 
 class FaultyService final : public ik::v1::IkService::Service {
@@ -148,6 +221,22 @@ class FaultyService final : public ik::v1::IkService::Service {
       ik::v1::Solve3Response response;
       if (grpc::Status s = Answer3(request, &response); !s.ok()) return s;
       if (!stream->Write(response)) break;
+    }
+    return grpc::Status::OK;
+  }
+
+  grpc::Status SolveJoints(grpc::ServerContext*,
+                           const ik::v1::SolveJointsRequest* request,
+                           ik::v1::SolveJointsResponse* response) override {
+    return AnswerJoints(fault_, *request, response);
+  }
+
+  grpc::Status SolveJointsBatch(
+      grpc::ServerContext*, const ik::v1::SolveJointsBatchRequest* request,
+      ik::v1::SolveJointsBatchResponse* response) override {
+    for (const ik::v1::SolveJointsRequest& chain : request->chains()) {
+      grpc::Status s = AnswerJoints(fault_, chain, response->add_chains());
+      if (!s.ok()) return s;
     }
     return grpc::Status::OK;
   }

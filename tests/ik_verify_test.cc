@@ -300,9 +300,26 @@ TEST(IkVerifyTest, RealIkdPassesThroughAllThreeRpcs) {
 TEST(IkVerifyTest, FaultlessFaultyServerPasses) {
   FaultyServer server("none");
   ASSERT_FALSE(server.address().empty());
-  const ProcessResult r =
-      RunVerify({"--server", server.address(), "--random", "200"});
+  const std::string json_path = TempPath("faultless.json");
+  const ProcessResult r = RunVerify(
+      {"--server", server.address(), "--random", "200", "--json", json_path});
   EXPECT_EQ(r.exit_code, 0) << r.stdout_text << r.stderr_text;
+  // faulty_ikd serves SolveJoints and SolveJointsBatch: every joint-frame
+  // case comes back through both, verified and in agreement.
+  const json j = ReadJson(json_path);
+  std::size_t joints = 0;
+  for (const json& c : j["cases"]) {
+    if (c["feature"] != "joints") continue;
+    ++joints;
+    std::set<std::string> rpcs;
+    for (const json& p : c["paths"]) {
+      rpcs.insert(p["rpc"].get<std::string>());
+      EXPECT_TRUE(p["passed"].get<bool>()) << c.dump();
+    }
+    EXPECT_EQ(rpcs, (std::set<std::string>{"SolveJoints", "SolveJointsBatch"}))
+        << c.dump();
+  }
+  EXPECT_GE(joints, 30u);
 }
 
 struct FaultCase {
@@ -352,6 +369,7 @@ INSTANTIATE_TEST_SUITE_P(
         FaultCase{"nan", "Solve", "finite"},
         FaultCase{"ignore_limits", "Solve", "limits"},
         FaultCase{"spatial_elbow_angle", "Solve3Stream", "elbow_angle"},
+        FaultCase{"joints_twist", "SolveJointsBatch", "pole_plane"},
         // Only SolveBatch is wrong: the paths disagree, and it alone fails.
         FaultCase{"batch_only", "agreement", "agreement"}),
     [](const ::testing::TestParamInfo<FaultCase>& param_info) {
