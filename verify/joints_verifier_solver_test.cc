@@ -3,7 +3,10 @@
 // twist, the pole on the other side, limits dropped, another weight or end
 // rotation) fail the check that covers the change: the checks are live on
 // real answers, not only on the hand-made ones of joints_verifier_test.
+#include <algorithm>
+#include <cmath>
 #include <functional>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -12,6 +15,7 @@
 #include "verify/geometry.h"
 #include "verify/joints_verifier.h"
 #include "verify/logging.h"
+#include "verify/text.h"
 #include "verify_suite/catalogue.h"
 #include "verify_suite/in_process_source.h"
 
@@ -133,6 +137,92 @@ TEST_F(JointsSolverAnswersTest, AnotherHingeAxisOrTargetFails) {
     c.pole = {c.pole.x + 3, c.pole.y, c.pole.z};
   });
   EXPECT_TRUE(r.Failed(Check::kClosestPose)) << r.FullReport();
+}
+
+// Seeded random chains: rotated, scaled, sheared and mirrored parents, a
+// uniformly scaled elbow frame, bent input poses, skewed hinges, targets
+// inside, beyond and within the hole, poles anywhere, twist, weight, limits
+// and end rotations. Every answer of the solver must pass.
+TEST_F(JointsSolverAnswersTest, RandomChainsPass) {
+  std::mt19937_64 rng(20261222);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const auto vec = [&](double scale) {
+    return Vec3{scale * unit(rng), scale * unit(rng), scale * unit(rng)};
+  };
+  int checked = 0;
+  std::vector<std::string> failures;
+  for (int i = 0; i < 400; ++i) {
+    JointsCase c;
+    // A parent: any invertible affine map, mirrored half the time.
+    Frame3 root{vec(1.5), vec(1.5), vec(1.5), vec(10)};
+    if (i % 2 == 0)
+      root.x_axis = {-root.x_axis.x, -root.x_axis.y, -root.x_axis.z};
+    c.root_joint = root;
+    // The elbow: a rotation of the root (by the root's own axes) at a
+    // random offset, times a uniform scale.
+    const Vec3 axis = vec(1);
+    const double n = std::hypot(axis.x, axis.y, axis.z);
+    const double angle = 3.0 * unit(rng), s = std::sin(angle),
+                 co = std::cos(angle), k = 0.5 + 0.5 * (unit(rng) + 1.0);
+    const auto turn = [&](Vec3 v) {
+      const Vec3 a{axis.x / n, axis.y / n, axis.z / n};
+      const Vec3 axv{a.y * v.z - a.z * v.y, a.z * v.x - a.x * v.z,
+                     a.x * v.y - a.y * v.x};
+      const double adv = a.x * v.x + a.y * v.y + a.z * v.z;
+      return Vec3{k * (v.x * co + axv.x * s + a.x * adv * (1 - co)),
+                  k * (v.y * co + axv.y * s + a.y * adv * (1 - co)),
+                  k * (v.z * co + axv.z * s + a.z * adv * (1 - co))};
+    };
+    const auto linear = [](const Frame3& f, Vec3 v) {
+      return Vec3{f.x_axis.x * v.x + f.y_axis.x * v.y + f.z_axis.x * v.z,
+                  f.x_axis.y * v.x + f.y_axis.y * v.y + f.z_axis.y * v.z,
+                  f.x_axis.z * v.x + f.y_axis.z * v.y + f.z_axis.z * v.z};
+    };
+    const auto point = [&](const Frame3& f, Vec3 v) {
+      const Vec3 l = linear(f, v);
+      return Vec3{l.x + f.origin.x, l.y + f.origin.y, l.z + f.origin.z};
+    };
+    Frame3 elbow_local{turn({1, 0, 0}), turn({0, 1, 0}), turn({0, 0, 1}),
+                       vec(3)};
+    c.elbow_joint = {
+        linear(root, elbow_local.x_axis), linear(root, elbow_local.y_axis),
+        linear(root, elbow_local.z_axis), point(root, elbow_local.origin)};
+    c.end_joint = c.elbow_joint;
+    c.end_joint.origin = point(c.elbow_joint, vec(2));
+    c.elbow_axis = i % 3 == 0 ? Vec3{0, 0, 1} : vec(1);
+    const JointsChainLengths lengths = MeasureJointsChain(c);
+    const double reach =
+        (lengths.upper + lengths.lower) * (0.1 + 1.2 * (unit(rng) + 1.0) / 2.0);
+    Vec3 direction = vec(1);
+    const double dn = std::hypot(direction.x, direction.y, direction.z);
+    direction = {direction.x / dn * reach, direction.y / dn * reach,
+                 direction.z / dn * reach};
+    c.target = point(root, direction);
+    c.pole = point(root, vec(5));
+    c.twist_angle_rad = i % 4 == 0 ? unit(rng) : 0.0;
+    c.weight = i % 5 == 0 ? 0.3 + 0.6 * (unit(rng) + 1.0) / 2.0 : 1.0;
+    if (i % 7 == 0) {
+      const double a = 1.5 * (unit(rng) + 1.0), b = 1.5 * (unit(rng) + 1.0);
+      c.elbow_limits = HingeLimits{std::min(a, b), std::max(a, b)};
+    } else if (i % 11 == 0) {
+      c.soften = 0.3 * (unit(rng) + 1.0) / 2.0;
+    }
+    if (i % 6 == 0) {
+      // A rotation end frame: the elbow's own (a similarity).
+      const Vec3 q = vec(1);
+      c.end_rotation = Quat{q.x, q.y, q.z, unit(rng)};
+      c.end_rotation_weight = (unit(rng) + 1.0) / 2.0;
+    }
+    if (!ValidateJointsCase(c).ok()) continue;
+    ++checked;
+    const Report r = VerifyJoints({}, c, AnalyticClaimJoints(c));
+    if (!r.passed()) {
+      failures.push_back(text::Cat("case ", i, ": ", r.FullReport()));
+    }
+  }
+  EXPECT_GE(checked, 300);
+  EXPECT_TRUE(failures.empty())
+      << failures.size() << " failures; first: " << failures[0];
 }
 
 }  // namespace
