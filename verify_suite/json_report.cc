@@ -14,26 +14,6 @@ namespace {
 
 using nlohmann::json;
 
-json Vec3ToJson(const Vec3& v) {
-  return {
-      {"x", JsonNumber(v.x)}, {"y", JsonNumber(v.y)}, {"z", JsonNumber(v.z)}};
-}
-
-json Claim3ToJson(const Claim3& claim) {
-  json out = {{"outcome", OutcomeName(claim.outcome)},
-              {"elbow", Vec3ToJson(claim.elbow)},
-              {"end", Vec3ToJson(claim.end)},
-              {"elbow_angle", JsonNumber(claim.elbow_angle_rad)},
-              {"bend_normal", Vec3ToJson(claim.bend_normal)},
-              {"miss_distance", JsonNumber(claim.miss_distance)}};
-  if (claim.stretch_factor)
-    out["stretch_factor"] = JsonNumber(*claim.stretch_factor);
-  if (claim.soften_distance) {
-    out["soften_distance"] = JsonNumber(*claim.soften_distance);
-  }
-  return out;
-}
-
 json PathToJson(const PathResult& p) {
   json out = {{"rpc", PathName(p.path)}, {"answered", p.answered}};
   if (!p.answered) {
@@ -43,9 +23,13 @@ json PathToJson(const PathResult& p) {
   }
   const Report& r = p.report;
   out["passed"] = r.passed();
-  out["claim"] = p.path == Path::kSolve3 || p.path == Path::kStream3
-                     ? Claim3ToJson(p.claim_3d)
-                     : ClaimToJson(p.claim);
+  if (p.path == Path::kSolveJoints || p.path == Path::kJointsBatch) {
+    out["claim"] = JointsClaimToJson(p.claim_joints);
+  } else if (p.path == Path::kSolve3 || p.path == Path::kStream3) {
+    out["claim"] = Claim3ToJson(p.claim_3d);
+  } else {
+    out["claim"] = ClaimToJson(p.claim);
+  }
   json failures = json::array();
   for (const Failure& f : r.failures) {
     failures.push_back({{"check", CheckName(f.check)}, {"message", f.message}});
@@ -111,11 +95,10 @@ json CaseLineJson(const CaseResult& result) {
   json out = CaseToJson(result.named);
   out["feature"] = CaseKindName(result.kind());
   if (result.case_3d) {
-    const Case3& s = *result.case_3d;
-    out["case3"] = {
-        {"root", Vec3ToJson(s.limb.root)}, {"upper", s.limb.upper_length},
-        {"lower", s.limb.lower_length},    {"target", Vec3ToJson(s.target)},
-        {"pole", Vec3ToJson(s.pole)},      {"tolerance", s.tolerance}};
+    out["case3"] = Case3ToJson(*result.case_3d);
+  }
+  if (result.case_joints) {
+    out["joints_case"] = JointsCaseToJson(*result.case_joints);
   }
   json skipped = json::array();
   for (Path p : result.skipped) skipped.push_back(PathName(p));
