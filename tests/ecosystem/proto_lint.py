@@ -50,14 +50,19 @@ IGNORE_ONLY = {
                                        "SolveRequest)",
         "ik.v1.IkService.Solve3Stream": "streams Solve3's own messages, as "
                                         "SolveStream does Solve's",
+        "ik.v1.IkService.SolveJointsStream": "streams SolveJoints' own "
+                                             "messages, as SolveStream does "
+                                             "Solve's",
     },
     "RPC_RESPONSE_STANDARD_NAME": {
         "ik.v1.IkService.SolveStream": "as RPC_REQUEST_STANDARD_NAME",
         "ik.v1.IkService.Solve3Stream": "as RPC_REQUEST_STANDARD_NAME",
+        "ik.v1.IkService.SolveJointsStream": "as RPC_REQUEST_STANDARD_NAME",
     },
     "RPC_REQUEST_RESPONSE_UNIQUE": {
         "ik.v1.IkService.SolveStream": "as RPC_REQUEST_STANDARD_NAME",
         "ik.v1.IkService.Solve3Stream": "as RPC_REQUEST_STANDARD_NAME",
+        "ik.v1.IkService.SolveJointsStream": "as RPC_REQUEST_STANDARD_NAME",
     },
 }
 

@@ -219,6 +219,13 @@ class PythonClientTest(unittest.TestCase):
                             ".ik.v1.Solve3BatchResponse", False, False),
             "Solve3Stream": (".ik.v1.Solve3Request",
                              ".ik.v1.Solve3Response", True, True),
+            "SolveJoints": (".ik.v1.SolveJointsRequest",
+                            ".ik.v1.SolveJointsResponse", False, False),
+            "SolveJointsBatch": (".ik.v1.SolveJointsBatchRequest",
+                                 ".ik.v1.SolveJointsBatchResponse", False,
+                                 False),
+            "SolveJointsStream": (".ik.v1.SolveJointsRequest",
+                                  ".ik.v1.SolveJointsResponse", True, True),
         })
         # (grpc.health.v1.Health is listed, but whether reflection can
         # describe it depends on whether health.proto's descriptors happen
