@@ -103,8 +103,7 @@ absl::StatusOr<BatchCommandOptions> ParseBatchFlags(BatchFlags& flags) {
       ParseBatchFormat("--format", flags.format);
   if (!format.ok()) return format.status();
   options.format = *format;
-  const absl::StatusOr<std::int64_t> chunk =
-      ParseInteger("--chunk-size", flags.chunk, 1, INT32_MAX);
+  const absl::StatusOr<std::int64_t> chunk = ParseChunkSizeFlag(flags.chunk);
   if (!chunk.ok()) return chunk.status();
   options.chunk_size = *chunk;
   options.in_path = flags.in;
@@ -146,8 +145,7 @@ absl::StatusOr<Batch3CommandOptions> ParseBatch3Flags(BatchFlags& flags) {
   const absl::StatusOr<BatchFormat> format =
       ParseBatchFormat("--format", flags.format);
   if (!format.ok()) return format.status();
-  const absl::StatusOr<std::int64_t> chunk =
-      ParseInteger("--chunk-size", flags.chunk, 1, INT32_MAX);
+  const absl::StatusOr<std::int64_t> chunk = ParseChunkSizeFlag(flags.chunk);
   if (!chunk.ok()) return chunk.status();
   options.format = *format;
   options.chunk_size = *chunk;

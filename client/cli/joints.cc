@@ -1,7 +1,6 @@
 // `ik joints`: its flags, help and handler; see commands.h.
 #include "client/joints.h"
 
-#include <climits>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -52,8 +51,7 @@ struct JointsFlags {
 absl::StatusOr<JointsCommandOptions> ParseJointsFlags(
     const JointsFlags& flags) {
   JointsCommandOptions options;
-  const absl::StatusOr<std::int64_t> chunk =
-      ParseInteger("--chunk-size", flags.chunk, 1, INT32_MAX);
+  const absl::StatusOr<std::int64_t> chunk = ParseChunkSizeFlag(flags.chunk);
   if (!chunk.ok()) return chunk.status();
   options.chunk_size = *chunk;
   options.in_path = flags.in;

@@ -1,6 +1,7 @@
 // The flags several subcommands share; see shared_flags.h.
 #include "client/cli/shared_flags.h"
 
+#include <cstdint>
 #include <utility>
 
 namespace ik::client::cli {
@@ -201,6 +202,10 @@ void NoteGiven(const ReachShapingCliOptions& options,
   flags->soften_given = options.soften->count() > 0;
   flags->elbow_limits_given =
       options.elbow_limits != nullptr && options.elbow_limits->count() > 0;
+}
+
+absl::StatusOr<std::int64_t> ParseChunkSizeFlag(const std::string& text) {
+  return ParseInteger("--chunk-size", text, 1, INT32_MAX);
 }
 
 CommandResult UsageError(const absl::Status& status) {

@@ -8,6 +8,7 @@
 #define IK_CLIENT_CLI_SHARED_FLAGS_H_
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -86,6 +87,10 @@ void AddLimb3Flags(CLI::App* command, Limb3Flags* flags);
 absl::StatusOr<Limb3Options> ParseLimb3Flags(
     const Limb3Flags& flags, const ReachShapingFlags& reach_shaping,
     std::string_view command_name);
+
+// --chunk-size of ik batch, batch3 and joints: an integer in [1, 2^31 - 1]
+// (entries per call); the error names the flag and the text.
+absl::StatusOr<std::int64_t> ParseChunkSizeFlag(const std::string& text);
 
 // A usage error (exit 2) with the status's message.
 CommandResult UsageError(const absl::Status& status);
