@@ -138,7 +138,8 @@ void ExpectEveryFeatureCoveredAndPassing(const json& j) {
     const std::string feature = c["feature"];
     if (feature != "planar") ++features;
     if (c.contains("case3")) ++spatial;
-    if (c["expected"] == "limited") ++limited;
+    // A case whose every path was skipped has no expectation.
+    if (c.value("expected", "") == "limited") ++limited;
     // SolveBatch cannot carry limits, stretch or soften: recorded, not
     // silently left out.
     if (feature == "limits" || feature == "stretch" || feature == "soften") {

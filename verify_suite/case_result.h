@@ -74,7 +74,9 @@ struct CaseResult {
   std::optional<JointsCase> case_joints;
   std::vector<PathResult> paths;
   // Paths that could not carry the case and were not asked (SolveBatch for a
-  // reference direction other than +x or with limits/stretch/soften).
+  // reference direction other than +x or with limits/stretch/soften), or
+  // that the server does not implement (SolveJoints, SolveJointsBatch
+  // answered UNIMPLEMENTED).
   std::vector<Path> skipped;
   // Disagreements between paths ("SolveBatch vs Solve: ...").
   std::vector<std::string> disagreements;

@@ -36,13 +36,13 @@ struct CaseKindSummary {
   std::size_t failed = 0;
   // Answers checked (paths answered), and paths left out because they cannot
   // carry the case (SolveBatch with limits/stretch/soften or a reference
-  // direction other than +x).
+  // direction other than +x; SolveJoints paths a server left unimplemented).
   std::size_t answers = 0;
   std::size_t skipped_paths = 0;
-  // Cases whose expected outcome is LIMITED (limits only).
+  // Cases whose expected outcome is LIMITED (limits and joints).
   std::size_t expected_limited = 0;
 };
-// One row per case kind (in CaseKind order, all seven), then the total row.
+// One row per case kind (in CaseKind order, all of them), then the total row.
 std::vector<CaseKindSummary> SummarizeCaseKinds(
     const std::vector<CaseResult>& results);
 
