@@ -293,8 +293,14 @@ TEST_F(ShadowVerifierTest, Solve3AndSolveJointsAnswersAreVerified) {
   v1::SolveJointsResponse wrong_joints = RightAnswerJoints(joints[0].c);
   wrong_joints.set_outcome(v1::TOO_CLOSE);
   verifier.MaybeVerify(verify::ToSolveJointsRequest(joints[0].c), wrong_joints);
+  // A Solve3 request with elbow limits is not sampled (Verify3 knows none):
+  // its wrong answer is neither passed nor failed.
+  v1::Solve3Request limited = verify::ToSolve3Request(spatial[0].c);
+  limited.mutable_elbow_limits()->set_max_angle(0.1);
+  verifier.MaybeVerify(limited, wrong3);
   verifier.Flush();
   EXPECT_EQ(verifier.failed(), 2u);
+  EXPECT_EQ(verifier.passed(), spatial.size() + joints.size());
   const std::vector<std::string> lines = Lines();
   ASSERT_EQ(lines.size(), 2u);
   std::vector<std::string> rpcs;
