@@ -2,7 +2,8 @@
 // real messages: each table lists every array of its messages; the largest
 // request and answer of each method, built through reflection
 // (tests/largest_messages.h), are exactly the table's size and fit the gRPC
-// limits and the HTTP body limits, one target over --max-batch included.
+// limits and the HTTP body limits, one target (chain) over --max-batch
+// included.
 #include "server/service/message_shapes.h"
 
 #include <algorithm>
@@ -31,7 +32,27 @@ using google::protobuf::FieldDescriptor;
 constexpr std::size_t kTargetCounts[] = {0,  1,     15,     16,
                                          64, 1'000, 20'000, 1 << 18};
 
+// The most chains of a SolveJointsBatch message built for real here (a
+// chain takes ~1.5 KB in memory): beyond it the size is that many times one
+// chain's record, exactly, since the message is nothing but identical
+// records (FillLargest fills every chain alike).
+constexpr std::size_t kLargestChainsBuilt = 20'000;
+
+// Whether `message` is a batch of records (a repeated message and nothing
+// else), as SolveJointsBatchRequest and its answer are.
+bool IsBatchOfRecords(std::string_view message) {
+  const google::protobuf::Descriptor* descriptor =
+      google::protobuf::DescriptorPool::generated_pool()->FindMessageTypeByName(
+          std::string(message));
+  return descriptor != nullptr && descriptor->field_count() == 1 &&
+         descriptor->field(0)->is_repeated() &&
+         descriptor->field(0)->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE;
+}
+
 std::size_t LargestBytes(std::string_view message, std::size_t targets) {
+  if (targets > kLargestChainsBuilt && IsBatchOfRecords(message)) {
+    return targets * LargestBytes(message, 1);
+  }
   const std::unique_ptr<google::protobuf::Message> largest =
       testing::LargestMessage(message, targets);
   EXPECT_NE(largest, nullptr) << message;
@@ -111,6 +132,19 @@ TEST_P(MessageShapesTest, LargestAnswerIsTheTablesSizeAndFitsTheSendLimit) {
   }
 }
 
+// A chain's JSON bound (kSolveJointsRequestJsonBytes) holds the real
+// largest chain's JSON, with little to spare.
+TEST(JsonBoundsTest, TheLargestChainFitsItsJsonBound) {
+  const std::unique_ptr<google::protobuf::Message> largest =
+      testing::LargestMessage("ik.v1.SolveJointsRequest", 0);
+  ASSERT_NE(largest, nullptr);
+  std::string json;
+  ASSERT_TRUE(
+      google::protobuf::util::MessageToJsonString(*largest, &json).ok());
+  EXPECT_LE(json.size(), kSolveJointsRequestJsonBytes);
+  EXPECT_GE(json.size(), kSolveJointsRequestJsonBytes * 3 / 4) << json;
+}
+
 TEST_P(MessageShapesTest, LargestJsonRequestFitsTheHttpBodyLimit) {
   for (const std::size_t n : {std::size_t{0}, std::size_t{1},
                               std::size_t{1'000}, std::size_t{20'000}}) {
@@ -122,8 +156,28 @@ TEST_P(MessageShapesTest, LargestJsonRequestFitsTheHttpBodyLimit) {
       std::string json;
       ASSERT_TRUE(
           google::protobuf::util::MessageToJsonString(*largest, &json).ok());
-      EXPECT_LE(json.size(), MaxHttpBodyBytes(shape(), n)) << targets;
+      EXPECT_LE(json.size(), HttpBodyLimit(shape().http_route, n)) << targets;
     }
+  }
+}
+
+// The gateway finds a route's limit by its path: the batch route and its
+// single-call twin ("/v1/solve3" for "/v1/solve3:batch") share it.
+TEST_P(MessageShapesTest, BothRoutesOfTheMethodHaveItsBodyLimit) {
+  const std::string_view route = shape().http_route;
+  ASSERT_TRUE(route.ends_with(":batch")) << route;
+  const std::string_view single = route.substr(0, route.size() - 6);
+  for (const std::size_t n : {std::size_t{1}, std::size_t{20'000}}) {
+    EXPECT_EQ(HttpBodyLimit(route, n), MaxHttpBodyBytes(shape(), n));
+    EXPECT_EQ(HttpBodyLimit(single, n), MaxHttpBodyBytes(shape(), n));
+  }
+}
+
+// A path outside the API reads no body: the limit is the headroom alone.
+TEST(HttpBodyLimitTest, OtherPathsGetTheHeadroomOnly) {
+  for (const std::string_view path :
+       {"/", "/healthz", "/v1/", "/v1/solve:batchx", "/v1/solve3:", "/nope"}) {
+    EXPECT_EQ(HttpBodyLimit(path, 1'000'000), 64u * 1024) << path;
   }
 }
 

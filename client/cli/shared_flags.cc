@@ -96,6 +96,68 @@ void AddLimbFlags(CLI::App* command, LimbFlags* flags, bool defaults) {
       ->type_name("T");
 }
 
+void AddLimb3Flags(CLI::App* command, Limb3Flags* flags) {
+  command
+      ->add_option("--upper", flags->upper,
+                   "Upper bone length, root to elbow, > 0")
+      ->type_name("LENGTH")
+      ->required();
+  command
+      ->add_option("--lower", flags->lower,
+                   "Lower bone length, elbow to end, > 0")
+      ->type_name("LENGTH")
+      ->required();
+  command->add_option("--root", flags->root, "Limb root (default 0,0,0)")
+      ->type_name("X,Y,Z");
+  command
+      ->add_option("--pole", flags->pole,
+                   "Pole (hint) point: the elbow bends toward it, in the "
+                   "plane through root, target and pole")
+      ->type_name("X,Y,Z")
+      ->required();
+  command
+      ->add_option("--tolerance", flags->tolerance,
+                   "Reach tolerance, >= 0; 0 = 1e-9*(upper+lower) (default 0)")
+      ->type_name("T");
+}
+
+absl::StatusOr<Limb3Options> ParseLimb3Flags(
+    const Limb3Flags& flags, const ReachShapingFlags& reach_shaping,
+    std::string_view command_name) {
+  const absl::StatusOr<BoneLengths> lengths =
+      ParseBoneLengths(flags.upper, flags.lower);
+  if (!lengths.ok()) return lengths.status();
+  const absl::StatusOr<Vec3> root = ParseVec3("--root", flags.root);
+  if (!root.ok()) return root.status();
+  const absl::StatusOr<Vec3> pole = ParseVec3("--pole", flags.pole);
+  if (!pole.ok()) return pole.status();
+  const absl::StatusOr<double> tolerance =
+      ParseFiniteNumber("--tolerance", flags.tolerance);
+  if (!tolerance.ok()) return tolerance.status();
+  if (reach_shaping.limits_given) {
+    return absl::InvalidArgumentError(
+        "--limits: planar limbs only (ik batch), not " +
+        std::string(command_name) +
+        "; --elbow-limits MIN,MAX bounds the spatial bend");
+  }
+  const absl::StatusOr<ReachShaping> shaping =
+      ParseReachShaping(reach_shaping, AngleUnit::kRadians);
+  if (!shaping.ok()) return shaping.status();
+  Limb3Options limb;
+  limb.upper_length = lengths->upper;
+  limb.lower_length = lengths->lower;
+  limb.root = *root;
+  limb.pole = *pole;
+  limb.tolerance = *tolerance;
+  if (shaping->stretch) limb.stretch_max_ratio = shaping->stretch_max_ratio;
+  limb.soften = shaping->soften;
+  if (shaping->has_elbow_limits) {
+    limb.elbow_limits_rad = {shaping->elbow_min_angle_rad,
+                             shaping->elbow_max_angle_rad};
+  }
+  return limb;
+}
+
 ReachShapingCliOptions AddReachShapingFlags(CLI::App* command,
                                             ReachShapingFlags* flags,
                                             const char* limits_unit) {
@@ -120,11 +182,25 @@ ReachShapingCliOptions AddReachShapingFlags(CLI::App* command,
           ->type_name("S")};
 }
 
+void AddElbowLimitsFlag(CLI::App* command, ReachShapingFlags* flags,
+                        ReachShapingCliOptions* options) {
+  options->elbow_limits =
+      command
+          ->add_option("--elbow-limits", flags->elbow_limits,
+                       "Bounds on the interior bend, radians, 0 <= MIN <= "
+                       "MAX <= pi (0 = straight, pi = folded); the answer "
+                       "keeps within them (LIMITED when no such pose "
+                       "reaches)")
+          ->type_name("MIN,MAX");
+}
+
 void NoteGiven(const ReachShapingCliOptions& options,
                ReachShapingFlags* flags) {
   flags->limits_given = options.limits->count() > 0;
   flags->stretch_given = options.stretch->count() > 0;
   flags->soften_given = options.soften->count() > 0;
+  flags->elbow_limits_given =
+      options.elbow_limits != nullptr && options.elbow_limits->count() > 0;
 }
 
 CommandResult UsageError(const absl::Status& status) {

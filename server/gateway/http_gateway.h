@@ -7,14 +7,19 @@
 //   POST /v1/solve:batch   body: JSON SolveBatchRequest -> SolveBatchResponse
 //   POST /v1/solve3        body: JSON Solve3Request -> Solve3Response
 //   POST /v1/solve3:batch  body: JSON Solve3BatchRequest -> Solve3BatchResponse
+//   POST /v1/solve_joints  body: JSON SolveJointsRequest -> SolveJointsResponse
+//   POST /v1/solve_joints:batch
+//                          body: JSON SolveJointsBatchRequest ->
+//                          SolveJointsBatchResponse
 //   GET  /healthz          200 {"status":"SERVING"} or 503 NOT_SERVING
 //   GET  / and /<file>     the files of client/web/, embedded at build time
 //
 // The API routes run the same validation and handlers as the gRPC service
-// (server/service/solve_handlers.h, server/service/solve_3d_handlers.h), so
-// answers and error messages are identical, and record the same metrics under
-// the method labels http_solve, http_solve_batch, http_solve3 and
-// http_solve3_batch. Errors carry a JSON body {"code":"INVALID_ARGUMENT",
+// (server/service/solve_handlers.h, solve_3d_handlers.h,
+// solve_joints_handlers.h), so answers and error messages are identical, and
+// record the same metrics under the method labels http_solve,
+// http_solve_batch, http_solve3, http_solve3_batch, http_solve_joints and
+// http_solve_joints_batch. Errors carry a JSON body {"code":"INVALID_ARGUMENT",
 // "message":"..."} (gRPC code name and the same message) with the HTTP status
 // of HttpStatusFor(code): 400 bad input or JSON, 413 over a limit, 503 while
 // draining.
@@ -43,13 +48,20 @@ class AnswerSampler;
 
 // Request bodies accepted on the routes of `shape` (its batch route and its
 // single-target twin: /v1/solve and /v1/solve:batch for kSolveBatchShape,
-// /v1/solve3 and /v1/solve3:batch for kSolve3BatchShape) for a server whose
-// --max-batch is `max_batch`: kJsonBytesPerNumber for each number of each
-// per-target array (server/service/message_shapes.h: 64 B per planar target,
-// 192 B per spatial one with its pole) plus 64 KiB for the limb, the options
-// and a batch a few targets over --max-batch (refused naming it). Larger bodies
-// get 413 before they are parsed.
+// /v1/solve3 and /v1/solve3:batch for kSolve3BatchShape, /v1/solve_joints
+// and /v1/solve_joints:batch for kSolveJointsBatchShape) for a server whose
+// --max-batch is `max_batch`: JsonBytesPerTarget of the request's shape
+// (server/service/message_shapes.h: 64 B per planar target, 192 B per
+// spatial one with its pole, 2,304 B per chain) per target plus 64 KiB for
+// the limb, the options and a batch a few targets over --max-batch (refused
+// naming it). Larger bodies get 413 before they are parsed.
 std::size_t MaxHttpBodyBytes(const BatchShape& shape, std::size_t max_batch);
+
+// The body limit of a request to `path`: MaxHttpBodyBytes of the batch method
+// (kBatchShapes) whose http_route is `path` or `path` + ":batch" (a single
+// call shares its batch's limit); 64 KiB on every other path, which reads no
+// body.
+std::size_t HttpBodyLimit(std::string_view path, std::size_t max_batch);
 
 // HTTP status for a gRPC status code: OK 200, INVALID_ARGUMENT 400,
 // RESOURCE_EXHAUSTED 413, UNAVAILABLE 503, NOT_FOUND 404, UNIMPLEMENTED
@@ -111,18 +123,19 @@ class HttpGateway {
   void OnRequest(HttpServerRequest request, HttpServer::Respond respond);
   HttpServerAnswer Handle(const HttpServerRequest& request);
   // One JSON call of `method`: refuses it while draining, refuses a body
-  // over `body_limit` bytes, parses the body as Request, runs
+  // over HttpBodyLimit(its path), parses the body as Request, runs
   // `solve(request, &response)` (which validates, solves and records
-  // outcomes) and answers; records the call's status. A new route (e.g.
-  // POST /v1/solve3) is one Handle* calling this.
+  // outcomes) and answers; records the call's status. A new route is one
+  // Handle* calling this and a row of Handle's route table.
   template <typename Request, typename Response, typename Solve>
   HttpServerAnswer ServeJsonCall(const HttpServerRequest& request,
-                                 Method method, std::size_t body_limit,
-                                 Solve solve);
+                                 Method method, Solve solve);
   HttpServerAnswer HandleSolve(const HttpServerRequest& http);
   HttpServerAnswer HandleSolveBatch(const HttpServerRequest& http);
   HttpServerAnswer HandleSolve3(const HttpServerRequest& http);
   HttpServerAnswer HandleSolve3Batch(const HttpServerRequest& http);
+  HttpServerAnswer HandleSolveJoints(const HttpServerRequest& http);
+  HttpServerAnswer HandleSolveJointsBatch(const HttpServerRequest& http);
 
   const Options options_;
   ServiceMetrics& metrics_;

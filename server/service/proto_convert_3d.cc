@@ -11,20 +11,32 @@ Limb3 ToDomain(const v1::Limb3& limb) {
   return {ToDomain(limb.root()), limb.upper_length(), limb.lower_length()};
 }
 
-Solve3Options ToSolve3Options(const v1::Solve3Request& request) {
-  Solve3Options options;
-  options.tolerance = request.tolerance();
-  options.stretch = ToDomain(request.stretch());
-  options.soften = request.soften();
+HingeLimits ToDomain(const v1::HingeLimits& limits) {
+  return {.min_angle_rad = limits.min_angle(),
+          .max_angle_rad = limits.max_angle()};
+}
+
+namespace {
+
+// Solve3Request and Solve3BatchRequest carry the same options, by the same
+// names.
+template <typename Request>
+Solve3Options Solve3OptionsOf(const Request& request) {
+  Solve3Options options = ReachShapingOptions<Solve3Options>(request);
+  if (request.has_elbow_limits()) {
+    options.elbow_limits = ToDomain(request.elbow_limits());
+  }
   return options;
 }
 
+}  // namespace
+
+Solve3Options ToSolve3Options(const v1::Solve3Request& request) {
+  return Solve3OptionsOf(request);
+}
+
 Solve3Options ToSolve3Options(const v1::Solve3BatchRequest& request) {
-  Solve3Options options;
-  options.tolerance = request.tolerance();
-  options.stretch = ToDomain(request.stretch());
-  options.soften = request.soften();
-  return options;
+  return Solve3OptionsOf(request);
 }
 
 void ToProto(Vec3 v, v1::Vec3* out) {

@@ -1,14 +1,20 @@
 // Validation of ik.v1 requests; see request_validation.h for the contract.
 #include "server/service/request_validation.h"
 
+#include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <numbers>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 
+#include "ik/two_bone_joints.h"
 #include "ik/two_bone_solver.h"
+#include "server/service/proto_convert_joints.h"
 
 namespace ik::server {
 namespace {
@@ -44,9 +50,28 @@ bool IsBounded(double value) {
   return std::isfinite(value) && std::abs(value) <= kMaxMagnitude;
 }
 
-Check CheckVec2(std::string_view field, const v1::Vec2& v) {
-  if (!IsBounded(v.x())) return Violation{field, ".x", kBoundedRule, v.x()};
-  if (!IsBounded(v.y())) return Violation{field, ".y", kBoundedRule, v.y()};
+// A point message's components, as the messages name them.
+struct Component {
+  std::string_view suffix;
+  double value;
+};
+
+std::array<Component, 2> Components(const v1::Vec2& v) {
+  return {{{".x", v.x()}, {".y", v.y()}}};
+}
+
+std::array<Component, 3> Components(const v1::Vec3& v) {
+  return {{{".x", v.x()}, {".y", v.y()}, {".z", v.z()}}};
+}
+
+// Vec2 and Vec3: every component finite and bounded.
+template <typename Point>
+Check CheckPoint(std::string_view field, const Point& point) {
+  for (const Component& component : Components(point)) {
+    if (!IsBounded(component.value)) {
+      return Violation{field, component.suffix, kBoundedRule, component.value};
+    }
+  }
   return std::nullopt;
 }
 
@@ -55,10 +80,62 @@ Check CheckLength(std::string_view field, double value) {
   return Violation{field, "", kLengthRule, value};
 }
 
-Check CheckLimb(const v1::Limb2& limb) {
-  if (Check c = CheckVec2("limb.root", limb.root())) return c;
+// Limb2 and Limb3 name their fields alike.
+template <typename Limb>
+Check CheckLimb(const Limb& limb) {
+  if (Check c = CheckPoint("limb.root", limb.root())) return c;
   if (Check c = CheckLength("limb.upper_length", limb.upper_length())) return c;
   return CheckLength("limb.lower_length", limb.lower_length());
+}
+
+// One per-target array of a batch request, with its name in ik.proto.
+struct NamedArray {
+  std::string_view name;
+  const google::protobuf::RepeatedField<double>& values;
+};
+
+// "a and b", "a, b and c": each array by `part` (its name or its length).
+template <typename Part>
+std::string Enumerate(std::span<const NamedArray> arrays, Part part) {
+  std::string text;
+  for (std::size_t i = 0; i < arrays.size(); ++i) {
+    if (i > 0) text += i + 1 == arrays.size() ? " and " : ", ";
+    text += part(arrays[i]);
+  }
+  return text;
+}
+
+std::string NameOf(const NamedArray& array) { return std::string(array.name); }
+
+std::string LengthOf(const NamedArray& array) {
+  return std::to_string(array.values.size());
+}
+
+// The target arrays of a batch (planar x, y; spatial x, y, z) must be
+// equally long: "target_x and target_y must have equal lengths, got 3 and 2".
+Status CheckEqualLengths(std::span<const NamedArray> arrays) {
+  for (const NamedArray& array : arrays) {
+    if (array.values.size() == arrays.front().values.size()) continue;
+    return Status(StatusCode::INVALID_ARGUMENT,
+                  Enumerate(arrays, NameOf) + " must have equal lengths, got " +
+                      Enumerate(arrays, LengthOf));
+  }
+  return Status::OK;
+}
+
+// The first entry of equally long `arrays`, target by target and array by
+// array within a target, that is not finite and bounded ("target_y[7]").
+Check CheckBoundedEntries(std::span<const NamedArray> arrays) {
+  const int count = arrays.front().values.size();
+  for (int i = 0; i < count; ++i) {
+    for (const NamedArray& array : arrays) {
+      const double value = array.values.Get(i);
+      if (IsBounded(value)) continue;
+      return Violation{array.name, "", kBoundedRule, value,
+                       "[" + std::to_string(i) + "]"};
+    }
+  }
+  return std::nullopt;
 }
 
 Check CheckTolerance(double value) {
@@ -187,11 +264,12 @@ Status CheckReachOptions(bool has_limits, const v1::JointLimits& limits,
 
 }  // namespace
 
-Status CheckBatchSize(std::size_t targets, std::size_t max_batch) {
-  if (targets <= max_batch) return Status::OK;
+Status CheckBatchSize(std::size_t count, std::size_t max_batch,
+                      std::string_view unit) {
+  if (count <= max_batch) return Status::OK;
   return Status(StatusCode::RESOURCE_EXHAUSTED,
-                "batch of " + std::to_string(targets) +
-                    " targets exceeds the server's --max-batch of " +
+                "batch of " + std::to_string(count) + " " + std::string(unit) +
+                    " exceeds the server's --max-batch of " +
                     std::to_string(max_batch));
 }
 
@@ -203,10 +281,10 @@ std::string FormatValue(double value) {
 
 Status ValidateSolveRequest(const v1::SolveRequest& request) {
   Check c = CheckLimb(request.limb());
-  if (!c) c = CheckVec2("target", request.target());
+  if (!c) c = CheckPoint("target", request.target());
   if (!c) c = CheckBend(request.bend());
   if (!c) c = CheckTolerance(request.tolerance());
-  if (!c) c = CheckVec2("reference_direction", request.reference_direction());
+  if (!c) c = CheckPoint("reference_direction", request.reference_direction());
   if (c) return InvalidArgument(*c);
   return CheckReachOptions(request.has_limits(), request.limits(),
                            request.stretch(), request.soften());
@@ -214,16 +292,14 @@ Status ValidateSolveRequest(const v1::SolveRequest& request) {
 
 Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
                                  std::size_t max_batch) {
-  const std::size_t count = static_cast<std::size_t>(request.target_x_size());
-  if (Status status = CheckBatchSize(count, max_batch); !status.ok()) {
+  const std::array<NamedArray, 2> targets{
+      {{"target_x", request.target_x()}, {"target_y", request.target_y()}}};
+  if (Status status = CheckBatchSize(
+          static_cast<std::size_t>(request.target_x_size()), max_batch);
+      !status.ok()) {
     return status;
   }
-  if (request.target_y_size() != request.target_x_size()) {
-    return Status(StatusCode::INVALID_ARGUMENT,
-                  "target_x and target_y must have equal lengths, got " +
-                      std::to_string(request.target_x_size()) + " and " +
-                      std::to_string(request.target_y_size()));
-  }
+  if (Status status = CheckEqualLengths(targets); !status.ok()) return status;
   Check c = CheckLimb(request.limb());
   if (!c) c = CheckBend(request.bend());
   if (!c) c = CheckTolerance(request.tolerance());
@@ -238,106 +314,92 @@ Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
       !status.ok()) {
     return status;
   }
-  for (std::size_t i = 0; i < count; ++i) {
-    const double x = request.target_x(static_cast<int>(i));
-    const double y = request.target_y(static_cast<int>(i));
-    if (IsBounded(x) && IsBounded(y)) continue;
-    const bool bad_x = !IsBounded(x);
-    return InvalidArgument({bad_x ? "target_x" : "target_y", "", kBoundedRule,
-                            bad_x ? x : y, "[" + std::to_string(i) + "]"});
-  }
-  return Status::OK;
+  c = CheckBoundedEntries(targets);
+  return c ? InvalidArgument(*c) : Status::OK;
 }
 
-}  // namespace ik::server
-
-// --- Spatial limb (Solve3*) -------------------------------------------------
-// Same rules and messages as the planar requests (stretch and soften through
-// CheckReachOptions, with no limits).
-namespace ik::server {
+// The spatial requests: the same rules and messages as the planar ones, over
+// three coordinates, with a pole; elbow_limits instead of the planar limits.
 namespace {
 
-Check CheckVec3(std::string_view field, const v1::Vec3& v) {
-  if (!IsBounded(v.x())) return Violation{field, ".x", kBoundedRule, v.x()};
-  if (!IsBounded(v.y())) return Violation{field, ".y", kBoundedRule, v.y()};
-  if (!IsBounded(v.z())) return Violation{field, ".z", kBoundedRule, v.z()};
-  return std::nullopt;
+constexpr std::string_view kBendBoundRule = "must be finite and within [0, pi]";
+
+Check CheckBendBound(std::string_view field, double value) {
+  if (value >= 0.0 && value <= std::numbers::pi) return std::nullopt;
+  return Violation{field, "", kBendBoundRule, value};
 }
 
-Check CheckLimb3(const v1::Limb3& limb) {
-  if (Check c = CheckVec3("limb.root", limb.root())) return c;
-  if (Check c = CheckLength("limb.upper_length", limb.upper_length())) return c;
-  return CheckLength("limb.lower_length", limb.lower_length());
-}
-
-// The first element of equally long arrays `xs`, `ys`, `zs` (named
-// `<prefix>_x` ...) that is not finite and bounded.
-Check CheckPoints(std::string_view x_name, std::string_view y_name,
-                  std::string_view z_name,
-                  const google::protobuf::RepeatedField<double>& xs,
-                  const google::protobuf::RepeatedField<double>& ys,
-                  const google::protobuf::RepeatedField<double>& zs) {
-  for (int i = 0; i < xs.size(); ++i) {
-    const double x = xs.Get(i), y = ys.Get(i), z = zs.Get(i);
-    if (IsBounded(x) && IsBounded(y) && IsBounded(z)) continue;
-    const bool bad_x = !IsBounded(x), bad_y = !bad_x && !IsBounded(y);
-    return Violation{bad_x   ? x_name
-                     : bad_y ? y_name
-                             : z_name,
-                     "", kBoundedRule,
-                     bad_x   ? x
-                     : bad_y ? y
-                             : z,
-                     "[" + std::to_string(i) + "]"};
+// elbow_limits of a spatial limb or a joint chain: each bound's rule, then
+// min <= max, then the combinations limits refuse in SolveRequest too.
+Status CheckElbowLimits(const v1::HingeLimits& limits, bool stretch_enabled,
+                        double soften) {
+  Check c = CheckBendBound("elbow_limits.min_angle", limits.min_angle());
+  if (!c) c = CheckBendBound("elbow_limits.max_angle", limits.max_angle());
+  if (c) return InvalidArgument(*c);
+  if (limits.min_angle() > limits.max_angle()) {
+    return InvalidArgument(
+        "elbow_limits.min_angle must be <= elbow_limits.max_angle, got " +
+        FormatValue(limits.min_angle()) + " > " +
+        FormatValue(limits.max_angle()));
   }
-  return std::nullopt;
+  if (stretch_enabled) {
+    return InvalidArgument(
+        "elbow_limits cannot be combined with stretch, got stretch.enabled "
+        "true");
+  }
+  if (soften > 0.0) {
+    return InvalidArgument(
+        "elbow_limits cannot be combined with soften, got soften " +
+        FormatValue(soften));
+  }
+  return Status::OK;
 }
 
 }  // namespace
 
 Status ValidateSolve3Request(const v1::Solve3Request& request) {
-  Check c = CheckLimb3(request.limb());
-  if (!c) c = CheckVec3("target", request.target());
-  if (!c) c = CheckVec3("pole", request.pole());
+  Check c = CheckLimb(request.limb());
+  if (!c) c = CheckPoint("target", request.target());
+  if (!c) c = CheckPoint("pole", request.pole());
   if (!c) c = CheckTolerance(request.tolerance());
   if (c) return InvalidArgument(*c);
-  return CheckReachOptions(/*has_limits=*/false,
-                           v1::JointLimits::default_instance(),
-                           request.stretch(), request.soften());
+  if (Status status = CheckReachOptions(/*has_limits=*/false,
+                                        v1::JointLimits::default_instance(),
+                                        request.stretch(), request.soften());
+      !status.ok() || !request.has_elbow_limits()) {
+    return status;
+  }
+  return CheckElbowLimits(request.elbow_limits(), request.stretch().enabled(),
+                          request.soften());
 }
 
 Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
                                   std::size_t max_batch) {
-  const std::size_t count = static_cast<std::size_t>(request.target_x_size());
-  if (Status status = CheckBatchSize(count, max_batch); !status.ok()) {
+  const std::array<NamedArray, 3> targets{{{"target_x", request.target_x()},
+                                           {"target_y", request.target_y()},
+                                           {"target_z", request.target_z()}}};
+  const std::array<NamedArray, 3> poles{{{"pole_x", request.pole_x()},
+                                         {"pole_y", request.pole_y()},
+                                         {"pole_z", request.pole_z()}}};
+  const int count = request.target_x_size();
+  if (Status status =
+          CheckBatchSize(static_cast<std::size_t>(count), max_batch);
+      !status.ok()) {
     return status;
   }
-  if (request.target_y_size() != request.target_x_size() ||
-      request.target_z_size() != request.target_x_size()) {
-    return Status(StatusCode::INVALID_ARGUMENT,
-                  "target_x, target_y and target_z must have equal lengths, "
-                  "got " +
-                      std::to_string(request.target_x_size()) + ", " +
-                      std::to_string(request.target_y_size()) + " and " +
-                      std::to_string(request.target_z_size()));
-  }
-  const bool no_poles = request.pole_x_size() == 0 &&
-                        request.pole_y_size() == 0 &&
-                        request.pole_z_size() == 0;
-  const bool all_poles = request.pole_x_size() == request.target_x_size() &&
-                         request.pole_y_size() == request.target_x_size() &&
-                         request.pole_z_size() == request.target_x_size();
+  if (Status status = CheckEqualLengths(targets); !status.ok()) return status;
+  const bool no_poles = std::ranges::all_of(
+      poles, [](const NamedArray& a) { return a.values.empty(); });
+  const bool all_poles = std::ranges::all_of(
+      poles, [count](const NamedArray& a) { return a.values.size() == count; });
   if (!no_poles && !all_poles) {
-    return Status(StatusCode::INVALID_ARGUMENT,
-                  "pole_x, pole_y and pole_z must be empty or as long as "
-                  "target_x (" +
-                      std::to_string(request.target_x_size()) + "), got " +
-                      std::to_string(request.pole_x_size()) + ", " +
-                      std::to_string(request.pole_y_size()) + " and " +
-                      std::to_string(request.pole_z_size()));
+    return Status(
+        StatusCode::INVALID_ARGUMENT,
+        Enumerate(poles, NameOf) + " must be empty or as long as target_x (" +
+            std::to_string(count) + "), got " + Enumerate(poles, LengthOf));
   }
-  Check c = CheckLimb3(request.limb());
-  if (!c) c = CheckVec3("pole", request.pole());
+  Check c = CheckLimb(request.limb());
+  if (!c) c = CheckPoint("pole", request.pole());
   if (!c) c = CheckTolerance(request.tolerance());
   if (c) return InvalidArgument(*c);
   if (Status status = CheckReachOptions(/*has_limits=*/false,
@@ -346,20 +408,120 @@ Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
       !status.ok()) {
     return status;
   }
+  if (request.has_elbow_limits()) {
+    if (Status status =
+            CheckElbowLimits(request.elbow_limits(),
+                             request.stretch().enabled(), request.soften());
+        !status.ok()) {
+      return status;
+    }
+  }
   if (Status status =
           CheckAnswerFields(request.answer_fields(), /*spatial=*/true);
       !status.ok()) {
     return status;
   }
-  if (!c) {
-    c = CheckPoints("target_x", "target_y", "target_z", request.target_x(),
-                    request.target_y(), request.target_z());
-  }
-  if (!c && !no_poles) {
-    c = CheckPoints("pole_x", "pole_y", "pole_z", request.pole_x(),
-                    request.pole_y(), request.pole_z());
-  }
+  c = CheckBoundedEntries(targets);
+  if (!c && !no_poles) c = CheckBoundedEntries(poles);
   return c ? InvalidArgument(*c) : Status::OK;
+}
+
+// --- Joint frames (SolveJoints*) -------------------------------------------
+// Each field on its own here, with the rules and messages above; the chain's
+// geometry is the solver's (ValidateJointsRequest), checked once, there.
+namespace {
+
+// The names of a frame's fields ("root_joint.x_axis", ...), for the
+// messages; literals, so that a Violation can view them.
+struct FrameFieldNames {
+  std::string_view x_axis, y_axis, z_axis, origin;
+};
+constexpr FrameFieldNames kRootJointNames{
+    "root_joint.x_axis", "root_joint.y_axis", "root_joint.z_axis",
+    "root_joint.origin"};
+constexpr FrameFieldNames kElbowJointNames{
+    "elbow_joint.x_axis", "elbow_joint.y_axis", "elbow_joint.z_axis",
+    "elbow_joint.origin"};
+constexpr FrameFieldNames kEndJointNames{"end_joint.x_axis", "end_joint.y_axis",
+                                         "end_joint.z_axis",
+                                         "end_joint.origin"};
+
+Check CheckFrame(const FrameFieldNames& names, const v1::Frame3& frame) {
+  if (Check c = CheckPoint(names.x_axis, frame.x_axis())) return c;
+  if (Check c = CheckPoint(names.y_axis, frame.y_axis())) return c;
+  if (Check c = CheckPoint(names.z_axis, frame.z_axis())) return c;
+  return CheckPoint(names.origin, frame.origin());
+}
+
+Check CheckUnitInterval(std::string_view field, double value) {
+  if (value >= 0.0 && value <= 1.0) return std::nullopt;
+  return Violation{field, "", kSoftenRule, value};
+}
+
+Check CheckFinite(std::string_view field, double value) {
+  if (std::isfinite(value)) return std::nullopt;
+  return Violation{field, "", "must be finite", value};
+}
+
+Check CheckQuat(std::string_view field, const v1::Quat& q) {
+  const std::pair<std::string_view, double> parts[] = {
+      {".x", q.x()}, {".y", q.y()}, {".z", q.z()}, {".w", q.w()}};
+  for (const auto& [part, value] : parts) {
+    if (!std::isfinite(value)) {
+      return Violation{field, part, "must be finite", value};
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+Status ValidateSolveJointsRequest(const v1::SolveJointsRequest& request) {
+  Check c = CheckFrame(kRootJointNames, request.root_joint());
+  if (!c) c = CheckFrame(kElbowJointNames, request.elbow_joint());
+  if (!c) c = CheckFrame(kEndJointNames, request.end_joint());
+  if (!c) c = CheckPoint("target", request.target());
+  if (!c) c = CheckPoint("pole", request.pole());
+  if (!c) c = CheckPoint("elbow_axis", request.elbow_axis());
+  if (!c) c = CheckFinite("twist_angle", request.twist_angle());
+  if (!c) c = CheckUnitInterval("weight", request.weight());
+  if (!c) c = CheckSoften(request.soften());
+  if (!c) c = CheckTolerance(request.tolerance());
+  if (!c) c = CheckQuat("end_rotation", request.end_rotation());
+  if (!c) {
+    c = CheckUnitInterval("end_rotation_weight", request.end_rotation_weight());
+  }
+  if (c) return InvalidArgument(*c);
+  if (request.has_elbow_limits()) {
+    if (Status status =
+            CheckElbowLimits(request.elbow_limits(),
+                             /*stretch_enabled=*/false, request.soften());
+        !status.ok()) {
+      return status;
+    }
+  }
+  if (const std::optional<JointsInputError> error =
+          ValidateJointsRequest(ToDomain(request))) {
+    return InvalidArgument(error->message);
+  }
+  return Status::OK;
+}
+
+Status ValidateSolveJointsBatchRequest(
+    const v1::SolveJointsBatchRequest& request, std::size_t max_batch) {
+  if (Status status = CheckBatchSize(
+          static_cast<std::size_t>(request.chains_size()), max_batch, "chains");
+      !status.ok()) {
+    return status;
+  }
+  for (int i = 0; i < request.chains_size(); ++i) {
+    if (Status status = ValidateSolveJointsRequest(request.chains(i));
+        !status.ok()) {
+      return Status(status.error_code(), "chains[" + std::to_string(i) + "]." +
+                                             status.error_message());
+    }
+  }
+  return Status::OK;
 }
 
 }  // namespace ik::server
