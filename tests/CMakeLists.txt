@@ -46,7 +46,7 @@ ik_test(http_gateway_test SOURCES http_gateway_test.cc
              nlohmann_json::nlohmann_json
         LABELS concurrency)
 target_compile_definitions(http_gateway_test
-  PRIVATE IK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  PRIVATE IK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IK_THREE_DIR="${IK_THREE_DIR}")
 add_dependencies(http_gateway_test ikd)
 # Every batch method and option at exactly --max-batch and one over, over
 # gRPC and the HTTP gateway of an in-process server. Not labelled

@@ -65,12 +65,15 @@ ErrorBody ParseError(const std::string& body) {
   return {text("code"), text("message")};
 }
 
-std::string ReadSourceFile(const std::string& relative) {
-  std::ifstream in(std::string(IK_SOURCE_DIR) + "/" + relative,
-                   std::ios::binary);
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
+}
+
+std::string ReadSourceFile(const std::string& relative) {
+  return ReadFile(std::string(IK_SOURCE_DIR) + "/" + relative);
 }
 
 v1::SolveBatchRequest MakeBatch(int targets) {
@@ -530,13 +533,22 @@ TEST_F(HttpGatewayTest, ServesThePlaygroundWithContentTypes) {
       {"/playground.js", "client/web/playground.js",
        "text/javascript; charset=utf-8"},
       {"/style.css", "client/web/style.css", "text/css; charset=utf-8"},
+      {"/rig.html", "client/web/rig.html", "text/html; charset=utf-8"},
+      {"/rig.js", "client/web/rig.js", "text/javascript; charset=utf-8"},
+      // Debian's libjs-three, embedded at build time.
+      {"/three/three.min.js", IK_THREE_DIR "/three.min.js",
+       "text/javascript; charset=utf-8"},
+      {"/three/OrbitControls.js",
+       IK_THREE_DIR "/examples/js/controls/OrbitControls.js",
+       "text/javascript; charset=utf-8"},
   };
   for (const auto& f : files) {
     const testing::HttpResponse http =
         testing::HttpRequest(server_->http_address(), "GET", f.path);
     EXPECT_EQ(http.status, 200) << f.path;
     EXPECT_EQ(HeaderValue(http, "Content-Type"), f.type) << f.path;
-    const std::string expected = ReadSourceFile(f.file);
+    const std::string expected =
+        f.file.starts_with("/") ? ReadFile(f.file) : ReadSourceFile(f.file);
     EXPECT_FALSE(expected.empty()) << f.file;
     EXPECT_EQ(http.body, expected) << f.path;
   }

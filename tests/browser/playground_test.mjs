@@ -10,45 +10,19 @@
 // Environment: IK_IKD, IK_IK (built binaries), IK_ARTIFACT_DIR (screenshots),
 // IK_CHROMIUM (default /usr/bin/chromium). Exit 0 pass, 1 fail, 77 skipped
 // (no Chromium).
-import { spawn, execFileSync } from "node:child_process";
-import { existsSync, mkdirSync } from "node:fs";
+import { execFileSync } from "node:child_process";
+import { mkdirSync } from "node:fs";
 import { join } from "node:path";
 import assert from "node:assert/strict";
+import { launchChromium, onlyLoopbackIkd, requireChromium, startIkd } from "./harness.mjs";
 
-const CHROMIUM = process.env.IK_CHROMIUM || "/usr/bin/chromium";
 const IKD = process.env.IK_IKD;
 const IK = process.env.IK_IK;
 const ARTIFACTS = process.env.IK_ARTIFACT_DIR || ".";
 
-if (!existsSync(CHROMIUM)) {
-  console.log(`SKIP: no Chromium at ${CHROMIUM} (apt-get install chromium, ` +
-              "or set IK_CHROMIUM); the playground browser test did not run");
-  process.exit(77);
-}
+requireChromium("the playground browser test");
 assert.ok(IKD && IK, "IK_IKD and IK_IK must name the built ikd and ik");
 mkdirSync(ARTIFACTS, { recursive: true });
-const { chromium } = await import("playwright-core");
-
-// --- a live ikd -----------------------------------------------------------
-function startIkd() {
-  const child = spawn(IKD, ["--listen", "127.0.0.1:0", "--metrics-listen", "",
-                            "--http-listen", "127.0.0.1:0"],
-                      { stdio: ["ignore", "ignore", "pipe"] });
-  let stderr = "";
-  return new Promise((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error(`ikd did not start:\n${stderr}`)),
-                             20000);
-    child.stderr.on("data", (chunk) => {
-      stderr += chunk;
-      const match = /ikd listening grpc=(\S+) .* http=(\S+)/.exec(stderr);
-      if (match) {
-        clearTimeout(timer);
-        resolve({ child, grpc: match[1], http: match[2] });
-      }
-    });
-    child.on("exit", (code) => reject(new Error(`ikd exited ${code}:\n${stderr}`)));
-  });
-}
 
 // The gRPC answer for the page's default request at `target`.
 function grpcSolve(server, target) {
@@ -60,22 +34,13 @@ function grpcSolve(server, target) {
   return JSON.parse(out);
 }
 
-const ikd = await startIkd();
-const browser = await chromium.launch({
-  executablePath: CHROMIUM,
-  headless: true,
-  args: ["--no-sandbox", "--disable-background-networking",
-         "--disable-component-update", "--disable-default-apps",
-         "--disable-sync", "--no-first-run", "--disable-domain-reliability",
-         "--disable-breakpad"],
-});
+const ikd = await startIkd(IKD);
+const browser = await launchChromium();
 let failed = false;
 try {
   const page = await browser.newPage({ viewport: { width: 1100, height: 800 } });
   // Nothing but the ikd under test may be contacted.
-  await page.route("**/*", (route) =>
-    route.request().url().startsWith(`http://${ikd.http}/`) ? route.continue()
-                                                            : route.abort());
+  await onlyLoopbackIkd(page, ikd.http);
   const pageErrors = [];
   page.on("pageerror", (error) => pageErrors.push(String(error)));
   await page.goto(`http://${ikd.http}/`);

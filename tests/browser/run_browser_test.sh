@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
-# CTest entry of the playground browser test (playground_test.mjs): finds
-# Debian's Chromium (exit 77 = skipped when there is none), installs
-# playwright-core from the committed package-lock.json when it is missing
-# (npm ci; playwright-core never downloads a browser), then runs the test.
+# CTest entry of a browser test (run_browser_test.sh TEST.mjs; default
+# playground_test.mjs): finds Debian's Chromium (exit 77 = skipped when there
+# is none), installs playwright-core from the committed package-lock.json
+# when it is missing (npm ci; playwright-core never downloads a browser),
+# then runs the test.
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")" && pwd)"
+TEST="${1:-playground_test.mjs}"
 CHROMIUM="${IK_CHROMIUM:-/usr/bin/chromium}"
 if [[ ! -x "$CHROMIUM" ]]; then
   echo "SKIP: no Chromium at $CHROMIUM (apt-get install chromium, or set" \
-       "IK_CHROMIUM); the playground browser test did not run"
+       "IK_CHROMIUM); $TEST did not run"
   exit 77
 fi
 if ! command -v node >/dev/null; then
@@ -20,4 +22,4 @@ if [[ ! -f "$HERE/node_modules/playwright-core/package.json" ]]; then
   (cd "$HERE" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 \
      npm ci --no-audit --no-fund --ignore-scripts)
 fi
-exec node "$HERE/playground_test.mjs"
+exec node "$HERE/$TEST"
