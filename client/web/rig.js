@@ -25,7 +25,8 @@
 //   setTarget(name, p), setPole(name, p)   model-space points; idle(),
 //   state(name)                 the limb as three.js has it (see below),
 //   handleToClient(name, kind)  a handle's position in client pixels,
-//   cameraDirection()           the camera's unit view direction.
+//   cameraDirection()           the camera's unit view direction,
+//   drawn                       whether WebGL draws the rig,
 // and the DOM: #readout data-busy / data-solves, a row per limb in
 // #outcomes with data-outcome, #error with the gateway's message.
 "use strict";
@@ -632,6 +633,7 @@
 
   window.rig = {
     limbNames, stats, idle, set, state, handleToClient,
+    drawn: renderer !== null,  // false when WebGL is missing (solved, not drawn)
     setTarget: (name, p) => setPoint(name, "target", p),
     setPole: (name, p) => setPoint(name, "pole", p),
     cameraDirection: () => array(cameraDirection()),

@@ -107,8 +107,20 @@ try {
   const firstError = await page.evaluate(() => document.getElementById("error").hidden
                                                 ? null : document.getElementById("error").textContent);
   assert.equal(firstError, null, "the first request was answered");
+  assert.ok(await page.evaluate(() => window.rig.drawn), "WebGL draws the rig");
   assert.ok(await page.evaluate(() => Number(document.getElementById("readout").dataset.solves) >= 1));
-  await page.screenshot({ path: join(ARTIFACTS, "rig_default.png") });
+  // The picture for the docs (docs/rig-playground.png), from the default
+  // camera: three limbs reaching, the left arm too far.
+  await page.evaluate(async () => {
+    const r = window.rig;
+    r.setTarget("rightArm", { x: -0.35, y: 1.25, z: 0.3 });
+    r.setTarget("leftArm", { x: 0.75, y: 1.95, z: 0.25 });
+    r.setTarget("rightLeg", { x: -0.2, y: 0.45, z: 0.35 });
+    r.setTarget("leftLeg", { x: 0.14, y: 0.22, z: -0.1 });
+    await r.idle();
+  });
+  await page.waitForTimeout(200);  // a frame drawn after the answer
+  await page.screenshot({ path: join(ARTIFACTS, "rig.png") });
 
   const names = await page.evaluate(() => window.rig.limbNames);
   assert.deepEqual(names, ["rightArm", "leftArm", "rightLeg", "leftLeg"]);
@@ -403,20 +415,6 @@ try {
     console.log(`ok error: ${message}`);
   }
 
-  // The picture for the docs: every limb reaching, two of them too far.
-  await page.evaluate(async () => {
-    const r = window.rig;
-    r.setTarget("rightArm", { x: -0.45, y: 1.2, z: 0.45 });
-    r.setTarget("leftArm", { x: 0.9, y: 1.9, z: 0.3 });
-    r.setTarget("rightLeg", { x: -0.2, y: 0.45, z: 0.35 });
-    r.setTarget("leftLeg", { x: 0.18, y: 0.05, z: -0.1 });
-    r.set("leftArm", { twist: 0 });
-    await r.idle();
-  });
-  await page.mouse.move(5, 5);
-  await page.screenshot({ path: join(ARTIFACTS, "rig.png") });
-  const webgl = await page.evaluate(() => document.getElementById("error").hidden);
-  assert.ok(webgl, "WebGL drew the rig (no message)");
   assert.deepEqual(pageErrors, [], "no script errors on the page");
 
   // And back to the planar page.
