@@ -17,5 +17,6 @@ run.sh: built
                                    build/client/ik solve --upper 104 --lower 185 --target 150,160
   build/verify_suite/ik-verify     the verifier
   http://127.0.0.1:8080/           the playground (with the default --http-listen)
+  http://127.0.0.1:8080/rig.html   the rig playground (a three.js skeleton posed by SolveJoints)
 EOF
 exec build/server/ikd "$@"

@@ -187,6 +187,7 @@
   let dirty = true;   // the state changed since the last request was built
   let inFlight = false;
   let waiters = [];
+  readout.dataset.busy = "true";  // the first request is due
 
   function markDirty() {
     dirty = true;
