@@ -11,12 +11,25 @@ Limb3 ToDomain(const v1::Limb3& limb) {
   return {ToDomain(limb.root()), limb.upper_length(), limb.lower_length()};
 }
 
+HingeLimits ToDomain(const v1::HingeLimits& limits) {
+  return {.min_angle_rad = limits.min_angle(),
+          .max_angle_rad = limits.max_angle()};
+}
+
 Solve3Options ToSolve3Options(const v1::Solve3Request& request) {
-  return ReachShapingOptions<Solve3Options>(request);
+  Solve3Options options = ReachShapingOptions<Solve3Options>(request);
+  if (request.has_elbow_limits()) {
+    options.elbow_limits = ToDomain(request.elbow_limits());
+  }
+  return options;
 }
 
 Solve3Options ToSolve3Options(const v1::Solve3BatchRequest& request) {
-  return ReachShapingOptions<Solve3Options>(request);
+  Solve3Options options = ReachShapingOptions<Solve3Options>(request);
+  if (request.has_elbow_limits()) {
+    options.elbow_limits = ToDomain(request.elbow_limits());
+  }
+  return options;
 }
 
 void ToProto(Vec3 v, v1::Vec3* out) {
