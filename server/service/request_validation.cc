@@ -318,13 +318,8 @@ Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
   return c ? InvalidArgument(*c) : Status::OK;
 }
 
-}  // namespace ik::server
-
-// --- Spatial limb (Solve3*) -------------------------------------------------
 // The spatial requests: the same rules and messages as the planar ones, over
-// three coordinates, with a pole and without planar limits (stretch and
-// soften through CheckReachOptions; elbow_limits as the planar limits).
-namespace ik::server {
+// three coordinates, with a pole; elbow_limits instead of the planar limits.
 namespace {
 
 constexpr std::string_view kBendBoundRule = "must be finite and within [0, pi]";
@@ -431,10 +426,9 @@ Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
   return c ? InvalidArgument(*c) : Status::OK;
 }
 
-// --- Joint frames (SolveJoints*)
-// ---------------------------------------------- Each field on its own here,
-// with the rules and messages above; the chain's geometry is the solver's
-// (ValidateJointsRequest), checked once, there.
+// --- Joint frames (SolveJoints*) -------------------------------------------
+// Each field on its own here, with the rules and messages above; the chain's
+// geometry is the solver's (ValidateJointsRequest), checked once, there.
 namespace {
 
 // The names of a frame's fields ("root_joint.x_axis", ...), for the
