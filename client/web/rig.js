@@ -532,19 +532,18 @@
     $("twist").value = s.twist;
     $("weight").value = s.weight;
     $("soften").value = s.soften;
+    // Off controls show the defaults, so switching one on starts from them.
     $("limits-on").checked = !!s.limits;
-    if (s.limits) {
-      $("limit-min").value = s.limits.min;
-      $("limit-max").value = s.limits.max;
-    }
+    const limits = s.limits || { min: 0, max: 90 };
+    $("limit-min").value = limits.min;
+    $("limit-max").value = limits.max;
     $("end-on").checked = !!s.endRotation;
     $("end-on").disabled = !limb.endRotationAllowed;
     $("end-note").hidden = limb.endRotationAllowed;
-    if (s.endRotation) {
-      $("end-x").value = s.endRotation.x;
-      $("end-y").value = s.endRotation.y;
-      $("end-z").value = s.endRotation.z;
-    }
+    const end = s.endRotation || { x: 0, y: 0, z: 0 };
+    $("end-x").value = end.x;
+    $("end-y").value = end.y;
+    $("end-z").value = end.z;
     showControlValues();
   }
 
