@@ -5,7 +5,8 @@ A fresh system made by mmdebstrap with only what a new C++ machine has
 (NEW_MACHINE_PACKAGES); a clone of this checkout's HEAD in it; then, in it,
 the README's first command, `scripts/run.sh`, which installs the build
 packages, builds and runs ikd. The test waits until `ik health` answers
-SERVING, checks the tour's `ik solve`, `GET /` of the playground and a clean
+SERVING, checks the tour's `ik solve`, `GET /` of the playground (and of the
+rig playground with its three.js) and a clean
 exit on SIGINT (Ctrl-C); then the install section's `cpack`, `apt-get
 install` of the package it made, and `cmake --install`. Each command is
 checked to appear in the README exactly as run, so the README cannot drift
@@ -156,6 +157,14 @@ def check_the_tour(chroot, ikd, env):
     status, body = ecoutil.http_get(ikd.http_address, "/")
     expect(status == 200 and "<title>ikd playground" in body,
            f"GET / of the playground: {status} {body[:200]!r}")
+    # The rig playground and the three.js it draws with, embedded from the
+    # fresh system's libjs-three by the build.
+    status, body = ecoutil.http_get(ikd.http_address, "/rig.html")
+    expect(status == 200 and "<title>ikd rig playground" in body,
+           f"GET /rig.html: {status} {body[:200]!r}")
+    status, body = ecoutil.http_get(ikd.http_address, "/three/three.min.js")
+    expect(status == 200 and "REVISION" in body,
+           f"GET /three/three.min.js: {status} {body[:200]!r}")
     commands = tour_commands(readme())
     expect(len(commands) >= 5, f"the README's tour has {len(commands)} "
            "commands; the test reads ```console blocks of '## A five-minute "
