@@ -98,18 +98,34 @@ int main(int argc, char** argv) {
                  "/v1/solve_joints:batch; GET /healthz) and the playground "
                  "page at /, host:port; empty disables")
       ->capture_default_str();
+  using ik::server::EntryCap;
   app.add_option(
          "--max-batch", options.max_batch,
-         "largest SolveBatch or Solve3Batch in targets, SolveJointsBatch "
-         "in chains; larger calls get RESOURCE_EXHAUSTED (also sizes the "
-         "message limits: receive " +
-             std::to_string(ik::server::LargestRequestBytesPerTarget()) +
+         "largest SolveBatch or Solve3Batch in targets (and SolveJointsBatch "
+         "in chains when below --max-chains); larger calls get "
+         "RESOURCE_EXHAUSTED (also sizes the message limits: receive " +
+             std::to_string(
+                 ik::server::LargestRequestBytesPerEntry(EntryCap::kMaxBatch)) +
              " B and send " +
-             std::to_string(ik::server::LargestAnswerBytesPerTarget()) +
+             std::to_string(
+                 ik::server::LargestAnswerBytesPerEntry(EntryCap::kMaxBatch)) +
              " B per target, plus " +
              std::to_string(ik::server::kMessageHeadroomBytes / 1024) + " KiB)")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{1}, ik::server::MaxBatchLimit()));
+  app.add_option(
+         "--max-chains", options.max_chains,
+         "largest SolveJointsBatch in chains (the smaller of this and "
+         "--max-batch binds); larger calls get RESOURCE_EXHAUSTED (also "
+         "sizes the message limits: receive " +
+             std::to_string(ik::server::LargestRequestBytesPerEntry(
+                 EntryCap::kMaxChains)) +
+             " B and send " +
+             std::to_string(
+                 ik::server::LargestAnswerBytesPerEntry(EntryCap::kMaxChains)) +
+             " B per chain)")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{1}, ik::server::MaxChainsLimit()));
   app.add_option("--threads", options.threads,
                  "worker threads for large batches; 0 = one per core")
       ->capture_default_str();
@@ -138,7 +154,7 @@ int main(int argc, char** argv) {
                  "MiB gRPC may hold for connection and incoming-message "
                  "buffers (resource quota); under pressure it cancels calls "
                  "(RESOURCE_EXHAUSTED) and closes connections (UNAVAILABLE); "
-                 "must hold one --max-batch request; 0 = no quota; with "
+                 "must hold the largest batch request; 0 = no quota; with "
                  "plaintext ikd also disconnects the busiest gRPC clients "
                  "while its RSS is above this + 32 MiB + the worker pool's "
                  "batches")

@@ -61,23 +61,23 @@ GrpcListener::Options ListenerOptions(const ServerOptions& options,
   listener.handshake_timeout = std::chrono::milliseconds(
       ChannelArgMilliseconds(options.handshake_timeout_seconds, INT_MAX));
   listener.shed_above_rss_bytes =
-      MemoryGuardBytes(options.max_memory_mb, options.max_batch, threads);
+      MemoryGuardBytes(options.max_memory_mb, BatchLimitsOf(options), threads);
   return listener;
 }
 
 // gRPC's channel arguments (server/transport/transport_config.h).
 TransportOptions TransportOptionsFor(const ServerOptions& options) {
-  return {
-      .max_receive_message_bytes = MaxReceiveMessageBytes(options.max_batch),
-      .max_send_message_bytes = MaxSendMessageBytes(options.max_batch),
-      .max_concurrent_streams = options.max_concurrent_streams,
-      .max_memory_mb = options.max_memory_mb,
-      .keepalive_seconds = options.keepalive_seconds,
-      .keepalive_timeout_seconds = options.keepalive_timeout_seconds,
-      .handshake_timeout_seconds = options.handshake_timeout_seconds,
-      .max_connection_idle_seconds = options.max_connection_idle_seconds,
-      .max_connection_age_seconds = options.max_connection_age_seconds,
-      .max_connection_age_grace_seconds = options.grace_period_seconds};
+  return {.max_receive_message_bytes =
+              MaxReceiveMessageBytes(BatchLimitsOf(options)),
+          .max_send_message_bytes = MaxSendMessageBytes(BatchLimitsOf(options)),
+          .max_concurrent_streams = options.max_concurrent_streams,
+          .max_memory_mb = options.max_memory_mb,
+          .keepalive_seconds = options.keepalive_seconds,
+          .keepalive_timeout_seconds = options.keepalive_timeout_seconds,
+          .handshake_timeout_seconds = options.handshake_timeout_seconds,
+          .max_connection_idle_seconds = options.max_connection_idle_seconds,
+          .max_connection_age_seconds = options.max_connection_age_seconds,
+          .max_connection_age_grace_seconds = options.grace_period_seconds};
 }
 
 // The PEM files of the --tls-* flags (server/transport/tls_credentials.h).
@@ -153,7 +153,8 @@ void IkdServer::State::MakeService(const ServerOptions& options,
     verifier = std::make_unique<ShadowVerifier>(verifier_options, *registry);
   }
   service = std::make_unique<IkService>(
-      IkService::Options{.max_batch = options.max_batch, .calls = &calls},
+      IkService::Options{.batch_limits = BatchLimitsOf(options),
+                         .calls = &calls},
       *metrics, *pool, verifier.get());
 }
 
@@ -198,7 +199,7 @@ absl::Status IkdServer::State::StartGateway(const ServerOptions& options) {
   if (options.http_listen.empty()) return absl::OkStatus();
   HttpGateway::Options gateway_options;
   gateway_options.listen = options.http_listen;
-  gateway_options.max_batch = options.max_batch;
+  gateway_options.batch_limits = BatchLimitsOf(options);
   gateway_options.limits = options.http_limits;
   absl::StatusOr<std::unique_ptr<HttpGateway>> started = HttpGateway::Start(
       gateway_options, *metrics, verifier.get(), connections.get());

@@ -2,8 +2,9 @@
 // real messages: each table lists every array of its messages; the largest
 // request and answer of each method, built through reflection
 // (tests/largest_messages.h), are exactly the table's size and fit the gRPC
-// limits and the HTTP body limits, one target (chain) over --max-batch
-// included.
+// limits and the HTTP body limits, one target (chain) over its cap included;
+// each method is sized at the cap of its own flag (--max-batch for targets,
+// min(--max-batch, --max-chains) for chains).
 #include "server/service/message_shapes.h"
 
 #include <algorithm>
@@ -25,6 +26,11 @@ namespace ik::server {
 namespace {
 
 using google::protobuf::FieldDescriptor;
+
+// Limits under which every method's cap is `n` entries.
+constexpr BatchLimits EveryCapAt(std::size_t n) {
+  return {.max_batch = n, .max_chains = n};
+}
 
 // Batch sizes to check: empty, one, either side of a length varint's first
 // byte boundary (16 doubles = 128 bytes), the tests' --max-batch values and
@@ -115,11 +121,11 @@ TEST_P(MessageShapesTest, LargestRequestIsTheTablesSizeAndFitsTheReceiveLimit) {
     SCOPED_TRACE(n);
     const std::size_t bytes = LargestBytes(shape().request.name, n);
     EXPECT_EQ(bytes, MaxMessageBytes(shape().request, n));
-    EXPECT_LE(bytes, MaxReceiveMessageBytes(n));
-    // One target over --max-batch still reaches ikd, to be refused naming
-    // --max-batch rather than by gRPC's message-size check.
+    EXPECT_LE(bytes, MaxReceiveMessageBytes(EveryCapAt(n)));
+    // One target over its cap still reaches ikd, to be refused naming the
+    // flag rather than by gRPC's message-size check.
     EXPECT_LE(LargestBytes(shape().request.name, n + 1),
-              MaxReceiveMessageBytes(n));
+              MaxReceiveMessageBytes(EveryCapAt(n)));
   }
 }
 
@@ -128,7 +134,7 @@ TEST_P(MessageShapesTest, LargestAnswerIsTheTablesSizeAndFitsTheSendLimit) {
     SCOPED_TRACE(n);
     const std::size_t bytes = LargestBytes(shape().answer.name, n);
     EXPECT_EQ(bytes, MaxMessageBytes(shape().answer, n));
-    EXPECT_LE(bytes, MaxSendMessageBytes(n));
+    EXPECT_LE(bytes, MaxSendMessageBytes(EveryCapAt(n)));
   }
 }
 
@@ -156,7 +162,8 @@ TEST_P(MessageShapesTest, LargestJsonRequestFitsTheHttpBodyLimit) {
       std::string json;
       ASSERT_TRUE(
           google::protobuf::util::MessageToJsonString(*largest, &json).ok());
-      EXPECT_LE(json.size(), HttpBodyLimit(shape().http_route, n)) << targets;
+      EXPECT_LE(json.size(), HttpBodyLimit(shape().http_route, EveryCapAt(n)))
+          << targets;
     }
   }
 }
@@ -168,16 +175,30 @@ TEST_P(MessageShapesTest, BothRoutesOfTheMethodHaveItsBodyLimit) {
   ASSERT_TRUE(route.ends_with(":batch")) << route;
   const std::string_view single = route.substr(0, route.size() - 6);
   for (const std::size_t n : {std::size_t{1}, std::size_t{20'000}}) {
-    EXPECT_EQ(HttpBodyLimit(route, n), MaxHttpBodyBytes(shape(), n));
-    EXPECT_EQ(HttpBodyLimit(single, n), MaxHttpBodyBytes(shape(), n));
+    EXPECT_EQ(HttpBodyLimit(route, EveryCapAt(n)),
+              MaxHttpBodyBytes(shape(), n));
+    EXPECT_EQ(HttpBodyLimit(single, EveryCapAt(n)),
+              MaxHttpBodyBytes(shape(), n));
   }
+}
+
+// A target method's routes follow --max-batch alone; the chains' routes the
+// smaller of --max-batch and --max-chains.
+TEST_P(MessageShapesTest, BodyLimitIsAtTheMethodsOwnCap) {
+  const bool chains = shape().cap == EntryCap::kMaxChains;
+  EXPECT_EQ(
+      HttpBodyLimit(shape().http_route, {.max_batch = 1'000, .max_chains = 10}),
+      MaxHttpBodyBytes(shape(), chains ? 10 : 1'000));
+  EXPECT_EQ(
+      HttpBodyLimit(shape().http_route, {.max_batch = 10, .max_chains = 1'000}),
+      MaxHttpBodyBytes(shape(), 10));
 }
 
 // A path outside the API reads no body: the limit is the headroom alone.
 TEST(HttpBodyLimitTest, OtherPathsGetTheHeadroomOnly) {
   for (const std::string_view path :
        {"/", "/healthz", "/v1/", "/v1/solve:batchx", "/v1/solve3:", "/nope"}) {
-    EXPECT_EQ(HttpBodyLimit(path, 1'000'000), 64u * 1024) << path;
+    EXPECT_EQ(HttpBodyLimit(path, BatchLimits{}), 64u * 1024) << path;
   }
 }
 
@@ -201,16 +222,73 @@ TEST(MessageLimitsTest, LimitsHoldTheLargestMessagesWithLittleToSpare) {
       answer_bytes =
           std::max(answer_bytes, LargestBytes(shape->answer.name, n));
     }
-    EXPECT_LE(answer_bytes, MaxSendMessageBytes(n));
-    EXPECT_LE(MaxSendMessageBytes(n) - answer_bytes, kMessageHeadroomBytes);
-    EXPECT_LE(request_bytes, MaxReceiveMessageBytes(n));
-    EXPECT_LE(MaxReceiveMessageBytes(n) - request_bytes, kMessageHeadroomBytes);
+    const BatchLimits limits = EveryCapAt(n);
+    EXPECT_LE(answer_bytes, MaxSendMessageBytes(limits));
+    EXPECT_LE(MaxSendMessageBytes(limits) - answer_bytes,
+              kMessageHeadroomBytes);
+    EXPECT_LE(request_bytes, MaxReceiveMessageBytes(limits));
+    EXPECT_LE(MaxReceiveMessageBytes(limits) - request_bytes,
+              kMessageHeadroomBytes);
   }
-  // At the largest --max-batch both limits still fit gRPC's int.
-  EXPECT_LE(MaxSendMessageBytes(MaxBatchLimit()),
-            static_cast<std::size_t>(INT_MAX));
-  EXPECT_LE(MaxReceiveMessageBytes(MaxBatchLimit()),
-            static_cast<std::size_t>(INT_MAX));
+  // At the largest --max-batch (with the default --max-chains), and at the
+  // largest --max-chains (with --max-batch as large), both limits still fit
+  // gRPC's int.
+  for (const BatchLimits limits : {BatchLimits{.max_batch = MaxBatchLimit()},
+                                   BatchLimits{.max_batch = MaxChainsLimit(),
+                                   .max_chains = MaxChainsLimit()}}) {
+    EXPECT_LE(MaxSendMessageBytes(limits), static_cast<std::size_t>(INT_MAX));
+    EXPECT_LE(MaxReceiveMessageBytes(limits),
+              static_cast<std::size_t>(INT_MAX));
+  }
+}
+
+// Target methods are capped by --max-batch alone; SolveJointsBatch by the
+// smaller of --max-batch and --max-chains, named as the flag that binds
+// (--max-chains when they are equal).
+TEST(BindingCapTest, EachMethodNamesTheFlagThatBinds) {
+  const BatchLimits chains_smaller{.max_batch = 1'000, .max_chains = 10};
+  const BatchLimits batch_smaller{.max_batch = 10, .max_chains = 1'000};
+  const BatchLimits equal{.max_batch = 10, .max_chains = 10};
+  for (const BatchShape* shape : {&kSolveBatchShape, &kSolve3BatchShape}) {
+    EXPECT_EQ(shape->cap, EntryCap::kMaxBatch);
+    EXPECT_EQ(BindingCapOf(*shape, chains_smaller).entries, 1'000u);
+    EXPECT_EQ(BindingCapOf(*shape, chains_smaller).flag, "--max-batch");
+    EXPECT_EQ(BindingCapOf(*shape, batch_smaller).entries, 10u);
+  }
+  EXPECT_EQ(kSolveJointsBatchShape.cap, EntryCap::kMaxChains);
+  EXPECT_EQ(BindingCapOf(kSolveJointsBatchShape, chains_smaller).entries, 10u);
+  EXPECT_EQ(BindingCapOf(kSolveJointsBatchShape, chains_smaller).flag,
+            "--max-chains");
+  EXPECT_EQ(BindingCapOf(kSolveJointsBatchShape, batch_smaller).entries, 10u);
+  EXPECT_EQ(BindingCapOf(kSolveJointsBatchShape, batch_smaller).flag,
+            "--max-batch");
+  EXPECT_EQ(BindingCapOf(kSolveJointsBatchShape, equal).flag, "--max-chains");
+}
+
+// At the defaults (1,000,000 targets, 10,000 chains) the largest request and
+// answer are a Solve3Batch's (48 B and 81 B per target): the chains' 547 B
+// and 567 B are counted at 10,000 entries only.
+TEST(MessageLimitsTest, DefaultLimitsAreSizedByTheSpatialTargets) {
+  const BatchLimits defaults;
+  EXPECT_EQ(MaxReceiveMessageBytes(defaults),
+            MaxMessageBytes(kSolve3BatchShape.request, 1'000'000) +
+                kMessageHeadroomBytes);
+  EXPECT_EQ(MaxSendMessageBytes(defaults),
+            MaxMessageBytes(kSolve3BatchShape.answer, 1'000'000) +
+                kMessageHeadroomBytes);
+  EXPECT_GT(MaxReceiveMessageBytes(defaults),
+            MaxMessageBytes(kSolveJointsBatchShape.request, 10'000));
+  EXPECT_EQ(LargestRequestBytesPerEntry(EntryCap::kMaxBatch), 48u);
+  EXPECT_EQ(LargestAnswerBytesPerEntry(EntryCap::kMaxBatch), 81u);
+  EXPECT_EQ(LargestRequestBytesPerEntry(EntryCap::kMaxChains),
+            BytesPerTarget(kSolveJointsBatchShape.request));
+  EXPECT_EQ(LargestAnswerBytesPerEntry(EntryCap::kMaxChains),
+            BytesPerTarget(kSolveJointsBatchShape.answer));
+  // --max-chains larger than --max-batch: the chains are capped at
+  // --max-batch, and the limits with them.
+  EXPECT_EQ(MaxReceiveMessageBytes({.max_batch = 100, .max_chains = 1'000}),
+            MaxMessageBytes(kSolveJointsBatchShape.request, 100) +
+                kMessageHeadroomBytes);
 }
 
 TEST(WireBytesTest, VarintAndTagBytesAreTheWireFormats) {

@@ -29,34 +29,12 @@ absl::Status CheckSeconds(const char* flag, double seconds, bool zero_ok) {
   return absl::InvalidArgumentError(message.str());
 }
 
-}  // namespace
-
-std::size_t MaxMemoryMbLimit() {
-  return std::numeric_limits<std::size_t>::max() >> 20;
-}
-
-std::size_t MaxReceiveMessageBytes(std::size_t max_batch) {
-  return LargestRequestBytes(max_batch) + kMessageHeadroomBytes;
-}
-
-std::size_t MaxSendMessageBytes(std::size_t max_batch) {
-  return LargestAnswerBytes(max_batch) + kMessageHeadroomBytes;
-}
-
-std::size_t MemoryGuardBytes(std::size_t max_memory_mb, std::size_t max_batch,
-                             std::size_t threads) {
-  if (max_memory_mb == 0) return 0;
-  const std::size_t batch_bytes =
-      MaxReceiveMessageBytes(max_batch) + MaxSendMessageBytes(max_batch);
-  return ((max_memory_mb + kMemoryGuardAllowanceMb +
-           kMemoryGuardSanitizerAllowanceMb)
-          << 20) +
-         threads * (kQueuedBatchesPerWorker + 1) * batch_bytes;
-}
-
-std::size_t MaxBatchLimit() {
+// Largest value of the flag `cap` names whose shapes' message limits (those
+// of the kBatchShapes it caps) still fit gRPC's int sizes.
+std::size_t EntryCapLimit(EntryCap cap) {
   std::size_t limit = std::numeric_limits<std::size_t>::max();
   for (const BatchShape* shape : kBatchShapes) {
+    if (shape->cap != cap) continue;
     for (const MessageShape* message : {&shape->request, &shape->answer}) {
       limit =
           std::min(limit, (static_cast<std::size_t>(INT_MAX) -
@@ -67,11 +45,62 @@ std::size_t MaxBatchLimit() {
   return limit;
 }
 
+// The batch method whose request is the largest under `limits`.
+const BatchShape& LargestRequestShape(const BatchLimits& limits) {
+  const BatchShape* largest = kBatchShapes.front();
+  for (const BatchShape* shape : kBatchShapes) {
+    if (MaxMessageBytes(shape->request, BindingCapOf(*shape, limits).entries) >
+        MaxMessageBytes(largest->request,
+                        BindingCapOf(*largest, limits).entries)) {
+      largest = shape;
+    }
+  }
+  return *largest;
+}
+
+}  // namespace
+
+BatchLimits BatchLimitsOf(const ServerOptions& options) {
+  return {.max_batch = options.max_batch, .max_chains = options.max_chains};
+}
+
+std::size_t MaxMemoryMbLimit() {
+  return std::numeric_limits<std::size_t>::max() >> 20;
+}
+
+std::size_t MaxReceiveMessageBytes(const BatchLimits& limits) {
+  return LargestRequestBytes(limits) + kMessageHeadroomBytes;
+}
+
+std::size_t MaxSendMessageBytes(const BatchLimits& limits) {
+  return LargestAnswerBytes(limits) + kMessageHeadroomBytes;
+}
+
+std::size_t MemoryGuardBytes(std::size_t max_memory_mb,
+                             const BatchLimits& limits, std::size_t threads) {
+  if (max_memory_mb == 0) return 0;
+  const std::size_t batch_bytes =
+      MaxReceiveMessageBytes(limits) + MaxSendMessageBytes(limits);
+  return ((max_memory_mb + kMemoryGuardAllowanceMb +
+           kMemoryGuardSanitizerAllowanceMb)
+          << 20) +
+         threads * (kQueuedBatchesPerWorker + 1) * batch_bytes;
+}
+
+std::size_t MaxBatchLimit() { return EntryCapLimit(EntryCap::kMaxBatch); }
+
+std::size_t MaxChainsLimit() { return EntryCapLimit(EntryCap::kMaxChains); }
+
 absl::Status CheckServerLimits(const ServerOptions& options) {
   if (options.max_batch < 1 || options.max_batch > MaxBatchLimit()) {
     return absl::InvalidArgumentError(
         "--max-batch must be in [1, " + std::to_string(MaxBatchLimit()) +
         "], got " + std::to_string(options.max_batch));
+  }
+  if (options.max_chains < 1 || options.max_chains > MaxChainsLimit()) {
+    return absl::InvalidArgumentError(
+        "--max-chains must be in [1, " + std::to_string(MaxChainsLimit()) +
+        "], got " + std::to_string(options.max_chains));
   }
   if (options.max_concurrent_streams < 1 ||
       options.max_concurrent_streams > static_cast<std::uint32_t>(INT_MAX)) {
@@ -87,14 +116,18 @@ absl::Status CheckServerLimits(const ServerOptions& options) {
   }
   // gRPC cancels a stream whose message does not fit the quota, so a smaller
   // quota would refuse every full-size batch.
+  const BatchLimits limits = BatchLimitsOf(options);
   const std::size_t request_mb =
-      (MaxReceiveMessageBytes(options.max_batch) + (1 << 20) - 1) >> 20;
+      (MaxReceiveMessageBytes(limits) + (1 << 20) - 1) >> 20;
   if (options.max_memory_mb > 0 && options.max_memory_mb < request_mb) {
+    const BatchShape& largest = LargestRequestShape(limits);
+    const BindingCap cap = BindingCapOf(largest, limits);
     return absl::InvalidArgumentError(
         "--max-memory-mb " + std::to_string(options.max_memory_mb) +
-        " cannot hold one --max-batch request of " +
-        std::to_string(options.max_batch) + " targets (" +
-        std::to_string(request_mb) + " MiB); raise it or lower --max-batch");
+        " cannot hold one " + std::string(cap.flag) + " request of " +
+        std::to_string(cap.entries) + " " + std::string(largest.entries) +
+        " (" + std::to_string(request_mb) + " MiB); raise it or lower " +
+        std::string(cap.flag));
   }
   const struct {
     const char* flag;

@@ -63,6 +63,14 @@ INSTANTIATE_TEST_SUITE_P(
                  [](ServerOptions& o) { o.max_batch = MaxBatchLimit() + 1; },
                  "--max-batch must be in [1, ",
                  "got " + std::to_string(MaxBatchLimit() + 1)},
+        BadLimit{"max_chains_zero", [](ServerOptions& o) { o.max_chains = 0; },
+                 "--max-chains must be in [1, " +
+                     std::to_string(MaxChainsLimit()) + "]",
+                 ", got 0"},
+        BadLimit{"max_chains_too_large",
+                 [](ServerOptions& o) { o.max_chains = MaxChainsLimit() + 1; },
+                 "--max-chains must be in [1, ",
+                 "got " + std::to_string(MaxChainsLimit() + 1)},
         BadLimit{"max_concurrent_streams_zero",
                  [](ServerOptions& o) { o.max_concurrent_streams = 0; },
                  "--max-concurrent-streams must be in [1, " +
@@ -71,8 +79,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadLimit{"max_memory_mb_too_small",
                  [](ServerOptions& o) { o.max_memory_mb = 1; },
                  "--max-memory-mb 1 cannot hold one --max-batch request of "
-                 "1000000 targets (522 MiB)",
+                 "1000000 targets (46 MiB)",
                  "; raise it or lower --max-batch"},
+        BadLimit{"max_memory_mb_too_small_for_the_chains",
+                 [](ServerOptions& o) {
+                   o.max_chains = 1'000'000;
+                   o.max_memory_mb = 46;
+                 },
+                 "--max-memory-mb 46 cannot hold one --max-chains request of "
+                 "1000000 chains (522 MiB)",
+                 "; raise it or lower --max-chains"},
         BadLimit{"keepalive_seconds_negative",
                  [](ServerOptions& o) { o.keepalive_seconds = -1; },
                  "--keepalive-seconds must be >= 0 and at most ", ", got -1"},
@@ -110,16 +126,37 @@ INSTANTIATE_TEST_SUITE_P(
                  "--verify-sample must be in [0, 1]", ", got nan"}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
 
+// The figures at the defaults (--max-batch 1,000,000, --max-chains 10,000),
+// as docs/operations.md gives them: the spatial targets' sizes decide.
+TEST(CheckServerLimitsTest, TheDefaultsNeedAQuotaOf46MiB) {
+  ServerOptions options;
+  options.max_memory_mb = 46;
+  EXPECT_TRUE(CheckServerLimits(options).ok());
+  options.max_memory_mb = 45;
+  EXPECT_FALSE(CheckServerLimits(options).ok());
+  EXPECT_EQ(MaxBatchLimit(), 26'511'333u);
+  EXPECT_EQ(MaxChainsLimit(), 3'787'333u);
+}
+
+TEST(CheckServerLimitsTest, MaxChainsAboveMaxBatchIsUsable) {
+  ServerOptions options;
+  options.max_batch = 1'000;
+  options.max_chains = MaxChainsLimit();
+  options.max_memory_mb = 2;
+  EXPECT_TRUE(CheckServerLimits(options).ok());
+}
+
 TEST(MemoryGuardBytesTest, IsOffWithoutAQuota) {
-  EXPECT_EQ(MemoryGuardBytes(0, 1'000'000, 8), 0u);
+  EXPECT_EQ(MemoryGuardBytes(0, BatchLimits{}, 8), 0u);
 }
 
 TEST(MemoryGuardBytesTest, IsTheQuotaPlusAllowancesPlusThePoolsBatches) {
+  const BatchLimits limits{.max_batch = 1000, .max_chains = 100};
   const std::size_t batch_bytes =
-      MaxReceiveMessageBytes(1000) + MaxSendMessageBytes(1000);
+      MaxReceiveMessageBytes(limits) + MaxSendMessageBytes(limits);
   const std::size_t allowance_mb =
       kMemoryGuardAllowanceMb + kMemoryGuardSanitizerAllowanceMb;
-  EXPECT_EQ(MemoryGuardBytes(128, 1000, 2),
+  EXPECT_EQ(MemoryGuardBytes(128, limits, 2),
             ((128 + allowance_mb) << 20) +
                 2 * (kQueuedBatchesPerWorker + 1) * batch_bytes);
 }

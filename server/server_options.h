@@ -46,8 +46,12 @@ struct ServerOptions {
   // (server/transport/http_server.h).
   HttpLimits http_limits = kDefaultHttpLimits;
   HttpLimits metrics_limits = kDefaultMetricsLimits;
-  // Largest SolveBatch, in targets; also sizes both message limits.
+  // Largest SolveBatch and Solve3Batch, in targets, and SolveJointsBatch, in
+  // chains, unless max_chains is smaller; also sizes the message limits.
   std::size_t max_batch = 1'000'000;
+  // Largest SolveJointsBatch, in chains (the smaller of this and max_batch
+  // binds); also sizes the message limits for that method.
+  std::size_t max_chains = 10'000;
   // Worker threads for large batches; 0 = one per core.
   std::size_t threads = 0;
   // Seconds in-flight calls get to finish at shutdown before being cancelled.
@@ -65,8 +69,8 @@ struct ServerOptions {
   // Bytes gRPC may hold for connection and incoming-message buffers, in MiB
   // (gRPC's resource quota); 0 = no quota. Under pressure gRPC cancels
   // streams (RESOURCE_EXHAUSTED) and sends connections GOAWAY (UNAVAILABLE).
-  // Must hold one max_batch request. With plaintext, ikd also sheds the
-  // busiest gRPC connection while its resident memory is above
+  // Must hold the largest request (MaxReceiveMessageBytes). With plaintext, ikd
+  // also sheds the busiest gRPC connection while its resident memory is above
   // MemoryGuardBytes (server/server_limits.h; the guard is in
   // server/transport/grpc_listener.h).
   std::size_t max_memory_mb = 1024;

@@ -1,13 +1,14 @@
 // The limits contract of every batch method, through a real in-process ikd
 // (IkdServer) on ephemeral loopback ports, over gRPC and over the HTTP
-// gateway: a batch of exactly --max-batch targets (or chains) with every
+// gateway: a batch of exactly its cap (--max-batch targets; for chains the
+// smaller of --max-batch and --max-chains, each binding in turn) with every
 // optional input (limits, stretch, soften, per-target poles; every optional
 // field of a chain) and every answer array asked is answered in full; one
-// more is refused RESOURCE_EXHAUSTED (HTTP 413) naming --max-batch and the
-// count, not by a transport's size check.
+// more is refused RESOURCE_EXHAUSTED (HTTP 413) naming the flag that binds
+// and the count, not by a transport's size check.
 //
-// --max-batch is 20,000 (2,000 for chains): fast, yet large enough that the
-// per-target bytes, not the limits' 64 KiB of headroom, decide whether a
+// The cap is 20,000 targets (2,000 chains): fast, yet large enough that the
+// per-entry bytes, not the limits' 64 KiB of headroom, decide whether a
 // message fits.
 #include <cmath>
 #include <cstddef>
@@ -33,20 +34,25 @@ namespace {
 using google::protobuf::FieldDescriptor;
 
 constexpr std::size_t kMaxBatch = 20'000;
-// The --max-batch of the SolveJointsBatch cases: 2,000 chains are 1.1 MB, so
-// the per-chain bytes still decide, and the gateway's JSON of that many
-// answers stays well within the test client's 10 s receive timeout.
+// The cap of the SolveJointsBatch cases: 2,000 chains are 1.1 MB, so the
+// per-chain bytes still decide, and the gateway's JSON of that many answers
+// stays well within the test client's 10 s receive timeout.
 constexpr std::size_t kMaxChains = 2'000;
 
 enum class Method { kSolveBatch, kSolve3Batch, kSolveJointsBatch };
 enum class Option { kNone, kLimits, kStretch, kSoften };
 enum class Transport { kGrpc, kHttp };
+// The flag that caps a SolveJointsBatch case at kMaxChains: --max-chains
+// (with --max-batch at kMaxBatch), or --max-batch (with --max-chains at
+// kMaxBatch). Target cases are capped by --max-batch.
+enum class Binding { kBatchFlag, kChainsFlag };
 
 struct LimitCase {
   Method method;
   Option option;
   bool per_target_poles;  // Solve3Batch only
   Transport transport;
+  Binding binding = Binding::kBatchFlag;
 };
 
 std::string CaseName(const LimitCase& c) {
@@ -54,6 +60,10 @@ std::string CaseName(const LimitCase& c) {
                      : c.method == Method::kSolve3Batch ? "Solve3Batch"
                                                         : "SolveJointsBatch";
   if (c.per_target_poles) name += "_PerTargetPoles";
+  if (c.method == Method::kSolveJointsBatch) {
+    name += c.binding == Binding::kChainsFlag ? "_MaxChainsBinds"
+                                              : "_MaxBatchBinds";
+  }
   switch (c.option) {
     case Option::kNone:
       break;
@@ -75,13 +85,15 @@ void PrintTo(const LimitCase& c, std::ostream* out) { *out << CaseName(c); }
 
 // Every batch method with each optional input it takes (limits only on the
 // planar limb; stretch and soften exclude each other and limits; chains with
-// every optional field but soften, which excludes their elbow_limits), on
-// both transports.
+// every optional field but soften, which excludes their elbow_limits, capped
+// by either flag), on both transports.
 std::vector<LimitCase> AllCases() {
   std::vector<LimitCase> cases;
   for (const Transport transport : {Transport::kGrpc, Transport::kHttp}) {
-    cases.push_back(
-        {Method::kSolveJointsBatch, Option::kNone, false, transport});
+    for (const Binding binding : {Binding::kBatchFlag, Binding::kChainsFlag}) {
+      cases.push_back({Method::kSolveJointsBatch, Option::kNone, false,
+                       transport, binding});
+    }
     for (const Option option :
          {Option::kNone, Option::kLimits, Option::kStretch, Option::kSoften}) {
       cases.push_back({Method::kSolveBatch, option, false, transport});
@@ -204,14 +216,30 @@ class BatchLimitsTest : public InProcessServiceTest,
  protected:
   void SetUp() override {
     server::ServerOptions options;
-    options.max_batch = max_batch();
+    if (GetParam().method != Method::kSolveJointsBatch) {
+      // The chains' cap set low, so that the target methods' own sizes
+      // decide the message limits.
+      options.max_batch = kMaxBatch;
+      options.max_chains = 1;
+    } else if (GetParam().binding == Binding::kChainsFlag) {
+      options.max_batch = kMaxBatch;
+      options.max_chains = kMaxChains;
+    } else {
+      options.max_batch = kMaxChains;
+      options.max_chains = kMaxBatch;
+    }
     options.http_listen = "127.0.0.1:0";
     StartServer(options);
   }
 
-  std::size_t max_batch() const {
+  // The most entries the case's batch may hold, and the flag that says so.
+  std::size_t cap() const {
     return GetParam().method == Method::kSolveJointsBatch ? kMaxChains
                                                           : kMaxBatch;
+  }
+  std::string binding_flag() const {
+    return GetParam().binding == Binding::kChainsFlag ? "--max-chains"
+                                                      : "--max-batch";
   }
 
   // Sends `request` as the case's transport says: `method` over gRPC, or
@@ -283,9 +311,9 @@ class BatchLimitsTest : public InProcessServiceTest,
   }
 };
 
-TEST_P(BatchLimitsTest, MaxBatchTargetsWithEveryArrayAreAnsweredInFull) {
+TEST_P(BatchLimitsTest, ExactlyTheCapWithEveryArrayIsAnsweredInFull) {
   int http_status = 0;
-  const grpc::Status status = SendBatch(max_batch(), &http_status);
+  const grpc::Status status = SendBatch(cap(), &http_status);
   ASSERT_TRUE(status.ok()) << status.error_code() << ": "
                            << status.error_message();
   if (GetParam().transport == Transport::kHttp) {
@@ -293,15 +321,16 @@ TEST_P(BatchLimitsTest, MaxBatchTargetsWithEveryArrayAreAnsweredInFull) {
   }
 }
 
-TEST_P(BatchLimitsTest, OneTargetMoreIsRefusedNamingMaxBatchAndTheCount) {
+TEST_P(BatchLimitsTest, OneMoreIsRefusedNamingTheBindingFlagAndTheCount) {
   int http_status = 0;
-  const grpc::Status status = SendBatch(max_batch() + 1, &http_status);
+  const grpc::Status status = SendBatch(cap() + 1, &http_status);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   const std::string message =
-      "batch of " + std::to_string(max_batch() + 1) +
+      "batch of " + std::to_string(cap() + 1) +
       (GetParam().method == Method::kSolveJointsBatch ? " chains"
                                                       : " targets") +
-      " exceeds the server's --max-batch of " + std::to_string(max_batch());
+      " exceeds the server's " + binding_flag() + " of " +
+      std::to_string(cap());
   if (GetParam().transport == Transport::kGrpc) {
     EXPECT_EQ(status.error_message(), message);
   } else {
@@ -316,11 +345,12 @@ INSTANTIATE_TEST_SUITE_P(EveryMethodAndOption, BatchLimitsTest,
                            return CaseName(param_info.param);
                          });
 
-// The receive limit is sized for the largest method's request (a
-// SolveJointsBatch with every field of every chain set, 547 B per chain), so
-// a planar batch of up to about 34 times --max-batch, or a batch of small
-// chains, passes gRPC's size check: ikd counts its targets (the chains'
-// records) on the wire and refuses it naming --max-batch, before parsing it.
+// The receive limit is sized for the largest method's request at its cap
+// (here a SolveJointsBatch of 10,000 chains, the default --max-chains, with
+// every field set: 5.5 MB), so a planar batch several times --max-batch, or
+// a batch of small chains, passes gRPC's size check: ikd counts its targets
+// (the chains' records) on the wire and refuses it naming the flag that
+// binds, before parsing it.
 class WireCountTest : public InProcessServiceTest {
  protected:
   void SetUp() override {
@@ -339,7 +369,7 @@ TEST_F(WireCountTest, PlanarBatchThreeTimesMaxBatchIsRefusedNamingTheCount) {
             "batch of 60000 targets exceeds the server's --max-batch of 20000");
 }
 
-TEST_F(WireCountTest, BatchOfEmptyChainsTwiceMaxBatchIsRefusedNamingTheCount) {
+TEST_F(WireCountTest, BatchOfEmptyChainsOverTheCapIsRefusedNamingTheCount) {
   v1::SolveJointsBatchRequest batch;
   for (std::size_t i = 0; i < 2 * kMaxBatch; ++i) batch.add_chains();
   v1::SolveJointsBatchResponse answer;
@@ -347,7 +377,8 @@ TEST_F(WireCountTest, BatchOfEmptyChainsTwiceMaxBatchIsRefusedNamingTheCount) {
       stub_->SolveJointsBatch(Context().get(), batch, &answer);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(status.error_message(),
-            "batch of 40000 chains exceeds the server's --max-batch of 20000");
+            "batch of 40000 chains exceeds the server's --max-chains of "
+            "10000");
 }
 
 }  // namespace

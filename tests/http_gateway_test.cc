@@ -188,10 +188,10 @@ class HttpGatewayTest : public testing::InProcessServiceTest {
   }
 
   // A body of `limit_bytes` + 1 to `path` is refused before it is parsed:
-  // 413 naming the limit and the --max-batch it follows from. One of exactly
-  // `limit_bytes` is parsed (and, all blanks, is no JSON: 400).
+  // 413 naming the limit and the `flag` (of value `cap`) it follows from. One
+  // of exactly `limit_bytes` is parsed (and, all blanks, is no JSON: 400).
   void ExpectBodyLimit(const std::string& path, std::size_t limit_bytes,
-                       int max_batch) {
+                       int cap, const std::string& flag = "--max-batch") {
     const std::string huge(limit_bytes + 1, ' ');
     const testing::HttpResponse http = Post(path, huge);
     EXPECT_EQ(http.status, 413);
@@ -200,8 +200,8 @@ class HttpGatewayTest : public testing::InProcessServiceTest {
     EXPECT_EQ(error.message, "request body of " + std::to_string(huge.size()) +
                                  " bytes exceeds the limit of " +
                                  std::to_string(limit_bytes) +
-                                 " bytes (set by the server's --max-batch of " +
-                                 std::to_string(max_batch) + ")");
+                                 " bytes (set by the server's " + flag +
+                                 " of " + std::to_string(cap) + ")");
     EXPECT_EQ(Post(path, std::string(limit_bytes, ' ')).status, 400);
   }
 };
@@ -526,6 +526,23 @@ TEST_F(HttpGatewayTest, SolveJointsBatchOverTheLimitIs413) {
                   MaxHttpBodyBytes(kSolveJointsBatchShape, 100), 100);
   ExpectBodyLimit("/v1/solve_joints",
                   MaxHttpBodyBytes(kSolveJointsBatchShape, 100), 100);
+}
+
+TEST_F(HttpGatewayTest, SolveJointsBodyLimitFollowsMaxChainsWhenItBinds) {
+  ServerOptions options;
+  options.max_batch = 100;
+  options.max_chains = 20;
+  StartServer(options);
+  // The chains' routes are sized at --max-chains; the targets' routes still
+  // at --max-batch.
+  ExpectBodyLimit("/v1/solve_joints:batch",
+                  MaxHttpBodyBytes(kSolveJointsBatchShape, 20), 20,
+                  "--max-chains");
+  ExpectBodyLimit("/v1/solve_joints",
+                  MaxHttpBodyBytes(kSolveJointsBatchShape, 20), 20,
+                  "--max-chains");
+  ExpectBodyLimit("/v1/solve3:batch", MaxHttpBodyBytes(kSolve3BatchShape, 100),
+                  100);
 }
 
 TEST_F(HttpGatewayTest, BadJsonIs400NamingTheParseError) {

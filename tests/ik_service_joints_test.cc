@@ -421,21 +421,37 @@ TEST_F(IkServiceJointsTest, BadBatchChainsNameTheirIndex) {
                      &v1::IkService::Stub::SolveJointsBatch);
 }
 
-TEST_F(IkServiceJointsTest, OverLimitBatchIsResourceExhausted) {
+// A server whose flag GetParam() ("--max-batch" or "--max-chains") is 100,
+// the other at its default, refuses 101 chains RESOURCE_EXHAUSTED naming
+// that flag, and answers 100.
+class IkServiceJointsCapTest
+    : public IkServiceJointsTest,
+      public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(IkServiceJointsCapTest, OverLimitBatchIsResourceExhaustedNamingTheFlag) {
+  const std::string& flag = GetParam();
   ServerOptions options;
-  options.max_batch = 100;
+  (flag == "--max-batch" ? options.max_batch : options.max_chains) = 100;
   StartServer(options);
   v1::SolveJointsBatchResponse response;
   grpc::Status status =
       SolveJointsBatch(testing::SpreadSolveJointsBatch(101, true), &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(status.error_message(),
-            "batch of 101 chains exceeds the server's --max-batch of 100");
+            "batch of 101 chains exceeds the server's " + flag + " of 100");
   EXPECT_TRUE(
       SolveJointsBatch(testing::SpreadSolveJointsBatch(100, true), &response)
           .ok());
   EXPECT_EQ(response.chains_size(), 100);
 }
+
+INSTANTIATE_TEST_SUITE_P(BindingFlags, IkServiceJointsCapTest,
+                         ::testing::Values("--max-batch", "--max-chains"),
+                         [](const auto& param_info) {
+                           return std::string(param_info.param == "--max-batch"
+                                                  ? "MaxBatch"
+                                                  : "MaxChains");
+                         });
 
 TEST_F(IkServiceJointsTest, ExpiredDeadlineIsNotComputed) {
   grpc::ClientContext context;

@@ -19,8 +19,9 @@ using testing::RunProcess;
 TEST(IkdProcessTest, HelpListsEveryFlag) {
   const auto result = RunProcess({BinaryPath("server/ikd"), "--help"});
   EXPECT_EQ(result.exit_code, 0);
-  for (const char* flag : {"--listen", "--metrics-listen", "--max-batch",
-                           "--threads", "--grace-period-seconds"}) {
+  for (const char* flag :
+       {"--listen", "--metrics-listen", "--max-batch", "--max-chains",
+        "--threads", "--grace-period-seconds"}) {
     EXPECT_NE(result.stdout_text.find(flag), std::string::npos) << flag;
   }
   EXPECT_NE(result.stdout_text.find("127.0.0.1:50051"), std::string::npos);
@@ -61,6 +62,21 @@ TEST(IkdProcessTest, BadFlagValueExitsNonZeroNamingIt) {
   EXPECT_NE(result.exit_code, 0);
   EXPECT_NE(result.stderr_text.find("--max-batch"), std::string::npos)
       << result.stderr_text;
+}
+
+// --max-chains below 1, above its ceiling (3,787,333: the largest whose
+// SolveJointsBatch limits fit gRPC's int) or not a number: ikd does not
+// start, and says which flag and value.
+TEST(IkdProcessTest, BadMaxChainsExitsNonZeroNamingItAndTheValue) {
+  for (const char* value : {"0", "3787334", "-1", "many"}) {
+    const auto result =
+        RunProcess({BinaryPath("server/ikd"), "--max-chains", value});
+    EXPECT_NE(result.exit_code, 0) << value;
+    EXPECT_NE(result.stderr_text.find("--max-chains"), std::string::npos)
+        << result.stderr_text;
+    EXPECT_NE(result.stderr_text.find(value), std::string::npos)
+        << result.stderr_text;
+  }
 }
 
 TEST(IkdProcessTest, StartupLineNamesBoundLoopbackAddresses) {

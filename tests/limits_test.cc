@@ -19,7 +19,6 @@
 #include "server/server_limits.h"
 #include "tests/hardening_util.h"
 #include "tests/process_util.h"
-#include "tests/service_requests.h"
 
 namespace ik {
 namespace {
@@ -135,12 +134,13 @@ TEST(MessageLimitsTest, DefaultMaxBatchIsAnsweredInFullOnEveryMethod) {
 }
 
 TEST(MessageLimitsTest, OversizeRequestIsResourceExhaustedNamingTheLimit) {
-  IkdProcess ikd({"--max-batch", "1000", "--metrics-listen", ""});
+  // --max-chains 50 keeps the chains' requests (547 B each) below 1,000
+  // spatial targets': the limit is that of --max-batch.
+  IkdProcess ikd(
+      {"--max-batch", "1000", "--max-chains", "50", "--metrics-listen", ""});
   ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
   auto stub = v1::IkService::NewStub(OwnChannel(ikd.grpc_address()));
-  // 1.6 MB: over the receive limit, which holds 1,000 of the largest
-  // method's chains (SolveJointsBatch, 547 B each) and its 64 KiB headroom.
-  const v1::SolveBatchRequest big = TestBatchRequest(100'000);
+  const v1::SolveBatchRequest big = TestBatchRequest(10'000);
   v1::SolveBatchResponse response;
   grpc::ClientContext context;
   context.set_deadline(DeadlineIn(seconds(30)));
@@ -148,11 +148,12 @@ TEST(MessageLimitsTest, OversizeRequestIsResourceExhaustedNamingTheLimit) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   // gRPC 1.51's own message, refused before the request is parsed: "Received
   // message larger than max (<size> vs. <limit>)".
-  EXPECT_THAT(
-      status.error_message(),
-      HasSubstr("Received message larger than max (" +
-                std::to_string(big.ByteSizeLong()) + " vs. " +
-                std::to_string(server::MaxReceiveMessageBytes(1000)) + ")"));
+  EXPECT_THAT(status.error_message(),
+              HasSubstr("Received message larger than max (" +
+                        std::to_string(big.ByteSizeLong()) + " vs. " +
+                        std::to_string(server::MaxReceiveMessageBytes(
+                            {.max_batch = 1000, .max_chains = 50})) +
+                        ")"));
   // The server is unaffected, on the same connection.
   const v1::SolveBatchRequest fits = TestBatchRequest(1000);
   grpc::ClientContext again;
@@ -212,41 +213,21 @@ TEST(ConcurrencyLimitsTest, CallsPerConnectionAreBoundedAndTheRestQueue) {
 
 TEST(ConcurrencyLimitsTest, FloodIsRefusedInPartInBoundedMemory) {
   // Many connections uploading large batches at once: more bytes in transit
-  // than the 6 MiB quota (the least that holds one --max-batch request of
-  // the largest method, a SolveJointsBatch of 10,000 chains with every
-  // field set), more batches than one worker's queue. gRPC 1.51
+  // than the 12 MiB quota (the least that holds one --max-batch request of
+  // the largest method), more batches than one worker's queue. gRPC 1.51
   // relieves quota pressure by cancelling streams (RESOURCE_EXHAUSTED,
   // "Received RST_STREAM with error code 11") and by sending GOAWAY on
   // connections (UNAVAILABLE, "GOAWAY received"); the full worker queue
   // answers RESOURCE_EXHAUSTED "server busy". All three say "retry later".
-  constexpr int kBatch = 10'000;  // 5.5 MB request, 5.7 MB answer
+  constexpr int kBatch = 250'000;  // 4 MB request, 10 MB answer
   constexpr int kClients = 8;
   constexpr int kCallsEach = 3;
-  IkdProcess ikd({"--max-batch", std::to_string(kBatch), "--max-memory-mb", "6",
-                  "--threads", "1", "--metrics-listen", ""});
+  IkdProcess ikd({"--max-batch", std::to_string(kBatch), "--max-memory-mb",
+                  "12", "--threads", "1", "--metrics-listen", ""});
   ASSERT_TRUE(ikd.ok()) << ikd.stderr_text();
   const long rss_before = testing::VmRssKib(ikd.pid());
   ASSERT_GT(rss_before, 0);
-  const v1::SolveJointsBatchRequest batch =
-      testing::SpreadSolveJointsBatch(kBatch, /*every_option=*/true);
-  // Every chain answered, in order: the answer to chain i is the one a
-  // single SolveJoints call gives (checked on a sample of chains).
-  const auto batch_is_correct =
-      [&](v1::IkService::Stub& stub,
-          const v1::SolveJointsBatchResponse& answer) {
-        if (answer.chains_size() != kBatch) return false;
-        for (int i = 0; i < kBatch; i += 997) {
-          grpc::ClientContext context;
-          context.set_deadline(DeadlineIn(seconds(60)));
-          v1::SolveJointsResponse single;
-          if (!stub.SolveJoints(&context, batch.chains(i), &single).ok() ||
-              single.SerializeAsString() !=
-                  answer.chains(i).SerializeAsString()) {
-            return false;
-          }
-        }
-        return true;
-      };
+  const v1::SolveBatchRequest batch = TestBatchRequest(kBatch);
   std::atomic<int> ok{0}, exhausted{0}, unavailable{0}, wrong{0}, ready{0};
   std::atomic<long> peak_rss{rss_before};
   std::atomic<bool> done{false};
@@ -267,10 +248,10 @@ TEST(ConcurrencyLimitsTest, FloodIsRefusedInPartInBoundedMemory) {
       for (int i = 0; i < kCallsEach; ++i) {
         grpc::ClientContext context;
         context.set_deadline(DeadlineIn(seconds(60)));
-        v1::SolveJointsBatchResponse response;
+        v1::SolveBatchResponse response;
         const grpc::Status status =
-            stub->SolveJointsBatch(&context, batch, &response);
-        if (status.ok() && batch_is_correct(*stub, response)) {
+            stub->SolveBatch(&context, batch, &response);
+        if (status.ok() && testing::BatchIsCorrect(batch, response, 4999)) {
           ++ok;
         } else if (status.error_code() ==
                    grpc::StatusCode::RESOURCE_EXHAUSTED) {
@@ -294,8 +275,7 @@ TEST(ConcurrencyLimitsTest, FloodIsRefusedInPartInBoundedMemory) {
   EXPECT_GT(exhausted + unavailable, 0)
       << "the flood should have been refused in part";
   // In-transit bytes are bounded by the quota and queued batches by the
-  // worker queue (1 running + 4 queued, ~30 MB each parsed and answered),
-  // whatever the flood.
+  // worker queue (1 running + 4 queued, ~14 MB each), whatever the flood.
   const long growth_mib = (peak_rss - rss_before) / 1024;
   EXPECT_LT(growth_mib, 256 + testing::kSanitizerRssAllowanceMib)
       << "peak RSS " << peak_rss / 1024 << " MiB";
@@ -308,7 +288,7 @@ TEST(ConcurrencyLimitsTest, FloodIsRefusedInPartInBoundedMemory) {
   // (asynchronously, so a client retrying "retry later" is what a user does)
   // a lone full batch goes through.
   auto stub = v1::IkService::NewStub(OwnChannel(ikd.grpc_address()));
-  v1::SolveJointsBatchResponse response;
+  v1::SolveBatchResponse response;
   grpc::Status status;
   int attempts = 0;
   const bool answered = WaitUntil(
@@ -316,7 +296,7 @@ TEST(ConcurrencyLimitsTest, FloodIsRefusedInPartInBoundedMemory) {
         ++attempts;
         grpc::ClientContext context;
         context.set_deadline(DeadlineIn(seconds(60)));
-        status = stub->SolveJointsBatch(&context, batch, &response);
+        status = stub->SolveBatch(&context, batch, &response);
         return status.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED &&
                status.error_code() != grpc::StatusCode::UNAVAILABLE;
       },
@@ -324,7 +304,7 @@ TEST(ConcurrencyLimitsTest, FloodIsRefusedInPartInBoundedMemory) {
   ASSERT_TRUE(answered && status.ok())
       << attempts << " attempts, last " << status.error_code() << ": "
       << status.error_message();
-  EXPECT_TRUE(batch_is_correct(*stub, response));
+  EXPECT_TRUE(testing::BatchIsCorrect(batch, response, 997));
   std::printf("lone batch after the flood: answered at attempt %d\n", attempts);
 }
 
@@ -336,7 +316,7 @@ TEST(MemoryLimitsTest, QuotaTooSmallForOneFullBatchIsAStartupError) {
   EXPECT_EQ(result.exit_code, 1);
   EXPECT_THAT(result.stderr_text,
               HasSubstr("--max-memory-mb 8 cannot hold one --max-batch "
-                        "request of 1000000 targets (522 MiB)"));
+                        "request of 1000000 targets (46 MiB)"));
 }
 
 TEST(HardeningFlagsTest, HelpDocumentsEveryHardeningFlagWithItsDefault) {
@@ -350,7 +330,9 @@ TEST(HardeningFlagsTest, HelpDocumentsEveryHardeningFlagWithItsDefault) {
         "--max-connection-idle-seconds FLOAT:NONNEGATIVE=300",
         "--max-connection-age-seconds FLOAT:NONNEGATIVE=0", "--tls-cert FILE",
         "--tls-key FILE", "--tls-client-ca FILE",
-        "receive 547 B and send 567 B per target"}) {
+        "receive 48 B and send 81 B per target",
+        "--max-chains UINT:UINT in [1 - 3787333]=10000",
+        "receive 547 B and send 567 B per chain"}) {
     EXPECT_THAT(result.stdout_text, HasSubstr(flag));
   }
 }

@@ -86,17 +86,22 @@ constexpr char kOverloadedJson[] =
 // Queue slots of the pool when the gateway has no connection cap.
 constexpr std::size_t kUncappedQueue = 1024;
 
-// RESOURCE_EXHAUSTED for a body over `limit` (declared or actual).
-Status BodyTooLarge(const HttpServerRequest& request, std::size_t limit,
-                    std::size_t max_batch) {
+// RESOURCE_EXHAUSTED for a body over its path's limit (declared or actual),
+// naming the flag that sets it.
+Status BodyTooLarge(const HttpServerRequest& request,
+                    const BatchLimits& limits) {
   const std::string size = request.declared_length.empty()
                                ? std::string("more than that")
                                : request.declared_length + " bytes";
+  const BatchShape* shape = BatchShapeOfRoute(request.path);
+  const BindingCap cap = shape != nullptr
+                             ? BindingCapOf(*shape, limits)
+                             : BindingCap{limits.max_batch, "--max-batch"};
   return Status(StatusCode::RESOURCE_EXHAUSTED,
                 "request body of " + size + " exceeds the limit of " +
-                    std::to_string(limit) +
-                    " bytes (set by the server's --max-batch of " +
-                    std::to_string(max_batch) + ")");
+                    std::to_string(HttpBodyLimit(request.path, limits)) +
+                    " bytes (set by the server's " + std::string(cap.flag) +
+                    " of " + std::to_string(cap.entries) + ")");
 }
 
 // Parses `body` as canonical (or proto-name) JSON of `message`.
@@ -125,21 +130,26 @@ const WebAsset* FindAsset(std::string_view path) {
 
 }  // namespace
 
-std::size_t MaxHttpBodyBytes(const BatchShape& shape, std::size_t max_batch) {
-  return max_batch * JsonBytesPerTarget(shape.request) + kBodyHeadroomBytes;
+std::size_t MaxHttpBodyBytes(const BatchShape& shape, std::size_t max_entries) {
+  return max_entries * JsonBytesPerTarget(shape.request) + kBodyHeadroomBytes;
 }
 
-std::size_t HttpBodyLimit(std::string_view path, std::size_t max_batch) {
+const BatchShape* BatchShapeOfRoute(std::string_view path) {
   constexpr std::string_view kBatchSuffix = ":batch";
   for (const BatchShape* shape : kBatchShapes) {
     const std::string_view route = shape->http_route;
     const bool single_twin =
         route.size() == path.size() + kBatchSuffix.size() &&
         route.starts_with(path) && route.ends_with(kBatchSuffix);
-    if (path == route || single_twin)
-      return MaxHttpBodyBytes(*shape, max_batch);
+    if (path == route || single_twin) return shape;
   }
-  return kBodyHeadroomBytes;
+  return nullptr;
+}
+
+std::size_t HttpBodyLimit(std::string_view path, const BatchLimits& limits) {
+  const BatchShape* shape = BatchShapeOfRoute(path);
+  if (shape == nullptr) return kBodyHeadroomBytes;
+  return MaxHttpBodyBytes(*shape, BindingCapOf(*shape, limits).entries);
 }
 
 int HttpStatusFor(grpc::StatusCode code) {
@@ -206,9 +216,9 @@ absl::StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(
   server_options.listen = options.listen;
   server_options.frontend = Frontend::kHttp;
   server_options.limits = options.limits;
-  const std::size_t max_batch = options.max_batch;
-  server_options.body_limit = [max_batch](std::string_view path) {
-    return HttpBodyLimit(path, max_batch);
+  const BatchLimits batch_limits = options.batch_limits;
+  server_options.body_limit = [batch_limits](std::string_view path) {
+    return HttpBodyLimit(path, batch_limits);
   };
   server_options.overloaded = Answer(503, "application/json", kOverloadedJson);
   HttpGateway* self = created.get();
@@ -300,8 +310,7 @@ HttpServerAnswer HttpGateway::ServeJsonCall(const HttpServerRequest& http,
   Status status =
       draining_.load(std::memory_order_acquire) ? kShuttingDown : Status::OK;
   if (status.ok() && http.body_too_large) {
-    status = BodyTooLarge(http, HttpBodyLimit(http.path, options_.max_batch),
-                          options_.max_batch);
+    status = BodyTooLarge(http, options_.batch_limits);
   }
   std::string answer;
   if (status.ok()) {
@@ -336,7 +345,7 @@ HttpServerAnswer HttpGateway::HandleSolveBatch(const HttpServerRequest& http) {
         // The batch runs on the gateway's pool; nothing cancels it
         // (HTTP/1.1 gives no cancellation signal before the answer).
         const Status status = server::HandleSolveBatch(
-            request, options_.max_batch, [] { return false; }, response,
+            request, options_.batch_limits, [] { return false; }, response,
             &counts);
         if (status.ok()) answered_.RecordBatch(request, *response, counts);
         return status;
@@ -361,7 +370,7 @@ HttpServerAnswer HttpGateway::HandleSolve3Batch(const HttpServerRequest& http) {
              v1::Solve3BatchResponse* response) {
         OutcomeCounts counts{};
         const Status status = server::HandleSolve3Batch(
-            request, options_.max_batch, [] { return false; }, response,
+            request, options_.batch_limits, [] { return false; }, response,
             &counts);
         if (status.ok()) answered_.RecordBatch(request, *response, counts);
         return status;
@@ -389,7 +398,7 @@ HttpServerAnswer HttpGateway::HandleSolveJointsBatch(
              v1::SolveJointsBatchResponse* response) {
         OutcomeCounts counts{};
         const Status status = server::HandleSolveJointsBatch(
-            request, options_.max_batch, [] { return false; }, response,
+            request, options_.batch_limits, [] { return false; }, response,
             &counts);
         if (status.ok()) answered_.RecordBatch(request, *response, counts);
         return status;

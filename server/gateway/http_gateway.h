@@ -49,19 +49,23 @@ class AnswerSampler;
 // Request bodies accepted on the routes of `shape` (its batch route and its
 // single-target twin: /v1/solve and /v1/solve:batch for kSolveBatchShape,
 // /v1/solve3 and /v1/solve3:batch for kSolve3BatchShape, /v1/solve_joints
-// and /v1/solve_joints:batch for kSolveJointsBatchShape) for a server whose
-// --max-batch is `max_batch`: JsonBytesPerTarget of the request's shape
-// (server/service/message_shapes.h: 64 B per planar target, 192 B per
-// spatial one with its pole, 2,304 B per chain) per target plus 64 KiB for
-// the limb, the options and a batch a few targets over --max-batch (refused
-// naming it). Larger bodies get 413 before they are parsed.
-std::size_t MaxHttpBodyBytes(const BatchShape& shape, std::size_t max_batch);
+// and /v1/solve_joints:batch for kSolveJointsBatchShape) for batches of at
+// most `max_entries` entries (the shape's BindingCapOf the server's limits):
+// JsonBytesPerTarget of the request's shape (server/service/message_shapes.h:
+// 64 B per planar target, 192 B per spatial one with its pole, 2,304 B per
+// chain) per entry plus 64 KiB for the limb, the options and a batch a few
+// entries over its cap (refused naming the flag). Larger bodies get 413
+// before they are parsed.
+std::size_t MaxHttpBodyBytes(const BatchShape& shape, std::size_t max_entries);
 
-// The body limit of a request to `path`: MaxHttpBodyBytes of the batch method
-// (kBatchShapes) whose http_route is `path` or `path` + ":batch" (a single
-// call shares its batch's limit); 64 KiB on every other path, which reads no
-// body.
-std::size_t HttpBodyLimit(std::string_view path, std::size_t max_batch);
+// The batch method (kBatchShapes) whose http_route is `path` or `path` +
+// ":batch" (a single call shares its batch's limits); null for other paths.
+const BatchShape* BatchShapeOfRoute(std::string_view path);
+
+// The body limit of a request to `path`: MaxHttpBodyBytes of
+// BatchShapeOfRoute(path) at its cap under `limits`; 64 KiB on every other
+// path, which reads no body.
+std::size_t HttpBodyLimit(std::string_view path, const BatchLimits& limits);
 
 // HTTP status for a gRPC status code: OK 200, INVALID_ARGUMENT 400,
 // RESOURCE_EXHAUSTED 413, UNAVAILABLE 503, NOT_FOUND 404, UNIMPLEMENTED
@@ -82,9 +86,9 @@ class HttpGateway {
   struct Options {
     // "host:port"; port 0 picks a free port (see address()).
     std::string listen;
-    // The server's --max-batch: the batch limit and (via MaxHttpBodyBytes)
-    // the body limits.
-    std::size_t max_batch = 1'000'000;
+    // The server's --max-batch and --max-chains: the batch limits and (via
+    // HttpBodyLimit) the body limits.
+    BatchLimits batch_limits;
     // Threads that parse, solve and print API calls: calls handled at once
     // (more wait in the queue, one per open connection at most). GET
     // routes are answered on the event loop.

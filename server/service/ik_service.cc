@@ -148,27 +148,27 @@ template <>
 constexpr const BatchShape* kShapeOf<v1::SolveJointsBatchRequest> =
     &kSolveJointsBatchShape;
 
-// A batch whose bytes hold more than `max_batch` targets (chains), refused
-// before it is parsed: RESOURCE_EXHAUSTED naming --max-batch and the count,
-// as validation says it (the receive limit is sized for the largest method's
-// request, so a smaller method's batch several times --max-batch gets this
-// far). Every target takes at least 8 bytes of a packed double array, every
-// chain at least the 2 bytes of its record's tag and length, so shorter
-// requests are not read. OK when the count is within the limit, or cannot
-// be read (the parse then says why).
+// A batch whose bytes hold more targets (chains) than its shape's cap under
+// `limits`, refused before it is parsed: RESOURCE_EXHAUSTED naming the flag
+// that binds and the count, as validation says it (the receive limit is sized
+// for the largest method's request, so a smaller method's batch several times
+// --max-batch gets this far). Every target takes at least 8 bytes of a packed
+// double array, every chain at least the 2 bytes of its record's tag and
+// length, so shorter requests are not read. OK when the count is within the
+// limit, or cannot be read (the parse then says why).
 template <typename Request>
 Status CheckBatchSizeOnTheWire(const grpc::ByteBuffer& bytes,
-                               std::size_t max_batch) {
+                               const BatchLimits& limits) {
   constexpr const BatchShape& shape = *kShapeOf<Request>;
   constexpr const PerTargetArray& counted = shape.request.arrays.front();
   constexpr bool records = counted.encoding == ArrayEncoding::kRecords;
   constexpr std::size_t kFewestEntryBytes = records ? 2 : sizeof(double);
-  if (bytes.Length() <= max_batch * kFewestEntryBytes) return Status::OK;
+  const std::size_t max_entries = BindingCapOf(shape, limits).entries;
+  if (bytes.Length() <= max_entries * kFewestEntryBytes) return Status::OK;
   const std::optional<std::size_t> targets =
       records ? CountRepeatedMessages(bytes, counted.field_number)
               : CountRepeatedDoubles(bytes, counted.field_number);
-  return targets ? CheckBatchSize(*targets, max_batch, shape.entries)
-                 : Status::OK;
+  return targets ? CheckBatchSize(*targets, shape, limits) : Status::OK;
 }
 
 }  // namespace
@@ -279,8 +279,8 @@ grpc::ServerUnaryReactor* IkService::ServeUnary(
 template <typename Request, typename Response>
 grpc::ServerUnaryReactor* IkService::ServeBatch(
     Method method,
-    Status (*handle)(const Request&, std::size_t, const std::function<bool()>&,
-                     Response*, OutcomeCounts*),
+    Status (*handle)(const Request&, const BatchLimits&,
+                     const std::function<bool()>&, Response*, OutcomeCounts*),
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
   if (!request_bytes->Valid() && !draining()) {
@@ -307,7 +307,7 @@ grpc::ServerUnaryReactor* IkService::ServeBatch(
   Status parsed = EndedBeforeComputed(context);
   if (parsed.ok()) {
     parsed =
-        CheckBatchSizeOnTheWire<Request>(*request_bytes, options_.max_batch);
+        CheckBatchSizeOnTheWire<Request>(*request_bytes, options_.batch_limits);
   }
   if (parsed.ok()) parsed = ParseRequest(*request_bytes, &messages->request);
   if (!parsed.ok()) {
@@ -324,7 +324,7 @@ grpc::ServerUnaryReactor* IkService::ServeBatch(
     Status status = EndedBeforeComputed(context);
     if (status.ok()) {
       status = handle(
-          request, options_.max_batch,
+          request, options_.batch_limits,
           [context] { return context->IsCancelled(); }, &response, &counts);
       if (status.error_code() == StatusCode::CANCELLED) {
         status = WithDeadlineCause(context, status);
@@ -337,7 +337,9 @@ grpc::ServerUnaryReactor* IkService::ServeBatch(
     reactor->Finish(status);
   };
   const std::size_t targets = BatchTargets(messages->request);
-  if (targets <= kInlineBatchLimit || targets > options_.max_batch) {
+  if (targets <= kInlineBatchLimit ||
+      targets >
+          BindingCapOf(*kShapeOf<Request>, options_.batch_limits).entries) {
     run();
   } else if (!pool_.TrySubmit(run)) {
     const Status busy(StatusCode::RESOURCE_EXHAUSTED,

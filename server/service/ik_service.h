@@ -13,6 +13,7 @@
 #include "ik/v1/ik.grpc.pb.h"
 #include "server/service/answered_calls.h"
 #include "server/service/call_tracker.h"
+#include "server/service/message_shapes.h"
 #include "server/service/service_metrics.h"
 #include "server/service/worker_pool.h"
 
@@ -42,10 +43,11 @@ using IkServiceBase = v1::IkService::WithRawCallbackMethod_Solve<
 class IkService final : public IkServiceBase {
  public:
   struct Options {
-    // Largest SolveBatch and Solve3Batch accepted, in targets, and
-    // SolveJointsBatch, in chains; larger ones get RESOURCE_EXHAUSTED naming
-    // it (before they are parsed).
-    std::size_t max_batch = 1'000'000;
+    // Largest SolveBatch and Solve3Batch accepted, in targets (max_batch),
+    // and SolveJointsBatch, in chains (the smaller of max_batch and
+    // max_chains); larger ones get RESOURCE_EXHAUSTED naming the flag that
+    // binds (before they are parsed).
+    BatchLimits batch_limits;
     // Where every call's reactor is counted from the handler until gRPC is
     // done with the call (the drain of a graceful shutdown waits on it);
     // borrowed, must outlive the service. Null = not counted.
@@ -114,7 +116,7 @@ class IkService final : public IkServiceBase {
   template <typename Request, typename Response>
   grpc::ServerUnaryReactor* ServeBatch(
       Method method,
-      grpc::Status (*handle)(const Request&, std::size_t,
+      grpc::Status (*handle)(const Request&, const BatchLimits&,
                              const std::function<bool()>&, Response*,
                              std::array<std::uint64_t, kOutcomeSlots>*),
       grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,

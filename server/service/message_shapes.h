@@ -1,11 +1,12 @@
 // The shapes of ikd's batch messages, one table per batch method: the arrays
 // with one entry per target (or per chain, for SolveJointsBatch) in its
-// request and its answer, and the largest size of every other field. The gRPC
-// receive and send limits (server_limits.h), the memory guard's bound, the HTTP
-// gateway's body limits and the limit tests all read these tables, so a new
-// batch method or a new array changes this file only; message_shapes_test.cc
-// checks the tables against ik.proto's descriptors and against real messages
-// built at the limit.
+// request and its answer, the largest size of every other field, and the flag
+// that caps its entries (BindingCapOf). The gRPC receive and send limits
+// (server_limits.h), the memory guard's bound, the HTTP gateway's body limits
+// and the limit tests all read these tables, each shape at its own cap, so a
+// new batch method or a new array changes this file only;
+// message_shapes_test.cc checks the tables against ik.proto's descriptors and
+// against real messages built at the limit.
 //
 // Sizes are of the protobuf wire format as every proto3 encoder writes it:
 // repeated scalars packed (tag, length varint, entries), a repeated message
@@ -125,6 +126,27 @@ constexpr std::size_t MaxFixedBytes(const MessageShape& shape) {
   return bytes;
 }
 
+// Which of the server's batch flags bounds the entries of a batch method.
+enum class EntryCap {
+  // Targets: --max-batch.
+  kMaxBatch,
+  // Chains: the smaller of --max-batch and --max-chains.
+  kMaxChains,
+};
+
+// The server's batch flags, as every layer that sizes or checks a batch
+// takes them.
+struct BatchLimits {
+  std::size_t max_batch = 1'000'000;  // --max-batch
+  std::size_t max_chains = 10'000;    // --max-chains
+};
+
+// The most entries a batch may hold and the flag that sets that number.
+struct BindingCap {
+  std::size_t entries;
+  std::string_view flag;  // "--max-batch" or "--max-chains"
+};
+
 // A batch method: its request and answer, and the HTTP gateway's route.
 struct BatchShape {
   std::string_view method;      // "SolveBatch", as in ik.proto's service
@@ -134,7 +156,20 @@ struct BatchShape {
   // What one entry of the arrays is, as messages say it ("batch of 101
   // targets exceeds ...").
   std::string_view entries = "targets";
+  // The flag that caps its entries (with BindingCapOf, the number).
+  EntryCap cap = EntryCap::kMaxBatch;
 };
+
+// The cap on the entries of a batch of `shape` under `limits`: --max-batch,
+// or for an EntryCap::kMaxChains shape --max-chains when it is not larger.
+constexpr BindingCap BindingCapOf(const BatchShape& shape,
+                                  const BatchLimits& limits) {
+  if (shape.cap == EntryCap::kMaxChains &&
+      limits.max_chains <= limits.max_batch) {
+    return {limits.max_chains, "--max-chains"};
+  }
+  return {limits.max_batch, "--max-batch"};
+}
 
 // Largest sizes of the fields that are not per-target arrays, as the wire
 // writes them: a tag (one byte below field 16) and the value.
@@ -281,42 +316,52 @@ inline constexpr BatchShape kSolveJointsBatchShape = {
                .arrays = kSolveJointsBatchResponseArrays,
                .other_fields_bytes = 0},
     .entries = "chains",
+    .cap = EntryCap::kMaxChains,
 };
 
 // Every batch method of ik.v1.IkService.
 inline constexpr std::array<const BatchShape*, 3> kBatchShapes = {
     &kSolveBatchShape, &kSolve3BatchShape, &kSolveJointsBatchShape};
 
-// The largest MaxMessageBytes(request) (or answer) over kBatchShapes, for
-// `targets` targets.
-constexpr std::size_t LargestRequestBytes(std::size_t targets) {
+// The largest MaxMessageBytes(request) (or answer) over kBatchShapes, each
+// at its BindingCapOf(limits) entries.
+constexpr std::size_t LargestRequestBytes(const BatchLimits& limits) {
   std::size_t bytes = 0;
   for (const BatchShape* shape : kBatchShapes) {
-    bytes = std::max(bytes, MaxMessageBytes(shape->request, targets));
+    bytes = std::max(
+        bytes,
+        MaxMessageBytes(shape->request, BindingCapOf(*shape, limits).entries));
   }
   return bytes;
 }
-constexpr std::size_t LargestAnswerBytes(std::size_t targets) {
+constexpr std::size_t LargestAnswerBytes(const BatchLimits& limits) {
   std::size_t bytes = 0;
   for (const BatchShape* shape : kBatchShapes) {
-    bytes = std::max(bytes, MaxMessageBytes(shape->answer, targets));
+    bytes = std::max(
+        bytes,
+        MaxMessageBytes(shape->answer, BindingCapOf(*shape, limits).entries));
   }
   return bytes;
 }
 
-// The largest BytesPerTarget(request) (or answer) over kBatchShapes: what
-// the message limits grow by per --max-batch target.
-constexpr std::size_t LargestRequestBytesPerTarget() {
+// The largest BytesPerTarget(request) (or answer) over the kBatchShapes
+// whose entries `cap` bounds: what the message limits grow by per entry of
+// that flag (targets of --max-batch, chains of --max-chains).
+constexpr std::size_t LargestRequestBytesPerEntry(EntryCap cap) {
   std::size_t bytes = 0;
   for (const BatchShape* shape : kBatchShapes) {
-    bytes = std::max(bytes, BytesPerTarget(shape->request));
+    if (shape->cap == cap) {
+      bytes = std::max(bytes, BytesPerTarget(shape->request));
+    }
   }
   return bytes;
 }
-constexpr std::size_t LargestAnswerBytesPerTarget() {
+constexpr std::size_t LargestAnswerBytesPerEntry(EntryCap cap) {
   std::size_t bytes = 0;
   for (const BatchShape* shape : kBatchShapes) {
-    bytes = std::max(bytes, BytesPerTarget(shape->answer));
+    if (shape->cap == cap) {
+      bytes = std::max(bytes, BytesPerTarget(shape->answer));
+    }
   }
   return bytes;
 }

@@ -264,13 +264,15 @@ Status CheckReachOptions(bool has_limits, const v1::JointLimits& limits,
 
 }  // namespace
 
-Status CheckBatchSize(std::size_t count, std::size_t max_batch,
-                      std::string_view unit) {
-  if (count <= max_batch) return Status::OK;
+Status CheckBatchSize(std::size_t count, const BatchShape& shape,
+                      const BatchLimits& limits) {
+  const BindingCap cap = BindingCapOf(shape, limits);
+  if (count <= cap.entries) return Status::OK;
   return Status(StatusCode::RESOURCE_EXHAUSTED,
-                "batch of " + std::to_string(count) + " " + std::string(unit) +
-                    " exceeds the server's --max-batch of " +
-                    std::to_string(max_batch));
+                "batch of " + std::to_string(count) + " " +
+                    std::string(shape.entries) + " exceeds the server's " +
+                    std::string(cap.flag) + " of " +
+                    std::to_string(cap.entries));
 }
 
 std::string FormatValue(double value) {
@@ -291,11 +293,12 @@ Status ValidateSolveRequest(const v1::SolveRequest& request) {
 }
 
 Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
-                                 std::size_t max_batch) {
+                                 const BatchLimits& limits) {
   const std::array<NamedArray, 2> targets{
       {{"target_x", request.target_x()}, {"target_y", request.target_y()}}};
-  if (Status status = CheckBatchSize(
-          static_cast<std::size_t>(request.target_x_size()), max_batch);
+  if (Status status =
+          CheckBatchSize(static_cast<std::size_t>(request.target_x_size()),
+                         kSolveBatchShape, limits);
       !status.ok()) {
     return status;
   }
@@ -374,7 +377,7 @@ Status ValidateSolve3Request(const v1::Solve3Request& request) {
 }
 
 Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
-                                  std::size_t max_batch) {
+                                  const BatchLimits& limits) {
   const std::array<NamedArray, 3> targets{{{"target_x", request.target_x()},
                                            {"target_y", request.target_y()},
                                            {"target_z", request.target_z()}}};
@@ -382,8 +385,8 @@ Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
                                          {"pole_y", request.pole_y()},
                                          {"pole_z", request.pole_z()}}};
   const int count = request.target_x_size();
-  if (Status status =
-          CheckBatchSize(static_cast<std::size_t>(count), max_batch);
+  if (Status status = CheckBatchSize(static_cast<std::size_t>(count),
+                                     kSolve3BatchShape, limits);
       !status.ok()) {
     return status;
   }
@@ -508,9 +511,10 @@ Status ValidateSolveJointsRequest(const v1::SolveJointsRequest& request) {
 }
 
 Status ValidateSolveJointsBatchRequest(
-    const v1::SolveJointsBatchRequest& request, std::size_t max_batch) {
-  if (Status status = CheckBatchSize(
-          static_cast<std::size_t>(request.chains_size()), max_batch, "chains");
+    const v1::SolveJointsBatchRequest& request, const BatchLimits& limits) {
+  if (Status status =
+          CheckBatchSize(static_cast<std::size_t>(request.chains_size()),
+                         kSolveJointsBatchShape, limits);
       !status.ok()) {
     return status;
   }

@@ -15,6 +15,7 @@
 
 #include "grpcpp/support/status.h"
 #include "ik/v1/ik.pb.h"
+#include "server/service/message_shapes.h"
 
 namespace ik::server {
 
@@ -22,13 +23,15 @@ namespace ik::server {
 // ("-1", "0.1", "1e+301", "nan", "-inf").
 std::string FormatValue(double value);
 
-// A batch of `count` entries (`unit`: "targets", or "chains" for a
-// SolveJointsBatch) against the server's --max-batch: OK, or
-// RESOURCE_EXHAUSTED "batch of 101 targets exceeds the server's --max-batch
-// of 100". Checked first by the batch validations below, and by the gRPC
-// service on the count it reads from the wire before parsing a batch.
-grpc::Status CheckBatchSize(std::size_t count, std::size_t max_batch,
-                            std::string_view unit = "targets");
+// A batch of `count` entries of `shape` against its cap under `limits`
+// (BindingCapOf): OK, or RESOURCE_EXHAUSTED naming the count, the shape's
+// entries and the flag that binds ("batch of 101 targets exceeds the
+// server's --max-batch of 100", "batch of 10001 chains exceeds the server's
+// --max-chains of 10000"). Checked first by the batch validations below, and
+// by the gRPC service on the count it reads from the wire before parsing a
+// batch.
+grpc::Status CheckBatchSize(std::size_t count, const BatchShape& shape,
+                            const BatchLimits& limits);
 
 // Checks a Solve (or one SolveStream) request. OK or INVALID_ARGUMENT.
 // Besides limb, target, bend, tolerance and reference direction: limits (when
@@ -44,9 +47,9 @@ grpc::Status ValidateSolveRequest(const v1::SolveRequest& request);
 // finite and bounded, limits, stretch and soften as for Solve, every
 // answer_fields entry a known BatchAnswerField other than UNSPECIFIED and
 // ELBOW ("answer_fields[1] must be one of ..., got 0"), and at most
-// `max_batch` targets (RESOURCE_EXHAUSTED).
+// `limits.max_batch` targets (RESOURCE_EXHAUSTED).
 grpc::Status ValidateSolveBatchRequest(const v1::SolveBatchRequest& request,
-                                       std::size_t max_batch);
+                                       const BatchLimits& limits);
 
 // --- Spatial limb (Solve3*) -------------------------------------------------
 
@@ -64,9 +67,9 @@ grpc::Status ValidateSolve3Request(const v1::Solve3Request& request);
 // and elbow_limits as for Solve3; target_x/y/z of equal length; pole_x/y/z all
 // empty or all as long as target_x; every value finite and bounded (the message
 // names the array and index); answer_fields as for SolveBatch, ELBOW allowed;
-// at most `max_batch` targets (RESOURCE_EXHAUSTED).
+// at most `limits.max_batch` targets (RESOURCE_EXHAUSTED).
 grpc::Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
-                                        std::size_t max_batch);
+                                        const BatchLimits& limits);
 
 // --- Joint frames (SolveJoints*)
 // ----------------------------------------------
@@ -85,12 +88,13 @@ grpc::Status ValidateSolve3BatchRequest(const v1::Solve3BatchRequest& request,
 // INVALID_ARGUMENT naming the field and the value.
 grpc::Status ValidateSolveJointsRequest(const v1::SolveJointsRequest& request);
 
-// Checks a SolveJointsBatch request: at most `max_batch` chains
-// (RESOURCE_EXHAUSTED "batch of 101 chains exceeds the server's --max-batch
-// of 100"), then each chain as ValidateSolveJointsRequest, the first bad one
-// named ("chains[3].weight must be in [0, 1], got 2").
+// Checks a SolveJointsBatch request: at most min(`limits.max_batch`,
+// `limits.max_chains`) chains (RESOURCE_EXHAUSTED "batch of 10001 chains
+// exceeds the server's --max-chains of 10000", or --max-batch when that is
+// the smaller), then each chain as ValidateSolveJointsRequest, the first bad
+// one named ("chains[3].weight must be in [0, 1], got 2").
 grpc::Status ValidateSolveJointsBatchRequest(
-    const v1::SolveJointsBatchRequest& request, std::size_t max_batch);
+    const v1::SolveJointsBatchRequest& request, const BatchLimits& limits);
 
 }  // namespace ik::server
 

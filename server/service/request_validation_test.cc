@@ -137,12 +137,14 @@ v1::SolveBatchRequest ValidBatch(int n) {
 }
 
 TEST(SolveBatchRequestValidationTest, AcceptsEmptyAndFullBatches) {
-  EXPECT_TRUE(ValidateSolveBatchRequest(ValidBatch(0), 10).ok());
-  EXPECT_TRUE(ValidateSolveBatchRequest(ValidBatch(10), 10).ok());
+  EXPECT_TRUE(ValidateSolveBatchRequest(ValidBatch(0), {.max_batch = 10}).ok());
+  EXPECT_TRUE(
+      ValidateSolveBatchRequest(ValidBatch(10), {.max_batch = 10}).ok());
 }
 
 TEST(SolveBatchRequestValidationTest, OverLimitIsResourceExhausted) {
-  const grpc::Status status = ValidateSolveBatchRequest(ValidBatch(11), 10);
+  const grpc::Status status =
+      ValidateSolveBatchRequest(ValidBatch(11), {.max_batch = 10});
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(status.error_message(),
             "batch of 11 targets exceeds the server's --max-batch of 10");
@@ -151,7 +153,8 @@ TEST(SolveBatchRequestValidationTest, OverLimitIsResourceExhausted) {
 TEST(SolveBatchRequestValidationTest, MismatchedArrays) {
   v1::SolveBatchRequest request = ValidBatch(3);
   request.add_target_x(1);
-  const grpc::Status status = ValidateSolveBatchRequest(request, 10);
+  const grpc::Status status =
+      ValidateSolveBatchRequest(request, {.max_batch = 10});
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(status.error_message(),
             "target_x and target_y must have equal lengths, got 4 and 3");
@@ -160,13 +163,13 @@ TEST(SolveBatchRequestValidationTest, MismatchedArrays) {
 TEST(SolveBatchRequestValidationTest, NamesTheBadIndex) {
   v1::SolveBatchRequest request = ValidBatch(5);
   request.set_target_y(3, kNaN);
-  grpc::Status status = ValidateSolveBatchRequest(request, 10);
+  grpc::Status status = ValidateSolveBatchRequest(request, {.max_batch = 10});
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(status.error_message(),
             "target_y[3] must be finite with magnitude <= 1e+300, got nan");
   request = ValidBatch(5);
   request.set_target_x(4, -kInf);
-  status = ValidateSolveBatchRequest(request, 10);
+  status = ValidateSolveBatchRequest(request, {.max_batch = 10});
   EXPECT_THAT(status.error_message(), HasSubstr("target_x[4]"));
   EXPECT_THAT(status.error_message(), HasSubstr("got -inf"));
 }
@@ -174,12 +177,14 @@ TEST(SolveBatchRequestValidationTest, NamesTheBadIndex) {
 TEST(SolveBatchRequestValidationTest, ChecksLimbAndTolerance) {
   v1::SolveBatchRequest request = ValidBatch(2);
   request.mutable_limb()->set_lower_length(-3);
-  EXPECT_THAT(ValidateSolveBatchRequest(request, 10).error_message(),
-              HasSubstr("limb.lower_length must be finite and > 0"));
+  EXPECT_THAT(
+      ValidateSolveBatchRequest(request, {.max_batch = 10}).error_message(),
+      HasSubstr("limb.lower_length must be finite and > 0"));
   request = ValidBatch(2);
   request.set_tolerance(-1);
-  EXPECT_THAT(ValidateSolveBatchRequest(request, 10).error_message(),
-              HasSubstr("tolerance must be finite and >= 0"));
+  EXPECT_THAT(
+      ValidateSolveBatchRequest(request, {.max_batch = 10}).error_message(),
+      HasSubstr("tolerance must be finite and >= 0"));
 }
 
 // Limits, stretch and soften (the full table of messages is in
@@ -228,11 +233,13 @@ TEST(ReachOptionsValidationTest, BatchChecksThemBeforeTheTargets) {
   request.set_target_x(1, kNaN);
   request.mutable_stretch()->set_enabled(true);
   request.mutable_stretch()->set_max_ratio(0.5);
-  EXPECT_EQ(ValidateSolveBatchRequest(request, 10).error_message(),
-            "stretch.max_ratio must be finite and >= 1, got 0.5");
+  EXPECT_EQ(
+      ValidateSolveBatchRequest(request, {.max_batch = 10}).error_message(),
+      "stretch.max_ratio must be finite and >= 1, got 0.5");
   request.mutable_stretch()->set_max_ratio(2);
-  EXPECT_EQ(ValidateSolveBatchRequest(request, 10).error_message(),
-            "target_x[1] must be finite with magnitude <= 1e+300, got nan");
+  EXPECT_EQ(
+      ValidateSolveBatchRequest(request, {.max_batch = 10}).error_message(),
+      "target_x[1] must be finite with magnitude <= 1e+300, got nan");
 }
 
 }  // namespace

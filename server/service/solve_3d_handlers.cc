@@ -24,11 +24,11 @@ grpc::Status HandleSolve3(const v1::Solve3Request& request,
 }
 
 grpc::Status HandleSolve3Batch(const v1::Solve3BatchRequest& request,
-                               std::size_t max_batch,
+                               const BatchLimits& limits,
                                const std::function<bool()>& cancelled,
                                v1::Solve3BatchResponse* response,
                                OutcomeCounts* counts) {
-  if (grpc::Status status = ValidateSolve3BatchRequest(request, max_batch);
+  if (grpc::Status status = ValidateSolve3BatchRequest(request, limits);
       !status.ok()) {
     return status;
   }

@@ -9,6 +9,7 @@
 
 #include "grpcpp/support/status.h"
 #include "ik/v1/ik.pb.h"
+#include "server/service/message_shapes.h"
 #include "server/service/solve_handlers.h"
 
 namespace ik::server {
@@ -18,7 +19,7 @@ namespace ik::server {
 grpc::Status HandleSolve3(const v1::Solve3Request& request,
                           v1::Solve3Response* response);
 
-// Validates `request` (at most `max_batch` targets) and solves it into
+// Validates `request` (at most `limits.max_batch` targets) and solves it into
 // `response` in request order, adding each target's outcome to `counts`.
 // Only the arrays of request.answer_fields are filled (outcome always);
 // stretch_factor only when the request enables stretch, soften_distance only
@@ -26,7 +27,7 @@ grpc::Status HandleSolve3(const v1::Solve3Request& request,
 // kBatchChunk targets; when it returns true the batch stops with CANCELLED.
 // Returns OK, INVALID_ARGUMENT, RESOURCE_EXHAUSTED or CANCELLED.
 grpc::Status HandleSolve3Batch(const v1::Solve3BatchRequest& request,
-                               std::size_t max_batch,
+                               const BatchLimits& limits,
                                const std::function<bool()>& cancelled,
                                v1::Solve3BatchResponse* response,
                                OutcomeCounts* counts);

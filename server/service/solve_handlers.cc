@@ -22,11 +22,11 @@ grpc::Status HandleSolve(const v1::SolveRequest& request,
 }
 
 grpc::Status HandleSolveBatch(const v1::SolveBatchRequest& request,
-                              std::size_t max_batch,
+                              const BatchLimits& limits,
                               const std::function<bool()>& cancelled,
                               v1::SolveBatchResponse* response,
                               OutcomeCounts* counts) {
-  if (grpc::Status status = ValidateSolveBatchRequest(request, max_batch);
+  if (grpc::Status status = ValidateSolveBatchRequest(request, limits);
       !status.ok()) {
     return status;
   }

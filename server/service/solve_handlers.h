@@ -9,6 +9,7 @@
 #include "grpcpp/support/status.h"
 #include "ik/v1/ik.pb.h"
 #include "server/service/batch_answer.h"
+#include "server/service/message_shapes.h"
 
 namespace ik::server {
 
@@ -17,7 +18,7 @@ namespace ik::server {
 grpc::Status HandleSolve(const v1::SolveRequest& request,
                          v1::SolveResponse* response);
 
-// Validates `request` (at most `max_batch` targets) and solves it into
+// Validates `request` (at most `limits.max_batch` targets) and solves it into
 // `response` in request order, adding each target's outcome to `counts`.
 // Only the arrays of request.answer_fields are filled (and computed, where
 // the work is separate); outcome always is. `cancelled` is polled between
@@ -25,7 +26,7 @@ grpc::Status HandleSolve(const v1::SolveRequest& request,
 // and CANCELLED is returned. Returns OK, INVALID_ARGUMENT, RESOURCE_EXHAUSTED
 // or CANCELLED.
 grpc::Status HandleSolveBatch(const v1::SolveBatchRequest& request,
-                              std::size_t max_batch,
+                              const BatchLimits& limits,
                               const std::function<bool()>& cancelled,
                               v1::SolveBatchResponse* response,
                               OutcomeCounts* counts);

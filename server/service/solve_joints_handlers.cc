@@ -20,11 +20,11 @@ grpc::Status HandleSolveJoints(const v1::SolveJointsRequest& request,
 }
 
 grpc::Status HandleSolveJointsBatch(const v1::SolveJointsBatchRequest& request,
-                                    std::size_t max_batch,
+                                    const BatchLimits& limits,
                                     const std::function<bool()>& cancelled,
                                     v1::SolveJointsBatchResponse* response,
                                     OutcomeCounts* counts) {
-  if (grpc::Status status = ValidateSolveJointsBatchRequest(request, max_batch);
+  if (grpc::Status status = ValidateSolveJointsBatchRequest(request, limits);
       !status.ok()) {
     return status;
   }

@@ -10,6 +10,7 @@
 #include "grpcpp/support/status.h"
 #include "ik/v1/ik.pb.h"
 #include "server/service/batch_answer.h"
+#include "server/service/message_shapes.h"
 
 namespace ik::server {
 
@@ -23,14 +24,14 @@ inline constexpr std::size_t kJointsBatchChunk = 1024;
 grpc::Status HandleSolveJoints(const v1::SolveJointsRequest& request,
                                v1::SolveJointsResponse* response);
 
-// Validates `request` (at most `max_batch` chains; a bad chain is
-// INVALID_ARGUMENT naming chains[i]) and answers every chain in request
-// order, adding each chain's outcome to `counts`. `cancelled` is polled
-// every kJointsBatchChunk chains; when it returns true the batch stops with
-// CANCELLED and an empty response. Returns OK, INVALID_ARGUMENT,
+// Validates `request` (at most min(`limits.max_batch`, `limits.max_chains`)
+// chains; a bad chain is INVALID_ARGUMENT naming chains[i]) and answers every
+// chain in request order, adding each chain's outcome to `counts`. `cancelled`
+// is polled every kJointsBatchChunk chains; when it returns true the batch
+// stops with CANCELLED and an empty response. Returns OK, INVALID_ARGUMENT,
 // RESOURCE_EXHAUSTED or CANCELLED.
 grpc::Status HandleSolveJointsBatch(const v1::SolveJointsBatchRequest& request,
-                                    std::size_t max_batch,
+                                    const BatchLimits& limits,
                                     const std::function<bool()>& cancelled,
                                     v1::SolveJointsBatchResponse* response,
                                     OutcomeCounts* counts);

@@ -37,9 +37,6 @@ import ik.v1.ik_pb2_grpc as ik_pb2_grpc  # noqa: E402
 PROBE_DEADLINE_SECONDS = 1.0
 # RSS bound of the tests' ikd: --max-memory-mb plus this allowance, in MiB.
 MAX_MEMORY_MB = 128
-# A --max-batch whose largest request (a SolveJointsBatch of that many
-# chains, 52 MiB) that quota holds; the default (1,000,000) needs 522 MiB.
-MAX_BATCH = 100_000
 RSS_ALLOWANCE_MIB = 64
 SOLVE_PATH = "/ik.v1.IkService/Solve"
 

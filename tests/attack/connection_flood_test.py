@@ -52,7 +52,6 @@ class ConnectionFloodTest(unittest.TestCase):
         # attackers at up to 30 each fill it: the probe gets in because the
         # oldest connection still in its handshake makes room.
         with ecoutil.Ikd(["--max-memory-mb", str(au.MAX_MEMORY_MB),
-                          "--max-batch", str(au.MAX_BATCH),
                           "--max-connections-per-client", "30",
                           "--handshake-timeout-seconds", "2"],
                          command=[*prlimit(256), ecoutil.IKD]) as ikd:

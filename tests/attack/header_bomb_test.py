@@ -78,8 +78,7 @@ def header_bomb(source_ip, address, seconds, headers_per_stream=2000,
 
 class HeaderBombTest(unittest.TestCase):
     def test_header_bomb_is_refused_in_bounded_memory(self):
-        with ecoutil.Ikd(["--max-memory-mb", str(au.MAX_MEMORY_MB),
-                          "--max-batch", str(au.MAX_BATCH)]) as ikd:
+        with ecoutil.Ikd(["--max-memory-mb", str(au.MAX_MEMORY_MB)]) as ikd:
             pid = ikd.process.pid
             au.probe(ikd.grpc_address)
             peak = [au.rss_mib(pid)]
@@ -124,7 +123,6 @@ class HeaderBombTest(unittest.TestCase):
     def test_half_open_flood_is_closed_at_the_handshake_deadline(self):
         # Connections that send the 24-byte preface and nothing more.
         with ecoutil.Ikd(["--max-memory-mb", str(au.MAX_MEMORY_MB),
-                          "--max-batch", str(au.MAX_BATCH),
                           "--handshake-timeout-seconds", "2",
                           "--max-connections-per-client", "50"]) as ikd:
             pid = ikd.process.pid

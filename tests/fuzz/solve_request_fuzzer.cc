@@ -524,7 +524,8 @@ void FuzzSolveBatch(const v1::SolveBatchRequest& request,
   v1::SolveBatchResponse response;
   server::OutcomeCounts counts{};
   const grpc::Status status = server::HandleSolveBatch(
-      request, max_batch, [] { return false; }, &response, &counts);
+      request, {.max_batch = max_batch}, [] { return false; }, &response,
+      &counts);
   const int n = request.target_x_size();
   bool valid =
       IsValidCommon(request.limb(), request.bend(), request.tolerance()) &&
@@ -556,7 +557,8 @@ void FuzzSolveBatch(const v1::SolveBatchRequest& request,
     v1::SolveBatchResponse full;
     server::OutcomeCounts full_counts{};
     const grpc::Status full_status = server::HandleSolveBatch(
-        full_request, max_batch, [] { return false; }, &full, &full_counts);
+        full_request, {.max_batch = max_batch}, [] { return false; }, &full,
+        &full_counts);
     IK_FUZZ_CHECK(full_status.ok(), {"full_code", full_status.error_code()});
     IK_FUZZ_CHECK(full_counts == counts, {"n", n});
     CheckAskedArrays(request, response, full);
