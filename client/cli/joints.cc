@@ -80,7 +80,7 @@ Command AddJointsCommand(CLI::App& app) {
   joints
       ->add_option("--chunk-size", flags->chunk,
                    "Chains per SolveJointsBatch call, >= 1, at most the "
-                   "server's --max-batch (default 1000)")
+                   "server's --max-chains (default 1000)")
       ->type_name("N");
   AddConnectionFlags(joints, &flags->connection);
   joints->footer(kJointsFooter);
