@@ -3,7 +3,9 @@
 # corpus_src/: each file is the selector byte solve_request_fuzzer.cc expects
 # followed by the text-format request encoded with protoc. solve_*.txtpb are
 # SolveRequests (selector 0), batch_*.txtpb SolveBatchRequests (selector 1,
-# or the value of a "# selector: N" line). Files in corpus/ that no source
+# or the value of a "# selector: N" line), solve3_*.txtpb Solve3Requests
+# (selector 0xF0 = 240) and joints_*.txtpb SolveJointsRequests (selector
+# 0xF2 = 242). Files in corpus/ that no source
 # names (inputs merged from a fuzz run) are left alone. Run from anywhere;
 # commit the result.
 set -euo pipefail
@@ -17,7 +19,12 @@ for src in "$here"/corpus_src/*.txtpb; do
   case "$name" in
     solve_*) type=ik.v1.SolveRequest selector=0 ;;
     batch_*) type=ik.v1.SolveBatchRequest selector=1 ;;
-    *) echo "make_corpus: $src: name must start solve_ or batch_" >&2; exit 1 ;;
+    solve3_*) type=ik.v1.Solve3Request selector=240 ;;
+    joints_*) type=ik.v1.SolveJointsRequest selector=242 ;;
+    *)
+      echo "make_corpus: $src: name must start solve_, batch_, solve3_ or joints_" >&2
+      exit 1
+      ;;
   esac
   if line="$(grep -m1 -E '^# selector: [0-9]+' "$src")"; then
     selector="$(sed -E 's/^# selector: ([0-9]+).*/\1/' <<<"$line")"

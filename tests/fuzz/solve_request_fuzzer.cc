@@ -1,8 +1,8 @@
-// libFuzzer target: arbitrary bytes as ik.v1 requests through HandleSolve and
-// HandleSolveBatch, the validate -> solve -> respond path every gRPC call
-// takes, checking each answer against the API's promises (docs/api.md,
-// "Outcomes" and "Bad input") rather than against the solver's own
-// arithmetic.
+// libFuzzer target: arbitrary bytes as ik.v1 requests through HandleSolve,
+// HandleSolveBatch, HandleSolve3 and HandleSolveJoints, the validate ->
+// solve -> respond path every gRPC call takes, checking each answer against the
+// API's promises (docs/api.md, "Outcomes" and "Bad input") rather than against
+// the solver's own arithmetic.
 //
 // Input: byte 0 selects the method and, for a batch, the server's limit;
 // the rest is the serialized request. A batch with answer_fields is also
@@ -11,6 +11,13 @@
 //   byte0 & 1 == 0: SolveRequest.
 //   byte0 & 1 == 1: SolveBatchRequest with max_batch = byte0 >> 1, or
 //                   kMaxBatch when that is 0.
+// for byte0 below 0xF0, and for the spatial methods
+//   byte0 == 0xF0:  Solve3Request through HandleSolve3;
+//   byte0 == 0xF2:  SolveJointsRequest through HandleSolveJoints;
+//   0xF1, 0xF3-0xFF: reserved (skipped), for Solve3Batch and
+//                   SolveJointsBatch.
+// So a planar batch's max_batch is at most 119; every seed written before
+// the spatial modes keeps its meaning (none used a byte of 0xF0 or more).
 // Bytes that do not parse are skipped: gRPC refuses them before any handler.
 //
 // A broken promise prints what broke and the request, then traps, so
@@ -31,7 +38,9 @@
 #include "grpcpp/support/status.h"
 #include "ik/two_bone_solver.h"
 #include "ik/v1/ik.pb.h"
+#include "server/service/solve_3d_handlers.h"
 #include "server/service/solve_handlers.h"
+#include "server/service/solve_joints_handlers.h"
 
 namespace ik::fuzz {
 namespace {
@@ -39,6 +48,12 @@ namespace {
 // The fuzzer's batch limit: big enough for many chunks of the kernel's
 // 256-target loops, small enough that no input allocates much.
 constexpr std::size_t kMaxBatch = 4096;
+
+// The spatial methods' selector bytes (see the file comment): 0xF0 and up,
+// which no planar seed uses.
+constexpr std::uint8_t kSelectSpatialFirst = 0xF0;
+constexpr std::uint8_t kSelectSolve3 = 0xF0;
+constexpr std::uint8_t kSelectSolveJoints = 0xF2;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
@@ -105,6 +120,19 @@ bool IsValidCommon(const v1::Limb2& limb, int bend, double tolerance) {
          IsBounded(tolerance);
 }
 
+// Stretch and soften each on its own, as ik.proto states them for every
+// method that has them: max_ratio finite and >= 1 when enabled, soften in
+// [0, 1].
+template <typename Request>
+bool IsValidStretchAndSoften(const Request& request) {
+  if (request.stretch().enabled() &&
+      !(std::isfinite(request.stretch().max_ratio()) &&
+        request.stretch().max_ratio() >= 1)) {
+    return false;
+  }
+  return request.soften() >= 0 && request.soften() <= 1;
+}
+
 // Joint limits, stretch and soften as ik.proto states them: bounds finite in
 // [-pi, pi] with min <= max; max_ratio finite and >= 1 when enabled; soften
 // in [0, 1]; at most one of the three in effect.
@@ -122,12 +150,8 @@ bool IsValidShaping(const Request& request) {
       return false;
     }
   }
+  if (!IsValidStretchAndSoften(request)) return false;
   const bool stretched = request.stretch().enabled();
-  if (stretched && !(std::isfinite(request.stretch().max_ratio()) &&
-                     request.stretch().max_ratio() >= 1)) {
-    return false;
-  }
-  if (!(request.soften() >= 0 && request.soften() <= 1)) return false;
   const bool softened = request.soften() != 0;
   return int(limited) + int(stretched) + int(softened) <= 1;
 }
@@ -379,6 +403,25 @@ void CheckError(const grpc::Status& status, bool batch) {
   IK_FUZZ_CHECK(!status.error_message().empty(), {"code", code});
 }
 
+// True for a refused single request, after checking the refusal: an
+// INVALID_ARGUMENT with a message and nothing answered.
+bool Refused(const grpc::Status& status,
+             const google::protobuf::Message& response) {
+  if (status.ok()) return false;
+  CheckError(status, /*batch=*/false);
+  IK_FUZZ_CHECK(response.ByteSizeLong() == 0,
+                {"bytes", static_cast<double>(response.ByteSizeLong())});
+  return true;
+}
+
+// A spatial answer's outcome: a named one, LIMITED only with elbow_limits.
+void CheckSpatialOutcome(v1::Outcome outcome, bool limited) {
+  IK_FUZZ_CHECK(
+      v1::Outcome_IsValid(outcome) && outcome != v1::OUTCOME_UNSPECIFIED,
+      {"outcome", outcome});
+  IK_FUZZ_CHECK(outcome != v1::LIMITED || limited, {"outcome", outcome});
+}
+
 double BendSign(int bend) { return bend == v1::BEND_NEGATIVE ? -1.0 : 1.0; }
 
 void FuzzSolve(const v1::SolveRequest& request) {
@@ -392,12 +435,7 @@ void FuzzSolve(const v1::SolveRequest& request) {
       IsBounded(ref.y()) && IsValidShaping(request);
   IK_FUZZ_CHECK(status.ok() == valid, {"status_ok", status.ok()},
                 {"valid", valid});
-  if (!status.ok()) {
-    CheckError(status, /*batch=*/false);
-    IK_FUZZ_CHECK(response.ByteSizeLong() == 0,
-                  {"bytes", static_cast<double>(response.ByteSizeLong())});
-    return;
-  }
+  if (Refused(status, response)) return;
   const auto& limb = request.limb();
   const Problem p{
       .root_x = limb.root().x(),
@@ -599,6 +637,506 @@ void FuzzSolveBatch(const v1::SolveBatchRequest& request,
   IK_FUZZ_CHECK(counts == expected, {"n", n});
 }
 
+// ---- Spatial methods: Solve3 and SolveJoints --------------------------------
+//
+// Vector and matrix arithmetic of the fuzzer's own, so that a mistake shared
+// with the solver's vec3 code cannot hide.
+
+struct V3 {
+  double x = 0, y = 0, z = 0;
+};
+
+V3 Of(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+V3 Sub(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+double Dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+V3 Cross(V3 a, V3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+double Norm(V3 a) { return std::hypot(a.x, a.y, a.z); }
+double Size1(V3 a) { return std::abs(a.x) + std::abs(a.y) + std::abs(a.z); }
+bool IsFinite(V3 a) {
+  return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
+}
+bool IsBounded(const v1::Vec3& v) {
+  return IsBounded(v.x()) && IsBounded(v.y()) && IsBounded(v.z());
+}
+
+// Solve3Request validity as ik.proto and docs/api.md "Bad input" state it.
+bool IsValidSolve3(const v1::Solve3Request& r) {
+  const v1::Limb3& limb = r.limb();
+  if (!(IsBounded(limb.root()) && limb.upper_length() > 0 &&
+        IsBounded(limb.upper_length()) && limb.lower_length() > 0 &&
+        IsBounded(limb.lower_length()) && IsBounded(r.target()) &&
+        IsBounded(r.pole()) && r.tolerance() >= 0 &&
+        IsBounded(r.tolerance()))) {
+    return false;
+  }
+  if (!IsValidStretchAndSoften(r)) return false;
+  const bool stretched = r.stretch().enabled();
+  const bool softened = r.soften() != 0;
+  if (stretched && softened) return false;
+  if (r.has_elbow_limits()) {
+    const double lo = r.elbow_limits().min_angle();
+    const double hi = r.elbow_limits().max_angle();
+    if (!(lo >= 0 && hi <= kPi && lo <= hi)) return false;
+    if (stretched || softened) return false;
+  }
+  return true;
+}
+
+void FuzzSolve3(const v1::Solve3Request& request) {
+  v1::Solve3Response response;
+  const grpc::Status status = server::HandleSolve3(request, &response);
+  const bool valid = IsValidSolve3(request);
+  IK_FUZZ_CHECK(status.ok() == valid, {"status_ok", status.ok()},
+                {"valid", valid});
+  if (Refused(status, response)) return;
+  const v1::Outcome outcome = response.outcome();
+  const bool limited = request.has_elbow_limits();
+  CheckSpatialOutcome(outcome, limited);
+  const V3 root = Of(request.limb().root());
+  const V3 target = Of(request.target());
+  const V3 elbow = Of(response.elbow());
+  const V3 end = Of(response.end());
+  const V3 normal = Of(response.bend_normal());
+  const double angle = response.elbow_angle();
+  const double k = response.stretch_factor();
+  IK_FUZZ_CHECK(
+      IsFinite(elbow) && IsFinite(end) && IsFinite(normal) &&
+          std::isfinite(angle) && std::isfinite(response.miss_distance()) &&
+          std::isfinite(k) && std::isfinite(response.soften_distance()),
+      {"elbow.x", elbow.x}, {"end.x", end.x}, {"normal.x", normal.x},
+      {"elbow_angle", angle}, {"miss", response.miss_distance()},
+      {"stretch_factor", k}, {"soften_distance", response.soften_distance()});
+  IK_FUZZ_CHECK(angle >= 0 && angle <= kPi, {"elbow_angle", angle});
+
+  const double upper = request.limb().upper_length();
+  const double lower = request.limb().lower_length();
+  const double s = upper + lower;
+  const double f = std::abs(upper - lower);
+  const double max_ratio =
+      request.stretch().enabled() ? request.stretch().max_ratio() : 1.0;
+  IK_FUZZ_CHECK(k >= 1 && k <= max_ratio, {"stretch_factor", k},
+                {"max_ratio", max_ratio});
+
+  // The bones keep their (stretched) lengths: the positions are rounding
+  // away from a pose of this limb.
+  const double size = Size1(root) + k * s;
+  const double pose_slack = 4 * PoseSlack(size);
+  const double upper_got = Norm(Sub(elbow, root));
+  const double lower_got = Norm(Sub(end, elbow));
+  IK_FUZZ_CHECK(std::abs(upper_got - k * upper) <= pose_slack,
+                {"|elbow - root|", upper_got}, {"k * upper", k * upper},
+                {"slack", pose_slack});
+  IK_FUZZ_CHECK(std::abs(lower_got - k * lower) <= pose_slack,
+                {"|end - elbow|", lower_got}, {"k * lower", k * lower},
+                {"slack", pose_slack});
+
+  // miss_distance is |end - target| of the returned pose.
+  const double miss = Norm(Sub(end, target));
+  IK_FUZZ_CHECK(std::abs(response.miss_distance() - miss) <=
+                    16 * kEpsilon * miss + 1e-300,
+                {"miss", response.miss_distance()}, {"|end - target|", miss});
+
+  // elbow_angle is the pose's bend: by the law of cosines in its half-angle
+  // form, |end - root|^2 = (u - l)^2 + 4 u l sin^2((pi - angle) / 2), which
+  // stays accurate near folded where 1 + cos(angle) cancels; in units of the
+  // stretched limb so that nothing overflows.
+  {
+    const double u = upper / s, l = lower / s;
+    const double half = std::sin((kPi - angle) / 2);
+    const double expected =
+        std::sqrt((u - l) * (u - l) + 4 * u * l * half * half);
+    const double reach = Norm(Sub(end, root)) / (k * s);
+    const double slack = 8 * pose_slack / (k * s) + 64 * kEpsilon;
+    IK_FUZZ_CHECK(std::abs(reach - expected) <= slack,
+                  {"|end - root| / (k s)", reach}, {"law of cosines", expected},
+                  {"elbow_angle", angle}, {"slack", slack});
+  }
+
+  // bend_normal: unit, perpendicular to the bones' plane. Only where the
+  // directions are well above rounding.
+  IK_FUZZ_CHECK(std::abs(Norm(normal) - 1) <= 1e-12,
+                {"|bend_normal|", Norm(normal)});
+  for (const V3 along : {Sub(elbow, root), Sub(end, root)}) {
+    const double length = Norm(along);
+    if (length <= 1e6 * pose_slack) continue;
+    const double cosine = Dot(normal, along) / length;
+    IK_FUZZ_CHECK(std::abs(cosine) <= 1e6 * pose_slack / length + 1e-12,
+                  {"cos(bend_normal, bone)", cosine}, {"length", length});
+  }
+
+  // The outcome fits the distance table (the planar one: d against
+  // upper + lower and |upper - lower|), the miss fits the outcome.
+  const double tol = request.tolerance() > 0 ? request.tolerance()
+                                             : kDefaultRelativeTolerance * s;
+  const double d = Norm(Sub(target, root));
+  const double slack = PoseSlack(Size1(root) + Size1(target) + k * s + tol);
+  const double all_slack = pose_slack + slack;
+  const bool shaped =
+      limited || request.stretch().enabled() || request.soften() != 0;
+  if (request.soften() != 0) {
+    const double aim = SoftAim(d, s, request.soften());
+    IK_FUZZ_CHECK(std::abs(response.soften_distance() - (d - aim)) <= slack,
+                  {"soften_distance", response.soften_distance()},
+                  {"d - aim", d - aim}, {"slack", slack});
+    IK_FUZZ_CHECK(OutcomeFits(outcome, aim, s, f, tol, slack),
+                  {"outcome", outcome}, {"aim", aim}, {"s", s}, {"f", f},
+                  {"tol", tol});
+  } else {
+    IK_FUZZ_CHECK(response.soften_distance() == 0,
+                  {"soften_distance", response.soften_distance()});
+  }
+  if (k > 1) {
+    IK_FUZZ_CHECK(outcome == v1::REACHED_SINGULAR || outcome == v1::TOO_FAR,
+                  {"outcome", outcome}, {"stretch_factor", k});
+  }
+  if (limited) {
+    const double lo = request.elbow_limits().min_angle();
+    const double hi = request.elbow_limits().max_angle();
+    IK_FUZZ_CHECK(angle >= lo - 1e-12 && angle <= hi + 1e-12,
+                  {"elbow_angle", angle}, {"min", lo}, {"max", hi});
+    // No pose, limited or not, beats the unlimited optimum.
+    const double best_miss = std::max({0.0, d - s, f - d});
+    IK_FUZZ_CHECK(response.miss_distance() >= best_miss - all_slack,
+                  {"miss", response.miss_distance()}, {"best", best_miss});
+    if (outcome != v1::LIMITED) {
+      IK_FUZZ_CHECK(OutcomeFits(outcome, d, s, f, tol, slack),
+                    {"outcome", outcome}, {"d", d}, {"s", s}, {"f", f},
+                    {"tol", tol});
+    }
+  }
+  if (request.stretch().enabled()) {
+    const double best_miss = std::max({0.0, d - max_ratio * s, f - d});
+    IK_FUZZ_CHECK(response.miss_distance() >= best_miss - all_slack,
+                  {"miss", response.miss_distance()}, {"best", best_miss});
+  }
+  if (shaped) return;
+  IK_FUZZ_CHECK(OutcomeFits(outcome, d, s, f, tol, slack), {"outcome", outcome},
+                {"d", d}, {"s", s}, {"f", f}, {"tol", tol}, {"slack", slack});
+  switch (outcome) {
+    case v1::REACHED:
+      // Rounding only: the tolerance is no licence to miss.
+      IK_FUZZ_CHECK(miss <= all_slack, {"miss", miss}, {"slack", all_slack});
+      break;
+    case v1::REACHED_SINGULAR:
+      IK_FUZZ_CHECK(miss <= tol + all_slack, {"miss", miss}, {"tol", tol},
+                    {"slack", all_slack});
+      break;
+    case v1::TOO_FAR:
+      IK_FUZZ_CHECK(std::abs(miss - (d - s)) <= all_slack, {"miss", miss},
+                    {"d - s", d - s}, {"slack", all_slack});
+      break;
+    case v1::TOO_CLOSE:
+      IK_FUZZ_CHECK(std::abs(miss - (f - d)) <= all_slack, {"miss", miss},
+                    {"f - d", f - d}, {"slack", all_slack});
+      break;
+    case v1::TARGET_AT_ROOT:
+      IK_FUZZ_CHECK(miss >= f - d - all_slack && miss <= f + d + all_slack,
+                    {"miss", miss}, {"f", f}, {"d", d}, {"slack", all_slack});
+      break;
+    default:
+      break;
+  }
+}
+
+// An affine map as a skeleton's joint holds it: linear part l (columns are
+// the frame's axes) and origin o.
+struct Affine {
+  double l[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  V3 o;
+};
+
+Affine Of(const v1::Frame3& frame) {
+  Affine m;
+  const V3 axes[3] = {Of(frame.x_axis()), Of(frame.y_axis()),
+                      Of(frame.z_axis())};
+  for (int c = 0; c < 3; ++c) {
+    m.l[0][c] = axes[c].x;
+    m.l[1][c] = axes[c].y;
+    m.l[2][c] = axes[c].z;
+  }
+  m.o = Of(frame.origin());
+  return m;
+}
+
+V3 Apply(const double l[3][3], V3 v) {
+  return {l[0][0] * v.x + l[0][1] * v.y + l[0][2] * v.z,
+          l[1][0] * v.x + l[1][1] * v.y + l[1][2] * v.z,
+          l[2][0] * v.x + l[2][1] * v.y + l[2][2] * v.z};
+}
+
+Affine Compose(const Affine& a, const Affine& b) {
+  Affine m;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      m.l[r][c] =
+          a.l[r][0] * b.l[0][c] + a.l[r][1] * b.l[1][c] + a.l[r][2] * b.l[2][c];
+    }
+  }
+  const V3 t = Apply(a.l, b.o);
+  m.o = {t.x + a.o.x, t.y + a.o.y, t.z + a.o.z};
+  return m;
+}
+
+// By the adjugate; the caller judges whether the answer is usable.
+Affine Inverse(const Affine& a) {
+  const auto& l = a.l;
+  double adj[3][3];
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      const int r1 = (c + 1) % 3, r2 = (c + 2) % 3;
+      const int c1 = (r + 1) % 3, c2 = (r + 2) % 3;
+      adj[r][c] = l[r1][c1] * l[r2][c2] - l[r1][c2] * l[r2][c1];
+    }
+  }
+  const double det =
+      l[0][0] * adj[0][0] + l[0][1] * adj[1][0] + l[0][2] * adj[2][0];
+  Affine m;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) m.l[r][c] = adj[r][c] / det;
+  }
+  const V3 t = Apply(m.l, a.o);
+  m.o = {-t.x, -t.y, -t.z};
+  return m;
+}
+
+// The Hamilton active rotation of a unit quaternion, as a map with no
+// translation.
+Affine Rotation(const v1::Quat& q) {
+  const double x = q.x(), y = q.y(), z = q.z(), w = q.w();
+  Affine m;
+  m.l[0][0] = 1 - 2 * (y * y + z * z);
+  m.l[0][1] = 2 * (x * y - z * w);
+  m.l[0][2] = 2 * (x * z + y * w);
+  m.l[1][0] = 2 * (x * y + z * w);
+  m.l[1][1] = 1 - 2 * (x * x + z * z);
+  m.l[1][2] = 2 * (y * z - x * w);
+  m.l[2][0] = 2 * (x * z - y * w);
+  m.l[2][1] = 2 * (y * z + x * w);
+  m.l[2][2] = 1 - 2 * (x * x + y * y);
+  return m;
+}
+
+double FrobeniusNorm(const Affine& a) {
+  double sum = 0;
+  for (const auto& row : a.l) {
+    for (double v : row) sum += v * v;
+  }
+  return std::sqrt(sum);
+}
+
+// The condition number of a frame's axes (Frobenius norms, an upper bound
+// of the 2-norm one): how much rounding the map through its inverse
+// amplifies.
+double Condition(const Affine& a) {
+  return FrobeniusNorm(a) * FrobeniusNorm(Inverse(a));
+}
+
+bool IsFinite(const Affine& a) {
+  for (const auto& row : a.l) {
+    for (double v : row) {
+      if (!std::isfinite(v)) return false;
+    }
+  }
+  return IsFinite(a.o);
+}
+
+// The largest difference between two maps' linear parts relative to their
+// largest entry, and between their origins relative to `origin_scale`.
+void CheckSameFrame(const char* name, const Affine& got, const Affine& want,
+                    double relative, double origin_scale) {
+  double scale = 0, gap = 0;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      scale = std::max({scale, std::abs(got.l[r][c]), std::abs(want.l[r][c])});
+      gap = std::max(gap, std::abs(got.l[r][c] - want.l[r][c]));
+    }
+  }
+  const char* what = name;
+  IK_FUZZ_CHECK(gap <= relative * scale, {what, 0}, {"axes_gap", gap},
+                {"axes_scale", scale}, {"relative", relative});
+  const double origin_gap = Size1(Sub(got.o, want.o));
+  IK_FUZZ_CHECK(origin_gap <= relative * origin_scale, {what, 0},
+                {"origin_gap", origin_gap}, {"origin_scale", origin_scale},
+                {"relative", relative});
+}
+
+// ik.proto's Quat promise for answers: unit to 1e-12, w >= 0, and at w = 0
+// the first non-zero of x, y, z positive.
+void CheckCanonical(const char* name, const v1::Quat& q) {
+  const double x = q.x(), y = q.y(), z = q.z(), w = q.w();
+  const char* what = name;
+  IK_FUZZ_CHECK(std::isfinite(x) && std::isfinite(y) && std::isfinite(z) &&
+                    std::isfinite(w),
+                {what, 0}, {"x", x}, {"y", y}, {"z", z}, {"w", w});
+  const double norm = std::sqrt(x * x + y * y + z * z + w * w);
+  IK_FUZZ_CHECK(std::abs(norm - 1) <= 1e-12, {what, 0}, {"|q|", norm});
+  IK_FUZZ_CHECK(w >= 0, {what, 0}, {"w", w});
+  if (w == 0) {
+    const double first = x != 0 ? x : y != 0 ? y : z;
+    IK_FUZZ_CHECK(first > 0, {what, 0}, {"x", x}, {"y", y}, {"z", z});
+  }
+}
+
+bool IsBounded(const v1::Frame3& f) {
+  return IsBounded(f.x_axis()) && IsBounded(f.y_axis()) &&
+         IsBounded(f.z_axis()) && IsBounded(f.origin());
+}
+
+bool InUnit(double v) { return v >= 0 && v <= 1; }
+
+// The rules of SolveJointsRequest a reader can check without the server's
+// numerical tests (invertibility, rigidity, the hinge against the bones):
+// breaking any of them must be INVALID_ARGUMENT. The converse is not
+// asserted: those numerical tests may refuse more.
+bool BreaksSimpleJointsRule(const v1::SolveJointsRequest& r) {
+  if (!IsBounded(r.root_joint()) || !IsBounded(r.elbow_joint()) ||
+      !IsBounded(r.end_joint()) || !IsBounded(r.target()) ||
+      !IsBounded(r.pole())) {
+    return true;
+  }
+  const V3 axis = Of(r.elbow_axis());
+  // Unset = +z; a set axis of zero length is refused.
+  if (r.has_elbow_axis() && (!IsFinite(axis) || Norm(axis) == 0)) return true;
+  if (!std::isfinite(r.twist_angle())) return true;
+  if (r.has_weight() && !InUnit(r.weight())) return true;
+  if (!InUnit(r.soften())) return true;
+  if (!(r.tolerance() >= 0 && IsBounded(r.tolerance()))) return true;
+  if (r.has_elbow_limits()) {
+    const double lo = r.elbow_limits().min_angle();
+    const double hi = r.elbow_limits().max_angle();
+    if (!(lo >= 0 && hi <= kPi && lo <= hi) || r.soften() != 0) return true;
+  }
+  if (r.has_end_rotation()) {
+    const v1::Quat& q = r.end_rotation();
+    if (!(std::isfinite(q.x()) && std::isfinite(q.y()) &&
+          std::isfinite(q.z()) && std::isfinite(q.w()))) {
+      return true;
+    }
+    if (q.x() == 0 && q.y() == 0 && q.z() == 0 && q.w() == 0) return true;
+  }
+  if (r.has_end_rotation_weight() && !InUnit(r.end_rotation_weight())) {
+    return true;
+  }
+  return false;
+}
+
+// The uniform scale c of a frame whose axes are c times a rotation (to
+// 1e-9 relative), or 0.
+double UniformScaleOfRotation(const Affine& a) {
+  const V3 axes[3] = {{a.l[0][0], a.l[1][0], a.l[2][0]},
+                      {a.l[0][1], a.l[1][1], a.l[2][1]},
+                      {a.l[0][2], a.l[1][2], a.l[2][2]}};
+  const double c = Norm(axes[0]);
+  if (!(c > 0) || !std::isfinite(c)) return 0;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      const double dot = Dot(axes[i], axes[j]) / (c * c);
+      if (std::abs(dot - (i == j ? 1.0 : 0.0)) > 1e-9) return 0;
+    }
+  }
+  // A mirror is no rotation.
+  return Dot(Cross(axes[0], axes[1]), axes[2]) > 0 ? c : 0;
+}
+
+void FuzzSolveJoints(const v1::SolveJointsRequest& request) {
+  v1::SolveJointsResponse response;
+  const grpc::Status status = server::HandleSolveJoints(request, &response);
+  if (BreaksSimpleJointsRule(request)) {
+    IK_FUZZ_CHECK(!status.ok(), {"status_ok", status.ok()});
+  }
+  if (Refused(status, response)) return;
+  const v1::Outcome outcome = response.outcome();
+  CheckSpatialOutcome(outcome, request.has_elbow_limits());
+  CheckCanonical("root_correction", response.root_correction());
+  CheckCanonical("elbow_correction", response.elbow_correction());
+  CheckCanonical("end_correction", response.end_correction());
+  if (!request.has_end_rotation()) {
+    const v1::Quat& q = response.end_correction();
+    IK_FUZZ_CHECK(q.x() == 0 && q.y() == 0 && q.z() == 0 && q.w() == 1,
+                  {"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()});
+  }
+  const V3 elbow = Of(response.elbow());
+  const V3 end = Of(response.end());
+  const double angle = response.elbow_angle();
+  IK_FUZZ_CHECK(IsFinite(elbow) && IsFinite(end) && std::isfinite(angle) &&
+                    std::isfinite(response.miss_distance()) &&
+                    std::isfinite(response.soften_distance()),
+                {"elbow.x", elbow.x}, {"end.x", end.x}, {"elbow_angle", angle},
+                {"miss", response.miss_distance()},
+                {"soften_distance", response.soften_distance()});
+  IK_FUZZ_CHECK(angle >= 0 && angle <= kPi, {"elbow_angle", angle});
+  IK_FUZZ_CHECK(response.soften_distance() >= 0 &&
+                    (request.soften() != 0 || response.soften_distance() == 0),
+                {"soften_distance", response.soften_distance()},
+                {"soften", request.soften()});
+  const Affine root_got = Of(response.root_joint());
+  const Affine elbow_got = Of(response.elbow_joint());
+  const Affine end_got = Of(response.end_joint());
+  IK_FUZZ_CHECK(IsFinite(root_got) && IsFinite(elbow_got) && IsFinite(end_got),
+                {"root.x_axis.x", root_got.l[0][0]},
+                {"elbow.x_axis.x", elbow_got.l[0][0]},
+                {"end.x_axis.x", end_got.l[0][0]});
+
+  // elbow and end are the returned frames' origins.
+  IK_FUZZ_CHECK(Size1(Sub(elbow, elbow_got.o)) <= 4 * kEpsilon * Size1(elbow),
+                {"elbow.x", elbow.x}, {"frame.x", elbow_got.o.x});
+  IK_FUZZ_CHECK(Size1(Sub(end, end_got.o)) <= 4 * kEpsilon * Size1(end),
+                {"end.x", end.x}, {"frame.x", end_got.o.x});
+
+  // miss_distance is |end - target| in model space.
+  const V3 target = Of(request.target());
+  const double miss = Norm(Sub(end, target));
+  IK_FUZZ_CHECK(std::abs(response.miss_distance() - miss) <=
+                    16 * kEpsilon * miss + 1e-300,
+                {"miss", response.miss_distance()}, {"|end - target|", miss});
+
+  // The returned frames are the input frames with the corrections applied:
+  // M' = M * R(q), each descendant keeping its local transform.
+  const Affine root_in = Of(request.root_joint());
+  const Affine elbow_in = Of(request.elbow_joint());
+  const Affine end_in = Of(request.end_joint());
+  const Affine root_want =
+      Compose(root_in, Rotation(response.root_correction()));
+  const Affine elbow_want =
+      Compose(Compose(root_want, Compose(Inverse(root_in), elbow_in)),
+              Rotation(response.elbow_correction()));
+  const Affine end_want =
+      Compose(Compose(elbow_want, Compose(Inverse(elbow_in), end_in)),
+              Rotation(response.end_correction()));
+  // Rounding of order epsilon, amplified by the inverses the solve and this
+  // check go through (each frame's own conditioning), with room for both.
+  const double amplify = Condition(root_in) * Condition(elbow_in);
+  const double relative = 1024 * kEpsilon * amplify;
+  const double origin_scale = Size1(root_in.o) + Size1(elbow_in.o) +
+                              Size1(end_in.o) + Size1(target) +
+                              Size1(end_got.o);
+  if (IsFinite(end_want) && std::isfinite(relative)) {
+    CheckSameFrame("root_joint", root_got, root_want, relative, origin_scale);
+    CheckSameFrame("elbow_joint", elbow_got, elbow_want, relative,
+                   origin_scale);
+    CheckSameFrame("end_joint", end_got, end_want, relative, origin_scale);
+  }
+
+  // A full-weight REACHED puts the end on the target to the tolerance, which
+  // is in root coordinates: asserted where the root frame is a rotation
+  // times a uniform scale c, so that root lengths are model lengths / c.
+  const bool full_weight = !request.has_weight() || request.weight() == 1;
+  const double c = UniformScaleOfRotation(root_in);
+  if (full_weight && outcome == v1::REACHED && request.soften() == 0 && c > 0 &&
+      std::isfinite(relative)) {
+    const double s_model =
+        Norm(Sub(elbow_in.o, root_in.o)) + Norm(Sub(end_in.o, elbow_in.o));
+    const double tol_model =
+        request.tolerance() > 0 ? c * request.tolerance() : 0.0;
+    const double bound =
+        tol_model + 1e-9 * s_model + relative * (Size1(root_in.o) + s_model);
+    IK_FUZZ_CHECK(miss <= bound, {"miss", miss}, {"bound", bound},
+                  {"tolerance", request.tolerance()}, {"scale", c});
+  }
+}
+
 }  // namespace
 }  // namespace ik::fuzz
 
@@ -609,7 +1147,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,
   const std::uint8_t selector = data[0];
   const void* body = data + 1;
   const int body_size = static_cast<int>(size - 1);
-  if ((selector & 1) == 0) {
+  if (selector == fuzz::kSelectSolve3) {
+    v1::Solve3Request request;
+    if (!request.ParseFromArray(body, body_size)) return 0;
+    fuzz::g_request = &request;
+    fuzz::FuzzSolve3(request);
+  } else if (selector == fuzz::kSelectSolveJoints) {
+    v1::SolveJointsRequest request;
+    if (!request.ParseFromArray(body, body_size)) return 0;
+    fuzz::g_request = &request;
+    fuzz::FuzzSolveJoints(request);
+  } else if (selector >= fuzz::kSelectSpatialFirst) {
+    // Reserved for the spatial batches.
+  } else if ((selector & 1) == 0) {
     v1::SolveRequest request;
     if (!request.ParseFromArray(body, body_size)) return 0;
     fuzz::g_request = &request;
