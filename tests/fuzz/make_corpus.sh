@@ -4,8 +4,9 @@
 # followed by the text-format request encoded with protoc. solve_*.txtpb are
 # SolveRequests (selector 0), batch_*.txtpb SolveBatchRequests (selector 1,
 # or the value of a "# selector: N" line), solve3_*.txtpb Solve3Requests
-# (selector 0xF0 = 240) and joints_*.txtpb SolveJointsRequests (selector
-# 0xF2 = 242). Files in corpus/ that no source
+# (selector 0xF0 = 240), batch3_*.txtpb Solve3BatchRequests (selector
+# 0xF1 = 241, or a "# selector: N" line) and joints_*.txtpb
+# SolveJointsRequests (selector 0xF2 = 242). Files in corpus/ that no source
 # names (inputs merged from a fuzz run) are left alone. Run from anywhere;
 # commit the result.
 set -euo pipefail
@@ -20,9 +21,10 @@ for src in "$here"/corpus_src/*.txtpb; do
     solve_*) type=ik.v1.SolveRequest selector=0 ;;
     batch_*) type=ik.v1.SolveBatchRequest selector=1 ;;
     solve3_*) type=ik.v1.Solve3Request selector=240 ;;
+    batch3_*) type=ik.v1.Solve3BatchRequest selector=241 ;;
     joints_*) type=ik.v1.SolveJointsRequest selector=242 ;;
     *)
-      echo "make_corpus: $src: name must start solve_, batch_, solve3_ or joints_" >&2
+      echo "make_corpus: $src: name must start solve_, batch_, solve3_, batch3_ or joints_" >&2
       exit 1
       ;;
   esac

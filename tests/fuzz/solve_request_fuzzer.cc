@@ -14,8 +14,11 @@
 // for byte0 below 0xF0, and for the spatial methods
 //   byte0 == 0xF0:  Solve3Request through HandleSolve3;
 //   byte0 == 0xF2:  SolveJointsRequest through HandleSolveJoints;
-//   0xF1, 0xF3-0xFF: reserved (skipped), for Solve3Batch and
-//                   SolveJointsBatch.
+//   byte0 odd:      Solve3BatchRequest through HandleSolve3Batch with
+//                   max_batch = (byte0 - 0xF0) >> 1 (0xF3 is 1, 0xFF is 7),
+//                   or kMaxBatch for 0xF1; checked as FuzzSolveBatch is,
+//                   each target as one Solve3 answer (no bend_normal);
+//   0xF4-0xFE even: reserved (skipped), for SolveJointsBatch.
 // So a planar batch's max_batch is at most 119; every seed written before
 // the spatial modes keeps its meaning (none used a byte of 0xF0 or more).
 // Bytes that do not parse are skipped: gRPC refuses them before any handler.
@@ -29,6 +32,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <initializer_list>
 #include <limits>
 #include <numbers>
@@ -50,7 +54,7 @@ namespace {
 constexpr std::size_t kMaxBatch = 4096;
 
 // The spatial methods' selector bytes (see the file comment): 0xF0 and up,
-// which no planar seed uses.
+// which no planar seed uses; the odd ones are Solve3Batch.
 constexpr std::uint8_t kSelectSpatialFirst = 0xF0;
 constexpr std::uint8_t kSelectSolve3 = 0xF0;
 constexpr std::uint8_t kSelectSolveJoints = 0xF2;
@@ -495,6 +499,52 @@ void FuzzSolve(const v1::SolveRequest& request) {
   }
 }
 
+// A batch's status: OK exactly when the request is valid and within the
+// limit; when it is neither, either refusal may be reported first. True
+// when refused.
+bool BatchRefused(const grpc::Status& status, bool valid, bool over_limit,
+                  int n) {
+  IK_FUZZ_CHECK(status.ok() == (valid && !over_limit),
+                {"status_ok", status.ok()}, {"valid", valid},
+                {"over_limit", over_limit});
+  if (status.ok()) return false;
+  CheckError(status, /*batch=*/true);
+  const bool exhausted =
+      status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED;
+  IK_FUZZ_CHECK(!exhausted || over_limit, {"n", n});
+  IK_FUZZ_CHECK(exhausted || !valid, {"code", status.error_code()});
+  return true;
+}
+
+// The same batch solved again without answer_fields: OK, with the same
+// outcome counts as the answer that had them.
+template <typename Request, typename Response>
+Response FullAnswer(grpc::Status (*handle)(const Request&, std::size_t,
+                                           const std::function<bool()>&,
+                                           Response*, server::OutcomeCounts*),
+                    const Request& request, std::size_t max_batch,
+                    const server::OutcomeCounts& counts) {
+  Request full_request = request;
+  full_request.clear_answer_fields();
+  Response full;
+  server::OutcomeCounts full_counts{};
+  const grpc::Status status = handle(
+      full_request, max_batch, [] { return false; }, &full, &full_counts);
+  IK_FUZZ_CHECK(status.ok(), {"full_code", status.error_code()});
+  IK_FUZZ_CHECK(full_counts == counts, {"n", request.target_x_size()});
+  return full;
+}
+
+// Bitwise equality of two answer arrays: the same computation gives the
+// same bits (NaN never appears). An empty array has no data pointer, which
+// memcmp may not be given.
+bool SameBits(const google::protobuf::RepeatedField<double>& a,
+              const google::protobuf::RepeatedField<double>& b) {
+  return a.size() == b.size() &&
+         (a.empty() ||
+          std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0);
+}
+
 // docs/api.md: every answer_fields entry names an array of the planar
 // answer (not UNSPECIFIED, not ELBOW, no unknown value).
 bool IsValidAnswerFields(const v1::SolveBatchRequest& request) {
@@ -547,13 +597,8 @@ void CheckAskedArrays(const v1::SolveBatchRequest& request,
       IK_FUZZ_CHECK(got.empty(), {"field", field}, {"size", got.size()});
       continue;
     }
-    // Bitwise: the same computation, so the same bits (NaN never appears).
-    // An empty array has no data pointer, which memcmp may not be given.
-    IK_FUZZ_CHECK(
-        got.size() == all.size() &&
-            (got.empty() || std::memcmp(got.data(), all.data(),
-                                        sizeof(double) * got.size()) == 0),
-        {"field", field}, {"size", got.size()}, {"full_size", all.size()});
+    IK_FUZZ_CHECK(SameBits(got, all), {"field", field}, {"size", got.size()},
+                  {"full_size", all.size()});
   }
 }
 
@@ -572,31 +617,11 @@ void FuzzSolveBatch(const v1::SolveBatchRequest& request,
   for (int i = 0; valid && i < n; ++i) {
     valid = IsBounded(request.target_x(i)) && IsBounded(request.target_y(i));
   }
-  // Valid and within the limit: OK. Over the limit: RESOURCE_EXHAUSTED
-  // unless some field is bad (either may be reported first).
-  IK_FUZZ_CHECK(status.ok() == (valid && !over_limit),
-                {"status_ok", status.ok()}, {"valid", valid},
-                {"over_limit", over_limit});
-  if (!status.ok()) {
-    CheckError(status, /*batch=*/true);
-    IK_FUZZ_CHECK(status.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED ||
-                      over_limit,
-                  {"code", status.error_code()}, {"n", n});
-    IK_FUZZ_CHECK(
-        status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED || !valid,
-        {"code", status.error_code()}, {"n", n});
-    return;
-  }
+  if (BatchRefused(status, valid, over_limit, n)) return;
   if (!request.answer_fields().empty()) {
     // Checked against the full answer, which the checks below then judge.
-    v1::SolveBatchRequest full_request = request;
-    full_request.clear_answer_fields();
-    v1::SolveBatchResponse full;
-    server::OutcomeCounts full_counts{};
-    const grpc::Status full_status = server::HandleSolveBatch(
-        full_request, max_batch, [] { return false; }, &full, &full_counts);
-    IK_FUZZ_CHECK(full_status.ok(), {"full_code", full_status.error_code()});
-    IK_FUZZ_CHECK(full_counts == counts, {"n", n});
+    v1::SolveBatchResponse full =
+        FullAnswer(server::HandleSolveBatch, request, max_batch, counts);
     CheckAskedArrays(request, response, full);
     response = std::move(full);
   }
@@ -684,38 +709,47 @@ bool IsValidSolve3(const v1::Solve3Request& r) {
   return true;
 }
 
-void FuzzSolve3(const v1::Solve3Request& request) {
-  v1::Solve3Response response;
-  const grpc::Status status = server::HandleSolve3(request, &response);
-  const bool valid = IsValidSolve3(request);
-  IK_FUZZ_CHECK(status.ok() == valid, {"status_ok", status.ok()},
-                {"valid", valid});
-  if (Refused(status, response)) return;
-  const v1::Outcome outcome = response.outcome();
-  const bool limited = request.has_elbow_limits();
+// A Solve3 problem, one request or one target of a batch.
+struct Solve3Problem {
+  const v1::Limb3& limb;
+  V3 target;
+  double tolerance;  // as requested; 0 = default
+  const v1::Stretch& stretch;
+  double soften;
+  const v1::HingeLimits* limits;  // null = none
+};
+
+// One Solve3 answer, or one target's entries of a batch answer.
+struct Solve3Answer {
+  v1::Outcome outcome;
+  V3 elbow, end;
+  double elbow_angle, miss, stretch_factor, soften_distance;
+};
+
+// The promises of one spatial answer that Solve3 and Solve3Batch share.
+void CheckSolve3Answer(const Solve3Problem& p, const Solve3Answer& a) {
+  const v1::Outcome outcome = a.outcome;
+  const bool limited = p.limits != nullptr;
   CheckSpatialOutcome(outcome, limited);
-  const V3 root = Of(request.limb().root());
-  const V3 target = Of(request.target());
-  const V3 elbow = Of(response.elbow());
-  const V3 end = Of(response.end());
-  const V3 normal = Of(response.bend_normal());
-  const double angle = response.elbow_angle();
-  const double k = response.stretch_factor();
-  IK_FUZZ_CHECK(
-      IsFinite(elbow) && IsFinite(end) && IsFinite(normal) &&
-          std::isfinite(angle) && std::isfinite(response.miss_distance()) &&
-          std::isfinite(k) && std::isfinite(response.soften_distance()),
-      {"elbow.x", elbow.x}, {"end.x", end.x}, {"normal.x", normal.x},
-      {"elbow_angle", angle}, {"miss", response.miss_distance()},
-      {"stretch_factor", k}, {"soften_distance", response.soften_distance()});
+  const V3 root = Of(p.limb.root());
+  const V3 target = p.target;
+  const V3 elbow = a.elbow;
+  const V3 end = a.end;
+  const double angle = a.elbow_angle;
+  const double k = a.stretch_factor;
+  IK_FUZZ_CHECK(IsFinite(elbow) && IsFinite(end) && std::isfinite(angle) &&
+                    std::isfinite(a.miss) && std::isfinite(k) &&
+                    std::isfinite(a.soften_distance),
+                {"elbow.x", elbow.x}, {"end.x", end.x}, {"elbow_angle", angle},
+                {"miss", a.miss}, {"stretch_factor", k},
+                {"soften_distance", a.soften_distance});
   IK_FUZZ_CHECK(angle >= 0 && angle <= kPi, {"elbow_angle", angle});
 
-  const double upper = request.limb().upper_length();
-  const double lower = request.limb().lower_length();
+  const double upper = p.limb.upper_length();
+  const double lower = p.limb.lower_length();
   const double s = upper + lower;
   const double f = std::abs(upper - lower);
-  const double max_ratio =
-      request.stretch().enabled() ? request.stretch().max_ratio() : 1.0;
+  const double max_ratio = p.stretch.enabled() ? p.stretch.max_ratio() : 1.0;
   IK_FUZZ_CHECK(k >= 1 && k <= max_ratio, {"stretch_factor", k},
                 {"max_ratio", max_ratio});
 
@@ -734,9 +768,8 @@ void FuzzSolve3(const v1::Solve3Request& request) {
 
   // miss_distance is |end - target| of the returned pose.
   const double miss = Norm(Sub(end, target));
-  IK_FUZZ_CHECK(std::abs(response.miss_distance() - miss) <=
-                    16 * kEpsilon * miss + 1e-300,
-                {"miss", response.miss_distance()}, {"|end - target|", miss});
+  IK_FUZZ_CHECK(std::abs(a.miss - miss) <= 16 * kEpsilon * miss + 1e-300,
+                {"miss", a.miss}, {"|end - target|", miss});
 
   // elbow_angle is the pose's bend: by the law of cosines in its half-angle
   // form, |end - root|^2 = (u - l)^2 + 4 u l sin^2((pi - angle) / 2), which
@@ -754,62 +787,49 @@ void FuzzSolve3(const v1::Solve3Request& request) {
                   {"elbow_angle", angle}, {"slack", slack});
   }
 
-  // bend_normal: unit, perpendicular to the bones' plane. Only where the
-  // directions are well above rounding.
-  IK_FUZZ_CHECK(std::abs(Norm(normal) - 1) <= 1e-12,
-                {"|bend_normal|", Norm(normal)});
-  for (const V3 along : {Sub(elbow, root), Sub(end, root)}) {
-    const double length = Norm(along);
-    if (length <= 1e6 * pose_slack) continue;
-    const double cosine = Dot(normal, along) / length;
-    IK_FUZZ_CHECK(std::abs(cosine) <= 1e6 * pose_slack / length + 1e-12,
-                  {"cos(bend_normal, bone)", cosine}, {"length", length});
-  }
-
   // The outcome fits the distance table (the planar one: d against
   // upper + lower and |upper - lower|), the miss fits the outcome.
-  const double tol = request.tolerance() > 0 ? request.tolerance()
-                                             : kDefaultRelativeTolerance * s;
+  const double tol =
+      p.tolerance > 0 ? p.tolerance : kDefaultRelativeTolerance * s;
   const double d = Norm(Sub(target, root));
   const double slack = PoseSlack(Size1(root) + Size1(target) + k * s + tol);
   const double all_slack = pose_slack + slack;
-  const bool shaped =
-      limited || request.stretch().enabled() || request.soften() != 0;
-  if (request.soften() != 0) {
-    const double aim = SoftAim(d, s, request.soften());
-    IK_FUZZ_CHECK(std::abs(response.soften_distance() - (d - aim)) <= slack,
-                  {"soften_distance", response.soften_distance()},
-                  {"d - aim", d - aim}, {"slack", slack});
+  const bool shaped = limited || p.stretch.enabled() || p.soften != 0;
+  if (p.soften != 0) {
+    const double aim = SoftAim(d, s, p.soften);
+    IK_FUZZ_CHECK(std::abs(a.soften_distance - (d - aim)) <= slack,
+                  {"soften_distance", a.soften_distance}, {"d - aim", d - aim},
+                  {"slack", slack});
     IK_FUZZ_CHECK(OutcomeFits(outcome, aim, s, f, tol, slack),
                   {"outcome", outcome}, {"aim", aim}, {"s", s}, {"f", f},
                   {"tol", tol});
   } else {
-    IK_FUZZ_CHECK(response.soften_distance() == 0,
-                  {"soften_distance", response.soften_distance()});
+    IK_FUZZ_CHECK(a.soften_distance == 0,
+                  {"soften_distance", a.soften_distance});
   }
   if (k > 1) {
     IK_FUZZ_CHECK(outcome == v1::REACHED_SINGULAR || outcome == v1::TOO_FAR,
                   {"outcome", outcome}, {"stretch_factor", k});
   }
   if (limited) {
-    const double lo = request.elbow_limits().min_angle();
-    const double hi = request.elbow_limits().max_angle();
+    const double lo = p.limits->min_angle();
+    const double hi = p.limits->max_angle();
     IK_FUZZ_CHECK(angle >= lo - 1e-12 && angle <= hi + 1e-12,
                   {"elbow_angle", angle}, {"min", lo}, {"max", hi});
     // No pose, limited or not, beats the unlimited optimum.
     const double best_miss = std::max({0.0, d - s, f - d});
-    IK_FUZZ_CHECK(response.miss_distance() >= best_miss - all_slack,
-                  {"miss", response.miss_distance()}, {"best", best_miss});
+    IK_FUZZ_CHECK(a.miss >= best_miss - all_slack, {"miss", a.miss},
+                  {"best", best_miss});
     if (outcome != v1::LIMITED) {
       IK_FUZZ_CHECK(OutcomeFits(outcome, d, s, f, tol, slack),
                     {"outcome", outcome}, {"d", d}, {"s", s}, {"f", f},
                     {"tol", tol});
     }
   }
-  if (request.stretch().enabled()) {
+  if (p.stretch.enabled()) {
     const double best_miss = std::max({0.0, d - max_ratio * s, f - d});
-    IK_FUZZ_CHECK(response.miss_distance() >= best_miss - all_slack,
-                  {"miss", response.miss_distance()}, {"best", best_miss});
+    IK_FUZZ_CHECK(a.miss >= best_miss - all_slack, {"miss", a.miss},
+                  {"best", best_miss});
   }
   if (shaped) return;
   IK_FUZZ_CHECK(OutcomeFits(outcome, d, s, f, tol, slack), {"outcome", outcome},
@@ -838,6 +858,183 @@ void FuzzSolve3(const v1::Solve3Request& request) {
     default:
       break;
   }
+}
+
+void FuzzSolve3(const v1::Solve3Request& request) {
+  v1::Solve3Response response;
+  const grpc::Status status = server::HandleSolve3(request, &response);
+  const bool valid = IsValidSolve3(request);
+  IK_FUZZ_CHECK(status.ok() == valid, {"status_ok", status.ok()},
+                {"valid", valid});
+  if (Refused(status, response)) return;
+  const Solve3Problem p{
+      .limb = request.limb(),
+      .target = Of(request.target()),
+      .tolerance = request.tolerance(),
+      .stretch = request.stretch(),
+      .soften = request.soften(),
+      .limits = request.has_elbow_limits() ? &request.elbow_limits() : nullptr};
+  CheckSolve3Answer(
+      p, {response.outcome(), Of(response.elbow()), Of(response.end()),
+          response.elbow_angle(), response.miss_distance(),
+          response.stretch_factor(), response.soften_distance()});
+
+  const V3 root = Of(request.limb().root());
+  const V3 elbow = Of(response.elbow());
+  const V3 end = Of(response.end());
+  const V3 normal = Of(response.bend_normal());
+  const double k = response.stretch_factor();
+  const double pose_slack =
+      4 * PoseSlack(Size1(root) + k * (request.limb().upper_length() +
+                                       request.limb().lower_length()));
+  IK_FUZZ_CHECK(IsFinite(normal), {"normal.x", normal.x},
+                {"normal.y", normal.y}, {"normal.z", normal.z});
+  // bend_normal: unit, perpendicular to the bones' plane. Only where the
+  // directions are well above rounding.
+  IK_FUZZ_CHECK(std::abs(Norm(normal) - 1) <= 1e-12,
+                {"|bend_normal|", Norm(normal)});
+  for (const V3 along : {Sub(elbow, root), Sub(end, root)}) {
+    const double length = Norm(along);
+    if (length <= 1e6 * pose_slack) continue;
+    const double cosine = Dot(normal, along) / length;
+    IK_FUZZ_CHECK(std::abs(cosine) <= 1e6 * pose_slack / length + 1e-12,
+                  {"cos(bend_normal, bone)", cosine}, {"length", length});
+  }
+}
+
+// docs/api.md: every answer_fields entry names an array of the answer (not
+// UNSPECIFIED, no unknown value); ELBOW is one of Solve3Batch's.
+bool IsValidSolve3AnswerFields(const v1::Solve3BatchRequest& request) {
+  return std::all_of(request.answer_fields().begin(),
+                     request.answer_fields().end(), [](int field) {
+                       return v1::BatchAnswerField_IsValid(field) &&
+                              field != v1::BATCH_ANSWER_FIELD_UNSPECIFIED;
+                     });
+}
+
+bool IsValidSolve3Batch(const v1::Solve3BatchRequest& r) {
+  const int n = r.target_x_size();
+  // Per-target poles: all three empty, or all three as long as target_x.
+  const bool no_poles =
+      r.pole_x_size() == 0 && r.pole_y_size() == 0 && r.pole_z_size() == 0;
+  const bool all_poles =
+      r.pole_x_size() == n && r.pole_y_size() == n && r.pole_z_size() == n;
+  if (r.target_y_size() != n || r.target_z_size() != n ||
+      !(no_poles || all_poles) || !IsValidSolve3AnswerFields(r)) {
+    return false;
+  }
+  for (const auto* array : {&r.target_x(), &r.target_y(), &r.target_z(),
+                            &r.pole_x(), &r.pole_y(), &r.pole_z()}) {
+    if (!std::all_of(array->begin(), array->end(),
+                     [](double v) { return IsBounded(v); })) {
+      return false;
+    }
+  }
+  // The rest as one Solve3Request with the batch's shared fields.
+  v1::Solve3Request single;
+  *single.mutable_limb() = r.limb();
+  *single.mutable_pole() = r.pole();
+  single.set_tolerance(r.tolerance());
+  *single.mutable_stretch() = r.stretch();
+  single.set_soften(r.soften());
+  if (r.has_elbow_limits()) *single.mutable_elbow_limits() = r.elbow_limits();
+  return IsValidSolve3(single);
+}
+
+using DoubleArray = google::protobuf::RepeatedField<double>;
+
+// Solve3BatchResponse's arrays and the answer_fields entry that asks for
+// each.
+struct Solve3Array {
+  v1::BatchAnswerField field;
+  const DoubleArray& (v1::Solve3BatchResponse::*get)() const;
+};
+constexpr Solve3Array kSolve3Arrays[] = {
+    {v1::BATCH_ANSWER_FIELD_ELBOW, &v1::Solve3BatchResponse::elbow_x},
+    {v1::BATCH_ANSWER_FIELD_ELBOW, &v1::Solve3BatchResponse::elbow_y},
+    {v1::BATCH_ANSWER_FIELD_ELBOW, &v1::Solve3BatchResponse::elbow_z},
+    {v1::BATCH_ANSWER_FIELD_END, &v1::Solve3BatchResponse::end_x},
+    {v1::BATCH_ANSWER_FIELD_END, &v1::Solve3BatchResponse::end_y},
+    {v1::BATCH_ANSWER_FIELD_END, &v1::Solve3BatchResponse::end_z},
+    {v1::BATCH_ANSWER_FIELD_ANGLES, &v1::Solve3BatchResponse::elbow_angle},
+    {v1::BATCH_ANSWER_FIELD_MISS_DISTANCE,
+     &v1::Solve3BatchResponse::miss_distance},
+    {v1::BATCH_ANSWER_FIELD_STRETCH_FACTOR,
+     &v1::Solve3BatchResponse::stretch_factor},
+    {v1::BATCH_ANSWER_FIELD_SOFTEN_DISTANCE,
+     &v1::Solve3BatchResponse::soften_distance},
+};
+
+void FuzzSolve3Batch(const v1::Solve3BatchRequest& request,
+                     std::size_t max_batch) {
+  v1::Solve3BatchResponse response;
+  server::OutcomeCounts counts{};
+  const grpc::Status status = server::HandleSolve3Batch(
+      request, max_batch, [] { return false; }, &response, &counts);
+  const int n = request.target_x_size();
+  const bool valid = IsValidSolve3Batch(request);
+  const bool over_limit = static_cast<std::size_t>(n) > max_batch;
+  if (BatchRefused(status, valid, over_limit, n)) return;
+  if (!request.answer_fields().empty()) {
+    // The asked arrays equal the full answer's bit for bit, the others are
+    // empty; the full answer then meets every other check.
+    v1::Solve3BatchResponse full =
+        FullAnswer(server::HandleSolve3Batch, request, max_batch, counts);
+    IK_FUZZ_CHECK(
+        std::equal(response.outcome().begin(), response.outcome().end(),
+                   full.outcome().begin(), full.outcome().end()),
+        {"outcome_size", response.outcome_size()});
+    for (const auto& [field, get] : kSolve3Arrays) {
+      const DoubleArray& got = (response.*get)();
+      const DoubleArray& all = (full.*get)();
+      const bool asked = std::find(request.answer_fields().begin(),
+                                   request.answer_fields().end(),
+                                   field) != request.answer_fields().end();
+      if (!asked) {
+        IK_FUZZ_CHECK(got.empty(), {"field", field}, {"size", got.size()});
+        continue;
+      }
+      IK_FUZZ_CHECK(SameBits(got, all), {"field", field}, {"size", got.size()},
+                    {"full_size", all.size()});
+    }
+    response = std::move(full);
+  }
+  // Every array has an entry per target; stretch_factor and
+  // soften_distance only when their option is on.
+  IK_FUZZ_CHECK(response.outcome_size() == n, {"size", response.outcome_size()},
+                {"n", n});
+  const bool stretched = request.stretch().enabled();
+  const bool softened = request.soften() != 0;
+  for (const auto& [field, get] : kSolve3Arrays) {
+    const int size = (response.*get)().size();
+    const bool expected =
+        (field != v1::BATCH_ANSWER_FIELD_STRETCH_FACTOR || stretched) &&
+        (field != v1::BATCH_ANSWER_FIELD_SOFTEN_DISTANCE || softened);
+    IK_FUZZ_CHECK(size == (expected ? n : 0), {"field", field}, {"size", size},
+                  {"n", n});
+  }
+  server::OutcomeCounts expected{};
+  for (int i = 0; i < n; ++i) {
+    const Solve3Problem p{.limb = request.limb(),
+                          .target = {request.target_x(i), request.target_y(i),
+                                     request.target_z(i)},
+                          .tolerance = request.tolerance(),
+                          .stretch = request.stretch(),
+                          .soften = request.soften(),
+                          .limits = request.has_elbow_limits()
+                                        ? &request.elbow_limits()
+                                        : nullptr};
+    CheckSolve3Answer(
+        p, {response.outcome(i),
+            {response.elbow_x(i), response.elbow_y(i), response.elbow_z(i)},
+            {response.end_x(i), response.end_y(i), response.end_z(i)},
+            response.elbow_angle(i),
+            response.miss_distance(i),
+            stretched ? response.stretch_factor(i) : 1.0,
+            softened ? response.soften_distance(i) : 0.0});
+    ++expected[static_cast<std::size_t>(response.outcome(i))];
+  }
+  IK_FUZZ_CHECK(counts == expected, {"n", n});
 }
 
 // An affine map as a skeleton's joint holds it: linear part l (columns are
@@ -1157,6 +1354,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,
     if (!request.ParseFromArray(body, body_size)) return 0;
     fuzz::g_request = &request;
     fuzz::FuzzSolveJoints(request);
+  } else if (selector >= fuzz::kSelectSpatialFirst && (selector & 1) == 1) {
+    v1::Solve3BatchRequest request;
+    if (!request.ParseFromArray(body, body_size)) return 0;
+    const std::size_t limit = (selector - fuzz::kSelectSpatialFirst) >> 1;
+    fuzz::g_request = &request;
+    fuzz::FuzzSolve3Batch(request, limit == 0 ? fuzz::kMaxBatch : limit);
   } else if (selector >= fuzz::kSelectSpatialFirst) {
     // Reserved for the spatial batches.
   } else if ((selector & 1) == 0) {
