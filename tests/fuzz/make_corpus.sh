@@ -5,8 +5,10 @@
 # SolveRequests (selector 0), batch_*.txtpb SolveBatchRequests (selector 1,
 # or the value of a "# selector: N" line), solve3_*.txtpb Solve3Requests
 # (selector 0xF0 = 240), batch3_*.txtpb Solve3BatchRequests (selector
-# 0xF1 = 241, or a "# selector: N" line) and joints_*.txtpb
-# SolveJointsRequests (selector 0xF2 = 242). Files in corpus/ that no source
+# 0xF1 = 241, or a "# selector: N" line), joints_*.txtpb
+# SolveJointsRequests (selector 0xF2 = 242) and rig_*.txtpb
+# SolveJointsBatchRequests (selector 0xF4 = 244, or a "# selector: N"
+# line). Files in corpus/ that no source
 # names (inputs merged from a fuzz run) are left alone. Run from anywhere;
 # commit the result.
 set -euo pipefail
@@ -23,8 +25,9 @@ for src in "$here"/corpus_src/*.txtpb; do
     solve3_*) type=ik.v1.Solve3Request selector=240 ;;
     batch3_*) type=ik.v1.Solve3BatchRequest selector=241 ;;
     joints_*) type=ik.v1.SolveJointsRequest selector=242 ;;
+    rig_*) type=ik.v1.SolveJointsBatchRequest selector=244 ;;
     *)
-      echo "make_corpus: $src: name must start solve_, batch_, solve3_, batch3_ or joints_" >&2
+      echo "make_corpus: $src: name must start solve_, batch_, solve3_, batch3_, joints_ or rig_" >&2
       exit 1
       ;;
   esac

@@ -18,7 +18,11 @@
 //                   max_batch = (byte0 - 0xF0) >> 1 (0xF3 is 1, 0xFF is 7),
 //                   or kMaxBatch for 0xF1; checked as FuzzSolveBatch is,
 //                   each target as one Solve3 answer (no bend_normal);
-//   0xF4-0xFE even: reserved (skipped), for SolveJointsBatch.
+//   byte0 even from 0xF4: SolveJointsBatchRequest through
+//                   HandleSolveJointsBatch with max_batch = (byte0 - 0xF4)
+//                   >> 1 (0xF6 is 1, 0xFE is 5), or kMaxBatch for 0xF4;
+//                   refused exactly when over the limit or when a chain
+//                   alone is, each chain's answer SolveJoints' own.
 // So a planar batch's max_batch is at most 119; every seed written before
 // the spatial modes keeps its meaning (none used a byte of 0xF0 or more).
 // Bytes that do not parse are skipped: gRPC refuses them before any handler.
@@ -38,6 +42,7 @@
 #include <numbers>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "grpcpp/support/status.h"
 #include "ik/two_bone_solver.h"
@@ -54,10 +59,12 @@ namespace {
 constexpr std::size_t kMaxBatch = 4096;
 
 // The spatial methods' selector bytes (see the file comment): 0xF0 and up,
-// which no planar seed uses; the odd ones are Solve3Batch.
+// which no planar seed uses; the odd ones are Solve3Batch, the even ones
+// from 0xF4 SolveJointsBatch.
 constexpr std::uint8_t kSelectSpatialFirst = 0xF0;
 constexpr std::uint8_t kSelectSolve3 = 0xF0;
 constexpr std::uint8_t kSelectSolveJoints = 0xF2;
+constexpr std::uint8_t kSelectSolveJointsBatch = 0xF4;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
@@ -1237,13 +1244,60 @@ double UniformScaleOfRotation(const Affine& a) {
   return Dot(Cross(axes[0], axes[1]), axes[2]) > 0 ? c : 0;
 }
 
-void FuzzSolveJoints(const v1::SolveJointsRequest& request) {
-  v1::SolveJointsResponse response;
-  const grpc::Status status = server::HandleSolveJoints(request, &response);
+// The promises of one accepted chain's answer.
+void CheckJointsAnswer(const v1::SolveJointsRequest& request,
+                       const v1::SolveJointsResponse& response);
+
+// Returns whether the chain was accepted.
+bool FuzzSolveJoints(const v1::SolveJointsRequest& request,
+                     v1::SolveJointsResponse* response) {
+  const grpc::Status status = server::HandleSolveJoints(request, response);
   if (BreaksSimpleJointsRule(request)) {
     IK_FUZZ_CHECK(!status.ok(), {"status_ok", status.ok()});
   }
-  if (Refused(status, response)) return;
+  if (Refused(status, *response)) return false;
+  CheckJointsAnswer(request, *response);
+  return true;
+}
+
+// A rig's chains: refused exactly when over the limit or when some chain
+// alone is refused; otherwise each chain's answer is, bit for bit, the one
+// SolveJoints gives it (ik.proto: "each chain solved on its own, as
+// SolveJoints would"), which FuzzSolveJoints has judged.
+void FuzzSolveJointsBatch(const v1::SolveJointsBatchRequest& request,
+                          std::size_t max_batch) {
+  v1::SolveJointsBatchResponse response;
+  server::OutcomeCounts counts{};
+  const grpc::Status status = server::HandleSolveJointsBatch(
+      request, max_batch, [] { return false; }, &response, &counts);
+  const int n = request.chains_size();
+  std::vector<v1::SolveJointsResponse> singles(static_cast<std::size_t>(n));
+  bool valid = true;
+  for (int i = 0; i < n; ++i) {
+    const v1::SolveJointsRequest& chain = request.chains(i);
+    g_request = &chain;
+    valid =
+        FuzzSolveJoints(chain, &singles[static_cast<std::size_t>(i)]) && valid;
+  }
+  g_request = &request;
+  const bool over_limit = static_cast<std::size_t>(n) > max_batch;
+  if (BatchRefused(status, valid, over_limit, n)) return;
+  IK_FUZZ_CHECK(response.chains_size() == n, {"size", response.chains_size()},
+                {"n", n});
+  server::OutcomeCounts expected{};
+  for (int i = 0; i < n; ++i) {
+    const v1::SolveJointsResponse& single =
+        singles[static_cast<std::size_t>(i)];
+    IK_FUZZ_CHECK(
+        response.chains(i).SerializeAsString() == single.SerializeAsString(),
+        {"chain", i});
+    ++expected[static_cast<std::size_t>(single.outcome())];
+  }
+  IK_FUZZ_CHECK(counts == expected, {"n", n});
+}
+
+void CheckJointsAnswer(const v1::SolveJointsRequest& request,
+                       const v1::SolveJointsResponse& response) {
   const v1::Outcome outcome = response.outcome();
   CheckSpatialOutcome(outcome, request.has_elbow_limits());
   CheckCanonical("root_correction", response.root_correction());
@@ -1353,7 +1407,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,
     v1::SolveJointsRequest request;
     if (!request.ParseFromArray(body, body_size)) return 0;
     fuzz::g_request = &request;
-    fuzz::FuzzSolveJoints(request);
+    v1::SolveJointsResponse response;
+    fuzz::FuzzSolveJoints(request, &response);
   } else if (selector >= fuzz::kSelectSpatialFirst && (selector & 1) == 1) {
     v1::Solve3BatchRequest request;
     if (!request.ParseFromArray(body, body_size)) return 0;
@@ -1361,7 +1416,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,
     fuzz::g_request = &request;
     fuzz::FuzzSolve3Batch(request, limit == 0 ? fuzz::kMaxBatch : limit);
   } else if (selector >= fuzz::kSelectSpatialFirst) {
-    // Reserved for the spatial batches.
+    v1::SolveJointsBatchRequest request;
+    if (!request.ParseFromArray(body, body_size)) return 0;
+    const std::size_t limit = (selector - fuzz::kSelectSolveJointsBatch) >> 1;
+    fuzz::g_request = &request;
+    fuzz::FuzzSolveJointsBatch(request, limit == 0 ? fuzz::kMaxBatch : limit);
   } else if ((selector & 1) == 0) {
     v1::SolveRequest request;
     if (!request.ParseFromArray(body, body_size)) return 0;
