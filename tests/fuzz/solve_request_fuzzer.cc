@@ -1,8 +1,9 @@
 // libFuzzer target: arbitrary bytes as ik.v1 requests through HandleSolve,
-// HandleSolveBatch, HandleSolve3 and HandleSolveJoints, the validate ->
-// solve -> respond path every gRPC call takes, checking each answer against the
-// API's promises (docs/api.md, "Outcomes" and "Bad input") rather than against
-// the solver's own arithmetic.
+// HandleSolveBatch, HandleSolve3, HandleSolve3Batch, HandleSolveJoints and
+// HandleSolveJointsBatch, the validate -> solve -> respond path every gRPC
+// call takes, checking each answer against the API's promises (docs/api.md,
+// "Outcomes" and "Bad input"; ik.proto) rather than against the solver's own
+// arithmetic.
 //
 // Input: byte 0 selects the method and, for a batch, the server's limit;
 // the rest is the serialized request. A batch with answer_fields is also
