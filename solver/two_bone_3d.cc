@@ -70,6 +70,12 @@ Solution3 SolveTwoBone3(const Limb3& limb, Vec3 target, Vec3 pole,
     u = MaxAbs(to_pole) > 0.0 ? Unit(to_pole) : Vec3{1.0, 0.0, 0.0};
     w = FallbackAxis(u);
     u_end = limb.upper_length >= limb.lower_length ? u : Scale(u, -1.0);
+    if (!options.elbow_limits && options.soften > 0.0) {
+      // As the planar solver: the softened aim (still at the root) and how
+      // far short of the target it is.
+      aim = SoftenedDistance(options.soften, distance, sum);
+      solution.soften_distance = distance - aim;
+    }
   } else {
     u = Unit(to_target);
     w = BendDirection(u, limb.root, pole);
@@ -102,31 +108,34 @@ Solution3 SolveTwoBone3(const Limb3& limb, Vec3 target, Vec3 pole,
                                     .tolerance = tolerance};
   Solution2 planar = SolveTwoBone(planar_limb, {aim, 0.0}, planar_options);
   Outcome outcome = planar.outcome;
-  const double bend_rad = std::abs(planar.pose.elbow_angle_rad);
+  Vec2 elbow = planar.pose.elbow, end = planar.pose.end;
+  double bend_rad = std::abs(planar.pose.elbow_angle_rad);
   if (options.elbow_limits &&
       !(bend_rad >= options.elbow_limits->min_angle_rad - kLimitSlackRad &&
         bend_rad <= options.elbow_limits->max_angle_rad + kLimitSlackRad)) {
-    // The bend fixes the distance root -> end: the allowed distances are
-    // those of the bends in the limits, and the answer the pose at the
-    // nearest of them.
-    const double posed = std::hypot(planar.pose.end.x, planar.pose.end.y);
-    const double limited = std::clamp(
-        posed,
-        internal::DistanceAtBend(limb.upper_length, limb.lower_length,
-                                 options.elbow_limits->max_angle_rad),
-        internal::DistanceAtBend(limb.upper_length, limb.lower_length,
-                                 options.elbow_limits->min_angle_rad));
-    if (limited != posed) {
-      planar = SolveTwoBone(planar_limb, {limited, 0.0}, planar_options);
-      if (std::abs(limited - posed) > tolerance) outcome = Outcome::kLimited;
-      u_end = u;  // the end is now at +limited along u
-    }
+    // The bend fixes the distance root -> end, so the closest allowed pose
+    // is the one at the nearest limit. It is built from that bend (not by
+    // solving for its distance, which a large tolerance would snap to the
+    // straight or folded pose): the end on +u at the bend's distance, the
+    // elbow on the pole's side.
+    const double upper = limb.upper_length, lower = limb.lower_length;
+    const double limit_rad =
+        std::min(std::max(bend_rad, options.elbow_limits->min_angle_rad),
+                 options.elbow_limits->max_angle_rad);
+    const double reach = internal::DistanceAtBend(upper, lower, limit_rad);
+    const double shoulder_rad = std::atan2(lower * std::sin(limit_rad),
+                                           upper + lower * std::cos(limit_rad));
+    const double posed = std::hypot(end.x, end.y);
+    if (std::abs(reach - posed) > tolerance) outcome = Outcome::kLimited;
+    elbow = {upper * std::cos(shoulder_rad), upper * std::sin(shoulder_rad)};
+    end = {reach, 0.0};
+    bend_rad = limit_rad;
+    u_end = u;  // the end is now at +reach along u
   }
   solution.outcome = outcome;
-  solution.elbow =
-      InPlane(limb.root, u, w, planar.pose.elbow.x, planar.pose.elbow.y);
-  solution.end = InPlane(limb.root, u, w, planar.pose.end.x, planar.pose.end.y);
-  solution.elbow_angle_rad = std::abs(planar.pose.elbow_angle_rad);
+  solution.elbow = InPlane(limb.root, u, w, elbow.x, elbow.y);
+  solution.end = InPlane(limb.root, u, w, end.x, end.y);
+  solution.elbow_angle_rad = bend_rad;
   solution.bend_normal = Cross(u_end, w);
   solution.miss_distance = Norm(Sub(solution.end, target));
   return solution;

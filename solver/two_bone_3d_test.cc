@@ -652,6 +652,67 @@ TEST(TwoBone3LimitsTest, OutOfReachAndAtTheRoot) {
   EXPECT_NEAR(Norm(s.end), LawOfCosinesDistance(2, 1, 2.0), 1e-12);
 }
 
+// Binding limits hold whatever the tolerance and the bones' scales: the pose
+// at the limit is built from its bend, not solved for its distance (a large
+// tolerance would snap that to straight or folded).
+TEST(TwoBone3LimitsTest, HoldUnderLargeTolerancesAndExtremeBones) {
+  const Vec3 pole{0, 1, 0};
+  struct Case {
+    Limb3 arm;
+    Vec3 target;
+    double tolerance;
+    Outcome outcome;
+  };
+  for (const Case& c :
+       {// The target within the tolerance of the root.
+        Case{{{0, 0, 0}, 104, 185}, {50, 0, 0}, 60, Outcome::kLimited},
+        Case{{{0, 0, 0}, 104, 185}, {0, 0, 0}, 10, Outcome::kLimited},
+        // A negligible upper bone: every bend gives the same reach, so the
+        // limits move the elbow but not the end (still TOO_CLOSE).
+        Case{
+            {{0, 0, 0}, 5.84e-307, 185}, {150, 20, -30}, 0, Outcome::kTooClose},
+        // A vast lower bone: the target is within the default tolerance
+        // (1e-9 of the size) of the root, and so is every reach.
+        Case{{{0, 0, 0}, 104, 2.0239551990592764e+267},
+             {150, 20, -30},
+             0,
+             Outcome::kTargetAtRoot}}) {
+    Solve3Options options = Limited(0.1, 0.5);
+    options.tolerance = c.tolerance;
+    const Solution3 s = SolveTwoBone3(c.arm, c.target, pole, options);
+    SCOPED_TRACE(c.arm.lower_length);
+    EXPECT_EQ(s.outcome, c.outcome);
+    EXPECT_GE(s.elbow_angle_rad, 0.1 - 1e-12);
+    EXPECT_LE(s.elbow_angle_rad, 0.5 + 1e-12);
+    EXPECT_TRUE(std::isfinite(s.miss_distance));
+    // Lengths relative to the limb's size, so that a vast limb's squares do
+    // not overflow in the test's own arithmetic.
+    const double scale = c.arm.upper_length + c.arm.lower_length;
+    const auto relative = [scale](Vec3 v) { return Mul(v, 1.0 / scale); };
+    EXPECT_NEAR(Distance(relative(s.end), relative(s.elbow)),
+                c.arm.lower_length / scale, 1e-12);
+    EXPECT_NEAR(Norm(relative(s.end)),
+                LawOfCosinesDistance(c.arm.upper_length / scale,
+                                     c.arm.lower_length / scale, 0.5),
+                1e-12);
+  }
+}
+
+// Soften at a target within the tolerance of the root says how far short the
+// softened aim is, as the planar solver does.
+TEST(TwoBone3Test, SoftenAtTheRootReportsItsDistance) {
+  const Limb3 arm{{0, 0, 0}, 416, 185};
+  Solve3Options options = Softened(0.5);
+  options.tolerance = 1e12;
+  const Solution3 s = SolveTwoBone3(arm, {1000, 0, 0}, {0, 1, 0}, options);
+  EXPECT_EQ(s.outcome, Outcome::kTargetAtRoot);
+  // ds = 300.5 of s = 601; aim = ds + da (1 - exp(-(d - ds) / da)).
+  const double da = 300.5, ds = 300.5;
+  const double aim = ds + da * (1 - std::exp(-(1000 - ds) / da));
+  EXPECT_NEAR(s.soften_distance, 1000 - aim, 1e-9);
+  EXPECT_NEAR(s.soften_distance, 428.3, 0.05);
+}
+
 // Limits that hold leave the answer bit-identical, and they replace soften
 // and stretch.
 TEST(TwoBone3LimitsTest, HoldingLimitsChangeNothing) {

@@ -701,7 +701,14 @@ JointsSolution SolveTwoBoneJoints(const JointsRequest& request) {
   solution.miss_distance = Norm(Sub(end_origin, request.target));
   const Vec3 lower_weighted =
       Sub(EndAfterElbowTurn(c, solution.elbow_correction), c.elbow);
-  const Vec3 p = upper_direction, q = Unit(lower_weighted);
+  // atan2 of |p x q| and p . q does not need a unit q, only one scaled away
+  // from underflow: a subnormal lower bone is a valid chain, whose Unit()
+  // would be 0 / 0.
+  const Vec3 p = upper_direction;
+  Vec3 q = lower_weighted;
+  if (const double largest = MaxAbs(q); largest > 0.0) {
+    q = {q.x / largest, q.y / largest, q.z / largest};
+  }
   solution.elbow_angle_rad = std::atan2(Norm(Cross(p, q)), Dot(p, q));
   return solution;
 }

@@ -269,6 +269,22 @@ TEST(TwoBoneJointsOutcome, TooFarIsStraightOnTheRay) {
   EXPECT_NEAR(Distance(s.end, {}), 3.0, 1e-14);
 }
 
+// A subnormal lower bone is a valid chain: its bend is a number (the lower
+// bone's direction is scaled away from underflow, not divided by a norm that
+// rounds to 0).
+TEST(TwoBoneJointsOutcome, SubnormalLowerBoneHasAFiniteBend) {
+  JointsRequest r = Chain(Affine{}, Affine{}, Translation({1, 0, 0}),
+                          Translation({0, 1e-310, 0}));
+  r.target = {1, 1, 1};
+  r.pole = {0, 0, 1};
+  ASSERT_FALSE(ValidateJointsRequest(r).has_value());
+  const JointsSolution s = SolveTwoBoneJoints(r);
+  EXPECT_EQ(s.outcome, Outcome::kTooFar);
+  EXPECT_TRUE(std::isfinite(s.elbow_angle_rad));
+  EXPECT_GE(s.elbow_angle_rad, 0.0);
+  EXPECT_LE(s.elbow_angle_rad, kPi);
+}
+
 TEST(TwoBoneJointsOutcome, TooCloseIsFoldedOnTheRay) {
   JointsRequest r = StraightArm();
   r.target = {0.2, 0.3, -0.1};  // closer than 2 - 1
