@@ -130,9 +130,10 @@ void ExpectEveryFeatureCoveredAndPassing(const json& j) {
     EXPECT_EQ(row["passed"], row["cases"]) << feature;
     EXPECT_EQ(row["failed"], 0u) << feature;
   }
-  EXPECT_EQ(seen, (std::set<std::string>{"planar", "limits", "stretch",
-                                         "soften", "3d", "3d_stretch",
-                                         "3d_soften", "joints", "total"}));
+  EXPECT_EQ(seen,
+            (std::set<std::string>{"planar", "limits", "stretch", "soften",
+                                   "3d", "3d_stretch", "3d_soften", "3d_limits",
+                                   "joints", "total"}));
   std::size_t spatial = 0, limited = 0, features = 0;
   for (const json& c : j["cases"]) {
     const std::string feature = c["feature"];

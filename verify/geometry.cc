@@ -50,6 +50,14 @@ double Norm(Vec2 v) { return std::hypot(v.x, v.y); }
 
 double Distance(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
+double DistanceAtBend(double upper_length, double lower_length,
+                      double bend_rad) {
+  // sqrt(upper) sqrt(lower), not sqrt(upper lower): no overflow near 1e300.
+  return std::hypot(upper_length - lower_length, 2.0 * std::sqrt(upper_length) *
+                                                     std::sqrt(lower_length) *
+                                                     std::cos(0.5 * bend_rad));
+}
+
 double EffectiveTolerance(const Case& c) {
   if (c.tolerance > 0.0) return c.tolerance;
   return kDefaultRelativeTolerance *

@@ -48,6 +48,13 @@ double AngleBetween(double a_rad, double b_rad);
 double Norm(Vec2 v);
 double Distance(Vec2 a, Vec2 b);
 
+// The distance root -> end of a limb whose interior bend (0 straight, pi
+// folded) is `bend_rad`: the law of cosines, evaluated as
+// sqrt((upper - lower)^2 + 4 upper lower cos^2(bend / 2)), a sum of
+// non-negative terms, so it keeps its precision near folded. Lengths > 0.
+double DistanceAtBend(double upper_length, double lower_length,
+                      double bend_rad);
+
 // The tolerance the API applies: case.tolerance, or the default relative one
 // when it is 0.
 double EffectiveTolerance(const Case& c);

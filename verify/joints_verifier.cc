@@ -362,13 +362,10 @@ Expectation Expect(const JointsCase& c, const RootChain& r, const Range& hinge,
   }
   e.outcome = OutcomeOf(e.edge_class);
   if (c.elbow_limits) {
-    const auto distance_at_bend = [&r](double bend) {
-      return std::sqrt(
-          std::max(0.0, r.upper * r.upper + r.lower * r.lower +
-                            2.0 * r.upper * r.lower * std::cos(bend)));
-    };
-    const double lo_limit = distance_at_bend(c.elbow_limits->max_angle_rad);
-    const double hi_limit = distance_at_bend(c.elbow_limits->min_angle_rad);
+    const double lo_limit =
+        DistanceAtBend(r.upper, r.lower, c.elbow_limits->max_angle_rad);
+    const double hi_limit =
+        DistanceAtBend(r.upper, r.lower, c.elbow_limits->min_angle_rad);
     double lo = std::max(hinge.d_min, lo_limit);
     double hi = std::min(hinge.d_max, hi_limit);
     if (lo > hi) {

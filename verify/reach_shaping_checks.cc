@@ -18,10 +18,6 @@ namespace {
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 using text::Num;
 
-void Fail(Report& report, Check check, std::string message) {
-  report.failures.push_back({check, std::move(message)});
-}
-
 // Rounding allowance for distances of the case, as the rigid checks use.
 double MissSlack(const VerifierOptions& options, const Case& c) {
   const Geometry g = MeasureGeometry(c);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "verify/text.h"
@@ -103,6 +104,10 @@ std::string Report::FullReport() const {
       " elbow=", Num(optimum.elbow_angle_rad), " starts=", optimum.starts,
       " iterations=", optimum.iterations, " termination=", optimum.termination);
   return out;
+}
+
+void Fail(Report& report, Check check, std::string message) {
+  report.failures.push_back({check, std::move(message)});
 }
 
 }  // namespace ik::verify

@@ -100,6 +100,9 @@ struct Report {
   std::string FullReport() const;
 };
 
+// Appends a failure of `check` with its message to `report`.
+void Fail(Report& report, Check check, std::string message);
+
 }  // namespace ik::verify
 
 #endif  // IK_VERIFY_REPORT_H_

@@ -38,8 +38,9 @@ enum class Outcome {
   kTooFar,
   kTooClose,
   kTargetAtRoot,
-  // Joint limits exclude every answer the API's outcome table gives
-  // (ClassifyGeometry in geometry.h evaluates that table; 2D only).
+  // Joint limits (planar) or elbow limits (spatial, joint frames) exclude
+  // every answer the API's outcome table gives (ClassifyGeometry in
+  // geometry.h evaluates that table).
   kLimited,
 };
 
@@ -119,6 +120,12 @@ struct Limb3 {
   double lower_length = 1.0;
 };
 
+// The interior bend's range, radians, 0 <= min <= max <= pi (0 straight).
+struct HingeLimits {
+  double min_angle_rad = 0.0;
+  double max_angle_rad = 3.141592653589793;
+};
+
 // One Solve3 request.
 struct Case3 {
   Limb3 limb;
@@ -129,6 +136,9 @@ struct Case3 {
   double tolerance = 0.0;
   StretchSpec stretch;
   double soften = 0.0;
+  // Optional bounds on the claim's elbow_angle_rad; cannot be combined with
+  // stretch or soften.
+  std::optional<HingeLimits> elbow_limits;
 };
 
 // One Solve3 answer.
@@ -166,12 +176,6 @@ struct Quat {
   double y = 0.0;
   double z = 0.0;
   double w = 1.0;
-};
-
-// The interior bend's range, radians, 0 <= min <= max <= pi (0 straight).
-struct HingeLimits {
-  double min_angle_rad = 0.0;
-  double max_angle_rad = 3.141592653589793;
 };
 
 // One SolveJoints request.

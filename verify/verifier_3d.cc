@@ -7,6 +7,7 @@
 #include <string>
 #include <utility>
 
+#include "verify/elbow_limit_checks.h"
 #include "verify/geometry.h"
 #include "verify/text.h"
 
@@ -70,7 +71,25 @@ absl::Status ValidateCase3(const Case3& c) {
     if (!Bounded(value)) return bad(name, value);
   }
   if (c.tolerance < 0.0) return bad("tolerance", c.tolerance);
-  return ValidateReachShaping(std::nullopt, c.stretch, c.soften);
+  if (absl::Status shaping =
+          ValidateReachShaping(std::nullopt, c.stretch, c.soften);
+      !shaping.ok()) {
+    return shaping;
+  }
+  if (c.elbow_limits) {
+    const HingeLimits& l = *c.elbow_limits;
+    if (!(l.min_angle_rad >= 0.0 && l.min_angle_rad <= l.max_angle_rad &&
+          l.max_angle_rad <= kPi)) {
+      return absl::InvalidArgumentError(text::Cat(
+          "elbow_limits [", Num(l.min_angle_rad), ", ", Num(l.max_angle_rad),
+          "] must satisfy 0 <= min_angle <= max_angle <= pi"));
+    }
+    if (c.stretch.enabled || c.soften != 0.0) {
+      return absl::InvalidArgumentError(
+          "elbow_limits cannot be combined with stretch or soften");
+    }
+  }
+  return absl::OkStatus();
 }
 
 Report Verify3(const VerifierOptions& options, const Case3& c,
@@ -286,7 +305,14 @@ Report Verify3(const VerifierOptions& options, const Case3& c,
   // Rounding grows with the root's magnitude, which the planar case lacks.
   VerifierOptions planar_options = options;
   planar_options.rounding_factor *= (L1(root) + sum + distance) / sum;
-  const Report planar_report = Verify(planar_options, planar, planar_claim);
+  // With elbow limits the end's ray is the case's unless the target and the
+  // pole are both at the root (the solver's own direction).
+  const Report planar_report =
+      c.elbow_limits
+          ? VerifyWithElbowLimits(planar_options, planar, *c.elbow_limits,
+                                  planar_claim, claim.elbow_angle_rad,
+                                  /*ray_known=*/!(at_root && degenerate))
+          : Verify(planar_options, planar, planar_claim);
   for (const Failure& f : planar_report.failures) {
     switch (f.check) {
       case Check::kFinite:
@@ -305,6 +331,7 @@ Report Verify3(const VerifierOptions& options, const Case3& c,
   report.geometric_class = planar_report.geometric_class;
   report.decided_by_geometry = planar_report.decided_by_geometry;
   report.optimum = planar_report.optimum;
+  report.bounded_optimum = planar_report.bounded_optimum;
   report.miss_gap = planar_report.miss_gap;
   report.relative_miss_gap = planar_report.relative_miss_gap;
   report.geometry = planar_report.geometry;

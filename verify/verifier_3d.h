@@ -29,7 +29,14 @@
 //             3D problem with the elbow constrained to the pole plane, and
 //             loses nothing: the miss depends only on |end - root| and the
 //             end's direction, both free within the plane.
-// Outcomes are never LIMITED in 3D.
+//   elbow limits: with elbow_limits the planar verifier's verdict is
+//             VerifyWithElbowLimits' (elbow_limit_checks.h), on the same
+//             projection: the bend within the limits, LIMITED or a pose
+//             moved onto a limit at the nearest limit with the end on the
+//             root -> target ray (not judged for a target and pole both at
+//             the root), no limit-respecting pose closer (Ceres in the
+//             bend-plane box), and the outcome the limits rule gives.
+// Outcomes are LIMITED only with elbow_limits.
 #ifndef IK_VERIFY_VERIFIER_3D_H_
 #define IK_VERIFY_VERIFIER_3D_H_
 
@@ -41,7 +48,8 @@ namespace ik::verify {
 
 // OK when the spatial case meets the API's preconditions (as ValidateCase:
 // lengths finite in (0, 1e300], coordinates and tolerance finite within
-// 1e300, tolerance >= 0, stretch and soften as ValidateReachShaping).
+// 1e300, tolerance >= 0, stretch and soften as ValidateReachShaping;
+// elbow_limits with 0 <= min <= max <= pi, not with stretch or soften).
 absl::Status ValidateCase3(const Case3& c);
 
 // Pole within this relative distance of the root-target line counts as

@@ -1,8 +1,10 @@
 // Spatial answers (Verify3): right answers built here by the law of cosines
-// in the pole plane pass; each planted fault fails naming its check, with
+// in the pole plane (moved onto the nearest elbow limit when they exceed it)
+// pass; each planted fault fails naming its check, with
 // both Ceres engines.
 #include "verify/verifier_3d.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -108,6 +110,21 @@ Claim3 Answer(const Case3& c, Vec3 fallback_side = {0, 0, 1}) {
     claim.elbow_angle_rad =
         std::acos((d * d - uk * uk - lk * lk) / (2 * uk * lk));
   }
+  if (c.elbow_limits &&
+      (claim.elbow_angle_rad < c.elbow_limits->min_angle_rad - 1e-12 ||
+       claim.elbow_angle_rad > c.elbow_limits->max_angle_rad + 1e-12)) {
+    // The pose at the nearest limit, end on e1 at the law of cosines'
+    // distance; LIMITED when that moves the end by more than tol.
+    const double bend =
+        std::clamp(claim.elbow_angle_rad, c.elbow_limits->min_angle_rad,
+                   c.elbow_limits->max_angle_rad);
+    const double reach = std::sqrt(u * u + l * l + 2 * u * l * std::cos(bend));
+    const double a = (u * u + reach * reach - l * l) / (2 * reach);
+    if (std::abs(reach - Len(end)) > tol) claim.outcome = Outcome::kLimited;
+    elbow = Add(Mul(e1, a), Mul(e2, std::sqrt(std::max(0.0, u * u - a * a))));
+    end = Mul(e1, reach);
+    claim.elbow_angle_rad = bend;
+  }
   claim.elbow = Add(c.limb.root, elbow);
   claim.end = Add(c.limb.root, end);
   claim.bend_normal = Cross(e1, e2);
@@ -153,6 +170,31 @@ Case3 Softened(Case3 c, double soften) {
 const Case3 kStretch = Stretched(At({400, 0, 0}, {0, 1, 0}), 1.5);
 const Case3 kStretchBeyond = Stretched(At({0, 500, 100}, {1, 0, 0}), 1.2);
 const Case3 kSoften = Softened(At({0, 0, 280}, {5, 5, 0}), 0.1);
+
+Case3 Limited(Case3 c, double min_rad, double max_rad, double tolerance = 0) {
+  c.elbow_limits = HingeLimits{min_rad, max_rad};
+  c.tolerance = tolerance;
+  return c;
+}
+
+// The reached target bends by ~1.95 rad: [0.5, 1.0] binds at max.
+const Case3 kLimitedMax = Limited(kReached, 0.5, 1.0);
+const Case3 kLimitedMin = Limited(kReached, 2.5, kPi);
+const Case3 kLimitsAllow = Limited(kReached, 0.5, 2.5);
+const Case3 kLimitedAtRoot = Limited(kAtRoot, 0.0, 2.5);
+// 0.5 beyond the reach at the limit 1.2 rad, within a tolerance of 1.
+const double kReachAt1_2 = std::sqrt(104.0 * 104.0 + 185.0 * 185.0 +
+                                     2.0 * 104.0 * 185.0 * std::cos(1.2));
+const Case3 kWithinTolerance =
+    Limited(At({kReachAt1_2 + 0.5, 0, 0}, {0, 0, 200}), 1.2, 2.0, 1.0);
+
+// The claim turned in its bend plane about the root: bend and lengths kept,
+// the end off the root -> target ray.
+void TurnInPlane(const Case3& c, Claim3& claim) {
+  claim.elbow = Rotate(claim.elbow, c.limb.root, claim.bend_normal, 0.01);
+  claim.end = Rotate(claim.end, c.limb.root, claim.bend_normal, 0.01);
+  claim.miss_distance = Len(Sub(claim.end, c.target));
+}
 
 std::vector<Fault3> Faults() {
   return {
@@ -258,6 +300,46 @@ std::vector<Fault3> Faults() {
       {"miss_distance_wrong_3d", kTooFar,
        [](const Case3&, Claim3& claim) { claim.miss_distance += 1e-3; },
        Check::kMissDistance},
+      {"limited_at_max", kLimitedMax, nullptr, Check::kLimits},
+      {"limited_at_min", kLimitedMin, nullptr, Check::kLimits},
+      {"limits_allow", kLimitsAllow, nullptr, Check::kLimits},
+      {"limited_at_root_along_pole", kLimitedAtRoot, nullptr, Check::kLimits},
+      {"reached_within_tolerance_of_a_limit", kWithinTolerance, nullptr,
+       Check::kLimits},
+      {"limited_bend_outside_the_limits", kLimitedMax,
+       [](const Case3& c, Claim3& claim) {
+         claim = Answer(Limited(c, 0.5, 1.05));
+       },
+       Check::kLimits},
+      {"limited_at_the_far_limit", kLimitedMax,
+       [](const Case3& c, Claim3& claim) {
+         claim = Answer(Limited(c, 0.5, 0.5));
+       },
+       Check::kLimits},
+      {"limited_at_the_far_limit_not_closest", kLimitedMax,
+       [](const Case3& c, Claim3& claim) {
+         claim = Answer(Limited(c, 0.5, 0.5));
+       },
+       Check::kOptimality},
+      {"limited_end_off_the_ray", kLimitedMax, TurnInPlane, Check::kLimits},
+      {"limited_at_root_end_off_the_pole", kLimitedAtRoot, TurnInPlane,
+       Check::kLimits},
+      {"limits_ignored", kLimitedMax,
+       [](const Case3&, Claim3& claim) { claim = Answer(kReached); },
+       Check::kLimits},
+      {"limited_reported_as_reached", kLimitedMax,
+       [](const Case3&, Claim3& claim) { claim.outcome = Outcome::kReached; },
+       Check::kOutcome},
+      {"limited_although_the_pose_fits", kLimitsAllow,
+       [](const Case3&, Claim3& claim) { claim.outcome = Outcome::kLimited; },
+       Check::kOutcome},
+      {"limited_although_within_tolerance_of_a_limit", kWithinTolerance,
+       [](const Case3&, Claim3& claim) { claim.outcome = Outcome::kLimited; },
+       Check::kOutcome},
+      {"reached_beyond_tolerance_of_a_limit",
+       Limited(kWithinTolerance, 1.2, 2.0, 0.25),
+       [](const Case3&, Claim3& claim) { claim.outcome = Outcome::kReached; },
+       Check::kOutcome},
       {"nan_elbow", kReached,
        [](const Case3&, Claim3& claim) { claim.elbow.z = std::nan(""); },
        Check::kFinite},
@@ -343,6 +425,13 @@ TEST(Verify3dTest, BadCasesFailCaseValid) {
   EXPECT_NE(ValidateCase3(c).message().find("soften"), std::string::npos);
   c = Stretched(kReached, 0.5);
   EXPECT_NE(ValidateCase3(c).message().find("stretch.max_ratio"),
+            std::string::npos);
+  c = Limited(kReached, 2.0, 1.0);
+  EXPECT_NE(ValidateCase3(c).message().find("elbow_limits"), std::string::npos);
+  c = Limited(kReached, 0.0, 4.0);
+  EXPECT_NE(ValidateCase3(c).message().find("elbow_limits"), std::string::npos);
+  c = Softened(Limited(kReached, 0.0, 1.0), 0.5);
+  EXPECT_NE(ValidateCase3(c).message().find("elbow_limits cannot"),
             std::string::npos);
 }
 

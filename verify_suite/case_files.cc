@@ -25,6 +25,11 @@ json QuatToJson(const Quat& q) {
           {"w", JsonNumber(q.w)}};
 }
 
+json HingeLimitsToJson(const HingeLimits& l) {
+  return {{"min_angle", JsonNumber(l.min_angle_rad)},
+          {"max_angle", JsonNumber(l.max_angle_rad)}};
+}
+
 json FrameToJson(const Frame3& f) {
   return {{"x_axis", Vec3ToJson(f.x_axis)},
           {"y_axis", Vec3ToJson(f.y_axis)},
@@ -336,19 +341,18 @@ json JointsCaseToJson(const JointsCase& c) {
               {"soften", JsonNumber(c.soften)},
               {"tolerance", JsonNumber(c.tolerance)},
               {"end_rotation_weight", JsonNumber(c.end_rotation_weight)}};
-  if (c.elbow_limits) {
-    out["elbow_limits"] = {
-        {"min_angle", JsonNumber(c.elbow_limits->min_angle_rad)},
-        {"max_angle", JsonNumber(c.elbow_limits->max_angle_rad)}};
-  }
+  if (c.elbow_limits) out["elbow_limits"] = HingeLimitsToJson(*c.elbow_limits);
   if (c.end_rotation) out["end_rotation"] = QuatToJson(*c.end_rotation);
   return out;
 }
 
 json Case3ToJson(const Case3& c) {
-  return {{"root", Vec3ToJson(c.limb.root)}, {"upper", c.limb.upper_length},
-          {"lower", c.limb.lower_length},    {"target", Vec3ToJson(c.target)},
-          {"pole", Vec3ToJson(c.pole)},      {"tolerance", c.tolerance}};
+  json out = {
+      {"root", Vec3ToJson(c.limb.root)}, {"upper", c.limb.upper_length},
+      {"lower", c.limb.lower_length},    {"target", Vec3ToJson(c.target)},
+      {"pole", Vec3ToJson(c.pole)},      {"tolerance", c.tolerance}};
+  if (c.elbow_limits) out["elbow_limits"] = HingeLimitsToJson(*c.elbow_limits);
+  return out;
 }
 
 }  // namespace ik::verify

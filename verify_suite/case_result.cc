@@ -26,6 +26,8 @@ std::string_view CaseKindName(CaseKind kind) {
       return "3d_stretch";
     case CaseKind::k3dSoften:
       return "3d_soften";
+    case CaseKind::k3dLimits:
+      return "3d_limits";
     case CaseKind::kJoints:
       return "joints";
   }
@@ -37,6 +39,7 @@ CaseKind CaseResult::kind() const {
   if (case_3d) {
     if (case_3d->stretch.enabled) return CaseKind::k3dStretch;
     if (case_3d->soften != 0.0) return CaseKind::k3dSoften;
+    if (case_3d->elbow_limits) return CaseKind::k3dLimits;
     return CaseKind::k3d;
   }
   if (named.c.limits) return CaseKind::kLimits;

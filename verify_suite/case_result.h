@@ -42,13 +42,14 @@ enum class CaseKind {
   k3d,         // 3D (Solve3), no stretch or soften
   k3dStretch,  // 3D with stretch enabled
   k3dSoften,   // 3D with soften > 0
+  k3dLimits,   // 3D with elbow_limits
   kJoints,     // joint frames (SolveJoints)
 };
-inline constexpr int kNumCaseKinds = 8;
+inline constexpr int kNumCaseKinds = 9;
 static_assert(static_cast<int>(CaseKind::kJoints) + 1 == kNumCaseKinds,
               "kNumCaseKinds counts the enumerators of CaseKind");
 // "planar", "limits", "stretch", "soften", "3d", "3d_stretch", "3d_soften",
-// "joints".
+// "3d_limits", "joints".
 std::string_view CaseKindName(CaseKind kind);
 
 struct PathResult {

@@ -284,6 +284,37 @@ std::vector<NamedCase3> Catalogue3() {
   add("3d_stretch_beyond_max_ratio", o, {0, 500, 100}, {1, 0, 0}, {true, 1.2});
   add("3d_soften_near_full_extension", o, {0, 0, 280}, {5, 5, 0}, {}, 0.1);
   add("3d_soften_one", o, {100, 120, 80}, {0, 0, 200}, {}, 1.0);
+
+  // Elbow limits. The reached target below bends by ~1.95 rad.
+  const auto limited = [&out](std::string name, Vec3 target, Vec3 pole,
+                              double min_rad, double max_rad,
+                              double tolerance = 0.0) {
+    Case3 c;
+    c.limb = {{1, 2, 3}, 104, 185};
+    c.target = {1 + target.x, 2 + target.y, 3 + target.z};
+    c.pole = {1 + pole.x, 2 + pole.y, 3 + pole.z};
+    c.tolerance = tolerance;
+    c.elbow_limits = HingeLimits{min_rad, max_rad};
+    out.push_back({std::move(name), c});
+  };
+  const Vec3 reach{100, 120, 80};
+  const Vec3 up{0, 0, 200};
+  limited("3d_limits_allow", reach, up, 0.5, 2.5);
+  limited("3d_limits_bind_max", reach, up, 0.5, 1.0);
+  limited("3d_limits_bind_min", reach, up, 2.5, kPi);
+  limited("3d_limits_bind_too_far", {300, 100, 50}, {0, 50, 0}, 0.5, kPi);
+  limited("3d_limits_bind_too_close", {30, 20, 10}, {0, 0, 10}, 0.0, 2.0);
+  limited("3d_limits_bind_at_root", o, {0, 100, 0}, 0.0, 2.5);
+  limited("3d_limits_allow_at_root", o, {0, 100, 0}, 1.0, kPi);
+  limited("3d_limits_single_bend", reach, up, 1.0, 1.0);
+  // Targets reached exactly at a limit (the law of cosines at 1.2 rad), and
+  // one within the tolerance of a limit: REACHED, not LIMITED.
+  const double at_bend = std::sqrt(104.0 * 104.0 + 185.0 * 185.0 +
+                                   2.0 * 104.0 * 185.0 * std::cos(1.2));
+  limited("3d_limits_reached_exactly_at_min", {at_bend, 0, 0}, up, 1.2, 2.0);
+  limited("3d_limits_reached_exactly_at_max", {at_bend, 0, 0}, up, 0.3, 1.2);
+  limited("3d_limits_reached_within_tolerance", {at_bend + 0.5, 0, 0}, up, 1.2,
+          2.0, 1.0);
   return out;
 }
 

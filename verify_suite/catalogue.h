@@ -29,7 +29,10 @@ std::vector<NamedCase> ReachShapingCatalogue();
 // The spatial edge cases: reached, too far, too close, exactly stretched and
 // folded, target at the root, the pole on the line (ahead and behind), at the
 // root, at the target, at the root with the target, just off the line, a far
-// root, stretch within / at exactly / beyond max_ratio, soften.
+// root, stretch within / at exactly / beyond max_ratio, soften; elbow limits
+// that allow the pose, bind at max, at min, too far, too close and at the
+// root, a single allowed bend, a target reached exactly at min and at max,
+// and one within the tolerance of a limit (REACHED).
 std::vector<NamedCase3> Catalogue3();
 
 // The joint-frame (SolveJoints) edge cases: reached, straight (too far),

@@ -52,6 +52,9 @@ ik::SolveOptions SolverOptions(const Case& c) {
 }
 
 ik::Vec3 ToSolver(const Vec3& v) { return {v.x, v.y, v.z}; }
+ik::HingeLimits ToSolver(const HingeLimits& l) {
+  return {l.min_angle_rad, l.max_angle_rad};
+}
 Vec3 FromSolver(const ik::Vec3& v) { return {v.x, v.y, v.z}; }
 
 Pose FromSolver(const ik::Pose2& p) {
@@ -139,6 +142,7 @@ Claim3 AnalyticClaim3(const Case3& c) {
   options.tolerance = c.tolerance;
   options.stretch = {c.stretch.enabled, c.stretch.max_ratio};
   options.soften = c.soften;
+  if (c.elbow_limits) options.elbow_limits = ToSolver(*c.elbow_limits);
   const ik::Solution3 s = ik::SolveTwoBone3(
       {ToSolver(c.limb.root), c.limb.upper_length, c.limb.lower_length},
       ToSolver(c.target), ToSolver(c.pole), options);
@@ -176,10 +180,7 @@ JointsClaim AnalyticClaimJoints(const JointsCase& c) {
   request.weight = c.weight;
   request.soften = c.soften;
   request.tolerance = c.tolerance;
-  if (c.elbow_limits) {
-    request.elbow_limits = ik::HingeLimits{c.elbow_limits->min_angle_rad,
-                                           c.elbow_limits->max_angle_rad};
-  }
+  if (c.elbow_limits) request.elbow_limits = ToSolver(*c.elbow_limits);
   if (c.end_rotation) {
     const Quat& q = *c.end_rotation;
     request.end_rotation = ik::Quat{q.x, q.y, q.z, q.w};

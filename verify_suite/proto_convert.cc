@@ -41,6 +41,15 @@ void StretchToProto(const StretchSpec& stretch, v1::Stretch* out) {
   out->set_max_ratio(stretch.max_ratio);
 }
 
+void HingeLimitsToProto(const HingeLimits& limits, v1::HingeLimits* out) {
+  out->set_min_angle(limits.min_angle_rad);
+  out->set_max_angle(limits.max_angle_rad);
+}
+
+HingeLimits HingeLimitsFromProto(const v1::HingeLimits& limits) {
+  return {limits.min_angle(), limits.max_angle()};
+}
+
 StretchSpec StretchFromProto(const v1::Stretch& stretch) {
   return {stretch.enabled(), stretch.max_ratio()};
 }
@@ -238,6 +247,9 @@ v1::Solve3Request ToSolve3Request(const Case3& c) {
   request.set_tolerance(c.tolerance);
   if (c.stretch.enabled) StretchToProto(c.stretch, request.mutable_stretch());
   request.set_soften(c.soften);
+  if (c.elbow_limits) {
+    HingeLimitsToProto(*c.elbow_limits, request.mutable_elbow_limits());
+  }
   return request;
 }
 
@@ -251,6 +263,9 @@ Case3 Case3FromRequest(const v1::Solve3Request& request) {
   c.tolerance = request.tolerance();
   c.stretch = StretchFromProto(request.stretch());
   c.soften = request.soften();
+  if (request.has_elbow_limits()) {
+    c.elbow_limits = HingeLimitsFromProto(request.elbow_limits());
+  }
   return c;
 }
 
@@ -282,10 +297,7 @@ v1::SolveJointsRequest ToSolveJointsRequest(const JointsCase& c) {
   request.set_soften(c.soften);
   request.set_tolerance(c.tolerance);
   if (c.elbow_limits) {
-    request.mutable_elbow_limits()->set_min_angle(
-        c.elbow_limits->min_angle_rad);
-    request.mutable_elbow_limits()->set_max_angle(
-        c.elbow_limits->max_angle_rad);
+    HingeLimitsToProto(*c.elbow_limits, request.mutable_elbow_limits());
   }
   if (c.end_rotation)
     QuatToProto(*c.end_rotation, request.mutable_end_rotation());
@@ -308,8 +320,7 @@ JointsCase JointsCaseFromRequest(const v1::SolveJointsRequest& request) {
   c.soften = request.soften();
   c.tolerance = request.tolerance();
   if (request.has_elbow_limits()) {
-    c.elbow_limits = HingeLimits{request.elbow_limits().min_angle(),
-                                 request.elbow_limits().max_angle()};
+    c.elbow_limits = HingeLimitsFromProto(request.elbow_limits());
   }
   if (request.has_end_rotation()) {
     c.end_rotation = QuatFromProto(request.end_rotation());

@@ -172,8 +172,7 @@ void ShadowVerifier::MaybeVerify(const v1::SolveRequest& request,
 
 void ShadowVerifier::MaybeVerify(const v1::Solve3Request& request,
                                  const v1::Solve3Response& response) {
-  // Verify3 has no elbow limits (a limited answer would fail it falsely).
-  if (!enabled() || request.has_elbow_limits() || !Sample()) return;
+  if (!enabled() || !Sample()) return;
   Offer(SpatialItem{verify::Case3FromRequest(request),
                     verify::Claim3FromResponse(response)});
 }

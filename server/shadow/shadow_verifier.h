@@ -90,10 +90,9 @@ class ShadowVerifier : public AnswerSampler {
   // Thread-safe, never blocks.
   void MaybeVerifyBatch(const v1::SolveBatchRequest& request,
                         const v1::SolveBatchResponse& response) override;
-  // Samples one Solve3 or Solve3Stream answer (Verify3; a request with
-  // elbow_limits is not sampled: Verify3 does not know them yet), and one
-  // SolveJoints answer or batch chain (VerifyJoints). Thread-safe, never
-  // blocks.
+  // Samples one Solve3 or Solve3Stream answer (Verify3, elbow_limits
+  // included), and one SolveJoints answer or batch chain (VerifyJoints).
+  // Thread-safe, never blocks.
   void MaybeVerify(const v1::Solve3Request& request,
                    const v1::Solve3Response& response) override;
   void MaybeVerify(const v1::SolveJointsRequest& request,

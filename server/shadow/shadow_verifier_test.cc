@@ -293,11 +293,6 @@ TEST_F(ShadowVerifierTest, Solve3AndSolveJointsAnswersAreVerified) {
   v1::SolveJointsResponse wrong_joints = RightAnswerJoints(joints[0].c);
   wrong_joints.set_outcome(v1::TOO_CLOSE);
   verifier.MaybeVerify(verify::ToSolveJointsRequest(joints[0].c), wrong_joints);
-  // A Solve3 request with elbow limits is not sampled (Verify3 knows none):
-  // its wrong answer is neither passed nor failed.
-  v1::Solve3Request limited = verify::ToSolve3Request(spatial[0].c);
-  limited.mutable_elbow_limits()->set_max_angle(0.1);
-  verifier.MaybeVerify(limited, wrong3);
   verifier.Flush();
   EXPECT_EQ(verifier.failed(), 2u);
   EXPECT_EQ(verifier.passed(), spatial.size() + joints.size());
@@ -322,6 +317,40 @@ TEST_F(ShadowVerifierTest, Solve3AndSolveJointsAnswersAreVerified) {
   }
   std::sort(rpcs.begin(), rpcs.end());
   EXPECT_EQ(rpcs, (std::vector<std::string>{"Solve3", "SolveJoints"}));
+}
+
+// Solve3 requests with elbow_limits are sampled and judged by the limits:
+// the analytic (limited) answer passes; the unlimited answer, which bends
+// beyond max_angle, fails "limits" with a line carrying the limits.
+TEST_F(ShadowVerifierTest, Solve3ElbowLimitsAreVerified) {
+  ShadowVerifier verifier(Logging(1.0), registry_);
+  verify::Case3 unlimited;
+  unlimited.limb = {{1, 2, 3}, 104, 185};
+  unlimited.target = {101, 122, 83};  // bends by ~1.95 rad
+  unlimited.pole = {1, 2, 203};
+  verify::Case3 limited = unlimited;
+  limited.elbow_limits = verify::HingeLimits{0.5, 1.0};
+  const v1::Solve3Request request = verify::ToSolve3Request(limited);
+  ASSERT_TRUE(request.has_elbow_limits());
+  const v1::Solve3Response right = RightAnswer3(limited);
+  ASSERT_EQ(right.outcome(), v1::LIMITED);
+  verifier.MaybeVerify(request, right);
+  verifier.Flush();
+  EXPECT_EQ(verifier.passed(), 1u);
+  EXPECT_EQ(verifier.failed(), 0u) << (Lines().empty() ? "" : Lines()[0]);
+
+  verifier.MaybeVerify(request, RightAnswer3(unlimited));
+  verifier.Flush();
+  EXPECT_EQ(verifier.passed(), 1u);
+  EXPECT_EQ(verifier.failed(), 1u);
+  const std::vector<std::string> lines = Lines();
+  ASSERT_EQ(lines.size(), 1u);
+  const nlohmann::json j = nlohmann::json::parse(lines[0]);
+  EXPECT_EQ(j["rpc"], "Solve3") << lines[0];
+  bool named = false;
+  for (const auto& f : j["failures"]) named |= f["check"] == "limits";
+  EXPECT_TRUE(named) << lines[0];
+  EXPECT_EQ(j["case3"]["elbow_limits"]["max_angle"], 1.0) << lines[0];
 }
 
 TEST_F(ShadowVerifierTest, WrongAnswerFailsAndLogsAReplayableLine) {
