@@ -166,6 +166,7 @@ Frame3 FromSolver(const ik::Frame3& f) {
   return {FromSolver(f.x_axis), FromSolver(f.y_axis), FromSolver(f.z_axis),
           FromSolver(f.origin)};
 }
+ik::Quat ToSolver(const Quat& q) { return {q.x, q.y, q.z, q.w}; }
 Quat FromSolver(const ik::Quat& q) { return {q.x, q.y, q.z, q.w}; }
 
 JointsClaim AnalyticClaimJoints(const JointsCase& c) {
@@ -181,10 +182,7 @@ JointsClaim AnalyticClaimJoints(const JointsCase& c) {
   request.soften = c.soften;
   request.tolerance = c.tolerance;
   if (c.elbow_limits) request.elbow_limits = ToSolver(*c.elbow_limits);
-  if (c.end_rotation) {
-    const Quat& q = *c.end_rotation;
-    request.end_rotation = ik::Quat{q.x, q.y, q.z, q.w};
-  }
+  if (c.end_rotation) request.end_rotation = ToSolver(*c.end_rotation);
   request.end_rotation_weight = c.end_rotation_weight;
   const ik::JointsSolution s = ik::SolveTwoBoneJoints(request);
   JointsClaim claim;

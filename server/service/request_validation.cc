@@ -151,7 +151,7 @@ Check CheckBend(int bend) {
 constexpr std::string_view kAngleBoundRule =
     "must be finite and within [-pi, pi]";
 constexpr std::string_view kMaxRatioRule = "must be finite and >= 1";
-constexpr std::string_view kSoftenRule = "must be in [0, 1]";
+constexpr std::string_view kUnitIntervalRule = "must be in [0, 1]";
 
 // Each bound finite within [-pi, pi] (kLimitSlackRad is no licence to exceed
 // it: the bounds are the caller's numbers).
@@ -170,9 +170,10 @@ Check CheckStretch(const v1::Stretch& stretch) {
   return Violation{"stretch.max_ratio", "", kMaxRatioRule, ratio};
 }
 
-Check CheckSoften(double soften) {
-  if (soften >= 0.0 && soften <= 1.0) return std::nullopt;
-  return Violation{"soften", "", kSoftenRule, soften};
+// soften, and a chain's weight and end_rotation_weight (NaN refused).
+Check CheckUnitInterval(std::string_view field, double value) {
+  if (value >= 0.0 && value <= 1.0) return std::nullopt;
+  return Violation{field, "", kUnitIntervalRule, value};
 }
 
 Status InvalidArgument(std::string message) {
@@ -229,7 +230,7 @@ Status CheckReachOptions(bool has_limits, const v1::JointLimits& limits,
     if (!c) c = CheckAngleBound("limits.elbow_max", limits.elbow_max());
   }
   if (!c) c = CheckStretch(stretch);
-  if (!c) c = CheckSoften(soften);
+  if (!c) c = CheckUnitInterval("soften", soften);
   if (c) return InvalidArgument(*c);
   if (has_limits) {
     if (limits.shoulder_min() > limits.shoulder_max()) {
@@ -456,22 +457,21 @@ Check CheckFrame(const FrameFieldNames& names, const v1::Frame3& frame) {
   return CheckPoint(names.origin, frame.origin());
 }
 
-Check CheckUnitInterval(std::string_view field, double value) {
-  if (value >= 0.0 && value <= 1.0) return std::nullopt;
-  return Violation{field, "", kSoftenRule, value};
-}
-
 Check CheckFinite(std::string_view field, double value) {
   if (std::isfinite(value)) return std::nullopt;
   return Violation{field, "", "must be finite", value};
 }
 
+std::array<Component, 4> Components(const v1::Quat& q) {
+  return {{{".x", q.x()}, {".y", q.y()}, {".z", q.z()}, {".w", q.w()}}};
+}
+
+// Any finite quaternion (a zero one is the solver's to refuse).
 Check CheckQuat(std::string_view field, const v1::Quat& q) {
-  const std::pair<std::string_view, double> parts[] = {
-      {".x", q.x()}, {".y", q.y()}, {".z", q.z()}, {".w", q.w()}};
-  for (const auto& [part, value] : parts) {
-    if (!std::isfinite(value)) {
-      return Violation{field, part, "must be finite", value};
+  for (const Component& component : Components(q)) {
+    if (!std::isfinite(component.value)) {
+      return Violation{field, component.suffix, "must be finite",
+                       component.value};
     }
   }
   return std::nullopt;
@@ -488,7 +488,7 @@ Status ValidateSolveJointsRequest(const v1::SolveJointsRequest& request) {
   if (!c) c = CheckPoint("elbow_axis", request.elbow_axis());
   if (!c) c = CheckFinite("twist_angle", request.twist_angle());
   if (!c) c = CheckUnitInterval("weight", request.weight());
-  if (!c) c = CheckSoften(request.soften());
+  if (!c) c = CheckUnitInterval("soften", request.soften());
   if (!c) c = CheckTolerance(request.tolerance());
   if (!c) c = CheckQuat("end_rotation", request.end_rotation());
   if (!c) {
